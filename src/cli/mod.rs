@@ -1,0 +1,304 @@
+//! The command line. The only layer that prints, reads arguments or exits;
+//! errors become `anyhow` here and nowhere below.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, anyhow, bail};
+use clap::{Args, Parser, Subcommand};
+use serde::Serialize;
+
+use crate::face::{Face, Motor, PupilShape, Unit, tfo};
+use crate::geometry::{MotorState, PolygonKind, Scene, View};
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "toonface",
+    version,
+    about = "Interactive cartoon faces, after ToonFace (Thórisson, 1996)",
+    long_about = "Interactive cartoon faces, after ToonFace (Thórisson, 1996).\n\n\
+                  Logs go to stderr; set RUST_LOG=debug for more."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Validate face files and print a one-line summary of each.
+    Check {
+        /// Face files (.tfo); `default` names the embedded default face.
+        #[arg(required = true, value_name = "FACE")]
+        faces: Vec<String>,
+    },
+    /// Print, as JSON, the motors and every polygon in drawing order, in
+    /// face units and projected into the image.
+    Pose {
+        /// A face file; the embedded default face when left out.
+        #[arg(value_name = "FACE")]
+        face: Option<String>,
+        #[command(flatten)]
+        pose: PoseArgs,
+    },
+}
+
+/// Arguments shared by everything that poses a face.
+#[derive(Debug, Args)]
+pub struct PoseArgs {
+    /// Set a motor in its own units (percent or degrees), e.g. `Brl=100`
+    /// or `Hh=-30`. Repeatable.
+    #[arg(long = "set", value_name = "CODE=VALUE", value_parser = parse_set)]
+    pub set: Vec<(Motor, f32)>,
+    /// Image size in pixels.
+    #[arg(long, value_name = "WxH", default_value = "1920x1080", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Face size: 1 fits the face's canvas into the image.
+    #[arg(long, value_name = "S", default_value_t = 1.0, value_parser = parse_scale)]
+    pub scale: f32,
+}
+
+impl PoseArgs {
+    pub fn view(&self) -> View {
+        View {
+            width: self.size.0,
+            height: self.size.1,
+            scale: self.scale,
+        }
+    }
+
+    /// The face's rest state with the `--set` values applied, each checked
+    /// against the face's limits.
+    pub fn motors(&self, face: &Face) -> Result<MotorState> {
+        let mut m = face.rest();
+        for (motor, value) in &self.set {
+            let (lo, hi) = face.design().command_range(*motor);
+            if !(lo..=hi).contains(value) {
+                bail!(
+                    "--set {motor}={value}: outside {motor}'s range {lo} to {hi} ({}) in face {:?}",
+                    motor.unit().name(),
+                    face.name()
+                );
+            }
+            m.set(*motor, *value);
+        }
+        Ok(m)
+    }
+}
+
+fn parse_set(s: &str) -> Result<(Motor, f32), String> {
+    let (code, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("{s:?}: expected CODE=VALUE, e.g. Brl=100"))?;
+    let motor = Motor::from_code(code.trim()).ok_or_else(|| {
+        let known: Vec<&str> = Motor::ALL.iter().map(|m| m.code()).collect();
+        format!("unknown motor {:?}; the motors are {}", code.trim(), known.join(", "))
+    })?;
+    let value: f32 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("{code}={value}: {value:?} is not a number"))?;
+    if !value.is_finite() {
+        return Err(format!("{code}={value}: the value must be finite"));
+    }
+    Ok((motor, value))
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("{s:?}: expected WIDTHxHEIGHT, e.g. 1920x1080");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
+        return Err(format!("{s:?}: width and height must be 1 to 16384 pixels"));
+    }
+    Ok((w, h))
+}
+
+fn parse_scale(s: &str) -> Result<f32, String> {
+    let v: f32 = s.trim().parse().map_err(|_| format!("{s:?} is not a number"))?;
+    if !(v.is_finite() && v > 0.0 && v <= 100.0) {
+        return Err(format!("{s:?}: the scale must be above 0 and at most 100"));
+    }
+    Ok(v)
+}
+
+/// Loads a face file, or the embedded default face for `None`/`default`.
+pub fn load_face(name: Option<&str>) -> Result<Face> {
+    match name {
+        None | Some("default") => Ok(Face::default_face()),
+        Some(path) => Ok(tfo::load(&PathBuf::from(path))?),
+    }
+}
+
+/// Runs the command line; the exit code is 0 on success, 1 on an error.
+pub fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info"))
+        .format_timestamp_millis()
+        .init();
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Check { faces } => check(&faces),
+        Command::Pose { face, pose } => {
+            let face = load_face(face.as_deref())?;
+            let motors = pose.motors(&face)?;
+            let scene = face.pose(&motors, pose.view());
+            let json = serde_json::to_string_pretty(&pose_json(&face, &motors, &scene, pose.view()))
+                .context("writing JSON")?;
+            println!("{json}");
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn check(faces: &[String]) -> Result<ExitCode> {
+    let mut failed = 0;
+    for name in faces {
+        match load_face(Some(name)) {
+            Ok(face) => println!("{name}: {}", summary(&face)),
+            Err(e) => {
+                eprintln!("{e:#}");
+                failed += 1;
+            }
+        }
+    }
+    if failed > 0 {
+        return Err(anyhow!("{failed} of {} face file(s) failed the check", faces.len()));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// One line: the name, polygons by kind, and every motor's range.
+pub fn summary(face: &Face) -> String {
+    let d = face.design();
+    let kinds: Vec<String> = d
+        .counts()
+        .iter()
+        .map(|(k, n)| format!("{n} {}", k.name()))
+        .collect();
+    let pupils = match (&d.pupils[0].shape, &d.pupils[1].shape) {
+        (PupilShape::Circle { .. }, PupilShape::Circle { .. }) => "circles",
+        (PupilShape::Polygon(_), PupilShape::Polygon(_)) => "polygons",
+        _ => "mixed",
+    };
+    let motors: Vec<String> = Motor::ALL
+        .iter()
+        .map(|m| {
+            let l = d.limits(*m);
+            match m.unit() {
+                Unit::Percent => format!("{m} {}..{}", l.min, l.max),
+                Unit::Degrees => format!("{m} {}..{}°", l.min, l.max),
+            }
+        })
+        .collect();
+    format!(
+        "ok {:?}: {} (pupils: {pupils}); motors {}",
+        face.name(),
+        kinds.join(", "),
+        motors.join(", ")
+    )
+}
+
+#[derive(Serialize)]
+struct PoseJson<'a> {
+    face: &'a str,
+    size: [u32; 2],
+    scale: f32,
+    pixels_per_unit: f32,
+    motors: Vec<MotorJson>,
+    polygons: Vec<PolygonJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct MotorJson {
+    code: &'static str,
+    cp: u8,
+    dir: u8,
+    unit: &'static str,
+    value: f32,
+    #[serde(rename = "P")]
+    p: f32,
+}
+
+#[derive(Serialize)]
+struct PolygonJson<'a> {
+    kind: &'static str,
+    index: usize,
+    name: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    feature: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    motor: Option<&'static str>,
+    color: String,
+    face: Vec<[f32; 2]>,
+    image: Vec<[f32; 2]>,
+}
+
+fn pose_json<'a>(face: &'a Face, motors: &MotorState, scene: &Scene, view: View) -> PoseJson<'a> {
+    let d = face.design();
+    let motors = Motor::ALL
+        .iter()
+        .map(|m| MotorJson {
+            code: m.code(),
+            cp: m.point_number(),
+            dir: m.direction().number(),
+            unit: m.unit().name(),
+            value: motors.get(*m),
+            p: face.p(*m, motors.get(*m)),
+        })
+        .collect();
+    let polygons = scene
+        .polygons
+        .iter()
+        .map(|p| {
+            let (name, feature, motor) = match p.kind {
+                PolygonKind::Hole => {
+                    let h = &d.holes[p.index];
+                    (h.polygon.name.as_str(), h.feature.map(|f| f.name()), None)
+                }
+                PolygonKind::Pupil => {
+                    let f = if p.index == 0 { "pupil_right" } else { "pupil_left" };
+                    (d.pupils[p.index].name.as_str(), Some(f), None)
+                }
+                PolygonKind::Face => (d.face.name.as_str(), None, None),
+                PolygonKind::Free => (d.free[p.index].name.as_str(), None, None),
+                PolygonKind::PointAttached => {
+                    let q = &d.point_attached[p.index];
+                    (q.name.as_str(), None, Some(q.motor.code()))
+                }
+                PolygonKind::FeatureAttached => {
+                    let q = &d.feature_attached[p.index];
+                    (q.polygon.name.as_str(), Some(q.feature.name()), None)
+                }
+            };
+            PolygonJson {
+                kind: p.kind.name(),
+                index: p.index,
+                name,
+                feature,
+                motor,
+                color: p.color.to_hex(),
+                face: scene.face(p).iter().map(|v| v.to_array()).collect(),
+                image: scene.image(p).iter().map(|v| v.to_array()).collect(),
+            }
+        })
+        .collect();
+    PoseJson {
+        face: face.name(),
+        size: [view.width, view.height],
+        scale: view.scale,
+        pixels_per_unit: scene.projection.pixels_per_unit,
+        motors,
+        polygons,
+    }
+}

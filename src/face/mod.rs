@@ -1,0 +1,305 @@
+//! The face model (section 3.2): what a face is made of, as plain data.
+//!
+//! A [`Design`] is what a designer draws and what a `.tfo` file holds. A
+//! [`Face`] is a design made ready to animate: its rig (how each animated
+//! vertex follows the control points) is computed once, so posing is cheap.
+//! This module owns no I/O beyond text; it must not import GPU, window,
+//! terminal, socket or serial code.
+
+pub mod scheme;
+pub mod tfo;
+
+use glam::Vec2;
+
+pub use scheme::{ControlPoint, Direction, Feature, Motor, Unit};
+
+use crate::geometry::rig::Rig;
+
+/// An sRGB color with straight (not premultiplied) alpha.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Color {
+    pub r: u8,
+    pub g: u8,
+    pub b: u8,
+    pub a: u8,
+}
+
+impl Color {
+    pub const fn rgb(r: u8, g: u8, b: u8) -> Color {
+        Color { r, g, b, a: 255 }
+    }
+
+    /// Parses `#rrggbb` or `#rrggbbaa` (the `#` is optional).
+    pub fn parse(text: &str) -> Option<Color> {
+        let hex = text.strip_prefix('#').unwrap_or(text);
+        if !(hex.len() == 6 || hex.len() == 8) || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
+            return None;
+        }
+        let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).ok();
+        Some(Color {
+            r: byte(0)?,
+            g: byte(2)?,
+            b: byte(4)?,
+            a: if hex.len() == 8 { byte(6)? } else { 255 },
+        })
+    }
+
+    /// `#rrggbb` when opaque, `#rrggbbaa` otherwise.
+    pub fn to_hex(self) -> String {
+        if self.a == 255 {
+            format!("#{:02x}{:02x}{:02x}", self.r, self.g, self.b)
+        } else {
+            format!("#{:02x}{:02x}{:02x}{:02x}", self.r, self.g, self.b, self.a)
+        }
+    }
+}
+
+/// A filled polygon: any number (at least 3) of vertices, concave allowed,
+/// in face units (origin at the canvas centre, x right, y up).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Polygon {
+    /// Optional, for people: shown by `pose` and in errors.
+    pub name: String,
+    pub color: Color,
+    pub vertices: Vec<Vec2>,
+}
+
+/// An inside of an eye or the mouth. Holes are drawn first and cut
+/// themselves out of the face polygon. A hole bound to a feature reshapes
+/// with it, so a closed eye leaves a hole of zero area.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hole {
+    pub polygon: Polygon,
+    pub feature: Option<Feature>,
+    /// How its vertices follow the feature; [`Follow::Opening`] by default.
+    pub follow: Follow,
+}
+
+/// How the vertices of a polygon bound to an eye or the mouth (which have
+/// an upper and a lower line) follow them. Brows and pupils have one line or
+/// point, so both rules are the same there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Follow {
+    /// The paper's rule: each vertex keeps its vertical distance to the
+    /// nearer line; vertices between the lines keep their relative height
+    /// between them, so nothing crosses a line. For lips, lids, lashes.
+    Lines,
+    /// Every vertex keeps its relative height between the upper and the lower
+    /// line, even slightly outside them, so when the lines meet the polygon
+    /// collapses to zero area. For the insides of eyes and mouths.
+    Opening,
+}
+
+impl Follow {
+    pub fn name(self) -> &'static str {
+        match self {
+            Follow::Lines => "lines",
+            Follow::Opening => "opening",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Follow> {
+        [Follow::Lines, Follow::Opening].into_iter().find(|f| f.name() == name)
+    }
+}
+
+/// The shape of a pupil, at its rest position.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PupilShape {
+    /// A disc of this radius around the pupil's control point.
+    Circle { radius: f32 },
+    /// A polygon, in face units, that moves rigidly with the control point.
+    Polygon(Vec<Vec2>),
+}
+
+/// A pupil. Its two motors turn it in degrees on an eyeball of radius
+/// `eyeball`: looking θ to the side moves it `eyeball · sin θ`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pupil {
+    pub name: String,
+    pub color: Color,
+    pub shape: PupilShape,
+    pub eyeball: f32,
+}
+
+/// A polygon reshaped by the lines between one feature's control points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FeaturePolygon {
+    pub polygon: Polygon,
+    pub feature: Feature,
+    /// [`Follow::Lines`] by default.
+    pub follow: Follow,
+}
+
+/// A polygon with two states, interpolated by one motor's position `P`:
+/// `min` at `P = 0`, `max` at `P = 1` (same vertex count).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointPolygon {
+    pub name: String,
+    pub color: Color,
+    pub motor: Motor,
+    pub min: Vec<Vec2>,
+    pub max: Vec<Vec2>,
+}
+
+/// How far a motor may move, and where it rests.
+///
+/// For percent motors `min` and `max` are positions on the motor's axis in
+/// face units (`min < max`), and `rest` is in percent: where the control
+/// point is drawn. For degree motors all three are in degrees.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotorLimits {
+    pub min: f32,
+    pub max: f32,
+    pub rest: f32,
+}
+
+/// Everything a designer decides about a face.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Design {
+    pub name: String,
+    /// Width and height of the drawing area in face units, centred on the
+    /// origin; `render` and `pose` fit it into the image.
+    pub canvas: Vec2,
+    /// How far the viewer is from the face plane, in face units; sets how
+    /// strong the perspective of a head turn is.
+    pub camera: f32,
+    /// Rest positions, indexed by [`ControlPoint::index`].
+    pub points: [Vec2; ControlPoint::COUNT],
+    /// Indexed by [`Motor::index`].
+    pub motors: [MotorLimits; Motor::COUNT],
+    pub face: Polygon,
+    pub holes: Vec<Hole>,
+    /// Right then left.
+    pub pupils: [Pupil; 2],
+    pub free: Vec<Polygon>,
+    pub point_attached: Vec<PointPolygon>,
+    pub feature_attached: Vec<FeaturePolygon>,
+}
+
+impl Design {
+    pub fn point(&self, p: ControlPoint) -> Vec2 {
+        self.points[p.index()]
+    }
+
+    pub fn limits(&self, m: Motor) -> MotorLimits {
+        self.motors[m.index()]
+    }
+
+    /// The range a motor is commanded in: `0..=100` for percent motors,
+    /// the limits in degrees otherwise.
+    pub fn command_range(&self, m: Motor) -> (f32, f32) {
+        match m.unit() {
+            Unit::Percent => (0.0, 100.0),
+            Unit::Degrees => (self.limits(m).min, self.limits(m).max),
+        }
+    }
+
+    pub fn pupil(&self, f: Feature) -> Option<&Pupil> {
+        match f {
+            Feature::PupilRight => Some(&self.pupils[0]),
+            Feature::PupilLeft => Some(&self.pupils[1]),
+            _ => None,
+        }
+    }
+
+    /// Polygon counts by kind, face polygon included, pupils counted as two.
+    pub fn counts(&self) -> [(crate::geometry::PolygonKind, usize); 6] {
+        use crate::geometry::PolygonKind as K;
+        [
+            (K::Hole, self.holes.len()),
+            (K::Pupil, 2),
+            (K::Face, 1),
+            (K::Free, self.free.len()),
+            (K::PointAttached, self.point_attached.len()),
+            (K::FeatureAttached, self.feature_attached.len()),
+        ]
+    }
+}
+
+/// A design ready to animate. Build one with [`Face::new`] or load one with
+/// [`tfo::load`].
+#[derive(Debug, Clone)]
+pub struct Face {
+    design: Design,
+    rig: Rig,
+}
+
+impl PartialEq for Face {
+    fn eq(&self, other: &Face) -> bool {
+        // The rig is derived from the design, so the design decides.
+        self.design == other.design
+    }
+}
+
+/// The embedded default face (`faces/default.tfo`), so the binary runs with
+/// no file given.
+pub const DEFAULT_TFO: &str = include_str!("../../faces/default.tfo");
+
+impl Face {
+    /// Prepares a design for animation. The design should have passed the
+    /// `.tfo` validation; posing never panics even if it has not.
+    pub fn new(design: Design) -> Face {
+        let rig = Rig::new(&design);
+        Face { design, rig }
+    }
+
+    /// The embedded default face.
+    pub fn default_face() -> Face {
+        // The embedded file is checked by the test suite; if it were ever
+        // broken the program could not do anything useful.
+        tfo::parse(DEFAULT_TFO, "faces/default.tfo")
+            .unwrap_or_else(|e| panic!("the embedded default face is invalid:\n{e}"))
+    }
+
+    pub fn design(&self) -> &Design {
+        &self.design
+    }
+
+    pub fn name(&self) -> &str {
+        &self.design.name
+    }
+
+    pub(crate) fn rig(&self) -> &Rig {
+        &self.rig
+    }
+
+    /// Every motor at its rest value.
+    pub fn rest(&self) -> crate::geometry::MotorState {
+        let mut m = crate::geometry::MotorState::default();
+        for motor in Motor::ALL {
+            m.set(motor, self.design.limits(motor).rest);
+        }
+        m
+    }
+
+    /// A motor's value as `P` in `[0, 1]` between its min and max.
+    pub fn p(&self, motor: Motor, value: f32) -> f32 {
+        let (lo, hi) = self.design.command_range(motor);
+        let p = (value - lo) / (hi - lo);
+        if p.is_finite() { p.clamp(0.0, 1.0) } else { 0.0 }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn colors_parse_and_print() {
+        assert_eq!(Color::parse("#ff8000"), Some(Color::rgb(255, 128, 0)));
+        assert_eq!(
+            Color::parse("ff800080"),
+            Some(Color {
+                r: 255,
+                g: 128,
+                b: 0,
+                a: 128
+            })
+        );
+        assert_eq!(Color::parse("#ff80"), None);
+        assert_eq!(Color::parse("#gg8000"), None);
+        assert_eq!(Color::parse("#ff800é"), None);
+        assert_eq!(Color::rgb(1, 2, 3).to_hex(), "#010203");
+    }
+}

@@ -1,0 +1,467 @@
+//! The paper's facial coding scheme (section 3.1): the seven features, their
+//! control points and the 21 one-dimensional motors.
+//!
+//! This is a fixed table, the same for every face. A face file only says where
+//! the points rest and how far each motor may move them.
+//!
+//! Sides follow the face's own anatomy, as in FACS: the *right* eye is the
+//! one on the viewer's left. Degrees (pupils and head) follow section 4.2:
+//! `(0, 0)` looks straight out of the screen, positive is toward the viewer's
+//! left and up.
+
+use std::fmt;
+
+/// Horizontal (0) or vertical (1), as in the protocol's `direction` field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Direction {
+    Horizontal = 0,
+    Vertical = 1,
+}
+
+impl Direction {
+    /// The protocol number: 0 horizontal, 1 vertical.
+    pub fn number(self) -> u8 {
+        self as u8
+    }
+
+    /// The protocol number back to a direction.
+    pub fn from_number(n: u8) -> Option<Direction> {
+        match n {
+            0 => Some(Direction::Horizontal),
+            1 => Some(Direction::Vertical),
+            _ => None,
+        }
+    }
+}
+
+/// The unit a motor is commanded in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Unit {
+    /// 0 = the motor's min position, 100 = its max (brows, lids, mouth).
+    Percent,
+    /// Degrees from looking straight out of the screen (pupils, head).
+    Degrees,
+}
+
+impl Unit {
+    pub fn name(self) -> &'static str {
+        match self {
+            Unit::Percent => "percent",
+            Unit::Degrees => "degrees",
+        }
+    }
+}
+
+/// Every control point of a face: the paper's numbered points 1 to 17 and the
+/// four eye corners, which belong to the eyes but never move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ControlPoint {
+    Brm,
+    Brc,
+    Brl,
+    Blm,
+    Blc,
+    Bll,
+    Eru,
+    Elu,
+    Erl,
+    Ell,
+    Mt,
+    Mb,
+    Mr,
+    Ml,
+    Pl,
+    Pr,
+    H,
+    ErIn,
+    ErOut,
+    ElIn,
+    ElOut,
+}
+
+impl ControlPoint {
+    pub const COUNT: usize = 21;
+
+    pub const ALL: [ControlPoint; ControlPoint::COUNT] = [
+        ControlPoint::Brm,
+        ControlPoint::Brc,
+        ControlPoint::Brl,
+        ControlPoint::Blm,
+        ControlPoint::Blc,
+        ControlPoint::Bll,
+        ControlPoint::Eru,
+        ControlPoint::Elu,
+        ControlPoint::Erl,
+        ControlPoint::Ell,
+        ControlPoint::Mt,
+        ControlPoint::Mb,
+        ControlPoint::Mr,
+        ControlPoint::Ml,
+        ControlPoint::Pl,
+        ControlPoint::Pr,
+        ControlPoint::H,
+        ControlPoint::ErIn,
+        ControlPoint::ErOut,
+        ControlPoint::ElIn,
+        ControlPoint::ElOut,
+    ];
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The name used in face files.
+    pub fn code(self) -> &'static str {
+        match self {
+            ControlPoint::Brm => "Brm",
+            ControlPoint::Brc => "Brc",
+            ControlPoint::Brl => "Brl",
+            ControlPoint::Blm => "Blm",
+            ControlPoint::Blc => "Blc",
+            ControlPoint::Bll => "Bll",
+            ControlPoint::Eru => "Eru",
+            ControlPoint::Elu => "Elu",
+            ControlPoint::Erl => "Erl",
+            ControlPoint::Ell => "Ell",
+            ControlPoint::Mt => "Mt",
+            ControlPoint::Mb => "Mb",
+            ControlPoint::Mr => "Mr",
+            ControlPoint::Ml => "Ml",
+            ControlPoint::Pl => "Pl",
+            ControlPoint::Pr => "Pr",
+            ControlPoint::H => "H",
+            ControlPoint::ErIn => "Er_in",
+            ControlPoint::ErOut => "Er_out",
+            ControlPoint::ElIn => "El_in",
+            ControlPoint::ElOut => "El_out",
+        }
+    }
+
+    /// The paper's number (1 to 17); eye corners have none.
+    pub fn number(self) -> Option<u8> {
+        if self.index() < 17 {
+            Some(self.index() as u8 + 1)
+        } else {
+            None
+        }
+    }
+
+    pub fn from_code(code: &str) -> Option<ControlPoint> {
+        ControlPoint::ALL.into_iter().find(|p| p.code() == code)
+    }
+
+    /// The paper's number back to a point.
+    pub fn from_number(n: u8) -> Option<ControlPoint> {
+        (1..=17)
+            .contains(&n)
+            .then(|| ControlPoint::ALL[n as usize - 1])
+    }
+
+    /// The motor that moves this point in `dir`, if it moves that way.
+    pub fn motor(self, dir: Direction) -> Option<Motor> {
+        Motor::ALL
+            .into_iter()
+            .find(|m| m.point() == self && m.direction() == dir)
+    }
+}
+
+impl fmt::Display for ControlPoint {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.code())
+    }
+}
+
+/// The 21 one-dimensional motors, ordered by control point then direction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Motor {
+    Brm,
+    Brc,
+    Brl,
+    Blm,
+    Blc,
+    Bll,
+    Eru,
+    Elu,
+    Erl,
+    Ell,
+    Mb,
+    Mrh,
+    Mrv,
+    Mlh,
+    Mlv,
+    Plh,
+    Plv,
+    Prh,
+    Prv,
+    Hh,
+    Hv,
+}
+
+impl Motor {
+    pub const COUNT: usize = 21;
+
+    pub const ALL: [Motor; Motor::COUNT] = [
+        Motor::Brm,
+        Motor::Brc,
+        Motor::Brl,
+        Motor::Blm,
+        Motor::Blc,
+        Motor::Bll,
+        Motor::Eru,
+        Motor::Elu,
+        Motor::Erl,
+        Motor::Ell,
+        Motor::Mb,
+        Motor::Mrh,
+        Motor::Mrv,
+        Motor::Mlh,
+        Motor::Mlv,
+        Motor::Plh,
+        Motor::Plv,
+        Motor::Prh,
+        Motor::Prv,
+        Motor::Hh,
+        Motor::Hv,
+    ];
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The paper's code, e.g. `Brl`.
+    pub fn code(self) -> &'static str {
+        match self {
+            Motor::Brm => "Brm",
+            Motor::Brc => "Brc",
+            Motor::Brl => "Brl",
+            Motor::Blm => "Blm",
+            Motor::Blc => "Blc",
+            Motor::Bll => "Bll",
+            Motor::Eru => "Eru",
+            Motor::Elu => "Elu",
+            Motor::Erl => "Erl",
+            Motor::Ell => "Ell",
+            Motor::Mb => "Mb",
+            Motor::Mrh => "Mrh",
+            Motor::Mrv => "Mrv",
+            Motor::Mlh => "Mlh",
+            Motor::Mlv => "Mlv",
+            Motor::Plh => "Plh",
+            Motor::Plv => "Plv",
+            Motor::Prh => "Prh",
+            Motor::Prv => "Prv",
+            Motor::Hh => "Hh",
+            Motor::Hv => "Hv",
+        }
+    }
+
+    /// What the motor does, in words.
+    pub fn description(self) -> &'static str {
+        match self {
+            Motor::Brm => "brow right medial",
+            Motor::Brc => "brow right central",
+            Motor::Brl => "brow right lateral",
+            Motor::Blm => "brow left medial",
+            Motor::Blc => "brow left central",
+            Motor::Bll => "brow left lateral",
+            Motor::Eru => "eye right upper lid",
+            Motor::Elu => "eye left upper lid",
+            Motor::Erl => "eye right lower lid",
+            Motor::Ell => "eye left lower lid",
+            Motor::Mb => "mouth bottom",
+            Motor::Mrh => "mouth right corner, horizontal",
+            Motor::Mrv => "mouth right corner, vertical",
+            Motor::Mlh => "mouth left corner, horizontal",
+            Motor::Mlv => "mouth left corner, vertical",
+            Motor::Plh => "pupil left, horizontal",
+            Motor::Plv => "pupil left, vertical",
+            Motor::Prh => "pupil right, horizontal",
+            Motor::Prv => "pupil right, vertical",
+            Motor::Hh => "head turn",
+            Motor::Hv => "head nod",
+        }
+    }
+
+    /// Accepts the exact code; also any capitalisation (`bll`, `BLL`), since
+    /// the paper itself writes `BlL`.
+    pub fn from_code(code: &str) -> Option<Motor> {
+        Motor::ALL
+            .into_iter()
+            .find(|m| m.code() == code)
+            .or_else(|| {
+                Motor::ALL
+                    .into_iter()
+                    .find(|m| m.code().eq_ignore_ascii_case(code))
+            })
+    }
+
+    /// The control point this motor moves.
+    pub fn point(self) -> ControlPoint {
+        use ControlPoint as P;
+        match self {
+            Motor::Brm => P::Brm,
+            Motor::Brc => P::Brc,
+            Motor::Brl => P::Brl,
+            Motor::Blm => P::Blm,
+            Motor::Blc => P::Blc,
+            Motor::Bll => P::Bll,
+            Motor::Eru => P::Eru,
+            Motor::Elu => P::Elu,
+            Motor::Erl => P::Erl,
+            Motor::Ell => P::Ell,
+            Motor::Mb => P::Mb,
+            Motor::Mrh | Motor::Mrv => P::Mr,
+            Motor::Mlh | Motor::Mlv => P::Ml,
+            Motor::Plh | Motor::Plv => P::Pl,
+            Motor::Prh | Motor::Prv => P::Pr,
+            Motor::Hh | Motor::Hv => P::H,
+        }
+    }
+
+    /// The paper's control point number (1 to 17).
+    pub fn point_number(self) -> u8 {
+        // Every motor's point is one of the numbered points.
+        self.point().number().unwrap_or(0)
+    }
+
+    pub fn direction(self) -> Direction {
+        match self {
+            Motor::Mrh | Motor::Mlh | Motor::Plh | Motor::Prh | Motor::Hh => Direction::Horizontal,
+            _ => Direction::Vertical,
+        }
+    }
+
+    pub fn unit(self) -> Unit {
+        match self {
+            Motor::Plh
+            | Motor::Plv
+            | Motor::Prh
+            | Motor::Prv
+            | Motor::Hh
+            | Motor::Hv => Unit::Degrees,
+            _ => Unit::Percent,
+        }
+    }
+
+    /// The motor addressed by the protocol's `CONTROLPOINT DIRECTION` pair.
+    pub fn from_point_direction(point: u8, dir: u8) -> Option<Motor> {
+        let point = ControlPoint::from_number(point)?;
+        point.motor(Direction::from_number(dir)?)
+    }
+}
+
+impl fmt::Display for Motor {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.code())
+    }
+}
+
+/// The seven features of section 3.1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Feature {
+    BrowRight,
+    BrowLeft,
+    EyeRight,
+    EyeLeft,
+    PupilRight,
+    PupilLeft,
+    Mouth,
+}
+
+impl Feature {
+    pub const COUNT: usize = 7;
+
+    pub const ALL: [Feature; Feature::COUNT] = [
+        Feature::BrowRight,
+        Feature::BrowLeft,
+        Feature::EyeRight,
+        Feature::EyeLeft,
+        Feature::PupilRight,
+        Feature::PupilLeft,
+        Feature::Mouth,
+    ];
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The name used in face files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Feature::BrowRight => "brow_right",
+            Feature::BrowLeft => "brow_left",
+            Feature::EyeRight => "eye_right",
+            Feature::EyeLeft => "eye_left",
+            Feature::PupilRight => "pupil_right",
+            Feature::PupilLeft => "pupil_left",
+            Feature::Mouth => "mouth",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Feature> {
+        Feature::ALL.into_iter().find(|f| f.name() == name)
+    }
+
+    /// The feature's lines: each chain is a run of control points joined by
+    /// lines (Figures 4–6, 10). Brows have one chain; eyes and the mouth an
+    /// upper and a lower chain sharing their corners; pupils a single point.
+    /// Points are listed here in anatomical order; the rig sorts them left to
+    /// right by where the face puts them.
+    pub fn chains(self) -> &'static [&'static [ControlPoint]] {
+        use ControlPoint as P;
+        match self {
+            Feature::BrowRight => &[&[P::Brm, P::Brc, P::Brl]],
+            Feature::BrowLeft => &[&[P::Blm, P::Blc, P::Bll]],
+            Feature::EyeRight => &[&[P::ErIn, P::Eru, P::ErOut], &[P::ErIn, P::Erl, P::ErOut]],
+            Feature::EyeLeft => &[&[P::ElIn, P::Elu, P::ElOut], &[P::ElIn, P::Ell, P::ElOut]],
+            Feature::PupilRight => &[&[P::Pr]],
+            Feature::PupilLeft => &[&[P::Pl]],
+            Feature::Mouth => &[&[P::Mr, P::Mt, P::Ml], &[P::Mr, P::Mb, P::Ml]],
+        }
+    }
+
+    /// The pupil features, whose polygons move rigidly with one point.
+    pub fn is_pupil(self) -> bool {
+        matches!(self, Feature::PupilRight | Feature::PupilLeft)
+    }
+}
+
+impl fmt::Display for Feature {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_matches_the_paper() {
+        // Section 4.2's example: control point 3, vertical, is Brl.
+        assert_eq!(Motor::from_point_direction(3, 1), Some(Motor::Brl));
+        assert_eq!(Motor::from_point_direction(3, 0), None);
+        // The correction of the paper's typo: 15 left, 16 right.
+        assert_eq!(Motor::from_point_direction(15, 0), Some(Motor::Plh));
+        assert_eq!(Motor::from_point_direction(16, 1), Some(Motor::Prv));
+        assert_eq!(Motor::from_point_direction(17, 0), Some(Motor::Hh));
+        assert_eq!(Motor::from_point_direction(11, 1), None, "mouth top never moves");
+        assert_eq!(Motor::from_point_direction(18, 0), None);
+        assert_eq!(Motor::from_point_direction(0, 0), None);
+        for (i, m) in Motor::ALL.into_iter().enumerate() {
+            assert_eq!(m.index(), i);
+            assert_eq!(Motor::from_code(m.code()), Some(m));
+            assert_eq!(
+                Motor::from_point_direction(m.point_number(), m.direction().number()),
+                Some(m)
+            );
+        }
+        for (i, p) in ControlPoint::ALL.into_iter().enumerate() {
+            assert_eq!(p.index(), i);
+            assert_eq!(ControlPoint::from_code(p.code()), Some(p));
+        }
+        assert_eq!(Motor::from_code("BlL"), Some(Motor::Bll));
+        let percent = Motor::ALL.iter().filter(|m| m.unit() == Unit::Percent).count();
+        assert_eq!(percent, 15);
+    }
+}

@@ -1,0 +1,309 @@
+//! Geometry: from motor state to the polygons to draw (section 3.3).
+//!
+//! [`Face::pose`] is the one pure function every consumer uses: the Vulkan
+//! renderer, the CPU reference renderer in the tests, the `pose` command.
+//! It allocates nothing once its [`Scene`] is warm ([`Face::pose_into`]).
+//! This module must not import GPU, window, terminal, socket or serial code.
+
+pub mod projection;
+pub mod rig;
+
+use std::f32::consts::TAU;
+
+use glam::Vec2;
+
+pub use projection::{Projection, View};
+
+use crate::face::{Color, ControlPoint, Direction, Face, Feature, Motor, PupilShape, Unit};
+
+/// The kinds of polygon, in the paper's drawing order (section 3.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum PolygonKind {
+    Hole,
+    Pupil,
+    Face,
+    Free,
+    PointAttached,
+    FeatureAttached,
+}
+
+impl PolygonKind {
+    pub const ALL: [PolygonKind; 6] = [
+        PolygonKind::Hole,
+        PolygonKind::Pupil,
+        PolygonKind::Face,
+        PolygonKind::Free,
+        PolygonKind::PointAttached,
+        PolygonKind::FeatureAttached,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            PolygonKind::Hole => "hole",
+            PolygonKind::Pupil => "pupil",
+            PolygonKind::Face => "face",
+            PolygonKind::Free => "free",
+            PolygonKind::PointAttached => "point_attached",
+            PolygonKind::FeatureAttached => "feature_attached",
+        }
+    }
+}
+
+/// The position of every motor, in the motor's own units (percent or
+/// degrees), indexed by [`Motor::index`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MotorState {
+    values: [f32; Motor::COUNT],
+}
+
+impl MotorState {
+    pub fn get(&self, m: Motor) -> f32 {
+        self.values[m.index()]
+    }
+
+    pub fn set(&mut self, m: Motor, value: f32) {
+        self.values[m.index()] = value;
+    }
+
+    pub fn values(&self) -> &[f32; Motor::COUNT] {
+        &self.values
+    }
+}
+
+/// One polygon of a posed face; its vertices are `start..start + len` in
+/// the scene's vertex arrays.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScenePolygon {
+    pub kind: PolygonKind,
+    /// Index within its kind in the design (pupils: 0 right, 1 left).
+    pub index: usize,
+    pub color: Color,
+    pub start: usize,
+    pub len: usize,
+}
+
+/// A posed face: every polygon in drawing order, in face units and in
+/// image pixels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    pub polygons: Vec<ScenePolygon>,
+    pub face_vertices: Vec<Vec2>,
+    pub image_vertices: Vec<Vec2>,
+    /// The control points where this pose puts them, in face units.
+    pub points: [Vec2; ControlPoint::COUNT],
+    pub projection: Projection,
+}
+
+impl Default for Scene {
+    fn default() -> Scene {
+        Scene {
+            polygons: Vec::new(),
+            face_vertices: Vec::new(),
+            image_vertices: Vec::new(),
+            points: [Vec2::ZERO; ControlPoint::COUNT],
+            projection: Projection::new(Vec2::ONE, 1.0, Vec2::ZERO, View::default(), 0.0, 0.0),
+        }
+    }
+}
+
+impl Scene {
+    pub fn face(&self, p: &ScenePolygon) -> &[Vec2] {
+        &self.face_vertices[p.start..p.start + p.len]
+    }
+
+    pub fn image(&self, p: &ScenePolygon) -> &[Vec2] {
+        &self.image_vertices[p.start..p.start + p.len]
+    }
+
+    fn begin(&mut self, kind: PolygonKind, index: usize, color: Color) {
+        let start = self.face_vertices.len();
+        self.polygons.push(ScenePolygon {
+            kind,
+            index,
+            color,
+            start,
+            len: 0,
+        });
+    }
+
+    fn end(&mut self) {
+        if let Some(p) = self.polygons.last_mut() {
+            p.len = self.face_vertices.len() - p.start;
+        }
+    }
+}
+
+/// Vertices for a circle of `radius_px` pixels: enough that the chord
+/// deviates from the arc by at most a tenth of a pixel.
+pub fn circle_segments(radius_px: f32) -> usize {
+    const TOLERANCE_PX: f32 = 0.1;
+    if !(radius_px.is_finite() && radius_px > TOLERANCE_PX) {
+        return 12;
+    }
+    let step = 2.0 * (1.0 - TOLERANCE_PX / radius_px).acos();
+    ((TAU / step).ceil() as usize).clamp(12, 512)
+}
+
+impl Face {
+    /// The posed face, in drawing order. Allocates a new scene; use
+    /// [`Face::pose_into`] in a loop.
+    pub fn pose(&self, motors: &MotorState, view: View) -> Scene {
+        let mut scene = Scene::default();
+        self.pose_into(motors, view, &mut scene);
+        scene
+    }
+
+    /// Where each control point is for these motor values, in face units.
+    /// Values outside a motor's limits are held at the limit; NaN means rest.
+    pub fn control_points(&self, motors: &MotorState) -> [Vec2; ControlPoint::COUNT] {
+        let d = self.design();
+        let mut points = d.points;
+        for m in Motor::ALL {
+            let limits = d.limits(m);
+            let value = motors.get(m);
+            let value = if value.is_nan() { limits.rest } else { value };
+            let axis = match m.direction() {
+                Direction::Horizontal => Vec2::X,
+                Direction::Vertical => Vec2::Y,
+            };
+            let offset = match m.unit() {
+                // Relative to rest, so rest lands exactly on the drawn point.
+                Unit::Percent => (self.p(m, value) - self.p(m, limits.rest)) * (limits.max - limits.min),
+                Unit::Degrees => {
+                    let Some(eyeball) = pupil_eyeball(self, m) else {
+                        continue; // The head turns the plane, not a point.
+                    };
+                    let deg = value.clamp(limits.min, limits.max);
+                    let sin = |d: f32| d.to_radians().sin();
+                    let along = eyeball * (sin(deg) - sin(limits.rest));
+                    // Positive degrees look toward the viewer's left (−x).
+                    if m.direction() == Direction::Horizontal { -along } else { along }
+                }
+            };
+            points[m.point().index()] += axis * offset;
+        }
+        points
+    }
+
+    /// Poses the face into `scene`, reusing its buffers.
+    pub fn pose_into(&self, motors: &MotorState, view: View, scene: &mut Scene) {
+        let d = self.design();
+        let rig = self.rig();
+        scene.polygons.clear();
+        scene.face_vertices.clear();
+        scene.image_vertices.clear();
+        let points = self.control_points(motors);
+        scene.points = points;
+        let angle = |m: Motor| {
+            let l = d.limits(m);
+            let v = motors.get(m);
+            if v.is_nan() { l.rest } else { v.clamp(l.min, l.max) }
+        };
+        scene.projection = Projection::new(
+            d.canvas,
+            d.camera,
+            d.point(ControlPoint::H),
+            view,
+            angle(Motor::Hh),
+            angle(Motor::Hv),
+        );
+        let lines = rig.lines(&points);
+        let follow = |scene: &mut Scene, f: Feature, vertices: &[Vec2], binds: &[rig::Binding]| {
+            for (v, b) in vertices.iter().zip(binds) {
+                let p = rig.apply(b, *v, &lines, f, &points, &d.points);
+                scene.face_vertices.push(p);
+            }
+        };
+
+        // 1. Holes.
+        for (i, (hole, binds)) in d.holes.iter().zip(&rig.holes).enumerate() {
+            scene.begin(PolygonKind::Hole, i, hole.polygon.color);
+            match hole.feature {
+                Some(f) => follow(scene, f, &hole.polygon.vertices, binds),
+                None => scene.face_vertices.extend_from_slice(&hole.polygon.vertices),
+            }
+            scene.end();
+        }
+        // 2. Pupils.
+        for (i, (pupil, cp)) in d.pupils.iter().zip([ControlPoint::Pr, ControlPoint::Pl]).enumerate() {
+            scene.begin(PolygonKind::Pupil, i, pupil.color);
+            let centre = points[cp.index()];
+            match &pupil.shape {
+                PupilShape::Circle { radius } => {
+                    let n = circle_segments(radius * scene.projection.pixels_per_unit);
+                    for k in 0..n {
+                        let a = TAU * k as f32 / n as f32;
+                        scene.face_vertices.push(centre + Vec2::new(a.cos(), a.sin()) * *radius);
+                    }
+                }
+                PupilShape::Polygon(vs) => {
+                    let delta = centre - d.point(cp);
+                    scene.face_vertices.extend(vs.iter().map(|v| *v + delta));
+                }
+            }
+            scene.end();
+        }
+        // 3. The face polygon (the renderer cuts the holes out of it).
+        scene.begin(PolygonKind::Face, 0, d.face.color);
+        scene.face_vertices.extend_from_slice(&d.face.vertices);
+        scene.end();
+        // 4. Free polygons.
+        for (i, p) in d.free.iter().enumerate() {
+            scene.begin(PolygonKind::Free, i, p.color);
+            scene.face_vertices.extend_from_slice(&p.vertices);
+            scene.end();
+        }
+        // 5. Point-attached: v = v_min + P·(v_max − v_min), written as a
+        // two-sided blend so P = 0 and P = 1 give the two states exactly.
+        for (i, p) in d.point_attached.iter().enumerate() {
+            scene.begin(PolygonKind::PointAttached, i, p.color);
+            let t = self.p(p.motor, motors.get(p.motor));
+            let t = if t.is_nan() { 0.0 } else { t };
+            for (a, b) in p.min.iter().zip(&p.max) {
+                scene.face_vertices.push(*a * (1.0 - t) + *b * t);
+            }
+            scene.end();
+        }
+        // 6. Feature-attached.
+        for (i, (p, binds)) in d.feature_attached.iter().zip(&rig.feature_attached).enumerate() {
+            scene.begin(PolygonKind::FeatureAttached, i, p.polygon.color);
+            follow(scene, p.feature, &p.polygon.vertices, binds);
+            scene.end();
+        }
+
+        let projection = scene.projection;
+        let Scene {
+            face_vertices,
+            image_vertices,
+            ..
+        } = scene;
+        image_vertices.extend(face_vertices.iter().map(|v| projection.project(*v)));
+    }
+}
+
+/// The eyeball radius for a pupil motor; `None` for the head.
+fn pupil_eyeball(face: &Face, m: Motor) -> Option<f32> {
+    match m.point() {
+        ControlPoint::Pr => Some(face.design().pupils[0].eyeball),
+        ControlPoint::Pl => Some(face.design().pupils[1].eyeball),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn circles_get_more_segments_when_bigger() {
+        assert_eq!(circle_segments(0.0), 12);
+        assert_eq!(circle_segments(f32::NAN), 12);
+        let small = circle_segments(5.0);
+        let big = circle_segments(100.0);
+        assert!(small >= 12 && big > small && big <= 512, "{small} {big}");
+        // Sagitta of one segment stays within the tolerance.
+        let n = circle_segments(100.0) as f32;
+        let sagitta = 100.0 * (1.0 - (std::f32::consts::PI / n).cos());
+        assert!(sagitta <= 0.1 + 1e-4, "{sagitta}");
+    }
+}

@@ -1,0 +1,295 @@
+//! The interpolation of section 3.3, split into what can be computed once
+//! per face (the rig: how each animated vertex is bound to its feature's
+//! lines) and what must be computed per pose ([`Rig::apply`]).
+//!
+//! A feature's control points are joined left to right by lines. A vertex of
+//! a feature-attached polygon is bound at rest to the line whose two end
+//! points bracket it horizontally (the end lines serve vertices beyond the
+//! ends): its relative position `vrl` along the line and its vertical
+//! distance `d` from it. When the points move, the paper recomputes
+//! `x = h0 + vrl·(h1 − h0)` and `y = x·S + I + d`.
+//!
+//! Eyes and the mouth have two chains of lines, upper and lower, sharing
+//! their corners. A vertex lying between the two keeps its relative height
+//! `t` between them instead of a fixed distance to one, so when the lids (or
+//! lips) meet, everything between them collapses onto one line: a closed eye
+//! has a hole of zero area. Vertices outside both keep their distance to the
+//! nearer line, exactly as the paper says. The two rules agree where they
+//! meet (`t = 0` or `t = 1`), so shapes never tear.
+//!
+//! Every formula is arranged as "rest value plus a change", with the change
+//! computed the same way from the same numbers at rest, so a face at rest is
+//! exactly, bit for bit, the designed polygon.
+
+use glam::Vec2;
+
+use crate::face::{ControlPoint, Design, Feature, Follow};
+
+/// Gaps between an upper and a lower line smaller than this (face units) are
+/// treated as closed when binding, to keep `t` well conditioned.
+const MIN_GAP: f32 = 1e-3;
+
+/// A line between two neighbouring control points of a chain, in the
+/// paper's terms: starts at `h0` with height `v0`, spans `w = h1 − h0`,
+/// slope `s`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Line {
+    pub h0: f32,
+    pub v0: f32,
+    pub w: f32,
+    pub s: f32,
+}
+
+impl Line {
+    /// The line through `a` and `b` (`a` to the left).
+    pub fn through(a: Vec2, b: Vec2) -> Line {
+        let w = b.x - a.x;
+        // Validation keeps chain points apart horizontally; this guard only
+        // keeps an unvalidated face from producing NaN.
+        let s = if w.abs() > f32::EPSILON {
+            (b.y - a.y) / w
+        } else {
+            0.0
+        };
+        Line {
+            h0: a.x,
+            v0: a.y,
+            w,
+            s,
+        }
+    }
+
+    /// Height of the line at `x`: the paper's `x·S + I` with `I = v0 − S·h0`.
+    pub fn at(&self, x: f32) -> f32 {
+        self.v0 + self.s * (x - self.h0)
+    }
+
+    /// Relative horizontal position of `x` along the line (the paper's `vrl`).
+    pub fn vrl(&self, x: f32) -> f32 {
+        if self.w.abs() > f32::EPSILON {
+            (x - self.h0) / self.w
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Chains have at most 3 points, so at most 2 lines; features at most 2 chains.
+pub const MAX_LINES: usize = 2;
+pub const MAX_CHAINS: usize = 2;
+
+/// The lines of every feature, for one set of control point positions.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FeatureLines {
+    pub lines: [[[Line; MAX_LINES]; MAX_CHAINS]; Feature::COUNT],
+}
+
+/// A vertex's place on one line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OnLine {
+    chain: u8,
+    line: u8,
+    vrl: f32,
+    /// The line's height at the vertex's rest x.
+    base: f32,
+}
+
+/// How one vertex follows its feature.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Binding {
+    /// Keeps its vertical distance to one line (the paper's rule).
+    Line(OnLine),
+    /// Keeps its relative height `t` between a lower and an upper line.
+    Between { low: OnLine, up: OnLine, t: f32 },
+    /// Moves rigidly with the feature's single control point (pupils).
+    Rigid(ControlPoint),
+}
+
+/// One feature's chains, sorted left to right by rest position.
+#[derive(Debug, Clone, PartialEq)]
+struct Chains {
+    chains: Vec<Vec<ControlPoint>>,
+}
+
+/// The per-face part of the interpolation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rig {
+    chains: Vec<Chains>,
+    rest_lines: FeatureLines,
+    /// One binding list per hole; empty for free holes.
+    pub(crate) holes: Vec<Vec<Binding>>,
+    pub(crate) feature_attached: Vec<Vec<Binding>>,
+}
+
+impl Rig {
+    pub fn new(design: &Design) -> Rig {
+        let chains: Vec<Chains> = Feature::ALL
+            .into_iter()
+            .map(|f| {
+                let chains = f
+                    .chains()
+                    .iter()
+                    .map(|chain| {
+                        let mut c = chain.to_vec();
+                        c.sort_by(|a, b| design.point(*a).x.total_cmp(&design.point(*b).x));
+                        c
+                    })
+                    .collect();
+                Chains { chains }
+            })
+            .collect();
+        let mut rig = Rig {
+            chains,
+            rest_lines: FeatureLines::default(),
+            holes: Vec::new(),
+            feature_attached: Vec::new(),
+        };
+        rig.rest_lines = rig.lines(&design.points);
+        rig.holes = design
+            .holes
+            .iter()
+            .map(|h| match h.feature {
+                Some(f) => rig.bind_all(f, h.follow, &h.polygon.vertices),
+                None => Vec::new(),
+            })
+            .collect();
+        rig.feature_attached = design
+            .feature_attached
+            .iter()
+            .map(|p| rig.bind_all(p.feature, p.follow, &p.polygon.vertices))
+            .collect();
+        rig
+    }
+
+    /// The lines of every feature for the given control point positions.
+    pub fn lines(&self, points: &[Vec2; ControlPoint::COUNT]) -> FeatureLines {
+        let mut out = FeatureLines::default();
+        for (f, chains) in self.chains.iter().enumerate() {
+            for (c, chain) in chains.chains.iter().enumerate().take(MAX_CHAINS) {
+                for (l, pair) in chain.windows(2).enumerate().take(MAX_LINES) {
+                    out.lines[f][c][l] = Line::through(points[pair[0].index()], points[pair[1].index()]);
+                }
+            }
+        }
+        out
+    }
+
+    /// The rest lines of a feature's chain.
+    fn chain_lines(&self, f: Feature, chain: usize) -> &[Line] {
+        let n = self.chains[f.index()].chains[chain].len().saturating_sub(1);
+        &self.rest_lines.lines[f.index()][chain][..n.min(MAX_LINES)]
+    }
+
+    /// Where `v` sits on chain `chain` of `f` at rest.
+    fn on_line(&self, f: Feature, chain: usize, v: Vec2) -> OnLine {
+        let lines = self.chain_lines(f, chain);
+        // The line that brackets v horizontally; the end lines serve beyond.
+        let line = lines
+            .iter()
+            .position(|l| v.x <= l.h0 + l.w)
+            .unwrap_or(lines.len().saturating_sub(1));
+        let l = lines.get(line).copied().unwrap_or_default();
+        OnLine {
+            chain: chain as u8,
+            line: line as u8,
+            vrl: l.vrl(v.x),
+            base: l.at(v.x),
+        }
+    }
+
+    fn bind(&self, f: Feature, follow: Follow, v: Vec2) -> Binding {
+        let chains = &self.chains[f.index()].chains;
+        if chains.len() == 1 && chains[0].len() == 1 {
+            return Binding::Rigid(chains[0][0]);
+        }
+        if chains.len() == 1 {
+            return Binding::Line(self.on_line(f, 0, v));
+        }
+        let a = self.on_line(f, 0, v);
+        let b = self.on_line(f, 1, v);
+        let (low, up) = if a.base <= b.base { (a, b) } else { (b, a) };
+        let gap = up.base - low.base;
+        let between = v.y >= low.base && v.y <= up.base;
+        if gap > MIN_GAP && (between || follow == Follow::Opening) {
+            Binding::Between {
+                low,
+                up,
+                t: (v.y - low.base) / gap,
+            }
+        } else if (v.y - up.base).abs() <= (v.y - low.base).abs() {
+            Binding::Line(up)
+        } else {
+            Binding::Line(low)
+        }
+    }
+
+    fn bind_all(&self, f: Feature, follow: Follow, vertices: &[Vec2]) -> Vec<Binding> {
+        vertices.iter().map(|v| self.bind(f, follow, *v)).collect()
+    }
+
+    /// Moves a vertex `v` (its rest position) bound by `b`, given the
+    /// current lines and control points.
+    pub fn apply(
+        &self,
+        b: &Binding,
+        v: Vec2,
+        now: &FeatureLines,
+        f: Feature,
+        points: &[Vec2; ControlPoint::COUNT],
+        rest_points: &[Vec2; ControlPoint::COUNT],
+    ) -> Vec2 {
+        let fi = f.index();
+        // Horizontal change of a vertex on `o`: x' − x = Δh0 + vrl·Δw.
+        let dx = |o: &OnLine| {
+            let (r, c) = self.line_pair(now, fi, o);
+            (c.h0 - r.h0) + o.vrl * (c.w - r.w)
+        };
+        // Vertical change at the new x: the paper's y' = x'·S' + I' + d with
+        // d = y − base, written as y + (line'(x') − base).
+        let dy = |o: &OnLine, x: f32| {
+            let (_, c) = self.line_pair(now, fi, o);
+            c.at(x) - o.base
+        };
+        match b {
+            Binding::Line(o) => {
+                let x = v.x + dx(o);
+                Vec2::new(x, v.y + dy(o, x))
+            }
+            Binding::Between { low, up, t } => {
+                let x = v.x + (1.0 - t) * dx(low) + t * dx(up);
+                Vec2::new(x, v.y + (1.0 - t) * dy(low, x) + t * dy(up, x))
+            }
+            Binding::Rigid(p) => v + (points[p.index()] - rest_points[p.index()]),
+        }
+    }
+
+    fn line_pair(&self, now: &FeatureLines, fi: usize, o: &OnLine) -> (Line, Line) {
+        let (c, l) = (o.chain as usize % MAX_CHAINS, o.line as usize % MAX_LINES);
+        (self.rest_lines.lines[fi][c][l], now.lines[fi][c][l])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_matches_the_papers_slope_and_intercept() {
+        // S = (v1 − v0)/(h1 − h0), I = v0 − S·h0.
+        let l = Line::through(Vec2::new(10.0, 20.0), Vec2::new(30.0, 60.0));
+        assert_eq!(l.s, 2.0);
+        let intercept = 20.0 - 2.0 * 10.0;
+        for x in [0.0f32, 10.0, 17.5, 30.0, 41.0] {
+            assert_eq!(l.at(x), x * l.s + intercept);
+        }
+        assert_eq!(l.vrl(20.0), 0.5);
+        assert_eq!(l.vrl(40.0), 1.5);
+    }
+
+    #[test]
+    fn vertical_line_does_not_make_nan() {
+        let l = Line::through(Vec2::new(5.0, 0.0), Vec2::new(5.0, 10.0));
+        assert!(l.at(7.0).is_finite());
+        assert!(l.vrl(7.0).is_finite());
+    }
+}

@@ -1,0 +1,29 @@
+//! toonface: interactive cartoon faces, after ToonFace (Thórisson, 1996).
+//!
+//! # Map
+//!
+//! The layers, from the bottom up. Dependencies point down only: nothing in
+//! a lower layer imports a higher one, and the pure layers import no GPU,
+//! window, terminal, socket or serial code.
+//!
+//! | module | owns |
+//! | --- | --- |
+//! | [`face`] | the coding scheme (features, control points, 21 motors), the face model, the `.tfo` file format |
+//! | [`geometry`] | interpolation (section 3.3), the head projection, [`Face::pose`] |
+//! | [`cli`] | the `toonface` command line (the only place that prints) |
+//!
+//! Data flows one way:
+//!
+//! ```text
+//! faces/*.tfo --tfo::load--> Face
+//! MotorState --Face::pose--> Scene (polygons in drawing order, face units and pixels)
+//! ```
+#![deny(unsafe_code)]
+#![warn(missing_debug_implementations)]
+
+pub mod cli;
+pub mod face;
+pub mod geometry;
+
+pub use face::{Face, Motor};
+pub use geometry::{MotorState, Scene, View};

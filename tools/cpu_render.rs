@@ -1,0 +1,65 @@
+//! An independent CPU rendering of a posed face with tiny-skia: the
+//! reference the Vulkan renderer is checked against, and a quick preview for
+//! face designers (`cargo run --example preview`).
+//!
+//! It follows the paper's drawing order (section 3.2) with a mask in place
+//! of the stencil buffer: holes are drawn and recorded in the mask, pupils
+//! are drawn only inside the mask, the face polygon only outside it, then
+//! free, point-attached and feature-attached polygons on top. Polygons fill
+//! with the nonzero rule.
+
+use tiny_skia::{FillRule, Mask, Paint, PathBuilder, Pixmap, Transform};
+use toonface::face::Color;
+use toonface::geometry::{PolygonKind, Scene};
+
+fn path(points: &[glam::Vec2]) -> Option<tiny_skia::Path> {
+    let mut pb = PathBuilder::new();
+    let (first, rest) = points.split_first()?;
+    pb.move_to(first.x, first.y);
+    for p in rest {
+        pb.line_to(p.x, p.y);
+    }
+    pb.close();
+    pb.finish()
+}
+
+fn paint(c: Color, anti_alias: bool) -> Paint<'static> {
+    let mut p = Paint::default();
+    p.set_color_rgba8(c.r, c.g, c.b, c.a);
+    p.anti_alias = anti_alias;
+    p
+}
+
+/// Renders `scene` (already projected to its image size) over `background`.
+pub fn render(scene: &Scene, background: Color, anti_alias: bool) -> Pixmap {
+    let (w, h) = (scene.projection.width, scene.projection.height);
+    let mut pixmap = Pixmap::new(w, h).expect("image size is non-zero");
+    pixmap.fill(tiny_skia::Color::from_rgba8(
+        background.r,
+        background.g,
+        background.b,
+        background.a,
+    ));
+    let mut holes = Mask::new(w, h).expect("image size is non-zero");
+    let id = Transform::identity();
+    for p in &scene.polygons {
+        let Some(path) = path(scene.image(p)) else { continue };
+        let paint = paint(p.color, anti_alias);
+        match p.kind {
+            PolygonKind::Hole => {
+                pixmap.fill_path(&path, &paint, FillRule::Winding, id, None);
+                holes.fill_path(&path, FillRule::Winding, anti_alias, id);
+            }
+            PolygonKind::Pupil => {
+                pixmap.fill_path(&path, &paint, FillRule::Winding, id, Some(&holes));
+            }
+            PolygonKind::Face => {
+                let mut outside = holes.clone();
+                outside.invert();
+                pixmap.fill_path(&path, &paint, FillRule::Winding, id, Some(&outside));
+            }
+            _ => pixmap.fill_path(&path, &paint, FillRule::Winding, id, None),
+        }
+    }
+    pixmap
+}
