@@ -43,7 +43,9 @@ pub fn render(scene: &Scene, background: Color, anti_alias: bool) -> Pixmap {
     let mut holes = Mask::new(w, h).expect("image size is non-zero");
     let id = Transform::identity();
     for p in &scene.polygons {
-        let Some(path) = path(scene.image(p)) else { continue };
+        let Some(path) = path(scene.image(p)) else {
+            continue;
+        };
         let paint = paint(p.color, anti_alias);
         match p.kind {
             PolygonKind::Hole => {

@@ -92,7 +92,11 @@ fn parse_set(s: &str) -> Result<(Motor, f32), String> {
         .ok_or_else(|| format!("{s:?}: expected CODE=VALUE, e.g. Brl=100"))?;
     let motor = Motor::from_code(code.trim()).ok_or_else(|| {
         let known: Vec<&str> = Motor::ALL.iter().map(|m| m.code()).collect();
-        format!("unknown motor {:?}; the motors are {}", code.trim(), known.join(", "))
+        format!(
+            "unknown motor {:?}; the motors are {}",
+            code.trim(),
+            known.join(", ")
+        )
     })?;
     let value: f32 = value
         .trim()
@@ -116,7 +120,10 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 }
 
 fn parse_scale(s: &str) -> Result<f32, String> {
-    let v: f32 = s.trim().parse().map_err(|_| format!("{s:?} is not a number"))?;
+    let v: f32 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number"))?;
     if !(v.is_finite() && v > 0.0 && v <= 100.0) {
         return Err(format!("{s:?}: the scale must be above 0 and at most 100"));
     }
@@ -153,8 +160,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let face = load_face(face.as_deref())?;
             let motors = pose.motors(&face)?;
             let scene = face.pose(&motors, pose.view());
-            let json = serde_json::to_string_pretty(&pose_json(&face, &motors, &scene, pose.view()))
-                .context("writing JSON")?;
+            let json =
+                serde_json::to_string_pretty(&pose_json(&face, &motors, &scene, pose.view()))
+                    .context("writing JSON")?;
             println!("{json}");
             Ok(ExitCode::SUCCESS)
         }
@@ -173,7 +181,10 @@ fn check(faces: &[String]) -> Result<ExitCode> {
         }
     }
     if failed > 0 {
-        return Err(anyhow!("{failed} of {} face file(s) failed the check", faces.len()));
+        return Err(anyhow!(
+            "{failed} of {} face file(s) failed the check",
+            faces.len()
+        ));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -267,7 +278,11 @@ fn pose_json<'a>(face: &'a Face, motors: &MotorState, scene: &Scene, view: View)
                     (h.polygon.name.as_str(), h.feature.map(|f| f.name()), None)
                 }
                 PolygonKind::Pupil => {
-                    let f = if p.index == 0 { "pupil_right" } else { "pupil_left" };
+                    let f = if p.index == 0 {
+                        "pupil_right"
+                    } else {
+                        "pupil_left"
+                    };
                     (d.pupils[p.index].name.as_str(), Some(f), None)
                 }
                 PolygonKind::Face => (d.face.name.as_str(), None, None),

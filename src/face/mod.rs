@@ -99,7 +99,9 @@ impl Follow {
     }
 
     pub fn from_name(name: &str) -> Option<Follow> {
-        [Follow::Lines, Follow::Opening].into_iter().find(|f| f.name() == name)
+        [Follow::Lines, Follow::Opening]
+            .into_iter()
+            .find(|f| f.name() == name)
     }
 }
 
@@ -273,11 +275,26 @@ impl Face {
         m
     }
 
+    /// The value a pose uses for `motor`: held within its range, NaN read
+    /// as rest.
+    pub fn value(&self, motor: Motor, motors: &crate::geometry::MotorState) -> f32 {
+        let v = motors.get(motor);
+        if v.is_nan() {
+            return self.design.limits(motor).rest;
+        }
+        let (lo, hi) = self.design.command_range(motor);
+        v.clamp(lo, hi)
+    }
+
     /// A motor's value as `P` in `[0, 1]` between its min and max.
     pub fn p(&self, motor: Motor, value: f32) -> f32 {
         let (lo, hi) = self.design.command_range(motor);
         let p = (value - lo) / (hi - lo);
-        if p.is_finite() { p.clamp(0.0, 1.0) } else { 0.0 }
+        if p.is_finite() {
+            p.clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
     }
 }
 

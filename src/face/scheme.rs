@@ -333,12 +333,9 @@ impl Motor {
 
     pub fn unit(self) -> Unit {
         match self {
-            Motor::Plh
-            | Motor::Plv
-            | Motor::Prh
-            | Motor::Prv
-            | Motor::Hh
-            | Motor::Hv => Unit::Degrees,
+            Motor::Plh | Motor::Plv | Motor::Prh | Motor::Prv | Motor::Hh | Motor::Hv => {
+                Unit::Degrees
+            }
             _ => Unit::Percent,
         }
     }
@@ -445,7 +442,11 @@ mod tests {
         assert_eq!(Motor::from_point_direction(15, 0), Some(Motor::Plh));
         assert_eq!(Motor::from_point_direction(16, 1), Some(Motor::Prv));
         assert_eq!(Motor::from_point_direction(17, 0), Some(Motor::Hh));
-        assert_eq!(Motor::from_point_direction(11, 1), None, "mouth top never moves");
+        assert_eq!(
+            Motor::from_point_direction(11, 1),
+            None,
+            "mouth top never moves"
+        );
         assert_eq!(Motor::from_point_direction(18, 0), None);
         assert_eq!(Motor::from_point_direction(0, 0), None);
         for (i, m) in Motor::ALL.into_iter().enumerate() {
@@ -461,7 +462,10 @@ mod tests {
             assert_eq!(ControlPoint::from_code(p.code()), Some(p));
         }
         assert_eq!(Motor::from_code("BlL"), Some(Motor::Bll));
-        let percent = Motor::ALL.iter().filter(|m| m.unit() == Unit::Percent).count();
+        let percent = Motor::ALL
+            .iter()
+            .filter(|m| m.unit() == Unit::Percent)
+            .count();
         assert_eq!(percent, 15);
     }
 }

@@ -14,13 +14,13 @@ use std::ops::Range;
 use std::path::Path;
 
 use glam::Vec2;
-use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use toml::Spanned;
 
 use super::{
-    Color, ControlPoint, Design, Direction, Face, Feature, FeaturePolygon, Follow, Hole, Motor, MotorLimits,
-    PointPolygon, Polygon, Pupil, PupilShape, Unit,
+    Color, ControlPoint, Design, Direction, Face, Feature, FeaturePolygon, Follow, Hole, Motor,
+    MotorLimits, PointPolygon, Polygon, Pupil, PupilShape, Unit,
 };
 
 /// The format version this build reads and writes.
@@ -115,7 +115,6 @@ pub fn parse_design(text: &str, file: &str) -> Result<Design, TfoError> {
         }])
     })?;
     let mut check = Check {
-        text,
         problems: Vec::new(),
     };
     let design = check.design(&raw);
@@ -154,8 +153,8 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
 /// The toml crate's messages are good; a few serde phrasings are reworded.
 fn friendly_toml_message(m: &str) -> String {
     let m = m.trim();
-    if let Some(rest) = m.strip_prefix("unknown field ") {
-        return format!("unknown field {rest}");
+    if let Some(rest) = m.strip_prefix("missing field ") {
+        return format!("missing {rest}: every face file needs it (see faces/README.md)");
     }
     m.to_string()
 }
@@ -269,8 +268,12 @@ impl<'de> Deserialize<'de> for RawXy {
             }
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<RawXy, A::Error> {
                 let msg = "expected a pair of numbers [x, y]";
-                let x = seq.next_element::<f64>()?.ok_or_else(|| de::Error::custom(msg))?;
-                let y = seq.next_element::<f64>()?.ok_or_else(|| de::Error::custom(msg))?;
+                let x = seq
+                    .next_element::<f64>()?
+                    .ok_or_else(|| de::Error::custom(msg))?;
+                let y = seq
+                    .next_element::<f64>()?
+                    .ok_or_else(|| de::Error::custom(msg))?;
                 if seq.next_element::<de::IgnoredAny>()?.is_some() {
                     return Err(de::Error::custom(
                         "expected a pair of numbers [x, y], found more than two",
@@ -286,8 +289,8 @@ impl<'de> Deserialize<'de> for RawXy {
 // ---------------------------------------------------------------------------
 // Validation.
 
-struct Check<'a> {
-    text: &'a str,
+/// Collects problems as (byte offset, message) while converting.
+struct Check {
     problems: Vec<(usize, String)>,
 }
 
@@ -295,9 +298,8 @@ fn span<T>(s: &S<T>) -> Range<usize> {
     s.span()
 }
 
-impl Check<'_> {
+impl Check {
     fn problem(&mut self, at: Range<usize>, message: impl Into<String>) {
-        let _ = self.text;
         self.problems.push((at.start, message.into()));
     }
 
@@ -358,7 +360,13 @@ impl Check<'_> {
         })
     }
 
-    fn polygon(&mut self, name: &str, color: &S<String>, vertices: &RawVertices, what: &str) -> Polygon {
+    fn polygon(
+        &mut self,
+        name: &str,
+        color: &S<String>,
+        vertices: &RawVertices,
+        what: &str,
+    ) -> Polygon {
         let what = described(what, name);
         Polygon {
             name: name.to_string(),
@@ -373,7 +381,11 @@ impl Check<'_> {
             let known: Vec<&str> = Feature::ALL.iter().map(|f| f.name()).collect();
             self.problem(
                 span(s),
-                format!("unknown feature {:?}; the features are {}", s.get_ref(), known.join(", ")),
+                format!(
+                    "unknown feature {:?}; the features are {}",
+                    s.get_ref(),
+                    known.join(", ")
+                ),
             );
         }
         f
@@ -409,8 +421,12 @@ impl Check<'_> {
             self.problem(span(&raw.name), "the face needs a name");
         }
         let canvas = self.xy(&raw.canvas, "canvas");
-        if !(canvas.x > 0.0 && canvas.y > 0.0) {
-            self.problem(span(&raw.canvas), "canvas width and height must both be positive");
+        let RawXy(cw, ch) = *raw.canvas.get_ref();
+        if cw.is_finite() && ch.is_finite() && !(canvas.x > 0.0 && canvas.y > 0.0) {
+            self.problem(
+                span(&raw.canvas),
+                "canvas width and height must both be positive",
+            );
         }
         let camera = match &raw.camera {
             Some(c) => {
@@ -436,7 +452,12 @@ impl Check<'_> {
             self.chain_order(&points, motors, &raw.points, &raw.motors);
         }
 
-        let face = self.polygon(&raw.face.get_ref().name, &raw.face.get_ref().color, &raw.face.get_ref().vertices, "the face polygon");
+        let face = self.polygon(
+            &raw.face.get_ref().name,
+            &raw.face.get_ref().color,
+            &raw.face.get_ref().vertices,
+            "the face polygon",
+        );
         let holes = raw
             .hole
             .iter()
@@ -445,7 +466,10 @@ impl Check<'_> {
                 let h = h.get_ref();
                 let feature = h.feature.as_ref().and_then(|f| {
                     let feature = self.feature(f)?;
-                    if !matches!(feature, Feature::EyeRight | Feature::EyeLeft | Feature::Mouth) {
+                    if !matches!(
+                        feature,
+                        Feature::EyeRight | Feature::EyeLeft | Feature::Mouth
+                    ) {
                         self.problem(
                             span(f),
                             format!("a hole can follow an eye or the mouth, not {feature}"),
@@ -454,7 +478,12 @@ impl Check<'_> {
                     Some(feature)
                 });
                 Hole {
-                    polygon: self.polygon(&h.name, &h.color, &h.vertices, &format!("hole {}", i + 1)),
+                    polygon: self.polygon(
+                        &h.name,
+                        &h.color,
+                        &h.vertices,
+                        &format!("hole {}", i + 1),
+                    ),
                     feature,
                     follow: self.follow(&h.follow, Follow::Opening),
                 }
@@ -470,7 +499,12 @@ impl Check<'_> {
             .enumerate()
             .map(|(i, p)| {
                 let p = p.get_ref();
-                self.polygon(&p.name, &p.color, &p.vertices, &format!("free polygon {}", i + 1))
+                self.polygon(
+                    &p.name,
+                    &p.color,
+                    &p.vertices,
+                    &format!("free polygon {}", i + 1),
+                )
             })
             .collect();
         let point_attached = raw
@@ -545,7 +579,10 @@ impl Check<'_> {
         if !missing.is_empty() {
             self.problem(
                 span(raw),
-                format!("[points] is missing control point(s) {}", missing.join(", ")),
+                format!(
+                    "[points] is missing control point(s) {}",
+                    missing.join(", ")
+                ),
             );
             return None;
         }
@@ -565,7 +602,11 @@ impl Check<'_> {
                 let known: Vec<&str> = Motor::ALL.iter().map(|m| m.code()).collect();
                 self.problem(
                     span(key),
-                    format!("unknown motor {:?}; the motors are {}", key.get_ref(), known.join(", ")),
+                    format!(
+                        "unknown motor {:?}; the motors are {}",
+                        key.get_ref(),
+                        known.join(", ")
+                    ),
                 );
                 continue;
             };
@@ -657,7 +698,13 @@ impl Check<'_> {
         if motors.iter().any(|m| m.is_none()) {
             return None;
         }
-        Some(motors.map(|m| m.unwrap_or(MotorLimits { min: 0.0, max: 1.0, rest: 0.0 })))
+        Some(motors.map(|m| {
+            m.unwrap_or(MotorLimits {
+                min: 0.0,
+                max: 1.0,
+                rest: 0.0,
+            })
+        }))
     }
 
     /// A feature's lines are drawn between its points left to right; a
@@ -686,7 +733,9 @@ impl Check<'_> {
                         continue;
                     }
                     // Point at whichever of the two moves sideways, else at b.
-                    let moving = [a, b].into_iter().find_map(|p| p.motor(Direction::Horizontal));
+                    let moving = [a, b]
+                        .into_iter()
+                        .find_map(|p| p.motor(Direction::Horizontal));
                     let at = match moving {
                         Some(m) => raw_motors.get_ref().get(m.code()).map(span),
                         None => raw_points.get_ref().get(b.code()).map(span),
@@ -709,7 +758,10 @@ impl Check<'_> {
         let p = raw.get_ref();
         let eyeball = self.number(&p.eyeball, &format!("{what}'s eyeball"));
         if eyeball <= 0.0 {
-            self.problem(span(&p.eyeball), format!("{what}'s eyeball radius must be positive"));
+            self.problem(
+                span(&p.eyeball),
+                format!("{what}'s eyeball radius must be positive"),
+            );
         }
         let shape = match (&p.radius, &p.vertices) {
             (Some(r), None) => {
@@ -738,13 +790,19 @@ impl Check<'_> {
 
     fn point_polygon(&mut self, p: &RawPointPolygon, i: usize) -> Option<PointPolygon> {
         let what = described(&format!("point-attached polygon {}", i + 1), &p.name);
-        let motor = Motor::ALL.into_iter().find(|m| m.code() == p.motor.get_ref());
+        let motor = Motor::ALL
+            .into_iter()
+            .find(|m| m.code() == p.motor.get_ref());
         match motor {
             None => {
                 let known: Vec<&str> = Motor::ALL.iter().map(|m| m.code()).collect();
                 self.problem(
                     span(&p.motor),
-                    format!("{what}: unknown motor {:?}; the motors are {}", p.motor.get_ref(), known.join(", ")),
+                    format!(
+                        "{what}: unknown motor {:?}; the motors are {}",
+                        p.motor.get_ref(),
+                        known.join(", ")
+                    ),
                 );
             }
             Some(m @ (Motor::Hh | Motor::Hv)) => {
@@ -798,26 +856,44 @@ fn default_camera(canvas: Vec2) -> f32 {
 pub fn save(d: &Design) -> String {
     let mut out = String::new();
     let o = &mut out;
-    let _ = writeln!(o, "# ToonFace Object (.tfo), format {FORMAT}; see faces/README.md.");
+    let _ = writeln!(
+        o,
+        "# ToonFace Object (.tfo), format {FORMAT}; see faces/README.md."
+    );
     let _ = writeln!(o, "format = {FORMAT}");
     let _ = writeln!(o, "name = {}", quote(&d.name));
     let _ = writeln!(o, "canvas = {}", xy(d.canvas));
     let _ = writeln!(o, "camera = {}", num(d.camera));
 
-    let _ = writeln!(o, "\n# Rest positions, face units: origin at the canvas centre, x right, y up.");
+    let _ = writeln!(
+        o,
+        "\n# Rest positions, face units: origin at the canvas centre, x right, y up."
+    );
     let _ = writeln!(o, "[points]");
     for p in ControlPoint::ALL {
         let _ = writeln!(o, "{} = {}", p.code(), xy(d.point(p)));
     }
 
-    let _ = writeln!(o, "\n# Percent motors: min and max are positions on the motor's axis.");
-    let _ = writeln!(o, "# Degree motors (pupils, head): min, max and rest in degrees.");
+    let _ = writeln!(
+        o,
+        "\n# Percent motors: min and max are positions on the motor's axis."
+    );
+    let _ = writeln!(
+        o,
+        "# Degree motors (pupils, head): min, max and rest in degrees."
+    );
     let _ = writeln!(o, "[motors]");
     for m in Motor::ALL {
         let l = d.limits(m);
         match m.unit() {
             Unit::Percent => {
-                let _ = writeln!(o, "{} = {{ min = {}, max = {} }}", m.code(), num(l.min), num(l.max));
+                let _ = writeln!(
+                    o,
+                    "{} = {{ min = {}, max = {} }}",
+                    m.code(),
+                    num(l.min),
+                    num(l.max)
+                );
             }
             Unit::Degrees => {
                 let _ = writeln!(
@@ -946,7 +1022,14 @@ mod tests {
 
     #[test]
     fn quoting_round_trips_through_toml() {
-        for s in ["plain", "with \"quotes\"", "back\\slash", "tab\tnew\nline", "bell\u{7}", "é"] {
+        for s in [
+            "plain",
+            "with \"quotes\"",
+            "back\\slash",
+            "tab\tnew\nline",
+            "bell\u{7}",
+            "é",
+        ] {
             let doc = format!("v = {}", quote(s));
             let t: toml::Table = toml::from_str(&doc).expect("valid toml");
             assert_eq!(t["v"].as_str(), Some(s));

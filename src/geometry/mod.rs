@@ -160,24 +160,28 @@ impl Face {
         let mut points = d.points;
         for m in Motor::ALL {
             let limits = d.limits(m);
-            let value = motors.get(m);
-            let value = if value.is_nan() { limits.rest } else { value };
+            let value = self.value(m, motors);
             let axis = match m.direction() {
                 Direction::Horizontal => Vec2::X,
                 Direction::Vertical => Vec2::Y,
             };
             let offset = match m.unit() {
                 // Relative to rest, so rest lands exactly on the drawn point.
-                Unit::Percent => (self.p(m, value) - self.p(m, limits.rest)) * (limits.max - limits.min),
+                Unit::Percent => {
+                    (self.p(m, value) - self.p(m, limits.rest)) * (limits.max - limits.min)
+                }
                 Unit::Degrees => {
                     let Some(eyeball) = pupil_eyeball(self, m) else {
                         continue; // The head turns the plane, not a point.
                     };
-                    let deg = value.clamp(limits.min, limits.max);
                     let sin = |d: f32| d.to_radians().sin();
-                    let along = eyeball * (sin(deg) - sin(limits.rest));
+                    let along = eyeball * (sin(value) - sin(limits.rest));
                     // Positive degrees look toward the viewer's left (−x).
-                    if m.direction() == Direction::Horizontal { -along } else { along }
+                    if m.direction() == Direction::Horizontal {
+                        -along
+                    } else {
+                        along
+                    }
                 }
             };
             points[m.point().index()] += axis * offset;
@@ -194,18 +198,13 @@ impl Face {
         scene.image_vertices.clear();
         let points = self.control_points(motors);
         scene.points = points;
-        let angle = |m: Motor| {
-            let l = d.limits(m);
-            let v = motors.get(m);
-            if v.is_nan() { l.rest } else { v.clamp(l.min, l.max) }
-        };
         scene.projection = Projection::new(
             d.canvas,
             d.camera,
             d.point(ControlPoint::H),
             view,
-            angle(Motor::Hh),
-            angle(Motor::Hv),
+            self.value(Motor::Hh, motors),
+            self.value(Motor::Hv, motors),
         );
         let lines = rig.lines(&points);
         let follow = |scene: &mut Scene, f: Feature, vertices: &[Vec2], binds: &[rig::Binding]| {
@@ -220,12 +219,19 @@ impl Face {
             scene.begin(PolygonKind::Hole, i, hole.polygon.color);
             match hole.feature {
                 Some(f) => follow(scene, f, &hole.polygon.vertices, binds),
-                None => scene.face_vertices.extend_from_slice(&hole.polygon.vertices),
+                None => scene
+                    .face_vertices
+                    .extend_from_slice(&hole.polygon.vertices),
             }
             scene.end();
         }
         // 2. Pupils.
-        for (i, (pupil, cp)) in d.pupils.iter().zip([ControlPoint::Pr, ControlPoint::Pl]).enumerate() {
+        for (i, (pupil, cp)) in d
+            .pupils
+            .iter()
+            .zip([ControlPoint::Pr, ControlPoint::Pl])
+            .enumerate()
+        {
             scene.begin(PolygonKind::Pupil, i, pupil.color);
             let centre = points[cp.index()];
             match &pupil.shape {
@@ -233,7 +239,9 @@ impl Face {
                     let n = circle_segments(radius * scene.projection.pixels_per_unit);
                     for k in 0..n {
                         let a = TAU * k as f32 / n as f32;
-                        scene.face_vertices.push(centre + Vec2::new(a.cos(), a.sin()) * *radius);
+                        scene
+                            .face_vertices
+                            .push(centre + Vec2::new(a.cos(), a.sin()) * *radius);
                     }
                 }
                 PupilShape::Polygon(vs) => {
@@ -257,15 +265,19 @@ impl Face {
         // two-sided blend so P = 0 and P = 1 give the two states exactly.
         for (i, p) in d.point_attached.iter().enumerate() {
             scene.begin(PolygonKind::PointAttached, i, p.color);
-            let t = self.p(p.motor, motors.get(p.motor));
-            let t = if t.is_nan() { 0.0 } else { t };
+            let t = self.p(p.motor, self.value(p.motor, motors));
             for (a, b) in p.min.iter().zip(&p.max) {
                 scene.face_vertices.push(*a * (1.0 - t) + *b * t);
             }
             scene.end();
         }
         // 6. Feature-attached.
-        for (i, (p, binds)) in d.feature_attached.iter().zip(&rig.feature_attached).enumerate() {
+        for (i, (p, binds)) in d
+            .feature_attached
+            .iter()
+            .zip(&rig.feature_attached)
+            .enumerate()
+        {
             scene.begin(PolygonKind::FeatureAttached, i, p.polygon.color);
             follow(scene, p.feature, &p.polygon.vertices, binds);
             scene.end();

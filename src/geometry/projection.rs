@@ -39,15 +39,31 @@ impl Projection {
     /// `turn` (Hh) and `nod` (Hv) are in degrees: positive turns the face
     /// toward the viewer's left and nods it up. `camera` is the distance from
     /// the viewer to the face plane, in face units.
-    pub fn new(canvas: Vec2, camera: f32, pivot: Vec2, view: View, turn: f32, nod: f32) -> Projection {
+    pub fn new(
+        canvas: Vec2,
+        camera: f32,
+        pivot: Vec2,
+        view: View,
+        turn: f32,
+        nod: f32,
+    ) -> Projection {
         let (w, h) = (view.width.max(1) as f32, view.height.max(1) as f32);
         let fit = (w / canvas.x).min(h / canvas.y);
-        let k = if fit.is_finite() && fit > 0.0 { fit } else { 1.0 } * view.scale;
-        let camera = if camera.is_finite() && camera > 0.0 { camera } else { 1.0 };
+        let k = if fit.is_finite() && fit > 0.0 {
+            fit
+        } else {
+            1.0
+        } * view.scale;
+        let camera = if camera.is_finite() && camera > 0.0 {
+            camera
+        } else {
+            1.0
+        };
         // Turning toward the viewer's left swings the face normal to −x:
         // a rotation about y by −turn. Nodding up swings it to +y: about x
         // by −nod. The nod is applied in the head's frame, then the turn.
-        let rotate = Mat4::from_rotation_y(-turn.to_radians()) * Mat4::from_rotation_x(-nod.to_radians());
+        let rotate =
+            Mat4::from_rotation_y(-turn.to_radians()) * Mat4::from_rotation_x(-nod.to_radians());
         let about_pivot = Mat4::from_translation(pivot.extend(0.0))
             * rotate
             * Mat4::from_translation(-pivot.extend(0.0));

@@ -167,7 +167,8 @@ impl Rig {
         for (f, chains) in self.chains.iter().enumerate() {
             for (c, chain) in chains.chains.iter().enumerate().take(MAX_CHAINS) {
                 for (l, pair) in chain.windows(2).enumerate().take(MAX_LINES) {
-                    out.lines[f][c][l] = Line::through(points[pair[0].index()], points[pair[1].index()]);
+                    out.lines[f][c][l] =
+                        Line::through(points[pair[0].index()], points[pair[1].index()]);
                 }
             }
         }

@@ -1,0 +1,421 @@
+//! The interpolation of section 3.3 and the head projection, on
+//! hand-computed cases and as properties over every sample face.
+
+use std::path::Path;
+
+use glam::Vec2;
+use toonface::face::{ControlPoint, Design, Feature, FeaturePolygon, Follow, Polygon, tfo};
+use toonface::geometry::{PolygonKind, Scene};
+use toonface::{Face, Motor, MotorState, View};
+
+fn load(name: &str) -> Face {
+    tfo::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(name)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn all_faces() -> Vec<Face> {
+    [
+        "faces/default.tfo",
+        "faces/professor.tfo",
+        "faces/kit.tfo",
+        "tests/tfo/minimal.tfo",
+    ]
+    .into_iter()
+    .map(load)
+    .collect()
+}
+
+fn polygons(scene: &Scene, kind: PolygonKind) -> Vec<Vec<Vec2>> {
+    scene
+        .polygons
+        .iter()
+        .filter(|p| p.kind == kind)
+        .map(|p| scene.face(p).to_vec())
+        .collect()
+}
+
+fn area(poly: &[Vec2]) -> f32 {
+    let n = poly.len();
+    (0..n)
+        .map(|i| poly[i].perp_dot(poly[(i + 1) % n]))
+        .sum::<f32>()
+        / 2.0
+}
+
+fn assert_close(got: Vec2, want: Vec2) {
+    assert!((got - want).length() < 1e-3, "got {got}, want {want}");
+}
+
+/// The minimal face with its left brow flat (Blm, Blc, Bll at y = 150) and
+/// one feature-attached polygon on it, for Figure 10's example.
+fn figure_10_face(vertices: Vec<Vec2>) -> Face {
+    let mut d: Design = load("tests/tfo/minimal.tfo").design().clone();
+    d.points[ControlPoint::Blm.index()] = Vec2::new(50.0, 150.0);
+    d.points[ControlPoint::Blc.index()] = Vec2::new(100.0, 150.0);
+    d.points[ControlPoint::Bll.index()] = Vec2::new(150.0, 150.0);
+    for m in [Motor::Blm, Motor::Blc, Motor::Bll] {
+        // Range 100..200: at 150 the motor rests at 50 %.
+        d.motors[m.index()].min = 100.0;
+        d.motors[m.index()].max = 200.0;
+        d.motors[m.index()].rest = 50.0;
+    }
+    d.feature_attached = vec![FeaturePolygon {
+        polygon: Polygon {
+            name: "P".into(),
+            color: toonface::face::Color::rgb(0, 0, 0),
+            vertices,
+        },
+        feature: Feature::BrowLeft,
+        follow: Follow::Lines,
+    }];
+    Face::new(d)
+}
+
+#[test]
+fn figure_10_blc_moved_down_vertices_keep_their_distance_to_the_lines() {
+    let rest = vec![
+        Vec2::new(75.0, 160.0),  // on L1 (Blm–Blc), vrl 0.5, d +10
+        Vec2::new(125.0, 140.0), // on L2 (Blc–Bll), vrl 0.5, d −10
+        Vec2::new(30.0, 150.0),  // beyond Blm: L1 extended, vrl −0.4, d 0
+        Vec2::new(100.0, 165.0), // above Blc itself, d +15
+    ];
+    let face = figure_10_face(rest.clone());
+    let mut m = face.rest();
+    // Blc down from y 150 to 130: 30 % of 100..200.
+    m.set(Motor::Blc, 30.0);
+    let scene = face.pose(&m, View::default());
+    let got = &polygons(&scene, PolygonKind::FeatureAttached)[0];
+    // By hand, with the paper's formulas:
+    // L1: S = (130 − 150) / (100 − 50) = −0.4, I = 150 − (−0.4 · 50) = 170.
+    //   (75, 160): x = 50 + 0.5 · 50 = 75, y = 75 · −0.4 + 170 + 10 = 150.
+    //   (30, 150): x = 50 − 0.4 · 50 = 30, y = 30 · −0.4 + 170 + 0 = 158.
+    //   (100, 165): y = 100 · −0.4 + 170 + 15 = 145.
+    // L2: S = (150 − 130) / (150 − 100) = 0.4, I = 130 − 0.4 · 100 = 90.
+    //   (125, 140): x = 125, y = 125 · 0.4 + 90 − 10 = 130.
+    assert_close(got[0], Vec2::new(75.0, 150.0));
+    assert_close(got[1], Vec2::new(125.0, 130.0));
+    assert_close(got[2], Vec2::new(30.0, 158.0));
+    assert_close(got[3], Vec2::new(100.0, 145.0));
+    // And at rest, exactly the designed polygon.
+    let scene = face.pose(&face.rest(), View::default());
+    assert_eq!(polygons(&scene, PolygonKind::FeatureAttached)[0], rest);
+}
+
+#[test]
+fn mouth_corner_moving_sideways_recomputes_x_from_vrl() {
+    // Minimal face: Mr (−40, −60), Mt (0, −60). A lip vertex halfway along
+    // and 5 above: vrl 0.5, d +5.
+    let mut d = load("tests/tfo/minimal.tfo").design().clone();
+    d.feature_attached = vec![FeaturePolygon {
+        polygon: Polygon {
+            name: String::new(),
+            color: toonface::face::Color::rgb(0, 0, 0),
+            vertices: vec![
+                Vec2::new(-20.0, -55.0),
+                Vec2::new(-40.0, -50.0),
+                Vec2::new(0.0, -50.0),
+            ],
+        },
+        feature: Feature::Mouth,
+        follow: Follow::Lines,
+    }];
+    let face = Face::new(d);
+    let mut m = face.rest();
+    // Mrh range −60..−20, rest −40 = 50 %; 0 % moves Mr to x = −60.
+    m.set(Motor::Mrh, 0.0);
+    let scene = face.pose(&m, View::default());
+    let got = &polygons(&scene, PolygonKind::FeatureAttached)[0];
+    // x = h0 + vrl · (h1 − h0) = −60 + 0.5 · 60 = −30; the line stays flat.
+    assert_close(got[0], Vec2::new(-30.0, -55.0));
+    assert_close(got[1], Vec2::new(-60.0, -50.0));
+    assert_close(got[2], Vec2::new(0.0, -50.0));
+}
+
+/// Every coordinate's bits, compared so that a failure names the first
+/// difference instead of printing thousands of numbers.
+#[derive(PartialEq)]
+struct Bits(Vec<(u32, u32)>);
+
+impl std::fmt::Debug for Bits {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "{} vertices", self.0.len())
+    }
+}
+
+fn bits(s: &Scene) -> Bits {
+    Bits(
+        s.face_vertices
+            .iter()
+            .chain(&s.image_vertices)
+            .map(|v| (v.x.to_bits(), v.y.to_bits()))
+            .collect(),
+    )
+}
+
+fn first_difference(a: &Bits, b: &Bits) -> Option<usize> {
+    if a.0.len() != b.0.len() {
+        return Some(a.0.len().min(b.0.len()));
+    }
+    a.0.iter().zip(&b.0).position(|(x, y)| x != y)
+}
+
+#[test]
+fn rest_pose_is_exactly_the_design() {
+    for face in all_faces() {
+        let d = face.design();
+        let scene = face.pose(&face.rest(), View::default());
+        assert_eq!(
+            scene.points,
+            d.points,
+            "{}: control points at rest",
+            face.name()
+        );
+        let holes = polygons(&scene, PolygonKind::Hole);
+        for (got, h) in holes.iter().zip(&d.holes) {
+            assert_eq!(
+                *got,
+                h.polygon.vertices,
+                "{}: hole {:?}",
+                face.name(),
+                h.polygon.name
+            );
+        }
+        for (got, p) in polygons(&scene, PolygonKind::FeatureAttached)
+            .iter()
+            .zip(&d.feature_attached)
+        {
+            assert_eq!(
+                *got,
+                p.polygon.vertices,
+                "{}: {:?}",
+                face.name(),
+                p.polygon.name
+            );
+        }
+        assert_eq!(polygons(&scene, PolygonKind::Face)[0], d.face.vertices);
+    }
+}
+
+#[test]
+fn any_motor_there_and_back_gives_the_rest_pose_bit_for_bit() {
+    for face in all_faces() {
+        let view = View::default();
+        let rest = face.pose(&face.rest(), view);
+        // One scene reused throughout, as the animator will.
+        let mut scene = Scene::default();
+        for motor in Motor::ALL {
+            let (lo, hi) = face.design().command_range(motor);
+            for there in [lo, hi, lo + (hi - lo) * 0.37] {
+                let mut m = face.rest();
+                m.set(motor, there);
+                face.pose_into(&m, view, &mut scene);
+                m.set(motor, face.rest().get(motor));
+                face.pose_into(&m, view, &mut scene);
+                let diff = first_difference(&bits(&scene), &bits(&rest));
+                assert_eq!(
+                    diff,
+                    None,
+                    "{} {motor} via {there}: first differing vertex",
+                    face.name()
+                );
+                assert_eq!(scene.polygons, rest.polygons);
+            }
+        }
+    }
+}
+
+#[test]
+fn point_attached_states_are_exact_at_p_0_and_1() {
+    for face in all_faces() {
+        let d = face.design();
+        for (i, p) in d.point_attached.iter().enumerate() {
+            let (lo, hi) = d.command_range(p.motor);
+            for (value, want) in [(lo, &p.min), (hi, &p.max)] {
+                let mut m = face.rest();
+                m.set(p.motor, value);
+                let scene = face.pose(&m, View::default());
+                let got = &polygons(&scene, PolygonKind::PointAttached)[i];
+                assert_eq!(got, want, "{}: {:?} at {value}", face.name(), p.name);
+            }
+            // Halfway is halfway.
+            let mut m = face.rest();
+            m.set(p.motor, (lo + hi) / 2.0);
+            let scene = face.pose(&m, View::default());
+            let got = &polygons(&scene, PolygonKind::PointAttached)[i];
+            for ((g, a), b) in got.iter().zip(&p.min).zip(&p.max) {
+                assert_close(*g, (*a + *b) / 2.0);
+            }
+        }
+    }
+}
+
+#[test]
+fn closing_the_eyes_leaves_holes_of_zero_area() {
+    for name in ["faces/default.tfo", "faces/professor.tfo", "faces/kit.tfo"] {
+        let face = load(name);
+        let open = face.pose(&face.rest(), View::default());
+        let mut m = face.rest();
+        m.set(Motor::Eru, 0.0);
+        m.set(Motor::Elu, 0.0);
+        let closed = face.pose(&m, View::default());
+        let d = face.design();
+        for (i, h) in d.holes.iter().enumerate() {
+            let before = area(&polygons(&open, PolygonKind::Hole)[i]).abs();
+            let after = area(&polygons(&closed, PolygonKind::Hole)[i]).abs();
+            match h.feature {
+                Some(Feature::EyeRight | Feature::EyeLeft) => {
+                    assert!(before > 100.0, "{name}: an open eye has area ({before})");
+                    assert!(
+                        after < 1e-2,
+                        "{name}: closed eye hole {:?} has area {after}",
+                        h.polygon.name
+                    );
+                }
+                _ => assert_eq!(before, after, "{name}: only the eyes change"),
+            }
+        }
+    }
+}
+
+#[test]
+fn closing_the_mouth_leaves_a_hole_of_zero_area() {
+    for name in ["faces/default.tfo", "faces/professor.tfo", "faces/kit.tfo"] {
+        let face = load(name);
+        let mut m = face.rest();
+        m.set(Motor::Mb, 100.0);
+        let scene = face.pose(&m, View::default());
+        let i = face
+            .design()
+            .holes
+            .iter()
+            .position(|h| h.feature == Some(Feature::Mouth))
+            .expect("mouth");
+        let a = area(&polygons(&scene, PolygonKind::Hole)[i]).abs();
+        assert!(a < 1e-2, "{name}: closed mouth area {a}");
+    }
+}
+
+#[test]
+fn polygons_come_in_the_papers_drawing_order() {
+    for face in all_faces() {
+        let scene = face.pose(&face.rest(), View::default());
+        let kinds: Vec<PolygonKind> = scene.polygons.iter().map(|p| p.kind).collect();
+        let mut sorted = kinds.clone();
+        sorted.sort();
+        assert_eq!(kinds, sorted, "{}", face.name());
+        assert_eq!(kinds.iter().filter(|k| **k == PolygonKind::Face).count(), 1);
+        assert_eq!(
+            kinds.iter().filter(|k| **k == PolygonKind::Pupil).count(),
+            2
+        );
+        assert_eq!(kinds.first(), Some(&PolygonKind::Hole));
+    }
+}
+
+#[test]
+fn image_vertices_are_the_projection_of_face_vertices() {
+    let face = load("faces/default.tfo");
+    let mut m = face.rest();
+    m.set(Motor::Hh, 30.0);
+    m.set(Motor::Hv, -20.0);
+    let view = View {
+        width: 640,
+        height: 480,
+        scale: 1.5,
+    };
+    let scene = face.pose(&m, view);
+    for (f, i) in scene.face_vertices.iter().zip(&scene.image_vertices) {
+        assert_eq!(scene.projection.project(*f), *i);
+    }
+}
+
+#[test]
+fn pupils_turn_by_eyeball_sine_toward_the_viewers_left() {
+    let face = load("faces/default.tfo");
+    let d = face.design();
+    let eyeball = d.pupils[0].eyeball;
+    let mut m = face.rest();
+    m.set(Motor::Prh, 30.0);
+    m.set(Motor::Plv, -30.0);
+    let points = face.control_points(&m);
+    let right = points[ControlPoint::Pr.index()] - d.point(ControlPoint::Pr);
+    let left = points[ControlPoint::Pl.index()] - d.point(ControlPoint::Pl);
+    // sin 30° = 0.5: half the eyeball radius, to −x (viewer's left).
+    assert_close(right, Vec2::new(-eyeball * 0.5, 0.0));
+    assert_close(left, Vec2::new(0.0, -eyeball * 0.5));
+}
+
+#[test]
+fn turning_the_head_narrows_the_face_by_about_cos_theta() {
+    let face = load("faces/default.tfo");
+    let width = |turn: f32| {
+        let mut m = face.rest();
+        m.set(Motor::Hh, turn);
+        let scene = face.pose(&m, View::default());
+        let p = scene
+            .polygons
+            .iter()
+            .find(|p| p.kind == PolygonKind::Face)
+            .expect("face");
+        let xs: Vec<f32> = scene.image(p).iter().map(|v| v.x).collect();
+        xs.iter().cloned().fold(f32::MIN, f32::max) - xs.iter().cloned().fold(f32::MAX, f32::min)
+    };
+    let w0 = width(0.0);
+    for turn in [-30.0f32, 30.0] {
+        let ratio = width(turn) / w0;
+        let cos = turn.to_radians().cos();
+        // Perspective adds a little; within 3 % of cos θ.
+        assert!(
+            (ratio - cos).abs() < 0.03 * cos,
+            "turn {turn}: ratio {ratio}, cos {cos}"
+        );
+    }
+}
+
+#[test]
+fn circle_pupils_get_more_vertices_in_bigger_images() {
+    let face = load("faces/default.tfo");
+    let count = |w, h| {
+        let scene = face.pose(
+            &face.rest(),
+            View {
+                width: w,
+                height: h,
+                scale: 1.0,
+            },
+        );
+        scene
+            .polygons
+            .iter()
+            .find(|p| p.kind == PolygonKind::Pupil)
+            .expect("pupil")
+            .len
+    };
+    let small = count(200, 200);
+    let big = count(3840, 2160);
+    assert!(small >= 12 && big > small, "{small} {big}");
+}
+
+#[test]
+fn values_outside_the_limits_are_held_at_the_limit() {
+    let face = load("faces/default.tfo");
+    let mut over = face.rest();
+    over.set(Motor::Brm, 250.0);
+    over.set(Motor::Hh, 500.0);
+    let mut max = face.rest();
+    max.set(Motor::Brm, 100.0);
+    max.set(Motor::Hh, face.design().limits(Motor::Hh).max);
+    let v = View::default();
+    assert_eq!(
+        first_difference(&bits(&face.pose(&over, v)), &bits(&face.pose(&max, v))),
+        None
+    );
+    let mut nan = MotorState::default();
+    for m in Motor::ALL {
+        nan.set(m, f32::NAN);
+    }
+    let diff = first_difference(
+        &bits(&face.pose(&nan, v)),
+        &bits(&face.pose(&face.rest(), v)),
+    );
+    assert_eq!(diff, None, "NaN means rest");
+}
