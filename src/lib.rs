@@ -24,6 +24,8 @@
 pub mod cli;
 pub mod face;
 pub mod geometry;
+pub mod mesh;
+pub mod render;
 
 pub use face::{Face, Motor};
 pub use geometry::{MotorState, Scene, View};

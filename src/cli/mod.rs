@@ -8,8 +8,9 @@ use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Parser, Subcommand};
 use serde::Serialize;
 
-use crate::face::{Face, Motor, PupilShape, Unit, tfo};
+use crate::face::{Color, Face, Motor, PupilShape, Unit, tfo};
 use crate::geometry::{MotorState, PolygonKind, Scene, View};
+use crate::render::{Antialias, GpuChoice, RenderOptions, Renderer, Validation};
 
 #[derive(Debug, Parser)]
 #[command(
@@ -31,6 +32,20 @@ enum Command {
         /// Face files (.tfo); `default` names the embedded default face.
         #[arg(required = true, value_name = "FACE")]
         faces: Vec<String>,
+    },
+    /// Render one frame headless and write it as a PNG. The same
+    /// arguments always give the same bytes.
+    Render {
+        /// A face file; the embedded default face when left out.
+        #[arg(value_name = "FACE")]
+        face: Option<String>,
+        /// The PNG to write.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
+        #[command(flatten)]
+        pose: PoseArgs,
+        #[command(flatten)]
+        render: RenderArgs,
     },
     /// Print, as JSON, the motors and every polygon in drawing order, in
     /// face units and projected into the image.
@@ -84,6 +99,70 @@ impl PoseArgs {
         }
         Ok(m)
     }
+}
+
+/// Arguments shared by everything that renders.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Background color, RRGGBB (or #RRGGBB).
+    #[arg(long, value_name = "RRGGBB", default_value = "2d3b4f", value_parser = parse_color)]
+    pub background: Color,
+    /// Edge smoothing: `fringe` (a one-pixel alpha fringe, cheap on CPU
+    /// drivers), `msaa2`/`msaa4`/`msaa8` (multisampling, for real GPUs), or `none`.
+    #[arg(long, value_name = "MODE", default_value = "fringe", value_parser = parse_antialias)]
+    pub antialias: Antialias,
+    /// Render on the first Vulkan device whose name contains NAME (e.g.
+    /// `llvmpipe`); by default a real GPU when there is one.
+    #[arg(long, value_name = "NAME")]
+    pub gpu: Option<String>,
+}
+
+impl RenderArgs {
+    pub fn options(&self) -> RenderOptions {
+        RenderOptions {
+            background: self.background,
+            antialias: self.antialias,
+            gpu: match &self.gpu {
+                Some(name) => GpuChoice::Named(name.clone()),
+                None => GpuChoice::Auto,
+            },
+            validation: Validation::from_env(),
+        }
+    }
+}
+
+fn parse_color(s: &str) -> Result<Color, String> {
+    let hex = s.trim().trim_start_matches('#');
+    if hex.len() != 6 {
+        return Err(format!("{s:?}: expected a color as RRGGBB, e.g. 2d3b4f"));
+    }
+    Color::parse(hex).ok_or_else(|| format!("{s:?}: expected a color as RRGGBB, e.g. 2d3b4f"))
+}
+
+fn parse_antialias(s: &str) -> Result<Antialias, String> {
+    match s.trim().to_ascii_lowercase().as_str() {
+        "fringe" => Ok(Antialias::Fringe),
+        "none" | "off" => Ok(Antialias::None),
+        m => match m.strip_prefix("msaa").and_then(|n| n.parse::<u32>().ok()) {
+            Some(n @ (2 | 4 | 8 | 16)) => Ok(Antialias::Msaa(n)),
+            _ => Err(format!(
+                "{s:?}: expected fringe, msaa2, msaa4, msaa8 or none"
+            )),
+        },
+    }
+}
+
+/// Fails when the validation layer reported anything: with
+/// `TOONFACE_VALIDATION` set, a clean run is part of the contract.
+pub fn check_validation(messages: &[String]) -> Result<()> {
+    if messages.is_empty() {
+        return Ok(());
+    }
+    bail!(
+        "the Vulkan validation layer reported {} message(s):\n{}",
+        messages.len(),
+        messages.join("\n")
+    )
 }
 
 fn parse_set(s: &str) -> Result<(Motor, f32), String> {
@@ -156,6 +235,30 @@ pub fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Check { faces } => check(&faces),
+        Command::Render {
+            face,
+            out,
+            pose,
+            render,
+        } => {
+            let face = load_face(face.as_deref())?;
+            let motors = pose.motors(&face)?;
+            let scene = face.pose(&motors, pose.view());
+            let mut renderer = Renderer::new(&render.options())?;
+            let image = renderer.render(&scene)?;
+            let png = image.to_png().context("encoding the PNG")?;
+            std::fs::write(&out, png).with_context(|| format!("writing {}", out.display()))?;
+            log::info!(
+                "wrote {} ({}x{}, {} triangles, on {})",
+                out.display(),
+                image.width,
+                image.height,
+                renderer.mesh().triangles(),
+                renderer.device_name()
+            );
+            check_validation(&renderer.validation_messages())?;
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Pose { face, pose } => {
             let face = load_face(face.as_deref())?;
             let motors = pose.motors(&face)?;

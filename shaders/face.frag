@@ -1,0 +1,9 @@
+#version 450
+// Flat color; the alpha fringe along outlines arrives interpolated per vertex.
+
+layout(location = 0) in vec4 v_color;
+layout(location = 0) out vec4 out_color;
+
+void main() {
+    out_color = v_color;
+}

@@ -1,0 +1,387 @@
+//! Tessellation: a posed [`Scene`] to triangles the GPU can draw, in the
+//! paper's order, each run tagged with how it uses the stencil buffer.
+//!
+//! Filled polygons go through `lyon_tessellation` (nonzero fill, so concave
+//! and self-intersecting polygons fill as designers expect, and collapsed
+//! ones simply yield no triangles). Smooth edges come from a thin alpha
+//! fringe along each outline (the NanoVG technique): a strip one pixel wide
+//! straddling the edge, opaque on the inside and transparent on the outside.
+//! On a CPU driver that costs a few hundred extra triangles instead of the
+//! 6× that 4× MSAA costs. With MSAA the fringes are left out.
+//!
+//! Pure: no GPU, window or I/O. Buffers are reused between frames.
+
+use glam::Vec2;
+use lyon_tessellation::geom::point;
+use lyon_tessellation::path::Path;
+use lyon_tessellation::{
+    BuffersBuilder, FillOptions, FillRule, FillTessellator, FillVertex, FillVertexConstructor,
+    VertexBuffers,
+};
+
+use crate::face::Color;
+use crate::geometry::{PolygonKind, Scene};
+
+/// One vertex: a position in image pixels and a straight-alpha color.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C)]
+pub struct Vertex {
+    pub pos: [f32; 2],
+    pub color: [u8; 4],
+}
+
+/// How a run of triangles uses the stencil buffer (section 3.2's order).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Stencil {
+    /// Holes: drawn, and marked in the stencil buffer.
+    Mark,
+    /// Pupils: drawn only where a hole is marked.
+    InsideHoles,
+    /// The face polygon: drawn everywhere except the marked holes.
+    OutsideHoles,
+    /// Everything else: the stencil is ignored.
+    Ignore,
+}
+
+/// A run of triangles drawn with one stencil mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Draw {
+    pub stencil: Stencil,
+    pub first_index: u32,
+    pub index_count: u32,
+}
+
+/// How edges are smoothed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Edges {
+    /// A one-pixel alpha fringe along every outline.
+    Fringe,
+    /// No fringe (for MSAA, or to see the raw polygons).
+    Hard,
+}
+
+/// Triangles for one frame.
+#[derive(Debug, Default)]
+pub struct Mesh {
+    pub vertices: Vec<Vertex>,
+    pub indices: Vec<u32>,
+    pub draws: Vec<Draw>,
+    tessellator: Tessellator,
+}
+
+#[derive(Default)]
+struct Tessellator {
+    fill: FillTessellator,
+    buffers: VertexBuffers<Vertex, u32>,
+}
+
+impl std::fmt::Debug for Tessellator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Tessellator")
+    }
+}
+
+struct WithColor([u8; 4]);
+
+impl FillVertexConstructor<Vertex> for WithColor {
+    fn new_vertex(&mut self, v: FillVertex) -> Vertex {
+        let p = v.position();
+        Vertex {
+            pos: [p.x, p.y],
+            color: self.0,
+        }
+    }
+}
+
+fn rgba(c: Color) -> [u8; 4] {
+    [c.r, c.g, c.b, c.a]
+}
+
+impl Mesh {
+    /// Rebuilds the mesh for `scene`, reusing this mesh's buffers.
+    pub fn build(&mut self, scene: &Scene, edges: Edges) {
+        self.vertices.clear();
+        self.indices.clear();
+        self.draws.clear();
+        let face_color = scene
+            .polygons
+            .iter()
+            .find(|p| p.kind == PolygonKind::Face)
+            .map(|p| p.color);
+        for p in &scene.polygons {
+            let outline = scene.image(p);
+            let stencil = match p.kind {
+                PolygonKind::Hole => Stencil::Mark,
+                PolygonKind::Pupil => Stencil::InsideHoles,
+                PolygonKind::Face => Stencil::OutsideHoles,
+                _ => Stencil::Ignore,
+            };
+            let start = self.indices.len();
+            self.fill(outline, p.color);
+            // A hole's own edge is covered by the face; the face's fringe
+            // along the hole smooths it instead (below).
+            if edges == Edges::Fringe && p.kind != PolygonKind::Hole {
+                self.fringe(outline, p.color);
+            }
+            self.push_draw(stencil, start);
+        }
+        // The holes' edges are where the stencil cuts the face: hard. A
+        // fringe of face color along each hole, drawn over both, smooths them.
+        if let (Edges::Fringe, Some(color)) = (edges, face_color) {
+            let start = self.indices.len();
+            for p in scene
+                .polygons
+                .iter()
+                .filter(|p| p.kind == PolygonKind::Hole)
+            {
+                self.fringe(scene.image(p), color);
+            }
+            // Just after the face, before anything drawn over it.
+            let at = self
+                .draws
+                .iter()
+                .position(|d| d.stencil == Stencil::OutsideHoles)
+                .map(|i| i + 1)
+                .unwrap_or(self.draws.len());
+            let count = self.indices.len() - start;
+            if count > 0 {
+                self.draws.insert(
+                    at,
+                    Draw {
+                        stencil: Stencil::Ignore,
+                        first_index: start as u32,
+                        index_count: count as u32,
+                    },
+                );
+            }
+        }
+    }
+
+    fn push_draw(&mut self, stencil: Stencil, start: usize) {
+        let count = self.indices.len() - start;
+        if count == 0 {
+            return;
+        }
+        // Consecutive runs with the same mode that are also contiguous in
+        // the index buffer merge into one draw.
+        if let Some(last) = self.draws.last_mut()
+            && last.stencil == stencil
+            && (last.first_index + last.index_count) as usize == start
+        {
+            last.index_count += count as u32;
+            return;
+        }
+        self.draws.push(Draw {
+            stencil,
+            first_index: start as u32,
+            index_count: count as u32,
+        });
+    }
+
+    /// Tessellates one polygon's interior.
+    fn fill(&mut self, outline: &[Vec2], color: Color) {
+        if outline.len() < 3 {
+            return;
+        }
+        let mut builder = Path::builder();
+        builder.begin(point(outline[0].x, outline[0].y));
+        for v in &outline[1..] {
+            builder.line_to(point(v.x, v.y));
+        }
+        builder.end(true);
+        let path = builder.build();
+        let t = &mut self.tessellator;
+        t.buffers.vertices.clear();
+        t.buffers.indices.clear();
+        let options = FillOptions::tolerance(0.1).with_fill_rule(FillRule::NonZero);
+        let result = t.fill.tessellate_path(
+            &path,
+            &options,
+            &mut BuffersBuilder::new(&mut t.buffers, WithColor(rgba(color))),
+        );
+        if result.is_err() {
+            // lyon gives up only on numerically hopeless input (it never
+            // panics); such a polygon is skipped for this frame.
+            log::debug!(
+                "tessellation failed for a polygon of {} vertices",
+                outline.len()
+            );
+            return;
+        }
+        let base = self.vertices.len() as u32;
+        self.vertices.extend_from_slice(&t.buffers.vertices);
+        self.indices
+            .extend(t.buffers.indices.iter().map(|i| base + i));
+    }
+
+    /// A one-pixel strip straddling the outline: full alpha half a pixel
+    /// inside, none half a pixel outside.
+    fn fringe(&mut self, outline: &[Vec2], color: Color) {
+        let n = outline.len();
+        if n < 3 {
+            return;
+        }
+        let (area, perimeter) = area_perimeter(outline);
+        if perimeter <= 0.0 {
+            return;
+        }
+        // A polygon thinner than a pixel covers less than its fringe would
+        // suggest: scale the fringe by its mean width (2·area/perimeter), so a
+        // collapsed polygon (a closed eye) leaves no trace.
+        let coverage = (2.0 * area.abs() / perimeter).min(1.0);
+        if coverage < 1.0 / 255.0 {
+            return;
+        }
+        let inner_alpha = (color.a as f32 * coverage).round() as u8;
+        // Outward is to the left of each edge for clockwise-on-screen
+        // polygons; flip for the other orientation.
+        let side = if area >= 0.0 { 1.0 } else { -1.0 };
+        let base = self.vertices.len() as u32;
+        let mut emitted = 0u32;
+        for i in 0..n {
+            let prev = outline[(i + n - 1) % n];
+            let here = outline[i];
+            let next = outline[(i + 1) % n];
+            let n0 = edge_normal(prev, here, side);
+            let n1 = edge_normal(here, next, side);
+            let miter = (n0 + n1).normalize_or(n1);
+            // Keep the strip one pixel wide at corners, within a miter limit.
+            let scale = 1.0 / miter.dot(n1).max(miter.dot(n0)).max(0.25);
+            let offset = miter * (0.5 * scale);
+            let [r, g, b, _] = rgba(color);
+            self.vertices.push(Vertex {
+                pos: (here - offset).to_array(),
+                color: [r, g, b, inner_alpha],
+            });
+            self.vertices.push(Vertex {
+                pos: (here + offset).to_array(),
+                color: [r, g, b, 0],
+            });
+            emitted += 1;
+        }
+        for i in 0..emitted {
+            let j = (i + 1) % emitted;
+            let (a_in, a_out) = (base + 2 * i, base + 2 * i + 1);
+            let (b_in, b_out) = (base + 2 * j, base + 2 * j + 1);
+            self.indices
+                .extend_from_slice(&[a_in, a_out, b_out, a_in, b_out, b_in]);
+        }
+    }
+
+    /// Number of triangles.
+    pub fn triangles(&self) -> usize {
+        self.indices.len() / 3
+    }
+}
+
+/// Signed area (positive when clockwise on screen, y down) and perimeter.
+fn area_perimeter(outline: &[Vec2]) -> (f32, f32) {
+    let n = outline.len();
+    let mut area = 0.0;
+    let mut perimeter = 0.0;
+    for i in 0..n {
+        let a = outline[i];
+        let b = outline[(i + 1) % n];
+        area += a.perp_dot(b);
+        perimeter += a.distance(b);
+    }
+    (area / 2.0, perimeter)
+}
+
+/// The unit normal of edge a→b on the outward side; zero for a zero edge.
+fn edge_normal(a: Vec2, b: Vec2, side: f32) -> Vec2 {
+    let d = (b - a).normalize_or_zero();
+    // With y down, (d.y, −d.x) points outward for positive (clockwise) area.
+    Vec2::new(d.y, -d.x) * side
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::face::Face;
+    use crate::geometry::View;
+
+    fn square(x: f32, y: f32, s: f32) -> Vec<Vec2> {
+        vec![
+            Vec2::new(x, y),
+            Vec2::new(x + s, y),
+            Vec2::new(x + s, y + s),
+            Vec2::new(x, y + s),
+        ]
+    }
+
+    #[test]
+    fn fringe_points_outward_for_either_orientation() {
+        for outline in [
+            square(10.0, 10.0, 20.0),
+            square(10.0, 10.0, 20.0).into_iter().rev().collect(),
+        ] {
+            let mut m = Mesh::default();
+            m.fringe(&outline, Color::rgb(255, 0, 0));
+            for pair in m.vertices.chunks(2) {
+                let (inner, outer) = (Vec2::from(pair[0].pos), Vec2::from(pair[1].pos));
+                let centre = Vec2::new(20.0, 20.0);
+                assert!(
+                    outer.distance(centre) > inner.distance(centre),
+                    "{inner} {outer}"
+                );
+                assert_eq!(pair[0].color[3], 255);
+                assert_eq!(pair[1].color[3], 0);
+            }
+        }
+    }
+
+    #[test]
+    fn collapsed_polygons_draw_nothing() {
+        let mut m = Mesh::default();
+        let line = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(10.0, 0.0),
+            Vec2::new(20.0, 0.0),
+        ];
+        m.fill(&line, Color::rgb(0, 0, 0));
+        m.fringe(&line, Color::rgb(0, 0, 0));
+        assert_eq!(m.triangles(), 0);
+        let point = vec![Vec2::new(5.0, 5.0); 4];
+        m.fill(&point, Color::rgb(0, 0, 0));
+        m.fringe(&point, Color::rgb(0, 0, 0));
+        assert_eq!(m.triangles(), 0);
+    }
+
+    #[test]
+    fn self_intersecting_and_degenerate_polygons_do_not_panic() {
+        let mut m = Mesh::default();
+        let bowtie = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(10.0, 10.0),
+            Vec2::new(10.0, 0.0),
+            Vec2::new(0.0, 10.0),
+        ];
+        m.fill(&bowtie, Color::rgb(0, 0, 0));
+        assert!(m.triangles() >= 2);
+        let spiky: Vec<Vec2> = (0..50)
+            .map(|i| Vec2::new((i * 37 % 11) as f32, (i * 53 % 7) as f32 * 1e-7))
+            .collect();
+        m.fill(&spiky, Color::rgb(0, 0, 0));
+        m.fringe(&spiky, Color::rgb(0, 0, 0));
+    }
+
+    #[test]
+    fn draws_follow_the_papers_order() {
+        let face = Face::default_face();
+        let scene = face.pose(&face.rest(), View::default());
+        let mut m = Mesh::default();
+        m.build(&scene, Edges::Fringe);
+        let modes: Vec<Stencil> = m.draws.iter().map(|d| d.stencil).collect();
+        assert_eq!(
+            &modes[..3],
+            &[Stencil::Mark, Stencil::InsideHoles, Stencil::OutsideHoles]
+        );
+        assert!(modes[3..].iter().all(|s| *s == Stencil::Ignore));
+        // Every index is in range and every draw covers whole triangles.
+        assert!(m.indices.iter().all(|i| (*i as usize) < m.vertices.len()));
+        assert!(m.draws.iter().all(|d| d.index_count % 3 == 0));
+        let covered: u32 = m.draws.iter().map(|d| d.index_count).sum();
+        assert_eq!(covered as usize, m.indices.len());
+    }
+}

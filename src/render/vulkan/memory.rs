@@ -1,0 +1,238 @@
+//! Buffers and images with their memory from gpu-allocator. Each owner calls
+//! `destroy` (with the device idle or the resource's last use fenced) before
+//! the [`Gpu`] goes; destroying twice is harmless.
+//! See <https://registry.khronos.org/vulkan/specs/1.3/html/vkspec.html#resources>.
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+
+use super::gpu::Gpu;
+use crate::render::RenderError;
+
+fn vk_err(what: &'static str) -> impl Fn(vk::Result) -> RenderError {
+    move |result| RenderError::Vulkan { what, result }
+}
+
+/// A host-visible buffer, mapped for its whole life.
+#[derive(Debug, Default)]
+pub struct HostBuffer {
+    pub buffer: vk::Buffer,
+    allocation: Option<Allocation>,
+    pub capacity: u64,
+    usage: vk::BufferUsageFlags,
+}
+
+impl HostBuffer {
+    pub fn new(
+        gpu: &Gpu,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+        location: MemoryLocation,
+        name: &str,
+    ) -> Result<HostBuffer, RenderError> {
+        let info = vk::BufferCreateInfo::default()
+            .size(size.max(16))
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        // SAFETY: a valid create info on a live device.
+        let buffer = unsafe { gpu.device.create_buffer(&info, None) }
+            .map_err(vk_err("creating a buffer"))?;
+        // SAFETY: the buffer was just created on this device.
+        let requirements = unsafe { gpu.device.get_buffer_memory_requirements(buffer) };
+        let allocation = gpu
+            .allocator
+            .lock()
+            .map_err(|_| RenderError::Poisoned)?
+            .allocate(&AllocationCreateDesc {
+                name,
+                requirements,
+                location,
+                linear: true,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            });
+        let allocation = match allocation {
+            Ok(a) => a,
+            Err(e) => {
+                // SAFETY: the buffer is unbound and unused.
+                unsafe { gpu.device.destroy_buffer(buffer, None) };
+                return Err(RenderError::Allocation(e));
+            }
+        };
+        // SAFETY: binding fresh memory of the required size and alignment to
+        // a fresh buffer; the allocation outlives the buffer (freed after it).
+        unsafe {
+            gpu.device
+                .bind_buffer_memory(buffer, allocation.memory(), allocation.offset())
+        }
+        .map_err(vk_err("binding buffer memory"))?;
+        Ok(HostBuffer {
+            buffer,
+            allocation: Some(allocation),
+            capacity: size.max(16),
+            usage,
+        })
+    }
+
+    /// Makes room for `size` bytes, replacing the buffer if it is too small.
+    /// The caller guarantees the GPU no longer reads the old one.
+    pub fn reserve(&mut self, gpu: &Gpu, size: u64, name: &str) -> Result<(), RenderError> {
+        if size <= self.capacity && self.allocation.is_some() {
+            return Ok(());
+        }
+        let usage = self.usage;
+        self.destroy(gpu);
+        *self = HostBuffer::new(
+            gpu,
+            size.next_power_of_two(),
+            usage,
+            MemoryLocation::CpuToGpu,
+            name,
+        )?;
+        Ok(())
+    }
+
+    /// The mapped bytes.
+    pub fn bytes_mut(&mut self) -> Result<&mut [u8], RenderError> {
+        self.allocation
+            .as_mut()
+            .and_then(|a| a.mapped_slice_mut())
+            .ok_or(RenderError::NotMapped)
+    }
+
+    pub fn bytes(&self) -> Result<&[u8], RenderError> {
+        self.allocation
+            .as_ref()
+            .and_then(|a| a.mapped_slice())
+            .ok_or(RenderError::NotMapped)
+    }
+
+    pub fn destroy(&mut self, gpu: &Gpu) {
+        if let Some(a) = self.allocation.take() {
+            // SAFETY: the owner guarantees the GPU is done with the buffer.
+            unsafe { gpu.device.destroy_buffer(self.buffer, None) };
+            if let Ok(mut alloc) = gpu.allocator.lock() {
+                let _ = alloc.free(a);
+            }
+        }
+        self.buffer = vk::Buffer::null();
+    }
+}
+
+/// An image used as a render attachment, with its view.
+#[derive(Debug, Default)]
+pub struct Attachment {
+    pub image: vk::Image,
+    pub view: vk::ImageView,
+    allocation: Option<Allocation>,
+}
+
+impl Attachment {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        gpu: &Gpu,
+        extent: vk::Extent2D,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+        samples: vk::SampleCountFlags,
+        name: &str,
+    ) -> Result<Attachment, RenderError> {
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(format)
+            .extent(vk::Extent3D {
+                width: extent.width,
+                height: extent.height,
+                depth: 1,
+            })
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(samples)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: a valid create info on a live device.
+        let image =
+            unsafe { gpu.device.create_image(&info, None) }.map_err(vk_err("creating an image"))?;
+        // SAFETY: the image was just created on this device.
+        let requirements = unsafe { gpu.device.get_image_memory_requirements(image) };
+        let allocation = gpu
+            .allocator
+            .lock()
+            .map_err(|_| RenderError::Poisoned)?
+            .allocate(&AllocationCreateDesc {
+                name,
+                requirements,
+                location: MemoryLocation::GpuOnly,
+                linear: false,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            });
+        let allocation = match allocation {
+            Ok(a) => a,
+            Err(e) => {
+                // SAFETY: the image is unbound and unused.
+                unsafe { gpu.device.destroy_image(image, None) };
+                return Err(RenderError::Allocation(e));
+            }
+        };
+        // SAFETY: fresh memory of the required size bound to a fresh image.
+        unsafe {
+            gpu.device
+                .bind_image_memory(image, allocation.memory(), allocation.offset())
+        }
+        .map_err(vk_err("binding image memory"))?;
+        let view = image_view(gpu, image, format, aspect)?;
+        Ok(Attachment {
+            image,
+            view,
+            allocation: Some(allocation),
+        })
+    }
+
+    pub fn destroy(&mut self, gpu: &Gpu) {
+        if let Some(a) = self.allocation.take() {
+            // SAFETY: the owner guarantees the GPU is done with the image;
+            // the view goes before the image, the memory after.
+            unsafe {
+                gpu.device.destroy_image_view(self.view, None);
+                gpu.device.destroy_image(self.image, None);
+            }
+            if let Ok(mut alloc) = gpu.allocator.lock() {
+                let _ = alloc.free(a);
+            }
+        }
+    }
+}
+
+/// A 2D view of a whole image.
+pub fn image_view(
+    gpu: &Gpu,
+    image: vk::Image,
+    format: vk::Format,
+    aspect: vk::ImageAspectFlags,
+) -> Result<vk::ImageView, RenderError> {
+    let info = vk::ImageViewCreateInfo::default()
+        .image(image)
+        .view_type(vk::ImageViewType::TYPE_2D)
+        .format(format)
+        .subresource_range(vk::ImageSubresourceRange {
+            aspect_mask: aspect,
+            base_mip_level: 0,
+            level_count: 1,
+            base_array_layer: 0,
+            layer_count: 1,
+        });
+    // SAFETY: the image is live and the view matches its format.
+    unsafe { gpu.device.create_image_view(&info, None) }.map_err(vk_err("creating an image view"))
+}
+
+/// The aspects of a stencil format (combined formats also have depth).
+pub fn stencil_aspects(format: vk::Format) -> vk::ImageAspectFlags {
+    if format == vk::Format::S8_UINT {
+        vk::ImageAspectFlags::STENCIL
+    } else {
+        vk::ImageAspectFlags::STENCIL | vk::ImageAspectFlags::DEPTH
+    }
+}

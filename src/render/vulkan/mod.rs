@@ -1,0 +1,20 @@
+//! Raw Vulkan through `ash`: the only module where `unsafe` is allowed.
+//! Every unsafe block carries a `// SAFETY:` line saying why it holds.
+//!
+//! One file per concept: [`gpu`] (instance, validation, device, allocator),
+//! [`memory`] (buffers, images), [`pipeline`] (render pass, stencil
+//! pipelines, shaders), [`frame`] (command buffer, fence, mesh buffers),
+//! [`offscreen`] (headless rendering and readback), [`swapchain`] (a
+//! window's surface and swapchain).
+//!
+//! Destruction order: every owner destroys its objects in reverse creation
+//! order after waiting for the device, and holds the [`gpu::Gpu`] last so
+//! the allocator, device and instance go after everything made from them.
+#![allow(unsafe_code)]
+
+pub mod frame;
+pub mod gpu;
+pub mod memory;
+pub mod offscreen;
+pub mod pipeline;
+pub mod swapchain;

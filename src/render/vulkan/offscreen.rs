@@ -1,0 +1,324 @@
+//! Headless rendering: draw a scene into an image and read it back.
+//!
+//! Owns, in creation order: the [`Gpu`], the pipelines, a frame, and a
+//! target sized to the last scene (color image, optional MSAA image,
+//! stencil image, framebuffer, readback buffer). `Drop` waits for the device
+//! and destroys them in reverse.
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use super::frame::Frame;
+use super::gpu::Gpu;
+use super::memory::{Attachment, HostBuffer, stencil_aspects};
+use super::pipeline::Pipelines;
+use crate::geometry::Scene;
+use crate::mesh::{Edges, Mesh};
+use crate::render::{Antialias, Image, RenderError, RenderOptions};
+
+const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+
+fn vk_err(what: &'static str) -> impl Fn(vk::Result) -> RenderError {
+    move |result| RenderError::Vulkan { what, result }
+}
+
+#[derive(Debug)]
+struct Target {
+    extent: vk::Extent2D,
+    color: Attachment,
+    msaa: Option<Attachment>,
+    stencil: Attachment,
+    framebuffer: vk::Framebuffer,
+    readback: HostBuffer,
+}
+
+impl Target {
+    fn new(gpu: &Gpu, pipelines: &Pipelines, extent: vk::Extent2D) -> Result<Target, RenderError> {
+        let mut t = Target {
+            extent,
+            color: Attachment::default(),
+            msaa: None,
+            stencil: Attachment::default(),
+            framebuffer: vk::Framebuffer::null(),
+            readback: HostBuffer::default(),
+        };
+        if let Err(e) = t.init(gpu, pipelines) {
+            t.destroy(gpu);
+            return Err(e);
+        }
+        Ok(t)
+    }
+
+    fn init(&mut self, gpu: &Gpu, pipelines: &Pipelines) -> Result<(), RenderError> {
+        let samples = pipelines.samples;
+        let msaa = samples != vk::SampleCountFlags::TYPE_1;
+        self.color = Attachment::new(
+            gpu,
+            self.extent,
+            COLOR_FORMAT,
+            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+            vk::ImageAspectFlags::COLOR,
+            vk::SampleCountFlags::TYPE_1,
+            "color",
+        )?;
+        if msaa {
+            self.msaa = Some(Attachment::new(
+                gpu,
+                self.extent,
+                COLOR_FORMAT,
+                vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+                vk::ImageAspectFlags::COLOR,
+                samples,
+                "color msaa",
+            )?);
+        }
+        self.stencil = Attachment::new(
+            gpu,
+            self.extent,
+            gpu.stencil_format,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+                | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+            stencil_aspects(gpu.stencil_format),
+            samples,
+            "stencil",
+        )?;
+        let views = match &self.msaa {
+            Some(m) => vec![m.view, self.stencil.view, self.color.view],
+            None => vec![self.color.view, self.stencil.view],
+        };
+        let info = vk::FramebufferCreateInfo::default()
+            .render_pass(pipelines.render_pass)
+            .attachments(&views)
+            .width(self.extent.width)
+            .height(self.extent.height)
+            .layers(1);
+        // SAFETY: the views match the render pass's attachments.
+        self.framebuffer = unsafe { gpu.device.create_framebuffer(&info, None) }
+            .map_err(vk_err("creating a framebuffer"))?;
+        let bytes = self.extent.width as u64 * self.extent.height as u64 * 4;
+        self.readback = HostBuffer::new(
+            gpu,
+            bytes,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+            "readback",
+        )?;
+        Ok(())
+    }
+
+    fn destroy(&mut self, gpu: &Gpu) {
+        self.readback.destroy(gpu);
+        // SAFETY: the GPU is done with the framebuffer (owner waited).
+        unsafe { gpu.device.destroy_framebuffer(self.framebuffer, None) };
+        self.framebuffer = vk::Framebuffer::null();
+        self.stencil.destroy(gpu);
+        if let Some(m) = &mut self.msaa {
+            m.destroy(gpu);
+        }
+        self.color.destroy(gpu);
+    }
+}
+
+/// Renders scenes to images, headless.
+#[derive(Debug)]
+pub struct Renderer {
+    pipelines: Pipelines,
+    frame: Frame,
+    target: Option<Target>,
+    mesh: Mesh,
+    options: RenderOptions,
+    // Last: dropped after everything above has been destroyed in Drop.
+    gpu: Gpu,
+}
+
+impl Renderer {
+    pub fn new(options: &RenderOptions) -> Result<Renderer, RenderError> {
+        let gpu = Gpu::new(&options.gpu, options.validation, None)?;
+        let samples = match options.antialias {
+            Antialias::Msaa(n) => sample_count(&gpu, n)?,
+            _ => vk::SampleCountFlags::TYPE_1,
+        };
+        let mut pipelines = Pipelines::new(
+            &gpu,
+            COLOR_FORMAT,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            samples,
+        )?;
+        let frame = match Frame::new(&gpu) {
+            Ok(f) => f,
+            Err(e) => {
+                pipelines.destroy(&gpu);
+                return Err(e);
+            }
+        };
+        Ok(Renderer {
+            pipelines,
+            frame,
+            target: None,
+            mesh: Mesh::default(),
+            options: options.clone(),
+            gpu,
+        })
+    }
+
+    pub fn device_name(&self) -> &str {
+        &self.gpu.device_name
+    }
+
+    /// What the validation layer has reported (empty when it is off).
+    pub fn validation_messages(&self) -> Vec<String> {
+        self.gpu.validation_messages()
+    }
+
+    /// The mesh of the last frame (for statistics).
+    pub fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+
+    /// Tessellates `scene` into this renderer's mesh; [`Renderer::draw`]
+    /// draws it. Split so benchmarks can time the two halves.
+    pub fn tessellate(&mut self, scene: &Scene) {
+        let edges = match self.options.antialias {
+            Antialias::Fringe => Edges::Fringe,
+            Antialias::Msaa(_) | Antialias::None => Edges::Hard,
+        };
+        self.mesh.build(scene, edges);
+    }
+
+    /// Draws `scene` and returns the image.
+    pub fn render(&mut self, scene: &Scene) -> Result<Image, RenderError> {
+        self.tessellate(scene);
+        self.draw(scene.projection.width, scene.projection.height, true)?;
+        self.read()
+    }
+
+    /// Draws the last tessellated mesh into a `width × height` image and
+    /// waits for the GPU; with `readback`, also copies it to host memory.
+    pub fn draw(&mut self, width: u32, height: u32, readback: bool) -> Result<(), RenderError> {
+        let extent = vk::Extent2D {
+            width: width.max(1),
+            height: height.max(1),
+        };
+        self.frame.wait(&self.gpu)?;
+        if self.target.as_ref().is_none_or(|t| t.extent != extent) {
+            if let Some(mut old) = self.target.take() {
+                old.destroy(&self.gpu);
+            }
+            self.target = Some(Target::new(&self.gpu, &self.pipelines, extent)?);
+        }
+        let Some(target) = &self.target else {
+            return Err(RenderError::NotMapped);
+        };
+        self.frame.upload(&self.gpu, &self.mesh)?;
+        self.frame.begin(&self.gpu)?;
+        let bg = self.options.background;
+        let clear = [bg.r, bg.g, bg.b, bg.a].map(|c| c as f32 / 255.0);
+        self.frame.record_pass(
+            &self.gpu,
+            &self.pipelines,
+            target.framebuffer,
+            extent,
+            clear,
+            &self.mesh,
+        );
+        if readback {
+            let region = vk::BufferImageCopy {
+                buffer_offset: 0,
+                buffer_row_length: 0,
+                buffer_image_height: 0,
+                image_subresource: vk::ImageSubresourceLayers {
+                    aspect_mask: vk::ImageAspectFlags::COLOR,
+                    mip_level: 0,
+                    base_array_layer: 0,
+                    layer_count: 1,
+                },
+                image_offset: vk::Offset3D::default(),
+                image_extent: vk::Extent3D {
+                    width: extent.width,
+                    height: extent.height,
+                    depth: 1,
+                },
+            };
+            // The copy's writes must be visible to the host after the fence.
+            let to_host = vk::BufferMemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                .dst_access_mask(vk::AccessFlags::HOST_READ)
+                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .buffer(target.readback.buffer)
+                .offset(0)
+                .size(vk::WHOLE_SIZE);
+            // SAFETY: recording into our command buffer; the color image is
+            // in TRANSFER_SRC_OPTIMAL (the render pass's final layout) and the
+            // buffer is large enough for the whole image.
+            unsafe {
+                self.gpu.device.cmd_copy_image_to_buffer(
+                    self.frame.cmd,
+                    target.color.image,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    target.readback.buffer,
+                    &[region],
+                );
+                self.gpu.device.cmd_pipeline_barrier(
+                    self.frame.cmd,
+                    vk::PipelineStageFlags::TRANSFER,
+                    vk::PipelineStageFlags::HOST,
+                    vk::DependencyFlags::empty(),
+                    &[],
+                    &[to_host],
+                    &[],
+                );
+            }
+        }
+        self.frame.submit(&self.gpu, None, None)?;
+        self.frame.wait(&self.gpu)
+    }
+
+    /// The pixels of the last frame drawn with readback.
+    pub fn read(&self) -> Result<Image, RenderError> {
+        let target = self.target.as_ref().ok_or(RenderError::NotMapped)?;
+        let (w, h) = (target.extent.width, target.extent.height);
+        let bytes = target.readback.bytes()?;
+        let len = w as usize * h as usize * 4;
+        Ok(Image {
+            width: w,
+            height: h,
+            rgba: bytes.get(..len).ok_or(RenderError::NotMapped)?.to_vec(),
+        })
+    }
+}
+
+/// The sample count for `n`× MSAA, if the device offers it.
+pub(crate) fn sample_count(gpu: &Gpu, n: u32) -> Result<vk::SampleCountFlags, RenderError> {
+    let flags = match n {
+        1 => vk::SampleCountFlags::TYPE_1,
+        2 => vk::SampleCountFlags::TYPE_2,
+        4 => vk::SampleCountFlags::TYPE_4,
+        8 => vk::SampleCountFlags::TYPE_8,
+        16 => vk::SampleCountFlags::TYPE_16,
+        _ => {
+            return Err(RenderError::Unsupported(format!(
+                "{n}x MSAA: use 1, 2, 4, 8 or 16"
+            )));
+        }
+    };
+    if !gpu.max_samples.contains(flags) {
+        return Err(RenderError::Unsupported(format!(
+            "{n}x MSAA is not offered by {} (it offers {:?})",
+            gpu.device_name, gpu.max_samples
+        )));
+    }
+    Ok(flags)
+}
+
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        self.gpu.wait_idle();
+        if let Some(mut t) = self.target.take() {
+            t.destroy(&self.gpu);
+        }
+        self.frame.destroy(&self.gpu);
+        self.pipelines.destroy(&self.gpu);
+        // The Gpu (allocator, device, instance) drops after this.
+    }
+}
