@@ -26,6 +26,7 @@ pub mod face;
 pub mod geometry;
 pub mod mesh;
 pub mod render;
+pub mod window;
 
 pub use face::{Face, Motor};
 pub use geometry::{MotorState, Scene, View};

@@ -11,6 +11,7 @@ use serde::Serialize;
 use crate::face::{Color, Face, Motor, PupilShape, Unit, tfo};
 use crate::geometry::{MotorState, PolygonKind, Scene, View};
 use crate::render::{Antialias, GpuChoice, RenderOptions, Renderer, Validation};
+use crate::window::{FrameSource, WindowOptions};
 
 #[derive(Debug, Parser)]
 #[command(
@@ -46,6 +47,19 @@ enum Command {
         pose: PoseArgs,
         #[command(flatten)]
         render: RenderArgs,
+    },
+    /// Show a face in a window (or fullscreen), posed by --set. Quit with
+    /// Ctrl+Shift+Q (Escape too when not fullscreen), SIGINT or SIGTERM.
+    Show {
+        /// A face file; the embedded default face when left out.
+        #[arg(value_name = "FACE")]
+        face: Option<String>,
+        #[command(flatten)]
+        pose: PoseArgs,
+        #[command(flatten)]
+        render: RenderArgs,
+        #[command(flatten)]
+        window: WindowArgs,
     },
     /// Print, as JSON, the motors and every polygon in drawing order, in
     /// face units and projected into the image.
@@ -128,6 +142,59 @@ impl RenderArgs {
             },
             validation: Validation::from_env(),
         }
+    }
+}
+
+/// Arguments for the animator's window.
+#[derive(Debug, Args)]
+pub struct WindowArgs {
+    /// Borderless fullscreen on the primary monitor, cursor hidden; Escape
+    /// does not quit (Ctrl+Shift+Q or a signal does).
+    #[arg(long)]
+    pub fullscreen: bool,
+    /// `on`: wait for the display (FIFO); `off`: the fastest present mode.
+    #[arg(long, value_name = "on|off", default_value = "on", value_parser = parse_on_off)]
+    pub vsync: bool,
+    /// Close after this many frames (for tests and benchmarks).
+    #[arg(long, value_name = "N")]
+    pub frames: Option<u64>,
+}
+
+impl WindowArgs {
+    pub fn options(&self, title: &str, size: (u32, u32)) -> WindowOptions {
+        WindowOptions {
+            title: title.to_string(),
+            size,
+            fullscreen: self.fullscreen,
+            vsync: self.vsync,
+            frames: self.frames,
+        }
+    }
+}
+
+fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s.trim().to_ascii_lowercase().as_str() {
+        "on" | "yes" | "true" | "1" => Ok(true),
+        "off" | "no" | "false" | "0" => Ok(false),
+        _ => Err(format!("{s:?}: expected on or off")),
+    }
+}
+
+/// A face held in one pose, for `show`.
+struct Still<'a> {
+    face: &'a Face,
+    motors: MotorState,
+    scale: f32,
+}
+
+impl FrameSource for Still<'_> {
+    fn pose(&mut self, width: u32, height: u32, scene: &mut Scene) {
+        let view = View {
+            width,
+            height,
+            scale: self.scale,
+        };
+        self.face.pose_into(&self.motors, view, scene);
     }
 }
 
@@ -257,6 +324,24 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 renderer.device_name()
             );
             check_validation(&renderer.validation_messages())?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Show {
+            face,
+            pose,
+            render,
+            window,
+        } => {
+            let face = load_face(face.as_deref())?;
+            let motors = pose.motors(&face)?;
+            let mut still = Still {
+                face: &face,
+                motors,
+                scale: pose.scale,
+            };
+            let title = format!("toonface: {}", face.name());
+            let stats = crate::window::run(&window.options(&title, pose.size), &render.options(), &mut still)?;
+            println!("presented {} frames in {:.2} s ({:.1} fps)", stats.frames, stats.seconds, stats.fps());
             Ok(ExitCode::SUCCESS)
         }
         Command::Pose { face, pose } => {

@@ -6,7 +6,9 @@ pub mod vulkan;
 
 use crate::face::Color;
 
+pub use vulkan::gpu::WindowHandles;
 pub use vulkan::offscreen::Renderer;
+pub use vulkan::swapchain::{Presented, WindowRenderer};
 
 /// How edges are smoothed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

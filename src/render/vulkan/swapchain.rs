@@ -1,1 +1,465 @@
-//! placeholder
+//! Drawing into a window: the surface's swapchain, recreated whenever it is
+//! out of date, suboptimal or resized, and skipped while the window has no
+//! area (minimised). Two frames in flight.
+//!
+//! Owns, in creation order: the [`Gpu`] (with the surface), the frames
+//! (command buffer, fence, mesh buffers, then an "acquired" semaphore), the
+//! swapchain (images, views, a stencil and optional MSAA image,
+//! framebuffers, one "rendered" semaphore per image), and the pipelines
+//! (made for the swapchain's format). `Drop` waits for the device and
+//! destroys them in reverse.
+//! See <https://registry.khronos.org/vulkan/specs/1.3/html/vkspec.html#_wsi_swapchain>.
+
+use ash::vk;
+
+use super::frame::Frame;
+use super::gpu::{Gpu, WindowHandles};
+use super::memory::{Attachment, image_view, stencil_aspects};
+use super::offscreen::sample_count;
+use super::pipeline::Pipelines;
+use crate::geometry::Scene;
+use crate::mesh::{Edges, Mesh};
+use crate::render::{Antialias, RenderError, RenderOptions};
+
+fn vk_err(what: &'static str) -> impl Fn(vk::Result) -> RenderError {
+    move |result| RenderError::Vulkan { what, result }
+}
+
+/// What a call to [`WindowRenderer::draw`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Presented {
+    /// A frame reached the screen.
+    Frame,
+    /// Nothing to draw into (minimised, or the swapchain was just found out
+    /// of date and will be recreated on the next call).
+    Skipped,
+}
+
+#[derive(Debug)]
+struct Swapchain {
+    handle: vk::SwapchainKHR,
+    format: vk::Format,
+    extent: vk::Extent2D,
+    images: Vec<vk::Image>,
+    views: Vec<vk::ImageView>,
+    stencil: Attachment,
+    msaa: Option<Attachment>,
+    framebuffers: Vec<vk::Framebuffer>,
+    rendered: Vec<vk::Semaphore>,
+}
+
+impl Swapchain {
+    fn destroy(&mut self, gpu: &Gpu, loader: &ash::khr::swapchain::Device) {
+        // SAFETY: the owner waited for the device; these objects are unused.
+        unsafe {
+            for s in self.rendered.drain(..) {
+                gpu.device.destroy_semaphore(s, None);
+            }
+            for f in self.framebuffers.drain(..) {
+                gpu.device.destroy_framebuffer(f, None);
+            }
+        }
+        if let Some(m) = &mut self.msaa {
+            m.destroy(gpu);
+        }
+        self.stencil.destroy(gpu);
+        // SAFETY: as above; the images belong to the swapchain.
+        unsafe {
+            for v in self.views.drain(..) {
+                gpu.device.destroy_image_view(v, None);
+            }
+            loader.destroy_swapchain(self.handle, None);
+        }
+        self.handle = vk::SwapchainKHR::null();
+    }
+}
+
+#[derive(Debug)]
+struct Slot {
+    frame: Frame,
+    acquired: vk::Semaphore,
+}
+
+/// Renders scenes into a window.
+pub struct WindowRenderer {
+    frames: Vec<Slot>,
+    pipelines: Option<Pipelines>,
+    swapchain: Option<Swapchain>,
+    loader: ash::khr::swapchain::Device,
+    current: usize,
+    mesh: Mesh,
+    options: RenderOptions,
+    vsync: bool,
+    size: (u32, u32),
+    stale: bool,
+    samples: vk::SampleCountFlags,
+    // Last: dropped after everything above has been destroyed in Drop.
+    gpu: Gpu,
+}
+
+impl std::fmt::Debug for WindowRenderer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("WindowRenderer")
+            .field("gpu", &self.gpu)
+            .field("size", &self.size)
+            .field("vsync", &self.vsync)
+            .finish()
+    }
+}
+
+impl WindowRenderer {
+    /// `size` is the window's inner size in pixels; `vsync` false asks for
+    /// the fastest present mode there is (mailbox, else immediate).
+    pub fn new(
+        handles: WindowHandles,
+        size: (u32, u32),
+        options: &RenderOptions,
+        vsync: bool,
+    ) -> Result<WindowRenderer, RenderError> {
+        let gpu = Gpu::new(&options.gpu, options.validation, Some(handles))?;
+        let samples = match options.antialias {
+            Antialias::Msaa(n) => sample_count(&gpu, n)?,
+            _ => vk::SampleCountFlags::TYPE_1,
+        };
+        let loader = ash::khr::swapchain::Device::new(&gpu.instance, &gpu.device);
+        let mut r = WindowRenderer {
+            frames: Vec::new(),
+            pipelines: None,
+            swapchain: None,
+            loader,
+            current: 0,
+            mesh: Mesh::default(),
+            options: options.clone(),
+            vsync,
+            size,
+            stale: true,
+            samples,
+            gpu,
+        };
+        for _ in 0..2 {
+            let frame = Frame::new(&r.gpu)?;
+            let info = vk::SemaphoreCreateInfo::default();
+            // SAFETY: valid create info on a live device.
+            let acquired = match unsafe { r.gpu.device.create_semaphore(&info, None) } {
+                Ok(s) => s,
+                Err(result) => {
+                    let mut frame = frame;
+                    frame.destroy(&r.gpu);
+                    return Err(RenderError::Vulkan {
+                        what: "creating a semaphore",
+                        result,
+                    });
+                }
+            };
+            r.frames.push(Slot { frame, acquired });
+        }
+        Ok(r)
+    }
+
+    pub fn device_name(&self) -> &str {
+        &self.gpu.device_name
+    }
+
+    pub fn validation_messages(&self) -> Vec<String> {
+        self.gpu.validation_messages()
+    }
+
+    pub fn present_mode_is_vsync(&self) -> bool {
+        self.vsync
+    }
+
+    /// The window changed size; the swapchain follows on the next draw.
+    pub fn resize(&mut self, width: u32, height: u32) {
+        if (width, height) != self.size {
+            self.size = (width, height);
+            self.stale = true;
+        }
+    }
+
+    /// Draws one frame. `pose` fills `scene` for the image size it is given
+    /// (the swapchain's, which can differ from the window's for a moment).
+    pub fn draw(
+        &mut self,
+        pose: &mut dyn FnMut(u32, u32, &mut Scene),
+        scene: &mut Scene,
+    ) -> Result<Presented, RenderError> {
+        if self.size.0 == 0 || self.size.1 == 0 {
+            return Ok(Presented::Skipped);
+        }
+        if self.stale || self.swapchain.is_none() {
+            self.recreate()?;
+        }
+        let (Some(sc), Some(pipelines)) = (&self.swapchain, &self.pipelines) else {
+            return Ok(Presented::Skipped);
+        };
+        let slot = &mut self.frames[self.current];
+        slot.frame.wait(&self.gpu)?;
+        // SAFETY: the swapchain is live and the semaphore unsignalled (its
+        // last use was waited on by the frame whose fence we just waited).
+        let acquired = unsafe {
+            self.loader
+                .acquire_next_image(sc.handle, u64::MAX, slot.acquired, vk::Fence::null())
+        };
+        let index = match acquired {
+            Ok((index, suboptimal)) => {
+                if suboptimal {
+                    self.stale = true;
+                }
+                index as usize
+            }
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => {
+                self.stale = true;
+                return Ok(Presented::Skipped);
+            }
+            Err(result) => {
+                return Err(RenderError::Vulkan {
+                    what: "acquiring a swapchain image",
+                    result,
+                });
+            }
+        };
+        pose(sc.extent.width, sc.extent.height, scene);
+        let edges = match self.options.antialias {
+            Antialias::Fringe => Edges::Fringe,
+            _ => Edges::Hard,
+        };
+        self.mesh.build(scene, edges);
+        slot.frame.upload(&self.gpu, &self.mesh)?;
+        slot.frame.begin(&self.gpu)?;
+        let bg = self.options.background;
+        let clear = [bg.r, bg.g, bg.b, 255].map(|c| c as f32 / 255.0);
+        slot.frame
+            .record_pass(&self.gpu, pipelines, sc.framebuffers[index], sc.extent, clear, &self.mesh);
+        let rendered = sc.rendered[index];
+        slot.frame.submit(
+            &self.gpu,
+            Some((slot.acquired, vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)),
+            Some(rendered),
+        )?;
+        let waits = [rendered];
+        let swapchains = [sc.handle];
+        let indices = [index as u32];
+        let present = vk::PresentInfoKHR::default()
+            .wait_semaphores(&waits)
+            .swapchains(&swapchains)
+            .image_indices(&indices);
+        // SAFETY: the image was acquired and its rendering is submitted to
+        // signal `rendered`, which presentation waits on.
+        let result = unsafe { self.loader.queue_present(self.gpu.queue, &present) };
+        self.current = (self.current + 1) % self.frames.len();
+        match result {
+            Ok(false) => Ok(Presented::Frame),
+            Ok(true) | Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => {
+                self.stale = true;
+                Ok(Presented::Frame)
+            }
+            Err(result) => Err(RenderError::Vulkan {
+                what: "presenting",
+                result,
+            }),
+        }
+    }
+
+    /// Builds the swapchain for the current window size, replacing any old
+    /// one.
+    fn recreate(&mut self) -> Result<(), RenderError> {
+        self.gpu.wait_idle();
+        let Some((surface_loader, surface)) = &self.gpu.surface else {
+            return Err(RenderError::Unsupported("no window surface".into()));
+        };
+        let physical = self.gpu.physical;
+        // SAFETY: plain queries on the live surface and device.
+        let (caps, formats, modes) = unsafe {
+            (
+                surface_loader
+                    .get_physical_device_surface_capabilities(physical, *surface)
+                    .map_err(vk_err("reading surface capabilities"))?,
+                surface_loader
+                    .get_physical_device_surface_formats(physical, *surface)
+                    .map_err(vk_err("reading surface formats"))?,
+                surface_loader
+                    .get_physical_device_surface_present_modes(physical, *surface)
+                    .map_err(vk_err("reading present modes"))?,
+            )
+        };
+        let extent = if caps.current_extent.width != u32::MAX {
+            caps.current_extent
+        } else {
+            vk::Extent2D {
+                width: self.size.0.clamp(caps.min_image_extent.width, caps.max_image_extent.width),
+                height: self.size.1.clamp(caps.min_image_extent.height, caps.max_image_extent.height),
+            }
+        };
+        if extent.width == 0 || extent.height == 0 {
+            // Minimised: keep the old swapchain (if any) until we have area.
+            return Ok(());
+        }
+        // UNORM, so blending happens on the sRGB values as in the headless
+        // renderer and the CPU reference.
+        let format = formats
+            .iter()
+            .find(|f| {
+                matches!(f.format, vk::Format::B8G8R8A8_UNORM | vk::Format::R8G8B8A8_UNORM)
+                    && f.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR
+            })
+            .or(formats.first())
+            .copied()
+            .ok_or_else(|| RenderError::Unsupported("the surface offers no formats".into()))?;
+        let mode = if self.vsync {
+            vk::PresentModeKHR::FIFO
+        } else {
+            [vk::PresentModeKHR::MAILBOX, vk::PresentModeKHR::IMMEDIATE]
+                .into_iter()
+                .find(|m| modes.contains(m))
+                .unwrap_or(vk::PresentModeKHR::FIFO)
+        };
+        let mut count = caps.min_image_count + 1;
+        if caps.max_image_count > 0 {
+            count = count.min(caps.max_image_count);
+        }
+        let alpha = [
+            vk::CompositeAlphaFlagsKHR::OPAQUE,
+            vk::CompositeAlphaFlagsKHR::INHERIT,
+            vk::CompositeAlphaFlagsKHR::PRE_MULTIPLIED,
+            vk::CompositeAlphaFlagsKHR::POST_MULTIPLIED,
+        ]
+        .into_iter()
+        .find(|a| caps.supported_composite_alpha.contains(*a))
+        .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE);
+        let old = self.swapchain.as_ref().map(|s| s.handle).unwrap_or_default();
+        let info = vk::SwapchainCreateInfoKHR::default()
+            .surface(*surface)
+            .min_image_count(count)
+            .image_format(format.format)
+            .image_color_space(format.color_space)
+            .image_extent(extent)
+            .image_array_layers(1)
+            .image_usage(vk::ImageUsageFlags::COLOR_ATTACHMENT)
+            .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .pre_transform(caps.current_transform)
+            .composite_alpha(alpha)
+            .present_mode(mode)
+            .clipped(true)
+            .old_swapchain(old);
+        // SAFETY: the surface is live; the old swapchain (if any) is retired
+        // by this call and destroyed below after the device is idle.
+        let handle = unsafe { self.loader.create_swapchain(&info, None) }.map_err(vk_err("creating the swapchain"))?;
+        if let Some(mut old) = self.swapchain.take() {
+            old.destroy(&self.gpu, &self.loader);
+        }
+        if self.pipelines.as_ref().is_some_and(|p| p.color_format != format.format) {
+            if let Some(mut p) = self.pipelines.take() {
+                p.destroy(&self.gpu);
+            }
+        }
+        if self.pipelines.is_none() {
+            self.pipelines = Some(Pipelines::new(
+                &self.gpu,
+                format.format,
+                vk::ImageLayout::PRESENT_SRC_KHR,
+                self.samples,
+            )?);
+        }
+        let mut sc = Swapchain {
+            handle,
+            format: format.format,
+            extent,
+            images: Vec::new(),
+            views: Vec::new(),
+            stencil: Attachment::default(),
+            msaa: None,
+            framebuffers: Vec::new(),
+            rendered: Vec::new(),
+        };
+        let built = self.fill(&mut sc);
+        if let Err(e) = built {
+            sc.destroy(&self.gpu, &self.loader);
+            return Err(e);
+        }
+        log::info!(
+            "swapchain {}x{} {:?} {:?}, {} images",
+            extent.width,
+            extent.height,
+            format.format,
+            mode,
+            sc.images.len()
+        );
+        self.swapchain = Some(sc);
+        self.stale = false;
+        Ok(())
+    }
+
+    fn fill(&self, sc: &mut Swapchain) -> Result<(), RenderError> {
+        let Some(pipelines) = &self.pipelines else {
+            return Err(RenderError::Unsupported("no pipelines".into()));
+        };
+        // SAFETY: the swapchain was just created.
+        sc.images =
+            unsafe { self.loader.get_swapchain_images(sc.handle) }.map_err(vk_err("listing swapchain images"))?;
+        for image in &sc.images {
+            sc.views
+                .push(image_view(&self.gpu, *image, sc.format, vk::ImageAspectFlags::COLOR)?);
+        }
+        sc.stencil = Attachment::new(
+            &self.gpu,
+            sc.extent,
+            self.gpu.stencil_format,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+            stencil_aspects(self.gpu.stencil_format),
+            self.samples,
+            "window stencil",
+        )?;
+        if self.samples != vk::SampleCountFlags::TYPE_1 {
+            sc.msaa = Some(Attachment::new(
+                &self.gpu,
+                sc.extent,
+                sc.format,
+                vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+                vk::ImageAspectFlags::COLOR,
+                self.samples,
+                "window msaa",
+            )?);
+        }
+        for view in &sc.views {
+            let views = match &sc.msaa {
+                Some(m) => vec![m.view, sc.stencil.view, *view],
+                None => vec![*view, sc.stencil.view],
+            };
+            let info = vk::FramebufferCreateInfo::default()
+                .render_pass(pipelines.render_pass)
+                .attachments(&views)
+                .width(sc.extent.width)
+                .height(sc.extent.height)
+                .layers(1);
+            // SAFETY: the views match the render pass's attachments.
+            let fb =
+                unsafe { self.gpu.device.create_framebuffer(&info, None) }.map_err(vk_err("creating a framebuffer"))?;
+            sc.framebuffers.push(fb);
+            // SAFETY: valid create info.
+            let s = unsafe { self.gpu.device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
+                .map_err(vk_err("creating a semaphore"))?;
+            sc.rendered.push(s);
+        }
+        Ok(())
+    }
+}
+
+impl Drop for WindowRenderer {
+    fn drop(&mut self) {
+        self.gpu.wait_idle();
+        // Reverse creation order: pipelines (made for the first swapchain's
+        // format), the swapchain, then the frames.
+        if let Some(mut p) = self.pipelines.take() {
+            p.destroy(&self.gpu);
+        }
+        if let Some(mut sc) = self.swapchain.take() {
+            sc.destroy(&self.gpu, &self.loader);
+        }
+        for slot in self.frames.iter_mut().rev() {
+            // SAFETY: the device is idle.
+            unsafe { self.gpu.device.destroy_semaphore(slot.acquired, None) };
+            slot.frame.destroy(&self.gpu);
+        }
+        // The Gpu (allocator, device, surface, instance) drops after this.
+    }
+}

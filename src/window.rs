@@ -1,0 +1,261 @@
+//! The animator's window (winit): windowed, or borderless fullscreen on the
+//! primary monitor for kiosks.
+//!
+//! It keeps drawing whether or not it has focus, survives resizing and
+//! minimising (the renderer recreates or skips its swapchain), and in
+//! fullscreen ignores a stray Escape: **Ctrl+Shift+Q** quits in every mode,
+//! as do SIGINT and SIGTERM; Escape and the window manager's close quit a
+//! window that is not fullscreen.
+//!
+//! What is drawn comes from a [`FrameSource`], so the same window shows a
+//! still pose (`toonface show`) or the animator's main loop.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::{ElementState, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{Key, ModifiersState, NamedKey};
+use winit::raw_window_handle::{HasDisplayHandle, HasWindowHandle};
+use winit::window::{Fullscreen, Window, WindowId};
+
+use crate::geometry::Scene;
+use crate::render::{Presented, RenderError, RenderOptions, WindowHandles, WindowRenderer};
+
+/// Supplies the picture, frame by frame.
+pub trait FrameSource {
+    /// Called before each frame; may wait for the next deadline. Returning
+    /// false closes the window.
+    fn tick(&mut self) -> bool {
+        true
+    }
+    /// Fills `scene` for an image of `width × height` pixels.
+    fn pose(&mut self, width: u32, height: u32, scene: &mut Scene);
+}
+
+#[derive(Debug, Clone)]
+pub struct WindowOptions {
+    pub title: String,
+    /// Inner size of a window that is not fullscreen.
+    pub size: (u32, u32),
+    pub fullscreen: bool,
+    /// FIFO (true) or the fastest present mode available (false).
+    pub vsync: bool,
+    /// Close after this many presented frames (for tests and benchmarks).
+    pub frames: Option<u64>,
+}
+
+/// What a window session did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindowStats {
+    pub frames: u64,
+    pub seconds: f64,
+}
+
+impl WindowStats {
+    pub fn fps(&self) -> f64 {
+        if self.seconds > 0.0 { self.frames as f64 / self.seconds } else { 0.0 }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum WindowError {
+    #[error(
+        "cannot open a window ({0}); is there a display? (set DISPLAY or WAYLAND_DISPLAY, \
+         or run headless)"
+    )]
+    NoDisplay(String),
+    #[error("the window system failed: {0}")]
+    Window(String),
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    #[error("the Vulkan validation layer reported {} message(s):\n{}", .0.len(), .0.join("\n"))]
+    Validation(Vec<String>),
+}
+
+struct App<'a, S: FrameSource> {
+    // The renderer holds the surface, so it must go before the window.
+    renderer: Option<WindowRenderer>,
+    window: Option<Window>,
+    options: WindowOptions,
+    render: RenderOptions,
+    source: &'a mut S,
+    scene: Scene,
+    modifiers: ModifiersState,
+    quit: Arc<AtomicBool>,
+    frames: u64,
+    started: Option<Instant>,
+    error: Option<WindowError>,
+    validation: Vec<String>,
+}
+
+impl<S: FrameSource> App<'_, S> {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: WindowError) {
+        log::error!("{e}");
+        self.error = Some(e);
+        event_loop.exit();
+    }
+
+    fn close(&mut self, event_loop: &ActiveEventLoop) {
+        if let Some(r) = self.renderer.take() {
+            self.validation = r.validation_messages();
+        }
+        self.window = None;
+        event_loop.exit();
+    }
+}
+
+impl<S: FrameSource> ApplicationHandler for App<'_, S> {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_some() {
+            return;
+        }
+        let mut attrs = Window::default_attributes()
+            .with_title(self.options.title.clone())
+            .with_inner_size(PhysicalSize::new(self.options.size.0.max(1), self.options.size.1.max(1)));
+        if self.options.fullscreen {
+            attrs = attrs.with_fullscreen(Some(Fullscreen::Borderless(event_loop.primary_monitor())));
+        }
+        let window = match event_loop.create_window(attrs) {
+            Ok(w) => w,
+            Err(e) => return self.fail(event_loop, WindowError::Window(e.to_string())),
+        };
+        if self.options.fullscreen {
+            window.set_cursor_visible(false);
+        }
+        let handles = match (window.display_handle(), window.window_handle()) {
+            (Ok(d), Ok(w)) => WindowHandles {
+                display: d.as_raw(),
+                window: w.as_raw(),
+            },
+            (Err(e), _) | (_, Err(e)) => return self.fail(event_loop, WindowError::Window(e.to_string())),
+        };
+        let size = window.inner_size();
+        match WindowRenderer::new(handles, (size.width, size.height), &self.render, self.options.vsync) {
+            Ok(r) => {
+                log::info!(
+                    "window {}x{}{} on {}",
+                    size.width,
+                    size.height,
+                    if self.options.fullscreen { " fullscreen" } else { "" },
+                    r.device_name()
+                );
+                self.renderer = Some(r);
+            }
+            Err(e) => return self.fail(event_loop, e.into()),
+        }
+        self.window = Some(window);
+        self.started = Some(Instant::now());
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => self.close(event_loop),
+            WindowEvent::Resized(size) => {
+                if let Some(r) = &mut self.renderer {
+                    r.resize(size.width, size.height);
+                }
+            }
+            WindowEvent::ModifiersChanged(m) => self.modifiers = m.state(),
+            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+                let quit_chord = self.modifiers.control_key()
+                    && self.modifiers.shift_key()
+                    && matches!(&event.logical_key, Key::Character(c) if c.eq_ignore_ascii_case("q"));
+                if quit_chord {
+                    log::info!("Ctrl+Shift+Q: quitting");
+                    self.close(event_loop);
+                } else if event.logical_key == Key::Named(NamedKey::Escape) {
+                    if self.options.fullscreen {
+                        log::info!("Escape ignored in fullscreen; Ctrl+Shift+Q or SIGTERM quits");
+                    } else {
+                        self.close(event_loop);
+                    }
+                }
+            }
+            WindowEvent::RedrawRequested => {
+                if !self.source.tick() {
+                    return self.close(event_loop);
+                }
+                let Some(r) = &mut self.renderer else { return };
+                let source = &mut *self.source;
+                match r.draw(&mut |w, h, scene| source.pose(w, h, scene), &mut self.scene) {
+                    Ok(Presented::Frame) => {
+                        self.frames += 1;
+                        if self.options.frames.is_some_and(|n| self.frames >= n) {
+                            self.close(event_loop);
+                        }
+                    }
+                    Ok(Presented::Skipped) => {}
+                    Err(e) => self.fail(event_loop, e.into()),
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        if self.quit.load(Ordering::Relaxed) {
+            log::info!("signal received: quitting");
+            return self.close(event_loop);
+        }
+        let Some(window) = &self.window else { return };
+        let size = window.inner_size();
+        if size.width == 0 || size.height == 0 {
+            // Minimised: nothing to draw; look again shortly.
+            event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + Duration::from_millis(100)));
+        } else {
+            // Draw continuously, focused or not (a kiosk may never be).
+            event_loop.set_control_flow(ControlFlow::Poll);
+        }
+        window.request_redraw();
+    }
+}
+
+/// Opens the window and draws frames from `source` until it is closed.
+pub fn run(options: &WindowOptions, render: &RenderOptions, source: &mut impl FrameSource) -> Result<WindowStats, WindowError> {
+    let quit = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, Arc::clone(&quit)).map_err(|e| WindowError::Window(e.to_string()))?;
+    }
+    let event_loop = EventLoop::new().map_err(|e| WindowError::NoDisplay(e.to_string()))?;
+    let mut app = App {
+        renderer: None,
+        window: None,
+        options: options.clone(),
+        render: render.clone(),
+        source,
+        scene: Scene::default(),
+        modifiers: ModifiersState::empty(),
+        quit,
+        frames: 0,
+        started: None,
+        error: None,
+        validation: Vec::new(),
+    };
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| WindowError::Window(e.to_string()))?;
+    if let Some(r) = app.renderer.take() {
+        app.validation = r.validation_messages();
+    }
+    let stats = WindowStats {
+        frames: app.frames,
+        seconds: app.started.map(|t| t.elapsed().as_secs_f64()).unwrap_or(0.0),
+    };
+    log::info!(
+        "presented {} frames in {:.2} s ({:.1} fps)",
+        stats.frames,
+        stats.seconds,
+        stats.fps()
+    );
+    if let Some(e) = app.error {
+        return Err(e);
+    }
+    if !app.validation.is_empty() {
+        return Err(WindowError::Validation(app.validation));
+    }
+    Ok(stats)
+}
