@@ -47,6 +47,9 @@ pub enum Stencil {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Draw {
     pub stencil: Stencil,
+    /// Whether the run needs blending (fringes, translucent colors); opaque
+    /// fills are drawn without, which saves reading the framebuffer.
+    pub blend: bool,
     pub first_index: u32,
     pub index_count: u32,
 }
@@ -118,12 +121,14 @@ impl Mesh {
             };
             let start = self.indices.len();
             self.fill(outline, p.color);
+            self.push_draw(stencil, p.color.a < 255, start);
             // A hole's own edge is covered by the face; the face's fringe
             // along the hole smooths it instead (below).
             if edges == Edges::Fringe && p.kind != PolygonKind::Hole {
+                let start = self.indices.len();
                 self.fringe(outline, p.color);
+                self.push_draw(stencil, true, start);
             }
-            self.push_draw(stencil, start);
         }
         // The holes' edges are where the stencil cuts the face: hard. A
         // fringe of face color along each hole, drawn over both, smooths them.
@@ -140,7 +145,7 @@ impl Mesh {
             let at = self
                 .draws
                 .iter()
-                .position(|d| d.stencil == Stencil::OutsideHoles)
+                .rposition(|d| d.stencil == Stencil::OutsideHoles)
                 .map(|i| i + 1)
                 .unwrap_or(self.draws.len());
             let count = self.indices.len() - start;
@@ -149,6 +154,7 @@ impl Mesh {
                     at,
                     Draw {
                         stencil: Stencil::Ignore,
+                        blend: true,
                         first_index: start as u32,
                         index_count: count as u32,
                     },
@@ -157,7 +163,7 @@ impl Mesh {
         }
     }
 
-    fn push_draw(&mut self, stencil: Stencil, start: usize) {
+    fn push_draw(&mut self, stencil: Stencil, blend: bool, start: usize) {
         let count = self.indices.len() - start;
         if count == 0 {
             return;
@@ -166,6 +172,7 @@ impl Mesh {
         // the index buffer merge into one draw.
         if let Some(last) = self.draws.last_mut()
             && last.stencil == stencil
+            && last.blend == blend
             && (last.first_index + last.index_count) as usize == start
         {
             last.index_count += count as u32;
@@ -173,6 +180,7 @@ impl Mesh {
         }
         self.draws.push(Draw {
             stencil,
+            blend,
             first_index: start as u32,
             index_count: count as u32,
         });
@@ -372,12 +380,15 @@ mod tests {
         let scene = face.pose(&face.rest(), View::default());
         let mut m = Mesh::default();
         m.build(&scene, Edges::Fringe);
-        let modes: Vec<Stencil> = m.draws.iter().map(|d| d.stencil).collect();
+        let mut modes: Vec<Stencil> = m.draws.iter().map(|d| d.stencil).collect();
+        modes.dedup();
         assert_eq!(
             &modes[..3],
             &[Stencil::Mark, Stencil::InsideHoles, Stencil::OutsideHoles]
         );
         assert!(modes[3..].iter().all(|s| *s == Stencil::Ignore));
+        // Opaque fills go without blending, fringes with.
+        assert!(m.draws.iter().any(|d| !d.blend) && m.draws.iter().any(|d| d.blend));
         // Every index is in range and every draw covers whole triangles.
         assert!(m.indices.iter().all(|i| (*i as usize) < m.vertices.len()));
         assert!(m.draws.iter().all(|d| d.index_count % 3 == 0));

@@ -57,7 +57,11 @@ pub struct WindowStats {
 
 impl WindowStats {
     pub fn fps(&self) -> f64 {
-        if self.seconds > 0.0 { self.frames as f64 / self.seconds } else { 0.0 }
+        if self.seconds > 0.0 {
+            self.frames as f64 / self.seconds
+        } else {
+            0.0
+        }
     }
 }
 
@@ -115,9 +119,24 @@ impl<S: FrameSource> ApplicationHandler for App<'_, S> {
         }
         let mut attrs = Window::default_attributes()
             .with_title(self.options.title.clone())
-            .with_inner_size(PhysicalSize::new(self.options.size.0.max(1), self.options.size.1.max(1)));
+            .with_inner_size(PhysicalSize::new(
+                self.options.size.0.max(1),
+                self.options.size.1.max(1),
+            ));
         if self.options.fullscreen {
-            attrs = attrs.with_fullscreen(Some(Fullscreen::Borderless(event_loop.primary_monitor())));
+            let monitor = event_loop
+                .primary_monitor()
+                .or_else(|| event_loop.available_monitors().next());
+            // Ask for the monitor's size and place too: a bare X server
+            // (no window manager, as on a kiosk or under Xvfb) ignores the
+            // fullscreen hint.
+            if let Some(m) = &monitor {
+                attrs = attrs
+                    .with_inner_size(m.size())
+                    .with_position(m.position())
+                    .with_decorations(false);
+            }
+            attrs = attrs.with_fullscreen(Some(Fullscreen::Borderless(monitor)));
         }
         let window = match event_loop.create_window(attrs) {
             Ok(w) => w,
@@ -131,16 +150,27 @@ impl<S: FrameSource> ApplicationHandler for App<'_, S> {
                 display: d.as_raw(),
                 window: w.as_raw(),
             },
-            (Err(e), _) | (_, Err(e)) => return self.fail(event_loop, WindowError::Window(e.to_string())),
+            (Err(e), _) | (_, Err(e)) => {
+                return self.fail(event_loop, WindowError::Window(e.to_string()));
+            }
         };
         let size = window.inner_size();
-        match WindowRenderer::new(handles, (size.width, size.height), &self.render, self.options.vsync) {
+        match WindowRenderer::new(
+            handles,
+            (size.width, size.height),
+            &self.render,
+            self.options.vsync,
+        ) {
             Ok(r) => {
                 log::info!(
                     "window {}x{}{} on {}",
                     size.width,
                     size.height,
-                    if self.options.fullscreen { " fullscreen" } else { "" },
+                    if self.options.fullscreen {
+                        " fullscreen"
+                    } else {
+                        ""
+                    },
                     r.device_name()
                 );
                 self.renderer = Some(r);
@@ -205,7 +235,9 @@ impl<S: FrameSource> ApplicationHandler for App<'_, S> {
         let size = window.inner_size();
         if size.width == 0 || size.height == 0 {
             // Minimised: nothing to draw; look again shortly.
-            event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + Duration::from_millis(100)));
+            event_loop.set_control_flow(ControlFlow::WaitUntil(
+                Instant::now() + Duration::from_millis(100),
+            ));
         } else {
             // Draw continuously, focused or not (a kiosk may never be).
             event_loop.set_control_flow(ControlFlow::Poll);
@@ -215,10 +247,15 @@ impl<S: FrameSource> ApplicationHandler for App<'_, S> {
 }
 
 /// Opens the window and draws frames from `source` until it is closed.
-pub fn run(options: &WindowOptions, render: &RenderOptions, source: &mut impl FrameSource) -> Result<WindowStats, WindowError> {
+pub fn run(
+    options: &WindowOptions,
+    render: &RenderOptions,
+    source: &mut impl FrameSource,
+) -> Result<WindowStats, WindowError> {
     let quit = Arc::new(AtomicBool::new(false));
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(signal, Arc::clone(&quit)).map_err(|e| WindowError::Window(e.to_string()))?;
+        signal_hook::flag::register(signal, Arc::clone(&quit))
+            .map_err(|e| WindowError::Window(e.to_string()))?;
     }
     let event_loop = EventLoop::new().map_err(|e| WindowError::NoDisplay(e.to_string()))?;
     let mut app = App {
@@ -243,7 +280,10 @@ pub fn run(options: &WindowOptions, render: &RenderOptions, source: &mut impl Fr
     }
     let stats = WindowStats {
         frames: app.frames,
-        seconds: app.started.map(|t| t.elapsed().as_secs_f64()).unwrap_or(0.0),
+        seconds: app
+            .started
+            .map(|t| t.elapsed().as_secs_f64())
+            .unwrap_or(0.0),
     };
     log::info!(
         "presented {} frames in {:.2} s ({:.1} fps)",

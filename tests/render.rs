@@ -25,7 +25,13 @@ fn poses(face: &Face) -> Vec<(&'static str, Vec<(Motor, f32)>)> {
         ("eyes-closed", vec![(Motor::Eru, 0.0), (Motor::Elu, 0.0)]),
         (
             "smile",
-            vec![(Motor::Mrv, 100.0), (Motor::Mlv, 100.0), (Motor::Mrh, 0.0), (Motor::Mlh, 100.0), (Motor::Mb, 20.0)],
+            vec![
+                (Motor::Mrv, 100.0),
+                (Motor::Mlv, 100.0),
+                (Motor::Mrh, 0.0),
+                (Motor::Mlh, 100.0),
+                (Motor::Mb, 20.0),
+            ],
         ),
         (
             "brows-raised",
@@ -40,8 +46,24 @@ fn poses(face: &Face) -> Vec<(&'static str, Vec<(Motor, f32)>)> {
                 (Motor::Elu, 100.0),
             ],
         ),
-        ("pupils-left-up", vec![(Motor::Prh, max(Motor::Prh)), (Motor::Plh, max(Motor::Plh)), (Motor::Prv, max(Motor::Prv)), (Motor::Plv, max(Motor::Plv))]),
-        ("pupils-right-down", vec![(Motor::Prh, min(Motor::Prh)), (Motor::Plh, min(Motor::Plh)), (Motor::Prv, min(Motor::Prv)), (Motor::Plv, min(Motor::Plv))]),
+        (
+            "pupils-left-up",
+            vec![
+                (Motor::Prh, max(Motor::Prh)),
+                (Motor::Plh, max(Motor::Plh)),
+                (Motor::Prv, max(Motor::Prv)),
+                (Motor::Plv, max(Motor::Plv)),
+            ],
+        ),
+        (
+            "pupils-right-down",
+            vec![
+                (Motor::Prh, min(Motor::Prh)),
+                (Motor::Plh, min(Motor::Plh)),
+                (Motor::Prv, min(Motor::Prv)),
+                (Motor::Plv, min(Motor::Plv)),
+            ],
+        ),
         ("head-left-30", vec![(Motor::Hh, 30.0)]),
         ("head-right-30", vec![(Motor::Hh, -30.0)]),
         ("nod-up", vec![(Motor::Hv, max(Motor::Hv))]),
@@ -49,7 +71,11 @@ fn poses(face: &Face) -> Vec<(&'static str, Vec<(Motor, f32)>)> {
     ]
 }
 
-const FACES: [(&str, &str); 3] = [("default", "faces/default.tfo"), ("professor", "faces/professor.tfo"), ("kit", "faces/kit.tfo")];
+const FACES: [(&str, &str); 3] = [
+    ("default", "faces/default.tfo"),
+    ("professor", "faces/professor.tfo"),
+    ("kit", "faces/kit.tfo"),
+];
 
 #[test]
 fn golden_images_of_every_face_in_every_pose() {
@@ -103,7 +129,10 @@ fn rendering_is_deterministic() {
     let again = a.render(&scene).expect("renders").to_png().expect("png");
     let mut b = renderer(BACKGROUND);
     let other = b.render(&scene).expect("renders").to_png().expect("png");
-    assert!(first == again && first == other, "same scene, different bytes");
+    assert!(
+        first == again && first == other,
+        "same scene, different bytes"
+    );
     assert_clean(&a);
 }
 
@@ -135,7 +164,12 @@ fn pixels_where(image: &Image, f: impl Fn(u32, u32, [u8; 4]) -> bool) -> Vec<(u3
 }
 
 fn polygons(scene: &Scene, kind: PolygonKind) -> Vec<Vec<Vec2>> {
-    scene.polygons.iter().filter(|p| p.kind == kind).map(|p| scene.image(p).to_vec()).collect()
+    scene
+        .polygons
+        .iter()
+        .filter(|p| p.kind == kind)
+        .map(|p| scene.image(p).to_vec())
+        .collect()
 }
 
 #[test]
@@ -144,10 +178,20 @@ fn closed_eyes_leave_no_pupil_pixel() {
     for (_, file) in FACES {
         let face = green_pupils(file);
         let open = r.render(&pose(&face, &[], W, H)).expect("renders");
-        assert!(pixels_where(&open, |_, _, p| is_green(p)).len() > 50, "{file}: open pupils are visible");
-        let closed = r.render(&pose(&face, &[(Motor::Eru, 0.0), (Motor::Elu, 0.0)], W, H)).expect("renders");
+        assert!(
+            pixels_where(&open, |_, _, p| is_green(p)).len() > 50,
+            "{file}: open pupils are visible"
+        );
+        let closed = r
+            .render(&pose(&face, &[(Motor::Eru, 0.0), (Motor::Elu, 0.0)], W, H))
+            .expect("renders");
         let left = pixels_where(&closed, |_, _, p| p[1] > p[0].max(p[2]).saturating_add(40));
-        assert!(left.is_empty(), "{file}: {} pupil-colored pixels remain, e.g. {:?}", left.len(), left.first());
+        assert!(
+            left.is_empty(),
+            "{file}: {} pupil-colored pixels remain, e.g. {:?}",
+            left.len(),
+            left.first()
+        );
     }
     assert_clean(&r);
 }
@@ -177,21 +221,33 @@ fn a_pupil_at_its_limit_is_cut_at_the_eye_holes_edge() {
         let pupils = polygons(&scene, PolygonKind::Pupil);
         let in_hole = |x: u32, y: u32| {
             let c = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
-            holes.iter().any(|h| inside(h, c) || distance_to_outline(h, c) < 1.0)
+            holes
+                .iter()
+                .any(|h| inside(h, c) || distance_to_outline(h, c) < 1.0)
         };
         let green = pixels_where(&image, |_, _, p| is_green(p));
         assert!(green.len() > 20, "{file}: the pupils are visible");
         let stray: Vec<_> = green.iter().filter(|(x, y)| !in_hole(*x, *y)).collect();
-        assert!(stray.is_empty(), "{file}: pupil pixels outside the eye holes: {:?}", &stray[..stray.len().min(5)]);
+        assert!(
+            stray.is_empty(),
+            "{file}: pupil pixels outside the eye holes: {:?}",
+            &stray[..stray.len().min(5)]
+        );
         // And the limit really does push the pupils past the edge: part of
         // each pupil polygon lies outside its hole, and is not drawn.
         let hidden = pixels_where(&image, |x, y, p| {
             let c = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
-            pupils.iter().any(|pu| inside(pu, c) && distance_to_outline(pu, c) > 1.0)
+            pupils
+                .iter()
+                .any(|pu| inside(pu, c) && distance_to_outline(pu, c) > 1.0)
                 && !in_hole(x, y)
                 && !is_green(p)
         });
-        assert!(hidden.len() > 5, "{file}: a pupil at its limit should overhang its hole ({} px hidden)", hidden.len());
+        assert!(
+            hidden.len() > 5,
+            "{file}: a pupil at its limit should overhang its hole ({} px hidden)",
+            hidden.len()
+        );
     }
     assert_clean(&r);
 }
@@ -201,15 +257,23 @@ fn turning_the_head_narrows_the_face_by_about_cos_theta() {
     let mut r = renderer(GREEN);
     let face = load("faces/default.tfo");
     let width = |r: &mut toonface::render::Renderer, turn: f32| {
-        let image = r.render(&pose(&face, &[(Motor::Hh, turn)], W, H)).expect("renders");
-        let xs: Vec<u32> = pixels_where(&image, |_, _, p| !is_green(p)).iter().map(|(x, _)| *x).collect();
+        let image = r
+            .render(&pose(&face, &[(Motor::Hh, turn)], W, H))
+            .expect("renders");
+        let xs: Vec<u32> = pixels_where(&image, |_, _, p| !is_green(p))
+            .iter()
+            .map(|(x, _)| *x)
+            .collect();
         (xs.iter().max().copied().unwrap_or(0) - xs.iter().min().copied().unwrap_or(0) + 1) as f32
     };
     let w0 = width(&mut r, 0.0);
     for turn in [30.0f32, -30.0] {
         let ratio = width(&mut r, turn) / w0;
         let cos = turn.to_radians().cos();
-        assert!((ratio - cos).abs() < 0.03, "turn {turn}: width ratio {ratio:.4}, cos {cos:.4}");
+        assert!(
+            (ratio - cos).abs() < 0.03,
+            "turn {turn}: width ratio {ratio:.4}, cos {cos:.4}"
+        );
     }
     assert_clean(&r);
 }
@@ -229,9 +293,15 @@ fn the_background_shows_through_nowhere_inside_the_face_but_holes() {
                 p == [0, 255, 0, 255]
                     && inside(outline, c)
                     && distance_to_outline(outline, c) > 1.0
-                    && !holes.iter().any(|h| inside(h, c) || distance_to_outline(h, c) <= 1.0)
+                    && !holes
+                        .iter()
+                        .any(|h| inside(h, c) || distance_to_outline(h, c) <= 1.0)
             });
-            assert!(leaks.is_empty(), "{file} {pose_name}: background inside the face at {:?}", &leaks[..leaks.len().min(5)]);
+            assert!(
+                leaks.is_empty(),
+                "{file} {pose_name}: background inside the face at {:?}",
+                &leaks[..leaks.len().min(5)]
+            );
         }
     }
     assert_clean(&r);

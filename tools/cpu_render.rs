@@ -31,16 +31,32 @@ fn paint(c: Color, anti_alias: bool) -> Paint<'static> {
 }
 
 /// Renders `scene` (already projected to its image size) over `background`.
+#[allow(dead_code)] // Not every program that includes this file uses both entry points.
 pub fn render(scene: &Scene, background: Color, anti_alias: bool) -> Pixmap {
     let (w, h) = (scene.projection.width, scene.projection.height);
     let mut pixmap = Pixmap::new(w, h).expect("image size is non-zero");
+    let mut holes = Mask::new(w, h).expect("image size is non-zero");
+    render_into(scene, background, anti_alias, &mut pixmap, &mut holes);
+    pixmap
+}
+
+/// Like [`render`], into a pixmap and mask of the scene's size, reused
+/// between frames (as a real CPU renderer would).
+#[allow(dead_code)]
+pub fn render_into(
+    scene: &Scene,
+    background: Color,
+    anti_alias: bool,
+    pixmap: &mut Pixmap,
+    holes: &mut Mask,
+) {
+    holes.clear();
     pixmap.fill(tiny_skia::Color::from_rgba8(
         background.r,
         background.g,
         background.b,
         background.a,
     ));
-    let mut holes = Mask::new(w, h).expect("image size is non-zero");
     let id = Transform::identity();
     for p in &scene.polygons {
         let Some(path) = path(scene.image(p)) else {
@@ -53,7 +69,7 @@ pub fn render(scene: &Scene, background: Color, anti_alias: bool) -> Pixmap {
                 holes.fill_path(&path, FillRule::Winding, anti_alias, id);
             }
             PolygonKind::Pupil => {
-                pixmap.fill_path(&path, &paint, FillRule::Winding, id, Some(&holes));
+                pixmap.fill_path(&path, &paint, FillRule::Winding, id, Some(&*holes));
             }
             PolygonKind::Face => {
                 let mut outside = holes.clone();
@@ -63,5 +79,4 @@ pub fn render(scene: &Scene, background: Color, anti_alias: bool) -> Pixmap {
             _ => pixmap.fill_path(&path, &paint, FillRule::Winding, id, None),
         }
     }
-    pixmap
 }

@@ -153,7 +153,7 @@ pub struct WindowArgs {
     #[arg(long)]
     pub fullscreen: bool,
     /// `on`: wait for the display (FIFO); `off`: the fastest present mode.
-    #[arg(long, value_name = "on|off", default_value = "on", value_parser = parse_on_off)]
+    #[arg(long, value_name = "on|off", default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
     pub vsync: bool,
     /// Close after this many frames (for tests and benchmarks).
     #[arg(long, value_name = "N")]
@@ -340,8 +340,17 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 scale: pose.scale,
             };
             let title = format!("toonface: {}", face.name());
-            let stats = crate::window::run(&window.options(&title, pose.size), &render.options(), &mut still)?;
-            println!("presented {} frames in {:.2} s ({:.1} fps)", stats.frames, stats.seconds, stats.fps());
+            let stats = crate::window::run(
+                &window.options(&title, pose.size),
+                &render.options(),
+                &mut still,
+            )?;
+            println!(
+                "presented {} frames in {:.2} s ({:.1} fps)",
+                stats.frames,
+                stats.seconds,
+                stats.fps()
+            );
             Ok(ExitCode::SUCCESS)
         }
         Command::Pose { face, pose } => {

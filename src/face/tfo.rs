@@ -45,12 +45,8 @@ pub struct Diagnostic {
 /// Why a face file could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum TfoError {
-    #[error("{file}: cannot read the face file: {source}")]
-    Io {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("{file}: cannot read the face file: {error}")]
+    Io { file: String, error: std::io::Error },
     #[error("{}", render_diagnostics(file, diagnostics))]
     Invalid {
         file: String,
@@ -72,9 +68,9 @@ fn render_diagnostics(file: &str, diagnostics: &[Diagnostic]) -> String {
 /// Loads and validates a face file.
 pub fn load(path: &Path) -> Result<Face, TfoError> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| TfoError::Io {
+    let bytes = std::fs::read(path).map_err(|error| TfoError::Io {
         file: file.clone(),
-        source,
+        error,
     })?;
     match String::from_utf8(bytes) {
         Ok(text) => parse(&text, &file),

@@ -37,7 +37,11 @@ pub fn renderer(background: Color) -> Renderer {
 /// Fails the test if the validation layer said anything.
 pub fn assert_clean(r: &Renderer) {
     let messages = r.validation_messages();
-    assert!(messages.is_empty(), "validation layer messages:\n{}", messages.join("\n"));
+    assert!(
+        messages.is_empty(),
+        "validation layer messages:\n{}",
+        messages.join("\n")
+    );
 }
 
 pub fn pose(face: &Face, set: &[(Motor, f32)], width: u32, height: u32) -> Scene {
@@ -45,7 +49,14 @@ pub fn pose(face: &Face, set: &[(Motor, f32)], width: u32, height: u32) -> Scene
     for (motor, v) in set {
         m.set(*motor, *v);
     }
-    face.pose(&m, View { width, height, scale: 1.0 })
+    face.pose(
+        &m,
+        View {
+            width,
+            height,
+            scale: 1.0,
+        },
+    )
 }
 
 /// Per-channel absolute differences between two same-sized images.
@@ -58,7 +69,11 @@ pub struct Diff {
 }
 
 pub fn diff(a: &Image, b: &Image) -> Diff {
-    assert_eq!((a.width, a.height), (b.width, b.height), "image sizes differ");
+    assert_eq!(
+        (a.width, a.height),
+        (b.width, b.height),
+        "image sizes differ"
+    );
     let mut sum = 0u64;
     let mut max = 0u8;
     let mut bad = 0;
@@ -75,7 +90,12 @@ pub fn diff(a: &Image, b: &Image) -> Diff {
         }
     }
     let pixels = (a.width * a.height) as usize;
-    Diff { mean: sum as f64 / (pixels * 3) as f64, max, bad_pixels: bad, pixels }
+    Diff {
+        mean: sum as f64 / (pixels * 3) as f64,
+        max,
+        bad_pixels: bad,
+        pixels,
+    }
 }
 
 /// A visible difference image: black where equal, brighter where not.
@@ -90,7 +110,11 @@ pub fn difference_image(a: &Image, b: &Image) -> Image {
             [v, v, v, 255]
         })
         .collect();
-    Image { width: a.width, height: a.height, rgba }
+    Image {
+        width: a.width,
+        height: a.height,
+        rgba,
+    }
 }
 
 /// Compares with `tests/images/<case>.png`. Tolerance: mean channel
@@ -99,14 +123,17 @@ pub fn difference_image(a: &Image, b: &Image) -> Image {
 /// the reference. `TOONFACE_BLESS=1` writes the reference instead.
 pub fn check_golden(case: &str, actual: &Image) -> Result<(), String> {
     let reference = root().join("tests/images").join(format!("{case}.png"));
-    let beside = |suffix: &str| reference.with_file_name(format!("{}-{suffix}.png", file_stem(&reference)));
+    let beside =
+        |suffix: &str| reference.with_file_name(format!("{}-{suffix}.png", file_stem(&reference)));
     if std::env::var("TOONFACE_BLESS").is_ok_and(|v| v == "1") {
         std::fs::create_dir_all(reference.parent().expect("has a parent")).expect("mkdir");
         std::fs::write(&reference, actual.to_png().expect("png")).expect("write reference");
         return Ok(());
     }
     let expected = match std::fs::read(&reference) {
-        Ok(bytes) => Image::from_png(&bytes).map_err(|e| format!("{}: {e}", reference.display()))?,
+        Ok(bytes) => {
+            Image::from_png(&bytes).map_err(|e| format!("{}: {e}", reference.display()))?
+        }
         Err(_) => {
             std::fs::create_dir_all(reference.parent().expect("has a parent")).expect("mkdir");
             std::fs::write(beside("actual"), actual.to_png().expect("png")).expect("write actual");
@@ -122,8 +149,11 @@ pub fn check_golden(case: &str, actual: &Image) -> Result<(), String> {
         return Ok(());
     }
     std::fs::write(beside("actual"), actual.to_png().expect("png")).expect("write actual");
-    std::fs::write(beside("difference"), difference_image(&expected, actual).to_png().expect("png"))
-        .expect("write difference");
+    std::fs::write(
+        beside("difference"),
+        difference_image(&expected, actual).to_png().expect("png"),
+    )
+    .expect("write difference");
     Err(format!(
         "{}: mean difference {:.3} (limit 0.5), {} pixels off by more than 24 (limit {allowed_bad}), max {}; \
          see {}-actual.png and -difference.png",
@@ -136,7 +166,9 @@ pub fn check_golden(case: &str, actual: &Image) -> Result<(), String> {
 }
 
 fn file_stem(p: &Path) -> String {
-    p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+    p.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }
 
 /// Even-odd point-in-polygon test.
@@ -159,7 +191,11 @@ pub fn distance_to_outline(poly: &[Vec2], p: Vec2) -> f32 {
         .map(|i| {
             let (a, b) = (poly[i], poly[(i + 1) % n]);
             let ab = b - a;
-            let t = if ab.length_squared() > 0.0 { ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+            let t = if ab.length_squared() > 0.0 {
+                ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             p.distance(a + ab * t)
         })
         .fold(f32::MAX, f32::min)
@@ -171,5 +207,9 @@ pub fn image_from_pixmap(p: &tiny_skia::Pixmap) -> Image {
         let c = c.demultiply();
         [c.red(), c.green(), c.blue(), c.alpha()]
     });
-    Image { width: p.width(), height: p.height(), rgba: rgba.collect() }
+    Image {
+        width: p.width(),
+        height: p.height(),
+        rgba: rgba.collect(),
+    }
 }

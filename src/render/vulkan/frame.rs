@@ -189,7 +189,7 @@ impl Frame {
                     if draw.first_index + draw.index_count > self.index_count {
                         continue;
                     }
-                    let pipeline = pipelines.for_mode(draw.stencil);
+                    let pipeline = pipelines.for_mode(draw.stencil, draw.blend);
                     if pipeline != bound {
                         d.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
                         bound = pipeline;

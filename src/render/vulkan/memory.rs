@@ -127,8 +127,17 @@ pub struct Attachment {
     allocation: Option<Allocation>,
 }
 
+/// Where an attachment's image lives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Placement {
+    /// Optimal tiling in device memory: the usual case.
+    Device,
+    /// Linear tiling in host-visible memory, so the host can read the
+    /// rendered pixels with no copy (fast on CPU drivers like lavapipe).
+    HostLinear,
+}
+
 impl Attachment {
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
         gpu: &Gpu,
         extent: vk::Extent2D,
@@ -138,6 +147,33 @@ impl Attachment {
         samples: vk::SampleCountFlags,
         name: &str,
     ) -> Result<Attachment, RenderError> {
+        Attachment::placed(
+            gpu,
+            extent,
+            format,
+            usage,
+            aspect,
+            samples,
+            Placement::Device,
+            name,
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    pub fn placed(
+        gpu: &Gpu,
+        extent: vk::Extent2D,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+        samples: vk::SampleCountFlags,
+        placement: Placement,
+        name: &str,
+    ) -> Result<Attachment, RenderError> {
+        let (tiling, location, linear) = match placement {
+            Placement::Device => (vk::ImageTiling::OPTIMAL, MemoryLocation::GpuOnly, false),
+            Placement::HostLinear => (vk::ImageTiling::LINEAR, MemoryLocation::GpuToCpu, true),
+        };
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
@@ -149,7 +185,7 @@ impl Attachment {
             .mip_levels(1)
             .array_layers(1)
             .samples(samples)
-            .tiling(vk::ImageTiling::OPTIMAL)
+            .tiling(tiling)
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
@@ -165,8 +201,8 @@ impl Attachment {
             .allocate(&AllocationCreateDesc {
                 name,
                 requirements,
-                location: MemoryLocation::GpuOnly,
-                linear: false,
+                location,
+                linear,
                 allocation_scheme: AllocationScheme::GpuAllocatorManaged,
             });
         let allocation = match allocation {
@@ -189,6 +225,11 @@ impl Attachment {
             view,
             allocation: Some(allocation),
         })
+    }
+
+    /// The image's memory, when it is host-visible.
+    pub fn mapped(&self) -> Option<&[u8]> {
+        self.allocation.as_ref().and_then(|a| a.mapped_slice())
     }
 
     pub fn destroy(&mut self, gpu: &Gpu) {

@@ -10,7 +10,7 @@ use gpu_allocator::MemoryLocation;
 
 use super::frame::Frame;
 use super::gpu::Gpu;
-use super::memory::{Attachment, HostBuffer, stencil_aspects};
+use super::memory::{Attachment, HostBuffer, Placement, stencil_aspects};
 use super::pipeline::Pipelines;
 use crate::geometry::Scene;
 use crate::mesh::{Edges, Mesh};
@@ -22,6 +22,16 @@ fn vk_err(what: &'static str) -> impl Fn(vk::Result) -> RenderError {
     move |result| RenderError::Vulkan { what, result }
 }
 
+/// How the rendered pixels reach the host.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Readback {
+    /// The color image itself is linear and host-visible: read it in place
+    /// (lavapipe: every memory type is host-visible, and this saves a copy).
+    InPlace,
+    /// Copy the (optimal) color image into a host buffer.
+    Copy,
+}
+
 #[derive(Debug)]
 struct Target {
     extent: vk::Extent2D,
@@ -30,10 +40,16 @@ struct Target {
     stencil: Attachment,
     framebuffer: vk::Framebuffer,
     readback: HostBuffer,
+    mode: Readback,
 }
 
 impl Target {
-    fn new(gpu: &Gpu, pipelines: &Pipelines, extent: vk::Extent2D) -> Result<Target, RenderError> {
+    fn new(
+        gpu: &Gpu,
+        pipelines: &Pipelines,
+        extent: vk::Extent2D,
+        mode: Readback,
+    ) -> Result<Target, RenderError> {
         let mut t = Target {
             extent,
             color: Attachment::default(),
@@ -41,6 +57,7 @@ impl Target {
             stencil: Attachment::default(),
             framebuffer: vk::Framebuffer::null(),
             readback: HostBuffer::default(),
+            mode,
         };
         if let Err(e) = t.init(gpu, pipelines) {
             t.destroy(gpu);
@@ -52,13 +69,18 @@ impl Target {
     fn init(&mut self, gpu: &Gpu, pipelines: &Pipelines) -> Result<(), RenderError> {
         let samples = pipelines.samples;
         let msaa = samples != vk::SampleCountFlags::TYPE_1;
-        self.color = Attachment::new(
+        let placement = match self.mode {
+            Readback::InPlace => Placement::HostLinear,
+            Readback::Copy => Placement::Device,
+        };
+        self.color = Attachment::placed(
             gpu,
             self.extent,
             COLOR_FORMAT,
             vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
             vk::ImageAspectFlags::COLOR,
             vk::SampleCountFlags::TYPE_1,
+            placement,
             "color",
         )?;
         if msaa {
@@ -95,14 +117,16 @@ impl Target {
         // SAFETY: the views match the render pass's attachments.
         self.framebuffer = unsafe { gpu.device.create_framebuffer(&info, None) }
             .map_err(vk_err("creating a framebuffer"))?;
-        let bytes = self.extent.width as u64 * self.extent.height as u64 * 4;
-        self.readback = HostBuffer::new(
-            gpu,
-            bytes,
-            vk::BufferUsageFlags::TRANSFER_DST,
-            MemoryLocation::GpuToCpu,
-            "readback",
-        )?;
+        if self.mode == Readback::Copy {
+            let bytes = self.extent.width as u64 * self.extent.height as u64 * 4;
+            self.readback = HostBuffer::new(
+                gpu,
+                bytes,
+                vk::BufferUsageFlags::TRANSFER_DST,
+                MemoryLocation::GpuToCpu,
+                "readback",
+            )?;
+        }
         Ok(())
     }
 
@@ -122,6 +146,7 @@ impl Target {
 /// Renders scenes to images, headless.
 #[derive(Debug)]
 pub struct Renderer {
+    readback: Readback,
     pipelines: Pipelines,
     frame: Frame,
     target: Option<Target>,
@@ -138,12 +163,20 @@ impl Renderer {
             Antialias::Msaa(n) => sample_count(&gpu, n)?,
             _ => vk::SampleCountFlags::TYPE_1,
         };
-        let mut pipelines = Pipelines::new(
-            &gpu,
-            COLOR_FORMAT,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            samples,
-        )?;
+        // TOONFACE_READBACK=copy forces the copy path real GPUs take, so it
+        // can be tested on lavapipe.
+        let force_copy = std::env::var("TOONFACE_READBACK").is_ok_and(|v| v == "copy");
+        let readback = if linear_color_target(&gpu) && !force_copy {
+            Readback::InPlace
+        } else {
+            Readback::Copy
+        };
+        let final_layout = match readback {
+            Readback::InPlace => vk::ImageLayout::GENERAL,
+            Readback::Copy => vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        };
+        log::debug!("readback: {readback:?}");
+        let mut pipelines = Pipelines::new(&gpu, COLOR_FORMAT, final_layout, samples)?;
         let frame = match Frame::new(&gpu) {
             Ok(f) => f,
             Err(e) => {
@@ -152,6 +185,7 @@ impl Renderer {
             }
         };
         Ok(Renderer {
+            readback,
             pipelines,
             frame,
             target: None,
@@ -204,7 +238,12 @@ impl Renderer {
             if let Some(mut old) = self.target.take() {
                 old.destroy(&self.gpu);
             }
-            self.target = Some(Target::new(&self.gpu, &self.pipelines, extent)?);
+            self.target = Some(Target::new(
+                &self.gpu,
+                &self.pipelines,
+                extent,
+                self.readback,
+            )?);
         }
         let Some(target) = &self.target else {
             return Err(RenderError::NotMapped);
@@ -221,7 +260,7 @@ impl Renderer {
             clear,
             &self.mesh,
         );
-        if readback {
+        if readback && target.mode == Readback::Copy {
             let region = vk::BufferImageCopy {
                 buffer_offset: 0,
                 buffer_row_length: 0,
@@ -276,16 +315,106 @@ impl Renderer {
 
     /// The pixels of the last frame drawn with readback.
     pub fn read(&self) -> Result<Image, RenderError> {
+        let mut image = Image {
+            width: 0,
+            height: 0,
+            rgba: Vec::new(),
+        };
+        self.read_into(&mut image)?;
+        Ok(image)
+    }
+
+    /// The last frame's pixels where they are, without copying: in place in
+    /// the mapped image on CPU drivers, in the readback buffer otherwise.
+    pub fn pixels(&self) -> Result<Pixels<'_>, RenderError> {
         let target = self.target.as_ref().ok_or(RenderError::NotMapped)?;
-        let (w, h) = (target.extent.width, target.extent.height);
-        let bytes = target.readback.bytes()?;
-        let len = w as usize * h as usize * 4;
-        Ok(Image {
-            width: w,
-            height: h,
-            rgba: bytes.get(..len).ok_or(RenderError::NotMapped)?.to_vec(),
+        let (width, height) = (target.extent.width, target.extent.height);
+        let (bytes, offset, stride) = match target.mode {
+            Readback::Copy => (target.readback.bytes()?, 0, width as usize * 4),
+            Readback::InPlace => {
+                let sub = vk::ImageSubresource {
+                    aspect_mask: vk::ImageAspectFlags::COLOR,
+                    mip_level: 0,
+                    array_layer: 0,
+                };
+                // SAFETY: a plain query on a live linear image.
+                let layout = unsafe {
+                    self.gpu
+                        .device
+                        .get_image_subresource_layout(target.color.image, sub)
+                };
+                let bytes = target.color.mapped().ok_or(RenderError::NotMapped)?;
+                (bytes, layout.offset as usize, layout.row_pitch as usize)
+            }
+        };
+        let needed = offset + stride * (height as usize).saturating_sub(1) + width as usize * 4;
+        if bytes.len() < needed {
+            return Err(RenderError::NotMapped);
+        }
+        Ok(Pixels {
+            width,
+            height,
+            stride,
+            bytes: &bytes[offset..needed],
         })
     }
+
+    /// Like [`Renderer::read`], reusing `image`'s buffer.
+    pub fn read_into(&self, image: &mut Image) -> Result<(), RenderError> {
+        let pixels = self.pixels()?;
+        image.width = pixels.width;
+        image.height = pixels.height;
+        image.rgba.clear();
+        for y in 0..pixels.height {
+            image.rgba.extend_from_slice(pixels.row(y));
+        }
+        Ok(())
+    }
+}
+
+/// A frame's RGBA8 pixels in host memory, borrowed from the renderer.
+#[derive(Debug, Clone, Copy)]
+pub struct Pixels<'a> {
+    pub width: u32,
+    pub height: u32,
+    /// Bytes from one row to the next.
+    pub stride: usize,
+    bytes: &'a [u8],
+}
+
+impl<'a> Pixels<'a> {
+    /// Row `y`, `width × 4` bytes.
+    pub fn row(&self, y: u32) -> &'a [u8] {
+        let start = y as usize * self.stride;
+        &self.bytes[start..start + self.width as usize * 4]
+    }
+}
+
+/// Whether the device can render into a linear, host-visible RGBA8 image
+/// (with blending), so frames can be read with no copy.
+fn linear_color_target(gpu: &Gpu) -> bool {
+    // SAFETY: plain queries on a valid physical device.
+    let (props, memory) = unsafe {
+        (
+            gpu.instance
+                .get_physical_device_format_properties(gpu.physical, COLOR_FORMAT),
+            gpu.instance
+                .get_physical_device_memory_properties(gpu.physical),
+        )
+    };
+    let needed =
+        vk::FormatFeatureFlags::COLOR_ATTACHMENT | vk::FormatFeatureFlags::COLOR_ATTACHMENT_BLEND;
+    // Only worth it when device memory is host memory (a CPU driver or a
+    // unified-memory GPU); over a bus, reading in place is slower.
+    let unified = memory.memory_types[..memory.memory_type_count as usize]
+        .iter()
+        .all(|t| {
+            !t.property_flags
+                .contains(vk::MemoryPropertyFlags::DEVICE_LOCAL)
+                || t.property_flags
+                    .contains(vk::MemoryPropertyFlags::HOST_VISIBLE)
+        });
+    props.linear_tiling_features.contains(needed) && unified
 }
 
 /// The sample count for `n`× MSAA, if the device offers it.

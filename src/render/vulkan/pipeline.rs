@@ -44,15 +44,15 @@ impl Push {
     }
 }
 
-/// The render pass, its layout and one pipeline per stencil mode.
+/// The render pass, its layout and one pipeline per stencil mode, each in
+/// two variants: blending (fringes, translucent colors) and not (opaque
+/// fills, which then never read the framebuffer: cheaper on CPU drivers).
 #[derive(Debug)]
 pub struct Pipelines {
     pub render_pass: vk::RenderPass,
     pub layout: vk::PipelineLayout,
-    pub mark: vk::Pipeline,
-    pub inside: vk::Pipeline,
-    pub outside: vk::Pipeline,
-    pub ignore: vk::Pipeline,
+    /// Indexed by [`mode_index`]`(stencil) * 2 + blend as usize`.
+    pipelines: [vk::Pipeline; 8],
     pub samples: vk::SampleCountFlags,
     pub color_format: vk::Format,
 }
@@ -70,6 +70,16 @@ fn shader(gpu: &Gpu, spv: &[u8]) -> Result<vk::ShaderModule, RenderError> {
     // SAFETY: the words are SPIR-V validated by naga at build time.
     unsafe { gpu.device.create_shader_module(&info, None) }
         .map_err(vk_err("creating a shader module"))
+}
+
+/// The order pipelines are created in: the stencil modes of section 3.2.
+pub fn mode_index(mode: Stencil) -> usize {
+    match mode {
+        Stencil::Mark => 0,
+        Stencil::InsideHoles => 1,
+        Stencil::OutsideHoles => 2,
+        Stencil::Ignore => 3,
+    }
 }
 
 impl Pipelines {
@@ -159,14 +169,15 @@ impl Pipelines {
                     vk::AccessFlags::COLOR_ATTACHMENT_WRITE
                         | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE,
                 ),
-            // Our writes before a copy (readback) or presentation.
+            // Our writes before a copy or a host read (readback) or
+            // presentation.
             vk::SubpassDependency::default()
                 .src_subpass(0)
                 .dst_subpass(vk::SUBPASS_EXTERNAL)
                 .src_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
-                .dst_stage_mask(vk::PipelineStageFlags::TRANSFER)
+                .dst_stage_mask(vk::PipelineStageFlags::TRANSFER | vk::PipelineStageFlags::HOST)
                 .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
-                .dst_access_mask(vk::AccessFlags::TRANSFER_READ),
+                .dst_access_mask(vk::AccessFlags::TRANSFER_READ | vk::AccessFlags::HOST_READ),
         ];
         let info = vk::RenderPassCreateInfo::default()
             .attachments(&attachments)
@@ -197,10 +208,7 @@ impl Pipelines {
         let mut p = Pipelines {
             render_pass,
             layout,
-            mark: vk::Pipeline::null(),
-            inside: vk::Pipeline::null(),
-            outside: vk::Pipeline::null(),
-            ignore: vk::Pipeline::null(),
+            pipelines: [vk::Pipeline::null(); 8],
             samples,
             color_format,
         };
@@ -278,6 +286,11 @@ impl Pipelines {
             .color_write_mask(vk::ColorComponentFlags::RGBA)];
         let blend =
             vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let opaque_attachments = [vk::PipelineColorBlendAttachmentState::default()
+            .blend_enable(false)
+            .color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let opaque =
+            vk::PipelineColorBlendStateCreateInfo::default().attachments(&opaque_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
 
@@ -325,7 +338,8 @@ impl Pipelines {
         let states: Vec<_> = modes.iter().map(|m| depth_stencil(*m)).collect();
         let infos: Vec<vk::GraphicsPipelineCreateInfo> = states
             .iter()
-            .map(|ds| {
+            .flat_map(|ds| [(ds, &opaque), (ds, &blend)])
+            .map(|(ds, blend)| {
                 vk::GraphicsPipelineCreateInfo::default()
                     .stages(&stages)
                     .vertex_input_state(&vertex_input)
@@ -334,7 +348,7 @@ impl Pipelines {
                     .rasterization_state(&raster)
                     .multisample_state(&multisample)
                     .depth_stencil_state(ds)
-                    .color_blend_state(&blend)
+                    .color_blend_state(blend)
                     .dynamic_state(&dynamic)
                     .layout(self.layout)
                     .render_pass(self.render_pass)
@@ -365,20 +379,14 @@ impl Pipelines {
                 });
             }
         };
-        self.mark = pipelines[0];
-        self.inside = pipelines[1];
-        self.outside = pipelines[2];
-        self.ignore = pipelines[3];
+        for (slot, p) in self.pipelines.iter_mut().zip(pipelines) {
+            *slot = p;
+        }
         Ok(())
     }
 
-    pub fn for_mode(&self, mode: Stencil) -> vk::Pipeline {
-        match mode {
-            Stencil::Mark => self.mark,
-            Stencil::InsideHoles => self.inside,
-            Stencil::OutsideHoles => self.outside,
-            Stencil::Ignore => self.ignore,
-        }
+    pub fn for_mode(&self, mode: Stencil, blend: bool) -> vk::Pipeline {
+        self.pipelines[mode_index(mode) * 2 + blend as usize]
     }
 
     /// Destroys in reverse creation order; safe to call on a partial value.
@@ -386,16 +394,13 @@ impl Pipelines {
         // SAFETY: the owner guarantees the device no longer uses these; null
         // handles are ignored by Vulkan.
         unsafe {
-            for p in [self.ignore, self.outside, self.inside, self.mark] {
-                gpu.device.destroy_pipeline(p, None);
+            for p in self.pipelines.iter().rev() {
+                gpu.device.destroy_pipeline(*p, None);
             }
             gpu.device.destroy_pipeline_layout(self.layout, None);
             gpu.device.destroy_render_pass(self.render_pass, None);
         }
-        self.mark = vk::Pipeline::null();
-        self.inside = vk::Pipeline::null();
-        self.outside = vk::Pipeline::null();
-        self.ignore = vk::Pipeline::null();
+        self.pipelines = [vk::Pipeline::null(); 8];
         self.layout = vk::PipelineLayout::null();
         self.render_pass = vk::RenderPass::null();
     }

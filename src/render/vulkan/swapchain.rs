@@ -228,12 +228,21 @@ impl WindowRenderer {
         slot.frame.begin(&self.gpu)?;
         let bg = self.options.background;
         let clear = [bg.r, bg.g, bg.b, 255].map(|c| c as f32 / 255.0);
-        slot.frame
-            .record_pass(&self.gpu, pipelines, sc.framebuffers[index], sc.extent, clear, &self.mesh);
+        slot.frame.record_pass(
+            &self.gpu,
+            pipelines,
+            sc.framebuffers[index],
+            sc.extent,
+            clear,
+            &self.mesh,
+        );
         let rendered = sc.rendered[index];
         slot.frame.submit(
             &self.gpu,
-            Some((slot.acquired, vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)),
+            Some((
+                slot.acquired,
+                vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT,
+            )),
             Some(rendered),
         )?;
         let waits = [rendered];
@@ -286,8 +295,14 @@ impl WindowRenderer {
             caps.current_extent
         } else {
             vk::Extent2D {
-                width: self.size.0.clamp(caps.min_image_extent.width, caps.max_image_extent.width),
-                height: self.size.1.clamp(caps.min_image_extent.height, caps.max_image_extent.height),
+                width: self
+                    .size
+                    .0
+                    .clamp(caps.min_image_extent.width, caps.max_image_extent.width),
+                height: self
+                    .size
+                    .1
+                    .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
             }
         };
         if extent.width == 0 || extent.height == 0 {
@@ -299,8 +314,10 @@ impl WindowRenderer {
         let format = formats
             .iter()
             .find(|f| {
-                matches!(f.format, vk::Format::B8G8R8A8_UNORM | vk::Format::R8G8B8A8_UNORM)
-                    && f.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR
+                matches!(
+                    f.format,
+                    vk::Format::B8G8R8A8_UNORM | vk::Format::R8G8B8A8_UNORM
+                ) && f.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR
             })
             .or(formats.first())
             .copied()
@@ -326,7 +343,11 @@ impl WindowRenderer {
         .into_iter()
         .find(|a| caps.supported_composite_alpha.contains(*a))
         .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE);
-        let old = self.swapchain.as_ref().map(|s| s.handle).unwrap_or_default();
+        let old = self
+            .swapchain
+            .as_ref()
+            .map(|s| s.handle)
+            .unwrap_or_default();
         let info = vk::SwapchainCreateInfoKHR::default()
             .surface(*surface)
             .min_image_count(count)
@@ -343,14 +364,19 @@ impl WindowRenderer {
             .old_swapchain(old);
         // SAFETY: the surface is live; the old swapchain (if any) is retired
         // by this call and destroyed below after the device is idle.
-        let handle = unsafe { self.loader.create_swapchain(&info, None) }.map_err(vk_err("creating the swapchain"))?;
+        let handle = unsafe { self.loader.create_swapchain(&info, None) }
+            .map_err(vk_err("creating the swapchain"))?;
         if let Some(mut old) = self.swapchain.take() {
             old.destroy(&self.gpu, &self.loader);
         }
-        if self.pipelines.as_ref().is_some_and(|p| p.color_format != format.format) {
-            if let Some(mut p) = self.pipelines.take() {
-                p.destroy(&self.gpu);
-            }
+        // A new format needs new pipelines (their render pass names it).
+        if self
+            .pipelines
+            .as_ref()
+            .is_some_and(|p| p.color_format != format.format)
+            && let Some(mut p) = self.pipelines.take()
+        {
+            p.destroy(&self.gpu);
         }
         if self.pipelines.is_none() {
             self.pipelines = Some(Pipelines::new(
@@ -394,17 +420,22 @@ impl WindowRenderer {
             return Err(RenderError::Unsupported("no pipelines".into()));
         };
         // SAFETY: the swapchain was just created.
-        sc.images =
-            unsafe { self.loader.get_swapchain_images(sc.handle) }.map_err(vk_err("listing swapchain images"))?;
+        sc.images = unsafe { self.loader.get_swapchain_images(sc.handle) }
+            .map_err(vk_err("listing swapchain images"))?;
         for image in &sc.images {
-            sc.views
-                .push(image_view(&self.gpu, *image, sc.format, vk::ImageAspectFlags::COLOR)?);
+            sc.views.push(image_view(
+                &self.gpu,
+                *image,
+                sc.format,
+                vk::ImageAspectFlags::COLOR,
+            )?);
         }
         sc.stencil = Attachment::new(
             &self.gpu,
             sc.extent,
             self.gpu.stencil_format,
-            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+                | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
             stencil_aspects(self.gpu.stencil_format),
             self.samples,
             "window stencil",
@@ -432,12 +463,16 @@ impl WindowRenderer {
                 .height(sc.extent.height)
                 .layers(1);
             // SAFETY: the views match the render pass's attachments.
-            let fb =
-                unsafe { self.gpu.device.create_framebuffer(&info, None) }.map_err(vk_err("creating a framebuffer"))?;
+            let fb = unsafe { self.gpu.device.create_framebuffer(&info, None) }
+                .map_err(vk_err("creating a framebuffer"))?;
             sc.framebuffers.push(fb);
             // SAFETY: valid create info.
-            let s = unsafe { self.gpu.device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
-                .map_err(vk_err("creating a semaphore"))?;
+            let s = unsafe {
+                self.gpu
+                    .device
+                    .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+            }
+            .map_err(vk_err("creating a semaphore"))?;
             sc.rendered.push(s);
         }
         Ok(())

@@ -1,0 +1,318 @@
+//! The animator's window under Xvfb with lavapipe: it shows the face (a
+//! screenshot of the X screen equals the headless frame), follows a resize,
+//! ignores Escape in fullscreen, and quits on Ctrl+Shift+Q or SIGTERM.
+//! Needs Xvfb, xwd and xdotool (tools/test installs them).
+
+mod common;
+
+use std::io::Read;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::*;
+use toonface::face::Color;
+use toonface::render::Image;
+
+const GREEN: Color = Color::rgb(0, 255, 0);
+
+struct Xvfb {
+    child: Child,
+    display: String,
+    // Window tests run one at a time: each owns a screen and the CPU.
+    _serial: std::sync::MutexGuard<'static, ()>,
+}
+
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+impl Xvfb {
+    fn start(width: u32, height: u32) -> Xvfb {
+        let serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+        // Try display numbers until one is free; Xvfb exits at once on a
+        // taken one.
+        let base = 200 + std::process::id() % 300;
+        for n in base..base + 50 {
+            let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
+            if socket.exists() {
+                continue;
+            }
+            let mut child = Command::new("Xvfb")
+                .args([
+                    format!(":{n}"),
+                    "-screen".into(),
+                    "0".into(),
+                    format!("{width}x{height}x24"),
+                    "-nolisten".into(),
+                    "tcp".into(),
+                ])
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .expect("Xvfb runs (apt-get install xvfb)");
+            let t = Instant::now();
+            while t.elapsed() < Duration::from_secs(10) {
+                if let Ok(Some(_)) = child.try_wait() {
+                    break;
+                }
+                if socket.exists() {
+                    return Xvfb {
+                        child,
+                        display: format!(":{n}"),
+                        _serial: serial,
+                    };
+                }
+                std::thread::sleep(Duration::from_millis(50));
+            }
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+        panic!("could not start Xvfb");
+    }
+
+    fn screenshot(&self) -> Image {
+        let out = Command::new("xwd")
+            .args(["-root", "-silent", "-display", &self.display])
+            .output()
+            .expect("xwd runs (apt-get install x11-apps)");
+        assert!(out.status.success(), "xwd failed");
+        parse_xwd(&out.stdout)
+    }
+
+    fn xdotool(&self, args: &[&str]) -> String {
+        let out = Command::new("xdotool")
+            .args(args)
+            .env("DISPLAY", &self.display)
+            .output()
+            .expect("xdotool runs (apt-get install xdotool)");
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// An XWD dump (X11 window dump) of a 24/32-bit TrueColor screen.
+fn parse_xwd(d: &[u8]) -> Image {
+    let field = |i: usize| u32::from_be_bytes([d[i * 4], d[i * 4 + 1], d[i * 4 + 2], d[i * 4 + 3]]);
+    let header = field(0) as usize;
+    let (width, height) = (field(4), field(5));
+    let byte_order = field(7);
+    let bits_per_pixel = field(11);
+    let bytes_per_line = field(12) as usize;
+    let colors = field(19) as usize;
+    assert_eq!(bits_per_pixel, 32, "a 32-bit screen");
+    let data = &d[header + colors * 12..];
+    let mut rgba = Vec::with_capacity((width * height * 4) as usize);
+    for y in 0..height as usize {
+        for x in 0..width as usize {
+            let p = &data[y * bytes_per_line + x * 4..y * bytes_per_line + x * 4 + 4];
+            let (b, g, r) = if byte_order == 0 {
+                (p[0], p[1], p[2])
+            } else {
+                (p[3], p[2], p[1])
+            };
+            rgba.extend_from_slice(&[r, g, b, 255]);
+        }
+    }
+    Image {
+        width,
+        height,
+        rgba,
+    }
+}
+
+fn crop(img: &Image, w: u32, h: u32) -> Image {
+    let mut rgba = Vec::new();
+    for y in 0..h {
+        let start = ((y * img.width) * 4) as usize;
+        rgba.extend_from_slice(&img.rgba[start..start + (w * 4) as usize]);
+    }
+    Image {
+        width: w,
+        height: h,
+        rgba,
+    }
+}
+
+struct Show {
+    child: Child,
+    log: PathBuf,
+}
+
+impl Show {
+    fn start(x: &Xvfb, args: &[&str]) -> Show {
+        let log = std::env::temp_dir().join(format!(
+            "toonface-window-{}-{}.log",
+            std::process::id(),
+            x.display.trim_start_matches(':')
+        ));
+        let file = std::fs::File::create(&log).expect("log file");
+        let child = Command::new(env!("CARGO_BIN_EXE_toonface"))
+            .arg("show")
+            .args(args)
+            .args(["--background", "00ff00"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env("DISPLAY", &x.display)
+            .env_remove("WAYLAND_DISPLAY")
+            .env("RUST_LOG", "info")
+            .env("TOONFACE_VALIDATION", "auto")
+            .stdout(Stdio::piped())
+            .stderr(file)
+            .spawn()
+            .expect("toonface runs");
+        Show { child, log }
+    }
+
+    fn log(&self) -> String {
+        std::fs::read_to_string(&self.log).unwrap_or_default()
+    }
+
+    /// Waits until the log holds `needle` `count` times.
+    fn wait_for(&mut self, needle: &str, count: usize) {
+        let t = Instant::now();
+        while t.elapsed() < Duration::from_secs(30) {
+            if self.log().matches(needle).count() >= count {
+                // Let a few frames reach the screen.
+                std::thread::sleep(Duration::from_millis(400));
+                return;
+            }
+            if let Ok(Some(status)) = self.child.try_wait() {
+                panic!(
+                    "toonface show exited ({status}) before {needle:?}:\n{}",
+                    self.log()
+                );
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        panic!("no {needle:?} in the log:\n{}", self.log());
+    }
+
+    fn running_after(&mut self, wait: Duration) -> bool {
+        std::thread::sleep(wait);
+        matches!(self.child.try_wait(), Ok(None))
+    }
+
+    /// Waits for the exit and returns (code, stdout).
+    fn finish(mut self) -> (Option<i32>, String) {
+        let t = Instant::now();
+        loop {
+            if let Ok(Some(status)) = self.child.try_wait() {
+                let mut out = String::new();
+                if let Some(mut s) = self.child.stdout.take() {
+                    let _ = s.read_to_string(&mut out);
+                }
+                return (status.code(), out);
+            }
+            if t.elapsed() > Duration::from_secs(15) {
+                let _ = self.child.kill();
+                panic!("toonface show did not exit:\n{}", self.log());
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+}
+
+impl Drop for Show {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// The headless frame of the same pose at the same size.
+fn headless(w: u32, h: u32) -> Image {
+    let face = load("faces/default.tfo");
+    let mut r = renderer(GREEN);
+    let img = r.render(&pose(&face, &[], w, h)).expect("renders");
+    assert_clean(&r);
+    img
+}
+
+fn assert_shows_the_face(screen: &Image, w: u32, h: u32, what: &str) {
+    let shot = crop(screen, w, h);
+    let d = diff(&shot, &headless(w, h));
+    assert!(
+        d.mean < 0.5 && d.bad_pixels < (w * h / 1000) as usize,
+        "{what}: the window differs from the headless frame (mean {:.3}, {} bad pixels)",
+        d.mean,
+        d.bad_pixels
+    );
+    // And it is really a face, not a blank: skin in the middle.
+    let c = shot.pixel(w / 2, h * 3 / 5);
+    assert!(
+        c[0] > 200 && c[1] > 170 && c[2] > 120,
+        "{what}: skin at the centre, got {c:?}"
+    );
+}
+
+#[test]
+fn a_window_shows_the_face_follows_a_resize_and_quits_on_sigterm() {
+    let x = Xvfb::start(1280, 720);
+    let mut show = Show::start(&x, &["--size", "640x480"]);
+    show.wait_for("swapchain 640x480", 1);
+    assert_shows_the_face(&x.screenshot(), 640, 480, "640x480 window");
+
+    let id = x.xdotool(&["search", "--name", "toonface"]);
+    let id = id
+        .lines()
+        .next()
+        .expect("the window is found")
+        .trim()
+        .to_string();
+    x.xdotool(&["windowsize", &id, "800", "600"]);
+    show.wait_for("swapchain 800x600", 1);
+    assert_shows_the_face(&x.screenshot(), 800, 600, "after resizing to 800x600");
+
+    // Escape quits a window that is not fullscreen... is checked below for
+    // fullscreen (where it must not); here SIGTERM ends it cleanly.
+    let pid = show.child.id().to_string();
+    Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .expect("kill runs");
+    let log_after = show.log.clone();
+    let (code, out) = show.finish();
+    let log = std::fs::read_to_string(log_after).unwrap_or_default();
+    assert_eq!(code, Some(0), "exit code\n{log}");
+    assert!(log.contains("signal received"), "{log}");
+    assert!(out.contains("presented"), "{out}");
+    assert!(!log.contains("validation:"), "{log}");
+}
+
+#[test]
+fn fullscreen_fills_the_screen_ignores_escape_and_quits_on_the_chord() {
+    let x = Xvfb::start(1024, 576);
+    let mut show = Show::start(&x, &["--fullscreen"]);
+    show.wait_for("swapchain 1024x576", 1);
+    assert_shows_the_face(&x.screenshot(), 1024, 576, "fullscreen");
+
+    let id = x.xdotool(&["search", "--name", "toonface"]);
+    let id = id
+        .lines()
+        .next()
+        .expect("the window is found")
+        .trim()
+        .to_string();
+    x.xdotool(&["windowfocus", "--sync", &id]);
+    x.xdotool(&["key", "Escape"]);
+    assert!(
+        show.running_after(Duration::from_millis(800)),
+        "Escape must not quit fullscreen:\n{}",
+        show.log()
+    );
+    assert!(
+        show.log().contains("Escape ignored in fullscreen"),
+        "{}",
+        show.log()
+    );
+    x.xdotool(&["key", "ctrl+shift+q"]);
+    let log_path = show.log.clone();
+    let (code, _) = show.finish();
+    let log = std::fs::read_to_string(log_path).unwrap_or_default();
+    assert_eq!(code, Some(0), "{log}");
+    assert!(log.contains("Ctrl+Shift+Q: quitting"), "{log}");
+}

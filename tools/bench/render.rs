@@ -1,0 +1,200 @@
+//! Benchmark: rendering the default face at 1920×1080 with smooth edges.
+//!
+//! `cargo bench --bench render`. Measures, in one run on the same machine:
+//! - Vulkan frames per second without readback (submit and wait) and with
+//!   readback to host memory, on the default device (lavapipe here);
+//! - tessellation time per frame;
+//! - tiny-skia's anti-aliased fill of the same poses (the CPU reference),
+//!   and the ratio Vulkan / tiny-skia (target ≥ 1, aim 1.5);
+//! - the frame rate of `toonface show` in a 1920×1080 window under Xvfb
+//!   with `--vsync off`, when Xvfb is installed.
+
+#[path = "../cpu_render.rs"]
+mod cpu_render;
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use toonface::face::Color;
+use toonface::geometry::Scene;
+use toonface::render::{RenderOptions, Renderer};
+use toonface::{Face, Motor, View};
+
+const W: u32 = 1920;
+const H: u32 = 1080;
+
+fn scenes(face: &Face) -> Vec<Scene> {
+    let d = face.design();
+    (0..32)
+        .map(|k| {
+            let mut m = face.rest();
+            for (i, motor) in Motor::ALL.into_iter().enumerate() {
+                let (lo, hi) = d.command_range(motor);
+                let t = ((k * 5 + i * 11) % 32) as f32 / 31.0;
+                m.set(motor, lo + t * (hi - lo));
+            }
+            face.pose(
+                &m,
+                View {
+                    width: W,
+                    height: H,
+                    scale: 1.0,
+                },
+            )
+        })
+        .collect()
+}
+
+/// Frames per second of `f`, over at least `min` time after `warm` calls.
+fn fps(warm: usize, min: Duration, mut f: impl FnMut(usize)) -> f64 {
+    for i in 0..warm {
+        f(i);
+    }
+    let t = Instant::now();
+    let mut n = 0;
+    while t.elapsed() < min || n < 10 {
+        f(n);
+        n += 1;
+    }
+    n as f64 / t.elapsed().as_secs_f64()
+}
+
+fn window_fps() -> Option<(f64, String)> {
+    let n = 400 + std::process::id() % 100;
+    let mut xvfb = Command::new("Xvfb")
+        .args([
+            format!(":{n}"),
+            "-screen".into(),
+            "0".into(),
+            format!("{W}x{H}x24"),
+            "-nolisten".into(),
+            "tcp".into(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .ok()?;
+    let socket = format!("/tmp/.X11-unix/X{n}");
+    let t = Instant::now();
+    while !std::path::Path::new(&socket).exists() && t.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_toonface"))
+        .args(["show", "--fullscreen", "--vsync", "off", "--frames", "600"])
+        .env("DISPLAY", format!(":{n}"))
+        .env("RUST_LOG", "warn")
+        .output();
+    let _ = xvfb.kill();
+    let _ = xvfb.wait();
+    let out = out.ok()?;
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    // "presented N frames in T s (F fps)"
+    let f = text.split('(').nth(1)?.split(' ').next()?.parse().ok()?;
+    Some((f, text.trim().to_string()))
+}
+
+fn main() {
+    let face = Face::default_face();
+    let scenes = scenes(&face);
+    let background = Color::rgb(0x2d, 0x3b, 0x4f);
+    let options = RenderOptions {
+        background,
+        ..RenderOptions::default()
+    };
+    let mut r = Renderer::new(&options).expect("a Vulkan device");
+    println!(
+        "render benchmark: default face, {W}x{H}, alpha-fringe edges, on {}",
+        r.device_name()
+    );
+    r.tessellate(&scenes[0]);
+    println!(
+        "  mesh: {} triangles, {} vertices",
+        r.mesh().triangles(),
+        r.mesh().vertices.len()
+    );
+
+    let min = Duration::from_secs(3);
+    let tess = fps(20, Duration::from_secs(1), |i| {
+        r.tessellate(&scenes[i % scenes.len()])
+    });
+    let no_readback = fps(10, min, |i| {
+        r.tessellate(&scenes[i % scenes.len()]);
+        r.draw(W, H, false).expect("draws");
+    });
+    // The frame read where it lies in host memory: every byte is touched
+    // (summed), as an encoder or a network sender would.
+    let in_place = fps(10, min, |i| {
+        r.tessellate(&scenes[i % scenes.len()]);
+        r.draw(W, H, true).expect("draws");
+        let p = r.pixels().expect("pixels");
+        let sum: u64 = (0..p.height)
+            .map(|y| p.row(y).iter().map(|b| *b as u64).sum::<u64>())
+            .sum();
+        std::hint::black_box(sum);
+    });
+    let mut image = toonface::render::Image {
+        width: 0,
+        height: 0,
+        rgba: Vec::new(),
+    };
+    let readback = fps(10, min, |i| {
+        r.tessellate(&scenes[i % scenes.len()]);
+        r.draw(W, H, true).expect("draws");
+        r.read_into(&mut image).expect("reads");
+        std::hint::black_box(&image);
+    });
+    // tiny-skia reuses its pixmap and mask between frames, as a real CPU
+    // renderer would.
+    let mut pixmap = tiny_skia::Pixmap::new(W, H).expect("size");
+    let mut mask = tiny_skia::Mask::new(W, H).expect("size");
+    let skia = fps(3, min, |i| {
+        cpu_render::render_into(
+            &scenes[i % scenes.len()],
+            background,
+            true,
+            &mut pixmap,
+            &mut mask,
+        );
+        std::hint::black_box(&pixmap);
+    });
+    println!(
+        "  tessellation:               {:8.3} ms/frame",
+        1000.0 / tess
+    );
+    println!(
+        "  Vulkan, no readback:        {:8.1} fps ({:.2} ms)",
+        no_readback,
+        1000.0 / no_readback
+    );
+    println!(
+        "  Vulkan, read in host memory:{:8.1} fps ({:.2} ms) (every byte summed where it lies)",
+        in_place,
+        1000.0 / in_place
+    );
+    println!(
+        "  Vulkan, copied to a Vec:    {:8.1} fps ({:.2} ms)",
+        readback,
+        1000.0 / readback
+    );
+    println!(
+        "  tiny-skia, anti-aliased:    {:8.1} fps ({:.2} ms)",
+        skia,
+        1000.0 / skia
+    );
+    println!(
+        "  ratio Vulkan/tiny-skia:     {:8.2}x without readback, {:.2}x read in place, {:.2}x copied (target >= 1, aim 1.5)",
+        no_readback / skia,
+        in_place / skia,
+        readback / skia
+    );
+    match window_fps() {
+        Some((f, line)) => {
+            println!("  window under Xvfb, {W}x{H} fullscreen, --vsync off: {f:.1} fps ({line})")
+        }
+        None => println!("  window under Xvfb: not measured (Xvfb missing or the window failed)"),
+    }
+    let messages = r.validation_messages();
+    if !messages.is_empty() {
+        println!("  validation messages: {}", messages.join("; "));
+    }
+}
