@@ -4,6 +4,8 @@
 //! See <https://registry.khronos.org/vulkan/specs/1.3/html/vkspec.html#commandbuffers>.
 
 use ash::vk;
+
+use super::vk_err;
 use gpu_allocator::MemoryLocation;
 
 use super::gpu::Gpu;
@@ -11,10 +13,6 @@ use super::memory::HostBuffer;
 use super::pipeline::{Pipelines, Push};
 use crate::mesh::{Mesh, Vertex};
 use crate::render::RenderError;
-
-fn vk_err(what: &'static str) -> impl Fn(vk::Result) -> RenderError {
-    move |result| RenderError::Vulkan { what, result }
-}
 
 #[derive(Debug)]
 pub struct Frame {

@@ -10,6 +10,8 @@ use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex};
 
 use ash::vk;
+
+use super::vk_err;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 use raw_window_handle::{RawDisplayHandle, RawWindowHandle};
 
@@ -78,10 +80,6 @@ unsafe extern "system" fn on_message(
         m.push(line);
     }
     vk::FALSE
-}
-
-fn vk_err(what: &'static str) -> impl Fn(vk::Result) -> RenderError {
-    move |result| RenderError::Vulkan { what, result }
 }
 
 impl Gpu {

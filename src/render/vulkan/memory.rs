@@ -4,14 +4,37 @@
 //! See <https://registry.khronos.org/vulkan/specs/1.3/html/vkspec.html#resources>.
 
 use ash::vk;
+
+use super::vk_err;
 use gpu_allocator::MemoryLocation;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
 use super::gpu::Gpu;
 use crate::render::RenderError;
 
-fn vk_err(what: &'static str) -> impl Fn(vk::Result) -> RenderError {
-    move |result| RenderError::Vulkan { what, result }
+/// Memory for a resource from the allocator.
+fn allocate(
+    gpu: &Gpu,
+    requirements: vk::MemoryRequirements,
+    location: MemoryLocation,
+    linear: bool,
+    name: &str,
+) -> Result<Allocation, RenderError> {
+    let mut allocator = gpu.allocator.lock().map_err(|_| RenderError::Poisoned)?;
+    Ok(allocator.allocate(&AllocationCreateDesc {
+        name,
+        requirements,
+        location,
+        linear,
+        allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+    })?)
+}
+
+/// Returns memory to the allocator.
+fn free(gpu: &Gpu, allocation: Allocation) {
+    if let Ok(mut alloc) = gpu.allocator.lock() {
+        let _ = alloc.free(allocation);
+    }
 }
 
 /// A host-visible buffer, mapped for its whole life.
@@ -40,23 +63,12 @@ impl HostBuffer {
             .map_err(vk_err("creating a buffer"))?;
         // SAFETY: the buffer was just created on this device.
         let requirements = unsafe { gpu.device.get_buffer_memory_requirements(buffer) };
-        let allocation = gpu
-            .allocator
-            .lock()
-            .map_err(|_| RenderError::Poisoned)?
-            .allocate(&AllocationCreateDesc {
-                name,
-                requirements,
-                location,
-                linear: true,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            });
-        let allocation = match allocation {
+        let allocation = match allocate(gpu, requirements, location, true, name) {
             Ok(a) => a,
             Err(e) => {
                 // SAFETY: the buffer is unbound and unused.
                 unsafe { gpu.device.destroy_buffer(buffer, None) };
-                return Err(RenderError::Allocation(e));
+                return Err(e);
             }
         };
         // SAFETY: binding fresh memory of the required size and alignment to
@@ -111,9 +123,7 @@ impl HostBuffer {
         if let Some(a) = self.allocation.take() {
             // SAFETY: the owner guarantees the GPU is done with the buffer.
             unsafe { gpu.device.destroy_buffer(self.buffer, None) };
-            if let Ok(mut alloc) = gpu.allocator.lock() {
-                let _ = alloc.free(a);
-            }
+            free(gpu, a);
         }
         self.buffer = vk::Buffer::null();
     }
@@ -194,23 +204,12 @@ impl Attachment {
             unsafe { gpu.device.create_image(&info, None) }.map_err(vk_err("creating an image"))?;
         // SAFETY: the image was just created on this device.
         let requirements = unsafe { gpu.device.get_image_memory_requirements(image) };
-        let allocation = gpu
-            .allocator
-            .lock()
-            .map_err(|_| RenderError::Poisoned)?
-            .allocate(&AllocationCreateDesc {
-                name,
-                requirements,
-                location,
-                linear,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            });
-        let allocation = match allocation {
+        let allocation = match allocate(gpu, requirements, location, linear, name) {
             Ok(a) => a,
             Err(e) => {
                 // SAFETY: the image is unbound and unused.
                 unsafe { gpu.device.destroy_image(image, None) };
-                return Err(RenderError::Allocation(e));
+                return Err(e);
             }
         };
         // SAFETY: fresh memory of the required size bound to a fresh image.
@@ -240,9 +239,7 @@ impl Attachment {
                 gpu.device.destroy_image_view(self.view, None);
                 gpu.device.destroy_image(self.image, None);
             }
-            if let Ok(mut alloc) = gpu.allocator.lock() {
-                let _ = alloc.free(a);
-            }
+            free(gpu, a);
         }
     }
 }

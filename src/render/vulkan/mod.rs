@@ -18,3 +18,8 @@ pub mod memory;
 pub mod offscreen;
 pub mod pipeline;
 pub mod swapchain;
+
+/// Turns a failed Vulkan call into an error saying what was being done.
+pub(crate) fn vk_err(what: &'static str) -> impl Fn(ash::vk::Result) -> crate::render::RenderError {
+    move |result| crate::render::RenderError::Vulkan { what, result }
+}

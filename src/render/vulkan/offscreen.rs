@@ -6,6 +6,8 @@
 //! and destroys them in reverse.
 
 use ash::vk;
+
+use super::vk_err;
 use gpu_allocator::MemoryLocation;
 
 use super::frame::Frame;
@@ -17,10 +19,6 @@ use crate::mesh::{Edges, Mesh};
 use crate::render::{Antialias, Image, RenderError, RenderOptions};
 
 const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
-
-fn vk_err(what: &'static str) -> impl Fn(vk::Result) -> RenderError {
-    move |result| RenderError::Vulkan { what, result }
-}
 
 /// How the rendered pixels reach the host.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

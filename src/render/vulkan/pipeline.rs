@@ -8,6 +8,8 @@ use std::ffi::CStr;
 
 use ash::vk;
 
+use super::vk_err;
+
 use super::gpu::Gpu;
 use crate::mesh::{Stencil, Vertex};
 use crate::render::RenderError;
@@ -55,10 +57,6 @@ pub struct Pipelines {
     pipelines: [vk::Pipeline; 8],
     pub samples: vk::SampleCountFlags,
     pub color_format: vk::Format,
-}
-
-fn vk_err(what: &'static str) -> impl Fn(vk::Result) -> RenderError {
-    move |result| RenderError::Vulkan { what, result }
 }
 
 fn shader(gpu: &Gpu, spv: &[u8]) -> Result<vk::ShaderModule, RenderError> {

@@ -12,6 +12,8 @@
 
 use ash::vk;
 
+use super::vk_err;
+
 use super::frame::Frame;
 use super::gpu::{Gpu, WindowHandles};
 use super::memory::{Attachment, image_view, stencil_aspects};
@@ -20,10 +22,6 @@ use super::pipeline::Pipelines;
 use crate::geometry::Scene;
 use crate::mesh::{Edges, Mesh};
 use crate::render::{Antialias, RenderError, RenderOptions};
-
-fn vk_err(what: &'static str) -> impl Fn(vk::Result) -> RenderError {
-    move |result| RenderError::Vulkan { what, result }
-}
 
 /// What a call to [`WindowRenderer::draw`] did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
