@@ -21,6 +21,7 @@
 #![deny(unsafe_code)]
 #![warn(missing_debug_implementations)]
 
+pub mod animator;
 pub mod cli;
 pub mod face;
 pub mod geometry;

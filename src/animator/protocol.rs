@@ -1,0 +1,668 @@
+//! The Animator's ASCII protocol (section 4.2) and its extensions.
+//!
+//! Bytes become lines ([`LineReader`]: CR LF, CR NUL, a lone CR or LF end a
+//! line; telnet IAC sequences are dropped; a line over 4 KiB or one that is
+//! not UTF-8 is an error), and lines become records ([`parse_line`]):
+//!
+//! - `# CONTROLPOINT DIRECTION ABS-POS EXEC-TIME`, as in the paper's
+//!   `# 3 1 100 500`, or `# CODE ABS-POS EXEC-TIME` (`# Elu 0 500`);
+//! - `$ "text"` or `$ text` for speech;
+//! - several records on one line (`# 7 1 0 500 # 8 1 0 500`); a `#` inside
+//!   quoted speech is text;
+//! - extensions, one per line: `? state`, `? motors`, `? stats`,
+//!   `! ack on|off`, `! watch on|off`.
+//!
+//! A bad record is an error naming its column; the good records on the same
+//! line still count. "Need more bytes" is not an error. Pure: no sockets.
+
+use crate::face::{ControlPoint, Direction, Motor};
+
+/// Longest line accepted, in bytes (without its end-of-line).
+pub const MAX_LINE: usize = 4096;
+
+/// One thing a client asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Record {
+    /// Move `motor` to `position` (its own units) in `duration_ms`.
+    Motor {
+        motor: Motor,
+        position: f32,
+        duration_ms: f64,
+    },
+    /// Speak `text`.
+    Speech {
+        text: String,
+    },
+    Query(Query),
+    Set(Setting),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Query {
+    State,
+    Motors,
+    Stats,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Setting {
+    Ack(bool),
+    Watch(bool),
+}
+
+/// A record that could not be understood, and where.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RecordError {
+    /// 1-based column (character) where the problem is.
+    pub col: usize,
+    pub message: String,
+}
+
+impl std::fmt::Display for RecordError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "col {}: {}", self.col, self.message)
+    }
+}
+
+/// What [`LineReader`] produces.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Line {
+    Text(String),
+    /// The line was dropped, for this reason.
+    Invalid(String),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+enum Telnet {
+    #[default]
+    Data,
+    Iac,
+    /// After WILL, WONT, DO or DONT: one option byte follows.
+    Option,
+    /// Inside a subnegotiation, until IAC SE.
+    Sub,
+    SubIac,
+}
+
+const IAC: u8 = 255;
+const SB: u8 = 250;
+const SE: u8 = 240;
+
+/// Splits a byte stream into lines.
+#[derive(Debug, Default)]
+pub struct LineReader {
+    buf: Vec<u8>,
+    too_long: bool,
+    after_cr: bool,
+    telnet: Telnet,
+}
+
+impl LineReader {
+    pub fn new() -> LineReader {
+        LineReader::default()
+    }
+
+    /// Feeds bytes; complete lines are appended to `out`.
+    pub fn feed(&mut self, bytes: &[u8], out: &mut Vec<Line>) {
+        for &b in bytes {
+            // Telnet negotiation first: it can appear anywhere.
+            match self.telnet {
+                Telnet::Iac => {
+                    self.telnet = match b {
+                        IAC => {
+                            self.push(IAC);
+                            Telnet::Data
+                        }
+                        251..=254 => Telnet::Option,
+                        SB => Telnet::Sub,
+                        _ => Telnet::Data,
+                    };
+                    continue;
+                }
+                Telnet::Option => {
+                    self.telnet = Telnet::Data;
+                    continue;
+                }
+                Telnet::Sub => {
+                    if b == IAC {
+                        self.telnet = Telnet::SubIac;
+                    }
+                    continue;
+                }
+                Telnet::SubIac => {
+                    self.telnet = if b == SE { Telnet::Data } else { Telnet::Sub };
+                    continue;
+                }
+                Telnet::Data if b == IAC => {
+                    self.telnet = Telnet::Iac;
+                    continue;
+                }
+                Telnet::Data => {}
+            }
+            let after_cr = std::mem::replace(&mut self.after_cr, false);
+            match b {
+                b'\r' => {
+                    self.end_line(out);
+                    self.after_cr = true;
+                }
+                // CR LF and CR NUL are one end of line.
+                b'\n' | 0 if after_cr => {}
+                b'\n' => self.end_line(out),
+                _ => self.push(b),
+            }
+        }
+    }
+
+    fn push(&mut self, b: u8) {
+        if self.buf.len() < MAX_LINE {
+            self.buf.push(b);
+        } else {
+            self.too_long = true;
+        }
+    }
+
+    fn end_line(&mut self, out: &mut Vec<Line>) {
+        let bytes = std::mem::take(&mut self.buf);
+        if std::mem::replace(&mut self.too_long, false) {
+            out.push(Line::Invalid(format!(
+                "line longer than {MAX_LINE} bytes, dropped"
+            )));
+            return;
+        }
+        match String::from_utf8(bytes) {
+            Ok(s) if s.trim().is_empty() => {}
+            Ok(s) => out.push(Line::Text(s)),
+            Err(e) => out.push(Line::Invalid(format!(
+                "byte {} of the line is not ASCII or UTF-8 text, line dropped",
+                e.utf8_error().valid_up_to() + 1
+            ))),
+        }
+    }
+
+    /// Bytes of an unfinished line held so far.
+    pub fn pending(&self) -> usize {
+        self.buf.len()
+    }
+}
+
+/// Parses one line into its records, good and bad, in order.
+pub fn parse_line(line: &str) -> Vec<Result<Record, RecordError>> {
+    let chars: Vec<char> = line.chars().collect();
+    let start = chars
+        .iter()
+        .position(|c| !c.is_whitespace())
+        .unwrap_or(chars.len());
+    match chars.get(start) {
+        Some('?') => return vec![parse_query(&chars[start + 1..], start + 2)],
+        Some('!') => return vec![parse_setting(&chars[start + 1..], start + 2)],
+        _ => {}
+    }
+    let mut out = Vec::new();
+    let mut i = start;
+    while i < chars.len() {
+        let c = chars[i];
+        if c.is_whitespace() {
+            i += 1;
+            continue;
+        }
+        match c {
+            '#' => {
+                let end = next_record(&chars, i + 1);
+                out.push(parse_motor(&chars[i + 1..end], i + 2));
+                i = end;
+            }
+            '$' => {
+                let (record, end) = parse_speech(&chars, i + 1);
+                out.push(record);
+                i = end;
+            }
+            _ => {
+                let end = next_record(&chars, i);
+                let junk: String = chars[i..end].iter().collect();
+                out.push(Err(RecordError {
+                    col: i + 1,
+                    message: format!(
+                        "expected a record starting with # (motor) or $ (speech), found {:?}",
+                        junk.trim()
+                    ),
+                }));
+                i = end;
+            }
+        }
+    }
+    out
+}
+
+/// Index of the next `#` or `$` at or after `from`, or the end.
+fn next_record(chars: &[char], from: usize) -> usize {
+    chars[from.min(chars.len())..]
+        .iter()
+        .position(|c| *c == '#' || *c == '$')
+        .map(|p| p + from)
+        .unwrap_or(chars.len())
+}
+
+/// Whitespace-separated words with their 1-based columns.
+fn words(chars: &[char], col0: usize) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < chars.len() {
+        if chars[i].is_whitespace() {
+            i += 1;
+            continue;
+        }
+        let s = i;
+        while i < chars.len() && !chars[i].is_whitespace() {
+            i += 1;
+        }
+        out.push((col0 + s, chars[s..i].iter().collect()));
+    }
+    out
+}
+
+fn err(col: usize, message: impl Into<String>) -> RecordError {
+    RecordError {
+        col,
+        message: message.into(),
+    }
+}
+
+fn number(word: &(usize, String), what: &str) -> Result<f64, RecordError> {
+    let v: f64 = word
+        .1
+        .parse()
+        .map_err(|_| err(word.0, format!("{what} {:?} is not a number", word.1)))?;
+    if !v.is_finite() {
+        return Err(err(
+            word.0,
+            format!("{what} must be a finite number, not {}", word.1),
+        ));
+    }
+    Ok(v)
+}
+
+/// The body of a `#` record (after the `#`), starting at column `col0`.
+fn parse_motor(body: &[char], col0: usize) -> Result<Record, RecordError> {
+    let w = words(body, col0);
+    let hash = col0 - 1;
+    let Some(first) = w.first() else {
+        return Err(err(
+            hash,
+            "empty motor record: expected # CONTROLPOINT DIRECTION ABS-POS EXEC-TIME",
+        ));
+    };
+    let by_code = first
+        .1
+        .chars()
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic());
+    let (motor, rest) = if by_code {
+        let motor = Motor::from_code(&first.1).ok_or_else(|| {
+            let known: Vec<&str> = Motor::ALL.iter().map(|m| m.code()).collect();
+            err(
+                first.0,
+                format!(
+                    "unknown motor {:?}; the motors are {}",
+                    first.1,
+                    known.join(" ")
+                ),
+            )
+        })?;
+        (motor, &w[1..])
+    } else {
+        let Some(dir) = w.get(1) else {
+            return Err(err(
+                hash,
+                "missing DIRECTION, ABS-POS and EXEC-TIME after the control point",
+            ));
+        };
+        let cp = number(first, "control point")?;
+        if cp.fract() != 0.0 || !(1.0..=17.0).contains(&cp) {
+            return Err(err(
+                first.0,
+                format!(
+                    "unknown control point {}; control points are 1 to 17",
+                    first.1
+                ),
+            ));
+        }
+        let point = ControlPoint::from_number(cp as u8)
+            .ok_or_else(|| err(first.0, "unknown control point"))?;
+        let d = number(dir, "direction")?;
+        let direction = match d {
+            0.0 => Direction::Horizontal,
+            1.0 => Direction::Vertical,
+            _ => {
+                return Err(err(
+                    dir.0,
+                    format!(
+                        "direction must be 0 (horizontal) or 1 (vertical), not {}",
+                        dir.1
+                    ),
+                ));
+            }
+        };
+        let motor = point.motor(direction).ok_or_else(|| {
+            let has: Vec<String> = [Direction::Horizontal, Direction::Vertical]
+                .into_iter()
+                .filter_map(|d| point.motor(d).map(|m| format!("{} ({m})", d.number())))
+                .collect();
+            if has.is_empty() {
+                err(
+                    first.0,
+                    format!("control point {} ({point}) does not move", first.1),
+                )
+            } else {
+                err(
+                    dir.0,
+                    format!(
+                        "control point {} ({point}) has no {} motor; its direction is {}",
+                        first.1,
+                        if direction == Direction::Horizontal {
+                            "horizontal"
+                        } else {
+                            "vertical"
+                        },
+                        has.join(" or ")
+                    ),
+                )
+            }
+        })?;
+        (motor, &w[2..])
+    };
+    match rest {
+        [pos, time] => {
+            let position = number(pos, "ABS-POS")?;
+            let duration_ms = number(time, "EXEC-TIME")?;
+            if duration_ms < 0.0 {
+                return Err(err(
+                    time.0,
+                    format!("EXEC-TIME must not be negative, got {}", time.1),
+                ));
+            }
+            Ok(Record::Motor {
+                motor,
+                position: position as f32,
+                duration_ms,
+            })
+        }
+        [] => Err(err(
+            hash,
+            format!("# {motor}: missing ABS-POS and EXEC-TIME"),
+        )),
+        [_] => Err(err(
+            hash,
+            format!("# {motor}: missing EXEC-TIME (milliseconds)"),
+        )),
+        [_, _, extra, ..] => Err(err(
+            extra.0,
+            format!("# {motor}: unexpected {:?} after EXEC-TIME", extra.1),
+        )),
+    }
+}
+
+/// A `$` record starting after the `$` at index `from`; returns the record
+/// and where the next one may start.
+fn parse_speech(chars: &[char], from: usize) -> (Result<Record, RecordError>, usize) {
+    let mut i = from;
+    while i < chars.len() && chars[i].is_whitespace() {
+        i += 1;
+    }
+    if chars.get(i) == Some(&'"') {
+        let open = i;
+        match chars[open + 1..].iter().position(|c| *c == '"') {
+            Some(len) => {
+                let text: String = chars[open + 1..open + 1 + len].iter().collect();
+                let end = open + 2 + len;
+                if text.trim().is_empty() {
+                    return (Err(err(open + 1, "empty speech text")), end);
+                }
+                (Ok(Record::Speech { text }), end)
+            }
+            None => (
+                Err(err(open + 1, "quoted speech text has no closing \"")),
+                chars.len(),
+            ),
+        }
+    } else {
+        let end = next_record(chars, i);
+        let text: String = chars[i..end].iter().collect::<String>().trim().to_string();
+        if text.is_empty() {
+            return (Err(err(from, "empty speech text after $")), end);
+        }
+        (Ok(Record::Speech { text }), end)
+    }
+}
+
+fn parse_query(rest: &[char], col0: usize) -> Result<Record, RecordError> {
+    let w = words(rest, col0);
+    match w
+        .iter()
+        .map(|(_, s)| s.as_str())
+        .collect::<Vec<_>>()
+        .as_slice()
+    {
+        ["state"] => Ok(Record::Query(Query::State)),
+        ["motors"] => Ok(Record::Query(Query::Motors)),
+        ["stats"] => Ok(Record::Query(Query::Stats)),
+        _ => Err(err(
+            col0,
+            "unknown query; expected ? state, ? motors or ? stats",
+        )),
+    }
+}
+
+fn parse_setting(rest: &[char], col0: usize) -> Result<Record, RecordError> {
+    let w = words(rest, col0);
+    let words: Vec<&str> = w.iter().map(|(_, s)| s.as_str()).collect();
+    let on = |v: &str| match v {
+        "on" => Some(true),
+        "off" => Some(false),
+        _ => None,
+    };
+    match words.as_slice() {
+        ["ack", v] if on(v).is_some() => Ok(Record::Set(Setting::Ack(on(v) == Some(true)))),
+        ["watch", v] if on(v).is_some() => Ok(Record::Set(Setting::Watch(on(v) == Some(true)))),
+        _ => Err(err(
+            col0,
+            "unknown setting; expected ! ack on|off or ! watch on|off",
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lines(bytes: &[u8]) -> Vec<Line> {
+        let mut r = LineReader::new();
+        let mut out = Vec::new();
+        r.feed(bytes, &mut out);
+        out
+    }
+
+    fn text(s: &str) -> Line {
+        Line::Text(s.into())
+    }
+
+    #[test]
+    fn every_end_of_line_works() {
+        assert_eq!(
+            lines(b"a\r\nb\r\0c\rd\ne\n"),
+            vec![text("a"), text("b"), text("c"), text("d"), text("e")]
+        );
+        assert_eq!(lines(b"\r\n\n\r\r\n"), vec![], "empty lines are nothing");
+        assert_eq!(lines(b"no end yet"), vec![]);
+    }
+
+    #[test]
+    fn bytes_may_arrive_one_at_a_time() {
+        let mut r = LineReader::new();
+        let mut out = Vec::new();
+        for b in b"# 3 1 100 500\r\n" {
+            r.feed(&[*b], &mut out);
+        }
+        assert_eq!(out, vec![text("# 3 1 100 500")]);
+    }
+
+    #[test]
+    fn telnet_negotiation_is_dropped() {
+        // IAC DO ECHO, IAC WILL SGA, IAC SB TTYPE ... IAC SE, IAC NOP.
+        let mut b = vec![
+            255, 253, 1, 255, 251, 3, 255, 250, 24, 0, b'x', 255, 240, 255, 241,
+        ];
+        b.extend_from_slice(b"# 3 1 100 500\r\n");
+        assert_eq!(lines(&b), vec![text("# 3 1 100 500")]);
+    }
+
+    #[test]
+    fn long_and_non_utf8_lines_are_errors_and_the_next_line_works() {
+        let mut b = vec![b'#'; MAX_LINE + 10];
+        b.extend_from_slice(b"\n# 3 1 100 500\n");
+        let out = lines(&b);
+        assert!(
+            matches!(&out[0], Line::Invalid(m) if m.contains("longer than 4096")),
+            "{out:?}"
+        );
+        assert_eq!(out[1], text("# 3 1 100 500"));
+        let out = lines(b"# 3 1 \xc3\x28 500\nok\n");
+        assert!(
+            matches!(&out[0], Line::Invalid(m) if m.contains("byte 7")),
+            "{out:?}"
+        );
+        assert_eq!(out[1], text("ok"));
+    }
+
+    fn motor(m: Motor, p: f32, t: f64) -> Result<Record, RecordError> {
+        Ok(Record::Motor {
+            motor: m,
+            position: p,
+            duration_ms: t,
+        })
+    }
+
+    #[test]
+    fn the_papers_records() {
+        assert_eq!(
+            parse_line("# 3 1 100 500"),
+            vec![motor(Motor::Brl, 100.0, 500.0)]
+        );
+        assert_eq!(
+            parse_line("$ \"Hello world\""),
+            vec![Ok(Record::Speech {
+                text: "Hello world".into()
+            })]
+        );
+        assert_eq!(
+            parse_line("$ Hello world"),
+            vec![Ok(Record::Speech {
+                text: "Hello world".into()
+            })]
+        );
+        assert_eq!(
+            parse_line("# 7 1 0 500 # 8 1 0 500"),
+            vec![motor(Motor::Eru, 0.0, 500.0), motor(Motor::Elu, 0.0, 500.0)]
+        );
+        assert_eq!(
+            parse_line("# Elu 0 500"),
+            vec![motor(Motor::Elu, 0.0, 500.0)]
+        );
+        assert_eq!(
+            parse_line("#17 0 -30.5 250"),
+            vec![motor(Motor::Hh, -30.5, 250.0)]
+        );
+        assert_eq!(
+            parse_line("$ \"call #3 now\" # 12 1 40 100"),
+            vec![
+                Ok(Record::Speech {
+                    text: "call #3 now".into()
+                }),
+                motor(Motor::Mb, 40.0, 100.0)
+            ]
+        );
+    }
+
+    #[test]
+    fn extensions() {
+        assert_eq!(parse_line("? state"), vec![Ok(Record::Query(Query::State))]);
+        assert_eq!(
+            parse_line("  ? motors "),
+            vec![Ok(Record::Query(Query::Motors))]
+        );
+        assert_eq!(parse_line("?stats"), vec![Ok(Record::Query(Query::Stats))]);
+        assert_eq!(
+            parse_line("! ack on"),
+            vec![Ok(Record::Set(Setting::Ack(true)))]
+        );
+        assert_eq!(
+            parse_line("! watch off"),
+            vec![Ok(Record::Set(Setting::Watch(false)))]
+        );
+        assert!(parse_line("? everything")[0].is_err());
+        assert!(parse_line("! ack maybe")[0].is_err());
+    }
+
+    fn error(line: &str) -> RecordError {
+        match parse_line(line).into_iter().find(|r| r.is_err()) {
+            Some(Err(e)) => e,
+            other => panic!("{line:?} gave {other:?}"),
+        }
+    }
+
+    #[test]
+    fn errors_name_the_problem_and_the_column() {
+        let cases = [
+            ("# 18 1 100 500", 3, "unknown control point 18"),
+            ("# 11 1 100 500", 3, "does not move"),
+            (
+                "# 3 0 100 500",
+                5,
+                "has no horizontal motor; its direction is 1 (Brl)",
+            ),
+            ("# 3 2 100 500", 5, "direction must be 0"),
+            ("# 3 1 high 500", 7, "ABS-POS \"high\" is not a number"),
+            ("# 3 1 100", 1, "missing EXEC-TIME"),
+            ("# 3", 1, "missing DIRECTION"),
+            ("#", 1, "empty motor record"),
+            ("# 3 1 100 500 9", 15, "unexpected \"9\""),
+            ("# 3 1 100 -5", 11, "must not be negative"),
+            ("# Xyz 1 500", 3, "unknown motor \"Xyz\""),
+            ("# 3 1 nan 500", 7, "finite"),
+            ("$ \"unterminated", 3, "no closing"),
+            ("$", 1, "empty speech"),
+            ("hello", 1, "expected a record starting with #"),
+        ];
+        for (line, col, wanted) in cases {
+            let e = error(line);
+            assert!(e.message.contains(wanted), "{line:?}: {e}");
+            assert_eq!(e.col, col, "{line:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn valid_records_on_a_line_with_a_bad_one_still_count() {
+        let out = parse_line("# 3 1 100 500 # 99 1 0 0 # 8 1 0 500");
+        assert_eq!(out.len(), 3);
+        assert_eq!(out[0], motor(Motor::Brl, 100.0, 500.0));
+        assert!(out[1].is_err());
+        assert_eq!(out[2], motor(Motor::Elu, 0.0, 500.0));
+    }
+
+    #[test]
+    fn nothing_panics_on_odd_input() {
+        for line in [
+            "#####",
+            "$$$$",
+            "# \"",
+            "$ \"\"",
+            "? ",
+            "!",
+            "# 3 1 1e400 5",
+            "# 1.5 1 0 0",
+            "#\u{1F600} 1",
+            "# -3 1 0 0",
+        ] {
+            let _ = parse_line(line);
+        }
+    }
+}

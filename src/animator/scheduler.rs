@@ -1,0 +1,286 @@
+//! The motor scheduler of section 3.4: every motor command becomes equal
+//! per-loop slices, and each loop executes one slice per motor.
+//!
+//! A command of duration T for a motor becomes `max(1, ceil(T / loop-time))`
+//! slices from where the motor is now to its target; a new command for the
+//! same motor replaces what is left of the old one. Motors are independent.
+//! Pure: the main loop calls [`Scheduler::step`] once per loop, so tests run
+//! a ten-second animation in microseconds and exactly.
+
+use crate::face::{Face, Motor};
+use crate::geometry::MotorState;
+
+/// Slices of one motor's current command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Track {
+    value: f32,
+    /// Where the command started and where it ends.
+    from: f32,
+    target: f32,
+    /// Slices in the command and slices executed.
+    slices: u32,
+    done: u32,
+}
+
+impl Track {
+    fn pending(&self) -> u32 {
+        self.slices - self.done
+    }
+}
+
+/// What a command turned into.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scheduled {
+    pub motor: Motor,
+    /// The target actually used (after clamping to the motor's range).
+    pub target: f32,
+    /// Set when the asked-for target was outside the range.
+    pub clamped_from: Option<f32>,
+    pub slices: u32,
+}
+
+/// One motor as `? state` reports it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotorReport {
+    pub motor: Motor,
+    pub value: f32,
+    pub target: f32,
+    pub pending: u32,
+}
+
+#[derive(Debug, Clone)]
+pub struct Scheduler {
+    loop_us: u64,
+    ranges: [(f32, f32); Motor::COUNT],
+    tracks: [Track; Motor::COUNT],
+}
+
+impl Scheduler {
+    /// All motors at the face's rest values; `loop_us` is the loop time.
+    pub fn new(face: &Face, loop_us: u64) -> Scheduler {
+        let rest = face.rest();
+        let mut ranges = [(0.0, 0.0); Motor::COUNT];
+        let mut tracks = [Track {
+            value: 0.0,
+            from: 0.0,
+            target: 0.0,
+            slices: 0,
+            done: 0,
+        }; Motor::COUNT];
+        for m in Motor::ALL {
+            ranges[m.index()] = face.design().command_range(m);
+            let v = rest.get(m);
+            tracks[m.index()] = Track {
+                value: v,
+                from: v,
+                target: v,
+                slices: 0,
+                done: 0,
+            };
+        }
+        Scheduler {
+            loop_us: loop_us.max(1),
+            ranges,
+            tracks,
+        }
+    }
+
+    pub fn loop_us(&self) -> u64 {
+        self.loop_us
+    }
+
+    /// How many slices a command of `duration_ms` makes.
+    pub fn slices_for(&self, duration_ms: f64) -> u32 {
+        let us = (duration_ms.max(0.0) * 1000.0).round();
+        let n = (us / self.loop_us as f64).ceil();
+        if n.is_finite() {
+            (n as u32).max(1)
+        } else {
+            u32::MAX
+        }
+    }
+
+    /// Moves `motor` to `target` (its own units) over `duration_ms`,
+    /// replacing what is left of its previous command. The target is held
+    /// within the motor's range.
+    pub fn command(&mut self, motor: Motor, target: f32, duration_ms: f64) -> Scheduled {
+        let (lo, hi) = self.ranges[motor.index()];
+        let clamped = target.clamp(lo, hi);
+        let slices = self.slices_for(duration_ms);
+        let t = &mut self.tracks[motor.index()];
+        *t = Track {
+            value: t.value,
+            from: t.value,
+            target: clamped,
+            slices,
+            done: 0,
+        };
+        Scheduled {
+            motor,
+            target: clamped,
+            clamped_from: (clamped != target).then_some(target),
+            slices,
+        }
+    }
+
+    /// Executes one slice of every motor that has one. Returns how many
+    /// slices ran.
+    pub fn step(&mut self) -> usize {
+        let mut ran = 0;
+        for t in &mut self.tracks {
+            if t.done < t.slices {
+                t.done += 1;
+                // The last slice lands exactly on the target; the others are
+                // equal fractions of the way from where the command started.
+                // Weighted as (from·(n−k) + target·k)/n in f64, which is exact
+                // whenever the true value is representable: 20 %, 40 %, ...
+                t.value = if t.done == t.slices {
+                    t.target
+                } else {
+                    let (n, k) = (t.slices as f64, t.done as f64);
+                    ((t.from as f64 * (n - k) + t.target as f64 * k) / n) as f32
+                };
+                ran += 1;
+            }
+        }
+        ran
+    }
+
+    /// Current motor values, for posing.
+    pub fn state(&self) -> MotorState {
+        let mut m = MotorState::default();
+        for motor in Motor::ALL {
+            m.set(motor, self.tracks[motor.index()].value);
+        }
+        m
+    }
+
+    pub fn report(&self, motor: Motor) -> MotorReport {
+        let t = &self.tracks[motor.index()];
+        MotorReport {
+            motor,
+            value: t.value,
+            target: t.target,
+            pending: t.pending(),
+        }
+    }
+
+    /// Slices still queued for `motor`.
+    pub fn pending(&self, motor: Motor) -> u32 {
+        self.tracks[motor.index()].pending()
+    }
+
+    /// Whether any motor still has slices.
+    pub fn busy(&self) -> bool {
+        self.tracks.iter().any(|t| t.pending() > 0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sched(loop_ms: u64) -> Scheduler {
+        Scheduler::new(&Face::default_face(), loop_ms * 1000)
+    }
+
+    #[test]
+    fn slices_are_max_1_ceil_t_over_loop_time() {
+        let s = sched(100);
+        assert_eq!(s.slices_for(500.0), 5);
+        assert_eq!(s.slices_for(501.0), 6);
+        assert_eq!(s.slices_for(499.0), 5);
+        assert_eq!(s.slices_for(100.0), 1);
+        assert_eq!(s.slices_for(0.0), 1, "duration 0 lands on the next loop");
+        assert_eq!(s.slices_for(-5.0), 1);
+        let s = Scheduler::new(&Face::default_face(), 16_667);
+        assert_eq!(s.slices_for(1000.0), 60);
+    }
+
+    #[test]
+    fn the_papers_close_left_eye_in_500_ms() {
+        // `# 8 1 0 500` at 100 ms: 5 slices, 20 % closer each loop.
+        let mut s = sched(100);
+        s.command(Motor::Elu, 100.0, 0.0);
+        s.step();
+        assert_eq!(s.report(Motor::Elu).value, 100.0);
+        let c = s.command(Motor::Elu, 0.0, 500.0);
+        assert_eq!(c.slices, 5);
+        let mut seen = Vec::new();
+        for _ in 0..5 {
+            assert_eq!(s.step(), 1);
+            seen.push(s.report(Motor::Elu).value);
+        }
+        assert_eq!(seen, vec![80.0, 60.0, 40.0, 20.0, 0.0]);
+        assert_eq!(s.pending(Motor::Elu), 0);
+        assert_eq!(s.step(), 0);
+    }
+
+    #[test]
+    fn closing_both_eyes_makes_ten_slices_one_per_lid_per_loop() {
+        let mut s = sched(100);
+        for m in [Motor::Eru, Motor::Elu] {
+            s.command(m, 100.0, 0.0);
+        }
+        s.step();
+        let total: u32 = [Motor::Eru, Motor::Elu]
+            .iter()
+            .map(|m| s.command(*m, 0.0, 500.0).slices)
+            .sum();
+        assert_eq!(total, 10);
+        for k in 1..=5 {
+            assert_eq!(s.step(), 2, "one slice per lid per loop");
+            let want = 100.0 - 20.0 * k as f32;
+            assert_eq!(s.report(Motor::Eru).value, want);
+            assert_eq!(s.report(Motor::Elu).value, want);
+        }
+    }
+
+    #[test]
+    fn a_new_command_replaces_the_old_from_where_the_motor_is() {
+        let mut s = sched(100);
+        s.command(Motor::Brl, 0.0, 0.0);
+        s.step();
+        s.command(Motor::Brl, 100.0, 1000.0);
+        s.command(Motor::Mb, 0.0, 1000.0);
+        for _ in 0..3 {
+            s.step();
+        }
+        assert_eq!(s.report(Motor::Brl).value, 30.0);
+        let mb = s.report(Motor::Mb);
+        s.command(Motor::Brl, 0.0, 300.0);
+        assert_eq!(s.pending(Motor::Brl), 3);
+        assert_eq!(s.pending(Motor::Mb), 7, "other motors are untouched");
+        s.step();
+        assert!((s.report(Motor::Brl).value - 20.0).abs() < 1e-4);
+        assert!(s.report(Motor::Mb).value < mb.value);
+    }
+
+    #[test]
+    fn targets_outside_the_limits_are_clamped_and_reported() {
+        let mut s = sched(100);
+        let c = s.command(Motor::Brl, 150.0, 0.0);
+        assert_eq!((c.target, c.clamped_from), (100.0, Some(150.0)));
+        let c = s.command(Motor::Hh, -90.0, 0.0);
+        assert_eq!((c.target, c.clamped_from), (-40.0, Some(-90.0)));
+        let c = s.command(Motor::Hv, 10.0, 0.0);
+        assert_eq!(c.clamped_from, None);
+    }
+
+    #[test]
+    fn a_ten_second_animation_runs_exactly() {
+        // 10 s at 10 ms loops: 1000 loops, the last lands on the target.
+        let mut s = sched(10);
+        s.command(Motor::Hh, -40.0, 0.0);
+        s.step();
+        s.command(Motor::Hh, 40.0, 10_000.0);
+        for k in 1..=1000u32 {
+            s.step();
+            let want = -40.0 + 80.0 * (k as f32 / 1000.0);
+            let got = s.report(Motor::Hh).value;
+            assert!((got - want).abs() < 1e-4, "loop {k}: {got} vs {want}");
+        }
+        assert_eq!(s.report(Motor::Hh).value, 40.0);
+        assert!(!s.busy());
+    }
+}
