@@ -34,6 +34,9 @@ pub trait FrameSource {
     }
     /// Fills `scene` for an image of `width × height` pixels.
     fn pose(&mut self, width: u32, height: u32, scene: &mut Scene);
+    /// Called after each frame has been presented (or skipped, when the
+    /// window has no area).
+    fn presented(&mut self) {}
 }
 
 #[derive(Debug, Clone)]
@@ -213,12 +216,13 @@ impl<S: FrameSource> ApplicationHandler for App<'_, S> {
                 let source = &mut *self.source;
                 match r.draw(&mut |w, h, scene| source.pose(w, h, scene), &mut self.scene) {
                     Ok(Presented::Frame) => {
+                        self.source.presented();
                         self.frames += 1;
                         if self.options.frames.is_some_and(|n| self.frames >= n) {
                             self.close(event_loop);
                         }
                     }
-                    Ok(Presented::Skipped) => {}
+                    Ok(Presented::Skipped) => self.source.presented(),
                     Err(e) => self.fail(event_loop, e.into()),
                 }
             }

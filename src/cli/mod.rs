@@ -8,6 +8,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Parser, Subcommand};
 use serde::Serialize;
 
+use crate::animator::run::{Mode, RunOptions};
 use crate::face::{Color, Face, Motor, PupilShape, Unit, tfo};
 use crate::geometry::{MotorState, PolygonKind, Scene, View};
 use crate::render::{Antialias, GpuChoice, RenderOptions, Renderer, Validation};
@@ -28,6 +29,40 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The Animator: load a face, take motor and speech commands over TCP in
+    /// the paper's protocol, and animate it in a window, fullscreen, or
+    /// headless. Stop with SIGINT/SIGTERM (or Ctrl+Shift+Q in the window).
+    Run {
+        /// A face file; the embedded default face when left out.
+        #[arg(value_name = "FACE")]
+        face: Option<String>,
+        #[command(flatten)]
+        run: RunArgs,
+        #[command(flatten)]
+        pose: PoseArgs,
+        #[command(flatten)]
+        render: RenderArgs,
+    },
+    /// Play a script of timed records through the scheduler on a virtual
+    /// clock, headless, and write an animated PNG (deterministic).
+    Record {
+        /// A face file; the embedded default face when left out.
+        #[arg(value_name = "FACE")]
+        face: Option<String>,
+        /// The script: lines like `at 0.5s # 3 1 100 500` (see the README).
+        #[arg(long, value_name = "FILE")]
+        script: PathBuf,
+        /// The APNG to write.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
+        /// Loop time (frame length) in milliseconds.
+        #[arg(long, value_name = "MS", default_value_t = 50.0, value_parser = parse_loop_ms)]
+        loop_ms: f64,
+        #[command(flatten)]
+        pose: PoseArgs,
+        #[command(flatten)]
+        render: RenderArgs,
+    },
     /// Validate face files and print a one-line summary of each.
     Check {
         /// Face files (.tfo); `default` names the embedded default face.
@@ -143,6 +178,52 @@ impl RenderArgs {
             validation: Validation::from_env(),
         }
     }
+}
+
+/// Arguments of the Animator's main loop.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Loop time in milliseconds (the paper's was 100, 10 frames a second).
+    #[arg(long, value_name = "MS", default_value_t = 1000.0 / 60.0, value_parser = parse_loop_ms)]
+    pub loop_ms: f64,
+    /// TCP port for the protocol (0 picks a free one).
+    #[arg(long, default_value_t = 4050)]
+    pub port: u16,
+    /// Address to listen on; 0.0.0.0 accepts other machines (see the README).
+    #[arg(long, default_value = "127.0.0.1")]
+    pub bind: String,
+    /// Most clients connected at once; the next is told why it is refused.
+    #[arg(long, value_name = "N", default_value_t = 64)]
+    pub max_clients: usize,
+    /// Force a window (the default when a display is present).
+    #[arg(long, conflicts_with_all = ["fullscreen", "headless"])]
+    pub window: bool,
+    /// Borderless fullscreen on the primary monitor, for kiosks.
+    #[arg(long, conflicts_with = "headless")]
+    pub fullscreen: bool,
+    /// No window: animate, render offscreen and answer queries.
+    #[arg(long)]
+    pub headless: bool,
+    /// With --headless: skip rendering frames.
+    #[arg(long, requires = "headless")]
+    pub no_render: bool,
+    /// `on`: wait for the display (FIFO); `off`: the fastest present mode.
+    #[arg(long, value_name = "on|off", default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
+    pub vsync: bool,
+    /// Stop after this many loops (for tests and benchmarks).
+    #[arg(long, value_name = "N")]
+    pub loops: Option<u64>,
+}
+
+fn parse_loop_ms(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number of milliseconds"))?;
+    if !(v.is_finite() && (1.0..=10_000.0).contains(&v)) {
+        return Err(format!("{s:?}: the loop time must be 1 to 10000 ms"));
+    }
+    Ok(v)
 }
 
 /// Arguments for the animator's window.
@@ -324,6 +405,71 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 renderer.device_name()
             );
             check_validation(&renderer.validation_messages())?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Run {
+            face,
+            run,
+            pose,
+            render,
+        } => {
+            let face = load_face(face.as_deref())?;
+            let mode = if run.headless {
+                Mode::Headless
+            } else if run.fullscreen {
+                Mode::Fullscreen
+            } else if run.window {
+                Mode::Window
+            } else {
+                Mode::Auto
+            };
+            let options = RunOptions {
+                loop_us: (run.loop_ms * 1000.0).round() as u64,
+                bind: run.bind.clone(),
+                port: run.port,
+                max_clients: run.max_clients.max(1),
+                mode,
+                view: pose.view(),
+                render: render.options(),
+                vsync: run.vsync,
+                loops: run.loops,
+                headless_render: !run.no_render,
+                initial: pose.motors(&face).map(|_| pose.set.clone())?,
+            };
+            let summary = crate::animator::run::run(&face, &options, |addr| {
+                println!("listening on {addr}");
+                use std::io::Write as _;
+                let _ = std::io::stdout().flush();
+            })?;
+            println!(
+                "stopped after {} frames ({} late)",
+                summary.frames, summary.late
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Record {
+            face,
+            script,
+            out,
+            loop_ms,
+            pose,
+            render,
+        } => {
+            let face = load_face(face.as_deref())?;
+            let name = script.display().to_string();
+            let text =
+                std::fs::read_to_string(&script).with_context(|| format!("reading {name}"))?;
+            let script = crate::animator::record::parse_script(&text, &name)?;
+            let loop_us = (loop_ms * 1000.0).round() as u64;
+            let bytes = crate::animator::record::record(
+                &face,
+                &script,
+                loop_us,
+                pose.view(),
+                &render.options(),
+            )?;
+            std::fs::write(&out, bytes).with_context(|| format!("writing {}", out.display()))?;
+            log::info!("wrote {}", out.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Show {

@@ -1,0 +1,216 @@
+//! `toonface record`: a script of timed records played through the same
+//! scheduler on a virtual clock, rendered headless into an animated PNG.
+//! Deterministic: the same script gives the same bytes.
+//!
+//! The script format, one instruction per line:
+//!
+//! ```text
+//! // a comment
+//! at 0s     # 3 1 100 500          (any protocol records, at a time)
+//! at 0.5s   # Elu 0 200 # Eru 0 200
+//! at 1200ms $ "Hello"
+//! end 3s                            (optional: the length of the animation)
+//! ```
+//!
+//! Times are seconds (`s`) or milliseconds (`ms`). Without `end`, the
+//! animation lasts until the last command has finished, plus half a second.
+
+use std::time::Instant;
+
+use super::engine::{Animator, LogSpeech};
+use super::protocol::{Record, parse_line};
+use crate::face::Face;
+use crate::geometry::{Scene, View};
+use crate::render::{Image, RenderError, RenderOptions, Renderer};
+
+/// The longest animation `record` makes, in seconds.
+pub const MAX_SECONDS: f64 = 120.0;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Script {
+    /// (time in µs, records), in time order.
+    pub events: Vec<(u64, Vec<Record>)>,
+    pub end_us: Option<u64>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("{0}")]
+    Script(String),
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    #[error("writing the APNG: {0}")]
+    Png(#[from] png::EncodingError),
+}
+
+fn parse_time(word: &str) -> Option<u64> {
+    let (num, scale) = if let Some(n) = word.strip_suffix("ms") {
+        (n, 1_000.0)
+    } else if let Some(n) = word.strip_suffix('s') {
+        (n, 1_000_000.0)
+    } else {
+        return None;
+    };
+    let v: f64 = num.parse().ok()?;
+    (v.is_finite() && v >= 0.0 && v <= MAX_SECONDS).then(|| (v * scale).round() as u64)
+}
+
+/// Parses a script; errors name `file:line:col`.
+pub fn parse_script(text: &str, file: &str) -> Result<Script, RecordError> {
+    let mut events = Vec::new();
+    let mut end_us = None;
+    let mut problems = Vec::new();
+    for (n, raw) in text.lines().enumerate() {
+        let line_no = n + 1;
+        let line = raw.trim_start();
+        let indent = raw.len() - line.len();
+        if line.is_empty() || line.starts_with("//") {
+            continue;
+        }
+        let mut parts = line.splitn(3, char::is_whitespace);
+        let keyword = parts.next().unwrap_or("");
+        let time_word = parts.next().unwrap_or("");
+        let rest = parts.next().unwrap_or("");
+        let time_col = indent + keyword.len() + 2;
+        let Some(time) = parse_time(time_word) else {
+            problems.push(format!(
+                "{file}:{line_no}:{time_col}: expected a time like 0.5s or 500ms (0 to {MAX_SECONDS} s), found {time_word:?}"
+            ));
+            continue;
+        };
+        match keyword {
+            "at" => {
+                let rest_col = raw.len() - rest.len();
+                let mut records = Vec::new();
+                for r in parse_line(rest) {
+                    match r {
+                        Ok(r) => records.push(r),
+                        Err(e) => problems.push(format!(
+                            "{file}:{line_no}:{}: {}",
+                            rest_col + e.col,
+                            e.message
+                        )),
+                    }
+                }
+                if records.is_empty() && problems.is_empty() {
+                    problems.push(format!(
+                        "{file}:{line_no}:{}: no record after the time",
+                        rest_col + 1
+                    ));
+                }
+                events.push((time, records));
+            }
+            "end" => end_us = Some(time),
+            other => problems.push(format!(
+                "{file}:{line_no}:{}: expected `at TIME RECORDS` or `end TIME`, found {other:?}",
+                indent + 1
+            )),
+        }
+    }
+    if !problems.is_empty() {
+        return Err(RecordError::Script(problems.join("\n")));
+    }
+    events.sort_by_key(|(t, _)| *t);
+    Ok(Script { events, end_us })
+}
+
+/// Plays `script` on a virtual clock of `loop_us` and renders every loop.
+pub fn record(
+    face: &Face,
+    script: &Script,
+    loop_us: u64,
+    view: View,
+    render: &RenderOptions,
+) -> Result<Vec<u8>, RecordError> {
+    let loop_us = loop_us.max(1000);
+    let mut animator = Animator::new(face, loop_us);
+    let mut speech = LogSpeech;
+    let mut renderer = Renderer::new(render)?;
+    let mut scene = Scene::default();
+    let mut frames: Vec<Image> = Vec::new();
+    let max_loops = (MAX_SECONDS * 1e6 / loop_us as f64) as u64;
+    let last_event = script.events.last().map(|(t, _)| *t).unwrap_or(0);
+    let mut next = 0;
+    let mut idle_since: Option<u64> = None;
+    let now = Instant::now();
+    for k in 0..max_loops {
+        let t = k * loop_us;
+        if let Some(end) = script.end_us
+            && t >= end
+            && k > 0
+        {
+            break;
+        }
+        while next < script.events.len() && script.events[next].0 <= t {
+            for r in script.events[next].1.clone() {
+                animator.apply(0, now, r, &mut speech);
+            }
+            next += 1;
+        }
+        animator.step();
+        face.pose_into(&animator.motors(), view, &mut scene);
+        frames.push(renderer.render(&scene)?);
+        if script.end_us.is_none() && next == script.events.len() && t >= last_event {
+            // Hold half a second after the last slice, then stop.
+            if animator.scheduler.busy() {
+                idle_since = None;
+            } else if idle_since.is_none() {
+                idle_since = Some(t);
+            }
+            if idle_since.is_some_and(|s| t >= s + 500_000) {
+                break;
+            }
+        }
+    }
+    apng(&frames, loop_us)
+}
+
+/// Encodes frames as an animated PNG, each shown for `loop_us`.
+fn apng(frames: &[Image], loop_us: u64) -> Result<Vec<u8>, RecordError> {
+    let Some(first) = frames.first() else {
+        return Err(RecordError::Script("the script produced no frames".into()));
+    };
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, first.width, first.height);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_animated(frames.len() as u32, 0)?;
+        // Delays in units of 1/10000 s.
+        let delay = (loop_us / 100).clamp(1, u16::MAX as u64) as u16;
+        enc.set_frame_delay(delay, 10_000)?;
+        let mut w = enc.write_header()?;
+        for f in frames {
+            w.write_image_data(&f.rgba)?;
+        }
+        w.finish()?;
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scripts_parse_and_errors_name_the_place() {
+        let s = parse_script(
+            "// hi\nat 0s # 3 1 100 500\n  at 250ms # Elu 0 100 $ \"hey\"\nend 2s\n",
+            "s.txt",
+        )
+        .expect("parses");
+        assert_eq!(s.events.len(), 2);
+        assert_eq!(s.events[1].0, 250_000);
+        assert_eq!(s.events[1].1.len(), 2);
+        assert_eq!(s.end_us, Some(2_000_000));
+        let e = parse_script(
+            "at 1s # 3 1 100 500\nat soon # 3 1 0 0\nat 2s # 99 1 0 0\nwhen 3s\n",
+            "s.txt",
+        )
+        .expect_err("bad")
+        .to_string();
+        assert!(e.contains("s.txt:2:4: expected a time"), "{e}");
+        assert!(e.contains("s.txt:3:9: unknown control point 99"), "{e}");
+        assert!(e.contains("s.txt:4:1: expected `at TIME RECORDS`"), "{e}");
+    }
+}
