@@ -316,3 +316,89 @@ fn fullscreen_fills_the_screen_ignores_escape_and_quits_on_the_chord() {
     assert_eq!(code, Some(0), "{log}");
     assert!(log.contains("Ctrl+Shift+Q: quitting"), "{log}");
 }
+
+#[test]
+fn the_animator_in_a_window_moves_the_face_on_command() {
+    use std::io::{BufRead, BufReader, Write};
+    let x = Xvfb::start(800, 600);
+    let log = std::env::temp_dir().join(format!("toonface-run-window-{}.log", std::process::id()));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_toonface"))
+        .args([
+            "run",
+            "--window",
+            "--port",
+            "0",
+            "--size",
+            "480x360",
+            "--loop-ms",
+            "20",
+            "--background",
+            "00ff00",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("RUST_LOG", "info")
+        .env("TOONFACE_VALIDATION", "auto")
+        .stdout(Stdio::piped())
+        .stderr(std::fs::File::create(&log).expect("log"))
+        .spawn()
+        .expect("runs");
+    let mut out = BufReader::new(child.stdout.take().expect("stdout"));
+    let mut first = String::new();
+    out.read_line(&mut first).expect("listening line");
+    let addr = first
+        .trim()
+        .strip_prefix("listening on ")
+        .expect("address")
+        .to_string();
+    let t = Instant::now();
+    while !std::fs::read_to_string(&log)
+        .unwrap_or_default()
+        .contains("swapchain 480x360")
+    {
+        assert!(
+            t.elapsed() < Duration::from_secs(20),
+            "{}",
+            std::fs::read_to_string(&log).unwrap_or_default()
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let mut c = std::net::TcpStream::connect(&addr).expect("connects");
+    c.write_all(b"# Eru 0 0 # Elu 0 0 # Hh 20 0\r\n")
+        .expect("writes");
+    std::thread::sleep(Duration::from_millis(600));
+    let face = load("faces/default.tfo");
+    let mut r = renderer(GREEN);
+    let want = r
+        .render(&pose(
+            &face,
+            &[
+                (toonface::Motor::Eru, 0.0),
+                (toonface::Motor::Elu, 0.0),
+                (toonface::Motor::Hh, 20.0),
+            ],
+            480,
+            360,
+        ))
+        .expect("renders");
+    let shot = crop(&x.screenshot(), 480, 360);
+    let d = diff(&shot, &want);
+    assert!(
+        d.mean < 0.5 && d.bad_pixels < 200,
+        "the window shows the commanded pose (mean {:.3}, {} bad)",
+        d.mean,
+        d.bad_pixels
+    );
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    let status = child.wait().expect("exits");
+    assert_eq!(
+        status.code(),
+        Some(0),
+        "{}",
+        std::fs::read_to_string(&log).unwrap_or_default()
+    );
+}

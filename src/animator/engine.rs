@@ -206,7 +206,12 @@ impl<'f> Animator<'f> {
                 if ack {
                     self.reply(
                         id,
-                        format!("OK {motor} {} in {} slices", s.target, s.slices),
+                        format!(
+                            "OK {motor} {} in {} slice{}",
+                            s.target,
+                            s.slices,
+                            if s.slices == 1 { "" } else { "s" }
+                        ),
                     );
                 }
             }

@@ -52,7 +52,8 @@ fn parse_time(word: &str) -> Option<u64> {
         return None;
     };
     let v: f64 = num.parse().ok()?;
-    (v.is_finite() && v >= 0.0 && v <= MAX_SECONDS).then(|| (v * scale).round() as u64)
+    let us = v * scale;
+    (us.is_finite() && (0.0..=MAX_SECONDS * 1e6).contains(&us)).then(|| us.round() as u64)
 }
 
 /// Parses a script; errors name `file:line:col`.
@@ -201,6 +202,9 @@ mod tests {
         .expect("parses");
         assert_eq!(s.events.len(), 2);
         assert_eq!(s.events[1].0, 250_000);
+        assert_eq!(parse_time("120000ms"), Some(120_000_000));
+        assert_eq!(parse_time("121s"), None);
+        assert_eq!(parse_time("-1s"), None);
         assert_eq!(s.events[1].1.len(), 2);
         assert_eq!(s.end_us, Some(2_000_000));
         let e = parse_script(

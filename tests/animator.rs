@@ -1,0 +1,592 @@
+//! The Animator over real sockets on 127.0.0.1: the paper's examples, every
+//! error case, telnet in tmux, 64 clients, clients that misbehave, signals,
+//! and `record`.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+/// A running `toonface run --headless`.
+struct Animator {
+    child: Child,
+    addr: String,
+}
+
+impl Animator {
+    fn start(extra: &[&str]) -> Animator {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_toonface"))
+            .args(["run", "--headless", "--port", "0", "--size", "160x120"])
+            .args(extra)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env("RUST_LOG", "warn")
+            .env("TOONFACE_VALIDATION", "auto")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("toonface runs");
+        let stdout = child.stdout.take().expect("stdout");
+        let mut lines = BufReader::new(stdout).lines();
+        let first = lines.next().expect("a line").expect("text");
+        let addr = first
+            .strip_prefix("listening on ")
+            .unwrap_or_else(|| panic!("{first}"))
+            .to_string();
+        // Keep draining stdout so the child never blocks on it.
+        std::thread::spawn(move || for _ in lines {});
+        Animator { child, addr }
+    }
+
+    fn connect(&self) -> Client {
+        Client::new(TcpStream::connect(&self.addr).expect("connects"))
+    }
+
+    fn terminate(mut self) -> (Option<i32>, String) {
+        Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status()
+            .expect("kill");
+        let t = Instant::now();
+        loop {
+            if let Ok(Some(status)) = self.child.try_wait() {
+                let mut err = String::new();
+                if let Some(mut e) = self.child.stderr.take() {
+                    let _ = e.read_to_string(&mut err);
+                }
+                return (status.code(), err);
+            }
+            assert!(
+                t.elapsed() < Duration::from_secs(10),
+                "no exit after SIGTERM"
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+}
+
+impl Drop for Animator {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+struct Client {
+    stream: TcpStream,
+    reader: BufReader<TcpStream>,
+}
+
+impl Client {
+    fn new(stream: TcpStream) -> Client {
+        stream
+            .set_read_timeout(Some(Duration::from_secs(5)))
+            .expect("timeout");
+        let reader = BufReader::new(stream.try_clone().expect("clone"));
+        Client { stream, reader }
+    }
+
+    fn send(&mut self, bytes: &[u8]) {
+        self.stream.write_all(bytes).expect("writes");
+    }
+
+    fn line(&mut self) -> String {
+        let mut s = String::new();
+        self.reader.read_line(&mut s).expect("a reply within 5 s");
+        s.trim_end().to_string()
+    }
+
+    fn ask(&mut self, q: &str) -> Value {
+        self.send(format!("{q}\r\n").as_bytes());
+        loop {
+            let l = self.line();
+            if l.starts_with('{') {
+                return serde_json::from_str(&l).expect("JSON");
+            }
+        }
+    }
+
+    fn motor(state: &Value, code: &str) -> Value {
+        state["motors"]
+            .as_array()
+            .expect("motors")
+            .iter()
+            .find(|m| m["code"] == code)
+            .expect("motor")
+            .clone()
+    }
+
+    /// Polls `? state` until `code` has no pending slices.
+    fn settle(&mut self, code: &str) -> Value {
+        let t = Instant::now();
+        loop {
+            let s = self.ask("? state");
+            if Client::motor(&s, code)["pending"] == 0 {
+                return s;
+            }
+            assert!(
+                t.elapsed() < Duration::from_secs(10),
+                "{code} never settled"
+            );
+        }
+    }
+}
+
+/// Watch lines after sending `record`, until `code` reaches `until`.
+fn watch_sequence(c: &mut Client, record: &str, code: &str, until: f64) -> Vec<(u64, f64)> {
+    c.send(b"! watch on\r\n");
+    c.send(format!("{record}\r\n").as_bytes());
+    let mut seen = Vec::new();
+    let t = Instant::now();
+    loop {
+        let l = c.line();
+        if !l.starts_with('{') {
+            continue;
+        }
+        let s: Value = serde_json::from_str(&l).expect("JSON");
+        let m = Client::motor(&s, code);
+        let v = m["value"].as_f64().expect("value");
+        seen.push((s["frame"].as_u64().expect("frame"), v));
+        if v == until && m["pending"] == 0 {
+            break;
+        }
+        assert!(t.elapsed() < Duration::from_secs(10), "{seen:?}");
+    }
+    c.send(b"! watch off\r\n");
+    seen
+}
+
+/// The frames in which the value changed, with the values.
+fn steps(seen: &[(u64, f64)]) -> Vec<(u64, f64)> {
+    let mut out: Vec<(u64, f64)> = Vec::new();
+    for &(f, v) in seen {
+        if out.last().is_none_or(|l| l.1 != v) {
+            out.push((f, v));
+        }
+    }
+    out
+}
+
+#[test]
+fn the_papers_examples_at_100_ms_loops() {
+    let a = Animator::start(&["--loop-ms", "100"]);
+    let mut c = a.connect();
+    // Brl to 0 at once, then the paper's `# 3 1 100 500`.
+    c.send(b"# 3 1 0 0\r\n");
+    c.settle("Brl");
+    let seen = watch_sequence(&mut c, "# 3 1 100 500", "Brl", 100.0);
+    let s = steps(&seen);
+    let values: Vec<f64> = s.iter().map(|x| x.1).filter(|v| *v > 0.0).collect();
+    assert_eq!(values, vec![20.0, 40.0, 60.0, 80.0, 100.0], "{seen:?}");
+    let frames: Vec<u64> = s.iter().filter(|x| x.1 > 0.0).map(|x| x.0).collect();
+    assert!(
+        frames.windows(2).all(|w| w[1] == w[0] + 1),
+        "one slice per loop: {frames:?}"
+    );
+
+    // Closing the left eye from fully open: `# 8 1 0 500`, 20 % per loop.
+    c.send(b"# 8 1 100 0\r\n");
+    c.settle("Elu");
+    let s = steps(&watch_sequence(&mut c, "# 8 1 0 500", "Elu", 0.0));
+    let values: Vec<f64> = s.iter().map(|x| x.1).filter(|v| *v < 100.0).collect();
+    assert_eq!(values, vec![80.0, 60.0, 40.0, 20.0, 0.0]);
+
+    // Both eyes in 500 ms: both lids move on the same five loops.
+    c.send(b"# 7 1 100 0 # 8 1 100 0\r\n");
+    c.settle("Eru");
+    c.send(b"! watch on\r\n# 7 1 0 500 # 8 1 0 500\r\n");
+    let mut both = Vec::new();
+    while both.len() < 40 {
+        let l = c.line();
+        if let Ok(s) = serde_json::from_str::<Value>(&l) {
+            let (r, l) = (
+                Client::motor(&s, "Eru")["value"].clone(),
+                Client::motor(&s, "Elu")["value"].clone(),
+            );
+            assert_eq!(r, l, "the lids move together");
+            both.push(r.as_f64().expect("value"));
+            if both.last() == Some(&0.0) {
+                break;
+            }
+        }
+    }
+    assert!(both.contains(&20.0) && both.contains(&60.0), "{both:?}");
+    let (code, _) = a.terminate();
+    assert_eq!(code, Some(0));
+}
+
+#[test]
+fn every_bad_record_gets_an_err_and_the_connection_carries_on() {
+    let a = Animator::start(&["--loop-ms", "20"]);
+    let mut c = a.connect();
+    c.send(b"! ack on\r\n");
+    assert_eq!(c.line(), "OK ack on");
+    let mut long = vec![b'#'; 5000];
+    long.extend_from_slice(b"\r\n");
+    let cases: Vec<(Vec<u8>, &str)> = vec![
+        (
+            b"# 18 1 100 500\r\n".to_vec(),
+            "ERR col 3: unknown control point 18",
+        ),
+        (
+            b"# 3 0 100 500\r\n".to_vec(),
+            "ERR col 5: control point 3 (Brl) has no horizontal motor",
+        ),
+        (
+            b"# 3 1 lots 500\r\n".to_vec(),
+            "ERR col 7: ABS-POS \"lots\" is not a number",
+        ),
+        (
+            b"# 3 1 100\r\n".to_vec(),
+            "ERR col 1: # Brl: missing EXEC-TIME",
+        ),
+        (
+            b"# Zz 1 100\r\n".to_vec(),
+            "ERR col 3: unknown motor \"Zz\"",
+        ),
+        (long, "ERR line longer than 4096 bytes"),
+        (
+            b"# 3 1 \xc3\x28 500\r\n".to_vec(),
+            "ERR byte 7 of the line is not ASCII or UTF-8",
+        ),
+        (b"hello\r\n".to_vec(), "ERR col 1: expected a record"),
+        (b"? weather\r\n".to_vec(), "ERR col 2: unknown query"),
+    ];
+    for (i, (bad, wanted)) in cases.iter().enumerate() {
+        c.send(bad);
+        let reply = c.line();
+        assert!(
+            reply.starts_with(wanted),
+            "case {i}: wanted {wanted:?}, got {reply:?}"
+        );
+        // A valid record right after still works.
+        let value = 10 + i;
+        c.send(format!("# 5 1 {value} 0\r\n").as_bytes());
+        assert_eq!(
+            c.line(),
+            format!("OK Blc {value} in 1 slice"),
+            "after case {i}"
+        );
+    }
+    // Valid records on a line with a bad one still run, in order.
+    c.send(b"# 4 1 30 0 # 99 0 0 0 # 6 1 70 0\r\n");
+    assert_eq!(c.line(), "OK Blm 30 in 1 slice");
+    assert!(c.line().starts_with("ERR col 14: unknown control point 99"));
+    assert_eq!(c.line(), "OK Bll 70 in 1 slice");
+    // Clamping is told.
+    c.send(b"# Hh 90 0\r\n");
+    assert_eq!(
+        c.line(),
+        "WARN Hh: 90 is outside its range -40 to 40; moving to 40"
+    );
+    let s = c.settle("Bll");
+    assert_eq!(Client::motor(&s, "Bll")["value"], 70.0);
+    assert_eq!(Client::motor(&s, "Blc")["value"], 18.0);
+    let stats = c.ask("? stats");
+    assert!(stats["errors"].as_u64().expect("errors") >= 10, "{stats}");
+}
+
+#[test]
+fn queries_answer_with_json() {
+    let a = Animator::start(&["--loop-ms", "20"]);
+    let mut c = a.connect();
+    let m = c.ask("? motors");
+    let motors = m["motors"].as_array().expect("motors");
+    assert_eq!(motors.len(), 21);
+    let hh = motors.iter().find(|x| x["code"] == "Hh").expect("Hh");
+    assert_eq!(
+        (hh["min"].as_f64(), hh["max"].as_f64(), hh["unit"].as_str()),
+        (Some(-40.0), Some(40.0), Some("degrees"))
+    );
+    let brl = motors.iter().find(|x| x["code"] == "Brl").expect("Brl");
+    assert_eq!(
+        (brl["cp"].as_u64(), brl["dir"].as_u64(), brl["max"].as_f64()),
+        (Some(3), Some(1), Some(100.0))
+    );
+    let s = c.ask("? state");
+    assert_eq!(s["loop_ms"], 20.0);
+    assert!(s["frame"].as_u64().is_some() && s["late"].as_u64().is_some());
+    let st = c.ask("? stats");
+    for key in ["latency_ms", "jitter_ms", "render_ms"] {
+        assert!(
+            st[key]["p99"].is_number() || st[key]["samples"] == 0,
+            "{key}: {st}"
+        );
+    }
+    c.send(b"$ \"Hello world\"\r\n");
+    let t = Instant::now();
+    loop {
+        if c.ask("? state")["speech"] == "Hello world" {
+            break;
+        }
+        assert!(t.elapsed() < Duration::from_secs(5));
+    }
+}
+
+#[test]
+fn sixty_four_clients_at_once_and_the_next_is_refused() {
+    let a = Animator::start(&["--loop-ms", "20"]);
+    let mut clients: Vec<Client> = (0..64).map(|_| a.connect()).collect();
+    for (i, c) in clients.iter_mut().enumerate() {
+        c.send(format!("! ack on\r\n# Mb {} 0\r\n", i % 100).as_bytes());
+    }
+    for (i, c) in clients.iter_mut().enumerate() {
+        assert_eq!(c.line(), "OK ack on", "client {i}");
+        assert_eq!(
+            c.line(),
+            format!("OK Mb {} in 1 slice", i % 100),
+            "client {i}"
+        );
+    }
+    let mut extra = a.connect();
+    let refused = extra.line();
+    assert!(
+        refused.starts_with("ERR too many clients: 64 are connected"),
+        "{refused}"
+    );
+    // One leaves; a newcomer is welcome again.
+    drop(clients.pop());
+    let t = Instant::now();
+    loop {
+        let mut c = a.connect();
+        c.send(b"? state\r\n");
+        let l = c.line();
+        if l.starts_with('{') {
+            break;
+        }
+        assert!(t.elapsed() < Duration::from_secs(5), "{l}");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn misbehaving_clients_never_stall_the_loop_or_anyone_else() {
+    let a = Animator::start(&["--loop-ms", "10"]);
+    // One asks for a state line every loop and never reads one.
+    let mut deaf = a.connect();
+    deaf.send(b"! watch on\r\n");
+    // One sends a byte now and then, never finishing its line.
+    let mut slow = a.connect();
+    // One vanishes in the middle of a line.
+    {
+        let mut gone = a.connect();
+        gone.send(b"# 3 1 10");
+    }
+    let mut good = a.connect();
+    let start = good.ask("? state")["frame"].as_u64().expect("frame");
+    let t = Instant::now();
+    let mut worst = Duration::ZERO;
+    let mut n = 0;
+    while t.elapsed() < Duration::from_secs(3) {
+        slow.send(b"#");
+        let q = Instant::now();
+        let s = good.ask("? state");
+        worst = worst.max(q.elapsed());
+        assert!(s["frame"].as_u64().is_some());
+        n += 1;
+    }
+    let end = good.ask("? state")["frame"].as_u64().expect("frame");
+    // 3 s at 10 ms is 300 loops; the loop kept going.
+    assert!(end - start >= 200, "only {} loops in 3 s", end - start);
+    assert!(worst < Duration::from_millis(500), "a query took {worst:?}");
+    assert!(n > 20, "{n} queries");
+    let stats = good.ask("? stats");
+    assert!(stats["dropped_replies"].is_u64(), "{stats}");
+    drop(deaf);
+    let (code, err) = a.terminate();
+    assert_eq!(code, Some(0), "{err}");
+}
+
+#[test]
+fn sigterm_closes_clients_and_exits_0() {
+    let a = Animator::start(&["--loop-ms", "20"]);
+    let mut c = a.connect();
+    c.send(b"? state\r\n");
+    assert!(c.line().starts_with('{'));
+    let (code, err) = a.terminate();
+    assert_eq!(code, Some(0), "{err}");
+    // The connection was closed by the server.
+    let mut buf = [0u8; 64];
+    let n = c.stream.read(&mut buf).unwrap_or(0);
+    assert_eq!(n, 0, "the server closed the connection");
+}
+
+#[test]
+fn a_real_telnet_session_in_tmux_moves_the_brow_and_speaks() {
+    let a = Animator::start(&["--loop-ms", "20"]);
+    let session = format!("toonface-telnet-{}", std::process::id());
+    let port = a.addr.rsplit(':').next().expect("port").to_string();
+    let tmux = |args: &[&str]| {
+        Command::new("tmux")
+            .args(args)
+            .output()
+            .expect("tmux runs (apt-get install tmux)")
+    };
+    let out = tmux(&[
+        "new-session",
+        "-d",
+        "-s",
+        &session,
+        "-x",
+        "120",
+        "-y",
+        "30",
+        &format!("telnet 127.0.0.1 {port}"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let capture = || {
+        String::from_utf8_lossy(&tmux(&["capture-pane", "-p", "-t", &session]).stdout).into_owned()
+    };
+    let t = Instant::now();
+    while !capture().contains("Connected to") {
+        assert!(t.elapsed() < Duration::from_secs(10), "{}", capture());
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    tmux(&["send-keys", "-t", &session, "! ack on", "Enter"]);
+    tmux(&["send-keys", "-t", &session, "# 3 1 100 500", "Enter"]);
+    tmux(&["send-keys", "-t", &session, "$ \"Hello world\"", "Enter"]);
+    let t = Instant::now();
+    while !capture().contains("OK speech") {
+        assert!(t.elapsed() < Duration::from_secs(10), "{}", capture());
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let screen = capture();
+    assert!(screen.contains("OK Brl 100 in 25 slices"), "{screen}");
+    let mut c = a.connect();
+    let s = c.settle("Brl");
+    assert_eq!(Client::motor(&s, "Brl")["value"], 100.0);
+    assert_eq!(s["speech"], "Hello world");
+    tmux(&["kill-session", "-t", &session]);
+}
+
+fn actl_frames(png: &[u8]) -> u32 {
+    let i = png
+        .windows(4)
+        .position(|w| w == b"acTL")
+        .expect("an animated PNG");
+    u32::from_be_bytes([png[i + 4], png[i + 5], png[i + 6], png[i + 7]])
+}
+
+#[test]
+fn record_writes_the_same_animated_png_every_time() {
+    let dir = std::env::temp_dir().join(format!("toonface-record-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let script = dir.join("blink.txt");
+    std::fs::write(&script, "// blink and raise a brow\nat 0s # 3 1 100 200\nat 100ms # Eru 0 100 # Elu 0 100\nat 300ms # Eru 100 100 # Elu 100 100\nend 1s\n").expect("script");
+    let mut outputs = Vec::new();
+    for name in ["a.png", "b.png"] {
+        let out = dir.join(name);
+        let o = Command::new(env!("CARGO_BIN_EXE_toonface"))
+            .args([
+                "record",
+                "--script",
+                script.to_str().expect("utf8"),
+                "--out",
+                out.to_str().expect("utf8"),
+                "--loop-ms",
+                "50",
+                "--size",
+                "160x120",
+            ])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env("TOONFACE_VALIDATION", "auto")
+            .output()
+            .expect("runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        outputs.push(std::fs::read(&out).expect("written"));
+    }
+    assert_eq!(outputs[0], outputs[1], "deterministic");
+    assert_eq!(actl_frames(&outputs[0]), 20, "1 s at 50 ms per frame");
+    // A bad script names file:line:col.
+    std::fs::write(&script, "at 0s # 3 1 100 200\nat later # 3 1 0 0\n").expect("script");
+    let o = Command::new(env!("CARGO_BIN_EXE_toonface"))
+        .args([
+            "record",
+            "--script",
+            script.to_str().expect("utf8"),
+            "--out",
+            "/dev/null",
+        ])
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("blink.txt:2:4: expected a time"), "{e}");
+}
+
+/// Every frame of an APNG, as RGBA.
+fn apng_frames(bytes: &[u8]) -> Vec<Vec<u8>> {
+    let mut dec = png::Decoder::new(std::io::Cursor::new(bytes));
+    dec.set_transformations(png::Transformations::EXPAND);
+    let mut reader = dec.read_info().expect("PNG");
+    let n = reader
+        .info()
+        .animation_control()
+        .map(|a| a.num_frames)
+        .unwrap_or(1);
+    let mut frames = Vec::new();
+    for _ in 0..n {
+        let mut buf = vec![0; reader.output_buffer_size().expect("size")];
+        let info = reader.next_frame(&mut buf).expect("frame");
+        buf.truncate(info.buffer_size());
+        frames.push(buf);
+    }
+    frames
+}
+
+/// The README's animation is a golden test of `record`: its frames match
+/// `tests/images/demo.png` within the golden tolerance (mean channel
+/// difference < 0.5, at most 0.1 % of pixels off by more than 24).
+/// Re-bless with TOONFACE_BLESS=1.
+#[test]
+fn the_readme_animation_is_what_record_makes() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let reference = root.join("tests/images/demo.png");
+    let out = std::env::temp_dir().join(format!("toonface-demo-{}.png", std::process::id()));
+    let o = Command::new(env!("CARGO_BIN_EXE_toonface"))
+        .args([
+            "record",
+            "--script",
+            "tools/demo.script",
+            "--out",
+            out.to_str().expect("utf8"),
+            "--loop-ms",
+            "80",
+            "--size",
+            "200x200",
+        ])
+        .current_dir(root)
+        .env("TOONFACE_VALIDATION", "auto")
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let actual = std::fs::read(&out).expect("written");
+    if std::env::var("TOONFACE_BLESS").is_ok_and(|v| v == "1") {
+        std::fs::write(&reference, &actual).expect("bless");
+        return;
+    }
+    let want = apng_frames(&std::fs::read(&reference).expect("tests/images/demo.png"));
+    let got = apng_frames(&actual);
+    assert_eq!(want.len(), got.len(), "frame count");
+    assert_eq!(got.len(), 45, "3.6 s at 80 ms");
+    for (i, (a, b)) in want.iter().zip(&got).enumerate() {
+        let (mut sum, mut bad) = (0u64, 0usize);
+        for (p, q) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+            let worst = (0..3).map(|c| p[c].abs_diff(q[c])).max().unwrap_or(0);
+            sum += (0..3).map(|c| p[c].abs_diff(q[c]) as u64).sum::<u64>();
+            bad += (worst > 24) as usize;
+        }
+        let pixels = a.len() / 4;
+        let mean = sum as f64 / (pixels * 3) as f64;
+        if mean >= 0.5 || bad > pixels / 1000 {
+            std::fs::write(root.join("tests/images/demo-actual.png"), &actual)
+                .expect("write actual");
+            panic!("frame {i}: mean {mean:.3}, {bad} bad pixels; see tests/images/demo-actual.png");
+        }
+    }
+}
