@@ -10,13 +10,21 @@
 //! | --- | --- |
 //! | [`face`] | the coding scheme (features, control points, 21 motors), the face model, the `.tfo` file format |
 //! | [`geometry`] | interpolation (section 3.3), the head projection, [`Face::pose`] |
+//! | [`mesh`] | tessellation and edge fringes (pure) |
+//! | [`render`] | options and images; `render::vulkan` is the only `unsafe` code |
+//! | [`window`] | the winit window, windowed or fullscreen |
+//! | [`animator`] | scheduler and protocol (pure), the TCP server, the main loop, `record` |
+//! | [`speech`] | syllables, mouth plans and DECtalk bytes (pure), the serial port thread |
 //! | [`cli`] | the `toonface` command line (the only place that prints) |
 //!
 //! Data flows one way:
 //!
 //! ```text
 //! faces/*.tfo --tfo::load--> Face
-//! MotorState --Face::pose--> Scene (polygons in drawing order, face units and pixels)
+//! TCP / script --protocol--> Record --> Scheduler (slices per motor)
+//! Record($ speech) --> SpeechEngine --plan, index marks--> Scheduler (mouth slices)
+//! Scheduler --each loop--> MotorState --Face::pose--> Scene (polygons in drawing order)
+//! Scene --mesh--> Mesh --render::vulkan--> window | offscreen image --> PNG / APNG
 //! ```
 #![deny(unsafe_code)]
 #![warn(missing_debug_implementations)]
@@ -27,6 +35,7 @@ pub mod face;
 pub mod geometry;
 pub mod mesh;
 pub mod render;
+pub mod speech;
 pub mod window;
 
 pub use face::{Face, Motor};

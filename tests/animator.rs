@@ -2,136 +2,14 @@
 //! error case, telnet in tmux, 64 clients, clients that misbehave, signals,
 //! and `record`.
 
-use std::io::{BufRead, BufReader, Read, Write};
-use std::net::TcpStream;
-use std::process::{Child, Command, Stdio};
+mod common;
+
+use std::io::Read;
+use std::process::Command;
 use std::time::{Duration, Instant};
 
+use common::net::{Animator, Client};
 use serde_json::Value;
-
-/// A running `toonface run --headless`.
-struct Animator {
-    child: Child,
-    addr: String,
-}
-
-impl Animator {
-    fn start(extra: &[&str]) -> Animator {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_toonface"))
-            .args(["run", "--headless", "--port", "0", "--size", "160x120"])
-            .args(extra)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .env("RUST_LOG", "warn")
-            .env("TOONFACE_VALIDATION", "auto")
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("toonface runs");
-        let stdout = child.stdout.take().expect("stdout");
-        let mut lines = BufReader::new(stdout).lines();
-        let first = lines.next().expect("a line").expect("text");
-        let addr = first
-            .strip_prefix("listening on ")
-            .unwrap_or_else(|| panic!("{first}"))
-            .to_string();
-        // Keep draining stdout so the child never blocks on it.
-        std::thread::spawn(move || for _ in lines {});
-        Animator { child, addr }
-    }
-
-    fn connect(&self) -> Client {
-        Client::new(TcpStream::connect(&self.addr).expect("connects"))
-    }
-
-    fn terminate(mut self) -> (Option<i32>, String) {
-        Command::new("kill")
-            .args(["-TERM", &self.child.id().to_string()])
-            .status()
-            .expect("kill");
-        let t = Instant::now();
-        loop {
-            if let Ok(Some(status)) = self.child.try_wait() {
-                let mut err = String::new();
-                if let Some(mut e) = self.child.stderr.take() {
-                    let _ = e.read_to_string(&mut err);
-                }
-                return (status.code(), err);
-            }
-            assert!(
-                t.elapsed() < Duration::from_secs(10),
-                "no exit after SIGTERM"
-            );
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    }
-}
-
-impl Drop for Animator {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-struct Client {
-    stream: TcpStream,
-    reader: BufReader<TcpStream>,
-}
-
-impl Client {
-    fn new(stream: TcpStream) -> Client {
-        stream
-            .set_read_timeout(Some(Duration::from_secs(5)))
-            .expect("timeout");
-        let reader = BufReader::new(stream.try_clone().expect("clone"));
-        Client { stream, reader }
-    }
-
-    fn send(&mut self, bytes: &[u8]) {
-        self.stream.write_all(bytes).expect("writes");
-    }
-
-    fn line(&mut self) -> String {
-        let mut s = String::new();
-        self.reader.read_line(&mut s).expect("a reply within 5 s");
-        s.trim_end().to_string()
-    }
-
-    fn ask(&mut self, q: &str) -> Value {
-        self.send(format!("{q}\r\n").as_bytes());
-        loop {
-            let l = self.line();
-            if l.starts_with('{') {
-                return serde_json::from_str(&l).expect("JSON");
-            }
-        }
-    }
-
-    fn motor(state: &Value, code: &str) -> Value {
-        state["motors"]
-            .as_array()
-            .expect("motors")
-            .iter()
-            .find(|m| m["code"] == code)
-            .expect("motor")
-            .clone()
-    }
-
-    /// Polls `? state` until `code` has no pending slices.
-    fn settle(&mut self, code: &str) -> Value {
-        let t = Instant::now();
-        loop {
-            let s = self.ask("? state");
-            if Client::motor(&s, code)["pending"] == 0 {
-                return s;
-            }
-            assert!(
-                t.elapsed() < Duration::from_secs(10),
-                "{code} never settled"
-            );
-        }
-    }
-}
 
 /// Watch lines after sending `record`, until `code` reaches `until`.
 fn watch_sequence(c: &mut Client, record: &str, code: &str, until: f64) -> Vec<(u64, f64)> {
@@ -317,7 +195,7 @@ fn queries_answer_with_json() {
     c.send(b"$ \"Hello world\"\r\n");
     let t = Instant::now();
     loop {
-        if c.ask("? state")["speech"] == "Hello world" {
+        if c.ask("? state")["speech"]["text"] == "Hello world" {
             break;
         }
         assert!(t.elapsed() < Duration::from_secs(5));
@@ -414,7 +292,10 @@ fn sigterm_closes_clients_and_exits_0() {
 
 #[test]
 fn a_real_telnet_session_in_tmux_moves_the_brow_and_speaks() {
-    let a = Animator::start(&["--loop-ms", "20"]);
+    // The paper's manual test, with a DECtalk (the emulator on a pty).
+    let unit = common::dectalk::Emulator::start(common::dectalk::Replies::Express, 300);
+    let speech = format!("dectalk:{}", unit.path.display());
+    let a = Animator::start(&["--loop-ms", "20", "--speech", &speech]);
     let session = format!("toonface-telnet-{}", std::process::id());
     let port = a.addr.rsplit(':').next().expect("port").to_string();
     let tmux = |args: &[&str]| {
@@ -460,7 +341,11 @@ fn a_real_telnet_session_in_tmux_moves_the_brow_and_speaks() {
     let mut c = a.connect();
     let s = c.settle("Brl");
     assert_eq!(Client::motor(&s, "Brl")["value"], 100.0);
-    assert_eq!(s["speech"], "Hello world");
+    assert_eq!(s["speech"]["text"], "Hello world");
+    assert!(
+        unit.wait_for(b"[:i r 1]Hello [:i r 2]world\x0b", Duration::from_secs(3)),
+        "the unit was asked to say it"
+    );
     tmux(&["kill-session", "-t", &session]);
 }
 

@@ -13,6 +13,7 @@ use super::scheduler::Scheduler;
 use super::server::{ClientOut, Event};
 use crate::face::{Face, Motor};
 use crate::geometry::MotorState;
+use crate::speech::{SpeechEngine, SpeechEvent, SpeechOptions};
 
 /// An f32 as the shortest decimal that reads back as it, for JSON (so 0.1
 /// prints as 0.1, not 0.10000000149011612).
@@ -74,22 +75,7 @@ struct Client {
     out: ClientOut,
     ack: bool,
     watch: bool,
-}
-
-/// Where a speech record goes.
-pub trait Speech {
-    /// Speaks `text` (or logs it when there is no synthesizer).
-    fn say(&mut self, text: &str);
-}
-
-/// No synthesizer: speech is logged.
-#[derive(Debug, Default)]
-pub struct LogSpeech;
-
-impl Speech for LogSpeech {
-    fn say(&mut self, text: &str) {
-        log::info!("speech (no synthesizer): {text:?}");
-    }
+    notify: bool,
 }
 
 #[derive(Debug)]
@@ -108,12 +94,12 @@ pub struct Animator<'f> {
     pub latency_ms: Samples,
     pub jitter_ms: Samples,
     pub render_ms: Samples,
-    speech: Option<String>,
+    pub speech: SpeechEngine,
     started: Instant,
 }
 
 impl<'f> Animator<'f> {
-    pub fn new(face: &'f Face, loop_us: u64) -> Animator<'f> {
+    pub fn new(face: &'f Face, loop_us: u64, speech: SpeechOptions) -> Animator<'f> {
         Animator {
             face,
             scheduler: Scheduler::new(face, loop_us),
@@ -127,7 +113,7 @@ impl<'f> Animator<'f> {
             latency_ms: Samples::default(),
             jitter_ms: Samples::default(),
             render_ms: Samples::default(),
-            speech: None,
+            speech: SpeechEngine::new(face, speech),
             started: Instant::now(),
         }
     }
@@ -145,7 +131,7 @@ impl<'f> Animator<'f> {
     }
 
     /// Handles one network event.
-    pub fn handle(&mut self, event: Event, speech: &mut dyn Speech) {
+    pub fn handle(&mut self, event: Event) {
         match event {
             Event::Connected { id, peer, out } => {
                 self.clients.insert(
@@ -155,6 +141,7 @@ impl<'f> Animator<'f> {
                         out,
                         ack: false,
                         watch: false,
+                        notify: false,
                     },
                 );
             }
@@ -169,7 +156,7 @@ impl<'f> Animator<'f> {
                 Line::Text(text) => {
                     for record in parse_line(&text) {
                         match record {
-                            Ok(r) => self.apply(id, at, r, speech),
+                            Ok(r) => self.apply(id, at, r),
                             Err(e) => {
                                 self.errors += 1;
                                 self.reply(id, format!("ERR {e}"));
@@ -182,7 +169,7 @@ impl<'f> Animator<'f> {
     }
 
     /// Applies one record from client `id` (or from a script, with id 0).
-    pub fn apply(&mut self, id: u64, at: Instant, record: Record, speech: &mut dyn Speech) {
+    pub fn apply(&mut self, id: u64, at: Instant, record: Record) {
         self.records += 1;
         let ack = self.clients.get(&id).is_some_and(|c| c.ack);
         match record {
@@ -215,9 +202,8 @@ impl<'f> Animator<'f> {
                     );
                 }
             }
-            Record::Speech { text } => {
-                speech.say(&text);
-                self.speech = Some(text);
+            Record::Speech { text, queue } => {
+                self.speech.say(&text, queue, at);
                 if ack {
                     self.reply(id, "OK speech");
                 }
@@ -235,11 +221,13 @@ impl<'f> Animator<'f> {
                     match s {
                         Setting::Ack(on) => c.ack = on,
                         Setting::Watch(on) => c.watch = on,
+                        Setting::Notify(on) => c.notify = on,
                     }
                 }
                 let (what, on) = match s {
                     Setting::Ack(on) => ("ack", on),
                     Setting::Watch(on) => ("watch", on),
+                    Setting::Notify(on) => ("notify", on),
                 };
                 self.reply(id, format!("OK {what} {}", if on { "on" } else { "off" }));
             }
@@ -252,8 +240,22 @@ impl<'f> Animator<'f> {
         }
     }
 
-    /// Executes one slice per motor (the paper's EXECUTE-ONE-SLICE).
-    pub fn step(&mut self) {
+    /// Executes one slice per motor (the paper's EXECUTE-ONE-SLICE), after
+    /// letting speech issue the mouth moves that are due by `now`.
+    pub fn step(&mut self, now: Instant) {
+        self.speech.tick(now, &mut self.scheduler);
+        for e in self.speech.take_events() {
+            let line = match e {
+                SpeechEvent::Started(t) => format!("SPEECH start {}", serde_json::Value::String(t)),
+                SpeechEvent::Word(n, w) => {
+                    format!("SPEECH word {n} {}", serde_json::Value::String(w))
+                }
+                SpeechEvent::Ended(t) => format!("SPEECH end {}", serde_json::Value::String(t)),
+            };
+            for c in self.clients.values().filter(|c| c.notify) {
+                c.out.send(line.clone());
+            }
+        }
         self.scheduler.step();
         self.frame += 1;
         // Every record received so far has its first slice in this frame.
@@ -297,7 +299,7 @@ impl<'f> Animator<'f> {
             "loop_ms": self.scheduler.loop_us() as f64 / 1000.0,
             "late": self.late,
             "clients": self.clients.len(),
-            "speech": self.speech,
+            "speech": self.speech.status(),
             "motors": motors,
         })
         .to_string()

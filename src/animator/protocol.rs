@@ -6,11 +6,12 @@
 //!
 //! - `# CONTROLPOINT DIRECTION ABS-POS EXEC-TIME`, as in the paper's
 //!   `# 3 1 100 500`, or `# CODE ABS-POS EXEC-TIME` (`# Elu 0 500`);
-//! - `$ "text"` or `$ text` for speech;
+//! - `$ "text"` or `$ text` for speech (`$+ "text"` waits for what is
+//!   being said instead of interrupting it);
 //! - several records on one line (`# 7 1 0 500 # 8 1 0 500`); a `#` inside
 //!   quoted speech is text;
 //! - extensions, one per line: `? state`, `? motors`, `? stats`,
-//!   `! ack on|off`, `! watch on|off`.
+//!   `! ack on|off`, `! watch on|off`, `! notify on|off`.
 //!
 //! A bad record is an error naming its column; the good records on the same
 //! line still count. "Need more bytes" is not an error. Pure: no sockets.
@@ -29,9 +30,11 @@ pub enum Record {
         position: f32,
         duration_ms: f64,
     },
-    /// Speak `text`.
+    /// Speak `text`: at once, interrupting (`$`), or after what is being
+    /// said (`$+`, `queue`).
     Speech {
         text: String,
+        queue: bool,
     },
     Query(Query),
     Set(Setting),
@@ -48,6 +51,8 @@ pub enum Query {
 pub enum Setting {
     Ack(bool),
     Watch(bool),
+    /// `SPEECH start|word|end` lines as speech progresses.
+    Notify(bool),
 }
 
 /// A record that could not be understood, and where.
@@ -404,6 +409,8 @@ fn parse_motor(body: &[char], col0: usize) -> Result<Record, RecordError> {
 /// A `$` record starting after the `$` at index `from`; returns the record
 /// and where the next one may start.
 fn parse_speech(chars: &[char], from: usize) -> (Result<Record, RecordError>, usize) {
+    let queue = chars.get(from) == Some(&'+');
+    let from = if queue { from + 1 } else { from };
     let mut i = from;
     while i < chars.len() && chars[i].is_whitespace() {
         i += 1;
@@ -417,7 +424,7 @@ fn parse_speech(chars: &[char], from: usize) -> (Result<Record, RecordError>, us
                 if text.trim().is_empty() {
                     return (Err(err(open + 1, "empty speech text")), end);
                 }
-                (Ok(Record::Speech { text }), end)
+                (Ok(Record::Speech { text, queue }), end)
             }
             None => (
                 Err(err(open + 1, "quoted speech text has no closing \"")),
@@ -430,7 +437,7 @@ fn parse_speech(chars: &[char], from: usize) -> (Result<Record, RecordError>, us
         if text.is_empty() {
             return (Err(err(from, "empty speech text after $")), end);
         }
-        (Ok(Record::Speech { text }), end)
+        (Ok(Record::Speech { text, queue }), end)
     }
 }
 
@@ -463,9 +470,10 @@ fn parse_setting(rest: &[char], col0: usize) -> Result<Record, RecordError> {
     match words.as_slice() {
         ["ack", v] if on(v).is_some() => Ok(Record::Set(Setting::Ack(on(v) == Some(true)))),
         ["watch", v] if on(v).is_some() => Ok(Record::Set(Setting::Watch(on(v) == Some(true)))),
+        ["notify", v] if on(v).is_some() => Ok(Record::Set(Setting::Notify(on(v) == Some(true)))),
         _ => Err(err(
             col0,
-            "unknown setting; expected ! ack on|off or ! watch on|off",
+            "unknown setting; expected ! ack on|off, ! watch on|off or ! notify on|off",
         )),
     }
 }
@@ -550,13 +558,15 @@ mod tests {
         assert_eq!(
             parse_line("$ \"Hello world\""),
             vec![Ok(Record::Speech {
-                text: "Hello world".into()
+                text: "Hello world".into(),
+                queue: false
             })]
         );
         assert_eq!(
             parse_line("$ Hello world"),
             vec![Ok(Record::Speech {
-                text: "Hello world".into()
+                text: "Hello world".into(),
+                queue: false
             })]
         );
         assert_eq!(
@@ -575,7 +585,8 @@ mod tests {
             parse_line("$ \"call #3 now\" # 12 1 40 100"),
             vec![
                 Ok(Record::Speech {
-                    text: "call #3 now".into()
+                    text: "call #3 now".into(),
+                    queue: false
                 }),
                 motor(Motor::Mb, 40.0, 100.0)
             ]
@@ -600,6 +611,17 @@ mod tests {
         );
         assert!(parse_line("? everything")[0].is_err());
         assert!(parse_line("! ack maybe")[0].is_err());
+        assert_eq!(
+            parse_line("! notify on"),
+            vec![Ok(Record::Set(Setting::Notify(true)))]
+        );
+        assert_eq!(
+            parse_line("$+ \"later\""),
+            vec![Ok(Record::Speech {
+                text: "later".into(),
+                queue: true
+            })]
+        );
     }
 
     fn error(line: &str) -> RecordError {

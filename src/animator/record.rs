@@ -17,7 +17,7 @@
 
 use std::time::Instant;
 
-use super::engine::{Animator, LogSpeech};
+use super::engine::Animator;
 use super::protocol::{Record, parse_line};
 use crate::face::Face;
 use crate::geometry::{Scene, View};
@@ -124,8 +124,8 @@ pub fn record(
     render: &RenderOptions,
 ) -> Result<Vec<u8>, RecordError> {
     let loop_us = loop_us.max(1000);
-    let mut animator = Animator::new(face, loop_us);
-    let mut speech = LogSpeech;
+    // Speech moves the mouth on the same virtual clock (no synthesizer).
+    let mut animator = Animator::new(face, loop_us, crate::speech::SpeechOptions::default());
     let mut renderer = Renderer::new(render)?;
     let mut scene = Scene::default();
     let mut frames: Vec<Image> = Vec::new();
@@ -144,16 +144,16 @@ pub fn record(
         }
         while next < script.events.len() && script.events[next].0 <= t {
             for r in script.events[next].1.clone() {
-                animator.apply(0, now, r, &mut speech);
+                animator.apply(0, now + std::time::Duration::from_micros(t), r);
             }
             next += 1;
         }
-        animator.step();
+        animator.step(now + std::time::Duration::from_micros(t));
         face.pose_into(&animator.motors(), view, &mut scene);
         frames.push(renderer.render(&scene)?);
         if script.end_us.is_none() && next == script.events.len() && t >= last_event {
             // Hold half a second after the last slice, then stop.
-            if animator.scheduler.busy() {
+            if animator.scheduler.busy() || animator.speech.speaking() {
                 idle_since = None;
             } else if idle_since.is_none() {
                 idle_since = Some(t);

@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 
-use super::engine::{Animator, LogSpeech, Speech};
+use super::engine::Animator;
 use super::server::{Event, Server, events};
 use crate::face::Face;
 use crate::geometry::{Scene, View};
@@ -47,6 +47,7 @@ pub struct RunOptions {
     pub headless_render: bool,
     /// Motor values to start from instead of rest (own units).
     pub initial: Vec<(crate::face::Motor, f32)>,
+    pub speech: crate::speech::SpeechOptions,
 }
 
 /// What a run did.
@@ -137,11 +138,10 @@ pub fn run(
             }
         })?;
     on_listen(server.addr);
-    let mut animator = Animator::new(face, options.loop_us);
+    let mut animator = Animator::new(face, options.loop_us, options.speech.clone());
     for (motor, value) in &options.initial {
         animator.scheduler.command(*motor, *value, 0.0);
     }
-    let mut speech = LogSpeech;
     let mode = match options.mode {
         Mode::Auto if display_present() => Mode::Window,
         Mode::Auto => Mode::Headless,
@@ -149,25 +149,20 @@ pub fn run(
     };
     let result = match mode {
         Mode::Window | Mode::Fullscreen => {
-            let shown = windowed(
-                &mut animator,
-                &rx,
-                &mut speech,
-                options,
-                mode == Mode::Fullscreen,
-                &quit,
-            );
+            let shown = windowed(&mut animator, &rx, options, mode == Mode::Fullscreen, &quit);
             match shown {
-                Err(WindowError::NoDisplay(why)) if options.mode == Mode::Auto => {
-                    log::warn!("no window ({why}); running headless");
-                    headless(&mut animator, &rx, &mut speech, options, &quit);
+                // In auto mode any failure to show a window (no display, no
+                // Vulkan for it) falls back to headless rather than quitting.
+                Err(e) if options.mode == Mode::Auto && animator.frame == 0 => {
+                    log::warn!("no window ({e}); running headless");
+                    headless(&mut animator, &rx, options, &quit);
                     Ok(Mode::Headless)
                 }
                 other => other.map(|_| mode),
             }
         }
         _ => {
-            headless(&mut animator, &rx, &mut speech, options, &quit);
+            headless(&mut animator, &rx, options, &quit);
             Ok(Mode::Headless)
         }
     };
@@ -187,16 +182,15 @@ pub fn run(
     })
 }
 
-fn drain(animator: &mut Animator, rx: &Receiver<Event>, speech: &mut dyn Speech) {
+fn drain(animator: &mut Animator, rx: &Receiver<Event>) {
     while let Ok(event) = rx.try_recv() {
-        animator.handle(event, speech);
+        animator.handle(event);
     }
 }
 
 fn headless(
     animator: &mut Animator,
     rx: &Receiver<Event>,
-    speech: &mut dyn Speech,
     options: &RunOptions,
     quit: &AtomicBool,
 ) {
@@ -225,8 +219,8 @@ fn headless(
     while !quit.load(Ordering::Relaxed) && options.loops.is_none_or(|n| animator.frame < n) {
         let jitter = clock.wait();
         animator.jitter_ms.push(jitter);
-        drain(animator, rx, speech);
-        animator.step();
+        drain(animator, rx);
+        animator.step(Instant::now());
         let render_ms = renderer.as_mut().map(|r| {
             let t = Instant::now();
             animator
@@ -253,7 +247,6 @@ fn headless(
 struct Windowed<'a, 'f> {
     animator: &'a mut Animator<'f>,
     rx: &'a Receiver<Event>,
-    speech: &'a mut dyn Speech,
     clock: Clock,
     quit: &'a AtomicBool,
     loops: Option<u64>,
@@ -269,8 +262,8 @@ impl FrameSource for Windowed<'_, '_> {
         }
         let jitter = self.clock.wait();
         self.animator.jitter_ms.push(jitter);
-        drain(self.animator, self.rx, self.speech);
-        self.animator.step();
+        drain(self.animator, self.rx);
+        self.animator.step(Instant::now());
         self.drawn_from = Instant::now();
         true
     }
@@ -299,7 +292,6 @@ impl FrameSource for Windowed<'_, '_> {
 fn windowed(
     animator: &mut Animator,
     rx: &Receiver<Event>,
-    speech: &mut dyn Speech,
     options: &RunOptions,
     fullscreen: bool,
     quit: &AtomicBool,
@@ -308,7 +300,6 @@ fn windowed(
     let mut source = Windowed {
         animator,
         rx,
-        speech,
         clock: Clock::new(Duration::from_micros(options.loop_us)),
         quit,
         loops: options.loops,

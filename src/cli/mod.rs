@@ -12,6 +12,8 @@ use crate::animator::run::{Mode, RunOptions};
 use crate::face::{Color, Face, Motor, PupilShape, Unit, tfo};
 use crate::geometry::{MotorState, PolygonKind, Scene, View};
 use crate::render::{Antialias, GpuChoice, RenderOptions, Renderer, Validation};
+use crate::speech::SpeechOptions;
+use crate::speech::serial::SerialConfig;
 use crate::window::{FrameSource, WindowOptions};
 
 #[derive(Debug, Parser)]
@@ -82,6 +84,20 @@ enum Command {
         pose: PoseArgs,
         #[command(flatten)]
         render: RenderArgs,
+    },
+    /// Print, as JSON, how a text will be spoken: each word with its
+    /// syllables and where they came from, and the planned mouth motion with
+    /// timings.
+    SpeechPlan {
+        /// Speaking rate in words per minute (75 to 650).
+        #[arg(long, value_name = "WPM", default_value_t = 180, value_parser = clap::value_parser!(u32).range(75..=650))]
+        rate: u32,
+        /// The face whose mouth moves (the embedded default when left out).
+        #[arg(long, value_name = "FACE")]
+        face: Option<String>,
+        /// The text.
+        #[arg(required = true, value_name = "TEXT")]
+        text: Vec<String>,
     },
     /// Show a face in a window (or fullscreen), posed by --set. Quit with
     /// Ctrl+Shift+Q (Escape too when not fullscreen), SIGINT or SIGTERM.
@@ -213,6 +229,67 @@ pub struct RunArgs {
     /// Stop after this many loops (for tests and benchmarks).
     #[arg(long, value_name = "N")]
     pub loops: Option<u64>,
+    #[command(flatten)]
+    pub speech: SpeechArgs,
+}
+
+/// How `$` records are spoken.
+#[derive(Debug, Args)]
+pub struct SpeechArgs {
+    /// `none` (the mouth still moves), or `dectalk:/dev/ttyUSB0[@BAUD]`
+    /// (9600 baud by default).
+    #[arg(long, value_name = "SPEC", default_value = "none")]
+    pub speech: String,
+    /// DECtalk voice: paul harry frank dennis betty ursula rita wendy kit val.
+    #[arg(long, default_value = "paul")]
+    pub voice: String,
+    /// Speaking rate in words per minute (75 to 650).
+    #[arg(long, value_name = "WPM", default_value_t = 180, value_parser = clap::value_parser!(u32).range(75..=650))]
+    pub rate: u32,
+    /// Serial flow control: xonxoff, rtscts or none.
+    #[arg(long, value_name = "FLOW", default_value = "xonxoff")]
+    pub serial_flow: String,
+    /// Serial data bits, parity and stop bits.
+    #[arg(long, value_name = "FORMAT", default_value = "8N1")]
+    pub serial_format: String,
+    /// Let client text carry DECtalk `[:` in-line commands (off: they are
+    /// neutralised, as are control bytes).
+    #[arg(long)]
+    pub allow_inline_commands: bool,
+}
+
+impl SpeechArgs {
+    pub fn options(&self) -> Result<SpeechOptions> {
+        let serial = match self.speech.as_str() {
+            "none" => None,
+            spec => {
+                let path = spec.strip_prefix("dectalk:").ok_or_else(|| {
+                    anyhow!("--speech {spec:?}: expected none or dectalk:/dev/DEVICE[@BAUD]")
+                })?;
+                let mut c =
+                    SerialConfig::parse(path).map_err(|e| anyhow!("--speech {spec:?}: {e}"))?;
+                c.set_flow(&self.serial_flow)
+                    .map_err(|e| anyhow!("--serial-flow {e}"))?;
+                c.set_format(&self.serial_format)
+                    .map_err(|e| anyhow!("--serial-format {e}"))?;
+                Some(c)
+            }
+        };
+        let voice = crate::speech::dectalk::voice_code(&self.voice).ok_or_else(|| {
+            let names: Vec<&str> = crate::speech::dectalk::VOICES.iter().map(|v| v.0).collect();
+            anyhow!(
+                "--voice {:?}: the voices are {}",
+                self.voice,
+                names.join(", ")
+            )
+        })?;
+        Ok(SpeechOptions {
+            serial,
+            voice,
+            rate_wpm: self.rate,
+            allow_inline: self.allow_inline_commands,
+        })
+    }
 }
 
 fn parse_loop_ms(s: &str) -> Result<f64, String> {
@@ -435,6 +512,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 loops: run.loops,
                 headless_render: !run.no_render,
                 initial: pose.motors(&face).map(|_| pose.set.clone())?,
+                speech: run.speech.options()?,
             };
             let summary = crate::animator::run::run(&face, &options, |addr| {
                 println!("listening on {addr}");
@@ -470,6 +548,16 @@ fn run(cli: Cli) -> Result<ExitCode> {
             )?;
             std::fs::write(&out, bytes).with_context(|| format!("writing {}", out.display()))?;
             log::info!("wrote {}", out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::SpeechPlan { rate, face, text } => {
+            let face = load_face(face.as_deref())?;
+            let mouth = crate::speech::plan::Mouth::of(&face);
+            let plan = crate::speech::plan::plan(&text.join(" "), rate, &mouth);
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&plan).context("writing JSON")?
+            );
             Ok(ExitCode::SUCCESS)
         }
         Command::Show {

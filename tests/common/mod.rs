@@ -3,6 +3,9 @@
 //! pixel utilities.
 #![allow(dead_code)]
 
+pub mod dectalk;
+pub mod net;
+
 use std::path::{Path, PathBuf};
 
 use glam::Vec2;

@@ -1,0 +1,298 @@
+//! Text to timed mouth motion: each syllable opens the mouth (more for open
+//! vowels like AA, less for IY) and closes it again; rounded vowels (OW, UW)
+//! also draw the corners in; punctuation pauses with the mouth at rest.
+//! Timing comes from the speaking rate. Pure.
+
+use serde::Serialize;
+
+use super::syllables::{Pause, Token, Vowel, tokens};
+use crate::face::{Face, Feature, Motor};
+use crate::geometry::{PolygonKind, View};
+
+/// Syllables per second at `wpm` words per minute. Fitted to DECtalk
+/// measurements (4.1 syllables/s on running text at its default 180 wpm,
+/// 5.3 at 250): 4.1 · (wpm/180)^0.8.
+pub fn syllables_per_second(wpm: u32) -> f64 {
+    4.1 * (wpm.clamp(75, 650) as f64 / 180.0).powf(0.8)
+}
+
+/// How a face's mouth opens: which end of each motor's range is which.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Mouth {
+    /// Mb (percent) with the mouth closed, at rest, and wide open.
+    pub closed: f32,
+    pub rest: f32,
+    pub open: f32,
+    /// Mrh and Mlh (percent): at rest, and drawn in for rounded vowels.
+    pub right_rest: f32,
+    pub right_in: f32,
+    pub left_rest: f32,
+    pub left_in: f32,
+}
+
+impl Mouth {
+    /// Works out the directions from the face itself: the Mb end where the
+    /// mouth hole is smallest is "closed"; "in" moves a corner toward Mt.
+    pub fn of(face: &Face) -> Mouth {
+        let rest = face.rest();
+        let area = |mb: f32| {
+            let mut m = rest;
+            m.set(Motor::Mb, mb);
+            let scene = face.pose(&m, View::default());
+            let d = face.design();
+            scene
+                .polygons
+                .iter()
+                .filter(|p| {
+                    p.kind == PolygonKind::Hole && d.holes[p.index].feature == Some(Feature::Mouth)
+                })
+                .map(|p| {
+                    let v = scene.face(p);
+                    let n = v.len();
+                    ((0..n).map(|i| v[i].perp_dot(v[(i + 1) % n])).sum::<f32>() / 2.0).abs()
+                })
+                .sum::<f32>()
+        };
+        let (closed, open) = if area(100.0) <= area(0.0) {
+            (100.0, 0.0)
+        } else {
+            (0.0, 100.0)
+        };
+        let d = face.design();
+        let toward_centre = |m: Motor| {
+            let l = d.limits(m);
+            let mt = d.point(crate::face::ControlPoint::Mt).x;
+            if (l.max - mt).abs() < (l.min - mt).abs() {
+                100.0
+            } else {
+                0.0
+            }
+        };
+        let r = rest.get(Motor::Mrh);
+        let l = rest.get(Motor::Mlh);
+        Mouth {
+            closed,
+            rest: rest.get(Motor::Mb),
+            open,
+            right_rest: r,
+            right_in: r + (toward_centre(Motor::Mrh) - r) * 0.5,
+            left_rest: l,
+            left_in: l + (toward_centre(Motor::Mlh) - l) * 0.5,
+        }
+    }
+
+    fn mb(&self, openness: f32) -> f32 {
+        self.closed + (self.open - self.closed) * openness
+    }
+}
+
+/// How open and how round each vowel makes the mouth.
+fn shape(v: Vowel) -> (f32, bool) {
+    match v {
+        Vowel::AA | Vowel::AE | Vowel::AY | Vowel::AW => (0.85, false),
+        Vowel::AH => (0.7, false),
+        Vowel::EH | Vowel::EY | Vowel::ER => (0.5, false),
+        Vowel::IH | Vowel::IY => (0.35, false),
+        Vowel::AO | Vowel::OW | Vowel::OY => (0.6, true),
+        Vowel::UH | Vowel::UW => (0.4, true),
+    }
+}
+
+/// One word of a plan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlannedWord {
+    /// 1-based: the DECtalk index mark placed before it.
+    pub index: u32,
+    pub text: String,
+    /// Byte offset in the text.
+    #[serde(skip)]
+    pub at: usize,
+    pub syllables: usize,
+    pub vowels: Vec<&'static str>,
+    pub source: &'static str,
+    pub start_ms: f64,
+    pub end_ms: f64,
+}
+
+/// One motor command of a plan, `at_ms` after speech starts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MouthMove {
+    pub at_ms: f64,
+    pub motor: &'static str,
+    pub target: f32,
+    pub duration_ms: f64,
+    /// The word it belongs to (0: pauses and the final close).
+    pub word: u32,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Plan {
+    pub text: String,
+    pub rate_wpm: u32,
+    pub syllables_per_second: f64,
+    pub words: Vec<PlannedWord>,
+    pub mouth: Vec<MouthMove>,
+    pub total_ms: f64,
+}
+
+/// Pause lengths at 180 wpm; they scale with the rate like syllables.
+const SHORT_PAUSE_MS: f64 = 220.0;
+const LONG_PAUSE_MS: f64 = 420.0;
+
+pub fn plan(text: &str, wpm: u32, mouth: &Mouth) -> Plan {
+    let sps = syllables_per_second(wpm);
+    let syllable_ms = 1000.0 / sps;
+    let scale = syllables_per_second(180) / sps;
+    let mut t = 0.0;
+    let mut words = Vec::new();
+    let mut moves = Vec::new();
+    let push = |moves: &mut Vec<MouthMove>,
+                at_ms: f64,
+                motor: Motor,
+                target: f32,
+                duration_ms: f64,
+                word: u32| {
+        moves.push(MouthMove {
+            at_ms,
+            motor: motor.code(),
+            target,
+            duration_ms,
+            word,
+        });
+    };
+    for token in tokens(text) {
+        match token {
+            Token::Pause(p) => {
+                let ms = scale
+                    * match p {
+                        Pause::Short => SHORT_PAUSE_MS,
+                        Pause::Long => LONG_PAUSE_MS,
+                    };
+                push(&mut moves, t, Motor::Mb, mouth.rest, ms.min(150.0), 0);
+                t += ms;
+            }
+            Token::Word(w) => {
+                let index = words.len() as u32 + 1;
+                let start = t;
+                let n = w.vowels.len();
+                for (k, v) in w.vowels.iter().enumerate() {
+                    let (open, round) = shape(*v);
+                    let opening = syllable_ms * 0.45;
+                    push(&mut moves, t, Motor::Mb, mouth.mb(open), opening, index);
+                    if round {
+                        push(&mut moves, t, Motor::Mrh, mouth.right_in, opening, index);
+                        push(&mut moves, t, Motor::Mlh, mouth.left_in, opening, index);
+                    }
+                    // Close between syllables: nearly within a word, fully
+                    // at its end.
+                    let last = k + 1 == n;
+                    let closing = mouth.mb(if last { 0.0 } else { 0.15 });
+                    push(
+                        &mut moves,
+                        t + opening,
+                        Motor::Mb,
+                        closing,
+                        syllable_ms - opening,
+                        index,
+                    );
+                    if round {
+                        push(
+                            &mut moves,
+                            t + opening,
+                            Motor::Mrh,
+                            mouth.right_rest,
+                            syllable_ms - opening,
+                            index,
+                        );
+                        push(
+                            &mut moves,
+                            t + opening,
+                            Motor::Mlh,
+                            mouth.left_rest,
+                            syllable_ms - opening,
+                            index,
+                        );
+                    }
+                    t += syllable_ms;
+                }
+                words.push(PlannedWord {
+                    index,
+                    text: w.text.clone(),
+                    at: w.at,
+                    syllables: n,
+                    vowels: w.vowels.iter().map(|v| v.name()).collect(),
+                    source: w.source.name(),
+                    start_ms: round_ms(start),
+                    end_ms: round_ms(t),
+                });
+            }
+        }
+    }
+    push(&mut moves, t, Motor::Mb, mouth.rest, 150.0, 0);
+    for m in &mut moves {
+        m.at_ms = round_ms(m.at_ms);
+        m.duration_ms = round_ms(m.duration_ms);
+    }
+    Plan {
+        text: text.to_string(),
+        rate_wpm: wpm,
+        syllables_per_second: (sps * 1000.0).round() / 1000.0,
+        words,
+        mouth: moves,
+        total_ms: round_ms(t + 150.0),
+    }
+}
+
+fn round_ms(v: f64) -> f64 {
+    (v * 10.0).round() / 10.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rate_sets_the_syllable_speed() {
+        assert!((syllables_per_second(180) - 4.1).abs() < 1e-9);
+        assert!((syllables_per_second(250) - 5.3).abs() < 0.1);
+        assert!(syllables_per_second(650) > syllables_per_second(400));
+    }
+
+    #[test]
+    fn the_default_faces_mouth_closes_at_mb_100() {
+        let m = Mouth::of(&Face::default_face());
+        assert_eq!((m.closed, m.open), (100.0, 0.0));
+        assert!(
+            m.right_in > m.right_rest,
+            "the right corner moves right, toward Mt"
+        );
+        assert!(m.left_in < m.left_rest);
+    }
+
+    #[test]
+    fn hello_world_plans_three_syllables_in_two_words() {
+        let face = Face::default_face();
+        let p = plan("Hello world", 180, &Mouth::of(&face));
+        assert_eq!(p.words.len(), 2);
+        assert_eq!((p.words[0].syllables, p.words[1].syllables), (2, 1));
+        let syl = 1000.0 / 4.1;
+        assert!((p.words[1].start_ms - 2.0 * syl).abs() < 0.2);
+        assert!((p.total_ms - (3.0 * syl + 150.0)).abs() < 0.3);
+        // Opens and closes per syllable: 3 opens, 3 closes, 1 final rest.
+        assert_eq!(p.mouth.iter().filter(|m| m.motor == "Mb").count(), 7);
+        // Rounded OW in "hello" draws the corners in.
+        assert!(p.mouth.iter().any(|m| m.motor == "Mrh" && m.word == 1));
+        // Moves are in time order.
+        assert!(p.mouth.windows(2).all(|w| w[0].at_ms <= w[1].at_ms));
+    }
+
+    #[test]
+    fn punctuation_pauses() {
+        let face = Face::default_face();
+        let m = Mouth::of(&face);
+        let a = plan("one two", 180, &m).total_ms;
+        let b = plan("one, two", 180, &m).total_ms;
+        let c = plan("one. two", 180, &m).total_ms;
+        assert!(b > a && c > b, "{a} {b} {c}");
+    }
+}

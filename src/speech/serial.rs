@@ -1,0 +1,312 @@
+//! The serial side of speech: one thread owns the port, so serial work
+//! never blocks the main loop. It opens the port (retrying every two
+//! seconds while it is missing), sets the unit up, writes utterances,
+//! stops speech with Ctrl-C (waiting a bounded time for Ctrl-A), and reports
+//! the unit's replies with the time they arrived.
+
+use std::io::{Read, Write};
+use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits};
+
+use super::dectalk::{CTRL_C, Reply, ReplyReader};
+
+/// How to open the port.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SerialConfig {
+    pub path: String,
+    pub baud: u32,
+    pub flow: FlowControl,
+    pub data_bits: DataBits,
+    pub parity: Parity,
+    pub stop_bits: StopBits,
+}
+
+impl SerialConfig {
+    /// `PATH[@BAUD]`, 8N1 and XON/XOFF by default.
+    pub fn parse(spec: &str) -> Result<SerialConfig, String> {
+        let (path, baud) = match spec.rsplit_once('@') {
+            Some((p, b)) => (
+                p,
+                b.parse::<u32>()
+                    .map_err(|_| format!("{b:?} is not a baud rate"))?,
+            ),
+            None => (spec, 9600),
+        };
+        if path.is_empty() {
+            return Err("no serial device named".into());
+        }
+        Ok(SerialConfig {
+            path: path.to_string(),
+            baud,
+            flow: FlowControl::Software,
+            data_bits: DataBits::Eight,
+            parity: Parity::None,
+            stop_bits: StopBits::One,
+        })
+    }
+
+    /// `8N1`-style data bits, parity and stop bits.
+    pub fn set_format(&mut self, format: &str) -> Result<(), String> {
+        let c: Vec<char> = format.chars().collect();
+        let bad = || {
+            format!(
+                "{format:?}: expected a format like 8N1 (data bits 5-8, parity N/E/O, stop bits 1/2)"
+            )
+        };
+        if c.len() != 3 {
+            return Err(bad());
+        }
+        self.data_bits = match c[0] {
+            '5' => DataBits::Five,
+            '6' => DataBits::Six,
+            '7' => DataBits::Seven,
+            '8' => DataBits::Eight,
+            _ => return Err(bad()),
+        };
+        self.parity = match c[1].to_ascii_uppercase() {
+            'N' => Parity::None,
+            'E' => Parity::Even,
+            'O' => Parity::Odd,
+            _ => return Err(bad()),
+        };
+        self.stop_bits = match c[2] {
+            '1' => StopBits::One,
+            '2' => StopBits::Two,
+            _ => return Err(bad()),
+        };
+        Ok(())
+    }
+
+    pub fn set_flow(&mut self, flow: &str) -> Result<(), String> {
+        self.flow = match flow {
+            "xonxoff" | "software" => FlowControl::Software,
+            "rtscts" | "hardware" => FlowControl::Hardware,
+            "none" => FlowControl::None,
+            _ => return Err(format!("{flow:?}: expected xonxoff, rtscts or none")),
+        };
+        Ok(())
+    }
+}
+
+/// To the port thread.
+#[derive(Debug)]
+pub enum ToPort {
+    /// Speak these bytes; first stop what is being said if `interrupt`.
+    Speak { bytes: Vec<u8>, interrupt: bool },
+    /// Stop speaking.
+    Stop,
+}
+
+/// From the port thread.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FromPort {
+    Connected,
+    /// The port is missing or was lost; retrying.
+    Lost(String),
+    Reply(Reply, Instant),
+}
+
+/// How long to wait for the unit's Ctrl-A after a Ctrl-C.
+pub const STOP_WAIT: Duration = Duration::from_millis(500);
+/// How often to try a missing port again.
+pub const RETRY: Duration = Duration::from_secs(2);
+
+/// A running port thread.
+#[derive(Debug)]
+pub struct SerialLink {
+    tx: Option<Sender<ToPort>>,
+    pub rx: Receiver<FromPort>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl SerialLink {
+    /// Starts the thread; `init` is sent each time the port opens.
+    pub fn spawn(config: SerialConfig, init: Vec<u8>) -> SerialLink {
+        let (tx, worker_rx) = channel();
+        let (worker_tx, rx) = channel();
+        let thread = std::thread::Builder::new()
+            .name("toonface-serial".into())
+            .spawn(move || worker(config, init, worker_rx, worker_tx))
+            .ok();
+        SerialLink {
+            tx: Some(tx),
+            rx,
+            thread,
+        }
+    }
+
+    pub fn send(&self, m: ToPort) {
+        if let Some(tx) = &self.tx {
+            let _ = tx.send(m);
+        }
+    }
+}
+
+impl Drop for SerialLink {
+    fn drop(&mut self) {
+        // Closing the channel ends the thread within one read timeout.
+        self.tx = None;
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+fn open(c: &SerialConfig) -> Result<Box<dyn SerialPort>, serialport::Error> {
+    let mut port = serialport::new(&c.path, c.baud)
+        .data_bits(c.data_bits)
+        .parity(c.parity)
+        .stop_bits(c.stop_bits)
+        .flow_control(c.flow)
+        .timeout(Duration::from_millis(20))
+        .open()?;
+    // DTR on, as the unit expects; a pty cannot, which is fine.
+    let _ = port.write_data_terminal_ready(true);
+    Ok(port)
+}
+
+fn worker(config: SerialConfig, init: Vec<u8>, rx: Receiver<ToPort>, tx: Sender<FromPort>) {
+    let mut port: Option<Box<dyn SerialPort>> = None;
+    let mut last_try: Option<Instant> = None;
+    let mut last_error = String::new();
+    let mut reader = ReplyReader::default();
+    let mut replies = Vec::new();
+    let mut buf = [0u8; 256];
+    loop {
+        if port.is_none() && last_try.is_none_or(|t| t.elapsed() >= RETRY) {
+            last_try = Some(Instant::now());
+            match open(&config).and_then(|mut p| {
+                p.write_all(&init)?;
+                p.flush()?;
+                Ok(p)
+            }) {
+                Ok(p) => {
+                    log::info!("speech: DECtalk on {} at {} baud", config.path, config.baud);
+                    port = Some(p);
+                    last_error.clear();
+                    let _ = tx.send(FromPort::Connected);
+                }
+                Err(e) => {
+                    let msg = e.to_string();
+                    // One clear line per kind of failure, not one per retry.
+                    if msg != last_error {
+                        log::warn!(
+                            "speech: cannot use {}: {msg}; the mouth still moves, retrying every {} s",
+                            config.path,
+                            RETRY.as_secs()
+                        );
+                        last_error = msg.clone();
+                        let _ = tx.send(FromPort::Lost(msg));
+                    }
+                }
+            }
+        }
+        // Replies (the read times out after 20 ms, which paces this loop).
+        let mut lost = None;
+        if let Some(p) = port.as_mut() {
+            match p.read(&mut buf) {
+                Ok(0) => lost = Some("the port closed".to_string()),
+                Ok(n) => {
+                    let at = Instant::now();
+                    reader.feed(&buf[..n], &mut replies);
+                    for r in replies.drain(..) {
+                        let _ = tx.send(FromPort::Reply(r, at));
+                    }
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => lost = Some(e.to_string()),
+            }
+        } else {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        // Commands.
+        loop {
+            match rx.try_recv() {
+                Ok(cmd) => {
+                    if let Some(p) = port.as_mut()
+                        && let Err(e) = command(p.as_mut(), cmd, &mut reader, &tx)
+                    {
+                        lost = Some(e.to_string());
+                    }
+                }
+                Err(TryRecvError::Empty) => break,
+                Err(TryRecvError::Disconnected) => return,
+            }
+        }
+        if let Some(why) = lost {
+            log::warn!(
+                "speech: lost {}: {why}; the mouth still moves, retrying every {} s",
+                config.path,
+                RETRY.as_secs()
+            );
+            last_error = why.clone();
+            let _ = tx.send(FromPort::Lost(why));
+            port = None;
+        }
+    }
+}
+
+fn command(
+    p: &mut dyn SerialPort,
+    cmd: ToPort,
+    reader: &mut ReplyReader,
+    tx: &Sender<FromPort>,
+) -> std::io::Result<()> {
+    let interrupt = matches!(
+        cmd,
+        ToPort::Stop
+            | ToPort::Speak {
+                interrupt: true,
+                ..
+            }
+    );
+    if interrupt {
+        p.write_all(&[CTRL_C])?;
+        p.flush()?;
+        wait_for_stop(p, reader, tx)?;
+    }
+    if let ToPort::Speak { bytes, .. } = cmd {
+        p.write_all(&bytes)?;
+        p.flush()?;
+    }
+    Ok(())
+}
+
+/// Waits up to [`STOP_WAIT`] for Ctrl-A, passing other replies on.
+fn wait_for_stop(
+    p: &mut dyn SerialPort,
+    reader: &mut ReplyReader,
+    tx: &Sender<FromPort>,
+) -> std::io::Result<()> {
+    let until = Instant::now() + STOP_WAIT;
+    let mut buf = [0u8; 64];
+    let mut replies = Vec::new();
+    while Instant::now() < until {
+        match p.read(&mut buf) {
+            Ok(0) => return Err(std::io::Error::other("the port closed")),
+            Ok(n) => {
+                let at = Instant::now();
+                reader.feed(&buf[..n], &mut replies);
+                let mut stopped = false;
+                for r in replies.drain(..) {
+                    stopped |= r == Reply::Stopped;
+                    let _ = tx.send(FromPort::Reply(r, at));
+                }
+                if stopped {
+                    return Ok(());
+                }
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
+            Err(e) => return Err(e),
+        }
+    }
+    log::warn!(
+        "speech: the unit did not answer Ctrl-C within {} ms; going on",
+        STOP_WAIT.as_millis()
+    );
+    Ok(())
+}
