@@ -15,6 +15,7 @@
 //! | [`window`] | the winit window, windowed or fullscreen |
 //! | [`animator`] | scheduler and protocol (pure), the TCP server, the main loop, `record` |
 //! | [`speech`] | syllables, mouth plans and DECtalk bytes (pure), the serial port thread |
+//! | [`console`] | the terminal console: state and drawing (pure), terminal and connection |
 //! | [`cli`] | the `toonface` command line (the only place that prints) |
 //!
 //! Data flows one way:
@@ -31,6 +32,7 @@
 
 pub mod animator;
 pub mod cli;
+pub mod console;
 pub mod face;
 pub mod geometry;
 pub mod mesh;

@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Parser, Subcommand};
@@ -44,6 +46,13 @@ enum Command {
         pose: PoseArgs,
         #[command(flatten)]
         render: RenderArgs,
+    },
+    /// A terminal console for an Animator: watch every motor and its slice
+    /// queue, nudge motors, and type protocol records.
+    Console {
+        /// The Animator's address.
+        #[arg(value_name = "HOST:PORT", default_value = "127.0.0.1:4050")]
+        addr: String,
     },
     /// Play a script of timed records through the scheduler on a virtual
     /// clock, headless, and write an animated PNG (deterministic).
@@ -229,6 +238,11 @@ pub struct RunArgs {
     /// Stop after this many loops (for tests and benchmarks).
     #[arg(long, value_name = "N")]
     pub loops: Option<u64>,
+    /// Show the terminal console in this terminal, beside the window or
+    /// headless animator (logs go to its log pane). Quitting it stops the
+    /// animator.
+    #[arg(long)]
+    pub console: bool,
     #[command(flatten)]
     pub speech: SpeechArgs,
 }
@@ -444,10 +458,15 @@ pub fn load_face(name: Option<&str>) -> Result<Face> {
 
 /// Runs the command line; the exit code is 0 on success, 1 on an error.
 pub fn main() -> ExitCode {
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info"))
-        .format_timestamp_millis()
-        .init();
     let cli = Cli::parse();
+    let mut logger =
+        env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info"));
+    logger.format_timestamp_millis();
+    // An in-process console covers the terminal: logs go to its pane.
+    if matches!(&cli.command, Command::Run { run, .. } if run.console) {
+        logger.target(env_logger::Target::Pipe(Box::new(crate::console::LogPane)));
+    }
+    logger.init();
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
@@ -514,15 +533,41 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 initial: pose.motors(&face).map(|_| pose.set.clone())?,
                 speech: run.speech.options()?,
             };
+            let console_stop = Arc::new(AtomicBool::new(false));
+            let mut console = None;
             let summary = crate::animator::run::run(&face, &options, |addr| {
                 println!("listening on {addr}");
                 use std::io::Write as _;
                 let _ = std::io::stdout().flush();
-            })?;
+                if run.console {
+                    let stop = console_stop.clone();
+                    let target = format!("127.0.0.1:{}", addr.port());
+                    console = Some(std::thread::spawn(move || {
+                        let result = crate::console::run(&target, stop);
+                        // The operator quit the console: stop the animator.
+                        let _ = signal_hook::low_level::raise(signal_hook::consts::SIGTERM);
+                        result
+                    }));
+                }
+            });
+            // Restore the terminal before anything else is printed.
+            console_stop.store(true, Ordering::Relaxed);
+            if let Some(c) = console {
+                match c.join() {
+                    Ok(Err(e)) => log::warn!("console: {e}"),
+                    Err(_) => log::warn!("console: it panicked"),
+                    Ok(Ok(())) => {}
+                }
+            }
+            let summary = summary?;
             println!(
                 "stopped after {} frames ({} late)",
                 summary.frames, summary.late
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Console { addr } => {
+            crate::console::run(&addr, Arc::new(AtomicBool::new(false))).context("the terminal")?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Record {

@@ -19,7 +19,13 @@ pub struct Animator {
 impl Animator {
     pub fn start(extra: &[&str]) -> Animator {
         let mut child = Command::new(env!("CARGO_BIN_EXE_toonface"))
-            .args(["run", "--headless", "--port", "0", "--size", "160x120"])
+            .args(["run", "--headless", "--size", "160x120"])
+            // Port 0 (any free one) unless the test names one.
+            .args(if extra.contains(&"--port") {
+                &[][..]
+            } else {
+                &["--port", "0"][..]
+            })
             .args(extra)
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .env("RUST_LOG", "warn")
@@ -30,7 +36,13 @@ impl Animator {
             .expect("toonface runs");
         let stdout = child.stdout.take().expect("stdout");
         let mut lines = BufReader::new(stdout).lines();
-        let first = lines.next().expect("a line").expect("text");
+        let Some(Ok(first)) = lines.next() else {
+            let mut err = String::new();
+            if let Some(mut e) = child.stderr.take() {
+                let _ = e.read_to_string(&mut err);
+            }
+            panic!("toonface run printed no address:\n{err}");
+        };
         let addr = first
             .strip_prefix("listening on ")
             .unwrap_or_else(|| panic!("{first}"))

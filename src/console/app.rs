@@ -1,0 +1,492 @@
+//! The console's state and what keys and protocol lines do to it. No
+//! terminal and no socket here: [`App::handle_key`] returns the protocol
+//! lines to send, [`App::on_line`] takes the lines received, and drawing
+//! (`ui.rs`) is a pure function of `&App`.
+
+use std::collections::VecDeque;
+use std::time::Instant;
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use serde_json::Value;
+
+/// The motors in the order the console shows them, grouped by feature.
+pub const GROUPS: [(&str, &[&str]); 6] = [
+    ("Brow right", &["Brm", "Brc", "Brl"]),
+    ("Brow left", &["Blm", "Blc", "Bll"]),
+    ("Eyes", &["Eru", "Erl", "Elu", "Ell"]),
+    ("Mouth", &["Mb", "Mrh", "Mrv", "Mlh", "Mlv"]),
+    ("Pupils", &["Prh", "Prv", "Plh", "Plv"]),
+    ("Head", &["Hh", "Hv"]),
+];
+
+/// Every motor code, in display order.
+pub fn display_order() -> Vec<&'static str> {
+    GROUPS.iter().flat_map(|(_, m)| m.iter().copied()).collect()
+}
+
+/// A motor as `? motors` describes it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotorInfo {
+    pub code: String,
+    pub name: String,
+    pub cp: u64,
+    pub dir: u64,
+    pub unit: String,
+    pub min: f64,
+    pub max: f64,
+    pub rest: f64,
+}
+
+/// A motor as the last `? state` line had it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MotorNow {
+    pub value: f64,
+    pub target: f64,
+    pub pending: u64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Link {
+    Connecting,
+    Connected,
+    Lost(String),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Focus {
+    Motors,
+    Command,
+}
+
+/// A one-line editor with history.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LineEditor {
+    pub text: String,
+    /// Cursor position in characters.
+    pub cursor: usize,
+    pub history: Vec<String>,
+    /// Position while browsing history (None: editing a new line).
+    browsing: Option<usize>,
+}
+
+impl LineEditor {
+    fn byte(&self, char_pos: usize) -> usize {
+        self.text
+            .char_indices()
+            .nth(char_pos)
+            .map(|(i, _)| i)
+            .unwrap_or(self.text.len())
+    }
+
+    fn len(&self) -> usize {
+        self.text.chars().count()
+    }
+
+    /// Edits; returns a finished line on Enter.
+    pub fn key(&mut self, key: KeyEvent) -> Option<String> {
+        match key.code {
+            KeyCode::Char(c) if !key.modifiers.contains(KeyModifiers::CONTROL) => {
+                let at = self.byte(self.cursor);
+                self.text.insert(at, c);
+                self.cursor += 1;
+            }
+            KeyCode::Char('a') => self.cursor = 0,
+            KeyCode::Char('e') => self.cursor = self.len(),
+            KeyCode::Char('u') => {
+                let at = self.byte(self.cursor);
+                self.text.drain(..at);
+                self.cursor = 0;
+            }
+            KeyCode::Backspace if self.cursor > 0 => {
+                self.cursor -= 1;
+                let at = self.byte(self.cursor);
+                self.text.remove(at);
+            }
+            KeyCode::Delete if self.cursor < self.len() => {
+                let at = self.byte(self.cursor);
+                self.text.remove(at);
+            }
+            KeyCode::Left => self.cursor = self.cursor.saturating_sub(1),
+            KeyCode::Right => self.cursor = (self.cursor + 1).min(self.len()),
+            KeyCode::Home => self.cursor = 0,
+            KeyCode::End => self.cursor = self.len(),
+            KeyCode::Up if !self.history.is_empty() => {
+                let i = match self.browsing {
+                    None => self.history.len() - 1,
+                    Some(i) => i.saturating_sub(1),
+                };
+                self.browsing = Some(i);
+                self.text = self.history[i].clone();
+                self.cursor = self.len();
+            }
+            KeyCode::Down => {
+                if let Some(i) = self.browsing {
+                    if i + 1 < self.history.len() {
+                        self.browsing = Some(i + 1);
+                        self.text = self.history[i + 1].clone();
+                    } else {
+                        self.browsing = None;
+                        self.text.clear();
+                    }
+                    self.cursor = self.len();
+                }
+            }
+            KeyCode::Enter => {
+                let line = std::mem::take(&mut self.text);
+                self.cursor = 0;
+                self.browsing = None;
+                if line.trim().is_empty() {
+                    return None;
+                }
+                if self.history.last() != Some(&line) {
+                    self.history.push(line.clone());
+                }
+                return Some(line);
+            }
+            _ => {}
+        }
+        None
+    }
+}
+
+/// The log keeps this many lines.
+pub const LOG_LINES: usize = 200;
+
+#[derive(Debug, Clone)]
+pub struct App {
+    pub addr: String,
+    pub link: Link,
+    pub face: String,
+    pub motors: Vec<MotorInfo>,
+    /// Indexed like [`display_order`].
+    pub now: Vec<MotorNow>,
+    pub frame: u64,
+    pub loop_ms: f64,
+    pub late: u64,
+    pub clients: u64,
+    pub fps: f64,
+    pub speech_text: String,
+    pub speech_word: String,
+    pub speaking: bool,
+    pub log: VecDeque<String>,
+    pub input: LineEditor,
+    pub focus: Focus,
+    pub selected: usize,
+    pub fast: bool,
+    pub duration_ms: u32,
+    pub quit: bool,
+    fps_mark: Option<(Instant, u64)>,
+}
+
+impl App {
+    pub fn new(addr: &str) -> App {
+        App {
+            addr: addr.to_string(),
+            link: Link::Connecting,
+            face: String::new(),
+            motors: Vec::new(),
+            now: vec![MotorNow::default(); 21],
+            frame: 0,
+            loop_ms: 0.0,
+            late: 0,
+            clients: 0,
+            fps: 0.0,
+            speech_text: String::new(),
+            speech_word: String::new(),
+            speaking: false,
+            log: VecDeque::new(),
+            input: LineEditor::default(),
+            focus: Focus::Motors,
+            selected: 0,
+            fast: false,
+            duration_ms: 200,
+            quit: false,
+            fps_mark: None,
+        }
+    }
+
+    pub fn info(&self, code: &str) -> Option<&MotorInfo> {
+        self.motors.iter().find(|m| m.code == code)
+    }
+
+    pub fn push_log(&mut self, line: impl Into<String>) {
+        self.log.push_back(line.into());
+        while self.log.len() > LOG_LINES {
+            self.log.pop_front();
+        }
+    }
+
+    /// The lines to send when the connection (re)opens.
+    pub fn hello() -> Vec<String> {
+        vec!["! watch on".into(), "? motors".into()]
+    }
+
+    /// One line from the animator, received at `at`.
+    pub fn on_line(&mut self, line: &str, at: Instant) {
+        if !line.starts_with('{') {
+            self.push_log(line);
+            return;
+        }
+        let Ok(v) = serde_json::from_str::<Value>(line) else {
+            self.push_log(format!("(unreadable) {line}"));
+            return;
+        };
+        if v.get("face").is_some() {
+            self.face = v["face"].as_str().unwrap_or("").to_string();
+            self.motors = v["motors"]
+                .as_array()
+                .map(|a| {
+                    a.iter()
+                        .map(|m| MotorInfo {
+                            code: m["code"].as_str().unwrap_or("").to_string(),
+                            name: m["name"].as_str().unwrap_or("").to_string(),
+                            cp: m["cp"].as_u64().unwrap_or(0),
+                            dir: m["dir"].as_u64().unwrap_or(0),
+                            unit: m["unit"].as_str().unwrap_or("").to_string(),
+                            min: m["min"].as_f64().unwrap_or(0.0),
+                            max: m["max"].as_f64().unwrap_or(100.0),
+                            rest: m["rest"].as_f64().unwrap_or(0.0),
+                        })
+                        .collect()
+                })
+                .unwrap_or_default();
+        } else if v.get("frame").is_some() && v.get("motors").is_some() {
+            self.frame = v["frame"].as_u64().unwrap_or(0);
+            self.loop_ms = v["loop_ms"].as_f64().unwrap_or(0.0);
+            self.late = v["late"].as_u64().unwrap_or(0);
+            self.clients = v["clients"].as_u64().unwrap_or(0);
+            let order = display_order();
+            if let Some(ms) = v["motors"].as_array() {
+                for m in ms {
+                    let code = m["code"].as_str().unwrap_or("");
+                    if let Some(i) = order.iter().position(|c| *c == code) {
+                        self.now[i] = MotorNow {
+                            value: m["value"].as_f64().unwrap_or(0.0),
+                            target: m["target"].as_f64().unwrap_or(0.0),
+                            pending: m["pending"].as_u64().unwrap_or(0),
+                        };
+                    }
+                }
+            }
+            let s = &v["speech"];
+            self.speaking = s["speaking"].as_bool().unwrap_or(false);
+            self.speech_text = s["text"].as_str().unwrap_or("").to_string();
+            self.speech_word = s["word"].as_str().unwrap_or("").to_string();
+            // Frames per second over at least half a second.
+            match self.fps_mark {
+                Some((t, f)) if at.duration_since(t).as_secs_f64() >= 0.5 => {
+                    self.fps =
+                        (self.frame.saturating_sub(f)) as f64 / at.duration_since(t).as_secs_f64();
+                    self.fps_mark = Some((at, self.frame));
+                }
+                None => self.fps_mark = Some((at, self.frame)),
+                _ => {}
+            }
+        } else {
+            self.push_log(line);
+        }
+    }
+
+    /// How far one nudge moves the selected motor, in its units.
+    pub fn step(&self, code: &str) -> f64 {
+        let base = match self.info(code) {
+            Some(m) => (m.max - m.min) / 50.0,
+            None => 2.0,
+        };
+        if self.fast { base * 5.0 } else { base }
+    }
+
+    fn target_line(&self, code: &str, target: f64) -> String {
+        let target = match self.info(code) {
+            Some(m) => target.clamp(m.min, m.max),
+            None => target,
+        };
+        // Short numbers: at most two decimals, no trailing zeros.
+        let t = format!("{:.2}", target);
+        let t = t.trim_end_matches('0').trim_end_matches('.');
+        format!("# {code} {t} {}", self.duration_ms)
+    }
+
+    /// A key press; returns the protocol lines to send.
+    pub fn handle_key(&mut self, key: KeyEvent) -> Vec<String> {
+        if key.modifiers.contains(KeyModifiers::CONTROL) && key.code == KeyCode::Char('c') {
+            self.quit = true;
+            return vec![];
+        }
+        if key.code == KeyCode::Tab {
+            self.focus = match self.focus {
+                Focus::Motors => Focus::Command,
+                Focus::Command => Focus::Motors,
+            };
+            return vec![];
+        }
+        match self.focus {
+            Focus::Command => {
+                if key.code == KeyCode::Esc {
+                    self.focus = Focus::Motors;
+                    return vec![];
+                }
+                match self.input.key(key) {
+                    Some(line) => {
+                        self.push_log(format!("> {line}"));
+                        vec![line]
+                    }
+                    None => vec![],
+                }
+            }
+            Focus::Motors => self.motor_key(key),
+        }
+    }
+
+    fn motor_key(&mut self, key: KeyEvent) -> Vec<String> {
+        let order = display_order();
+        let code = order[self.selected.min(order.len() - 1)];
+        let now = self.now[self.selected];
+        let send = |app: &mut App, target: f64| {
+            let line = app.target_line(code, target);
+            app.push_log(format!("> {line}"));
+            vec![line]
+        };
+        match key.code {
+            KeyCode::Up | KeyCode::Char('k') => {
+                self.selected = (self.selected + order.len() - 1) % order.len();
+                vec![]
+            }
+            KeyCode::Down | KeyCode::Char('j') => {
+                self.selected = (self.selected + 1) % order.len();
+                vec![]
+            }
+            KeyCode::Right | KeyCode::Char('l') => {
+                let s = self.step(code);
+                send(self, now.target + s)
+            }
+            KeyCode::Left | KeyCode::Char('h') => {
+                let s = self.step(code);
+                send(self, now.target - s)
+            }
+            KeyCode::Char('[') | KeyCode::Home => match self.info(code) {
+                Some(m) => {
+                    let v = m.min;
+                    send(self, v)
+                }
+                None => vec![],
+            },
+            KeyCode::Char(']') | KeyCode::End => match self.info(code) {
+                Some(m) => {
+                    let v = m.max;
+                    send(self, v)
+                }
+                None => vec![],
+            },
+            KeyCode::Char('r') => match self.info(code) {
+                Some(m) => {
+                    let v = m.rest;
+                    send(self, v)
+                }
+                None => vec![],
+            },
+            KeyCode::Char('f') => {
+                self.fast = !self.fast;
+                vec![]
+            }
+            KeyCode::Char('+') | KeyCode::Char('=') => {
+                self.duration_ms = (self.duration_ms + 100).min(10_000);
+                vec![]
+            }
+            KeyCode::Char('-') => {
+                self.duration_ms = self.duration_ms.saturating_sub(100);
+                vec![]
+            }
+            KeyCode::Char(':') | KeyCode::Char('/') | KeyCode::Enter => {
+                self.focus = Focus::Command;
+                vec![]
+            }
+            KeyCode::Char('q') => {
+                self.quit = true;
+                vec![]
+            }
+            _ => vec![],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(c: KeyCode) -> KeyEvent {
+        KeyEvent::new(c, KeyModifiers::NONE)
+    }
+
+    fn app() -> App {
+        let mut a = App::new("x");
+        let motors = r#"{"face":"Default","motors":[{"code":"Brm","cp":1,"dir":1,"name":"brow right medial","unit":"percent","min":0,"max":100,"rest":40},{"code":"Hh","cp":17,"dir":0,"name":"head turn","unit":"degrees","min":-40,"max":40,"rest":0}]}"#;
+        a.on_line(motors, Instant::now());
+        a.on_line(r#"{"frame":5,"loop_ms":16.667,"late":0,"clients":1,"speech":{"speaking":false,"text":null,"word":null},"motors":[{"code":"Brm","cp":1,"dir":1,"value":40,"target":40,"pending":0},{"code":"Hh","cp":17,"dir":0,"value":0,"target":0,"pending":0}]}"#, Instant::now());
+        a
+    }
+
+    #[test]
+    fn nudging_moves_the_target_by_a_fiftieth_and_fast_by_five_times_that() {
+        let mut a = app();
+        assert_eq!(a.handle_key(key(KeyCode::Right)), vec!["# Brm 42 200"]);
+        assert_eq!(a.handle_key(key(KeyCode::Left)), vec!["# Brm 38 200"]);
+        a.handle_key(key(KeyCode::Char('f')));
+        assert_eq!(a.handle_key(key(KeyCode::Right)), vec!["# Brm 50 200"]);
+        assert_eq!(a.handle_key(key(KeyCode::Char(']'))), vec!["# Brm 100 200"]);
+        assert_eq!(a.handle_key(key(KeyCode::Char('['))), vec!["# Brm 0 200"]);
+        assert_eq!(a.handle_key(key(KeyCode::Char('r'))), vec!["# Brm 40 200"]);
+    }
+
+    #[test]
+    fn selection_wraps_and_reaches_the_head() {
+        let mut a = app();
+        a.handle_key(key(KeyCode::Up));
+        assert_eq!(display_order()[a.selected], "Hv");
+        a.handle_key(key(KeyCode::Up));
+        assert_eq!(display_order()[a.selected], "Hh");
+        a.handle_key(key(KeyCode::Char('+')));
+        a.handle_key(key(KeyCode::Char('+')));
+        // Degrees: a fiftieth of 80° is 1.6°; clamped to the limits.
+        assert_eq!(a.handle_key(key(KeyCode::Right)), vec!["# Hh 1.6 400"]);
+        a.handle_key(key(KeyCode::Char('-')));
+        a.now[a.selected].target = 39.5;
+        assert_eq!(a.handle_key(key(KeyCode::Right)), vec!["# Hh 40 300"]);
+    }
+
+    #[test]
+    fn the_command_line_edits_and_remembers() {
+        let mut a = app();
+        a.handle_key(key(KeyCode::Tab));
+        assert_eq!(a.focus, Focus::Command);
+        for c in "# 3 1 10 500".chars() {
+            a.handle_key(key(KeyCode::Char(c)));
+        }
+        a.handle_key(key(KeyCode::Left));
+        a.handle_key(key(KeyCode::Backspace));
+        a.handle_key(key(KeyCode::Char('9')));
+        assert_eq!(a.input.text, "# 3 1 10 590");
+        assert_eq!(a.handle_key(key(KeyCode::Enter)), vec!["# 3 1 10 590"]);
+        assert_eq!(a.input.text, "");
+        a.handle_key(key(KeyCode::Up));
+        assert_eq!(a.input.text, "# 3 1 10 590");
+        a.handle_key(key(KeyCode::Down));
+        assert_eq!(a.input.text, "");
+        a.handle_key(key(KeyCode::Esc));
+        assert_eq!(a.focus, Focus::Motors);
+    }
+
+    #[test]
+    fn lines_update_the_state_and_the_log() {
+        let mut a = app();
+        assert_eq!(a.face, "Default");
+        assert_eq!(a.frame, 5);
+        a.on_line("ERR col 3: unknown control point 18", Instant::now());
+        assert_eq!(
+            a.log.back().map(String::as_str),
+            Some("ERR col 3: unknown control point 18")
+        );
+        a.on_line("{not json", Instant::now());
+        assert!(a.log.back().is_some_and(|l| l.starts_with("(unreadable)")));
+    }
+}

@@ -1,0 +1,210 @@
+//! The terminal console (crossterm + ratatui): watch and drive the motors
+//! of a running Animator over its own TCP protocol, as an operator would on
+//! a kiosk over ssh.
+//!
+//! [`app`] holds the state and turns keys into protocol lines (pure),
+//! [`ui`] draws it (pure), and this module owns the terminal and the
+//! connection: a thread reads lines from the animator (reconnecting when
+//! the connection is lost) while the main loop draws and reads keys. The
+//! terminal is restored on every exit, panics included.
+
+pub mod app;
+pub mod ui;
+
+use std::io::{self, BufRead, BufReader, Write};
+use std::net::TcpStream;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use crossterm::event::{self, Event, KeyEventKind};
+use crossterm::execute;
+use crossterm::terminal::{
+    EnterAlternateScreen, LeaveAlternateScreen, disable_raw_mode, enable_raw_mode,
+};
+use ratatui::Terminal;
+use ratatui::backend::CrosstermBackend;
+
+use app::{App, Link};
+
+enum NetEvent {
+    Connected,
+    Line(String),
+    Lost(String),
+}
+
+/// Log lines for an in-process console (`run --console`), written by the
+/// logger instead of stderr, which the console's screen covers.
+static LOG: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+/// A `Write` for env_logger that queues lines for the console's log pane.
+#[derive(Debug, Default)]
+pub struct LogPane;
+
+impl Write for LogPane {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        if let Ok(mut l) = LOG.lock() {
+            for line in String::from_utf8_lossy(buf).lines() {
+                if !line.trim().is_empty() {
+                    l.push(line.to_string());
+                }
+            }
+        }
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+fn restore_terminal() {
+    let _ = disable_raw_mode();
+    let _ = execute!(io::stdout(), LeaveAlternateScreen, crossterm::cursor::Show);
+}
+
+/// Connects (and reconnects) to the animator, forwarding lines; the writer
+/// half goes in `writer` for the UI to send on.
+fn network(
+    addr: String,
+    tx: Sender<NetEvent>,
+    writer: Arc<Mutex<Option<TcpStream>>>,
+    stop: Arc<AtomicBool>,
+) {
+    while !stop.load(Ordering::Relaxed) {
+        match TcpStream::connect(&addr) {
+            Ok(stream) => {
+                let _ = stream.set_nodelay(true);
+                let _ = stream.set_read_timeout(Some(Duration::from_millis(250)));
+                if let (Ok(mut w), Ok(clone)) = (writer.lock(), stream.try_clone()) {
+                    *w = Some(clone);
+                }
+                let _ = tx.send(NetEvent::Connected);
+                let mut reader = BufReader::new(stream);
+                // read_until keeps the bytes of a line cut short by the read
+                // timeout, so the next call finishes it.
+                let mut line = Vec::new();
+                let why = loop {
+                    if stop.load(Ordering::Relaxed) {
+                        return;
+                    }
+                    match reader.read_until(b'\n', &mut line) {
+                        Ok(0) => break "the animator closed the connection".to_string(),
+                        Ok(_) if line.ends_with(b"\n") => {
+                            let text = String::from_utf8_lossy(&line).trim_end().to_string();
+                            line.clear();
+                            if tx.send(NetEvent::Line(text)).is_err() {
+                                return;
+                            }
+                        }
+                        Ok(_) => {}
+                        Err(e)
+                            if matches!(
+                                e.kind(),
+                                io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                            ) => {}
+                        Err(e) => break e.to_string(),
+                    }
+                };
+                if let Ok(mut w) = writer.lock() {
+                    *w = None;
+                }
+                let _ = tx.send(NetEvent::Lost(why));
+            }
+            Err(e) => {
+                let _ = tx.send(NetEvent::Lost(e.to_string()));
+            }
+        }
+        // Retry once a second.
+        for _ in 0..10 {
+            if stop.load(Ordering::Relaxed) {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+}
+
+fn send(writer: &Arc<Mutex<Option<TcpStream>>>, lines: &[String]) {
+    if let Ok(mut w) = writer.lock()
+        && let Some(s) = w.as_mut()
+    {
+        for l in lines {
+            let _ = s.write_all(format!("{l}\r\n").as_bytes());
+        }
+    }
+}
+
+fn drain(app: &mut App, rx: &Receiver<NetEvent>, writer: &Arc<Mutex<Option<TcpStream>>>) {
+    let now = Instant::now();
+    while let Ok(e) = rx.try_recv() {
+        match e {
+            NetEvent::Connected => {
+                app.link = Link::Connected;
+                app.push_log(format!("connected to {}", app.addr));
+                send(writer, &App::hello());
+            }
+            NetEvent::Line(l) => app.on_line(&l, now),
+            NetEvent::Lost(why) => {
+                if app.link != Link::Lost(why.clone()) {
+                    app.push_log(format!("connection lost: {why}; retrying every second"));
+                }
+                app.link = Link::Lost(why);
+            }
+        }
+    }
+    if let Ok(mut l) = LOG.lock() {
+        for line in l.drain(..) {
+            app.push_log(line);
+        }
+    }
+}
+
+/// Runs the console on this terminal until the operator quits or `stop`
+/// is set.
+pub fn run(addr: &str, stop: Arc<AtomicBool>) -> io::Result<()> {
+    // Restore the terminal before any panic message is printed.
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        restore_terminal();
+        previous(info);
+    }));
+    enable_raw_mode()?;
+    let mut stdout = io::stdout();
+    if let Err(e) = execute!(stdout, EnterAlternateScreen) {
+        restore_terminal();
+        return Err(e);
+    }
+    let result = (|| {
+        let mut terminal = Terminal::new(CrosstermBackend::new(io::stdout()))?;
+        let (tx, rx) = channel();
+        let writer: Arc<Mutex<Option<TcpStream>>> = Arc::default();
+        let net_stop = Arc::new(AtomicBool::new(false));
+        let net = {
+            let (addr, writer, net_stop) = (addr.to_string(), writer.clone(), net_stop.clone());
+            std::thread::spawn(move || network(addr, tx, writer, net_stop))
+        };
+        let mut app = App::new(addr);
+        while !app.quit && !stop.load(Ordering::Relaxed) {
+            drain(&mut app, &rx, &writer);
+            terminal.draw(|f| ui::draw(f, &app))?;
+            // Up to ~30 redraws a second; keys are handled as they come.
+            if event::poll(Duration::from_millis(33))? {
+                match event::read()? {
+                    Event::Key(k) if k.kind != KeyEventKind::Release => {
+                        let lines = app.handle_key(k);
+                        send(&writer, &lines);
+                    }
+                    Event::Resize(_, _) => terminal.autoresize()?,
+                    _ => {}
+                }
+            }
+        }
+        net_stop.store(true, Ordering::Relaxed);
+        let _ = net.join();
+        Ok(())
+    })();
+    restore_terminal();
+    result
+}

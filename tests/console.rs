@@ -1,0 +1,327 @@
+//! The terminal console: drawn into ratatui's TestBackend and compared with
+//! snapshots, and end to end in a real terminal (tmux) against a running
+//! Animator.
+
+mod common;
+
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+use common::net::{Animator, Client};
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use toonface::console::app::{App, Link};
+use toonface::console::ui;
+
+const MOTORS: &str = r#"{"face":"Default","motors":[{"code":"Brm","cp":1,"dir":1,"name":"brow right medial","unit":"percent","min":0,"max":100,"rest":40},{"code":"Brc","cp":2,"dir":1,"name":"brow right central","unit":"percent","min":0,"max":100,"rest":46.7},{"code":"Brl","cp":3,"dir":1,"name":"brow right lateral","unit":"percent","min":0,"max":100,"rest":43.3},{"code":"Mb","cp":12,"dir":1,"name":"mouth bottom","unit":"percent","min":0,"max":100,"rest":60},{"code":"Hh","cp":17,"dir":0,"name":"head turn","unit":"degrees","min":-40,"max":40,"rest":0}]}"#;
+const STATE: &str = r#"{"frame":1200,"loop_ms":16.667,"late":2,"clients":3,"speech":{"speaking":true,"text":"Hello world","word":"world"},"motors":[{"code":"Brm","cp":1,"dir":1,"value":40,"target":40,"pending":0},{"code":"Brl","cp":3,"dir":1,"value":62.5,"target":100,"pending":9},{"code":"Mb","cp":12,"dir":1,"value":35,"target":20,"pending":30},{"code":"Hh","cp":17,"dir":0,"value":-12,"target":-30,"pending":4}]}"#;
+
+fn sample() -> App {
+    let mut app = App::new("127.0.0.1:4050");
+    app.link = Link::Connected;
+    let t = Instant::now();
+    app.on_line(MOTORS, t);
+    app.on_line(STATE, t);
+    app.on_line("OK Brl 100 in 30 slices", t);
+    app.on_line(
+        "ERR col 3: unknown control point 18; control points are 1 to 17",
+        t,
+    );
+    app
+}
+
+fn render(app: &App, w: u16, h: u16) -> String {
+    let mut t = Terminal::new(TestBackend::new(w, h)).expect("terminal");
+    t.draw(|f| ui::draw(f, app)).expect("draws");
+    let buf = t.backend().buffer().clone();
+    let mut out = String::new();
+    for y in 0..h {
+        let line: String = (0..w).map(|x| buf[(x, y)].symbol().to_string()).collect();
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    out
+}
+
+/// Compares with `tests/console/<name>.txt`; `TOONFACE_BLESS=1` rewrites it.
+fn snapshot(name: &str, actual: &str) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/console")
+        .join(format!("{name}.txt"));
+    if std::env::var("TOONFACE_BLESS").is_ok_and(|v| v == "1") {
+        std::fs::create_dir_all(path.parent().expect("dir")).expect("mkdir");
+        std::fs::write(&path, actual).expect("bless");
+        return;
+    }
+    let expected = std::fs::read_to_string(&path).unwrap_or_else(|_| {
+        panic!(
+            "{} missing; bless with TOONFACE_BLESS=1 after checking:\n{actual}",
+            path.display()
+        )
+    });
+    if expected != actual {
+        let actual_path = path.with_extension("actual.txt");
+        std::fs::write(&actual_path, actual).expect("write actual");
+        panic!(
+            "{name}: the screen differs from {}; see {}",
+            path.display(),
+            actual_path.display()
+        );
+    }
+}
+
+#[test]
+fn the_screen_as_a_function_of_state() {
+    let app = sample();
+    let screen = render(&app, 120, 40);
+    // Independent of the snapshot: what must be on it.
+    assert!(
+        screen.contains("connected   face \"Default\"   frame 1200   loop 16.67 ms   late 2"),
+        "{screen}"
+    );
+    assert!(screen.contains("clients 3"));
+    assert!(screen.contains("speaking: Hello world") && screen.contains("word: world"));
+    assert!(screen.contains("▶ Brm"), "the first motor is selected");
+    assert!(
+        screen.contains("▮▮▮▮▮▮▮▮▮ 9"),
+        "Brl's queue of 9 slices:\n{screen}"
+    );
+    assert!(screen.contains("ERR col 3"));
+    assert!(screen.contains("q quit"));
+    snapshot("connected", &screen);
+}
+
+#[test]
+fn a_lost_connection_and_the_command_line_are_shown() {
+    let mut app = sample();
+    app.link = Link::Lost("Connection refused (os error 111)".into());
+    app.handle_key(KeyEvent::new(KeyCode::Tab, KeyModifiers::NONE));
+    for c in "# 3 1 100 500".chars() {
+        app.handle_key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
+    }
+    let screen = render(&app, 100, 36);
+    assert!(
+        screen.contains("connection lost (Connection refused (os error 111)); retrying"),
+        "{screen}"
+    );
+    assert!(screen.contains("> # 3 1 100 500"));
+    assert!(screen.contains("Enter sends"));
+    snapshot("lost-and-typing", &screen);
+}
+
+#[test]
+fn a_small_terminal_does_not_panic() {
+    let app = sample();
+    for (w, h) in [(20, 5), (60, 20), (1, 1)] {
+        let _ = render(&app, w, h);
+    }
+}
+
+fn tmux(args: &[&str]) -> Output {
+    Command::new("tmux")
+        .args(args)
+        .output()
+        .expect("tmux runs (apt-get install tmux)")
+}
+
+fn capture(session: &str) -> String {
+    String::from_utf8_lossy(&tmux(&["capture-pane", "-p", "-t", session]).stdout).into_owned()
+}
+
+fn wait_screen(session: &str, what: &str, pred: impl Fn(&str) -> bool) -> String {
+    let t = Instant::now();
+    loop {
+        let s = capture(session);
+        if pred(&s) {
+            return s;
+        }
+        assert!(
+            t.elapsed() < Duration::from_secs(15),
+            "waiting for {what}:\n{s}"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+struct Session(String);
+
+impl Drop for Session {
+    fn drop(&mut self) {
+        tmux(&["kill-session", "-t", &self.0]);
+    }
+}
+
+fn brl_line(screen: &str) -> String {
+    screen
+        .lines()
+        .find(|l| l.contains(" Brl "))
+        .unwrap_or("")
+        .to_string()
+}
+
+#[test]
+fn in_tmux_the_console_moves_a_motor_and_shows_its_queue_draining() {
+    let a = Animator::start(&["--no-render", "--loop-ms", "20"]);
+    let session = Session(format!("toonface-console-{}", std::process::id()));
+    let cmd = format!("{} console {}", env!("CARGO_BIN_EXE_toonface"), a.addr);
+    let out = tmux(&[
+        "new-session",
+        "-d",
+        "-s",
+        &session.0,
+        "-x",
+        "120",
+        "-y",
+        "40",
+        &cmd,
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    wait_screen(&session.0, "the console to connect", |s| {
+        s.contains("connected   face \"Default\"")
+    });
+    let mut c = a.connect();
+
+    // Pick Brl (two down) and send it to its max with the keyboard.
+    tmux(&["send-keys", "-t", &session.0, "Down", "Down", "]"]);
+    let t = Instant::now();
+    loop {
+        let s = c.ask("? state");
+        if Client::motor(&s, "Brl")["target"] == 100.0 {
+            break;
+        }
+        assert!(
+            t.elapsed() < Duration::from_secs(5),
+            "Brl never targeted 100: {}",
+            capture(&session.0)
+        );
+    }
+
+    // A slow command typed on the command line: its queue appears...
+    tmux(&[
+        "send-keys",
+        "-t",
+        &session.0,
+        "Tab",
+        "# 3 1 0 2000",
+        "Enter",
+    ]);
+    let s = wait_screen(&session.0, "Brl's queue", |s| brl_line(s).contains('▮'));
+    assert!(s.contains("> # 3 1 0 2000"), "{s}");
+    let queued = c.ask("? state");
+    assert!(
+        Client::motor(&queued, "Brl")["pending"]
+            .as_u64()
+            .unwrap_or(0)
+            > 0
+    );
+    // ...and drains.
+    let s = wait_screen(&session.0, "the queue to drain", |s| {
+        let l = brl_line(s);
+        !l.contains('▮') && l.contains("0.0    0.0")
+    });
+    assert!(brl_line(&s).contains("▶ Brl"), "{s}");
+    let done = c.settle("Brl");
+    assert_eq!(Client::motor(&done, "Brl")["value"], 0.0);
+
+    // A resize redraws; q quits and restores the terminal.
+    tmux(&["resize-window", "-t", &session.0, "-x", "100", "-y", "30"]);
+    wait_screen(&session.0, "a redraw at 100 columns", |s| {
+        s.lines().next().is_some_and(|l| l.chars().count() == 100)
+    });
+    tmux(&["send-keys", "-t", &session.0, "Escape", "q"]);
+}
+
+#[test]
+fn the_console_shows_a_lost_animator_and_reconnects() {
+    let a = Animator::start(&["--no-render", "--loop-ms", "20"]);
+    let addr = a.addr.clone();
+    let session = Session(format!("toonface-console-lost-{}", std::process::id()));
+    let cmd = format!("{} console {addr}", env!("CARGO_BIN_EXE_toonface"));
+    tmux(&[
+        "new-session",
+        "-d",
+        "-s",
+        &session.0,
+        "-x",
+        "120",
+        "-y",
+        "40",
+        &cmd,
+    ]);
+    wait_screen(&session.0, "connected", |s| s.contains("connected   face"));
+    let (code, _) = a.terminate();
+    assert_eq!(code, Some(0));
+    wait_screen(&session.0, "the lost connection", |s| {
+        s.contains("connection lost")
+    });
+    // A new animator on the same port: the console finds it again.
+    let port = addr.rsplit(':').next().expect("port").to_string();
+    let b = Animator::start(&["--no-render", "--loop-ms", "20", "--port", &port]);
+    wait_screen(&session.0, "reconnected", |s| {
+        s.contains("connected   face")
+    });
+    drop(b);
+}
+
+#[test]
+fn run_console_in_process_quits_cleanly_with_q_and_on_sigterm() {
+    for how in ["q", "sigterm"] {
+        let session = Session(format!("toonface-run-console-{how}-{}", std::process::id()));
+        let marker = std::env::temp_dir().join(format!(
+            "toonface-run-console-{how}-{}.pid",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_file(&marker);
+        let cmd = format!(
+            "{} run --headless --no-render --console --port 0 --loop-ms 20 & echo $! > {}; wait $!; echo EXIT=$?; sleep 30",
+            env!("CARGO_BIN_EXE_toonface"),
+            marker.display()
+        );
+        tmux(&[
+            "new-session",
+            "-d",
+            "-s",
+            &session.0,
+            "-x",
+            "120",
+            "-y",
+            "40",
+            "bash",
+            "-c",
+            &cmd,
+        ]);
+        wait_screen(&session.0, "the in-process console", |s| {
+            s.contains("connected   face")
+        });
+        match how {
+            "q" => {
+                tmux(&["send-keys", "-t", &session.0, "q"]);
+            }
+            _ => {
+                let pid = std::fs::read_to_string(&marker)
+                    .expect("pid")
+                    .trim()
+                    .to_string();
+                Command::new("kill")
+                    .args(["-TERM", &pid])
+                    .status()
+                    .expect("kill");
+            }
+        }
+        let s = wait_screen(&session.0, "a clean exit", |s| s.contains("EXIT="));
+        assert!(s.contains("EXIT=0"), "{how}: {s}");
+        assert!(
+            s.contains("stopped after"),
+            "{how}: the terminal is back to normal text:\n{s}"
+        );
+        assert!(
+            !s.contains("Motors —"),
+            "{how}: the console's screen is gone:\n{s}"
+        );
+    }
+}
