@@ -23,6 +23,10 @@ fn sample() -> App {
     let t = Instant::now();
     app.on_line(MOTORS, t);
     app.on_line(STATE, t);
+    app.on_line(
+        r#"{"records":12,"clients":["127.0.0.1:50214","127.0.0.1:50230","10.0.0.7:41002"]}"#,
+        t,
+    );
     app.on_line("OK Brl 100 in 30 slices", t);
     app.on_line(
         "ERR col 3: unknown control point 18; control points are 1 to 17",
@@ -89,6 +93,10 @@ fn the_screen_as_a_function_of_state() {
     );
     assert!(screen.contains("ERR col 3"));
     assert!(screen.contains("q quit"));
+    assert!(
+        screen.contains("Clients (3)") && screen.contains("10.0.0.7:41002"),
+        "{screen}"
+    );
     snapshot("connected", &screen);
 }
 

@@ -164,6 +164,8 @@ pub struct App {
     pub loop_ms: f64,
     pub late: u64,
     pub clients: u64,
+    /// Addresses of the connected clients, from `? stats`.
+    pub peers: Vec<String>,
     pub fps: f64,
     pub speech_text: String,
     pub speech_word: String,
@@ -190,6 +192,7 @@ impl App {
             loop_ms: 0.0,
             late: 0,
             clients: 0,
+            peers: Vec::new(),
             fps: 0.0,
             speech_text: String::new(),
             speech_word: String::new(),
@@ -218,7 +221,7 @@ impl App {
 
     /// The lines to send when the connection (re)opens.
     pub fn hello() -> Vec<String> {
-        vec!["! watch on".into(), "? motors".into()]
+        vec!["! watch on".into(), "? motors".into(), "? stats".into()]
     }
 
     /// One line from the animator, received at `at`.
@@ -247,6 +250,16 @@ impl App {
                             max: m["max"].as_f64().unwrap_or(100.0),
                             rest: m["rest"].as_f64().unwrap_or(0.0),
                         })
+                        .collect()
+                })
+                .unwrap_or_default();
+        } else if v.get("records").is_some() {
+            // `? stats`: who is connected.
+            self.peers = v["clients"]
+                .as_array()
+                .map(|a| {
+                    a.iter()
+                        .filter_map(|p| p.as_str().map(String::from))
                         .collect()
                 })
                 .unwrap_or_default();
@@ -486,6 +499,11 @@ mod tests {
             a.log.back().map(String::as_str),
             Some("ERR col 3: unknown control point 18")
         );
+        a.on_line(
+            r#"{"records":3,"clients":["127.0.0.1:5000","127.0.0.1:5001"]}"#,
+            Instant::now(),
+        );
+        assert_eq!(a.peers, vec!["127.0.0.1:5000", "127.0.0.1:5001"]);
         a.on_line("{not json", Instant::now());
         assert!(a.log.back().is_some_and(|l| l.starts_with("(unreadable)")));
     }

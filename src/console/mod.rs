@@ -186,8 +186,14 @@ pub fn run(addr: &str, stop: Arc<AtomicBool>) -> io::Result<()> {
             std::thread::spawn(move || network(addr, tx, writer, net_stop))
         };
         let mut app = App::new(addr);
+        let mut asked = Instant::now();
         while !app.quit && !stop.load(Ordering::Relaxed) {
             drain(&mut app, &rx, &writer);
+            // Who is connected changes rarely: ask every two seconds.
+            if asked.elapsed() >= Duration::from_secs(2) {
+                send(&writer, &["? stats".to_string()]);
+                asked = Instant::now();
+            }
             terminal.draw(|f| ui::draw(f, &app))?;
             // Up to ~30 redraws a second; keys are handled as they come.
             if event::poll(Duration::from_millis(33))? {

@@ -58,10 +58,15 @@ pub fn draw(f: &mut Frame, app: &App) {
     motors(f, app, middle[0]);
     let side = Layout::default()
         .direction(Direction::Vertical)
-        .constraints([Constraint::Length(6), Constraint::Min(3)])
+        .constraints([
+            Constraint::Length(5),
+            Constraint::Length(6),
+            Constraint::Min(3),
+        ])
         .split(middle[1]);
     speech(f, app, side[0]);
-    log(f, app, side[1]);
+    clients(f, app, side[1]);
+    log(f, app, side[2]);
     command(f, app, rows[2]);
     f.render_widget(
         Paragraph::new(KEYS).style(Style::default().fg(Color::DarkGray)),
@@ -173,6 +178,28 @@ fn speech(f: &mut Frame, app: &App, area: Rect) {
         Paragraph::new(lines)
             .wrap(Wrap { trim: true })
             .block(Block::default().borders(Borders::ALL).title(" Speech ")),
+        area,
+    );
+}
+
+fn clients(f: &mut Frame, app: &App, area: Rect) {
+    let room = area.height.saturating_sub(2) as usize;
+    let mut lines: Vec<Line> = app
+        .peers
+        .iter()
+        .take(room)
+        .map(|p| Line::from(p.clone()))
+        .collect();
+    if app.peers.len() > room && room > 0 {
+        lines.pop();
+        lines.push(Line::from(format!(
+            "… and {} more",
+            app.peers.len() - room + 1
+        )));
+    }
+    let title = format!(" Clients ({}) ", app.clients);
+    f.render_widget(
+        Paragraph::new(lines).block(Block::default().borders(Borders::ALL).title(title)),
         area,
     );
 }

@@ -73,11 +73,16 @@ impl HostBuffer {
         };
         // SAFETY: binding fresh memory of the required size and alignment to
         // a fresh buffer; the allocation outlives the buffer (freed after it).
-        unsafe {
+        let bound = unsafe {
             gpu.device
                 .bind_buffer_memory(buffer, allocation.memory(), allocation.offset())
+        };
+        if let Err(result) = bound {
+            // SAFETY: the buffer is unbound and unused.
+            unsafe { gpu.device.destroy_buffer(buffer, None) };
+            free(gpu, allocation);
+            return Err(vk_err("binding buffer memory")(result));
         }
-        .map_err(vk_err("binding buffer memory"))?;
         Ok(HostBuffer {
             buffer,
             allocation: Some(allocation),
@@ -213,12 +218,25 @@ impl Attachment {
             }
         };
         // SAFETY: fresh memory of the required size bound to a fresh image.
-        unsafe {
+        let bound = unsafe {
             gpu.device
                 .bind_image_memory(image, allocation.memory(), allocation.offset())
+        };
+        if let Err(result) = bound {
+            // SAFETY: the image is unbound and unused.
+            unsafe { gpu.device.destroy_image(image, None) };
+            free(gpu, allocation);
+            return Err(vk_err("binding image memory")(result));
         }
-        .map_err(vk_err("binding image memory"))?;
-        let view = image_view(gpu, image, format, aspect)?;
+        let view = match image_view(gpu, image, format, aspect) {
+            Ok(v) => v,
+            Err(e) => {
+                // SAFETY: the image is unused; its memory goes after it.
+                unsafe { gpu.device.destroy_image(image, None) };
+                free(gpu, allocation);
+                return Err(e);
+            }
+        };
         Ok(Attachment {
             image,
             view,
