@@ -154,6 +154,31 @@ fn wait_screen(session: &str, what: &str, pred: impl Fn(&str) -> bool) -> String
 
 struct Session(String);
 
+impl Session {
+    /// A detached 120×40 tmux session running `command`.
+    fn start(name: &str, command: &[&str]) -> Session {
+        let session = Session(format!("{name}-{}", std::process::id()));
+        let mut args = vec![
+            "new-session",
+            "-d",
+            "-s",
+            &session.0,
+            "-x",
+            "120",
+            "-y",
+            "40",
+        ];
+        args.extend_from_slice(command);
+        let out = tmux(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        session
+    }
+}
+
 impl Drop for Session {
     fn drop(&mut self) {
         tmux(&["kill-session", "-t", &self.0]);
@@ -171,24 +196,8 @@ fn brl_line(screen: &str) -> String {
 #[test]
 fn in_tmux_the_console_moves_a_motor_and_shows_its_queue_draining() {
     let a = Animator::start(&["--no-render", "--loop-ms", "20"]);
-    let session = Session(format!("toonface-console-{}", std::process::id()));
     let cmd = format!("{} console {}", env!("CARGO_BIN_EXE_toonface"), a.addr);
-    let out = tmux(&[
-        "new-session",
-        "-d",
-        "-s",
-        &session.0,
-        "-x",
-        "120",
-        "-y",
-        "40",
-        &cmd,
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let session = Session::start("toonface-console", &[&cmd]);
     wait_screen(&session.0, "the console to connect", |s| {
         s.contains("connected   face \"Default\"")
     });
@@ -248,19 +257,8 @@ fn in_tmux_the_console_moves_a_motor_and_shows_its_queue_draining() {
 fn the_console_shows_a_lost_animator_and_reconnects() {
     let a = Animator::start(&["--no-render", "--loop-ms", "20"]);
     let addr = a.addr.clone();
-    let session = Session(format!("toonface-console-lost-{}", std::process::id()));
     let cmd = format!("{} console {addr}", env!("CARGO_BIN_EXE_toonface"));
-    tmux(&[
-        "new-session",
-        "-d",
-        "-s",
-        &session.0,
-        "-x",
-        "120",
-        "-y",
-        "40",
-        &cmd,
-    ]);
+    let session = Session::start("toonface-console-lost", &[&cmd]);
     wait_screen(&session.0, "connected", |s| s.contains("connected   face"));
     let (code, _) = a.terminate();
     assert_eq!(code, Some(0));

@@ -78,6 +78,17 @@ impl Xvfb {
         parse_xwd(&out.stdout)
     }
 
+    /// The X id of the toonface window.
+    fn window_id(&self) -> String {
+        let found = self.xdotool(&["search", "--name", "toonface"]);
+        found
+            .lines()
+            .next()
+            .expect("the window is found")
+            .trim()
+            .to_string()
+    }
+
     fn xdotool(&self, args: &[&str]) -> String {
         let out = Command::new("xdotool")
             .args(args)
@@ -256,13 +267,7 @@ fn a_window_shows_the_face_follows_a_resize_and_quits_on_sigterm() {
     show.wait_for("swapchain 640x480", 1);
     assert_shows_the_face(&x.screenshot(), 640, 480, "640x480 window");
 
-    let id = x.xdotool(&["search", "--name", "toonface"]);
-    let id = id
-        .lines()
-        .next()
-        .expect("the window is found")
-        .trim()
-        .to_string();
+    let id = x.window_id();
     x.xdotool(&["windowsize", &id, "800", "600"]);
     show.wait_for("swapchain 800x600", 1);
     assert_shows_the_face(&x.screenshot(), 800, 600, "after resizing to 800x600");
@@ -290,13 +295,7 @@ fn fullscreen_fills_the_screen_ignores_escape_and_quits_on_the_chord() {
     show.wait_for("swapchain 1024x576", 1);
     assert_shows_the_face(&x.screenshot(), 1024, 576, "fullscreen");
 
-    let id = x.xdotool(&["search", "--name", "toonface"]);
-    let id = id
-        .lines()
-        .next()
-        .expect("the window is found")
-        .trim()
-        .to_string();
+    let id = x.window_id();
     x.xdotool(&["windowfocus", "--sync", &id]);
     x.xdotool(&["key", "Escape"]);
     assert!(
