@@ -217,6 +217,7 @@ fn in_tmux_the_console_moves_a_motor_and_shows_its_queue_draining() {
             capture(&session.0)
         );
     }
+    c.settle("Brl");
 
     // A slow command typed on the command line: its queue appears...
     tmux(&[
@@ -227,7 +228,12 @@ fn in_tmux_the_console_moves_a_motor_and_shows_its_queue_draining() {
         "# 3 1 0 2000",
         "Enter",
     ]);
-    let s = wait_screen(&session.0, "Brl's queue", |s| brl_line(s).contains('▮'));
+    // The queue on screen is the typed command's: it heads for 0.
+    let s = wait_screen(&session.0, "Brl's queue", |s| {
+        s.contains("> # 3 1 0 2000")
+            && brl_line(s).contains('▮')
+            && brl_line(s).contains("   0.0  ▮")
+    });
     assert!(s.contains("> # 3 1 0 2000"), "{s}");
     let queued = c.ask("? state");
     assert!(
