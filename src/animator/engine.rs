@@ -47,24 +47,31 @@ impl Samples {
         self.count += 1;
     }
 
-    /// The `q` quantile (0..=1) of the kept samples.
-    pub fn quantile(&self, q: f64) -> Option<f64> {
-        if self.values.is_empty() {
-            return None;
-        }
+    fn sorted(&self) -> Vec<f64> {
         let mut v = self.values.clone();
         v.sort_by(f64::total_cmp);
-        let i = ((v.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
-        Some(v[i])
+        v
+    }
+
+    fn pick(sorted: &[f64], q: f64) -> Option<f64> {
+        let last = sorted.len().checked_sub(1)?;
+        Some(sorted[(last as f64 * q.clamp(0.0, 1.0)).round() as usize])
+    }
+
+    /// The `q` quantile (0..=1) of the kept samples.
+    pub fn quantile(&self, q: f64) -> Option<f64> {
+        Samples::pick(&self.sorted(), q)
     }
 
     pub fn json(&self) -> serde_json::Value {
-        let r = |x: Option<f64>| x.map(|v| (v * 1000.0).round() / 1000.0);
+        // One sort for all three figures.
+        let v = self.sorted();
+        let r = |q: f64| Samples::pick(&v, q).map(|x| (x * 1000.0).round() / 1000.0);
         json!({
             "samples": self.count,
-            "p50": r(self.quantile(0.5)),
-            "p99": r(self.quantile(0.99)),
-            "max": r(self.quantile(1.0)),
+            "p50": r(0.5),
+            "p99": r(0.99),
+            "max": r(1.0),
         })
     }
 }
