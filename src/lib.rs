@@ -30,15 +30,18 @@
 #![deny(unsafe_code)]
 #![warn(missing_debug_implementations)]
 
-pub mod animator;
+pub mod app;
 pub mod cli;
 pub mod console;
+pub mod engine;
 pub mod face;
 pub mod geometry;
 pub mod mesh;
+pub mod protocol;
 pub mod render;
+pub mod scheduler;
 pub mod speech;
 pub mod window;
 
-pub use face::{Face, Motor};
-pub use geometry::{MotorState, Scene, View};
+pub use face::{Face, Motor, MotorState};
+pub use geometry::{Scene, View};

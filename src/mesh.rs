@@ -20,7 +20,8 @@ use lyon_tessellation::{
 };
 
 use crate::face::Color;
-use crate::geometry::{PolygonKind, Scene};
+use crate::face::PolygonKind;
+use crate::geometry::Scene;
 
 /// One vertex: a position in image pixels and a straight-alpha color.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

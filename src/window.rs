@@ -25,17 +25,19 @@ use winit::window::{Fullscreen, Window, WindowId};
 use crate::geometry::Scene;
 use crate::render::{Presented, RenderError, RenderOptions, WindowHandles, WindowRenderer};
 
-/// Supplies the picture, frame by frame.
+/// Supplies the picture, frame by frame. The window only draws and
+/// presents what it is handed.
 pub trait FrameSource {
     /// Called before each frame; may wait for the next deadline. Returning
     /// false closes the window.
-    fn tick(&mut self) -> bool {
+    fn wait(&mut self) -> bool {
         true
     }
-    /// Fills `scene` for an image of `width × height` pixels.
-    fn pose(&mut self, width: u32, height: u32, scene: &mut Scene);
-    /// Called after each frame has been presented (or skipped, when the
-    /// window has no area).
+    /// Fills `scene` for an image of `width × height` pixels. Called once
+    /// per frame, also for a frame that is skipped because the window has
+    /// no area (so an animation keeps its time).
+    fn frame(&mut self, width: u32, height: u32, scene: &mut Scene);
+    /// Called after each frame has been presented (or skipped).
     fn presented(&mut self) {}
 }
 
@@ -209,12 +211,23 @@ impl<S: FrameSource> ApplicationHandler for App<'_, S> {
                 }
             }
             WindowEvent::RedrawRequested => {
-                if !self.source.tick() {
+                if !self.source.wait() {
                     return self.close(event_loop);
                 }
                 let Some(r) = &mut self.renderer else { return };
                 let source = &mut *self.source;
-                match r.draw(&mut |w, h, scene| source.pose(w, h, scene), &mut self.scene) {
+                let mut posed = false;
+                let mut pose = |w, h, scene: &mut Scene| {
+                    posed = true;
+                    source.frame(w, h, scene);
+                };
+                let drawn = r.draw(&mut pose, &mut self.scene);
+                if !posed && let Some(w) = &self.window {
+                    let size = w.inner_size();
+                    let (w, h) = (size.width.max(1), size.height.max(1));
+                    self.source.frame(w, h, &mut self.scene);
+                }
+                match drawn {
                     Ok(Presented::Frame) => {
                         self.source.presented();
                         self.frames += 1;

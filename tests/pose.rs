@@ -4,8 +4,9 @@
 use std::path::Path;
 
 use glam::Vec2;
+use toonface::face::PolygonKind;
 use toonface::face::{ControlPoint, Design, Feature, FeaturePolygon, Follow, Polygon, tfo};
-use toonface::geometry::{PolygonKind, Scene};
+use toonface::geometry::Scene;
 use toonface::{Face, Motor, MotorState, View};
 
 fn load(name: &str) -> Face {

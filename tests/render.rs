@@ -7,8 +7,8 @@ mod cpu_render;
 
 use common::*;
 use glam::Vec2;
+use toonface::face::PolygonKind;
 use toonface::face::{Color, Face, Feature};
-use toonface::geometry::PolygonKind;
 use toonface::render::Image;
 use toonface::{Motor, Scene};
 

@@ -10,7 +10,8 @@
 
 use tiny_skia::{FillRule, Mask, Paint, PathBuilder, Pixmap, Transform};
 use toonface::face::Color;
-use toonface::geometry::{PolygonKind, Scene};
+use toonface::face::PolygonKind;
+use toonface::geometry::Scene;
 
 fn path(points: &[glam::Vec2]) -> Option<tiny_skia::Path> {
     let mut pb = PathBuilder::new();

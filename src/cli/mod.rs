@@ -10,12 +10,13 @@ use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Parser, Subcommand};
 use serde::Serialize;
 
-use crate::animator::run::{Mode, RunOptions};
+use crate::app::run::{Mode, RunOptions};
+use crate::app::serial::SerialConfig;
 use crate::face::{Color, Face, Motor, PupilShape, Unit, tfo};
-use crate::geometry::{MotorState, PolygonKind, Scene, View};
+use crate::face::{MotorState, PolygonKind};
+use crate::geometry::{Scene, View};
 use crate::render::{Antialias, GpuChoice, RenderOptions, Renderer, Validation};
 use crate::speech::SpeechOptions;
-use crate::speech::serial::SerialConfig;
 use crate::window::{FrameSource, WindowOptions};
 
 #[derive(Debug, Parser)]
@@ -273,7 +274,8 @@ pub struct SpeechArgs {
 }
 
 impl SpeechArgs {
-    pub fn options(&self) -> Result<SpeechOptions> {
+    /// The speech options and the synthesizer's port.
+    pub fn options(&self) -> Result<(SpeechOptions, Option<SerialConfig>)> {
         let serial = match self.speech.as_str() {
             "none" => None,
             spec => {
@@ -297,12 +299,13 @@ impl SpeechArgs {
                 names.join(", ")
             )
         })?;
-        Ok(SpeechOptions {
-            serial,
+        let options = SpeechOptions {
+            synthesizer: serial.as_ref().map(|c| format!("dectalk {}", c.path)),
             voice,
             rate_wpm: self.rate,
             allow_inline: self.allow_inline_commands,
-        })
+        };
+        Ok((options, serial))
     }
 }
 
@@ -360,7 +363,7 @@ struct Still<'a> {
 }
 
 impl FrameSource for Still<'_> {
-    fn pose(&mut self, width: u32, height: u32, scene: &mut Scene) {
+    fn frame(&mut self, width: u32, height: u32, scene: &mut Scene) {
         let view = View {
             width,
             height,
@@ -519,6 +522,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             } else {
                 Mode::Auto
             };
+            let (speech, serial) = run.speech.options()?;
             let options = RunOptions {
                 loop_us: (run.loop_ms * 1000.0).round() as u64,
                 bind: run.bind.clone(),
@@ -531,11 +535,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 loops: run.loops,
                 headless_render: !run.no_render,
                 initial: pose.motors(&face).map(|_| pose.set.clone())?,
-                speech: run.speech.options()?,
+                speech,
+                serial,
             };
             let console_stop = Arc::new(AtomicBool::new(false));
             let mut console = None;
-            let summary = crate::animator::run::run(&face, &options, |addr| {
+            let summary = crate::app::run::run(&face, &options, |addr| {
                 println!("listening on {addr}");
                 use std::io::Write as _;
                 let _ = std::io::stdout().flush();
@@ -582,9 +587,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let name = script.display().to_string();
             let text =
                 std::fs::read_to_string(&script).with_context(|| format!("reading {name}"))?;
-            let script = crate::animator::record::parse_script(&text, &name)?;
+            let script = crate::app::record::parse_script(&text, &name)?;
             let loop_us = (loop_ms * 1000.0).round() as u64;
-            let bytes = crate::animator::record::record(
+            let bytes = crate::app::record::record(
                 &face,
                 &script,
                 loop_us,

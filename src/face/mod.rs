@@ -6,6 +6,7 @@
 //! This module owns no I/O beyond text; it must not import GPU, window,
 //! terminal, socket or serial code.
 
+pub mod rig;
 pub mod scheme;
 pub mod tfo;
 
@@ -13,7 +14,7 @@ use glam::Vec2;
 
 pub use scheme::{ControlPoint, Direction, Feature, Motor, Unit};
 
-use crate::geometry::rig::Rig;
+use rig::Rig;
 
 /// An sRGB color with straight (not premultiplied) alpha.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -206,8 +207,8 @@ impl Design {
     }
 
     /// Polygon counts by kind, face polygon included, pupils counted as two.
-    pub fn counts(&self) -> [(crate::geometry::PolygonKind, usize); 6] {
-        use crate::geometry::PolygonKind as K;
+    pub fn counts(&self) -> [(PolygonKind, usize); 6] {
+        use PolygonKind as K;
         [
             (K::Hole, self.holes.len()),
             (K::Pupil, 2),
@@ -216,6 +217,60 @@ impl Design {
             (K::PointAttached, self.point_attached.len()),
             (K::FeatureAttached, self.feature_attached.len()),
         ]
+    }
+}
+
+/// The kinds of polygon, in the paper's drawing order (section 3.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum PolygonKind {
+    Hole,
+    Pupil,
+    Face,
+    Free,
+    PointAttached,
+    FeatureAttached,
+}
+
+impl PolygonKind {
+    pub const ALL: [PolygonKind; 6] = [
+        PolygonKind::Hole,
+        PolygonKind::Pupil,
+        PolygonKind::Face,
+        PolygonKind::Free,
+        PolygonKind::PointAttached,
+        PolygonKind::FeatureAttached,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            PolygonKind::Hole => "hole",
+            PolygonKind::Pupil => "pupil",
+            PolygonKind::Face => "face",
+            PolygonKind::Free => "free",
+            PolygonKind::PointAttached => "point_attached",
+            PolygonKind::FeatureAttached => "feature_attached",
+        }
+    }
+}
+
+/// The position of every motor, in the motor's own units (percent or
+/// degrees), indexed by [`Motor::index`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MotorState {
+    values: [f32; Motor::COUNT],
+}
+
+impl MotorState {
+    pub fn get(&self, m: Motor) -> f32 {
+        self.values[m.index()]
+    }
+
+    pub fn set(&mut self, m: Motor, value: f32) {
+        self.values[m.index()] = value;
+    }
+
+    pub fn values(&self) -> &[f32; Motor::COUNT] {
+        &self.values
     }
 }
 
@@ -267,8 +322,8 @@ impl Face {
     }
 
     /// Every motor at its rest value.
-    pub fn rest(&self) -> crate::geometry::MotorState {
-        let mut m = crate::geometry::MotorState::default();
+    pub fn rest(&self) -> MotorState {
+        let mut m = MotorState::default();
         for motor in Motor::ALL {
             m.set(motor, self.design.limits(motor).rest);
         }
@@ -277,7 +332,7 @@ impl Face {
 
     /// The value a pose uses for `motor`: held within its range, NaN read
     /// as rest.
-    pub fn value(&self, motor: Motor, motors: &crate::geometry::MotorState) -> f32 {
+    pub fn value(&self, motor: Motor, motors: &MotorState) -> f32 {
         let v = motors.get(motor);
         if v.is_nan() {
             return self.design.limits(motor).rest;

@@ -429,6 +429,21 @@ impl fmt::Display for Feature {
     }
 }
 
+/// A motor serializes as its code (`"Brl"`), as the protocol writes it.
+impl serde::Serialize for Motor {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.code())
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Motor {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Motor, D::Error> {
+        let code = <std::borrow::Cow<'de, str>>::deserialize(d)?;
+        Motor::from_code(&code)
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown motor {code:?}")))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,7 +6,6 @@
 //! This module must not import GPU, window, terminal, socket or serial code.
 
 pub mod projection;
-pub mod rig;
 
 use std::f32::consts::TAU;
 
@@ -14,61 +13,9 @@ use glam::Vec2;
 
 pub use projection::{Projection, View};
 
-use crate::face::{Color, ControlPoint, Direction, Face, Feature, Motor, PupilShape, Unit};
-
-/// The kinds of polygon, in the paper's drawing order (section 3.2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum PolygonKind {
-    Hole,
-    Pupil,
-    Face,
-    Free,
-    PointAttached,
-    FeatureAttached,
-}
-
-impl PolygonKind {
-    pub const ALL: [PolygonKind; 6] = [
-        PolygonKind::Hole,
-        PolygonKind::Pupil,
-        PolygonKind::Face,
-        PolygonKind::Free,
-        PolygonKind::PointAttached,
-        PolygonKind::FeatureAttached,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            PolygonKind::Hole => "hole",
-            PolygonKind::Pupil => "pupil",
-            PolygonKind::Face => "face",
-            PolygonKind::Free => "free",
-            PolygonKind::PointAttached => "point_attached",
-            PolygonKind::FeatureAttached => "feature_attached",
-        }
-    }
-}
-
-/// The position of every motor, in the motor's own units (percent or
-/// degrees), indexed by [`Motor::index`].
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct MotorState {
-    values: [f32; Motor::COUNT],
-}
-
-impl MotorState {
-    pub fn get(&self, m: Motor) -> f32 {
-        self.values[m.index()]
-    }
-
-    pub fn set(&mut self, m: Motor, value: f32) {
-        self.values[m.index()] = value;
-    }
-
-    pub fn values(&self) -> &[f32; Motor::COUNT] {
-        &self.values
-    }
-}
+use crate::face::{
+    Color, ControlPoint, Direction, Face, Feature, Motor, MotorState, PolygonKind, PupilShape, Unit,
+};
 
 /// One polygon of a posed face; its vertices are `start..start + len` in
 /// the scene's vertex arrays.
@@ -207,7 +154,10 @@ impl Face {
             self.value(Motor::Hv, motors),
         );
         let lines = rig.lines(&points);
-        let follow = |scene: &mut Scene, f: Feature, vertices: &[Vec2], binds: &[rig::Binding]| {
+        let follow = |scene: &mut Scene,
+                      f: Feature,
+                      vertices: &[Vec2],
+                      binds: &[crate::face::rig::Binding]| {
             for (v, b) in vertices.iter().zip(binds) {
                 let p = rig.apply(b, *v, &lines, f, &points, &d.points);
                 scene.face_vertices.push(p);

@@ -1,40 +1,39 @@
-//! Speech (section 4.2): `$` records are spoken by a DECtalk on a serial
-//! port while the mouth moves in step.
+//! Speech (section 4.2): `$` records are spoken by a synthesizer (a
+//! DECtalk on a serial port) while the mouth moves in step.
 //!
 //! | module | owns |
 //! | --- | --- |
-//! | [`syllables`] | words, numbers, abbreviations, syllables (CMU dictionary + rules) (pure) |
-//! | [`plan`] | text to timed mouth motion from the speaking rate (pure) |
-//! | [`dectalk`] | the unit's bytes: set-up, text with index marks, replies (pure) |
-//! | [`serial`] | the port, on its own thread |
+//! | [`syllables`] | words, numbers, abbreviations, syllables (CMU dictionary + rules) |
+//! | [`plan`] | text to timed mouth motion from the speaking rate |
+//! | [`dectalk`] | the unit's bytes: set-up, text with index marks, replies |
 //!
-//! [`SpeechEngine`] runs in the main loop: it turns each utterance into a
-//! plan, feeds the plan's mouth moves to the scheduler when they fall due,
-//! and, when the unit reports reaching the index mark before a word, shifts
-//! the rest of the plan to where the unit really is. With no replies (or no
-//! unit: `--speech none`) the estimate stands.
+//! All of it is pure: no port, no thread. [`Speaker`] runs in the engine's
+//! step: it turns each utterance into a plan, hands back the mouth moves
+//! that fall due (typed as [`Motor`]s, for the engine to schedule) and the
+//! messages for the unit ([`ToPort`]); the unit's answers come back as
+//! [`FromPort`]. When the unit reports reaching the index mark before a
+//! word, the rest of the plan shifts to where the unit really is. With no
+//! replies (or no unit: `--speech none`) the estimate stands. The port
+//! itself is `app::serial`.
 
 pub mod dectalk;
 pub mod plan;
-pub mod serial;
 pub mod syllables;
 
 use std::collections::VecDeque;
 use std::time::Instant;
 
-use serde_json::json;
-
-use crate::animator::scheduler::Scheduler;
 use crate::face::{Face, Motor};
+use crate::protocol::reply::SpeechStatus;
 use dectalk::Reply;
-use plan::{Mouth, Plan};
-use serial::{FromPort, SerialConfig, SerialLink, ToPort};
+use plan::{Mouth, MouthMove, Plan};
 
 /// How speech is produced.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeechOptions {
+    /// The synthesizer, as `? state` names it (`dectalk /dev/ttyUSB0`);
     /// None: no synthesizer (the mouth still moves).
-    pub serial: Option<SerialConfig>,
+    pub synthesizer: Option<String>,
     pub voice: char,
     pub rate_wpm: u32,
     /// Let client text carry DECtalk `[:` in-line commands.
@@ -44,12 +43,38 @@ pub struct SpeechOptions {
 impl Default for SpeechOptions {
     fn default() -> SpeechOptions {
         SpeechOptions {
-            serial: None,
+            synthesizer: None,
             voice: 'p',
             rate_wpm: 180,
             allow_inline: false,
         }
     }
+}
+
+/// To the synthesizer.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ToPort {
+    /// Speak these bytes; first stop what is being said if `interrupt`.
+    Speak { bytes: Vec<u8>, interrupt: bool },
+    /// Stop speaking.
+    Stop,
+}
+
+/// From the synthesizer.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FromPort {
+    Connected,
+    /// The port is missing or was lost; retrying.
+    Lost(String),
+    Reply(Reply, Instant),
+}
+
+/// A mouth motor command that has fallen due.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Move {
+    pub motor: Motor,
+    pub target: f32,
+    pub duration_ms: f64,
 }
 
 /// Something clients may want to hear about.
@@ -77,34 +102,31 @@ struct Utterance {
 /// own mark, but no longer than this past its estimated start.
 pub const HOLD_MS: f64 = 1000.0;
 
+/// The speech timeline of the engine (see the module docs).
 #[derive(Debug)]
-pub struct SpeechEngine {
+pub struct Speaker {
     options: SpeechOptions,
     mouth: Mouth,
-    link: Option<SerialLink>,
     connected: bool,
     current: Option<Utterance>,
     queue: VecDeque<String>,
     events: Vec<SpeechEvent>,
+    to_port: Vec<ToPort>,
     warned_no_replies: bool,
     last_text: Option<String>,
 }
 
-impl SpeechEngine {
-    pub fn new(face: &Face, options: SpeechOptions) -> SpeechEngine {
+impl Speaker {
+    pub fn new(face: &Face, options: SpeechOptions) -> Speaker {
         syllables::warm_up();
-        let link = options
-            .serial
-            .clone()
-            .map(|c| SerialLink::spawn(c, dectalk::init(options.voice, options.rate_wpm)));
-        SpeechEngine {
+        Speaker {
             mouth: Mouth::of(face),
             options,
-            link,
             connected: false,
             current: None,
             queue: VecDeque::new(),
             events: Vec::new(),
+            to_port: Vec::new(),
             warned_no_replies: false,
             last_text: None,
         }
@@ -130,9 +152,9 @@ impl SpeechEngine {
     fn start(&mut self, text: &str, now: Instant, interrupt: bool) {
         let clean = dectalk::sanitize(text, self.options.allow_inline);
         let plan = plan::plan(&clean, self.options.rate_wpm, &self.mouth);
-        if let Some(link) = &self.link {
+        if self.options.synthesizer.is_some() {
             let offsets: Vec<usize> = plan.words.iter().map(|w| w.at).collect();
-            link.send(ToPort::Speak {
+            self.to_port.push(ToPort::Speak {
                 bytes: dectalk::utterance(&clean, &offsets),
                 interrupt,
             });
@@ -154,8 +176,8 @@ impl SpeechEngine {
 
     /// Stops speaking (and the mouth returns to rest with the next move).
     pub fn stop(&mut self) {
-        if let Some(link) = &self.link {
-            link.send(ToPort::Stop);
+        if self.options.synthesizer.is_some() {
+            self.to_port.push(ToPort::Stop);
         }
         if let Some(u) = self.current.take() {
             self.events.push(SpeechEvent::Ended(u.plan.text));
@@ -163,96 +185,85 @@ impl SpeechEngine {
         self.queue.clear();
     }
 
-    /// Once per loop: reads the unit's replies, issues due mouth moves to
-    /// the scheduler, finishes utterances and starts queued ones.
-    pub fn tick(&mut self, now: Instant, scheduler: &mut Scheduler) {
-        let mut replies = Vec::new();
-        if let Some(link) = &self.link {
-            while let Ok(m) = link.rx.try_recv() {
-                match m {
-                    FromPort::Connected => self.connected = true,
-                    FromPort::Lost(_) => self.connected = false,
-                    FromPort::Reply(r, at) => replies.push((r, at)),
-                }
-            }
+    /// The set-up bytes to send each time the port opens.
+    pub fn port_init(&self) -> Vec<u8> {
+        dectalk::init(self.options.voice, self.options.rate_wpm)
+    }
+
+    /// One message from the synthesizer.
+    pub fn from_port(&mut self, m: FromPort) {
+        match m {
+            FromPort::Connected => self.connected = true,
+            FromPort::Lost(_) => self.connected = false,
+            FromPort::Reply(Reply::Index(n), at) => self.index_reached(n, at),
+            FromPort::Reply(..) => {}
         }
-        for (r, at) in replies {
-            if let (Reply::Index(n), Some(u)) = (r, self.current.as_mut())
-                && let Some(w) = u.plan.words.get((n as usize).wrapping_sub(1))
-            {
-                // The unit is starting word n now: shift the rest of the plan.
-                let elapsed = at.saturating_duration_since(u.started).as_secs_f64() * 1000.0;
-                u.shift_ms = elapsed - w.start_ms;
-                u.replied = true;
-                u.last_mark = u.last_mark.max(n);
-                // Skip moves of words already passed.
-                while u
-                    .plan
-                    .mouth
-                    .get(u.next_move)
-                    .is_some_and(|m| m.word != 0 && m.word < n)
-                {
-                    u.next_move += 1;
-                }
-            }
+    }
+
+    /// The unit is starting word `n` at `at`: shift the rest of the plan.
+    fn index_reached(&mut self, n: u32, at: Instant) {
+        let Some(u) = self.current.as_mut() else {
+            return;
+        };
+        let Some(w) = u.plan.words.get((n as usize).wrapping_sub(1)) else {
+            return;
+        };
+        let elapsed = at.saturating_duration_since(u.started).as_secs_f64() * 1000.0;
+        u.shift_ms = elapsed - w.start_ms;
+        u.replied = true;
+        u.last_mark = u.last_mark.max(n);
+        // Skip moves of words already passed.
+        while u
+            .plan
+            .mouth
+            .get(u.next_move)
+            .is_some_and(|m| m.word != 0 && m.word < n)
+        {
+            u.next_move += 1;
         }
+    }
+
+    /// Once per loop: appends to `due` the mouth moves that fall due by
+    /// `now`, finishes utterances and starts queued ones.
+    pub fn tick(&mut self, now: Instant, due: &mut Vec<Move>) {
         let Some(u) = self.current.as_mut() else {
             return;
         };
         let elapsed = now.saturating_duration_since(u.started).as_secs_f64() * 1000.0 - u.shift_ms;
-        // Closed loop: once marks arrive, a word waits for its own mark
-        // (within HOLD_MS), so the mouth never runs ahead of the voice.
-        let held = |word: u32, at: f64| u.replied && word > u.last_mark && elapsed < at + HOLD_MS;
-        let mut hold_word = None;
-        while let Some(m) = u.plan.mouth.get(u.next_move) {
-            if m.at_ms > elapsed {
-                break;
-            }
-            let start = u
-                .plan
-                .words
-                .get((m.word as usize).wrapping_sub(1))
-                .map(|w| w.start_ms);
-            if let Some(start) = start
-                && held(m.word, start)
-            {
-                hold_word = Some(m.word);
-                break;
-            }
-            if let Some(motor) = Motor::from_code(m.motor) {
-                scheduler.command(motor, m.target, m.duration_ms);
-            }
-            u.next_move += 1;
-        }
-        let spoken = u.plan.words.iter().rev().find(|w| {
-            w.start_ms <= elapsed
-                && hold_word.is_none_or(|h| w.index < h)
-                && !held(w.index, w.start_ms)
-        });
-        if let Some(w) = spoken
-            && w.index != u.word
-        {
-            u.word = w.index;
-            self.events.push(SpeechEvent::Word(w.index, w.text.clone()));
+        let hold_word = u.issue_due(elapsed, due);
+        if let Some(w) = u.spoken_word(elapsed, hold_word) {
+            self.events.push(SpeechEvent::Word(w.0, w.1));
         }
         if hold_word.is_none() && u.next_move >= u.plan.mouth.len() && elapsed >= u.plan.total_ms {
-            if self.link.is_some()
-                && self.connected
-                && !u.replied
-                && !u.plan.words.is_empty()
-                && !self.warned_no_replies
-            {
-                log::warn!(
-                    "speech: the synthesizer sent no index replies; the mouth follows the estimated timing"
-                );
-                self.warned_no_replies = true;
-            }
-            let done = self.current.take().map(|u| u.plan.text).unwrap_or_default();
-            self.events.push(SpeechEvent::Ended(done));
-            if let Some(next) = self.queue.pop_front() {
-                self.start(&next, now, false);
-            }
+            self.finish(now);
         }
+    }
+
+    /// The current utterance is over: say so, and start the next one.
+    fn finish(&mut self, now: Instant) {
+        let Some(u) = self.current.take() else {
+            return;
+        };
+        if self.options.synthesizer.is_some()
+            && self.connected
+            && !u.replied
+            && !u.plan.words.is_empty()
+            && !self.warned_no_replies
+        {
+            log::warn!(
+                "speech: the synthesizer sent no index replies; the mouth follows the estimated timing"
+            );
+            self.warned_no_replies = true;
+        }
+        self.events.push(SpeechEvent::Ended(u.plan.text));
+        if let Some(next) = self.queue.pop_front() {
+            self.start(&next, now, false);
+        }
+    }
+
+    /// What to send to the synthesizer since the last call.
+    pub fn take_port_messages(&mut self) -> Vec<ToPort> {
+        std::mem::take(&mut self.to_port)
     }
 
     pub fn take_events(&mut self) -> Vec<SpeechEvent> {
@@ -264,11 +275,11 @@ impl SpeechEngine {
     }
 
     /// For `? state`.
-    pub fn status(&self) -> serde_json::Value {
-        let synthesizer = match (&self.options.serial, self.connected) {
+    pub fn status(&self) -> SpeechStatus {
+        let synthesizer = match (&self.options.synthesizer, self.connected) {
             (None, _) => "none".to_string(),
-            (Some(c), true) => format!("dectalk {} (connected)", c.path),
-            (Some(c), false) => format!("dectalk {} (not connected)", c.path),
+            (Some(name), true) => format!("{name} (connected)"),
+            (Some(name), false) => format!("{name} (not connected)"),
         };
         let word = self.current.as_ref().and_then(|u| {
             u.plan
@@ -277,17 +288,80 @@ impl SpeechEngine {
                 .find(|w| w.index == u.word)
                 .map(|w| w.text.clone())
         });
-        json!({
-            "speaking": self.current.is_some(),
-            "text": self.current.as_ref().map(|u| u.plan.text.clone()).or(self.last_text.clone()),
-            "word": word,
-            "queued": self.queue.len(),
-            "synthesizer": synthesizer,
-            "timing": match &self.current {
+        SpeechStatus {
+            speaking: self.current.is_some(),
+            text: self
+                .current
+                .as_ref()
+                .map(|u| u.plan.text.clone())
+                .or(self.last_text.clone()),
+            word,
+            queued: self.queue.len(),
+            synthesizer,
+            timing: match &self.current {
                 Some(u) if u.replied => "index marks",
                 Some(_) => "estimate",
                 None => "idle",
-            },
-        })
+            }
+            .to_string(),
+        }
+    }
+}
+
+impl Utterance {
+    /// Closed loop: once marks arrive, a word waits for its own mark
+    /// (within [`HOLD_MS`]), so the mouth never runs ahead of the voice.
+    fn held(&self, word: u32, at_ms: f64, elapsed: f64) -> bool {
+        self.replied && word > self.last_mark && elapsed < at_ms + HOLD_MS
+    }
+
+    fn word_start(&self, word: u32) -> Option<f64> {
+        self.plan
+            .words
+            .get((word as usize).wrapping_sub(1))
+            .map(|w| w.start_ms)
+    }
+
+    /// Issues the moves due by `elapsed`; returns the word that holds the
+    /// rest back, if one does.
+    fn issue_due(&mut self, elapsed: f64, due: &mut Vec<Move>) -> Option<u32> {
+        while let Some(&MouthMove {
+            at_ms,
+            motor,
+            target,
+            duration_ms,
+            word,
+        }) = self.plan.mouth.get(self.next_move)
+        {
+            if at_ms > elapsed {
+                break;
+            }
+            if let Some(start) = self.word_start(word)
+                && self.held(word, start, elapsed)
+            {
+                return Some(word);
+            }
+            due.push(Move {
+                motor,
+                target,
+                duration_ms,
+            });
+            self.next_move += 1;
+        }
+        None
+    }
+
+    /// The word being spoken at `elapsed`, when it is a new one.
+    fn spoken_word(&mut self, elapsed: f64, hold_word: Option<u32>) -> Option<(u32, String)> {
+        let w = self.plan.words.iter().rev().find(|w| {
+            w.start_ms <= elapsed
+                && hold_word.is_none_or(|h| w.index < h)
+                && !self.held(w.index, w.start_ms, elapsed)
+        })?;
+        if w.index == self.word {
+            return None;
+        }
+        self.word = w.index;
+        Some((w.index, w.text.clone()))
     }
 }

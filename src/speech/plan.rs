@@ -6,8 +6,9 @@
 use serde::Serialize;
 
 use super::syllables::{Pause, Token, Vowel, tokens};
+use crate::face::PolygonKind;
 use crate::face::{Face, Feature, Motor};
-use crate::geometry::{PolygonKind, View};
+use crate::geometry::View;
 
 /// Syllables per second at `wpm` words per minute. Fitted to DECtalk
 /// measurements (4.1 syllables/s on running text at its default 180 wpm,
@@ -118,7 +119,7 @@ pub struct PlannedWord {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MouthMove {
     pub at_ms: f64,
-    pub motor: &'static str,
+    pub motor: Motor,
     pub target: f32,
     pub duration_ms: f64,
     /// The word it belongs to (0: pauses and the final close).
@@ -154,7 +155,7 @@ pub fn plan(text: &str, wpm: u32, mouth: &Mouth) -> Plan {
                 word: u32| {
         moves.push(MouthMove {
             at_ms,
-            motor: motor.code(),
+            motor,
             target,
             duration_ms,
             word,
@@ -279,9 +280,9 @@ mod tests {
         assert!((p.words[1].start_ms - 2.0 * syl).abs() < 0.2);
         assert!((p.total_ms - (3.0 * syl + 150.0)).abs() < 0.3);
         // Opens and closes per syllable: 3 opens, 3 closes, 1 final rest.
-        assert_eq!(p.mouth.iter().filter(|m| m.motor == "Mb").count(), 7);
+        assert_eq!(p.mouth.iter().filter(|m| m.motor == Motor::Mb).count(), 7);
         // Rounded OW in "hello" draws the corners in.
-        assert!(p.mouth.iter().any(|m| m.motor == "Mrh" && m.word == 1));
+        assert!(p.mouth.iter().any(|m| m.motor == Motor::Mrh && m.word == 1));
         // Moves are in time order.
         assert!(p.mouth.windows(2).all(|w| w[0].at_ms <= w[1].at_ms));
     }

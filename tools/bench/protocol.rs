@@ -12,8 +12,8 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use toonface::Face;
-use toonface::animator::protocol::{Line, LineReader, Record, parse_line};
-use toonface::animator::scheduler::Scheduler;
+use toonface::protocol::{Line, LineReader, Record, parse_line};
+use toonface::scheduler::Scheduler;
 
 fn main() {
     let face = Face::default_face();

@@ -15,12 +15,12 @@
 //! Times are seconds (`s`) or milliseconds (`ms`). Without `end`, the
 //! animation lasts until the last command has finished, plus half a second.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-use super::engine::Animator;
-use super::protocol::{Record, parse_line};
+use crate::engine::{Engine, Input};
 use crate::face::Face;
 use crate::geometry::{Scene, View};
+use crate::protocol::{Record, parse_line};
 use crate::render::{Image, RenderError, RenderOptions, Renderer};
 
 /// The longest animation `record` makes, in seconds.
@@ -124,8 +124,9 @@ pub fn record(
     render: &RenderOptions,
 ) -> Result<Vec<u8>, RecordError> {
     let loop_us = loop_us.max(1000);
+    let t0 = Instant::now();
     // Speech moves the mouth on the same virtual clock (no synthesizer).
-    let mut animator = Animator::new(face, loop_us, crate::speech::SpeechOptions::default());
+    let mut engine = Engine::new(face, loop_us, crate::speech::SpeechOptions::default(), t0);
     let mut renderer = Renderer::new(render)?;
     let mut scene = Scene::default();
     let mut frames: Vec<Image> = Vec::new();
@@ -133,27 +134,27 @@ pub fn record(
     let last_event = script.events.last().map(|(t, _)| *t).unwrap_or(0);
     let mut next = 0;
     let mut idle_since: Option<u64> = None;
-    let now = Instant::now();
     for k in 0..max_loops {
         let t = k * loop_us;
-        if let Some(end) = script.end_us
-            && t >= end
-            && k > 0
-        {
+        if script.end_us.is_some_and(|end| t >= end && k > 0) {
             break;
         }
-        while next < script.events.len() && script.events[next].0 <= t {
-            for r in script.events[next].1.clone() {
-                animator.apply(0, now + std::time::Duration::from_micros(t), r);
-            }
-            next += 1;
-        }
-        animator.step(now + std::time::Duration::from_micros(t));
-        face.pose_into(&animator.motors(), view, &mut scene);
+        let now = t0 + Duration::from_micros(t);
+        let due = script.events[next..]
+            .iter()
+            .take_while(|(at, _)| *at <= t)
+            .map(|(_, records)| Input::Records {
+                at: now,
+                records: records.clone(),
+            });
+        let inputs: Vec<Input> = due.collect();
+        next += inputs.len();
+        engine.tick(now, inputs, view, &mut scene);
         frames.push(renderer.render(&scene)?);
+        engine.frame_done(now, None);
         if script.end_us.is_none() && next == script.events.len() && t >= last_event {
             // Hold half a second after the last slice, then stop.
-            if animator.scheduler.busy() || animator.speech.speaking() {
+            if engine.busy() {
                 idle_since = None;
             } else if idle_since.is_none() {
                 idle_since = Some(t);

@@ -16,6 +16,8 @@
 //! A bad record is an error naming its column; the good records on the same
 //! line still count. "Need more bytes" is not an error. Pure: no sockets.
 
+pub mod reply;
+
 use crate::face::{ControlPoint, Direction, Motor};
 
 /// Longest line accepted, in bytes (without its end-of-line).

@@ -3,8 +3,8 @@
 //! bounded queue on another, so a client that never reads, trickles bytes
 //! or vanishes mid-line never stalls the main loop or anyone else.
 //!
-//! The main loop sees only [`Event`]s on a channel and answers through
-//! [`ClientOut`]; it never touches a socket.
+//! The engine sees only [`Input`]s on a channel and answers through
+//! [`ClientOut`] (its [`ReplySink`]); it never touches a socket.
 
 use std::collections::HashMap;
 use std::io::{self, Read, Write};
@@ -15,28 +15,11 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use super::protocol::{Line, LineReader};
+use crate::engine::{Input, ReplySink};
+use crate::protocol::LineReader;
 
 /// Replies queued per client before new ones are dropped.
 pub const OUTGOING_LINES: usize = 512;
-
-/// Something that happened on the network.
-#[derive(Debug)]
-pub enum Event {
-    Connected {
-        id: u64,
-        peer: SocketAddr,
-        out: ClientOut,
-    },
-    Line {
-        id: u64,
-        at: Instant,
-        line: Line,
-    },
-    Disconnected {
-        id: u64,
-    },
-}
 
 /// Where replies to one client go: a bounded queue drained by its writer.
 #[derive(Debug, Clone)]
@@ -45,11 +28,10 @@ pub struct ClientOut {
     dropped: Arc<AtomicU64>,
 }
 
-impl ClientOut {
+impl ReplySink for ClientOut {
     /// Queues one line (CR LF is added). A full queue drops the line and
     /// counts it: the client is not reading.
-    pub fn send(&self, line: impl Into<String>) {
-        let mut line = line.into();
+    fn send(&self, mut line: String) {
         line.push_str("\r\n");
         match self.tx.try_send(line) {
             Ok(()) => {}
@@ -59,8 +41,7 @@ impl ClientOut {
         }
     }
 
-    /// Lines dropped because the client did not read them.
-    pub fn dropped(&self) -> u64 {
+    fn dropped(&self) -> u64 {
         self.dropped.load(Ordering::Relaxed)
     }
 }
@@ -83,7 +64,7 @@ impl Server {
         bind: &str,
         port: u16,
         max_clients: usize,
-        events: Sender<Event>,
+        events: Sender<Input>,
     ) -> io::Result<Server> {
         let listener = TcpListener::bind((bind, port))?;
         let addr = listener.local_addr()?;
@@ -134,7 +115,7 @@ impl Drop for Server {
 fn accept_loop(
     listener: TcpListener,
     max_clients: usize,
-    events: Sender<Event>,
+    events: Sender<Input>,
     stop: Arc<AtomicBool>,
     streams: Arc<Mutex<HashMap<u64, TcpStream>>>,
     clients: Arc<AtomicUsize>,
@@ -177,7 +158,7 @@ fn spawn_client(
     id: u64,
     peer: SocketAddr,
     stream: TcpStream,
-    events: &Sender<Event>,
+    events: &Sender<Input>,
     stop: &Arc<AtomicBool>,
     streams: &Arc<Mutex<HashMap<u64, TcpStream>>>,
     clients: &Arc<AtomicUsize>,
@@ -193,7 +174,11 @@ fn spawn_client(
         tx,
         dropped: Arc::default(),
     };
-    let _ = events.send(Event::Connected { id, peer, out });
+    let _ = events.send(Input::Connected {
+        id,
+        peer: peer.to_string(),
+        out: Box::new(out),
+    });
     log::info!("client {id} connected from {peer}");
 
     // The writer blocks only itself when the client does not read. It ends
@@ -223,13 +208,13 @@ fn spawn_client(
         .name(format!("toonface-read-{id}"))
         .spawn(move || {
             read_loop(id, reader, &events, &stop);
-            let _ = events.send(Event::Disconnected { id });
+            let _ = events.send(Input::Disconnected { id });
             log::info!("client {id} disconnected");
         })?;
     Ok(())
 }
 
-fn read_loop(id: u64, mut stream: TcpStream, events: &Sender<Event>, stop: &AtomicBool) {
+fn read_loop(id: u64, mut stream: TcpStream, events: &Sender<Input>, stop: &AtomicBool) {
     let mut reader = LineReader::new();
     let mut buf = [0u8; 4096];
     let mut lines = Vec::new();
@@ -241,7 +226,7 @@ fn read_loop(id: u64, mut stream: TcpStream, events: &Sender<Event>, stop: &Atom
                 let at = Instant::now();
                 reader.feed(&buf[..n], &mut lines);
                 for line in lines.drain(..) {
-                    if events.send(Event::Line { id, at, line }).is_err() {
+                    if events.send(Input::Line { id, at, line }).is_err() {
                         return;
                     }
                 }
@@ -257,7 +242,7 @@ fn read_loop(id: u64, mut stream: TcpStream, events: &Sender<Event>, stop: &Atom
     }
 }
 
-/// A channel for events, for the main loop to own.
-pub fn events() -> (Sender<Event>, Receiver<Event>) {
+/// A channel for the engine's inputs, for the main loop to own.
+pub fn events() -> (Sender<Input>, Receiver<Input>) {
     channel()
 }

@@ -23,7 +23,7 @@
 
 use glam::Vec2;
 
-use crate::face::{ControlPoint, Design, Feature, Follow};
+use super::{ControlPoint, Design, Feature, Follow};
 
 /// Gaps between an upper and a lower line smaller than this (face units) are
 /// treated as closed when binding, to keep `t` well conditioned.

@@ -11,7 +11,8 @@ use std::time::{Duration, Instant};
 
 use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits};
 
-use super::dectalk::{CTRL_C, Reply, ReplyReader};
+use crate::speech::dectalk::{CTRL_C, Reply, ReplyReader};
+use crate::speech::{FromPort, ToPort};
 
 /// How to open the port.
 #[derive(Debug, Clone, PartialEq)]
@@ -89,24 +90,6 @@ impl SerialConfig {
         };
         Ok(())
     }
-}
-
-/// To the port thread.
-#[derive(Debug)]
-pub enum ToPort {
-    /// Speak these bytes; first stop what is being said if `interrupt`.
-    Speak { bytes: Vec<u8>, interrupt: bool },
-    /// Stop speaking.
-    Stop,
-}
-
-/// From the port thread.
-#[derive(Debug, Clone, PartialEq)]
-pub enum FromPort {
-    Connected,
-    /// The port is missing or was lost; retrying.
-    Lost(String),
-    Reply(Reply, Instant),
 }
 
 /// How long to wait for the unit's Ctrl-A after a Ctrl-C.

@@ -7,8 +7,8 @@
 //! Pure: the main loop calls [`Scheduler::step`] once per loop, so tests run
 //! a ten-second animation in microseconds and exactly.
 
+use crate::face::MotorState;
 use crate::face::{Face, Motor};
-use crate::geometry::MotorState;
 
 /// Slices of one motor's current command.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,0 +1,16 @@
+//! The Animator as a program: everything that touches the outside world
+//! around the pure [`crate::engine`].
+//!
+//! | module | owns |
+//! | --- | --- |
+//! | [`server`] | TCP: a thread per client, bounded reply queues |
+//! | [`serial`] | the synthesizer's serial port, on its own thread |
+//! | [`run`] | the live loop on the wall clock: window, fullscreen or headless |
+//! | [`record`] | scripts played on a virtual clock into an APNG |
+//!
+//! Every loop here drives the same [`crate::engine::Engine::tick`].
+
+pub mod record;
+pub mod run;
+pub mod serial;
+pub mod server;

@@ -1,0 +1,273 @@
+//! The live loop (section 3.4) on the wall clock: each loop waits for the
+//! engine's next deadline, runs one [`Engine::tick`] with what arrived from
+//! the network and the synthesizer, draws, and tells the engine when the
+//! frame is done (which is where late loops and stalls are counted).
+//!
+//! It runs in a window (windowed or fullscreen) or headless (still
+//! animating, rendering offscreen and answering queries).
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::Receiver;
+use std::time::Instant;
+
+use super::serial::{SerialConfig, SerialLink};
+use super::server::{Server, events};
+use crate::engine::{Engine, Input};
+use crate::face::{Face, Motor};
+use crate::geometry::{Scene, View};
+use crate::render::{RenderOptions, Renderer};
+use crate::speech::SpeechOptions;
+use crate::window::{self, FrameSource, WindowError, WindowOptions};
+
+/// Where the face is shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// A window when a display is present, headless otherwise.
+    Auto,
+    Window,
+    Fullscreen,
+    Headless,
+}
+
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub loop_us: u64,
+    pub bind: String,
+    pub port: u16,
+    pub max_clients: usize,
+    pub mode: Mode,
+    /// Window size (or headless render size) and face scale.
+    pub view: View,
+    pub render: RenderOptions,
+    pub vsync: bool,
+    /// Stop after this many loops (for tests and benchmarks).
+    pub loops: Option<u64>,
+    /// Headless: render each frame offscreen (on by default).
+    pub headless_render: bool,
+    /// Motor values to start from instead of rest (own units).
+    pub initial: Vec<(Motor, f32)>,
+    pub speech: SpeechOptions,
+    /// The synthesizer's port (None: no synthesizer).
+    pub serial: Option<SerialConfig>,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    pub frames: u64,
+    pub late: u64,
+    pub mode: Mode,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("cannot listen on {addr}: {error}")]
+    Listen { addr: String, error: std::io::Error },
+    #[error(transparent)]
+    Window(#[from] WindowError),
+    #[error("signal handling: {0}")]
+    Signal(std::io::Error),
+}
+
+/// Whether a display is there to open a window on.
+pub fn display_present() -> bool {
+    ["DISPLAY", "WAYLAND_DISPLAY"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()))
+}
+
+/// The engine on the wall clock, fed from the network and the synthesizer:
+/// what the headless loop and the window both drive.
+struct Live<'a, 'f> {
+    engine: Engine<'f>,
+    network: &'a Receiver<Input>,
+    port: Option<SerialLink>,
+    quit: &'a AtomicBool,
+    loops: Option<u64>,
+}
+
+impl Live<'_, '_> {
+    /// Waits for the next loop's deadline; false when it is time to stop.
+    fn wait(&self) -> bool {
+        if self.quit.load(Ordering::Relaxed) || self.loops.is_some_and(|n| self.engine.frame() >= n)
+        {
+            return false;
+        }
+        let deadline = self.engine.deadline();
+        let now = Instant::now();
+        if now < deadline {
+            std::thread::sleep(deadline - now);
+        }
+        true
+    }
+
+    /// One engine step now, with whatever arrived since the last one.
+    fn tick(&mut self, view: View, scene: &mut Scene) {
+        let from_port = self
+            .port
+            .iter()
+            .flat_map(|p| p.rx.try_iter().map(Input::Port));
+        let inputs = self.network.try_iter().chain(from_port);
+        let to_port = self.engine.tick(Instant::now(), inputs, view, scene);
+        if let Some(p) = &self.port {
+            for m in to_port {
+                p.send(m);
+            }
+        }
+    }
+}
+
+/// Runs the Animator until SIGINT/SIGTERM (or the window closes, or
+/// `loops` pass). `on_listen` is told the address once it listens.
+pub fn run(
+    face: &Face,
+    options: &RunOptions,
+    on_listen: impl FnOnce(SocketAddr),
+) -> Result<Summary, RunError> {
+    let quit = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, Arc::clone(&quit)).map_err(RunError::Signal)?;
+    }
+    let (tx, rx) = events();
+    let mut server =
+        Server::start(&options.bind, options.port, options.max_clients, tx).map_err(|error| {
+            RunError::Listen {
+                addr: format!("{}:{}", options.bind, options.port),
+                error,
+            }
+        })?;
+    on_listen(server.addr);
+    let mut engine = Engine::new(
+        face,
+        options.loop_us,
+        options.speech.clone(),
+        Instant::now(),
+    );
+    for (motor, value) in &options.initial {
+        engine.preset(*motor, *value);
+    }
+    let port = (options.serial.clone()).map(|c| SerialLink::spawn(c, engine.port_init()));
+    let mut live = Live {
+        engine,
+        network: &rx,
+        port,
+        quit: &quit,
+        loops: options.loops,
+    };
+    let result = show(&mut live, options);
+    // Close every client before returning (and before the terminal, if
+    // any, is restored by the caller).
+    server.shutdown();
+    let mode = result?;
+    let (frames, late) = (live.engine.frame(), live.engine.late());
+    log::info!("stopped after {frames} frames ({late} late)");
+    Ok(Summary { frames, late, mode })
+}
+
+/// Runs the loop in the mode asked for; returns the mode it ran in.
+fn show(live: &mut Live, options: &RunOptions) -> Result<Mode, WindowError> {
+    let mode = match options.mode {
+        Mode::Auto if display_present() => Mode::Window,
+        Mode::Auto => Mode::Headless,
+        m => m,
+    };
+    if mode == Mode::Headless {
+        headless(live, options);
+        return Ok(Mode::Headless);
+    }
+    match windowed(live, options, mode == Mode::Fullscreen) {
+        // In auto mode any failure to show a window (no display, no Vulkan
+        // for it) falls back to headless rather than quitting.
+        Err(e) if options.mode == Mode::Auto && live.engine.frame() == 0 => {
+            log::warn!("no window ({e}); running headless");
+            headless(live, options);
+            Ok(Mode::Headless)
+        }
+        other => other.map(|_| mode),
+    }
+}
+
+fn headless(live: &mut Live, options: &RunOptions) {
+    let mut renderer = None;
+    if options.headless_render {
+        match Renderer::new(&options.render) {
+            Ok(r) => renderer = Some(r),
+            Err(e) => log::warn!("headless without rendering: {e}"),
+        }
+    }
+    let offscreen = if renderer.is_some() {
+        ", rendering offscreen"
+    } else {
+        ""
+    };
+    log::info!(
+        "running headless, loop {} ms{offscreen}",
+        options.loop_us as f64 / 1000.0
+    );
+    let view = options.view;
+    let mut scene = Scene::default();
+    while live.wait() {
+        let t = Instant::now();
+        live.tick(view, &mut scene);
+        let render_ms = renderer.as_mut().map(|r| {
+            r.tessellate(&scene);
+            if let Err(e) = r.draw(view.width, view.height, false) {
+                log::warn!("render failed: {e}");
+            }
+            t.elapsed().as_secs_f64() * 1000.0
+        });
+        live.engine.frame_done(Instant::now(), render_ms);
+    }
+    if let Some(r) = &renderer {
+        for m in r.validation_messages() {
+            log::error!("validation: {m}");
+        }
+    }
+}
+
+/// The window's source of frames: the live engine.
+struct Windowed<'l, 'a, 'f> {
+    live: &'l mut Live<'a, 'f>,
+    scale: f32,
+    drawn_from: Instant,
+}
+
+impl FrameSource for Windowed<'_, '_, '_> {
+    fn wait(&mut self) -> bool {
+        self.live.wait()
+    }
+
+    fn frame(&mut self, width: u32, height: u32, scene: &mut Scene) {
+        self.drawn_from = Instant::now();
+        let view = View {
+            width,
+            height,
+            scale: self.scale,
+        };
+        self.live.tick(view, scene);
+    }
+
+    fn presented(&mut self) {
+        let now = Instant::now();
+        let ms = now.saturating_duration_since(self.drawn_from).as_secs_f64() * 1000.0;
+        self.live.engine.frame_done(now, Some(ms));
+    }
+}
+
+fn windowed(live: &mut Live, options: &RunOptions, fullscreen: bool) -> Result<(), WindowError> {
+    let window_options = WindowOptions {
+        title: format!("toonface: {}", live.engine.face().name()),
+        size: (options.view.width, options.view.height),
+        fullscreen,
+        vsync: options.vsync,
+        frames: None,
+    };
+    let mut source = Windowed {
+        live,
+        scale: options.view.scale,
+        drawn_from: Instant::now(),
+    };
+    window::run(&window_options, &options.render, &mut source).map(|_| ())
+}

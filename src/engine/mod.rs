@@ -1,0 +1,542 @@
+//! The engine: one step of the Animator's main loop (section 3.4), and the
+//! state between steps: the scheduler, speech, the clients and what they
+//! asked for, the loop clock and the statistics.
+//!
+//! [`Engine::tick`] is the only place where records are applied, slices
+//! executed, speech advanced and the scene posed. Every loop drives it with
+//! the time passed in: the live loop (headless or windowed, `app::run`) on
+//! the wall clock, `record` on a virtual one, the tests on made-up instants.
+//! Pure: no sockets, threads, terminal, window or GPU. Replies leave
+//! through a [`ReplySink`] per client; messages for the synthesizer are
+//! returned from each tick.
+
+pub mod clock;
+pub mod stats;
+
+use std::collections::HashMap;
+use std::time::{Duration, Instant};
+
+use crate::face::{Face, Motor, MotorState};
+use crate::geometry::{Scene, View};
+use crate::protocol::reply::{self, MotorInfo, MotorNow, Motors, State, Stats, short};
+use crate::protocol::{Line, Query, Record, Setting, parse_line};
+use crate::scheduler::Scheduler;
+use crate::speech::{FromPort, Move, Speaker, SpeechEvent, SpeechOptions, ToPort};
+use clock::LoopClock;
+use stats::Samples;
+
+/// A client of the engine, as the server numbers them.
+pub type ClientId = u64;
+
+/// Where replies to one client go. The server's implementation queues them
+/// for the client's socket; tests collect them.
+pub trait ReplySink: std::fmt::Debug + Send {
+    /// Sends one line (without its end-of-line).
+    fn send(&self, line: String);
+    /// Lines dropped because the client did not read them.
+    fn dropped(&self) -> u64 {
+        0
+    }
+}
+
+/// What a step takes in.
+#[derive(Debug)]
+pub enum Input {
+    Connected {
+        id: ClientId,
+        peer: String,
+        out: Box<dyn ReplySink>,
+    },
+    /// A line a client sent, and when it arrived.
+    Line {
+        id: ClientId,
+        at: Instant,
+        line: Line,
+    },
+    Disconnected {
+        id: ClientId,
+    },
+    /// Records from a script (`record`): no one to reply to.
+    Records {
+        at: Instant,
+        records: Vec<Record>,
+    },
+    /// A message from the synthesizer.
+    Port(FromPort),
+}
+
+#[derive(Debug)]
+struct Client {
+    peer: String,
+    out: Box<dyn ReplySink>,
+    ack: bool,
+    watch: bool,
+    notify: bool,
+}
+
+/// The Animator's state between loops; see the module docs.
+#[derive(Debug)]
+pub struct Engine<'f> {
+    face: &'f Face,
+    scheduler: Scheduler,
+    speaker: Speaker,
+    clients: HashMap<ClientId, Client>,
+    clock: LoopClock,
+    started: Instant,
+    /// The `now` of the latest tick.
+    now: Instant,
+    frame: u64,
+    records: u64,
+    errors: u64,
+    /// Arrival times of motor records not yet shown in a frame.
+    waiting: Vec<Instant>,
+    /// Arrival times of records whose first slice runs in this loop.
+    in_frame: Vec<Instant>,
+    latency_ms: Samples,
+    render_ms: Samples,
+    /// Mouth moves speech issued this tick (kept to reuse its memory).
+    due: Vec<Move>,
+}
+
+impl<'f> Engine<'f> {
+    /// An engine whose first loop is due at `start`.
+    pub fn new(face: &'f Face, loop_us: u64, speech: SpeechOptions, start: Instant) -> Engine<'f> {
+        Engine {
+            face,
+            scheduler: Scheduler::new(face, loop_us),
+            speaker: Speaker::new(face, speech),
+            clients: HashMap::new(),
+            clock: LoopClock::new(Duration::from_micros(loop_us), start),
+            started: start,
+            now: start,
+            frame: 0,
+            records: 0,
+            errors: 0,
+            waiting: Vec::new(),
+            in_frame: Vec::new(),
+            latency_ms: Samples::default(),
+            render_ms: Samples::default(),
+            due: Vec::new(),
+        }
+    }
+
+    /// Puts a motor at `value` (its own units) from the first loop on.
+    pub fn preset(&mut self, motor: Motor, value: f32) {
+        self.scheduler.command(motor, value, 0.0);
+    }
+
+    pub fn face(&self) -> &'f Face {
+        self.face
+    }
+
+    /// When the next loop is due.
+    pub fn deadline(&self) -> Instant {
+        self.clock.deadline()
+    }
+
+    /// Loops run so far.
+    pub fn frame(&self) -> u64 {
+        self.frame
+    }
+
+    /// Loops that overran their deadline.
+    pub fn late(&self) -> u64 {
+        self.clock.late()
+    }
+
+    pub fn clients(&self) -> usize {
+        self.clients.len()
+    }
+
+    pub fn motors(&self) -> MotorState {
+        self.scheduler.state()
+    }
+
+    /// Whether anything is still moving or being said.
+    pub fn busy(&self) -> bool {
+        self.scheduler.busy() || self.speaker.speaking()
+    }
+
+    /// The bytes that set the synthesizer up, each time its port opens.
+    pub fn port_init(&self) -> Vec<u8> {
+        self.speaker.port_init()
+    }
+
+    /// One loop at `now`: takes `inputs`, lets speech issue the mouth moves
+    /// that are due, executes one slice per motor (the paper's
+    /// EXECUTE-ONE-SLICE) and poses the face for `view` into `scene`.
+    /// Returns what to send to the synthesizer.
+    pub fn tick(
+        &mut self,
+        now: Instant,
+        inputs: impl IntoIterator<Item = Input>,
+        view: View,
+        scene: &mut Scene,
+    ) -> Vec<ToPort> {
+        self.now = now;
+        self.clock.begin(now);
+        for input in inputs {
+            self.handle(input);
+        }
+        self.speech(now);
+        self.scheduler.step();
+        self.frame += 1;
+        // Every record received so far has its first slice in this frame.
+        self.in_frame.append(&mut self.waiting);
+        self.face.pose_into(&self.scheduler.state(), view, scene);
+        self.speaker.take_port_messages()
+    }
+
+    /// The frame of the latest tick was finished (drawn, presented or
+    /// skipped) at `now`, after `render_ms` of drawing. Ends the loop.
+    pub fn frame_done(&mut self, now: Instant, render_ms: Option<f64>) {
+        for arrived in self.in_frame.drain(..) {
+            self.latency_ms
+                .push(now.saturating_duration_since(arrived).as_secs_f64() * 1000.0);
+        }
+        if let Some(ms) = render_ms {
+            self.render_ms.push(ms);
+        }
+        if self.clients.values().any(|c| c.watch) {
+            let state = reply::to_line(&self.state());
+            for c in self.clients.values().filter(|c| c.watch) {
+                c.out.send(state.clone());
+            }
+        }
+        self.clock.end(now);
+    }
+
+    fn handle(&mut self, input: Input) {
+        match input {
+            Input::Connected { id, peer, out } => {
+                let client = Client {
+                    peer,
+                    out,
+                    ack: false,
+                    watch: false,
+                    notify: false,
+                };
+                self.clients.insert(id, client);
+            }
+            Input::Disconnected { id } => {
+                self.clients.remove(&id);
+            }
+            Input::Line { id, at, line } => self.line(id, at, line),
+            Input::Records { at, records } => {
+                for r in records {
+                    self.apply(None, at, r);
+                }
+            }
+            Input::Port(m) => self.speaker.from_port(m),
+        }
+    }
+
+    fn line(&mut self, id: ClientId, at: Instant, line: Line) {
+        match line {
+            Line::Invalid(why) => {
+                self.errors += 1;
+                self.reply(Some(id), format!("ERR {why}"));
+            }
+            Line::Text(text) => {
+                for record in parse_line(&text) {
+                    match record {
+                        Ok(r) => self.apply(Some(id), at, r),
+                        Err(e) => {
+                            self.errors += 1;
+                            self.reply(Some(id), format!("ERR {e}"));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Applies one record from client `id` (None: a script).
+    fn apply(&mut self, id: Option<ClientId>, at: Instant, record: Record) {
+        self.records += 1;
+        let ack = id
+            .and_then(|id| self.clients.get(&id))
+            .is_some_and(|c| c.ack);
+        match record {
+            Record::Motor {
+                motor,
+                position,
+                duration_ms,
+            } => self.motor(id, at, ack, motor, position, duration_ms),
+            Record::Speech { text, queue } => {
+                self.speaker.say(&text, queue, at);
+                if ack {
+                    self.reply(id, "OK speech".into());
+                }
+            }
+            Record::Query(q) => {
+                let answer = match q {
+                    Query::State => reply::to_line(&self.state()),
+                    Query::Motors => reply::to_line(&self.motors_reply()),
+                    Query::Stats => reply::to_line(&self.stats()),
+                };
+                self.reply(id, answer);
+            }
+            Record::Set(s) => self.set(id, s),
+        }
+    }
+
+    fn motor(
+        &mut self,
+        id: Option<ClientId>,
+        at: Instant,
+        ack: bool,
+        motor: Motor,
+        position: f32,
+        duration_ms: f64,
+    ) {
+        let s = self.scheduler.command(motor, position, duration_ms);
+        self.waiting.push(at);
+        if let Some(asked) = s.clamped_from {
+            let (lo, hi) = self.face.design().command_range(motor);
+            let warning = format!(
+                "WARN {motor}: {asked} is outside its range {lo} to {hi}; moving to {}",
+                s.target
+            );
+            self.reply(id, warning);
+        }
+        if ack {
+            let plural = if s.slices == 1 { "" } else { "s" };
+            self.reply(
+                id,
+                format!("OK {motor} {} in {} slice{plural}", s.target, s.slices),
+            );
+        }
+    }
+
+    fn set(&mut self, id: Option<ClientId>, s: Setting) {
+        if let Some(c) = id.and_then(|id| self.clients.get_mut(&id)) {
+            match s {
+                Setting::Ack(on) => c.ack = on,
+                Setting::Watch(on) => c.watch = on,
+                Setting::Notify(on) => c.notify = on,
+            }
+        }
+        let (what, on) = match s {
+            Setting::Ack(on) => ("ack", on),
+            Setting::Watch(on) => ("watch", on),
+            Setting::Notify(on) => ("notify", on),
+        };
+        self.reply(id, format!("OK {what} {}", if on { "on" } else { "off" }));
+    }
+
+    fn reply(&self, id: Option<ClientId>, line: String) {
+        if let Some(c) = id.and_then(|id| self.clients.get(&id)) {
+            c.out.send(line);
+        }
+    }
+
+    /// Advances speech to `now`: schedules its due mouth moves and tells
+    /// the clients that asked what is being said.
+    fn speech(&mut self, now: Instant) {
+        self.speaker.tick(now, &mut self.due);
+        for m in self.due.drain(..) {
+            self.scheduler.command(m.motor, m.target, m.duration_ms);
+        }
+        for e in self.speaker.take_events() {
+            let quoted = |t: String| serde_json::Value::String(t).to_string();
+            let line = match e {
+                SpeechEvent::Started(t) => format!("SPEECH start {}", quoted(t)),
+                SpeechEvent::Word(n, w) => format!("SPEECH word {n} {}", quoted(w)),
+                SpeechEvent::Ended(t) => format!("SPEECH end {}", quoted(t)),
+            };
+            for c in self.clients.values().filter(|c| c.notify) {
+                c.out.send(line.clone());
+            }
+        }
+    }
+
+    /// `? state`.
+    pub fn state(&self) -> State {
+        let motors = Motor::ALL
+            .iter()
+            .map(|&m| {
+                let r = self.scheduler.report(m);
+                MotorNow {
+                    code: m,
+                    cp: m.point_number(),
+                    dir: m.direction().number(),
+                    pending: r.pending.into(),
+                    target: short(r.target),
+                    value: short(r.value),
+                }
+            })
+            .collect();
+        State {
+            clients: self.clients.len(),
+            frame: self.frame,
+            late: self.clock.late(),
+            loop_ms: self.loop_ms(),
+            motors,
+            speech: self.speaker.status(),
+        }
+    }
+
+    fn loop_ms(&self) -> f64 {
+        self.scheduler.loop_us() as f64 / 1000.0
+    }
+
+    fn motors_reply(&self) -> Motors {
+        let d = self.face.design();
+        let motors = Motor::ALL
+            .iter()
+            .map(|&m| {
+                let (lo, hi) = d.command_range(m);
+                MotorInfo {
+                    code: m,
+                    cp: m.point_number(),
+                    dir: m.direction().number(),
+                    max: short(hi),
+                    min: short(lo),
+                    name: m.description().to_string(),
+                    rest: short(d.limits(m).rest),
+                    unit: m.unit().name().to_string(),
+                }
+            })
+            .collect();
+        Motors {
+            face: self.face.name().to_string(),
+            motors,
+        }
+    }
+
+    /// `? stats`.
+    pub fn stats(&self) -> Stats {
+        let uptime = self.now.saturating_duration_since(self.started);
+        Stats {
+            clients: self.clients.values().map(|c| c.peer.clone()).collect(),
+            dropped_replies: self.clients.values().map(|c| c.out.dropped()).sum(),
+            errors: self.errors,
+            frame: self.frame,
+            jitter_ms: self.clock.jitter_ms().percentiles(),
+            late: self.clock.late(),
+            latency_ms: self.latency_ms.percentiles(),
+            loop_ms: self.loop_ms(),
+            records: self.records,
+            render_ms: self.render_ms.percentiles(),
+            uptime_s: (uptime.as_secs_f64() * 10.0).round() / 10.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::{Arc, Mutex};
+
+    use super::*;
+    use crate::protocol::reply::Reply;
+
+    /// Collects replies.
+    #[derive(Debug, Clone, Default)]
+    struct Outbox(Arc<Mutex<Vec<String>>>);
+
+    impl ReplySink for Outbox {
+        fn send(&self, line: String) {
+            self.0.lock().expect("not poisoned").push(line);
+        }
+    }
+
+    impl Outbox {
+        fn take(&self) -> Vec<String> {
+            std::mem::take(&mut *self.0.lock().expect("not poisoned"))
+        }
+    }
+
+    fn line(id: ClientId, at: Instant, text: &str) -> Input {
+        Input::Line {
+            id,
+            at,
+            line: Line::Text(text.into()),
+        }
+    }
+
+    #[test]
+    fn a_tick_applies_records_steps_and_poses() {
+        let face = Face::default_face();
+        let t0 = Instant::now();
+        let loop_ = Duration::from_millis(10);
+        let mut e = Engine::new(&face, 10_000, SpeechOptions::default(), t0);
+        let out = Outbox::default();
+        let mut scene = Scene::default();
+        let view = View::default();
+        let hello = [
+            Input::Connected {
+                id: 1,
+                peer: "127.0.0.1:9".into(),
+                out: Box::new(out.clone()),
+            },
+            line(1, t0, "! ack on"),
+            line(1, t0, "# Brl 100 30 # 99 1 0 0"),
+        ];
+        e.tick(t0, hello, view, &mut scene);
+        assert_eq!(
+            out.take(),
+            [
+                "OK ack on",
+                "OK Brl 100 in 3 slices",
+                "ERR col 16: unknown control point 99; control points are 1 to 17"
+            ]
+        );
+        assert!(!scene.polygons.is_empty());
+        e.frame_done(t0 + Duration::from_millis(4), Some(4.0));
+        for k in 1..3 {
+            let t = t0 + loop_ * k;
+            assert_eq!(e.deadline(), t);
+            e.tick(t, [], view, &mut scene);
+            e.frame_done(t, None);
+        }
+        assert_eq!(e.motors().get(Motor::Brl), 100.0);
+        assert!(!e.busy());
+        e.tick(t0 + loop_ * 3, [line(1, t0, "? stats")], view, &mut scene);
+        let Some(Reply::Stats(s)) = Reply::parse(&out.take()[0]) else {
+            panic!("a stats line");
+        };
+        assert_eq!((s.frame, s.records, s.errors, s.late), (3, 3, 1, 0));
+        assert_eq!(s.latency_ms.p50, Some(4.0));
+        assert_eq!(s.clients, ["127.0.0.1:9"]);
+    }
+
+    #[test]
+    fn a_loop_that_overruns_is_counted_late() {
+        let face = Face::default_face();
+        let t0 = Instant::now();
+        let mut e = Engine::new(&face, 10_000, SpeechOptions::default(), t0);
+        let mut scene = Scene::default();
+        e.tick(t0, [], View::default(), &mut scene);
+        e.frame_done(t0 + Duration::from_millis(15), None);
+        assert_eq!(e.late(), 1);
+        assert_eq!(e.state().late, 1);
+    }
+
+    #[test]
+    fn speech_moves_the_mouth_through_the_scheduler() {
+        let face = Face::default_face();
+        let t0 = Instant::now();
+        let mut e = Engine::new(&face, 10_000, SpeechOptions::default(), t0);
+        let mut scene = Scene::default();
+        let say = Input::Records {
+            at: t0,
+            records: vec![Record::Speech {
+                text: "hello".into(),
+                queue: false,
+            }],
+        };
+        let mut opened = false;
+        let mut inputs = vec![say];
+        for k in 0..100 {
+            let t = t0 + Duration::from_millis(10 * k);
+            let to_port = e.tick(t, inputs.drain(..), View::default(), &mut scene);
+            // No synthesizer: nothing for a port.
+            assert!(to_port.is_empty());
+            opened |= e.motors().get(Motor::Mb) > face.design().limits(Motor::Mb).rest + 1.0;
+            e.frame_done(t, None);
+        }
+        assert!(opened, "the mouth opened");
+        assert!(!e.busy(), "and speech ended within a second");
+    }
+}

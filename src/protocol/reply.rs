@@ -1,0 +1,169 @@
+//! The JSON replies of the protocol: `? state` (and the `! watch` stream),
+//! `? motors` and `? stats`, as serde structs. The engine serializes them and
+//! the console (and the tests) deserialize them, so the two cannot drift
+//! apart. Fields are in alphabetical order, as the wire format has always
+//! had them.
+
+use serde::{Deserialize, Serialize};
+
+use crate::face::Motor;
+
+/// An f32 as the shortest decimal that reads back as it, for JSON (so 0.1
+/// prints as 0.1, not 0.10000000149011612).
+pub fn short(v: f32) -> f64 {
+    format!("{v}").parse::<f64>().unwrap_or(f64::NAN)
+}
+
+/// One motor in `? state`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotorNow {
+    pub code: Motor,
+    pub cp: u8,
+    pub dir: u8,
+    /// Slices still queued.
+    pub pending: u64,
+    pub target: f64,
+    pub value: f64,
+}
+
+/// What speech is doing, in `? state`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct SpeechStatus {
+    pub queued: usize,
+    pub speaking: bool,
+    pub synthesizer: String,
+    /// What is being said, or what was said last.
+    pub text: Option<String>,
+    /// `index marks`, `estimate` or `idle`.
+    pub timing: String,
+    pub word: Option<String>,
+}
+
+/// `? state`, and each line of `! watch on`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct State {
+    pub clients: usize,
+    pub frame: u64,
+    pub late: u64,
+    pub loop_ms: f64,
+    pub motors: Vec<MotorNow>,
+    pub speech: SpeechStatus,
+}
+
+/// One motor in `? motors`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotorInfo {
+    pub code: Motor,
+    pub cp: u8,
+    pub dir: u8,
+    pub max: f64,
+    pub min: f64,
+    pub name: String,
+    pub rest: f64,
+    /// `percent` or `degrees`.
+    pub unit: String,
+}
+
+/// `? motors`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Motors {
+    pub face: String,
+    pub motors: Vec<MotorInfo>,
+}
+
+/// Percentiles of the last samples of a quantity (ms), rounded to µs.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Percentiles {
+    pub max: Option<f64>,
+    pub p50: Option<f64>,
+    pub p99: Option<f64>,
+    /// Samples taken in all (more than are kept).
+    pub samples: u64,
+}
+
+/// `? stats`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Stats {
+    /// The peers' addresses.
+    pub clients: Vec<String>,
+    pub dropped_replies: u64,
+    pub errors: u64,
+    pub frame: u64,
+    pub jitter_ms: Percentiles,
+    pub late: u64,
+    pub latency_ms: Percentiles,
+    pub loop_ms: f64,
+    pub records: u64,
+    pub render_ms: Percentiles,
+    pub uptime_s: f64,
+}
+
+/// Any JSON reply, as a client reads it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Reply {
+    Motors(Motors),
+    Stats(Stats),
+    State(State),
+}
+
+impl Reply {
+    /// Reads one reply line; None when it is not one of ours.
+    pub fn parse(line: &str) -> Option<Reply> {
+        serde_json::from_str(line).ok()
+    }
+}
+
+/// Writes a reply as one line of JSON.
+pub fn to_line(reply: &impl Serialize) -> String {
+    // Serializing plain structs of numbers and strings cannot fail.
+    serde_json::to_string(reply).unwrap_or_else(|e| format!("ERR cannot write the reply: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn replies_read_back_as_the_right_kind() {
+        let motors = Motors {
+            face: "f".into(),
+            motors: vec![MotorInfo {
+                code: Motor::Brl,
+                cp: 3,
+                dir: 1,
+                max: 100.0,
+                min: 0.0,
+                name: "brow".into(),
+                rest: 40.0,
+                unit: "percent".into(),
+            }],
+        };
+        let line = to_line(&motors);
+        assert!(
+            line.starts_with(r#"{"face":"f","motors":[{"code":"Brl","cp":3"#),
+            "{line}"
+        );
+        assert_eq!(Reply::parse(&line), Some(Reply::Motors(motors)));
+        let state = State {
+            clients: 1,
+            frame: 2,
+            late: 0,
+            loop_ms: 16.667,
+            motors: vec![MotorNow {
+                code: Motor::Mb,
+                cp: 12,
+                dir: 1,
+                pending: 3,
+                target: 0.1,
+                value: short(0.1),
+            }],
+            speech: SpeechStatus::default(),
+        };
+        let line = to_line(&state);
+        assert!(line.contains(r#""value":0.1}"#), "{line}");
+        assert_eq!(Reply::parse(&line), Some(Reply::State(state)));
+        assert_eq!(Reply::parse("{not json"), None);
+        assert_eq!(Reply::parse(r#"{"code":"Xx"}"#), None);
+    }
+}
