@@ -8,10 +8,10 @@ use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 use common::net::{Animator, Client};
-use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
-use toonface::console::app::{App, Link};
+use toonface::console::app::{App, Key, KeyCode, Link};
 use toonface::console::ui;
 
 const MOTORS: &str = r#"{"face":"Default","motors":[{"code":"Brm","cp":1,"dir":1,"name":"brow right medial","unit":"percent","min":0,"max":100,"rest":40},{"code":"Brc","cp":2,"dir":1,"name":"brow right central","unit":"percent","min":0,"max":100,"rest":46.7},{"code":"Brl","cp":3,"dir":1,"name":"brow right lateral","unit":"percent","min":0,"max":100,"rest":43.3},{"code":"Mb","cp":12,"dir":1,"name":"mouth bottom","unit":"percent","min":0,"max":100,"rest":60},{"code":"Hh","cp":17,"dir":0,"name":"head turn","unit":"degrees","min":-40,"max":40,"rest":0}]}"#;
@@ -104,9 +104,9 @@ fn the_screen_as_a_function_of_state() {
 fn a_lost_connection_and_the_command_line_are_shown() {
     let mut app = sample();
     app.link = Link::Lost("Connection refused (os error 111)".into());
-    app.handle_key(KeyEvent::new(KeyCode::Tab, KeyModifiers::NONE));
+    app.handle_key(Key::new(KeyCode::Tab));
     for c in "# 3 1 100 500".chars() {
-        app.handle_key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
+        app.handle_key(Key::new(KeyCode::Char(c)));
     }
     let screen = render(&app, 100, 36);
     assert!(

@@ -6,35 +6,25 @@
 use std::collections::VecDeque;
 use std::time::Instant;
 
-use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
-use serde_json::Value;
+use crate::face::Motor;
+use crate::protocol::reply::{MotorInfo, Reply, State};
 
 /// The motors in the order the console shows them, grouped by feature.
-pub const GROUPS: [(&str, &[&str]); 6] = [
-    ("Brow right", &["Brm", "Brc", "Brl"]),
-    ("Brow left", &["Blm", "Blc", "Bll"]),
-    ("Eyes", &["Eru", "Erl", "Elu", "Ell"]),
-    ("Mouth", &["Mb", "Mrh", "Mrv", "Mlh", "Mlv"]),
-    ("Pupils", &["Prh", "Prv", "Plh", "Plv"]),
-    ("Head", &["Hh", "Hv"]),
-];
+pub const GROUPS: [(&str, &[Motor]); 6] = {
+    use Motor::*;
+    [
+        ("Brow right", &[Brm, Brc, Brl]),
+        ("Brow left", &[Blm, Blc, Bll]),
+        ("Eyes", &[Eru, Erl, Elu, Ell]),
+        ("Mouth", &[Mb, Mrh, Mrv, Mlh, Mlv]),
+        ("Pupils", &[Prh, Prv, Plh, Plv]),
+        ("Head", &[Hh, Hv]),
+    ]
+};
 
-/// Every motor code, in display order.
-pub fn display_order() -> Vec<&'static str> {
+/// Every motor, in display order.
+pub fn display_order() -> Vec<Motor> {
     GROUPS.iter().flat_map(|(_, m)| m.iter().copied()).collect()
-}
-
-/// A motor as `? motors` describes it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MotorInfo {
-    pub code: String,
-    pub name: String,
-    pub cp: u64,
-    pub dir: u64,
-    pub unit: String,
-    pub min: f64,
-    pub max: f64,
-    pub rest: f64,
 }
 
 /// A motor as the last `? state` line had it.
@@ -43,6 +33,44 @@ pub struct MotorNow {
     pub value: f64,
     pub target: f64,
     pub pending: u64,
+}
+
+/// A key, as the console's state sees it (the terminal's own key events
+/// are translated in `console::run`, so this module needs no terminal).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KeyCode {
+    Char(char),
+    Up,
+    Down,
+    Left,
+    Right,
+    Home,
+    End,
+    Enter,
+    Esc,
+    Tab,
+    Backspace,
+    Delete,
+}
+
+/// A key press: the key, and whether Ctrl was held.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Key {
+    pub code: KeyCode,
+    pub ctrl: bool,
+}
+
+impl Key {
+    pub fn new(code: KeyCode) -> Key {
+        Key { code, ctrl: false }
+    }
+
+    pub fn ctrl(c: char) -> Key {
+        Key {
+            code: KeyCode::Char(c),
+            ctrl: true,
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -83,9 +111,9 @@ impl LineEditor {
     }
 
     /// Edits; returns a finished line on Enter.
-    pub fn key(&mut self, key: KeyEvent) -> Option<String> {
+    pub fn key(&mut self, key: Key) -> Option<String> {
         match key.code {
-            KeyCode::Char(c) if !key.modifiers.contains(KeyModifiers::CONTROL) => {
+            KeyCode::Char(c) if !key.ctrl => {
                 let at = self.byte(self.cursor);
                 self.text.insert(at, c);
                 self.cursor += 1;
@@ -159,7 +187,7 @@ pub struct App {
     pub face: String,
     pub motors: Vec<MotorInfo>,
     /// Indexed like [`display_order`].
-    pub now: Vec<MotorNow>,
+    pub now: [MotorNow; Motor::COUNT],
     pub frame: u64,
     pub loop_ms: f64,
     pub late: u64,
@@ -187,7 +215,7 @@ impl App {
             link: Link::Connecting,
             face: String::new(),
             motors: Vec::new(),
-            now: vec![MotorNow::default(); 21],
+            now: [MotorNow::default(); Motor::COUNT],
             frame: 0,
             loop_ms: 0.0,
             late: 0,
@@ -208,7 +236,7 @@ impl App {
         }
     }
 
-    pub fn info(&self, code: &str) -> Option<&MotorInfo> {
+    pub fn info(&self, code: Motor) -> Option<&MotorInfo> {
         self.motors.iter().find(|m| m.code == code)
     }
 
@@ -230,78 +258,50 @@ impl App {
             self.push_log(line);
             return;
         }
-        let Ok(v) = serde_json::from_str::<Value>(line) else {
-            self.push_log(format!("(unreadable) {line}"));
-            return;
-        };
-        if v.get("face").is_some() {
-            self.face = v["face"].as_str().unwrap_or("").to_string();
-            self.motors = v["motors"]
-                .as_array()
-                .map(|a| {
-                    a.iter()
-                        .map(|m| MotorInfo {
-                            code: m["code"].as_str().unwrap_or("").to_string(),
-                            name: m["name"].as_str().unwrap_or("").to_string(),
-                            cp: m["cp"].as_u64().unwrap_or(0),
-                            dir: m["dir"].as_u64().unwrap_or(0),
-                            unit: m["unit"].as_str().unwrap_or("").to_string(),
-                            min: m["min"].as_f64().unwrap_or(0.0),
-                            max: m["max"].as_f64().unwrap_or(100.0),
-                            rest: m["rest"].as_f64().unwrap_or(0.0),
-                        })
-                        .collect()
-                })
-                .unwrap_or_default();
-        } else if v.get("records").is_some() {
+        match Reply::parse(line) {
+            Some(Reply::Motors(m)) => {
+                self.face = m.face;
+                self.motors = m.motors;
+            }
             // `? stats`: who is connected.
-            self.peers = v["clients"]
-                .as_array()
-                .map(|a| {
-                    a.iter()
-                        .filter_map(|p| p.as_str().map(String::from))
-                        .collect()
-                })
-                .unwrap_or_default();
-        } else if v.get("frame").is_some() && v.get("motors").is_some() {
-            self.frame = v["frame"].as_u64().unwrap_or(0);
-            self.loop_ms = v["loop_ms"].as_f64().unwrap_or(0.0);
-            self.late = v["late"].as_u64().unwrap_or(0);
-            self.clients = v["clients"].as_u64().unwrap_or(0);
-            let order = display_order();
-            if let Some(ms) = v["motors"].as_array() {
-                for m in ms {
-                    let code = m["code"].as_str().unwrap_or("");
-                    if let Some(i) = order.iter().position(|c| *c == code) {
-                        self.now[i] = MotorNow {
-                            value: m["value"].as_f64().unwrap_or(0.0),
-                            target: m["target"].as_f64().unwrap_or(0.0),
-                            pending: m["pending"].as_u64().unwrap_or(0),
-                        };
-                    }
-                }
+            Some(Reply::Stats(s)) => self.peers = s.clients,
+            Some(Reply::State(s)) => self.on_state(s, at),
+            None => self.push_log(format!("(unreadable) {line}")),
+        }
+    }
+
+    fn on_state(&mut self, s: State, at: Instant) {
+        self.frame = s.frame;
+        self.loop_ms = s.loop_ms;
+        self.late = s.late;
+        self.clients = s.clients as u64;
+        let order = display_order();
+        for m in s.motors {
+            if let Some(i) = order.iter().position(|c| *c == m.code) {
+                self.now[i] = MotorNow {
+                    value: m.value,
+                    target: m.target,
+                    pending: m.pending,
+                };
             }
-            let s = &v["speech"];
-            self.speaking = s["speaking"].as_bool().unwrap_or(false);
-            self.speech_text = s["text"].as_str().unwrap_or("").to_string();
-            self.speech_word = s["word"].as_str().unwrap_or("").to_string();
-            // Frames per second over at least half a second.
-            match self.fps_mark {
-                Some((t, f)) if at.duration_since(t).as_secs_f64() >= 0.5 => {
-                    self.fps =
-                        (self.frame.saturating_sub(f)) as f64 / at.duration_since(t).as_secs_f64();
-                    self.fps_mark = Some((at, self.frame));
-                }
-                None => self.fps_mark = Some((at, self.frame)),
-                _ => {}
+        }
+        self.speaking = s.speech.speaking;
+        self.speech_text = s.speech.text.unwrap_or_default();
+        self.speech_word = s.speech.word.unwrap_or_default();
+        // Frames per second over at least half a second.
+        match self.fps_mark {
+            Some((t, f)) if at.duration_since(t).as_secs_f64() >= 0.5 => {
+                self.fps =
+                    (self.frame.saturating_sub(f)) as f64 / at.duration_since(t).as_secs_f64();
+                self.fps_mark = Some((at, self.frame));
             }
-        } else {
-            self.push_log(line);
+            None => self.fps_mark = Some((at, self.frame)),
+            _ => {}
         }
     }
 
     /// How far one nudge moves the selected motor, in its units.
-    pub fn step(&self, code: &str) -> f64 {
+    pub fn step(&self, code: Motor) -> f64 {
         let base = match self.info(code) {
             Some(m) => (m.max - m.min) / 50.0,
             None => 2.0,
@@ -309,7 +309,7 @@ impl App {
         if self.fast { base * 5.0 } else { base }
     }
 
-    fn target_line(&self, code: &str, target: f64) -> String {
+    fn target_line(&self, code: Motor, target: f64) -> String {
         let target = match self.info(code) {
             Some(m) => target.clamp(m.min, m.max),
             None => target,
@@ -321,8 +321,8 @@ impl App {
     }
 
     /// A key press; returns the protocol lines to send.
-    pub fn handle_key(&mut self, key: KeyEvent) -> Vec<String> {
-        if key.modifiers.contains(KeyModifiers::CONTROL) && key.code == KeyCode::Char('c') {
+    pub fn handle_key(&mut self, key: Key) -> Vec<String> {
+        if key == Key::ctrl('c') {
             self.quit = true;
             return vec![];
         }
@@ -351,7 +351,7 @@ impl App {
         }
     }
 
-    fn motor_key(&mut self, key: KeyEvent) -> Vec<String> {
+    fn motor_key(&mut self, key: Key) -> Vec<String> {
         let order = display_order();
         let code = order[self.selected.min(order.len() - 1)];
         let now = self.now[self.selected];
@@ -427,8 +427,8 @@ impl App {
 mod tests {
     use super::*;
 
-    fn key(c: KeyCode) -> KeyEvent {
-        KeyEvent::new(c, KeyModifiers::NONE)
+    fn key(c: KeyCode) -> Key {
+        Key::new(c)
     }
 
     fn app() -> App {
@@ -455,9 +455,9 @@ mod tests {
     fn selection_wraps_and_reaches_the_head() {
         let mut a = app();
         a.handle_key(key(KeyCode::Up));
-        assert_eq!(display_order()[a.selected], "Hv");
+        assert_eq!(display_order()[a.selected], Motor::Hv);
         a.handle_key(key(KeyCode::Up));
-        assert_eq!(display_order()[a.selected], "Hh");
+        assert_eq!(display_order()[a.selected], Motor::Hh);
         a.handle_key(key(KeyCode::Char('+')));
         a.handle_key(key(KeyCode::Char('+')));
         // Degrees: a fiftieth of 80° is 1.6°; clamped to the limits.

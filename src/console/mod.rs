@@ -18,7 +18,7 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use crossterm::event::{self, Event, KeyEventKind};
+use crossterm::event::{self, Event, KeyEvent, KeyEventKind, KeyModifiers};
 use crossterm::execute;
 use crossterm::terminal::{
     EnterAlternateScreen, LeaveAlternateScreen, disable_raw_mode, enable_raw_mode,
@@ -199,8 +199,10 @@ pub fn run(addr: &str, stop: Arc<AtomicBool>) -> io::Result<()> {
             if event::poll(Duration::from_millis(33))? {
                 match event::read()? {
                     Event::Key(k) if k.kind != KeyEventKind::Release => {
-                        let lines = app.handle_key(k);
-                        send(&writer, &lines);
+                        if let Some(key) = key(k) {
+                            let lines = app.handle_key(key);
+                            send(&writer, &lines);
+                        }
                     }
                     Event::Resize(_, _) => terminal.autoresize()?,
                     _ => {}
@@ -213,4 +215,30 @@ pub fn run(addr: &str, stop: Arc<AtomicBool>) -> io::Result<()> {
     })();
     restore_terminal();
     result
+}
+
+/// The terminal's key as the console's state knows it; None for keys it
+/// has no use for.
+fn key(k: KeyEvent) -> Option<app::Key> {
+    use app::KeyCode as K;
+    use crossterm::event::KeyCode as T;
+    let code = match k.code {
+        T::Char(c) => K::Char(c),
+        T::Up => K::Up,
+        T::Down => K::Down,
+        T::Left => K::Left,
+        T::Right => K::Right,
+        T::Home => K::Home,
+        T::End => K::End,
+        T::Enter => K::Enter,
+        T::Esc => K::Esc,
+        T::Tab => K::Tab,
+        T::Backspace => K::Backspace,
+        T::Delete => K::Delete,
+        _ => return None,
+    };
+    Some(app::Key {
+        code,
+        ctrl: k.modifiers.contains(KeyModifiers::CONTROL),
+    })
 }

@@ -114,7 +114,7 @@ fn motors(f: &mut Frame, app: &App, area: Rect) {
         )));
         for code in codes {
             let now = app.now[i];
-            let info = app.info(code);
+            let info = app.info(*code);
             let (name, cp, dir, min, max) = match info {
                 Some(m) => (m.name.as_str(), m.cp, m.dir, m.min, m.max),
                 None => ("", 0, 0, 0.0, 100.0),
@@ -127,7 +127,8 @@ fn motors(f: &mut Frame, app: &App, area: Rect) {
                 name.to_string()
             };
             let text = format!(
-                " {marker} {code:<4} {name:<NAME$} {cp:>2} {dir:>1}  {} {:>6.1} {:>6.1}  {}",
+                " {marker} {:<4} {name:<NAME$} {cp:>2} {dir:>1}  {} {:>6.1} {:>6.1}  {}",
+                code.code(),
                 bar(now.value, min, max),
                 now.value,
                 now.target,

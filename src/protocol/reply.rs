@@ -26,8 +26,10 @@ pub struct MotorNow {
     pub value: f64,
 }
 
-/// What speech is doing, in `? state`.
+/// What speech is doing, in `? state`. Fields a client does not find
+/// read as their defaults.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
 pub struct SpeechStatus {
     pub queued: usize,
     pub speaking: bool,
@@ -81,20 +83,30 @@ pub struct Percentiles {
     pub samples: u64,
 }
 
-/// `? stats`.
+/// `? stats`. `clients` and `records` tell it from the other replies; the
+/// rest read as their defaults when missing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Stats {
     /// The peers' addresses.
     pub clients: Vec<String>,
+    #[serde(default)]
     pub dropped_replies: u64,
+    #[serde(default)]
     pub errors: u64,
+    #[serde(default)]
     pub frame: u64,
+    #[serde(default)]
     pub jitter_ms: Percentiles,
+    #[serde(default)]
     pub late: u64,
+    #[serde(default)]
     pub latency_ms: Percentiles,
+    #[serde(default)]
     pub loop_ms: f64,
     pub records: u64,
+    #[serde(default)]
     pub render_ms: Percentiles,
+    #[serde(default)]
     pub uptime_s: f64,
 }
 
