@@ -282,6 +282,20 @@ impl Motor {
         }
     }
 
+    /// Like [`Motor::from_code`], with the error every reader of motor
+    /// codes reports.
+    pub fn parse(code: &str) -> Result<Motor, UnknownMotor> {
+        Motor::from_code(code).ok_or_else(|| UnknownMotor(code.to_string()))
+    }
+
+    /// The exact code only, as face files must write it.
+    pub fn parse_exact(code: &str) -> Result<Motor, UnknownMotor> {
+        Motor::ALL
+            .into_iter()
+            .find(|m| m.code() == code)
+            .ok_or_else(|| UnknownMotor(code.to_string()))
+    }
+
     /// Accepts the exact code; also any capitalisation (`bll`, `BLL`), since
     /// the paper itself writes `BlL`.
     pub fn from_code(code: &str) -> Option<Motor> {
@@ -429,6 +443,11 @@ impl fmt::Display for Feature {
     }
 }
 
+/// A motor code that names no motor; says which codes there are.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown motor {0:?}; the motors are {list}", list = Motor::ALL.map(Motor::code).join(", "))]
+pub struct UnknownMotor(pub String);
+
 /// A motor serializes as its code (`"Brl"`), as the protocol writes it.
 impl serde::Serialize for Motor {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
@@ -439,8 +458,7 @@ impl serde::Serialize for Motor {
 impl<'de> serde::Deserialize<'de> for Motor {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Motor, D::Error> {
         let code = <std::borrow::Cow<'de, str>>::deserialize(d)?;
-        Motor::from_code(&code)
-            .ok_or_else(|| serde::de::Error::custom(format!("unknown motor {code:?}")))
+        Motor::parse(&code).map_err(serde::de::Error::custom)
     }
 }
 

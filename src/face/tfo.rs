@@ -594,17 +594,12 @@ impl Check {
         let mut motors = [None; Motor::COUNT];
         for (key, value) in raw.get_ref() {
             // Exact codes only in files, so a file reads the same everywhere.
-            let Some(m) = Motor::ALL.into_iter().find(|m| m.code() == key.get_ref()) else {
-                let known: Vec<&str> = Motor::ALL.iter().map(|m| m.code()).collect();
-                self.problem(
-                    span(key),
-                    format!(
-                        "unknown motor {:?}; the motors are {}",
-                        key.get_ref(),
-                        known.join(", ")
-                    ),
-                );
-                continue;
+            let m = match Motor::parse_exact(key.get_ref()) {
+                Ok(m) => m,
+                Err(e) => {
+                    self.problem(span(key), e.to_string());
+                    continue;
+                }
             };
             let v = value.get_ref();
             let min = self.number(&v.min, &format!("{m} min"));
@@ -786,28 +781,16 @@ impl Check {
 
     fn point_polygon(&mut self, p: &RawPointPolygon, i: usize) -> Option<PointPolygon> {
         let what = described(&format!("point-attached polygon {}", i + 1), &p.name);
-        let motor = Motor::ALL
-            .into_iter()
-            .find(|m| m.code() == p.motor.get_ref());
+        let motor = Motor::parse_exact(p.motor.get_ref());
         match motor {
-            None => {
-                let known: Vec<&str> = Motor::ALL.iter().map(|m| m.code()).collect();
-                self.problem(
-                    span(&p.motor),
-                    format!(
-                        "{what}: unknown motor {:?}; the motors are {}",
-                        p.motor.get_ref(),
-                        known.join(", ")
-                    ),
-                );
-            }
-            Some(m @ (Motor::Hh | Motor::Hv)) => {
+            Err(ref e) => self.problem(span(&p.motor), format!("{what}: {e}")),
+            Ok(m @ (Motor::Hh | Motor::Hv)) => {
                 self.problem(
                     span(&p.motor),
                     format!("{what}: {m} turns the whole head, so nothing can be attached to it"),
                 );
             }
-            Some(_) => {}
+            Ok(_) => {}
         }
         let min = self.vertices(&p.min, &format!("the min state of {what}"));
         let max = self.vertices(&p.max, &format!("the max state of {what}"));
@@ -825,7 +808,7 @@ impl Check {
         Some(PointPolygon {
             name: p.name.clone(),
             color: self.color(&p.color),
-            motor: motor?,
+            motor: motor.ok()?,
             min,
             max,
         })

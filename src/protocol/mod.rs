@@ -304,17 +304,7 @@ fn parse_motor(body: &[char], col0: usize) -> Result<Record, RecordError> {
         .next()
         .is_some_and(|c| c.is_ascii_alphabetic());
     let (motor, rest) = if by_code {
-        let motor = Motor::from_code(&first.1).ok_or_else(|| {
-            let known: Vec<&str> = Motor::ALL.iter().map(|m| m.code()).collect();
-            err(
-                first.0,
-                format!(
-                    "unknown motor {:?}; the motors are {}",
-                    first.1,
-                    known.join(" ")
-                ),
-            )
-        })?;
+        let motor = Motor::parse(&first.1).map_err(|e| err(first.0, e.to_string()))?;
         (motor, &w[1..])
     } else {
         let Some(dir) = w.get(1) else {

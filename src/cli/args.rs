@@ -1,0 +1,220 @@
+//! Argument groups shared by several commands, and their value parsers.
+
+use std::path::PathBuf;
+
+use anyhow::{Result, bail};
+use clap::Args;
+
+use crate::face::{Color, Face, Motor, MotorState, tfo};
+use crate::geometry::View;
+use crate::render::{Antialias, GpuChoice, RenderOptions, Validation};
+use crate::window::WindowOptions;
+
+/// Loads a face file, or the embedded default face for `None`/`default`.
+pub fn load_face(name: Option<&str>) -> Result<Face> {
+    match name {
+        None | Some("default") => Ok(Face::default_face()),
+        Some(path) => Ok(tfo::load(&PathBuf::from(path))?),
+    }
+}
+
+/// Fails when the validation layer reported anything: with
+/// `TOONFACE_VALIDATION` set, a clean run is part of the contract.
+pub fn check_validation(messages: &[String]) -> Result<()> {
+    if messages.is_empty() {
+        return Ok(());
+    }
+    bail!(
+        "the Vulkan validation layer reported {} message(s):\n{}",
+        messages.len(),
+        messages.join("\n")
+    )
+}
+
+/// A face file argument.
+#[derive(Debug, Args)]
+pub struct FaceArg {
+    /// A face file; the embedded default face when left out.
+    #[arg(value_name = "FACE")]
+    pub face: Option<String>,
+}
+
+impl FaceArg {
+    pub fn load(&self) -> Result<Face> {
+        load_face(self.face.as_deref())
+    }
+}
+
+/// Arguments shared by everything that poses a face.
+#[derive(Debug, Args)]
+pub struct PoseArgs {
+    /// Set a motor in its own units (percent or degrees), e.g. `Brl=100`
+    /// or `Hh=-30`. Repeatable.
+    #[arg(long = "set", value_name = "CODE=VALUE", value_parser = parse_set)]
+    pub set: Vec<(Motor, f32)>,
+    /// Image size in pixels.
+    #[arg(long, value_name = "WxH", default_value = "1920x1080", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Face size: 1 fits the face's canvas into the image.
+    #[arg(long, value_name = "S", default_value_t = 1.0, value_parser = parse_scale)]
+    pub scale: f32,
+}
+
+impl PoseArgs {
+    pub fn view(&self) -> View {
+        View {
+            width: self.size.0,
+            height: self.size.1,
+            scale: self.scale,
+        }
+    }
+
+    /// The face's rest state with the `--set` values applied, each checked
+    /// against the face's limits.
+    pub fn motors(&self, face: &Face) -> Result<MotorState> {
+        let mut m = face.rest();
+        for (motor, value) in &self.set {
+            let (lo, hi) = face.design().command_range(*motor);
+            if !(lo..=hi).contains(value) {
+                bail!(
+                    "--set {motor}={value}: outside {motor}'s range {lo} to {hi} ({}) in face {:?}",
+                    motor.unit().name(),
+                    face.name()
+                );
+            }
+            m.set(*motor, *value);
+        }
+        Ok(m)
+    }
+}
+
+/// Arguments shared by everything that renders.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Background color, RRGGBB (or #RRGGBB).
+    #[arg(long, value_name = "RRGGBB", default_value = "2d3b4f", value_parser = parse_color)]
+    pub background: Color,
+    /// Edge smoothing: `fringe` (a one-pixel alpha fringe, cheap on CPU
+    /// drivers), `msaa2`/`msaa4`/`msaa8` (multisampling, for real GPUs), or `none`.
+    #[arg(long, value_name = "MODE", default_value = "fringe", value_parser = parse_antialias)]
+    pub antialias: Antialias,
+    /// Render on the first Vulkan device whose name contains NAME (e.g.
+    /// `llvmpipe`); by default a real GPU when there is one.
+    #[arg(long, value_name = "NAME")]
+    pub gpu: Option<String>,
+}
+
+impl RenderArgs {
+    pub fn options(&self) -> RenderOptions {
+        RenderOptions {
+            background: self.background,
+            antialias: self.antialias,
+            gpu: match &self.gpu {
+                Some(name) => GpuChoice::Named(name.clone()),
+                None => GpuChoice::Auto,
+            },
+            validation: Validation::from_env(),
+        }
+    }
+}
+
+/// How a window is shown (`show` and `run`).
+#[derive(Debug, Args)]
+pub struct WindowArgs {
+    /// Borderless fullscreen on the primary monitor, cursor hidden, for
+    /// kiosks; Escape does not quit (Ctrl+Shift+Q or a signal does).
+    #[arg(long)]
+    pub fullscreen: bool,
+    /// `on`: wait for the display (FIFO); `off`: the fastest present mode.
+    #[arg(long, value_name = "on|off", default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
+    pub vsync: bool,
+}
+
+impl WindowArgs {
+    pub fn options(&self, title: &str, size: (u32, u32), frames: Option<u64>) -> WindowOptions {
+        WindowOptions {
+            title: title.to_string(),
+            size,
+            fullscreen: self.fullscreen,
+            vsync: self.vsync,
+            frames,
+        }
+    }
+}
+
+pub fn parse_loop_ms(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number of milliseconds"))?;
+    if !(v.is_finite() && (1.0..=10_000.0).contains(&v)) {
+        return Err(format!("{s:?}: the loop time must be 1 to 10000 ms"));
+    }
+    Ok(v)
+}
+
+fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s.trim().to_ascii_lowercase().as_str() {
+        "on" | "yes" | "true" | "1" => Ok(true),
+        "off" | "no" | "false" | "0" => Ok(false),
+        _ => Err(format!("{s:?}: expected on or off")),
+    }
+}
+
+fn parse_color(s: &str) -> Result<Color, String> {
+    let hex = s.trim().trim_start_matches('#');
+    if hex.len() != 6 {
+        return Err(format!("{s:?}: expected a color as RRGGBB, e.g. 2d3b4f"));
+    }
+    Color::parse(hex).ok_or_else(|| format!("{s:?}: expected a color as RRGGBB, e.g. 2d3b4f"))
+}
+
+fn parse_antialias(s: &str) -> Result<Antialias, String> {
+    match s.trim().to_ascii_lowercase().as_str() {
+        "fringe" => Ok(Antialias::Fringe),
+        "none" | "off" => Ok(Antialias::None),
+        m => match m.strip_prefix("msaa").and_then(|n| n.parse::<u32>().ok()) {
+            Some(n @ (2 | 4 | 8 | 16)) => Ok(Antialias::Msaa(n)),
+            _ => Err(format!(
+                "{s:?}: expected fringe, msaa2, msaa4, msaa8 or none"
+            )),
+        },
+    }
+}
+
+fn parse_set(s: &str) -> Result<(Motor, f32), String> {
+    let (code, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("{s:?}: expected CODE=VALUE, e.g. Brl=100"))?;
+    let motor = Motor::parse(code.trim()).map_err(|e| e.to_string())?;
+    let value: f32 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("{code}={value}: {value:?} is not a number"))?;
+    if !value.is_finite() {
+        return Err(format!("{code}={value}: the value must be finite"));
+    }
+    Ok((motor, value))
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("{s:?}: expected WIDTHxHEIGHT, e.g. 1920x1080");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
+        return Err(format!("{s:?}: width and height must be 1 to 16384 pixels"));
+    }
+    Ok((w, h))
+}
+
+fn parse_scale(s: &str) -> Result<f32, String> {
+    let v: f32 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number"))?;
+    if !(v.is_finite() && v > 0.0 && v <= 100.0) {
+        return Err(format!("{s:?}: the scale must be above 0 and at most 100"));
+    }
+    Ok(v)
+}

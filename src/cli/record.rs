@@ -1,0 +1,48 @@
+//! `toonface record`: a script played on a virtual clock into an APNG.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::Args;
+
+use super::args::{FaceArg, PoseArgs, RenderArgs, parse_loop_ms};
+
+/// Play a script of timed records through the scheduler on a virtual
+/// clock, headless, and write an animated PNG (deterministic).
+#[derive(Debug, Args)]
+pub struct Record {
+    #[command(flatten)]
+    face: FaceArg,
+    /// The script: lines like `at 0.5s # 3 1 100 500` (see the README).
+    #[arg(long, value_name = "FILE")]
+    script: PathBuf,
+    /// The APNG to write.
+    #[arg(long, value_name = "FILE.png")]
+    out: PathBuf,
+    /// Loop time (frame length) in milliseconds.
+    #[arg(long, value_name = "MS", default_value_t = 50.0, value_parser = parse_loop_ms)]
+    loop_ms: f64,
+    #[command(flatten)]
+    pose: PoseArgs,
+    #[command(flatten)]
+    render: RenderArgs,
+}
+
+impl Record {
+    pub fn run(self) -> Result<ExitCode> {
+        let face = self.face.load()?;
+        let name = self.script.display().to_string();
+        let text =
+            std::fs::read_to_string(&self.script).with_context(|| format!("reading {name}"))?;
+        let script = crate::app::record::parse_script(&text, &name)?;
+        let loop_us = (self.loop_ms * 1000.0).round() as u64;
+        let view = self.pose.view();
+        let bytes =
+            crate::app::record::record(&face, &script, loop_us, view, &self.render.options())?;
+        let out = &self.out;
+        std::fs::write(out, bytes).with_context(|| format!("writing {}", out.display()))?;
+        log::info!("wrote {}", out.display());
+        Ok(ExitCode::SUCCESS)
+    }
+}

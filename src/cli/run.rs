@@ -1,0 +1,204 @@
+//! `toonface run`: the Animator.
+
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::{Result, anyhow};
+use clap::Args;
+
+use super::args::{FaceArg, PoseArgs, RenderArgs, WindowArgs, parse_loop_ms};
+use crate::app::run::{Mode, RunOptions};
+use crate::app::serial::SerialConfig;
+use crate::speech::SpeechOptions;
+
+/// The Animator: load a face, take motor and speech commands over TCP in
+/// the paper's protocol, and animate it in a window, fullscreen, or
+/// headless. Stop with SIGINT/SIGTERM (or Ctrl+Shift+Q in the window).
+#[derive(Debug, Args)]
+pub struct Run {
+    #[command(flatten)]
+    face: FaceArg,
+    #[command(flatten)]
+    run: RunArgs,
+    #[command(flatten)]
+    pose: PoseArgs,
+    #[command(flatten)]
+    render: RenderArgs,
+}
+
+/// Arguments of the Animator's main loop.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Loop time in milliseconds (the paper's was 100, 10 frames a second).
+    #[arg(long, value_name = "MS", default_value_t = 1000.0 / 60.0, value_parser = parse_loop_ms)]
+    pub loop_ms: f64,
+    /// TCP port for the protocol (0 picks a free one).
+    #[arg(long, default_value_t = 4050)]
+    pub port: u16,
+    /// Address to listen on; 0.0.0.0 accepts other machines (see the README).
+    #[arg(long, default_value = "127.0.0.1")]
+    pub bind: String,
+    /// Most clients connected at once; the next is told why it is refused.
+    #[arg(long, value_name = "N", default_value_t = 64)]
+    pub max_clients: usize,
+    /// Force a window (the default when a display is present).
+    #[arg(long, conflicts_with_all = ["fullscreen", "headless"])]
+    pub window: bool,
+    /// No window: animate, render offscreen and answer queries.
+    #[arg(long, conflicts_with = "fullscreen")]
+    pub headless: bool,
+    /// With --headless: skip rendering frames.
+    #[arg(long, requires = "headless")]
+    pub no_render: bool,
+    /// Stop after this many loops (for tests and benchmarks).
+    #[arg(long, value_name = "N")]
+    pub loops: Option<u64>,
+    /// Show the terminal console in this terminal, beside the window or
+    /// headless animator (logs go to its log pane). Quitting it stops the
+    /// animator.
+    #[arg(long)]
+    pub console: bool,
+    #[command(flatten)]
+    pub display: WindowArgs,
+    #[command(flatten)]
+    pub speech: SpeechArgs,
+}
+
+/// How `$` records are spoken.
+#[derive(Debug, Args)]
+pub struct SpeechArgs {
+    /// `none` (the mouth still moves), or `dectalk:/dev/ttyUSB0[@BAUD]`
+    /// (9600 baud by default).
+    #[arg(long, value_name = "SPEC", default_value = "none")]
+    pub speech: String,
+    /// DECtalk voice: paul harry frank dennis betty ursula rita wendy kit val.
+    #[arg(long, default_value = "paul")]
+    pub voice: String,
+    /// Speaking rate in words per minute (75 to 650).
+    #[arg(long, value_name = "WPM", default_value_t = 180, value_parser = clap::value_parser!(u32).range(75..=650))]
+    pub rate: u32,
+    /// Serial flow control: xonxoff, rtscts or none.
+    #[arg(long, value_name = "FLOW", default_value = "xonxoff")]
+    pub serial_flow: String,
+    /// Serial data bits, parity and stop bits.
+    #[arg(long, value_name = "FORMAT", default_value = "8N1")]
+    pub serial_format: String,
+    /// Let client text carry DECtalk `[:` in-line commands (off: they are
+    /// neutralised, as are control bytes).
+    #[arg(long)]
+    pub allow_inline_commands: bool,
+}
+
+impl SpeechArgs {
+    /// The speech options and the synthesizer's port.
+    pub fn options(&self) -> Result<(SpeechOptions, Option<SerialConfig>)> {
+        let serial = match self.speech.as_str() {
+            "none" => None,
+            spec => {
+                let path = spec.strip_prefix("dectalk:").ok_or_else(|| {
+                    anyhow!("--speech {spec:?}: expected none or dectalk:/dev/DEVICE[@BAUD]")
+                })?;
+                let mut c =
+                    SerialConfig::parse(path).map_err(|e| anyhow!("--speech {spec:?}: {e}"))?;
+                c.set_flow(&self.serial_flow)
+                    .map_err(|e| anyhow!("--serial-flow {e}"))?;
+                c.set_format(&self.serial_format)
+                    .map_err(|e| anyhow!("--serial-format {e}"))?;
+                Some(c)
+            }
+        };
+        let voice = crate::speech::dectalk::voice_code(&self.voice).ok_or_else(|| {
+            let names: Vec<&str> = crate::speech::dectalk::VOICES.iter().map(|v| v.0).collect();
+            anyhow!(
+                "--voice {:?}: the voices are {}",
+                self.voice,
+                names.join(", ")
+            )
+        })?;
+        let options = SpeechOptions {
+            synthesizer: serial.as_ref().map(|c| format!("dectalk {}", c.path)),
+            voice,
+            rate_wpm: self.rate,
+            allow_inline: self.allow_inline_commands,
+        };
+        Ok((options, serial))
+    }
+}
+
+impl Run {
+    /// Whether the console takes over this terminal (then logs go to its
+    /// pane).
+    pub fn console(&self) -> bool {
+        self.run.console
+    }
+
+    fn options(&self) -> Result<RunOptions> {
+        let run = &self.run;
+        let mode = if run.headless {
+            Mode::Headless
+        } else if run.display.fullscreen {
+            Mode::Fullscreen
+        } else if run.window {
+            Mode::Window
+        } else {
+            Mode::Auto
+        };
+        let face = self.face.load()?;
+        // Checks the --set values against the face's limits.
+        self.pose.motors(&face)?;
+        let (speech, serial) = run.speech.options()?;
+        Ok(RunOptions {
+            loop_us: (run.loop_ms * 1000.0).round() as u64,
+            bind: run.bind.clone(),
+            port: run.port,
+            max_clients: run.max_clients.max(1),
+            mode,
+            view: self.pose.view(),
+            render: self.render.options(),
+            vsync: run.display.vsync,
+            loops: run.loops,
+            headless_render: !run.no_render,
+            initial: self.pose.set.clone(),
+            speech,
+            serial,
+        })
+    }
+
+    pub fn run(self) -> Result<ExitCode> {
+        let face = self.face.load()?;
+        let options = self.options()?;
+        let console_stop = Arc::new(AtomicBool::new(false));
+        let mut console = None;
+        let summary = crate::app::run::run(&face, &options, |addr| {
+            println!("listening on {addr}");
+            use std::io::Write as _;
+            let _ = std::io::stdout().flush();
+            if self.run.console {
+                let stop = console_stop.clone();
+                let target = format!("127.0.0.1:{}", addr.port());
+                console = Some(std::thread::spawn(move || {
+                    let result = crate::console::run(&target, stop);
+                    // The operator quit the console: stop the animator.
+                    let _ = signal_hook::low_level::raise(signal_hook::consts::SIGTERM);
+                    result
+                }));
+            }
+        });
+        // Restore the terminal before anything else is printed.
+        console_stop.store(true, Ordering::Relaxed);
+        if let Some(c) = console {
+            match c.join() {
+                Ok(Err(e)) => log::warn!("console: {e}"),
+                Err(_) => log::warn!("console: it panicked"),
+                Ok(Ok(())) => {}
+            }
+        }
+        let summary = summary?;
+        println!(
+            "stopped after {} frames ({} late)",
+            summary.frames, summary.late
+        );
+        Ok(ExitCode::SUCCESS)
+    }
+}
