@@ -1,0 +1,168 @@
+//! The `.tfo` face file: TOML with a fixed schema, documented in
+//! `faces/README.md`.
+//!
+//! Loading happens in two steps. TOML is parsed into raw structs that keep
+//! the byte span of every value (so syntax, type and unknown-field errors
+//! come from the `toml` crate with a position), then every value is checked
+//! and converted into a [`Design`], collecting all the problems found, each
+//! with `file:line:col` and words a face designer understands.
+//! Saving writes the same schema back; `parse(save(d))` gives `d` again.
+
+mod check;
+mod raw;
+mod save;
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::{Design, Face};
+use check::Check;
+use raw::RawFile;
+pub use save::save;
+
+/// The format version this build reads and writes.
+pub const FORMAT: i64 = 1;
+
+/// Coordinates beyond this many face units are surely a typo.
+const MAX_COORD: f64 = 1.0e6;
+
+/// Degree motors are limited to this, so the face plane never turns edge-on.
+const MAX_DEGREES: f32 = 80.0;
+
+/// One problem in a face file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Diagnostic {
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column, in characters.
+    pub col: usize,
+    pub message: String,
+}
+
+/// Why a face file could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum TfoError {
+    #[error("{file}: cannot read the face file: {error}")]
+    Io { file: String, error: std::io::Error },
+    #[error("{}", render_diagnostics(file, diagnostics))]
+    Invalid {
+        file: String,
+        diagnostics: Vec<Diagnostic>,
+    },
+}
+
+fn render_diagnostics(file: &str, diagnostics: &[Diagnostic]) -> String {
+    let mut out = String::new();
+    for (i, d) in diagnostics.iter().enumerate() {
+        if i > 0 {
+            out.push('\n');
+        }
+        let _ = write!(out, "{file}:{}:{}: {}", d.line, d.col, d.message);
+    }
+    out
+}
+
+/// Loads and validates a face file.
+pub fn load(path: &Path) -> Result<Face, TfoError> {
+    let file = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|error| TfoError::Io {
+        file: file.clone(),
+        error,
+    })?;
+    match String::from_utf8(bytes) {
+        Ok(text) => parse(&text, &file),
+        Err(e) => {
+            let offset = e.utf8_error().valid_up_to();
+            let text = String::from_utf8_lossy(&e.as_bytes()[..offset]).into_owned();
+            let (line, col) = line_col(&text, offset);
+            Err(TfoError::Invalid {
+                file,
+                diagnostics: vec![Diagnostic {
+                    line,
+                    col,
+                    message: "the file is not UTF-8 text".into(),
+                }],
+            })
+        }
+    }
+}
+
+/// Parses and validates face file text; `file` names it in errors.
+pub fn parse(text: &str, file: &str) -> Result<Face, TfoError> {
+    parse_design(text, file).map(Face::new)
+}
+
+/// Like [`parse`], stopping before the rig is built.
+pub fn parse_design(text: &str, file: &str) -> Result<Design, TfoError> {
+    let invalid = |diagnostics| TfoError::Invalid {
+        file: file.to_string(),
+        diagnostics,
+    };
+    let raw: RawFile = toml::from_str(text).map_err(|e| {
+        let at = e.span().map(|s| s.start).unwrap_or(0);
+        let (line, col) = line_col(text, at);
+        invalid(vec![Diagnostic {
+            line,
+            col,
+            message: friendly_toml_message(e.message()),
+        }])
+    })?;
+    let mut check = Check {
+        problems: Vec::new(),
+    };
+    let design = check.design(&raw);
+    if check.problems.is_empty() {
+        // `design` is only None when a problem was recorded.
+        if let Some(d) = design {
+            return Ok(d);
+        }
+    }
+    check.problems.sort_by_key(|(at, _)| *at);
+    check.problems.dedup();
+    Err(invalid(
+        check
+            .problems
+            .into_iter()
+            .map(|(at, message)| {
+                let (line, col) = line_col(text, at);
+                Diagnostic { line, col, message }
+            })
+            .collect(),
+    ))
+}
+
+/// 1-based line and character column of byte `offset`.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
+    (line, before[line_start..].chars().count() + 1)
+}
+
+/// The toml crate's messages are good; a few serde phrasings are reworded.
+fn friendly_toml_message(m: &str) -> String {
+    let m = m.trim();
+    if let Some(rest) = m.strip_prefix("missing field ") {
+        return format!("missing {rest}: every face file needs it (see faces/README.md)");
+    }
+    m.to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_col_counts_characters() {
+        let t = "ab\ncdé\nf";
+        assert_eq!(line_col(t, 0), (1, 1));
+        assert_eq!(line_col(t, 3), (2, 1));
+        assert_eq!(line_col(t, 8), (3, 1));
+        assert_eq!(line_col(t, 7), (2, 4)); // inside é: snaps back
+        assert_eq!(line_col(t, 999), (3, 2));
+    }
+}

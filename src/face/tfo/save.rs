@@ -1,0 +1,200 @@
+//! Saving: the design as `.tfo` text, in the schema [`super::parse`] reads.
+
+use std::fmt::Write as _;
+
+use glam::Vec2;
+
+use super::FORMAT;
+use crate::face::{Color, ControlPoint, Design, Follow, Motor, PupilShape, Unit};
+
+/// The design as `.tfo` text.
+pub fn save(d: &Design) -> String {
+    let mut out = String::new();
+    let o = &mut out;
+    let _ = writeln!(
+        o,
+        "# ToonFace Object (.tfo), format {FORMAT}; see faces/README.md."
+    );
+    let _ = writeln!(o, "format = {FORMAT}");
+    let _ = writeln!(o, "name = {}", quote(&d.name));
+    let _ = writeln!(o, "canvas = {}", xy(d.canvas));
+    let _ = writeln!(o, "camera = {}", num(d.camera));
+
+    let _ = writeln!(
+        o,
+        "\n# Rest positions, face units: origin at the canvas centre, x right, y up."
+    );
+    let _ = writeln!(o, "[points]");
+    for p in ControlPoint::ALL {
+        let _ = writeln!(o, "{} = {}", p.code(), xy(d.point(p)));
+    }
+
+    let _ = writeln!(
+        o,
+        "\n# Percent motors: min and max are positions on the motor's axis."
+    );
+    let _ = writeln!(
+        o,
+        "# Degree motors (pupils, head): min, max and rest in degrees."
+    );
+    let _ = writeln!(o, "[motors]");
+    for m in Motor::ALL {
+        let l = d.limits(m);
+        match m.unit() {
+            Unit::Percent => {
+                let _ = writeln!(
+                    o,
+                    "{} = {{ min = {}, max = {} }}",
+                    m.code(),
+                    num(l.min),
+                    num(l.max)
+                );
+            }
+            Unit::Degrees => {
+                let _ = writeln!(
+                    o,
+                    "{} = {{ min = {}, max = {}, rest = {} }}",
+                    m.code(),
+                    num(l.min),
+                    num(l.max),
+                    num(l.rest)
+                );
+            }
+        }
+    }
+
+    let _ = writeln!(o, "\n[face]");
+    polygon_fields(o, &d.face.name, d.face.color);
+    vertices(o, "vertices", &d.face.vertices);
+
+    for h in &d.holes {
+        let _ = writeln!(o, "\n[[hole]]");
+        polygon_fields(o, &h.polygon.name, h.polygon.color);
+        if let Some(f) = h.feature {
+            let _ = writeln!(o, "feature = {}", quote(f.name()));
+        }
+        if h.follow != Follow::Opening {
+            let _ = writeln!(o, "follow = {}", quote(h.follow.name()));
+        }
+        vertices(o, "vertices", &h.polygon.vertices);
+    }
+
+    for (side, p) in ["right", "left"].into_iter().zip(&d.pupils) {
+        let _ = writeln!(o, "\n[pupils.{side}]");
+        polygon_fields(o, &p.name, p.color);
+        let _ = writeln!(o, "eyeball = {}", num(p.eyeball));
+        match &p.shape {
+            PupilShape::Circle { radius } => {
+                let _ = writeln!(o, "radius = {}", num(*radius));
+            }
+            PupilShape::Polygon(vs) => vertices(o, "vertices", vs),
+        }
+    }
+
+    for p in &d.free {
+        let _ = writeln!(o, "\n[[free]]");
+        polygon_fields(o, &p.name, p.color);
+        vertices(o, "vertices", &p.vertices);
+    }
+    for p in &d.point_attached {
+        let _ = writeln!(o, "\n[[point_attached]]");
+        polygon_fields(o, &p.name, p.color);
+        let _ = writeln!(o, "motor = {}", quote(p.motor.code()));
+        vertices(o, "min", &p.min);
+        vertices(o, "max", &p.max);
+    }
+    for p in &d.feature_attached {
+        let _ = writeln!(o, "\n[[feature_attached]]");
+        polygon_fields(o, &p.polygon.name, p.polygon.color);
+        let _ = writeln!(o, "feature = {}", quote(p.feature.name()));
+        if p.follow != Follow::Lines {
+            let _ = writeln!(o, "follow = {}", quote(p.follow.name()));
+        }
+        vertices(o, "vertices", &p.polygon.vertices);
+    }
+    out
+}
+
+fn polygon_fields(o: &mut String, name: &str, color: Color) {
+    if !name.is_empty() {
+        let _ = writeln!(o, "name = {}", quote(name));
+    }
+    let _ = writeln!(o, "color = {}", quote(&color.to_hex()));
+}
+
+fn vertices(o: &mut String, key: &str, vs: &[Vec2]) {
+    let _ = writeln!(o, "{key} = [");
+    for row in vs.chunks(4) {
+        let cells: Vec<String> = row.iter().map(|v| xy(*v)).collect();
+        let _ = writeln!(o, "  {},", cells.join(", "));
+    }
+    let _ = writeln!(o, "]");
+}
+
+/// Rust's shortest round-trip form; integers print without a point, which
+/// TOML reads back as the same number.
+fn num(v: f32) -> String {
+    format!("{v}")
+}
+
+fn xy(v: Vec2) -> String {
+    format!("[{}, {}]", num(v.x), num(v.y))
+}
+
+/// A TOML basic string.
+fn quote(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\t' => out.push_str("\\t"),
+            c if c.is_control() => {
+                let _ = write!(out, "\\u{:04X}", c as u32);
+            }
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quoting_round_trips_through_toml() {
+        for s in [
+            "plain",
+            "with \"quotes\"",
+            "back\\slash",
+            "tab\tnew\nline",
+            "bell\u{7}",
+            "é",
+        ] {
+            let doc = format!("v = {}", quote(s));
+            let t: toml::Table = toml::from_str(&doc).expect("valid toml");
+            assert_eq!(t["v"].as_str(), Some(s));
+        }
+    }
+
+    #[test]
+    fn numbers_round_trip_exactly() {
+        // Shortest f32 text read back through f64 gives the same f32.
+        let mut x: u32 = 0x1234_5678;
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            let v = f32::from_bits(x);
+            if !v.is_finite() {
+                continue;
+            }
+            let back: f64 = num(v).parse().expect("number");
+            assert_eq!((back as f32).to_bits(), v.to_bits(), "{v}");
+        }
+    }
+}
