@@ -44,6 +44,31 @@ pub enum Stencil {
     Ignore,
 }
 
+impl Stencil {
+    /// Every mode, in the drawing order of section 3.2.
+    pub const ALL: [Stencil; 4] = [
+        Stencil::Mark,
+        Stencil::InsideHoles,
+        Stencil::OutsideHoles,
+        Stencil::Ignore,
+    ];
+
+    /// The mode's place in [`Stencil::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The stencil mode that draws a polygon of `kind`.
+    pub fn of(kind: PolygonKind) -> Stencil {
+        match kind {
+            PolygonKind::Hole => Stencil::Mark,
+            PolygonKind::Pupil => Stencil::InsideHoles,
+            PolygonKind::Face => Stencil::OutsideHoles,
+            _ => Stencil::Ignore,
+        }
+    }
+}
+
 /// A run of triangles drawn with one stencil mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Draw {
@@ -114,12 +139,7 @@ impl Mesh {
             .map(|p| p.color);
         for p in &scene.polygons {
             let outline = scene.image(p);
-            let stencil = match p.kind {
-                PolygonKind::Hole => Stencil::Mark,
-                PolygonKind::Pupil => Stencil::InsideHoles,
-                PolygonKind::Face => Stencil::OutsideHoles,
-                _ => Stencil::Ignore,
-            };
+            let stencil = Stencil::of(p.kind);
             let start = self.indices.len();
             self.fill(outline, p.color);
             self.push_draw(stencil, p.color.a < 255, start);

@@ -5,7 +5,7 @@
 //! entry (loader) → instance → debug messenger → surface → device → allocator.
 //! See <https://registry.khronos.org/vulkan/specs/1.3/html/vkspec.html#fundamentals-objectmodel-lifetime>.
 
-use std::ffi::{CStr, CString, c_void};
+use std::ffi::{CStr, c_void};
 use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex};
 
@@ -82,6 +82,54 @@ unsafe extern "system" fn on_message(
     vk::FALSE
 }
 
+type Debug = (ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT);
+type Surface = (ash::khr::surface::Instance, vk::SurfaceKHR);
+
+/// The instance-level objects while [`Gpu::new`] is still building: if a
+/// later step fails, dropping this destroys what exists, in reverse order.
+struct Base {
+    instance: Option<ash::Instance>,
+    debug: Option<Debug>,
+    surface: Option<Surface>,
+}
+
+impl Base {
+    fn instance(&self) -> &ash::Instance {
+        // Set at construction; taken only by `into_parts`, which consumes.
+        self.instance
+            .as_ref()
+            .expect("the instance lives until into_parts")
+    }
+
+    /// Hands the objects over to their owner; nothing is destroyed.
+    fn into_parts(mut self) -> (ash::Instance, Option<Debug>, Option<Surface>) {
+        let instance = self
+            .instance
+            .take()
+            .expect("the instance lives until into_parts");
+        (instance, self.debug.take(), self.surface.take())
+    }
+}
+
+impl Drop for Base {
+    fn drop(&mut self) {
+        // SAFETY: objects created by Gpu::new's steps, none in use (no
+        // device exists yet, or it was destroyed first), destroyed in
+        // reverse creation order.
+        unsafe {
+            if let Some((loader, s)) = self.surface.take() {
+                loader.destroy_surface(s, None);
+            }
+            if let Some((loader, m)) = self.debug.take() {
+                loader.destroy_debug_utils_messenger(m, None);
+            }
+            if let Some(instance) = self.instance.take() {
+                instance.destroy_instance(None);
+            }
+        }
+    }
+}
+
 impl Gpu {
     /// Loads Vulkan and picks a device. With `window`, also creates the
     /// surface and picks a device and queue that can present to it.
@@ -94,193 +142,44 @@ impl Gpu {
         // library loaded for the life of the entry, which Gpu owns.
         let entry =
             unsafe { ash::Entry::load() }.map_err(|e| RenderError::NoVulkan(e.to_string()))?;
-
-        // SAFETY: plain queries on a loaded entry.
-        let layers = unsafe { entry.enumerate_instance_layer_properties() }.unwrap_or_default();
-        let has_layer = layers
-            .iter()
-            .any(|l| l.layer_name_as_c_str().is_ok_and(|n| n == VALIDATION_LAYER));
-        let validate = match validation {
-            Validation::Off => false,
-            Validation::IfAvailable => has_layer,
-            Validation::Required if has_layer => true,
-            Validation::Required => return Err(RenderError::NoValidationLayer),
+        let validate = use_validation(&entry, validation)?;
+        let mut base = Base {
+            instance: Some(create_instance(&entry, validate, window)?),
+            debug: None,
+            surface: None,
         };
-
-        let mut extensions: Vec<*const i8> = Vec::new();
-        if let Some(w) = window {
-            let required = ash_window::enumerate_required_extensions(w.display)
-                .map_err(vk_err("listing the surface extensions"))?;
-            extensions.extend_from_slice(required);
-        }
-        if validate {
-            extensions.push(ash::ext::debug_utils::NAME.as_ptr());
-        }
-        let layer_names = if validate {
-            vec![VALIDATION_LAYER.as_ptr()]
-        } else {
-            vec![]
-        };
-        let app_name = CString::new("toonface").unwrap_or_default();
-        let app = vk::ApplicationInfo::default()
-            .application_name(&app_name)
-            .application_version(1)
-            .engine_name(&app_name)
-            .api_version(vk::API_VERSION_1_1);
-        let create = vk::InstanceCreateInfo::default()
-            .application_info(&app)
-            .enabled_layer_names(&layer_names)
-            .enabled_extension_names(&extensions);
-        // SAFETY: the create info and everything it points to live until the
-        // call returns.
-        let instance =
-            unsafe { entry.create_instance(&create, None) }.map_err(|result| match result {
-                vk::Result::ERROR_INCOMPATIBLE_DRIVER => {
-                    RenderError::NoDevice("no Vulkan driver is installed".into())
-                }
-                result => RenderError::Vulkan {
-                    what: "creating the Vulkan instance",
-                    result,
-                },
-            })?;
-
         let messages: Box<Messages> = Box::default();
-        let debug = if validate {
-            let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
-            let info = vk::DebugUtilsMessengerCreateInfoEXT::default()
-                .message_severity(
-                    vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
-                        | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
-                )
-                .message_type(
-                    vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
-                        | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
-                        | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
-                )
-                .pfn_user_callback(Some(on_message))
-                .user_data(&*messages as *const Messages as *mut c_void);
-            // SAFETY: the user data is the boxed Messages Gpu keeps until
-            // after the messenger is destroyed.
-            let messenger = unsafe { loader.create_debug_utils_messenger(&info, None) }
-                .map_err(vk_err("creating the validation messenger"))?;
-            Some((loader, messenger))
-        } else {
-            None
-        };
-
-        // From here on, a failure must clean up what exists: build a partial
-        // Gpu-like guard by hand.
-        let cleanup = |surface: Option<(ash::khr::surface::Instance, vk::SurfaceKHR)>| {
-            // SAFETY: destroying objects created above, in reverse order,
-            // none of which is in use.
-            unsafe {
-                if let Some((loader, s)) = surface {
-                    loader.destroy_surface(s, None);
-                }
-                if let Some((loader, m)) = &debug {
-                    loader.destroy_debug_utils_messenger(*m, None);
-                }
-                instance.destroy_instance(None);
-            }
-        };
-
-        let surface = match window {
-            Some(w) => {
-                // SAFETY: the handles come from a live winit window that the
-                // caller keeps alive longer than this Gpu.
-                let s = unsafe {
-                    ash_window::create_surface(&entry, &instance, w.display, w.window, None)
-                };
-                match s {
-                    Ok(s) => Some((ash::khr::surface::Instance::new(&entry, &instance), s)),
-                    Err(result) => {
-                        cleanup(None);
-                        return Err(RenderError::Vulkan {
-                            what: "creating the window surface",
-                            result,
-                        });
-                    }
-                }
-            }
-            None => None,
-        };
-
-        let picked = match pick_device(&instance, gpu, surface.as_ref()) {
-            Ok(p) => p,
-            Err(e) => {
-                cleanup(surface);
-                return Err(e);
-            }
-        };
-        let (physical, queue_family, device_name) = picked;
-
-        let priorities = [1.0f32];
-        let queues = [vk::DeviceQueueCreateInfo::default()
-            .queue_family_index(queue_family)
-            .queue_priorities(&priorities)];
-        let device_extensions = if surface.is_some() {
-            vec![ash::khr::swapchain::NAME.as_ptr()]
-        } else {
-            vec![]
-        };
-        let device_info = vk::DeviceCreateInfo::default()
-            .queue_create_infos(&queues)
-            .enabled_extension_names(&device_extensions);
-        // SAFETY: the physical device came from this instance; the create
-        // info lives until the call returns.
-        let device = match unsafe { instance.create_device(physical, &device_info, None) } {
-            Ok(d) => d,
-            Err(result) => {
-                cleanup(surface);
-                return Err(RenderError::Vulkan {
-                    what: "creating the device",
-                    result,
-                });
-            }
-        };
-        // SAFETY: queue 0 of a family the device was created with.
-        let queue = unsafe { device.get_device_queue(queue_family, 0) };
-
+        if validate {
+            base.debug = Some(create_messenger(&entry, base.instance(), &messages)?);
+        }
+        if let Some(w) = window {
+            base.surface = Some(create_surface(&entry, base.instance(), w)?);
+        }
+        let (physical, queue_family, device_name) =
+            pick_device(base.instance(), gpu, base.surface.as_ref())?;
+        let with_swapchain = base.surface.is_some();
+        let device = create_device(base.instance(), physical, queue_family, with_swapchain)?;
         let allocator = Allocator::new(&AllocatorCreateDesc {
-            instance: instance.clone(),
+            instance: base.instance().clone(),
             device: device.clone(),
             physical_device: physical,
             debug_settings: Default::default(),
             buffer_device_address: false,
             allocation_sizes: Default::default(),
-        });
-        let allocator = match allocator {
-            Ok(a) => a,
-            Err(e) => {
-                // SAFETY: the device is idle and unused.
-                unsafe { device.destroy_device(None) };
-                cleanup(surface);
-                return Err(RenderError::Allocation(e));
-            }
-        };
-
-        let stencil_format = [
-            vk::Format::S8_UINT,
-            vk::Format::D24_UNORM_S8_UINT,
-            vk::Format::D32_SFLOAT_S8_UINT,
-        ]
-        .into_iter()
-        .find(|f| {
-            // SAFETY: a plain query on a valid physical device.
-            let props = unsafe { instance.get_physical_device_format_properties(physical, *f) };
-            props
-                .optimal_tiling_features
-                .contains(vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT)
         })
-        .unwrap_or(vk::Format::D24_UNORM_S8_UINT);
-        // SAFETY: a plain query on a valid physical device.
-        let limits = unsafe { instance.get_physical_device_properties(physical) }.limits;
-        let max_samples =
-            limits.framebuffer_color_sample_counts & limits.framebuffer_stencil_sample_counts;
-
+        .map_err(|e| {
+            // SAFETY: the device is idle and nothing was created from it.
+            unsafe { device.destroy_device(None) };
+            RenderError::Allocation(e)
+        })?;
+        // SAFETY: queue 0 of a family the device was created with.
+        let queue = unsafe { device.get_device_queue(queue_family, 0) };
+        let stencil_format = stencil_format(base.instance(), physical);
+        let max_samples = max_samples(base.instance(), physical);
         log::info!(
             "rendering on {device_name} (stencil {stencil_format:?}, validation {validate})"
         );
+        let (instance, debug, surface) = base.into_parts();
         Ok(Gpu {
             _entry: entry,
             instance,
@@ -311,14 +210,160 @@ impl Gpu {
     }
 }
 
-/// The device `choice` asks for: a named one, or the best kind available
-/// (discrete, integrated, virtual, then CPU), with a graphics queue that
-/// can present to `surface` when there is one.
-fn pick_device(
+/// Whether to turn the validation layer on, as `validation` asks and the
+/// system allows.
+fn use_validation(entry: &ash::Entry, validation: Validation) -> Result<bool, RenderError> {
+    // SAFETY: a plain query on a loaded entry.
+    let layers = unsafe { entry.enumerate_instance_layer_properties() }.unwrap_or_default();
+    let has_layer = layers
+        .iter()
+        .any(|l| l.layer_name_as_c_str().is_ok_and(|n| n == VALIDATION_LAYER));
+    match validation {
+        Validation::Off => Ok(false),
+        Validation::IfAvailable => Ok(has_layer),
+        Validation::Required if has_layer => Ok(true),
+        Validation::Required => Err(RenderError::NoValidationLayer),
+    }
+}
+
+/// The instance, with the surface extensions a window needs and the
+/// validation layer when asked.
+/// <https://registry.khronos.org/vulkan/specs/1.3/html/vkspec.html#vkCreateInstance>
+fn create_instance(
+    entry: &ash::Entry,
+    validate: bool,
+    window: Option<WindowHandles>,
+) -> Result<ash::Instance, RenderError> {
+    let mut extensions: Vec<*const i8> = Vec::new();
+    if let Some(w) = window {
+        let required = ash_window::enumerate_required_extensions(w.display)
+            .map_err(vk_err("listing the surface extensions"))?;
+        extensions.extend_from_slice(required);
+    }
+    let mut layer_names = vec![];
+    if validate {
+        extensions.push(ash::ext::debug_utils::NAME.as_ptr());
+        layer_names.push(VALIDATION_LAYER.as_ptr());
+    }
+    let app_name = c"toonface";
+    let app = vk::ApplicationInfo::default()
+        .application_name(app_name)
+        .application_version(1)
+        .engine_name(app_name)
+        .api_version(vk::API_VERSION_1_1);
+    let create = vk::InstanceCreateInfo::default()
+        .application_info(&app)
+        .enabled_layer_names(&layer_names)
+        .enabled_extension_names(&extensions);
+    // SAFETY: the create info and everything it points to live until the
+    // call returns.
+    unsafe { entry.create_instance(&create, None) }.map_err(|result| match result {
+        vk::Result::ERROR_INCOMPATIBLE_DRIVER => {
+            RenderError::NoDevice("no Vulkan driver is installed".into())
+        }
+        result => RenderError::Vulkan {
+            what: "creating the Vulkan instance",
+            result,
+        },
+    })
+}
+
+/// The messenger that collects the validation layer's warnings and errors
+/// into `messages`.
+fn create_messenger(
+    entry: &ash::Entry,
     instance: &ash::Instance,
-    choice: &GpuChoice,
+    messages: &Messages,
+) -> Result<Debug, RenderError> {
+    let loader = ash::ext::debug_utils::Instance::new(entry, instance);
+    let info = vk::DebugUtilsMessengerCreateInfoEXT::default()
+        .message_severity(
+            vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+                | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+        )
+        .message_type(
+            vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+                | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+                | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
+        )
+        .pfn_user_callback(Some(on_message))
+        .user_data(messages as *const Messages as *mut c_void);
+    // SAFETY: the user data is the boxed Messages that Gpu keeps until
+    // after the messenger is destroyed.
+    let messenger = unsafe { loader.create_debug_utils_messenger(&info, None) }
+        .map_err(vk_err("creating the validation messenger"))?;
+    Ok((loader, messenger))
+}
+
+fn create_surface(
+    entry: &ash::Entry,
+    instance: &ash::Instance,
+    w: WindowHandles,
+) -> Result<Surface, RenderError> {
+    // SAFETY: the handles come from a live winit window that the caller
+    // keeps alive longer than this Gpu.
+    let s = unsafe { ash_window::create_surface(entry, instance, w.display, w.window, None) }
+        .map_err(vk_err("creating the window surface"))?;
+    Ok((ash::khr::surface::Instance::new(entry, instance), s))
+}
+
+/// The logical device with one queue of `queue_family`, and the swapchain
+/// extension when it presents to a window.
+fn create_device(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+    queue_family: u32,
+    with_swapchain: bool,
+) -> Result<ash::Device, RenderError> {
+    let priorities = [1.0f32];
+    let queues = [vk::DeviceQueueCreateInfo::default()
+        .queue_family_index(queue_family)
+        .queue_priorities(&priorities)];
+    let mut extensions = vec![];
+    if with_swapchain {
+        extensions.push(ash::khr::swapchain::NAME.as_ptr());
+    }
+    let info = vk::DeviceCreateInfo::default()
+        .queue_create_infos(&queues)
+        .enabled_extension_names(&extensions);
+    // SAFETY: the physical device came from this instance; the create info
+    // lives until the call returns.
+    unsafe { instance.create_device(physical, &info, None) }.map_err(vk_err("creating the device"))
+}
+
+/// The first stencil format the device can render to.
+fn stencil_format(instance: &ash::Instance, physical: vk::PhysicalDevice) -> vk::Format {
+    [
+        vk::Format::S8_UINT,
+        vk::Format::D24_UNORM_S8_UINT,
+        vk::Format::D32_SFLOAT_S8_UINT,
+    ]
+    .into_iter()
+    .find(|f| {
+        // SAFETY: a plain query on a valid physical device.
+        let props = unsafe { instance.get_physical_device_format_properties(physical, *f) };
+        props
+            .optimal_tiling_features
+            .contains(vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT)
+    })
+    .unwrap_or(vk::Format::D24_UNORM_S8_UINT)
+}
+
+/// The sample counts both colour and stencil attachments support.
+fn max_samples(instance: &ash::Instance, physical: vk::PhysicalDevice) -> vk::SampleCountFlags {
+    // SAFETY: a plain query on a valid physical device.
+    let limits = unsafe { instance.get_physical_device_properties(physical) }.limits;
+    limits.framebuffer_color_sample_counts & limits.framebuffer_stencil_sample_counts
+}
+
+/// Every device, as (rank: lower is better, device, a queue family that
+/// can draw (and present to `surface`), name).
+type Candidate = (i32, vk::PhysicalDevice, Option<usize>, String);
+
+fn candidates(
+    instance: &ash::Instance,
     surface: Option<&(ash::khr::surface::Instance, vk::SurfaceKHR)>,
-) -> Result<(vk::PhysicalDevice, u32, String), RenderError> {
+) -> Result<Vec<Candidate>, RenderError> {
     // SAFETY: enumerating devices of a valid instance.
     let devices =
         unsafe { instance.enumerate_physical_devices() }.map_err(vk_err("listing devices"))?;
@@ -357,13 +402,25 @@ fn pick_device(
         };
         candidates.push((rank, physical, family, name));
     }
+    Ok(candidates)
+}
+
+/// The device `choice` asks for: a named one, or the best kind available
+/// (discrete, integrated, virtual, then CPU), with a graphics queue that
+/// can present to `surface` when there is one.
+fn pick_device(
+    instance: &ash::Instance,
+    choice: &GpuChoice,
+    surface: Option<&(ash::khr::surface::Instance, vk::SurfaceKHR)>,
+) -> Result<(vk::PhysicalDevice, u32, String), RenderError> {
+    let candidates = candidates(instance, surface)?;
     let names: Vec<String> = candidates.iter().map(|c| c.3.clone()).collect();
     if candidates.is_empty() {
         return Err(RenderError::NoDevice(
             "the Vulkan loader found no device".into(),
         ));
     }
-    let usable = |c: &&(i32, vk::PhysicalDevice, Option<usize>, String)| c.2.is_some();
+    let usable = |c: &&Candidate| c.2.is_some();
     let chosen = match choice {
         GpuChoice::Auto => candidates.iter().filter(usable).min_by_key(|c| c.0),
         GpuChoice::Named(want) => {

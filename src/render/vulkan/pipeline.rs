@@ -53,10 +53,211 @@ impl Push {
 pub struct Pipelines {
     pub render_pass: vk::RenderPass,
     pub layout: vk::PipelineLayout,
-    /// Indexed by [`mode_index`]`(stencil) * 2 + blend as usize`.
+    /// Indexed by `stencil.index() * 2 + blend as usize`.
     pipelines: [vk::Pipeline; 8],
     pub samples: vk::SampleCountFlags,
     pub color_format: vk::Format,
+}
+
+/// One vertex buffer of [`Vertex`]: position (2 × f32), then RGBA8.
+const VERTEX_BINDINGS: [vk::VertexInputBindingDescription; 1] =
+    [vk::VertexInputBindingDescription {
+        binding: 0,
+        stride: std::mem::size_of::<Vertex>() as u32,
+        input_rate: vk::VertexInputRate::VERTEX,
+    }];
+
+const VERTEX_ATTRIBUTES: [vk::VertexInputAttributeDescription; 2] = [
+    vk::VertexInputAttributeDescription {
+        location: 0,
+        binding: 0,
+        format: vk::Format::R32G32_SFLOAT,
+        offset: 0,
+    },
+    vk::VertexInputAttributeDescription {
+        location: 1,
+        binding: 0,
+        format: vk::Format::R8G8B8A8_UNORM,
+        offset: 8,
+    },
+];
+
+/// Straight alpha "over": the frame stays opaque over an opaque clear.
+const BLEND_OVER: vk::PipelineColorBlendAttachmentState = vk::PipelineColorBlendAttachmentState {
+    blend_enable: vk::TRUE,
+    src_color_blend_factor: vk::BlendFactor::SRC_ALPHA,
+    dst_color_blend_factor: vk::BlendFactor::ONE_MINUS_SRC_ALPHA,
+    color_blend_op: vk::BlendOp::ADD,
+    src_alpha_blend_factor: vk::BlendFactor::ONE,
+    dst_alpha_blend_factor: vk::BlendFactor::ONE_MINUS_SRC_ALPHA,
+    alpha_blend_op: vk::BlendOp::ADD,
+    color_write_mask: vk::ColorComponentFlags::RGBA,
+};
+
+/// Opaque fills never read the framebuffer.
+const OPAQUE: vk::PipelineColorBlendAttachmentState = vk::PipelineColorBlendAttachmentState {
+    blend_enable: vk::FALSE,
+    src_color_blend_factor: vk::BlendFactor::ONE,
+    dst_color_blend_factor: vk::BlendFactor::ZERO,
+    color_blend_op: vk::BlendOp::ADD,
+    src_alpha_blend_factor: vk::BlendFactor::ONE,
+    dst_alpha_blend_factor: vk::BlendFactor::ZERO,
+    alpha_blend_op: vk::BlendOp::ADD,
+    color_write_mask: vk::ColorComponentFlags::RGBA,
+};
+
+/// The stencil test of each mode of section 3.2: holes write 1, pupils draw
+/// where it is 1, the face polygon where it is not, the rest ignore it.
+fn depth_stencil(mode: Stencil) -> vk::PipelineDepthStencilStateCreateInfo<'static> {
+    let (test, compare, pass, write) = match mode {
+        Stencil::Mark => (true, vk::CompareOp::ALWAYS, vk::StencilOp::REPLACE, 1),
+        Stencil::InsideHoles => (true, vk::CompareOp::EQUAL, vk::StencilOp::KEEP, 0),
+        Stencil::OutsideHoles => (true, vk::CompareOp::NOT_EQUAL, vk::StencilOp::KEEP, 0),
+        Stencil::Ignore => (false, vk::CompareOp::ALWAYS, vk::StencilOp::KEEP, 0),
+    };
+    let s = vk::StencilOpState {
+        fail_op: vk::StencilOp::KEEP,
+        pass_op: pass,
+        depth_fail_op: vk::StencilOp::KEEP,
+        compare_op: compare,
+        compare_mask: 1,
+        write_mask: write,
+        reference: 1,
+    };
+    vk::PipelineDepthStencilStateCreateInfo::default()
+        .depth_test_enable(false)
+        .depth_write_enable(false)
+        .stencil_test_enable(test)
+        .front(s)
+        .back(s)
+}
+
+/// The attachments: colour (multisampled when MSAA, then resolved into a
+/// third), and stencil.
+fn attachments(
+    gpu: &Gpu,
+    color_format: vk::Format,
+    final_layout: vk::ImageLayout,
+    samples: vk::SampleCountFlags,
+) -> Vec<vk::AttachmentDescription> {
+    let msaa = samples != vk::SampleCountFlags::TYPE_1;
+    let (color_store, color_final) = if msaa {
+        (
+            vk::AttachmentStoreOp::DONT_CARE,
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        )
+    } else {
+        (vk::AttachmentStoreOp::STORE, final_layout)
+    };
+    let mut attachments = vec![
+        vk::AttachmentDescription::default()
+            .format(color_format)
+            .samples(samples)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(color_store)
+            .initial_layout(vk::ImageLayout::UNDEFINED)
+            .final_layout(color_final),
+        // Both aspects are cleared (cheaper on lavapipe than clearing
+        // stencil alone) and neither is kept.
+        vk::AttachmentDescription::default()
+            .format(gpu.stencil_format)
+            .samples(samples)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .stencil_load_op(vk::AttachmentLoadOp::CLEAR)
+            .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .initial_layout(vk::ImageLayout::UNDEFINED)
+            .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
+    ];
+    if msaa {
+        attachments.push(
+            vk::AttachmentDescription::default()
+                .format(color_format)
+                .samples(vk::SampleCountFlags::TYPE_1)
+                .load_op(vk::AttachmentLoadOp::DONT_CARE)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .initial_layout(vk::ImageLayout::UNDEFINED)
+                .final_layout(final_layout),
+        );
+    }
+    attachments
+}
+
+/// Earlier work (an acquire, a previous frame) before we write; our writes
+/// before a copy, a host read (readback) or presentation.
+fn dependencies() -> [vk::SubpassDependency; 2] {
+    let before = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
+        | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS;
+    [
+        vk::SubpassDependency::default()
+            .src_subpass(vk::SUBPASS_EXTERNAL)
+            .dst_subpass(0)
+            .src_stage_mask(before)
+            .dst_stage_mask(before)
+            .dst_access_mask(
+                vk::AccessFlags::COLOR_ATTACHMENT_WRITE
+                    | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE,
+            ),
+        vk::SubpassDependency::default()
+            .src_subpass(0)
+            .dst_subpass(vk::SUBPASS_EXTERNAL)
+            .src_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
+            .dst_stage_mask(vk::PipelineStageFlags::TRANSFER | vk::PipelineStageFlags::HOST)
+            .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
+            .dst_access_mask(vk::AccessFlags::TRANSFER_READ | vk::AccessFlags::HOST_READ),
+    ]
+}
+
+/// The one-subpass render pass.
+/// <https://registry.khronos.org/vulkan/specs/1.3/html/vkspec.html#vkCreateRenderPass>
+fn create_render_pass(
+    gpu: &Gpu,
+    color_format: vk::Format,
+    final_layout: vk::ImageLayout,
+    samples: vk::SampleCountFlags,
+) -> Result<vk::RenderPass, RenderError> {
+    let attachments = attachments(gpu, color_format, final_layout, samples);
+    let color_ref = [vk::AttachmentReference {
+        attachment: 0,
+        layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+    }];
+    let stencil_ref = vk::AttachmentReference {
+        attachment: 1,
+        layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+    };
+    let resolve_ref = [vk::AttachmentReference {
+        attachment: 2,
+        layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+    }];
+    let mut subpass = vk::SubpassDescription::default()
+        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+        .color_attachments(&color_ref)
+        .depth_stencil_attachment(&stencil_ref);
+    if samples != vk::SampleCountFlags::TYPE_1 {
+        subpass = subpass.resolve_attachments(&resolve_ref);
+    }
+    let subpasses = [subpass];
+    let dependencies = dependencies();
+    let info = vk::RenderPassCreateInfo::default()
+        .attachments(&attachments)
+        .subpasses(&subpasses)
+        .dependencies(&dependencies);
+    // SAFETY: the create info and its arrays live until the call returns.
+    unsafe { gpu.device.create_render_pass(&info, None) }
+        .map_err(vk_err("creating the render pass"))
+}
+
+/// The layout: one 16-byte push constant ([`Push`]) for the vertex stage.
+fn create_layout(gpu: &Gpu) -> Result<vk::PipelineLayout, RenderError> {
+    let ranges = [vk::PushConstantRange {
+        stage_flags: vk::ShaderStageFlags::VERTEX,
+        offset: 0,
+        size: 16,
+    }];
+    let info = vk::PipelineLayoutCreateInfo::default().push_constant_ranges(&ranges);
+    // SAFETY: the create info lives until the call returns.
+    unsafe { gpu.device.create_pipeline_layout(&info, None) }
+        .map_err(vk_err("creating the pipeline layout"))
 }
 
 fn shader(gpu: &Gpu, spv: &[u8]) -> Result<vk::ShaderModule, RenderError> {
@@ -70,16 +271,6 @@ fn shader(gpu: &Gpu, spv: &[u8]) -> Result<vk::ShaderModule, RenderError> {
         .map_err(vk_err("creating a shader module"))
 }
 
-/// The order pipelines are created in: the stencil modes of section 3.2.
-pub fn mode_index(mode: Stencil) -> usize {
-    match mode {
-        Stencil::Mark => 0,
-        Stencil::InsideHoles => 1,
-        Stencil::OutsideHoles => 2,
-        Stencil::Ignore => 3,
-    }
-}
-
 impl Pipelines {
     /// `final_layout` is the color image's layout after the pass:
     /// TRANSFER_SRC_OPTIMAL for reading back, PRESENT_SRC_KHR for a window.
@@ -89,144 +280,51 @@ impl Pipelines {
         final_layout: vk::ImageLayout,
         samples: vk::SampleCountFlags,
     ) -> Result<Pipelines, RenderError> {
-        let msaa = samples != vk::SampleCountFlags::TYPE_1;
-        let mut attachments = vec![
-            // 0: color (multisampled when MSAA, then resolved into 2).
-            vk::AttachmentDescription::default()
-                .format(color_format)
-                .samples(samples)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(if msaa {
-                    vk::AttachmentStoreOp::DONT_CARE
-                } else {
-                    vk::AttachmentStoreOp::STORE
-                })
-                .initial_layout(vk::ImageLayout::UNDEFINED)
-                .final_layout(if msaa {
-                    vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL
-                } else {
-                    final_layout
-                }),
-            // 1: stencil. Both aspects are cleared (cheaper on lavapipe than
-            // clearing stencil alone) and neither is kept.
-            vk::AttachmentDescription::default()
-                .format(gpu.stencil_format)
-                .samples(samples)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::DONT_CARE)
-                .stencil_load_op(vk::AttachmentLoadOp::CLEAR)
-                .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-                .initial_layout(vk::ImageLayout::UNDEFINED)
-                .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
-        ];
-        if msaa {
-            attachments.push(
-                vk::AttachmentDescription::default()
-                    .format(color_format)
-                    .samples(vk::SampleCountFlags::TYPE_1)
-                    .load_op(vk::AttachmentLoadOp::DONT_CARE)
-                    .store_op(vk::AttachmentStoreOp::STORE)
-                    .initial_layout(vk::ImageLayout::UNDEFINED)
-                    .final_layout(final_layout),
-            );
-        }
-        let color_ref = [vk::AttachmentReference {
-            attachment: 0,
-            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-        }];
-        let stencil_ref = vk::AttachmentReference {
-            attachment: 1,
-            layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
-        };
-        let resolve_ref = [vk::AttachmentReference {
-            attachment: 2,
-            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-        }];
-        let mut subpass = vk::SubpassDescription::default()
-            .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
-            .color_attachments(&color_ref)
-            .depth_stencil_attachment(&stencil_ref);
-        if msaa {
-            subpass = subpass.resolve_attachments(&resolve_ref);
-        }
-        let subpasses = [subpass];
-        let dependencies = [
-            // Earlier work (an acquire, a previous frame) before we write.
-            vk::SubpassDependency::default()
-                .src_subpass(vk::SUBPASS_EXTERNAL)
-                .dst_subpass(0)
-                .src_stage_mask(
-                    vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
-                        | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS,
-                )
-                .dst_stage_mask(
-                    vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
-                        | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS,
-                )
-                .dst_access_mask(
-                    vk::AccessFlags::COLOR_ATTACHMENT_WRITE
-                        | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE,
-                ),
-            // Our writes before a copy or a host read (readback) or
-            // presentation.
-            vk::SubpassDependency::default()
-                .src_subpass(0)
-                .dst_subpass(vk::SUBPASS_EXTERNAL)
-                .src_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
-                .dst_stage_mask(vk::PipelineStageFlags::TRANSFER | vk::PipelineStageFlags::HOST)
-                .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
-                .dst_access_mask(vk::AccessFlags::TRANSFER_READ | vk::AccessFlags::HOST_READ),
-        ];
-        let info = vk::RenderPassCreateInfo::default()
-            .attachments(&attachments)
-            .subpasses(&subpasses)
-            .dependencies(&dependencies);
-        // SAFETY: the create info and its arrays live until the call returns.
-        let render_pass = unsafe { gpu.device.create_render_pass(&info, None) }
-            .map_err(vk_err("creating the render pass"))?;
-
-        let ranges = [vk::PushConstantRange {
-            stage_flags: vk::ShaderStageFlags::VERTEX,
-            offset: 0,
-            size: 16,
-        }];
-        let layout_info = vk::PipelineLayoutCreateInfo::default().push_constant_ranges(&ranges);
-        // SAFETY: as above.
-        let layout = match unsafe { gpu.device.create_pipeline_layout(&layout_info, None) } {
-            Ok(l) => l,
-            Err(result) => {
-                // SAFETY: the render pass is unused.
-                unsafe { gpu.device.destroy_render_pass(render_pass, None) };
-                return Err(RenderError::Vulkan {
-                    what: "creating the pipeline layout",
-                    result,
-                });
-            }
-        };
+        let render_pass = create_render_pass(gpu, color_format, final_layout, samples)?;
         let mut p = Pipelines {
             render_pass,
-            layout,
+            layout: vk::PipelineLayout::null(),
             pipelines: [vk::Pipeline::null(); 8],
             samples,
             color_format,
         };
-        if let Err(e) = p.create_pipelines(gpu) {
+        // On failure, destroy what was made (null handles are ignored).
+        let made = create_layout(gpu)
+            .map(|layout| p.layout = layout)
+            .and_then(|()| p.create_pipelines(gpu));
+        if let Err(e) = made {
             p.destroy(gpu);
             return Err(e);
         }
         Ok(p)
     }
 
+    /// One pipeline per stencil mode and blending, in [`Stencil::ALL`]'s
+    /// order, opaque before blending.
     fn create_pipelines(&mut self, gpu: &Gpu) -> Result<(), RenderError> {
         let vert = shader(gpu, VERTEX_SPV)?;
-        let frag = match shader(gpu, FRAGMENT_SPV) {
-            Ok(f) => f,
-            Err(e) => {
-                // SAFETY: unused module.
-                unsafe { gpu.device.destroy_shader_module(vert, None) };
-                return Err(e);
-            }
-        };
+        let frag = shader(gpu, FRAGMENT_SPV).inspect_err(|_| {
+            // SAFETY: an unused module.
+            unsafe { gpu.device.destroy_shader_module(vert, None) };
+        })?;
+        let result = self.create_with(gpu, vert, frag);
+        // SAFETY: pipelines keep no reference to their shader modules.
+        unsafe {
+            gpu.device.destroy_shader_module(vert, None);
+            gpu.device.destroy_shader_module(frag, None);
+        }
+        for (slot, p) in self.pipelines.iter_mut().zip(result?) {
+            *slot = p;
+        }
+        Ok(())
+    }
+
+    fn create_with(
+        &self,
+        gpu: &Gpu,
+        vert: vk::ShaderModule,
+        frag: vk::ShaderModule,
+    ) -> Result<Vec<vk::Pipeline>, RenderError> {
         let entry: &CStr = c"main";
         let stages = [
             vk::PipelineShaderStageCreateInfo::default()
@@ -238,28 +336,9 @@ impl Pipelines {
                 .module(frag)
                 .name(entry),
         ];
-        let bindings = [vk::VertexInputBindingDescription {
-            binding: 0,
-            stride: std::mem::size_of::<Vertex>() as u32,
-            input_rate: vk::VertexInputRate::VERTEX,
-        }];
-        let attributes = [
-            vk::VertexInputAttributeDescription {
-                location: 0,
-                binding: 0,
-                format: vk::Format::R32G32_SFLOAT,
-                offset: 0,
-            },
-            vk::VertexInputAttributeDescription {
-                location: 1,
-                binding: 0,
-                format: vk::Format::R8G8B8A8_UNORM,
-                offset: 8,
-            },
-        ];
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
-            .vertex_binding_descriptions(&bindings)
-            .vertex_attribute_descriptions(&attributes);
+            .vertex_binding_descriptions(&VERTEX_BINDINGS)
+            .vertex_attribute_descriptions(&VERTEX_ATTRIBUTES);
         let assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
             .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
         let viewport = vk::PipelineViewportStateCreateInfo::default()
@@ -272,68 +351,15 @@ impl Pipelines {
             .line_width(1.0);
         let multisample =
             vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(self.samples);
-        // Straight alpha "over": the frame stays opaque over an opaque clear.
-        let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
-            .blend_enable(true)
-            .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
-            .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
-            .color_blend_op(vk::BlendOp::ADD)
-            .src_alpha_blend_factor(vk::BlendFactor::ONE)
-            .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
-            .alpha_blend_op(vk::BlendOp::ADD)
-            .color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let blend_attachments = [BLEND_OVER];
         let blend =
             vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
-        let opaque_attachments = [vk::PipelineColorBlendAttachmentState::default()
-            .blend_enable(false)
-            .color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let opaque_attachments = [OPAQUE];
         let opaque =
             vk::PipelineColorBlendStateCreateInfo::default().attachments(&opaque_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-
-        let stencil =
-            |compare: vk::CompareOp, pass: vk::StencilOp, write: u32| vk::StencilOpState {
-                fail_op: vk::StencilOp::KEEP,
-                pass_op: pass,
-                depth_fail_op: vk::StencilOp::KEEP,
-                compare_op: compare,
-                compare_mask: 1,
-                write_mask: write,
-                reference: 1,
-            };
-        let depth_stencil = |mode: Stencil| {
-            let (test, s) = match mode {
-                Stencil::Mark => (
-                    true,
-                    stencil(vk::CompareOp::ALWAYS, vk::StencilOp::REPLACE, 1),
-                ),
-                Stencil::InsideHoles => {
-                    (true, stencil(vk::CompareOp::EQUAL, vk::StencilOp::KEEP, 0))
-                }
-                Stencil::OutsideHoles => (
-                    true,
-                    stencil(vk::CompareOp::NOT_EQUAL, vk::StencilOp::KEEP, 0),
-                ),
-                Stencil::Ignore => (
-                    false,
-                    stencil(vk::CompareOp::ALWAYS, vk::StencilOp::KEEP, 0),
-                ),
-            };
-            vk::PipelineDepthStencilStateCreateInfo::default()
-                .depth_test_enable(false)
-                .depth_write_enable(false)
-                .stencil_test_enable(test)
-                .front(s)
-                .back(s)
-        };
-        let modes = [
-            Stencil::Mark,
-            Stencil::InsideHoles,
-            Stencil::OutsideHoles,
-            Stencil::Ignore,
-        ];
-        let states: Vec<_> = modes.iter().map(|m| depth_stencil(*m)).collect();
+        let states = Stencil::ALL.map(depth_stencil);
         let infos: Vec<vk::GraphicsPipelineCreateInfo> = states
             .iter()
             .flat_map(|ds| [(ds, &opaque), (ds, &blend)])
@@ -353,38 +379,25 @@ impl Pipelines {
                     .subpass(0)
             })
             .collect();
-        // SAFETY: all state structs live until the call returns; the modules
-        // are destroyed only after pipeline creation.
+        // SAFETY: all state structs live until the call returns.
         let result = unsafe {
             gpu.device
                 .create_graphics_pipelines(vk::PipelineCache::null(), &infos, None)
         };
-        // SAFETY: pipelines keep no reference to their shader modules.
-        unsafe {
-            gpu.device.destroy_shader_module(vert, None);
-            gpu.device.destroy_shader_module(frag, None);
-        }
-        let pipelines = match result {
-            Ok(p) => p,
-            Err((partial, result)) => {
-                for p in partial {
-                    // SAFETY: never used.
-                    unsafe { gpu.device.destroy_pipeline(p, None) };
-                }
-                return Err(RenderError::Vulkan {
-                    what: "creating the pipelines",
-                    result,
-                });
+        result.map_err(|(partial, result)| {
+            for p in partial {
+                // SAFETY: never used.
+                unsafe { gpu.device.destroy_pipeline(p, None) };
             }
-        };
-        for (slot, p) in self.pipelines.iter_mut().zip(pipelines) {
-            *slot = p;
-        }
-        Ok(())
+            RenderError::Vulkan {
+                what: "creating the pipelines",
+                result,
+            }
+        })
     }
 
     pub fn for_mode(&self, mode: Stencil, blend: bool) -> vk::Pipeline {
-        self.pipelines[mode_index(mode) * 2 + blend as usize]
+        self.pipelines[mode.index() * 2 + blend as usize]
     }
 
     /// Destroys in reverse creation order; safe to call on a partial value.
