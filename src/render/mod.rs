@@ -5,6 +5,7 @@
 pub mod vulkan;
 
 use crate::face::Color;
+use crate::mesh::Edges;
 
 pub use vulkan::gpu::WindowHandles;
 pub use vulkan::offscreen::Renderer;
@@ -19,6 +20,16 @@ pub enum Antialias {
     Msaa(u32),
     /// Hard edges.
     None,
+}
+
+impl Antialias {
+    /// The mesh edges this smoothing draws.
+    pub fn edges(self) -> Edges {
+        match self {
+            Antialias::Fringe => Edges::Fringe,
+            Antialias::Msaa(_) | Antialias::None => Edges::Hard,
+        }
+    }
 }
 
 /// Which device to render on.
@@ -71,6 +82,14 @@ impl Default for RenderOptions {
     }
 }
 
+impl RenderOptions {
+    /// The colour a frame is cleared to, as Vulkan takes it.
+    pub fn clear_color(&self) -> [f32; 4] {
+        let bg = self.background;
+        [bg.r, bg.g, bg.b, bg.a].map(|c| c as f32 / 255.0)
+    }
+}
+
 /// Why rendering failed.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
@@ -102,8 +121,12 @@ pub enum RenderError {
     Allocation(#[from] gpu_allocator::AllocationError),
     #[error("{0}")]
     Unsupported(String),
-    #[error("a GPU buffer is not mapped to host memory")]
+    #[error("GPU memory that should be readable by the CPU is not mapped")]
     NotMapped,
+    #[error("no frame has been drawn yet to read")]
+    NothingDrawn,
+    #[error("the frame in GPU memory is smaller than {width}x{height} pixels")]
+    FrameTooSmall { width: u32, height: u32 },
     #[error("the allocator lock was poisoned by an earlier panic")]
     Poisoned,
 }

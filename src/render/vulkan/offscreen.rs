@@ -15,7 +15,7 @@ use super::gpu::Gpu;
 use super::memory::{Attachment, HostBuffer, Placement, stencil_aspects};
 use super::pipeline::Pipelines;
 use crate::geometry::Scene;
-use crate::mesh::{Edges, Mesh};
+use crate::mesh::Mesh;
 use crate::render::{Antialias, Image, RenderError, RenderOptions};
 
 const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
@@ -210,11 +210,7 @@ impl Renderer {
     /// Tessellates `scene` into this renderer's mesh; [`Renderer::draw`]
     /// draws it. Split so benchmarks can time the two halves.
     pub fn tessellate(&mut self, scene: &Scene) {
-        let edges = match self.options.antialias {
-            Antialias::Fringe => Edges::Fringe,
-            Antialias::Msaa(_) | Antialias::None => Edges::Hard,
-        };
-        self.mesh.build(scene, edges);
+        self.mesh.build(scene, self.options.antialias.edges());
     }
 
     /// Draws `scene` and returns the image.
@@ -244,12 +240,11 @@ impl Renderer {
             )?);
         }
         let Some(target) = &self.target else {
-            return Err(RenderError::NotMapped);
+            return Err(RenderError::NothingDrawn);
         };
         self.frame.upload(&self.gpu, &self.mesh)?;
         self.frame.begin(&self.gpu)?;
-        let bg = self.options.background;
-        let clear = [bg.r, bg.g, bg.b, bg.a].map(|c| c as f32 / 255.0);
+        let clear = self.options.clear_color();
         self.frame.record_pass(
             &self.gpu,
             &self.pipelines,
@@ -259,53 +254,7 @@ impl Renderer {
             &self.mesh,
         );
         if readback && target.mode == Readback::Copy {
-            let region = vk::BufferImageCopy {
-                buffer_offset: 0,
-                buffer_row_length: 0,
-                buffer_image_height: 0,
-                image_subresource: vk::ImageSubresourceLayers {
-                    aspect_mask: vk::ImageAspectFlags::COLOR,
-                    mip_level: 0,
-                    base_array_layer: 0,
-                    layer_count: 1,
-                },
-                image_offset: vk::Offset3D::default(),
-                image_extent: vk::Extent3D {
-                    width: extent.width,
-                    height: extent.height,
-                    depth: 1,
-                },
-            };
-            // The copy's writes must be visible to the host after the fence.
-            let to_host = vk::BufferMemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                .dst_access_mask(vk::AccessFlags::HOST_READ)
-                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .buffer(target.readback.buffer)
-                .offset(0)
-                .size(vk::WHOLE_SIZE);
-            // SAFETY: recording into our command buffer; the color image is
-            // in TRANSFER_SRC_OPTIMAL (the render pass's final layout) and the
-            // buffer is large enough for the whole image.
-            unsafe {
-                self.gpu.device.cmd_copy_image_to_buffer(
-                    self.frame.cmd,
-                    target.color.image,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    target.readback.buffer,
-                    &[region],
-                );
-                self.gpu.device.cmd_pipeline_barrier(
-                    self.frame.cmd,
-                    vk::PipelineStageFlags::TRANSFER,
-                    vk::PipelineStageFlags::HOST,
-                    vk::DependencyFlags::empty(),
-                    &[],
-                    &[to_host],
-                    &[],
-                );
-            }
+            record_copy(&self.gpu, self.frame.cmd, target, extent);
         }
         self.frame.submit(&self.gpu, None, None)?;
         self.frame.wait(&self.gpu)
@@ -325,7 +274,7 @@ impl Renderer {
     /// The last frame's pixels where they are, without copying: in place in
     /// the mapped image on CPU drivers, in the readback buffer otherwise.
     pub fn pixels(&self) -> Result<Pixels<'_>, RenderError> {
-        let target = self.target.as_ref().ok_or(RenderError::NotMapped)?;
+        let target = self.target.as_ref().ok_or(RenderError::NothingDrawn)?;
         let (width, height) = (target.extent.width, target.extent.height);
         let (bytes, offset, stride) = match target.mode {
             Readback::Copy => (target.readback.bytes()?, 0, width as usize * 4),
@@ -347,7 +296,7 @@ impl Renderer {
         };
         let needed = offset + stride * (height as usize).saturating_sub(1) + width as usize * 4;
         if bytes.len() < needed {
-            return Err(RenderError::NotMapped);
+            return Err(RenderError::FrameTooSmall { width, height });
         }
         Ok(Pixels {
             width,
@@ -436,6 +385,58 @@ pub(crate) fn sample_count(gpu: &Gpu, n: u32) -> Result<vk::SampleCountFlags, Re
         )));
     }
     Ok(flags)
+}
+
+/// Records the copy of `target`'s colour image into its readback buffer,
+/// made visible to the host once the frame's fence signals.
+fn record_copy(gpu: &Gpu, cmd: vk::CommandBuffer, target: &Target, extent: vk::Extent2D) {
+    let region = vk::BufferImageCopy {
+        buffer_offset: 0,
+        buffer_row_length: 0,
+        buffer_image_height: 0,
+        image_subresource: vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        },
+        image_offset: vk::Offset3D::default(),
+        image_extent: vk::Extent3D {
+            width: extent.width,
+            height: extent.height,
+            depth: 1,
+        },
+    };
+    // The copy's writes must be visible to the host after the fence.
+    let to_host = vk::BufferMemoryBarrier::default()
+        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+        .dst_access_mask(vk::AccessFlags::HOST_READ)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(target.readback.buffer)
+        .offset(0)
+        .size(vk::WHOLE_SIZE);
+    // SAFETY: recording into our command buffer; the color image is
+    // in TRANSFER_SRC_OPTIMAL (the render pass's final layout) and the
+    // buffer is large enough for the whole image.
+    unsafe {
+        gpu.device.cmd_copy_image_to_buffer(
+            cmd,
+            target.color.image,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            target.readback.buffer,
+            &[region],
+        );
+        gpu.device.cmd_pipeline_barrier(
+            cmd,
+            vk::PipelineStageFlags::TRANSFER,
+            vk::PipelineStageFlags::HOST,
+            vk::DependencyFlags::empty(),
+            &[],
+            &[to_host],
+            &[],
+        );
+    }
 }
 
 impl Drop for Renderer {

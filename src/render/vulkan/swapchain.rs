@@ -20,7 +20,7 @@ use super::memory::{Attachment, image_view, stencil_aspects};
 use super::offscreen::sample_count;
 use super::pipeline::Pipelines;
 use crate::geometry::Scene;
-use crate::mesh::{Edges, Mesh};
+use crate::mesh::Mesh;
 use crate::render::{Antialias, RenderError, RenderOptions};
 
 /// What a call to [`WindowRenderer::draw`] did.
@@ -200,32 +200,20 @@ impl WindowRenderer {
         };
         let index = match acquired {
             Ok((index, suboptimal)) => {
-                if suboptimal {
-                    self.stale = true;
-                }
+                self.stale |= suboptimal;
                 index as usize
             }
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => {
                 self.stale = true;
                 return Ok(Presented::Skipped);
             }
-            Err(result) => {
-                return Err(RenderError::Vulkan {
-                    what: "acquiring a swapchain image",
-                    result,
-                });
-            }
+            Err(result) => return Err(vk_err("acquiring a swapchain image")(result)),
         };
         pose(sc.extent.width, sc.extent.height, scene);
-        let edges = match self.options.antialias {
-            Antialias::Fringe => Edges::Fringe,
-            _ => Edges::Hard,
-        };
-        self.mesh.build(scene, edges);
+        self.mesh.build(scene, self.options.antialias.edges());
         slot.frame.upload(&self.gpu, &self.mesh)?;
         slot.frame.begin(&self.gpu)?;
-        let bg = self.options.background;
-        let clear = [bg.r, bg.g, bg.b, 255].map(|c| c as f32 / 255.0);
+        let clear = self.options.clear_color();
         slot.frame.record_pass(
             &self.gpu,
             pipelines,
@@ -243,16 +231,7 @@ impl WindowRenderer {
             )),
             Some(rendered),
         )?;
-        let waits = [rendered];
-        let swapchains = [sc.handle];
-        let indices = [index as u32];
-        let present = vk::PresentInfoKHR::default()
-            .wait_semaphores(&waits)
-            .swapchains(&swapchains)
-            .image_indices(&indices);
-        // SAFETY: the image was acquired and its rendering is submitted to
-        // signal `rendered`, which presentation waits on.
-        let result = unsafe { self.loader.queue_present(self.gpu.queue, &present) };
+        let result = present(&self.loader, self.gpu.queue, sc.handle, index, rendered);
         self.current = (self.current + 1) % self.frames.len();
         match result {
             Ok(false) => Ok(Presented::Frame),
@@ -267,10 +246,9 @@ impl WindowRenderer {
         }
     }
 
-    /// Builds the swapchain for the current window size, replacing any old
-    /// one.
-    fn recreate(&mut self) -> Result<(), RenderError> {
-        self.gpu.wait_idle();
+    /// What the surface offers, chosen for our window: None while the
+    /// window has no area.
+    fn choose(&self) -> Result<Option<Choice>, RenderError> {
         let Some((surface_loader, surface)) = &self.gpu.surface else {
             return Err(RenderError::Unsupported("no window surface".into()));
         };
@@ -292,20 +270,14 @@ impl WindowRenderer {
         let extent = if caps.current_extent.width != u32::MAX {
             caps.current_extent
         } else {
+            let (min, max) = (caps.min_image_extent, caps.max_image_extent);
             vk::Extent2D {
-                width: self
-                    .size
-                    .0
-                    .clamp(caps.min_image_extent.width, caps.max_image_extent.width),
-                height: self
-                    .size
-                    .1
-                    .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
+                width: self.size.0.clamp(min.width, max.width),
+                height: self.size.1.clamp(min.height, max.height),
             }
         };
         if extent.width == 0 || extent.height == 0 {
-            // Minimised: keep the old swapchain (if any) until we have area.
-            return Ok(());
+            return Ok(None);
         }
         // UNORM, so blending happens on the sRGB values as in the headless
         // renderer and the CPU reference.
@@ -341,23 +313,43 @@ impl WindowRenderer {
         .into_iter()
         .find(|a| caps.supported_composite_alpha.contains(*a))
         .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE);
+        Ok(Some(Choice {
+            surface: *surface,
+            extent,
+            format,
+            mode,
+            count,
+            alpha,
+            transform: caps.current_transform,
+        }))
+    }
+
+    /// Builds the swapchain for the current window size, replacing any old
+    /// one.
+    /// <https://registry.khronos.org/vulkan/specs/1.3/html/vkspec.html#vkCreateSwapchainKHR>
+    fn recreate(&mut self) -> Result<(), RenderError> {
+        self.gpu.wait_idle();
+        let Some(c) = self.choose()? else {
+            // Minimised: keep the old swapchain (if any) until we have area.
+            return Ok(());
+        };
         let old = self
             .swapchain
             .as_ref()
             .map(|s| s.handle)
             .unwrap_or_default();
         let info = vk::SwapchainCreateInfoKHR::default()
-            .surface(*surface)
-            .min_image_count(count)
-            .image_format(format.format)
-            .image_color_space(format.color_space)
-            .image_extent(extent)
+            .surface(c.surface)
+            .min_image_count(c.count)
+            .image_format(c.format.format)
+            .image_color_space(c.format.color_space)
+            .image_extent(c.extent)
             .image_array_layers(1)
             .image_usage(vk::ImageUsageFlags::COLOR_ATTACHMENT)
             .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
-            .pre_transform(caps.current_transform)
-            .composite_alpha(alpha)
-            .present_mode(mode)
+            .pre_transform(c.transform)
+            .composite_alpha(c.alpha)
+            .present_mode(c.mode)
             .clipped(true)
             .old_swapchain(old);
         // SAFETY: the surface is live; the old swapchain (if any) is retired
@@ -367,27 +359,10 @@ impl WindowRenderer {
         if let Some(mut old) = self.swapchain.take() {
             old.destroy(&self.gpu, &self.loader);
         }
-        // A new format needs new pipelines (their render pass names it).
-        if self
-            .pipelines
-            .as_ref()
-            .is_some_and(|p| p.color_format != format.format)
-            && let Some(mut p) = self.pipelines.take()
-        {
-            p.destroy(&self.gpu);
-        }
-        if self.pipelines.is_none() {
-            self.pipelines = Some(Pipelines::new(
-                &self.gpu,
-                format.format,
-                vk::ImageLayout::PRESENT_SRC_KHR,
-                self.samples,
-            )?);
-        }
         let mut sc = Swapchain {
             handle,
-            format: format.format,
-            extent,
+            format: c.format.format,
+            extent: c.extent,
             images: Vec::new(),
             views: Vec::new(),
             stencil: Attachment::default(),
@@ -395,21 +370,45 @@ impl WindowRenderer {
             framebuffers: Vec::new(),
             rendered: Vec::new(),
         };
-        let built = self.fill(&mut sc);
+        let built = self
+            .pipelines_for(c.format.format)
+            .and_then(|()| self.fill(&mut sc));
         if let Err(e) = built {
             sc.destroy(&self.gpu, &self.loader);
             return Err(e);
         }
         log::info!(
             "swapchain {}x{} {:?} {:?}, {} images",
-            extent.width,
-            extent.height,
-            format.format,
-            mode,
+            c.extent.width,
+            c.extent.height,
+            c.format.format,
+            c.mode,
             sc.images.len()
         );
         self.swapchain = Some(sc);
         self.stale = false;
+        Ok(())
+    }
+
+    /// Pipelines for `format`: a new format needs new ones (their render
+    /// pass names it).
+    fn pipelines_for(&mut self, format: vk::Format) -> Result<(), RenderError> {
+        if self
+            .pipelines
+            .as_ref()
+            .is_some_and(|p| p.color_format != format)
+            && let Some(mut p) = self.pipelines.take()
+        {
+            p.destroy(&self.gpu);
+        }
+        if self.pipelines.is_none() {
+            self.pipelines = Some(Pipelines::new(
+                &self.gpu,
+                format,
+                vk::ImageLayout::PRESENT_SRC_KHR,
+                self.samples,
+            )?);
+        }
         Ok(())
     }
 
@@ -475,6 +474,38 @@ impl WindowRenderer {
         }
         Ok(())
     }
+}
+
+/// What [`WindowRenderer::recreate`] builds a swapchain with.
+struct Choice {
+    surface: vk::SurfaceKHR,
+    extent: vk::Extent2D,
+    format: vk::SurfaceFormatKHR,
+    mode: vk::PresentModeKHR,
+    count: u32,
+    alpha: vk::CompositeAlphaFlagsKHR,
+    transform: vk::SurfaceTransformFlagsKHR,
+}
+
+/// Queues image `index` for presentation once `rendered` is signalled.
+/// <https://registry.khronos.org/vulkan/specs/1.3/html/vkspec.html#vkQueuePresentKHR>
+fn present(
+    loader: &ash::khr::swapchain::Device,
+    queue: vk::Queue,
+    swapchain: vk::SwapchainKHR,
+    index: usize,
+    rendered: vk::Semaphore,
+) -> Result<bool, vk::Result> {
+    let waits = [rendered];
+    let swapchains = [swapchain];
+    let indices = [index as u32];
+    let info = vk::PresentInfoKHR::default()
+        .wait_semaphores(&waits)
+        .swapchains(&swapchains)
+        .image_indices(&indices);
+    // SAFETY: the image was acquired and its rendering is submitted to
+    // signal `rendered`, which presentation waits on.
+    unsafe { loader.queue_present(queue, &info) }
 }
 
 impl Drop for WindowRenderer {
