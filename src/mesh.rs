@@ -21,7 +21,7 @@ use lyon_tessellation::{
 
 use crate::face::Color;
 use crate::face::PolygonKind;
-use crate::geometry::Scene;
+use crate::geometry::{Scene, signed_area};
 
 /// One vertex: a position in image pixels and a straight-alpha color.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -306,15 +306,10 @@ impl Mesh {
 /// Signed area (positive when clockwise on screen, y down) and perimeter.
 fn area_perimeter(outline: &[Vec2]) -> (f32, f32) {
     let n = outline.len();
-    let mut area = 0.0;
-    let mut perimeter = 0.0;
-    for i in 0..n {
-        let a = outline[i];
-        let b = outline[(i + 1) % n];
-        area += a.perp_dot(b);
-        perimeter += a.distance(b);
-    }
-    (area / 2.0, perimeter)
+    let perimeter = (0..n)
+        .map(|i| outline[i].distance(outline[(i + 1) % n]))
+        .sum();
+    (signed_area(outline), perimeter)
 }
 
 /// The unit normal of edge a→b on the outward side; zero for a zero edge.

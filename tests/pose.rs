@@ -34,13 +34,7 @@ fn polygons(scene: &Scene, kind: PolygonKind) -> Vec<Vec<Vec2>> {
         .collect()
 }
 
-fn area(poly: &[Vec2]) -> f32 {
-    let n = poly.len();
-    (0..n)
-        .map(|i| poly[i].perp_dot(poly[(i + 1) % n]))
-        .sum::<f32>()
-        / 2.0
-}
+use toonface::geometry::signed_area as area;
 
 fn assert_close(got: Vec2, want: Vec2) {
     assert!((got - want).length() < 1e-3, "got {got}, want {want}");

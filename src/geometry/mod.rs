@@ -80,6 +80,17 @@ impl Scene {
     }
 }
 
+/// The signed area of a closed outline (the shoelace formula): positive
+/// when it runs clockwise on screen (y down), counter-clockwise in face
+/// units (y up).
+pub fn signed_area(outline: &[Vec2]) -> f32 {
+    let n = outline.len();
+    (0..n)
+        .map(|i| outline[i].perp_dot(outline[(i + 1) % n]))
+        .sum::<f32>()
+        / 2.0
+}
+
 /// Vertices for a circle of `radius_px` pixels: enough that the chord
 /// deviates from the arc by at most a tenth of a pixel.
 pub fn circle_segments(radius_px: f32) -> usize {
@@ -176,6 +187,42 @@ impl Face {
             scene.end();
         }
         // 2. Pupils.
+        self.pupils_into(&points, scene);
+        // 3. The face polygon (the renderer cuts the holes out of it).
+        scene.begin(PolygonKind::Face, 0, d.face.color);
+        scene.face_vertices.extend_from_slice(&d.face.vertices);
+        scene.end();
+        // 4. Free polygons.
+        for (i, p) in d.free.iter().enumerate() {
+            scene.begin(PolygonKind::Free, i, p.color);
+            scene.face_vertices.extend_from_slice(&p.vertices);
+            scene.end();
+        }
+        // 5. Point-attached.
+        self.point_attached_into(motors, scene);
+        // 6. Feature-attached.
+        for (i, (p, binds)) in d
+            .feature_attached
+            .iter()
+            .zip(&rig.feature_attached)
+            .enumerate()
+        {
+            scene.begin(PolygonKind::FeatureAttached, i, p.polygon.color);
+            follow(scene, p.feature, &p.polygon.vertices, binds);
+            scene.end();
+        }
+
+        let projection = scene.projection;
+        let Scene {
+            face_vertices,
+            image_vertices,
+            ..
+        } = scene;
+        image_vertices.extend(face_vertices.iter().map(|v| projection.project(*v)));
+    }
+
+    fn pupils_into(&self, points: &[Vec2; ControlPoint::COUNT], scene: &mut Scene) {
+        let d = self.design();
         for (i, (pupil, cp)) in d
             .pupils
             .iter()
@@ -201,19 +248,12 @@ impl Face {
             }
             scene.end();
         }
-        // 3. The face polygon (the renderer cuts the holes out of it).
-        scene.begin(PolygonKind::Face, 0, d.face.color);
-        scene.face_vertices.extend_from_slice(&d.face.vertices);
-        scene.end();
-        // 4. Free polygons.
-        for (i, p) in d.free.iter().enumerate() {
-            scene.begin(PolygonKind::Free, i, p.color);
-            scene.face_vertices.extend_from_slice(&p.vertices);
-            scene.end();
-        }
-        // 5. Point-attached: v = v_min + P·(v_max − v_min), written as a
-        // two-sided blend so P = 0 and P = 1 give the two states exactly.
-        for (i, p) in d.point_attached.iter().enumerate() {
+    }
+
+    /// v = v_min + P·(v_max − v_min), written as a two-sided blend so P = 0
+    /// and P = 1 give the two states exactly.
+    fn point_attached_into(&self, motors: &MotorState, scene: &mut Scene) {
+        for (i, p) in self.design().point_attached.iter().enumerate() {
             scene.begin(PolygonKind::PointAttached, i, p.color);
             let t = self.p(p.motor, self.value(p.motor, motors));
             for (a, b) in p.min.iter().zip(&p.max) {
@@ -221,25 +261,6 @@ impl Face {
             }
             scene.end();
         }
-        // 6. Feature-attached.
-        for (i, (p, binds)) in d
-            .feature_attached
-            .iter()
-            .zip(&rig.feature_attached)
-            .enumerate()
-        {
-            scene.begin(PolygonKind::FeatureAttached, i, p.polygon.color);
-            follow(scene, p.feature, &p.polygon.vertices, binds);
-            scene.end();
-        }
-
-        let projection = scene.projection;
-        let Scene {
-            face_vertices,
-            image_vertices,
-            ..
-        } = scene;
-        image_vertices.extend(face_vertices.iter().map(|v| projection.project(*v)));
     }
 }
 

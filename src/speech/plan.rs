@@ -8,7 +8,7 @@ use serde::Serialize;
 use super::syllables::{Pause, Token, Vowel, tokens};
 use crate::face::PolygonKind;
 use crate::face::{Face, Feature, Motor};
-use crate::geometry::View;
+use crate::geometry::{View, signed_area};
 
 /// Syllables per second at `wpm` words per minute. Fitted to DECtalk
 /// measurements (4.1 syllables/s on running text at its default 180 wpm,
@@ -47,11 +47,7 @@ impl Mouth {
                 .filter(|p| {
                     p.kind == PolygonKind::Hole && d.holes[p.index].feature == Some(Feature::Mouth)
                 })
-                .map(|p| {
-                    let v = scene.face(p);
-                    let n = v.len();
-                    ((0..n).map(|i| v[i].perp_dot(v[(i + 1) % n])).sum::<f32>() / 2.0).abs()
-                })
+                .map(|p| signed_area(scene.face(p)).abs())
                 .sum::<f32>()
         };
         let (closed, open) = if area(100.0) <= area(0.0) {

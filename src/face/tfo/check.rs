@@ -133,6 +133,51 @@ impl Check {
     }
 
     pub(super) fn design(&mut self, raw: &RawFile) -> Option<Design> {
+        let (name, canvas, camera) = self.header(raw);
+        let points = self.points(&raw.points);
+        let motors = self.motors(&raw.motors, &raw.points, &points);
+        if let Some(motors) = &motors {
+            self.chain_order(&points, motors, &raw.points, &raw.motors);
+        }
+        let face = raw.face.get_ref();
+        let face = self.polygon(&face.name, &face.color, &face.vertices, "the face polygon");
+        let holes = raw.hole.iter().enumerate();
+        let holes = holes.map(|(i, h)| self.hole(h.get_ref(), i)).collect();
+        let pupils = [
+            self.pupil(&raw.pupils.get_ref().right, "the right pupil"),
+            self.pupil(&raw.pupils.get_ref().left, "the left pupil"),
+        ];
+        let free = raw.free.iter().enumerate().map(|(i, p)| {
+            let p = p.get_ref();
+            let what = format!("free polygon {}", i + 1);
+            self.polygon(&p.name, &p.color, &p.vertices, &what)
+        });
+        let free = free.collect();
+        let point_attached = raw.point_attached.iter().enumerate();
+        let point_attached: Vec<_> = point_attached
+            .map(|(i, p)| self.point_polygon(p.get_ref(), i))
+            .collect();
+        let feature_attached = raw.feature_attached.iter().enumerate();
+        let feature_attached: Vec<_> = feature_attached
+            .map(|(i, p)| self.feature_polygon(p.get_ref(), i))
+            .collect();
+        Some(Design {
+            name,
+            canvas,
+            camera,
+            points: points?,
+            motors: motors?,
+            face,
+            holes,
+            pupils,
+            free,
+            point_attached: point_attached.into_iter().collect::<Option<Vec<_>>>()?,
+            feature_attached: feature_attached.into_iter().collect::<Option<Vec<_>>>()?,
+        })
+    }
+
+    /// The format, the name, the canvas and the camera distance.
+    fn header(&mut self, raw: &RawFile) -> (String, Vec2, f32) {
         if *raw.format.get_ref() != FORMAT {
             self.problem(
                 span(&raw.format),
@@ -154,125 +199,54 @@ impl Check {
                 "canvas width and height must both be positive",
             );
         }
-        let camera = match &raw.camera {
-            Some(c) => {
-                let v = self.number(c, "camera");
-                if v <= canvas.length() {
-                    self.problem(
-                        span(c),
-                        format!(
-                            "camera distance {v} must be greater than the canvas diagonal ({}), \
-                             or a turned head would pass the viewer",
-                            canvas.length()
-                        ),
-                    );
-                }
-                v
-            }
-            None => default_camera(canvas),
+        let Some(c) = &raw.camera else {
+            return (name, canvas, default_camera(canvas));
         };
-
-        let points = self.points(&raw.points);
-        let motors = self.motors(&raw.motors, &raw.points, &points);
-        if let Some(motors) = &motors {
-            self.chain_order(&points, motors, &raw.points, &raw.motors);
+        let camera = self.number(c, "camera");
+        if camera <= canvas.length() {
+            self.problem(
+                span(c),
+                format!(
+                    "camera distance {camera} must be greater than the canvas diagonal ({}), \
+                     or a turned head would pass the viewer",
+                    canvas.length()
+                ),
+            );
         }
+        (name, canvas, camera)
+    }
 
-        let face = self.polygon(
-            &raw.face.get_ref().name,
-            &raw.face.get_ref().color,
-            &raw.face.get_ref().vertices,
-            "the face polygon",
-        );
-        let holes = raw
-            .hole
-            .iter()
-            .enumerate()
-            .map(|(i, h)| {
-                let h = h.get_ref();
-                let feature = h.feature.as_ref().and_then(|f| {
-                    let feature = self.feature(f)?;
-                    if !matches!(
-                        feature,
-                        Feature::EyeRight | Feature::EyeLeft | Feature::Mouth
-                    ) {
-                        self.problem(
-                            span(f),
-                            format!("a hole can follow an eye or the mouth, not {feature}"),
-                        );
-                    }
-                    Some(feature)
-                });
-                Hole {
-                    polygon: self.polygon(
-                        &h.name,
-                        &h.color,
-                        &h.vertices,
-                        &format!("hole {}", i + 1),
-                    ),
-                    feature,
-                    follow: self.follow(&h.follow, Follow::Opening),
-                }
-            })
-            .collect();
-        let pupils = [
-            self.pupil(&raw.pupils.get_ref().right, "the right pupil"),
-            self.pupil(&raw.pupils.get_ref().left, "the left pupil"),
-        ];
-        let free = raw
-            .free
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                let p = p.get_ref();
-                self.polygon(
-                    &p.name,
-                    &p.color,
-                    &p.vertices,
-                    &format!("free polygon {}", i + 1),
-                )
-            })
-            .collect();
-        let point_attached = raw
-            .point_attached
-            .iter()
-            .enumerate()
-            .map(|(i, p)| self.point_polygon(p.get_ref(), i))
-            .collect::<Vec<_>>();
-        let feature_attached = raw
-            .feature_attached
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                let p = p.get_ref();
-                let feature = self.feature(&p.feature);
-                let polygon = self.polygon(
-                    &p.name,
-                    &p.color,
-                    &p.vertices,
-                    &format!("feature-attached polygon {}", i + 1),
+    fn hole(&mut self, h: &RawHole, i: usize) -> Hole {
+        let feature = h.feature.as_ref().and_then(|f| {
+            let feature = self.feature(f)?;
+            if !matches!(
+                feature,
+                Feature::EyeRight | Feature::EyeLeft | Feature::Mouth
+            ) {
+                self.problem(
+                    span(f),
+                    format!("a hole can follow an eye or the mouth, not {feature}"),
                 );
-                let follow = self.follow(&p.follow, Follow::Lines);
-                feature.map(|feature| FeaturePolygon {
-                    polygon,
-                    feature,
-                    follow,
-                })
-            })
-            .collect::<Vec<_>>();
+            }
+            Some(feature)
+        });
+        let what = format!("hole {}", i + 1);
+        Hole {
+            polygon: self.polygon(&h.name, &h.color, &h.vertices, &what),
+            feature,
+            follow: self.follow(&h.follow, Follow::Opening),
+        }
+    }
 
-        Some(Design {
-            name,
-            canvas,
-            camera,
-            points: points?,
-            motors: motors?,
-            face,
-            holes,
-            pupils,
-            free,
-            point_attached: point_attached.into_iter().collect::<Option<Vec<_>>>()?,
-            feature_attached: feature_attached.into_iter().collect::<Option<Vec<_>>>()?,
+    fn feature_polygon(&mut self, p: &RawFeaturePolygon, i: usize) -> Option<FeaturePolygon> {
+        let feature = self.feature(&p.feature);
+        let what = format!("feature-attached polygon {}", i + 1);
+        let polygon = self.polygon(&p.name, &p.color, &p.vertices, &what);
+        let follow = self.follow(&p.follow, Follow::Lines);
+        feature.map(|feature| FeaturePolygon {
+            polygon,
+            feature,
+            follow,
         })
     }
 
@@ -342,67 +316,10 @@ impl Check {
                 continue;
             }
             let rest = match m.unit() {
-                Unit::Percent => {
-                    if let Some(r) = &v.rest {
-                        self.problem(
-                            span(r),
-                            format!(
-                                "motor {m} rests where control point {} is drawn; \
-                                 give no rest here, move the point instead",
-                                m.point()
-                            ),
-                        );
-                    }
-                    let Some(points) = points else { continue };
-                    let p = points[m.point().index()];
-                    let (at, axis) = match m.direction() {
-                        Direction::Horizontal => (p.x, "x"),
-                        Direction::Vertical => (p.y, "y"),
-                    };
-                    if at < min || at > max {
-                        let point_span = raw_points
-                            .get_ref()
-                            .get(m.point().code())
-                            .map(span)
-                            .unwrap_or_else(|| span(value));
-                        self.problem(
-                            point_span,
-                            format!(
-                                "control point {} rests at {axis} = {at}, outside motor {m}'s range \
-                                 {min} to {max}; move the point or widen the range",
-                                m.point()
-                            ),
-                        );
-                        continue;
-                    }
-                    (at - min) / (max - min) * 100.0
-                }
-                Unit::Degrees => {
-                    if min < -MAX_DEGREES || max > MAX_DEGREES {
-                        self.problem(
-                            span(value),
-                            format!(
-                                "motor {m} may turn at most {MAX_DEGREES} degrees either way, \
-                                 not {min} to {max}"
-                            ),
-                        );
-                        continue;
-                    }
-                    let rest = match &v.rest {
-                        Some(r) => self.number(r, &format!("{m} rest")),
-                        None => 0.0,
-                    };
-                    if rest < min || rest > max {
-                        let at = v.rest.as_ref().map(span).unwrap_or_else(|| span(value));
-                        self.problem(
-                            at,
-                            format!("motor {m}: rest ({rest}) is outside its range {min} to {max}"),
-                        );
-                        continue;
-                    }
-                    rest
-                }
+                Unit::Percent => self.percent_rest(m, v, value, (min, max), raw_points, points),
+                Unit::Degrees => self.degrees_rest(m, v, value, (min, max)),
             };
+            let Some(rest) = rest else { continue };
             motors[m.index()] = Some(MotorLimits { min, max, rest });
         }
         let missing: Vec<&str> = Motor::ALL
@@ -426,6 +343,85 @@ impl Check {
                 rest: 0.0,
             })
         }))
+    }
+
+    /// A percent motor rests where its control point is drawn, which must
+    /// be inside its range; the rest is then in percent.
+    fn percent_rest(
+        &mut self,
+        m: Motor,
+        v: &RawMotor,
+        value: &S<RawMotor>,
+        (min, max): (f32, f32),
+        raw_points: &S<BTreeMap<S<String>, S<RawXy>>>,
+        points: &Option<[Vec2; ControlPoint::COUNT]>,
+    ) -> Option<f32> {
+        if let Some(r) = &v.rest {
+            self.problem(
+                span(r),
+                format!(
+                    "motor {m} rests where control point {} is drawn; \
+                     give no rest here, move the point instead",
+                    m.point()
+                ),
+            );
+        }
+        let p = points.as_ref()?[m.point().index()];
+        let (at, axis) = match m.direction() {
+            Direction::Horizontal => (p.x, "x"),
+            Direction::Vertical => (p.y, "y"),
+        };
+        if at < min || at > max {
+            let point_span = raw_points
+                .get_ref()
+                .get(m.point().code())
+                .map(span)
+                .unwrap_or_else(|| span(value));
+            self.problem(
+                point_span,
+                format!(
+                    "control point {} rests at {axis} = {at}, outside motor {m}'s range \
+                     {min} to {max}; move the point or widen the range",
+                    m.point()
+                ),
+            );
+            return None;
+        }
+        Some((at - min) / (max - min) * 100.0)
+    }
+
+    /// A degree motor turns at most [`MAX_DEGREES`] either way and rests
+    /// where the file says (0 by default).
+    fn degrees_rest(
+        &mut self,
+        m: Motor,
+        v: &RawMotor,
+        value: &S<RawMotor>,
+        (min, max): (f32, f32),
+    ) -> Option<f32> {
+        if min < -MAX_DEGREES || max > MAX_DEGREES {
+            self.problem(
+                span(value),
+                format!(
+                    "motor {m} may turn at most {MAX_DEGREES} degrees either way, \
+                     not {min} to {max}"
+                ),
+            );
+            return None;
+        }
+        let rest = match &v.rest {
+            Some(r) => self.number(r, &format!("{m} rest")),
+            None => 0.0,
+        };
+        if rest < min || rest > max {
+            let at = v.rest.as_ref().map(span).unwrap_or_else(|| span(value));
+            self.problem(
+                at,
+                format!("motor {m}: rest ({rest}) is outside its range {min} to {max}"),
+            );
+            return None;
+        }
+        Some(rest)
     }
 
     /// A feature's lines are drawn between its points left to right; a

@@ -19,7 +19,17 @@ pub fn save(d: &Design) -> String {
     let _ = writeln!(o, "name = {}", quote(&d.name));
     let _ = writeln!(o, "canvas = {}", xy(d.canvas));
     let _ = writeln!(o, "camera = {}", num(d.camera));
+    points(o, d);
+    motors(o, d);
+    let _ = writeln!(o, "\n[face]");
+    polygon_fields(o, &d.face.name, d.face.color);
+    vertices(o, "vertices", &d.face.vertices);
+    holes_and_pupils(o, d);
+    polygons(o, d);
+    out
+}
 
+fn points(o: &mut String, d: &Design) {
     let _ = writeln!(
         o,
         "\n# Rest positions, face units: origin at the canvas centre, x right, y up."
@@ -28,7 +38,9 @@ pub fn save(d: &Design) -> String {
     for p in ControlPoint::ALL {
         let _ = writeln!(o, "{} = {}", p.code(), xy(d.point(p)));
     }
+}
 
+fn motors(o: &mut String, d: &Design) {
     let _ = writeln!(
         o,
         "\n# Percent motors: min and max are positions on the motor's axis."
@@ -40,33 +52,18 @@ pub fn save(d: &Design) -> String {
     let _ = writeln!(o, "[motors]");
     for m in Motor::ALL {
         let l = d.limits(m);
-        match m.unit() {
-            Unit::Percent => {
-                let _ = writeln!(
-                    o,
-                    "{} = {{ min = {}, max = {} }}",
-                    m.code(),
-                    num(l.min),
-                    num(l.max)
-                );
-            }
+        let (code, min, max) = (m.code(), num(l.min), num(l.max));
+        let _ = match m.unit() {
+            Unit::Percent => writeln!(o, "{code} = {{ min = {min}, max = {max} }}"),
             Unit::Degrees => {
-                let _ = writeln!(
-                    o,
-                    "{} = {{ min = {}, max = {}, rest = {} }}",
-                    m.code(),
-                    num(l.min),
-                    num(l.max),
-                    num(l.rest)
-                );
+                let rest = num(l.rest);
+                writeln!(o, "{code} = {{ min = {min}, max = {max}, rest = {rest} }}")
             }
-        }
+        };
     }
+}
 
-    let _ = writeln!(o, "\n[face]");
-    polygon_fields(o, &d.face.name, d.face.color);
-    vertices(o, "vertices", &d.face.vertices);
-
+fn holes_and_pupils(o: &mut String, d: &Design) {
     for h in &d.holes {
         let _ = writeln!(o, "\n[[hole]]");
         polygon_fields(o, &h.polygon.name, h.polygon.color);
@@ -78,7 +75,6 @@ pub fn save(d: &Design) -> String {
         }
         vertices(o, "vertices", &h.polygon.vertices);
     }
-
     for (side, p) in ["right", "left"].into_iter().zip(&d.pupils) {
         let _ = writeln!(o, "\n[pupils.{side}]");
         polygon_fields(o, &p.name, p.color);
@@ -90,7 +86,10 @@ pub fn save(d: &Design) -> String {
             PupilShape::Polygon(vs) => vertices(o, "vertices", vs),
         }
     }
+}
 
+/// Free, point-attached and feature-attached polygons, in that order.
+fn polygons(o: &mut String, d: &Design) {
     for p in &d.free {
         let _ = writeln!(o, "\n[[free]]");
         polygon_fields(o, &p.name, p.color);
@@ -112,7 +111,6 @@ pub fn save(d: &Design) -> String {
         }
         vertices(o, "vertices", &p.polygon.vertices);
     }
-    out
 }
 
 fn polygon_fields(o: &mut String, name: &str, color: Color) {
