@@ -4,7 +4,7 @@
 //! stops speech with Ctrl-C (waiting a bounded time for Ctrl-A), and reports
 //! the unit's replies with the time they arrived.
 
-use std::io::{Read, Write};
+use std::io::Write;
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -156,56 +156,19 @@ fn worker(config: SerialConfig, init: Vec<u8>, rx: Receiver<ToPort>, tx: Sender<
     let mut last_try: Option<Instant> = None;
     let mut last_error = String::new();
     let mut reader = ReplyReader::default();
-    let mut replies = Vec::new();
-    let mut buf = [0u8; 256];
     loop {
         if port.is_none() && last_try.is_none_or(|t| t.elapsed() >= RETRY) {
             last_try = Some(Instant::now());
-            match open(&config).and_then(|mut p| {
-                p.write_all(&init)?;
-                p.flush()?;
-                Ok(p)
-            }) {
-                Ok(p) => {
-                    log::info!("speech: DECtalk on {} at {} baud", config.path, config.baud);
-                    port = Some(p);
-                    last_error.clear();
-                    let _ = tx.send(FromPort::Connected);
-                }
-                Err(e) => {
-                    let msg = e.to_string();
-                    // One clear line per kind of failure, not one per retry.
-                    if msg != last_error {
-                        log::warn!(
-                            "speech: cannot use {}: {msg}; the mouth still moves, retrying every {} s",
-                            config.path,
-                            RETRY.as_secs()
-                        );
-                        last_error = msg.clone();
-                        let _ = tx.send(FromPort::Lost(msg));
-                    }
-                }
-            }
+            port = try_open(&config, &init, &mut last_error, &tx);
         }
         // Replies (the read times out after 20 ms, which paces this loop).
-        let mut lost = None;
-        if let Some(p) = port.as_mut() {
-            match p.read(&mut buf) {
-                Ok(0) => lost = Some("the port closed".to_string()),
-                Ok(n) => {
-                    let at = Instant::now();
-                    reader.feed(&buf[..n], &mut replies);
-                    for r in replies.drain(..) {
-                        let _ = tx.send(FromPort::Reply(r, at));
-                    }
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
-                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-                Err(e) => lost = Some(e.to_string()),
+        let mut lost = match port.as_mut() {
+            Some(p) => read_replies(p.as_mut(), &mut reader, &tx),
+            None => {
+                std::thread::sleep(Duration::from_millis(20));
+                None
             }
-        } else {
-            std::thread::sleep(Duration::from_millis(20));
-        }
+        };
         // Commands.
         loop {
             match rx.try_recv() {
@@ -230,6 +193,67 @@ fn worker(config: SerialConfig, init: Vec<u8>, rx: Receiver<ToPort>, tx: Sender<
             let _ = tx.send(FromPort::Lost(why));
             port = None;
         }
+    }
+}
+
+/// Opens the port and sets the unit up; logs a failure once per kind.
+fn try_open(
+    config: &SerialConfig,
+    init: &[u8],
+    last_error: &mut String,
+    tx: &Sender<FromPort>,
+) -> Option<Box<dyn SerialPort>> {
+    let opened = open(config).and_then(|mut p| {
+        p.write_all(init)?;
+        p.flush()?;
+        Ok(p)
+    });
+    match opened {
+        Ok(p) => {
+            log::info!("speech: DECtalk on {} at {} baud", config.path, config.baud);
+            last_error.clear();
+            let _ = tx.send(FromPort::Connected);
+            Some(p)
+        }
+        Err(e) => {
+            let msg = e.to_string();
+            // One clear line per kind of failure, not one per retry.
+            if msg != *last_error {
+                log::warn!(
+                    "speech: cannot use {}: {msg}; the mouth still moves, retrying every {} s",
+                    config.path,
+                    RETRY.as_secs()
+                );
+                *last_error = msg.clone();
+                let _ = tx.send(FromPort::Lost(msg));
+            }
+            None
+        }
+    }
+}
+
+/// Reads what the unit sent and passes on its replies; returns why the
+/// port is lost, if it is.
+fn read_replies(
+    p: &mut dyn SerialPort,
+    reader: &mut ReplyReader,
+    tx: &Sender<FromPort>,
+) -> Option<String> {
+    let mut buf = [0u8; 256];
+    let mut replies = Vec::new();
+    match p.read(&mut buf) {
+        Ok(0) => Some("the port closed".to_string()),
+        Ok(n) => {
+            let at = Instant::now();
+            reader.feed(&buf[..n], &mut replies);
+            for r in replies.drain(..) {
+                let _ = tx.send(FromPort::Reply(r, at));
+            }
+            None
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::TimedOut => None,
+        Err(e) if e.kind() == std::io::ErrorKind::Interrupted => None,
+        Err(e) => Some(e.to_string()),
     }
 }
 

@@ -288,6 +288,59 @@ fn number(word: &(usize, String), what: &str) -> Result<f64, RecordError> {
     Ok(v)
 }
 
+/// The motor of the paper's `CONTROLPOINT DIRECTION` pair.
+fn point_motor(cp_word: &(usize, String), dir: &(usize, String)) -> Result<Motor, RecordError> {
+    let cp = number(cp_word, "control point")?;
+    if cp.fract() != 0.0 || !(1.0..=17.0).contains(&cp) {
+        return Err(err(
+            cp_word.0,
+            format!(
+                "unknown control point {}; control points are 1 to 17",
+                cp_word.1
+            ),
+        ));
+    }
+    let point = ControlPoint::from_number(cp as u8)
+        .ok_or_else(|| err(cp_word.0, "unknown control point"))?;
+    let direction = match number(dir, "direction")? {
+        0.0 => Direction::Horizontal,
+        1.0 => Direction::Vertical,
+        _ => {
+            return Err(err(
+                dir.0,
+                format!(
+                    "direction must be 0 (horizontal) or 1 (vertical), not {}",
+                    dir.1
+                ),
+            ));
+        }
+    };
+    point.motor(direction).ok_or_else(|| {
+        let has: Vec<String> = [Direction::Horizontal, Direction::Vertical]
+            .into_iter()
+            .filter_map(|d| point.motor(d).map(|m| format!("{} ({m})", d.number())))
+            .collect();
+        if has.is_empty() {
+            return err(
+                cp_word.0,
+                format!("control point {} ({point}) does not move", cp_word.1),
+            );
+        }
+        let named = match direction {
+            Direction::Horizontal => "horizontal",
+            Direction::Vertical => "vertical",
+        };
+        err(
+            dir.0,
+            format!(
+                "control point {} ({point}) has no {named} motor; its direction is {}",
+                cp_word.1,
+                has.join(" or ")
+            ),
+        )
+    })
+}
+
 /// The body of a `#` record (after the `#`), starting at column `col0`.
 fn parse_motor(body: &[char], col0: usize) -> Result<Record, RecordError> {
     let w = words(body, col0);
@@ -313,59 +366,7 @@ fn parse_motor(body: &[char], col0: usize) -> Result<Record, RecordError> {
                 "missing DIRECTION, ABS-POS and EXEC-TIME after the control point",
             ));
         };
-        let cp = number(first, "control point")?;
-        if cp.fract() != 0.0 || !(1.0..=17.0).contains(&cp) {
-            return Err(err(
-                first.0,
-                format!(
-                    "unknown control point {}; control points are 1 to 17",
-                    first.1
-                ),
-            ));
-        }
-        let point = ControlPoint::from_number(cp as u8)
-            .ok_or_else(|| err(first.0, "unknown control point"))?;
-        let d = number(dir, "direction")?;
-        let direction = match d {
-            0.0 => Direction::Horizontal,
-            1.0 => Direction::Vertical,
-            _ => {
-                return Err(err(
-                    dir.0,
-                    format!(
-                        "direction must be 0 (horizontal) or 1 (vertical), not {}",
-                        dir.1
-                    ),
-                ));
-            }
-        };
-        let motor = point.motor(direction).ok_or_else(|| {
-            let has: Vec<String> = [Direction::Horizontal, Direction::Vertical]
-                .into_iter()
-                .filter_map(|d| point.motor(d).map(|m| format!("{} ({m})", d.number())))
-                .collect();
-            if has.is_empty() {
-                err(
-                    first.0,
-                    format!("control point {} ({point}) does not move", first.1),
-                )
-            } else {
-                err(
-                    dir.0,
-                    format!(
-                        "control point {} ({point}) has no {} motor; its direction is {}",
-                        first.1,
-                        if direction == Direction::Horizontal {
-                            "horizontal"
-                        } else {
-                            "vertical"
-                        },
-                        has.join(" or ")
-                    ),
-                )
-            }
-        })?;
-        (motor, &w[2..])
+        (point_motor(first, dir)?, &w[2..])
     };
     match rest {
         [pos, time] => {

@@ -143,12 +143,7 @@ pub fn plan(text: &str, wpm: u32, mouth: &Mouth) -> Plan {
     let mut t = 0.0;
     let mut words = Vec::new();
     let mut moves = Vec::new();
-    let push = |moves: &mut Vec<MouthMove>,
-                at_ms: f64,
-                motor: Motor,
-                target: f32,
-                duration_ms: f64,
-                word: u32| {
+    let push = |moves: &mut Vec<MouthMove>, at_ms, motor, target, duration_ms, word| {
         moves.push(MouthMove {
             at_ms,
             motor,
@@ -173,43 +168,8 @@ pub fn plan(text: &str, wpm: u32, mouth: &Mouth) -> Plan {
                 let start = t;
                 let n = w.vowels.len();
                 for (k, v) in w.vowels.iter().enumerate() {
-                    let (open, round) = shape(*v);
-                    let opening = syllable_ms * 0.45;
-                    push(&mut moves, t, Motor::Mb, mouth.mb(open), opening, index);
-                    if round {
-                        push(&mut moves, t, Motor::Mrh, mouth.right_in, opening, index);
-                        push(&mut moves, t, Motor::Mlh, mouth.left_in, opening, index);
-                    }
-                    // Close between syllables: nearly within a word, fully
-                    // at its end.
                     let last = k + 1 == n;
-                    let closing = mouth.mb(if last { 0.0 } else { 0.15 });
-                    push(
-                        &mut moves,
-                        t + opening,
-                        Motor::Mb,
-                        closing,
-                        syllable_ms - opening,
-                        index,
-                    );
-                    if round {
-                        push(
-                            &mut moves,
-                            t + opening,
-                            Motor::Mrh,
-                            mouth.right_rest,
-                            syllable_ms - opening,
-                            index,
-                        );
-                        push(
-                            &mut moves,
-                            t + opening,
-                            Motor::Mlh,
-                            mouth.left_rest,
-                            syllable_ms - opening,
-                            index,
-                        );
-                    }
+                    syllable(&mut moves, mouth, *v, last, (t, syllable_ms), index);
                     t += syllable_ms;
                 }
                 words.push(PlannedWord {
@@ -237,6 +197,45 @@ pub fn plan(text: &str, wpm: u32, mouth: &Mouth) -> Plan {
         words,
         mouth: moves,
         total_ms: round_ms(t + 150.0),
+    }
+}
+
+/// The moves of one syllable of word `word` over `(start, length)` ms:
+/// the mouth opens by how open the vowel is (rounded vowels draw the
+/// corners in), then closes, nearly within a word and fully at its end.
+fn syllable(
+    moves: &mut Vec<MouthMove>,
+    mouth: &Mouth,
+    v: Vowel,
+    last: bool,
+    (start, length): (f64, f64),
+    word: u32,
+) {
+    let (open, round) = shape(v);
+    let opening = length * 0.45;
+    let closing = mouth.mb(if last { 0.0 } else { 0.15 });
+    let mut targets = vec![(Motor::Mb, mouth.mb(open), closing)];
+    if round {
+        targets.push((Motor::Mrh, mouth.right_in, mouth.right_rest));
+        targets.push((Motor::Mlh, mouth.left_in, mouth.left_rest));
+    }
+    for &(motor, target, _) in &targets {
+        moves.push(MouthMove {
+            at_ms: start,
+            motor,
+            target,
+            duration_ms: opening,
+            word,
+        });
+    }
+    for &(motor, _, back) in &targets {
+        moves.push(MouthMove {
+            at_ms: start + opening,
+            motor,
+            target: back,
+            duration_ms: length - opening,
+            word,
+        });
     }
 }
 
