@@ -9,6 +9,9 @@ use std::time::Instant;
 use crate::face::Motor;
 use crate::protocol::reply::{MotorInfo, Reply, State};
 
+/// How a JSON reply starts (other lines are replies in words, for the log).
+const JSON_OBJECT: char = '{';
+
 /// The motors in the order the console shows them, grouped by feature.
 pub const GROUPS: [(&str, &[Motor]); 6] = {
     use Motor::*;
@@ -254,7 +257,7 @@ impl App {
 
     /// One line from the animator, received at `at`.
     pub fn on_line(&mut self, line: &str, at: Instant) {
-        if !line.starts_with('{') {
+        if !line.starts_with(JSON_OBJECT) {
             self.push_log(line);
             return;
         }

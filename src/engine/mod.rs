@@ -11,6 +11,7 @@
 //! returned from each tick.
 
 pub mod clock;
+mod replies;
 pub mod stats;
 
 use std::collections::HashMap;
@@ -18,7 +19,7 @@ use std::time::{Duration, Instant};
 
 use crate::face::{Face, Motor, MotorState};
 use crate::geometry::{Scene, View};
-use crate::protocol::reply::{self, MotorInfo, MotorNow, Motors, State, Stats, short};
+use crate::protocol::reply;
 use crate::protocol::{Line, Query, Record, Setting, parse_line};
 use crate::scheduler::Scheduler;
 use crate::speech::{FromPort, Move, Speaker, SpeechEvent, SpeechOptions, ToPort};
@@ -348,78 +349,6 @@ impl<'f> Engine<'f> {
             for c in self.clients.values().filter(|c| c.notify) {
                 c.out.send(line.clone());
             }
-        }
-    }
-
-    /// `? state`.
-    pub fn state(&self) -> State {
-        let motors = Motor::ALL
-            .iter()
-            .map(|&m| {
-                let r = self.scheduler.report(m);
-                MotorNow {
-                    code: m,
-                    cp: m.point_number(),
-                    dir: m.direction().number(),
-                    pending: r.pending.into(),
-                    target: short(r.target),
-                    value: short(r.value),
-                }
-            })
-            .collect();
-        State {
-            clients: self.clients.len(),
-            frame: self.frame,
-            late: self.clock.late(),
-            loop_ms: self.loop_ms(),
-            motors,
-            speech: self.speaker.status(),
-        }
-    }
-
-    fn loop_ms(&self) -> f64 {
-        self.scheduler.loop_us() as f64 / 1000.0
-    }
-
-    fn motors_reply(&self) -> Motors {
-        let d = self.face.design();
-        let motors = Motor::ALL
-            .iter()
-            .map(|&m| {
-                let (lo, hi) = d.command_range(m);
-                MotorInfo {
-                    code: m,
-                    cp: m.point_number(),
-                    dir: m.direction().number(),
-                    max: short(hi),
-                    min: short(lo),
-                    name: m.description().to_string(),
-                    rest: short(d.limits(m).rest),
-                    unit: m.unit().name().to_string(),
-                }
-            })
-            .collect();
-        Motors {
-            face: self.face.name().to_string(),
-            motors,
-        }
-    }
-
-    /// `? stats`.
-    pub fn stats(&self) -> Stats {
-        let uptime = self.now.saturating_duration_since(self.started);
-        Stats {
-            clients: self.clients.values().map(|c| c.peer.clone()).collect(),
-            dropped_replies: self.clients.values().map(|c| c.out.dropped()).sum(),
-            errors: self.errors,
-            frame: self.frame,
-            jitter_ms: self.clock.jitter_ms().percentiles(),
-            late: self.clock.late(),
-            latency_ms: self.latency_ms.percentiles(),
-            loop_ms: self.loop_ms(),
-            records: self.records,
-            render_ms: self.render_ms.percentiles(),
-            uptime_s: (uptime.as_secs_f64() * 10.0).round() / 10.0,
         }
     }
 }
