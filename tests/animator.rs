@@ -366,7 +366,7 @@ fn record_writes_the_same_animated_png_every_time() {
     let mut outputs = Vec::new();
     for name in ["a.png", "b.png"] {
         let out = dir.join(name);
-        let o = Command::new(env!("CARGO_BIN_EXE_toonface"))
+        let o = common::bin::toonface()
             .args([
                 "record",
                 "--script",
@@ -378,8 +378,6 @@ fn record_writes_the_same_animated_png_every_time() {
                 "--size",
                 "160x120",
             ])
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .env("TOONFACE_VALIDATION", "auto")
             .output()
             .expect("runs");
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -389,7 +387,7 @@ fn record_writes_the_same_animated_png_every_time() {
     assert_eq!(actl_frames(&outputs[0]), 20, "1 s at 50 ms per frame");
     // A bad script names file:line:col.
     std::fs::write(&script, "at 0s # 3 1 100 200\nat later # 3 1 0 0\n").expect("script");
-    let o = Command::new(env!("CARGO_BIN_EXE_toonface"))
+    let o = common::bin::toonface()
         .args([
             "record",
             "--script",
@@ -433,7 +431,7 @@ fn the_readme_animation_is_what_record_makes() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let reference = root.join("tests/images/demo.png");
     let out = std::env::temp_dir().join(format!("toonface-demo-{}.png", std::process::id()));
-    let o = Command::new(env!("CARGO_BIN_EXE_toonface"))
+    let o = common::bin::toonface()
         .args([
             "record",
             "--script",
@@ -446,7 +444,6 @@ fn the_readme_animation_is_what_record_makes() {
             "200x200",
         ])
         .current_dir(root)
-        .env("TOONFACE_VALIDATION", "auto")
         .output()
         .expect("runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

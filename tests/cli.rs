@@ -1,19 +1,8 @@
 //! The `toonface` binary as a user runs it: exit codes, stdout, stderr.
 
-use std::process::{Command, Output};
+mod common;
 
-fn toonface(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_toonface"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("RUST_LOG", "warn")
-        .output()
-        .expect("the binary runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use common::bin::{run as toonface, text};
 
 #[test]
 fn check_prints_a_summary_line_per_face() {

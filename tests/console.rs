@@ -196,7 +196,7 @@ fn brl_line(screen: &str) -> String {
 #[test]
 fn in_tmux_the_console_moves_a_motor_and_shows_its_queue_draining() {
     let a = Animator::start(&["--no-render", "--loop-ms", "20"]);
-    let cmd = format!("{} console {}", env!("CARGO_BIN_EXE_toonface"), a.addr);
+    let cmd = format!("{} console {}", common::bin::PATH, a.addr);
     let session = Session::start("toonface-console", &[&cmd]);
     wait_screen(&session.0, "the console to connect", |s| {
         s.contains("connected   face \"Default\"")
@@ -263,7 +263,7 @@ fn in_tmux_the_console_moves_a_motor_and_shows_its_queue_draining() {
 fn the_console_shows_a_lost_animator_and_reconnects() {
     let a = Animator::start(&["--no-render", "--loop-ms", "20"]);
     let addr = a.addr.clone();
-    let cmd = format!("{} console {addr}", env!("CARGO_BIN_EXE_toonface"));
+    let cmd = format!("{} console {addr}", common::bin::PATH);
     let session = Session::start("toonface-console-lost", &[&cmd]);
     wait_screen(&session.0, "connected", |s| s.contains("connected   face"));
     let (code, _) = a.terminate();
@@ -291,7 +291,7 @@ fn run_console_in_process_quits_cleanly_with_q_and_on_sigterm() {
         let _ = std::fs::remove_file(&marker);
         let cmd = format!(
             "{} run --headless --no-render --console --port 0 --loop-ms 20 & echo $! > {}; wait $!; echo EXIT=$?; sleep 30",
-            env!("CARGO_BIN_EXE_toonface"),
+            common::bin::PATH,
             marker.display()
         );
         tmux(&[

@@ -1,17 +1,14 @@
 //! The interpolation of section 3.3 and the head projection, on
 //! hand-computed cases and as properties over every sample face.
 
-use std::path::Path;
+mod common;
 
+use common::{face_polygons as polygons, load};
 use glam::Vec2;
 use toonface::face::PolygonKind;
-use toonface::face::{ControlPoint, Design, Feature, FeaturePolygon, Follow, Polygon, tfo};
+use toonface::face::{ControlPoint, Design, Feature, FeaturePolygon, Follow, Polygon};
 use toonface::geometry::Scene;
 use toonface::{Face, Motor, MotorState, View};
-
-fn load(name: &str) -> Face {
-    tfo::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(name)).unwrap_or_else(|e| panic!("{e}"))
-}
 
 fn all_faces() -> Vec<Face> {
     [
@@ -23,15 +20,6 @@ fn all_faces() -> Vec<Face> {
     .into_iter()
     .map(load)
     .collect()
-}
-
-fn polygons(scene: &Scene, kind: PolygonKind) -> Vec<Vec<Vec2>> {
-    scene
-        .polygons
-        .iter()
-        .filter(|p| p.kind == kind)
-        .map(|p| scene.face(p).to_vec())
-        .collect()
 }
 
 use toonface::geometry::signed_area as area;

@@ -5,12 +5,13 @@ mod common;
 #[path = "../tools/cpu_render.rs"]
 mod cpu_render;
 
+use common::image_polygons as polygons;
 use common::*;
 use glam::Vec2;
+use toonface::Motor;
 use toonface::face::PolygonKind;
 use toonface::face::{Color, Face, Feature};
 use toonface::render::Image;
-use toonface::{Motor, Scene};
 
 const W: u32 = 480;
 const H: u32 = 360;
@@ -161,15 +162,6 @@ fn pixels_where(image: &Image, f: impl Fn(u32, u32, [u8; 4]) -> bool) -> Vec<(u3
         }
     }
     out
-}
-
-fn polygons(scene: &Scene, kind: PolygonKind) -> Vec<Vec<Vec2>> {
-    scene
-        .polygons
-        .iter()
-        .filter(|p| p.kind == kind)
-        .map(|p| scene.image(p).to_vec())
-        .collect()
 }
 
 #[test]

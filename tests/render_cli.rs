@@ -1,21 +1,15 @@
 //! `toonface render` as a user runs it.
 
-use std::process::{Command, Output};
+mod common;
+
+use std::process::Output;
+
+use common::bin::text;
 
 fn toonface(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_toonface"));
-    c.args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("RUST_LOG", "warn")
-        .env("TOONFACE_VALIDATION", "auto");
-    for (k, v) in env {
-        c.env(k, v);
-    }
+    let mut c = common::bin::toonface();
+    c.args(args).envs(env.iter().copied());
     c.output().expect("the binary runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 fn tmp(name: &str) -> std::path::PathBuf {

@@ -5,7 +5,6 @@
 
 mod common;
 
-use std::process::Command;
 use std::time::{Duration, Instant};
 
 use common::dectalk::{Emulator, Replies};
@@ -289,7 +288,7 @@ fn a_missing_port_is_one_log_line_and_the_mouth_still_moves() {
 
 #[test]
 fn speech_plan_prints_words_syllables_and_mouth_motion() {
-    let out = Command::new(env!("CARGO_BIN_EXE_toonface"))
+    let out = common::bin::toonface()
         .args([
             "speech-plan",
             "--rate",

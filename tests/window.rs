@@ -162,15 +162,13 @@ impl Show {
             x.display.trim_start_matches(':')
         ));
         let file = std::fs::File::create(&log).expect("log file");
-        let child = Command::new(env!("CARGO_BIN_EXE_toonface"))
+        let child = common::bin::toonface()
             .arg("show")
             .args(args)
             .args(["--background", "00ff00"])
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
             .env("DISPLAY", &x.display)
             .env_remove("WAYLAND_DISPLAY")
             .env("RUST_LOG", "info")
-            .env("TOONFACE_VALIDATION", "auto")
             .stdout(Stdio::piped())
             .stderr(file)
             .spawn()
@@ -321,7 +319,7 @@ fn the_animator_in_a_window_moves_the_face_on_command() {
     use std::io::{BufRead, BufReader, Write};
     let x = Xvfb::start(800, 600);
     let log = std::env::temp_dir().join(format!("toonface-run-window-{}.log", std::process::id()));
-    let mut child = Command::new(env!("CARGO_BIN_EXE_toonface"))
+    let mut child = common::bin::toonface()
         .args([
             "run",
             "--window",
@@ -334,11 +332,9 @@ fn the_animator_in_a_window_moves_the_face_on_command() {
             "--background",
             "00ff00",
         ])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
         .env("DISPLAY", &x.display)
         .env_remove("WAYLAND_DISPLAY")
         .env("RUST_LOG", "info")
-        .env("TOONFACE_VALIDATION", "auto")
         .stdout(Stdio::piped())
         .stderr(std::fs::File::create(&log).expect("log"))
         .spawn()

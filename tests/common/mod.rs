@@ -3,13 +3,14 @@
 //! pixel utilities.
 #![allow(dead_code)]
 
+pub mod bin;
 pub mod dectalk;
 pub mod net;
 
 use std::path::{Path, PathBuf};
 
 use glam::Vec2;
-use toonface::face::{Color, tfo};
+use toonface::face::{Color, PolygonKind, tfo};
 use toonface::render::{Antialias, GpuChoice, Image, RenderOptions, Renderer, Validation};
 use toonface::{Face, Motor, MotorState, Scene, View};
 
@@ -60,6 +61,18 @@ pub fn pose(face: &Face, set: &[(Motor, f32)], width: u32, height: u32) -> Scene
             scale: 1.0,
         },
     )
+}
+
+/// The outlines of every polygon of `kind`, in face units.
+pub fn face_polygons(scene: &Scene, kind: PolygonKind) -> Vec<Vec<Vec2>> {
+    let of_kind = scene.polygons.iter().filter(|p| p.kind == kind);
+    of_kind.map(|p| scene.face(p).to_vec()).collect()
+}
+
+/// The outlines of every polygon of `kind`, in image pixels.
+pub fn image_polygons(scene: &Scene, kind: PolygonKind) -> Vec<Vec<Vec2>> {
+    let of_kind = scene.polygons.iter().filter(|p| p.kind == kind);
+    of_kind.map(|p| scene.image(p).to_vec()).collect()
 }
 
 /// Per-channel absolute differences between two same-sized images.

@@ -18,7 +18,7 @@ pub struct Animator {
 
 impl Animator {
     pub fn start(extra: &[&str]) -> Animator {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_toonface"))
+        let mut child = super::bin::toonface()
             .args(["run", "--headless", "--size", "160x120"])
             // Port 0 (any free one) unless the test names one.
             .args(if extra.contains(&"--port") {
@@ -27,9 +27,6 @@ impl Animator {
                 &["--port", "0"][..]
             })
             .args(extra)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .env("RUST_LOG", "warn")
-            .env("TOONFACE_VALIDATION", "auto")
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
