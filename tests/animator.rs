@@ -94,70 +94,16 @@ fn the_papers_examples_at_100_ms_loops() {
     assert_eq!(code, Some(0));
 }
 
+/// The replies to every kind of bad record, each followed by a good one,
+/// are the session `tests/sessions/bad-records`; here, what the good
+/// records beside bad ones did to the face, and the error count.
 #[test]
-fn every_bad_record_gets_an_err_and_the_connection_carries_on() {
+fn records_beside_bad_ones_take_effect_and_errors_are_counted() {
     let a = Animator::start(&["--loop-ms", "20"]);
     let mut c = a.connect();
-    c.send(b"! ack on\r\n");
-    assert_eq!(c.line(), "OK ack on");
-    let mut long = vec![b'#'; 5000];
-    long.extend_from_slice(b"\r\n");
-    let cases: Vec<(Vec<u8>, &str)> = vec![
-        (
-            b"# 18 1 100 500\r\n".to_vec(),
-            "ERR col 3: unknown control point 18",
-        ),
-        (
-            b"# 3 0 100 500\r\n".to_vec(),
-            "ERR col 5: control point 3 (Brl) has no horizontal motor",
-        ),
-        (
-            b"# 3 1 lots 500\r\n".to_vec(),
-            "ERR col 7: ABS-POS \"lots\" is not a number",
-        ),
-        (
-            b"# 3 1 100\r\n".to_vec(),
-            "ERR col 1: # Brl: missing EXEC-TIME",
-        ),
-        (
-            b"# Zz 1 100\r\n".to_vec(),
-            "ERR col 3: unknown motor \"Zz\"",
-        ),
-        (long, "ERR line longer than 4096 bytes"),
-        (
-            b"# 3 1 \xc3\x28 500\r\n".to_vec(),
-            "ERR byte 7 of the line is not ASCII or UTF-8",
-        ),
-        (b"hello\r\n".to_vec(), "ERR col 1: expected a record"),
-        (b"? weather\r\n".to_vec(), "ERR col 2: unknown query"),
-    ];
-    for (i, (bad, wanted)) in cases.iter().enumerate() {
-        c.send(bad);
-        let reply = c.line();
-        assert!(
-            reply.starts_with(wanted),
-            "case {i}: wanted {wanted:?}, got {reply:?}"
-        );
-        // A valid record right after still works.
-        let value = 10 + i;
-        c.send(format!("# 5 1 {value} 0\r\n").as_bytes());
-        assert_eq!(
-            c.line(),
-            format!("OK Blc {value} in 1 slice"),
-            "after case {i}"
-        );
-    }
-    // Valid records on a line with a bad one still run, in order.
-    c.send(b"# 4 1 30 0 # 99 0 0 0 # 6 1 70 0\r\n");
-    assert_eq!(c.line(), "OK Blm 30 in 1 slice");
-    assert!(c.line().starts_with("ERR col 14: unknown control point 99"));
-    assert_eq!(c.line(), "OK Bll 70 in 1 slice");
-    // Clamping is told.
-    c.send(b"# Hh 90 0\r\n");
-    assert_eq!(
-        c.line(),
-        "WARN Hh: 90 is outside its range -40 to 40; moving to 40"
-    );
+    let input = std::fs::read(common::root().join("tests/sessions/bad-records/input.txt"))
+        .expect("the session's input");
+    c.send(&input);
     let s = c.settle("Bll");
     assert_eq!(Client::motor(&s, "Bll")["value"], 70.0);
     assert_eq!(Client::motor(&s, "Blc")["value"], 18.0);
