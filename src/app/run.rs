@@ -90,10 +90,15 @@ struct Live<'a, 'f> {
 
 impl Live<'_, '_> {
     /// Waits for the next loop's deadline; false when it is time to stop.
-    fn wait(&self) -> bool {
+    fn wait(&mut self) -> bool {
         if self.quit.load(Ordering::Relaxed) || self.loops.is_some_and(|n| self.engine.frame() >= n)
         {
             return false;
+        }
+        if self.engine.frame() == 0 {
+            // The first loop starts now, not when the engine was made: the
+            // renderer or the window took their time since.
+            self.engine.start_loops(Instant::now());
         }
         let deadline = self.engine.deadline();
         let now = Instant::now();

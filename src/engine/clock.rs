@@ -27,6 +27,11 @@ impl LoopClock {
         }
     }
 
+    /// Starts the schedule afresh: the next loop is due at `start`.
+    pub fn restart(&mut self, start: Instant) {
+        self.deadline = start;
+    }
+
     /// When the current loop is due to start.
     pub fn deadline(&self) -> Instant {
         self.deadline
@@ -99,6 +104,19 @@ mod tests {
         assert_eq!(c.deadline(), t0 + ms(20));
         assert_eq!(c.late(), 1);
         assert_eq!(c.jitter_ms().quantile(1.0), Some(4.0));
+    }
+
+    #[test]
+    fn a_restart_moves_the_schedule() {
+        let t0 = Instant::now();
+        let mut c = LoopClock::new(ms(10), t0);
+        // Set-up took 70 ms: the first loop is due when it is done, so it is
+        // neither jitter nor late.
+        c.restart(t0 + ms(70));
+        c.begin(t0 + ms(70));
+        assert!(!c.end(t0 + ms(75)));
+        assert_eq!(c.jitter_ms().quantile(1.0), Some(0.0));
+        assert_eq!(c.deadline(), t0 + ms(80));
     }
 
     #[test]

@@ -130,6 +130,13 @@ impl<'f> Engine<'f> {
         self.face
     }
 
+    /// Starts the loop schedule at `start` (the first loop is due then):
+    /// for a driver whose set-up (a renderer, a window) took time after
+    /// the engine was made.
+    pub fn start_loops(&mut self, start: Instant) {
+        self.clock.restart(start);
+    }
+
     /// When the next loop is due.
     pub fn deadline(&self) -> Instant {
         self.clock.deadline()
