@@ -17,12 +17,14 @@
 //! | [`protocol`] | yes | bytes to lines to records (section 4.2); the typed JSON replies |
 //! | [`speech`] | yes | syllables, mouth plans, DECtalk bytes, the speech timeline |
 //! | [`engine`] | yes | one step of the main loop, [`engine::Engine::tick`]: records, slices, speech, pose; loop timing, statistics |
+//! | `editor` | yes | the Editor's document, actions, undo history and scripts (section 4.1) |
 //! | [`render`] | no | options and images; `render::vulkan` is the only `unsafe` code |
 //! | [`window`] | no | the winit window, windowed or fullscreen |
 //! | [`app`] | no | the TCP server, the serial port thread, the live loop, `record` |
 //! | `console::app` | yes | the terminal console's state and keys |
 //! | `console::ui` | no | drawing the console (ratatui widgets, any backend) |
 //! | [`console`] | no | the console's terminal and connection |
+//! | `editor::gui` | no | the Editor's window: the face by our renderer, egui panels |
 //! | [`cli`] | no | the `toonface` command line (the only place that prints) |
 //!
 //! Data flows one way:
@@ -86,6 +88,7 @@ pub const LAYERS: &[Layer] = &[
         true,
         &["face", "geometry", "scheduler", "protocol", "speech"],
     ),
+    layer("editor", true, &["face", "geometry", "speech"]),
     layer("render", false, &["face", "geometry", "mesh"]),
     layer("window", false, &["geometry", "render"]),
     layer(
@@ -103,6 +106,11 @@ pub const LAYERS: &[Layer] = &[
         &["console::app", "console::ui", "face", "protocol"],
     ),
     layer(
+        "editor::gui",
+        false,
+        &["face", "geometry", "mesh", "speech", "editor", "render", "window"],
+    ),
+    layer(
         "cli",
         false,
         &[
@@ -113,11 +121,13 @@ pub const LAYERS: &[Layer] = &[
             "protocol",
             "speech",
             "engine",
+            "editor",
             "render",
             "window",
             "app",
             "console",
             "console::app",
+            "editor::gui",
         ],
     ),
 ];
