@@ -17,7 +17,7 @@
 //! | [`protocol`] | yes | bytes to lines to records (section 4.2); the typed JSON replies |
 //! | [`speech`] | yes | syllables, mouth plans, DECtalk bytes, the speech timeline |
 //! | [`engine`] | yes | one step of the main loop, [`engine::Engine::tick`]: records, slices, speech, pose; loop timing, statistics |
-//! | `editor` | yes | the Editor's document, actions, undo history and scripts (section 4.1) |
+//! | [`editor`] | yes | the Editor's document, actions, undo history and scripts (section 4.1) |
 //! | [`render`] | no | options and images; `render::vulkan` is the only `unsafe` code |
 //! | [`window`] | no | the winit window, windowed or fullscreen |
 //! | [`app`] | no | the TCP server, the serial port thread, the live loop, `record` |
@@ -45,6 +45,7 @@
 pub mod app;
 pub mod cli;
 pub mod console;
+pub mod editor;
 pub mod engine;
 pub mod face;
 pub mod geometry;
@@ -108,7 +109,9 @@ pub const LAYERS: &[Layer] = &[
     layer(
         "editor::gui",
         false,
-        &["face", "geometry", "mesh", "speech", "editor", "render", "window"],
+        &[
+            "face", "geometry", "mesh", "speech", "editor", "render", "window",
+        ],
     ),
     layer(
         "cli",

@@ -5,6 +5,7 @@
 mod args;
 mod check;
 mod console;
+mod edit;
 mod pose;
 mod record;
 mod render;
@@ -40,6 +41,7 @@ enum Command {
     SpeechPlan(speech_plan::SpeechPlan),
     Show(show::Show),
     Pose(pose::Pose),
+    Edit(edit::Edit),
 }
 
 /// Runs the command line; the exit code is 0 on success, 1 on an error.
@@ -72,5 +74,6 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         Command::SpeechPlan(c) => c.run(),
         Command::Show(c) => c.run(),
         Command::Pose(c) => c.run(),
+        Command::Edit(c) => c.run(),
     }
 }

@@ -65,12 +65,18 @@ fn render_diagnostics(file: &str, diagnostics: &[Diagnostic]) -> String {
 /// Loads and validates a face file.
 pub fn load(path: &Path) -> Result<Face, TfoError> {
     let file = path.display().to_string();
+    parse(&read_text(path)?, &file)
+}
+
+/// A face file's text; not UTF-8 is an error with its place.
+pub fn read_text(path: &Path) -> Result<String, TfoError> {
+    let file = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|error| TfoError::Io {
         file: file.clone(),
         error,
     })?;
     match String::from_utf8(bytes) {
-        Ok(text) => parse(&text, &file),
+        Ok(text) => Ok(text),
         Err(e) => {
             let offset = e.utf8_error().valid_up_to();
             let text = String::from_utf8_lossy(&e.as_bytes()[..offset]).into_owned();
@@ -94,23 +100,66 @@ pub fn parse(text: &str, file: &str) -> Result<Face, TfoError> {
 
 /// Like [`parse`], stopping before the rig is built.
 pub fn parse_design(text: &str, file: &str) -> Result<Design, TfoError> {
+    let (design, editor) = parse_with_editor(text, file)?;
+    match editor {
+        None => Ok(design),
+        Some(at) => Err(TfoError::Invalid {
+            file: file.to_string(),
+            diagnostics: vec![diagnostic(
+                text,
+                at,
+                "an [editor] table belongs in the Editor's .face files, not in a .tfo; \
+                 export the .tfo from the Editor",
+            )],
+        }),
+    }
+}
+
+/// The Editor's `.face` file: a design as in `.tfo`, plus an `[editor]`
+/// table for the Editor's own settings (returned as it is, for the Editor
+/// to read).
+pub fn parse_face_file(text: &str, file: &str) -> Result<(Design, Option<toml::Table>), TfoError> {
+    let raw = raw_file(text, file)?;
+    let editor = raw.editor.as_ref().map(|t| t.get_ref().clone());
+    Ok((check_design(text, file, &raw)?, editor))
+}
+
+/// The design, and the byte offset of an `[editor]` table if there is one.
+fn parse_with_editor(text: &str, file: &str) -> Result<(Design, Option<usize>), TfoError> {
+    let raw = raw_file(text, file)?;
+    let editor = raw.editor.as_ref().map(|t| t.span().start);
+    Ok((check_design(text, file, &raw)?, editor))
+}
+
+/// A diagnostic at byte `offset` of `text`.
+pub fn diagnostic(text: &str, offset: usize, message: impl Into<String>) -> Diagnostic {
+    let (line, col) = line_col(text, offset);
+    Diagnostic {
+        line,
+        col,
+        message: message.into(),
+    }
+}
+
+fn raw_file(text: &str, file: &str) -> Result<RawFile, TfoError> {
+    toml::from_str(text).map_err(|e| {
+        let at = e.span().map(|s| s.start).unwrap_or(0);
+        TfoError::Invalid {
+            file: file.to_string(),
+            diagnostics: vec![diagnostic(text, at, friendly_toml_message(e.message()))],
+        }
+    })
+}
+
+fn check_design(text: &str, file: &str, raw: &RawFile) -> Result<Design, TfoError> {
     let invalid = |diagnostics| TfoError::Invalid {
         file: file.to_string(),
         diagnostics,
     };
-    let raw: RawFile = toml::from_str(text).map_err(|e| {
-        let at = e.span().map(|s| s.start).unwrap_or(0);
-        let (line, col) = line_col(text, at);
-        invalid(vec![Diagnostic {
-            line,
-            col,
-            message: friendly_toml_message(e.message()),
-        }])
-    })?;
     let mut check = Check {
         problems: Vec::new(),
     };
-    let design = check.design(&raw);
+    let design = check.design(raw);
     if check.problems.is_empty() {
         // `design` is only None when a problem was recorded.
         if let Some(d) = design {

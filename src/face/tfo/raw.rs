@@ -30,6 +30,8 @@ pub(super) struct RawFile {
     pub(super) point_attached: Vec<S<RawPointPolygon>>,
     #[serde(default)]
     pub(super) feature_attached: Vec<S<RawFeaturePolygon>>,
+    /// Only in the Editor's `.face` files: its own settings.
+    pub(super) editor: Option<S<toml::Table>>,
 }
 
 #[derive(Deserialize)]

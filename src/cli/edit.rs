@@ -1,0 +1,60 @@
+//! `toonface edit`: the Editor. With `--apply`, `--save` or `--export` it
+//! runs without a window: actions from a file, then the files written.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+
+use crate::editor::{Doc, Session, file, script};
+
+/// The Editor: build faces point-and-click. With --apply, --save or
+/// --export it runs without a window (actions are listed in the README).
+#[derive(Debug, Args)]
+pub struct Edit {
+    /// A .face or .tfo file; the embedded default face when left out.
+    #[arg(value_name = "FILE.face|FILE.tfo")]
+    file: Option<PathBuf>,
+    /// Run the actions in this file, one a line (`#` comments), stopping at
+    /// the first that fails (then nothing is saved).
+    #[arg(long, value_name = "ACTIONS.txt")]
+    apply: Option<PathBuf>,
+    /// Write the working .face file (everything needed to go on editing).
+    #[arg(long, value_name = "OUT.face")]
+    save: Option<PathBuf>,
+    /// Write the .tfo the Animator reads.
+    #[arg(long, value_name = "OUT.tfo")]
+    export: Option<PathBuf>,
+}
+
+impl Edit {
+    pub fn run(self) -> Result<ExitCode> {
+        let doc = match &self.file {
+            Some(path) => file::load(path)?,
+            None => Doc::default_face(),
+        };
+        if self.apply.is_none() && self.save.is_none() && self.export.is_none() {
+            bail!(
+                "the Editor's window is not built yet; use --apply, --save or --export to edit without one"
+            );
+        }
+        let mut session = Session::new(doc);
+        if let Some(actions) = &self.apply {
+            let name = actions.display().to_string();
+            let text =
+                std::fs::read_to_string(actions).with_context(|| format!("reading {name}"))?;
+            let n = script::run(&mut session, &text, &name).map_err(anyhow::Error::msg)?;
+            log::info!("applied {n} action(s) from {name}");
+        }
+        if let Some(out) = &self.save {
+            file::write_atomic(out, file::save_face(&session.doc).as_bytes())?;
+            log::info!("saved {}", out.display());
+        }
+        if let Some(out) = &self.export {
+            file::write_atomic(out, file::export_tfo(&session.doc).as_bytes())?;
+            log::info!("exported {}", out.display());
+        }
+        Ok(ExitCode::SUCCESS)
+    }
+}

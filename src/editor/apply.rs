@@ -1,0 +1,545 @@
+//! What each action does to a document. [`apply`] changes the document
+//! or refuses with a reason and leaves it as it was: every result is
+//! checked by [`Doc::validate`], so the Editor never makes a face the
+//! Animator would reject. Mirror links are kept here.
+
+use glam::Vec2;
+
+use super::action::{Action, PupilKind, Side};
+use super::doc::{Doc, Sketch, mirrored};
+use crate::face::{
+    Color, ControlPoint, Direction, FeaturePolygon, Follow, Hole, PointPolygon, Polygon,
+    PupilShape, Unit,
+};
+
+/// Which state of a point-attached polygon an edit is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum State {
+    Min,
+    Max,
+    Both,
+}
+
+/// A polygon of the design.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Target {
+    Face,
+    Hole(usize),
+    Pupil(usize),
+    Free(usize),
+    Point(usize, State),
+    Feature(usize),
+}
+
+/// Finds a polygon: by name (`ear`, or `tongue@min` for one state of a
+/// point-attached polygon), or by kind and index as `pose` numbers them
+/// (`face`, `hole:0`, `pupil:right`, `free:2`, `point:0@max`, `feature:1`).
+pub fn find(doc: &Doc, reference: &str) -> Result<Target, String> {
+    let (base, state) = match reference.rsplit_once('@') {
+        Some((b, "min")) => (b, State::Min),
+        Some((b, "max")) => (b, State::Max),
+        Some((_, other)) => {
+            return Err(format!(
+                "{reference:?}: expected @min or @max, not @{other}"
+            ));
+        }
+        None => (reference, State::Both),
+    };
+    let d = &doc.design;
+    let by_kind = base.split_once(':').and_then(|(kind, i)| {
+        let side = match i {
+            "right" => Some(0),
+            "left" => Some(1),
+            _ => None,
+        };
+        let i = i.parse::<usize>().ok().or(side)?;
+        let (n, t) = match kind {
+            "hole" => (d.holes.len(), Target::Hole(i)),
+            "pupil" => (2, Target::Pupil(i)),
+            "free" => (d.free.len(), Target::Free(i)),
+            "point" => (d.point_attached.len(), Target::Point(i, state)),
+            "feature" => (d.feature_attached.len(), Target::Feature(i)),
+            _ => return None,
+        };
+        (i < n).then_some(t)
+    });
+    let by_name = || {
+        let named = |n: &str| !n.is_empty() && n == base;
+        if base == "face" || named(&d.face.name) {
+            return Some(Target::Face);
+        }
+        let pos = |names: Vec<&str>| names.into_iter().position(&named);
+        let holes = d.holes.iter().map(|h| h.polygon.name.as_str());
+        let pupils = d.pupils.iter().map(|p| p.name.as_str());
+        let free = d.free.iter().map(|p| p.name.as_str());
+        let point = d.point_attached.iter().map(|p| p.name.as_str());
+        let feature = d.feature_attached.iter().map(|p| p.polygon.name.as_str());
+        None.or_else(|| pos(holes.collect()).map(Target::Hole))
+            .or_else(|| pos(pupils.collect()).map(Target::Pupil))
+            .or_else(|| pos(free.collect()).map(Target::Free))
+            .or_else(|| pos(point.collect()).map(|i| Target::Point(i, state)))
+            .or_else(|| pos(feature.collect()).map(Target::Feature))
+    };
+    let target = by_kind
+        .or_else(by_name)
+        .ok_or_else(|| format!("no polygon is called {base:?}"))?;
+    if state != State::Both && !matches!(target, Target::Point(..)) {
+        return Err(format!(
+            "{reference:?}: only point-attached polygons have @min and @max states"
+        ));
+    }
+    Ok(target)
+}
+
+/// The name of a polygon.
+pub fn name_of(doc: &Doc, t: Target) -> &str {
+    let d = &doc.design;
+    match t {
+        Target::Face => &d.face.name,
+        Target::Hole(i) => &d.holes[i].polygon.name,
+        Target::Pupil(i) => &d.pupils[i].name,
+        Target::Free(i) => &d.free[i].name,
+        Target::Point(i, _) => &d.point_attached[i].name,
+        Target::Feature(i) => &d.feature_attached[i].polygon.name,
+    }
+}
+
+/// The outlines an edit of `t` changes (both states of a point-attached
+/// polygon unless one is named); none for a circle pupil.
+fn outlines_mut(doc: &mut Doc, t: Target) -> Vec<&mut Vec<Vec2>> {
+    let d = &mut doc.design;
+    match t {
+        Target::Face => vec![&mut d.face.vertices],
+        Target::Hole(i) => vec![&mut d.holes[i].polygon.vertices],
+        Target::Pupil(i) => match &mut d.pupils[i].shape {
+            PupilShape::Polygon(vs) => vec![vs],
+            PupilShape::Circle { .. } => vec![],
+        },
+        Target::Free(i) => vec![&mut d.free[i].vertices],
+        Target::Point(i, State::Min) => vec![&mut d.point_attached[i].min],
+        Target::Point(i, State::Max) => vec![&mut d.point_attached[i].max],
+        Target::Point(i, State::Both) => {
+            let p = &mut d.point_attached[i];
+            vec![&mut p.min, &mut p.max]
+        }
+        Target::Feature(i) => vec![&mut d.feature_attached[i].polygon.vertices],
+    }
+}
+
+fn color_mut(doc: &mut Doc, t: Target) -> &mut Color {
+    let d = &mut doc.design;
+    match t {
+        Target::Face => &mut d.face.color,
+        Target::Hole(i) => &mut d.holes[i].polygon.color,
+        Target::Pupil(i) => &mut d.pupils[i].color,
+        Target::Free(i) => &mut d.free[i].color,
+        Target::Point(i, _) => &mut d.point_attached[i].color,
+        Target::Feature(i) => &mut d.feature_attached[i].polygon.color,
+    }
+}
+
+/// Applies `action`; on failure the document is unchanged.
+pub fn apply(doc: &mut Doc, action: &Action) -> Result<(), String> {
+    let before = doc.clone();
+    let result = change(doc, action).and_then(|()| doc.validate());
+    if result.is_err() {
+        *doc = before;
+    }
+    result
+}
+
+fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
+    match action {
+        Action::NewFreePolygon {
+            name,
+            color,
+            vertices,
+        } => {
+            let polygon = new_polygon(doc, name, *color, vertices)?;
+            doc.design.free.push(polygon);
+        }
+        Action::NewHole {
+            name,
+            feature,
+            color,
+            vertices,
+        } => {
+            let polygon = new_polygon(doc, name, *color, vertices)?;
+            let hole = Hole {
+                polygon,
+                feature: Some(*feature),
+                follow: Follow::Opening,
+            };
+            doc.design.holes.push(hole);
+        }
+        Action::NewFeaturePolygon {
+            name,
+            feature,
+            color,
+            vertices,
+        } => {
+            let polygon = new_polygon(doc, name, *color, vertices)?;
+            let p = FeaturePolygon {
+                polygon,
+                feature: *feature,
+                follow: Follow::Lines,
+            };
+            doc.design.feature_attached.push(p);
+        }
+        Action::NewPointPolygon {
+            name,
+            motor,
+            color,
+            vertices,
+        } => {
+            let p = new_polygon(doc, name, *color, vertices)?;
+            let p = PointPolygon {
+                name: p.name,
+                color: p.color,
+                motor: *motor,
+                min: p.vertices.clone(),
+                max: p.vertices,
+            };
+            doc.design.point_attached.push(p);
+        }
+        Action::DeletePolygon { polygon } => delete(doc, polygon)?,
+        Action::DuplicatePolygon { polygon, name } => {
+            let Target::Free(i) = find(doc, polygon)? else {
+                return Err(format!(
+                    "only free polygons can be duplicated; {polygon:?} is not one"
+                ));
+            };
+            let mut copy = doc.design.free[i].clone();
+            unique_name(doc, name)?;
+            copy.name = name.clone();
+            doc.design.free.insert(i + 1, copy);
+        }
+        Action::MovePoint { polygon, index, to } => edit_outline(doc, polygon, |vs| {
+            let len = vs.len();
+            let v = vs.get_mut(*index).ok_or_else(|| no_vertex(*index, len))?;
+            *v = *to;
+            Ok(())
+        })?,
+        Action::InsertPoint { polygon, index, at } => edit_outline(doc, polygon, |vs| {
+            if *index > vs.len() {
+                return Err(no_vertex(*index, vs.len()));
+            }
+            vs.insert(*index, *at);
+            Ok(())
+        })?,
+        Action::DeletePoint { polygon, index } => edit_outline(doc, polygon, |vs| {
+            if *index >= vs.len() {
+                return Err(no_vertex(*index, vs.len()));
+            }
+            if vs.len() <= 3 {
+                return Err("a polygon keeps at least 3 points".into());
+            }
+            vs.remove(*index);
+            Ok(())
+        })?,
+        Action::MovePolygon { polygon, by } => edit_outline(doc, polygon, |vs| {
+            vs.iter_mut().for_each(|v| *v += *by);
+            Ok(())
+        })?,
+        Action::SetColor { polygon, color } => {
+            let t = find(doc, polygon)?;
+            *color_mut(doc, t) = *color;
+            for other in partners(doc, t) {
+                *color_mut(doc, other) = *color;
+            }
+            doc.last_color = Some(*color);
+        }
+        Action::SwapOrder { a, b } => {
+            let (Target::Free(i), Target::Free(j)) = (find(doc, a)?, find(doc, b)?) else {
+                return Err("only free polygons have an order of their own to swap".into());
+            };
+            doc.design.free.swap(i, j);
+        }
+        Action::MoveControlPoint { point, by } => move_control_point(doc, *point, *by),
+        Action::SetRange { motor, min, max } => {
+            let d = &mut doc.design;
+            let rest_at = match motor.unit() {
+                Unit::Percent => Some(axis(d.point(motor.point()), motor.direction())),
+                Unit::Degrees => None,
+            };
+            let l = &mut d.motors[motor.index()];
+            l.min = *min;
+            l.max = *max;
+            if let Some(at) = rest_at {
+                l.rest = (at - min) / (max - min) * 100.0;
+            }
+        }
+        Action::Pupils(kind, side) => {
+            for i in pupil_sides(doc, *side)? {
+                let centre = doc.design.point(pupil_point(i));
+                let p = &mut doc.design.pupils[i];
+                p.shape = match (kind, &p.shape) {
+                    (PupilKind::Circle, PupilShape::Polygon(vs)) => {
+                        let r = vs.iter().map(|v| v.distance(centre)).sum::<f32>()
+                            / vs.len().max(1) as f32;
+                        PupilShape::Circle { radius: r.max(0.5) }
+                    }
+                    (PupilKind::Polygon, PupilShape::Circle { radius }) => PupilShape::Polygon(
+                        (0..8)
+                            .map(|k| {
+                                let a = std::f32::consts::TAU * k as f32 / 8.0;
+                                centre + Vec2::new(a.cos(), a.sin()) * *radius
+                            })
+                            .collect(),
+                    ),
+                    (_, same) => same.clone(),
+                };
+            }
+        }
+        Action::PupilSize(factor, side) => {
+            for i in pupil_sides(doc, *side)? {
+                let centre = doc.design.point(pupil_point(i));
+                match &mut doc.design.pupils[i].shape {
+                    PupilShape::Circle { radius } => *radius *= factor,
+                    PupilShape::Polygon(vs) => vs
+                        .iter_mut()
+                        .for_each(|v| *v = centre + (*v - centre) * *factor),
+                }
+            }
+        }
+        Action::MirrorPupils(on) => doc.mirror_pupils = *on,
+        Action::Mirror { a, b } => mirror(doc, a, b)?,
+        Action::Unmirror { polygon } => {
+            let before = doc.mirrors.len();
+            doc.mirrors.retain(|(a, b)| a != polygon && b != polygon);
+            if doc.mirrors.len() == before {
+                return Err(format!("{polygon:?} is not mirrored"));
+            }
+        }
+        Action::Sketch { path } => {
+            doc.sketch = Some(Sketch {
+                path: path.clone(),
+                offset: Vec2::ZERO,
+                scale: 1.0,
+                opacity: 0.5,
+            });
+        }
+        Action::MoveSketch { by } => sketch(doc)?.offset += *by,
+        Action::ScaleSketch { factor } => sketch(doc)?.scale *= factor,
+        Action::SketchOpacity { opacity } => sketch(doc)?.opacity = *opacity,
+        Action::RemoveSketch => {
+            doc.sketch.take().ok_or("there is no sketch")?;
+        }
+        Action::Rename { name } => {
+            if name.trim().is_empty() {
+                return Err("the face needs a name".into());
+            }
+            doc.design.name = name.trim().to_string();
+        }
+        Action::Undo | Action::Redo => {
+            return Err("undo and redo are the history's, not a change".into());
+        }
+    }
+    Ok(())
+}
+
+fn no_vertex(index: usize, len: usize) -> String {
+    format!(
+        "there is no vertex {index}; the polygon has {len} (0 to {})",
+        len.saturating_sub(1)
+    )
+}
+
+fn unique_name(doc: &Doc, name: &str) -> Result<(), String> {
+    if name.trim().is_empty() {
+        return Err("a new polygon needs a name".into());
+    }
+    if find(doc, name).is_ok() {
+        return Err(format!("a polygon is already called {name:?}"));
+    }
+    Ok(())
+}
+
+fn new_polygon(
+    doc: &mut Doc,
+    name: &str,
+    color: Color,
+    vertices: &[Vec2],
+) -> Result<Polygon, String> {
+    unique_name(doc, name)?;
+    doc.last_color = Some(color);
+    Ok(Polygon {
+        name: name.to_string(),
+        color,
+        vertices: vertices.to_vec(),
+    })
+}
+
+fn delete(doc: &mut Doc, polygon: &str) -> Result<(), String> {
+    let target = find(doc, polygon)?;
+    let name = name_of(doc, target).to_string();
+    let d = &mut doc.design;
+    match target {
+        Target::Face => return Err("the face polygon cannot be deleted".into()),
+        Target::Pupil(_) => return Err("the pupils cannot be deleted (make them smaller)".into()),
+        Target::Hole(i) => drop(d.holes.remove(i)),
+        Target::Free(i) => drop(d.free.remove(i)),
+        Target::Point(i, _) => drop(d.point_attached.remove(i)),
+        Target::Feature(i) => drop(d.feature_attached.remove(i)),
+    }
+    doc.mirrors.retain(|(a, b)| *a != name && *b != name);
+    Ok(())
+}
+
+/// The polygons linked to `t`: its mirror partner, or the other pupil.
+fn partners(doc: &Doc, t: Target) -> Vec<Target> {
+    if let Target::Pupil(i) = t {
+        return if doc.mirror_pupils {
+            vec![Target::Pupil(1 - i)]
+        } else {
+            vec![]
+        };
+    }
+    doc.mirror_of(name_of(doc, t))
+        .and_then(|b| find(doc, b).ok())
+        .map(|b| match (t, b) {
+            (Target::Point(_, s), Target::Point(j, _)) => Target::Point(j, s),
+            _ => b,
+        })
+        .into_iter()
+        .collect()
+}
+
+/// Edits the outline(s) of `polygon` with `f`, then makes its partners
+/// their mirror images.
+fn edit_outline(
+    doc: &mut Doc,
+    polygon: &str,
+    f: impl Fn(&mut Vec<Vec2>) -> Result<(), String>,
+) -> Result<(), String> {
+    let t = find(doc, polygon)?;
+    let outlines = outlines_mut(doc, t);
+    if outlines.is_empty() {
+        return Err(format!(
+            "{polygon:?} is a circle: it has no points (make the pupils polygons first)"
+        ));
+    }
+    for vs in outlines {
+        f(vs)?;
+    }
+    for other in partners(doc, t) {
+        let source: Vec<Vec<Vec2>> = outlines_mut(doc, t)
+            .into_iter()
+            .map(|v| v.clone())
+            .collect();
+        for (dst, src) in outlines_mut(doc, other).into_iter().zip(source) {
+            *dst = mirrored(&src);
+        }
+    }
+    Ok(())
+}
+
+fn mirror(doc: &mut Doc, a: &str, b: &str) -> Result<(), String> {
+    let (ta, tb) = (find(doc, a)?, find(doc, b)?);
+    if ta == tb {
+        return Err("a polygon cannot mirror itself".into());
+    }
+    if matches!(ta, Target::Pupil(_)) || matches!(tb, Target::Pupil(_)) {
+        return Err("the pupils are mirrored with mirror-pupils".into());
+    }
+    if matches!(ta, Target::Face) || matches!(tb, Target::Face) {
+        return Err("the face polygon cannot be mirrored with another".into());
+    }
+    if matches!(ta, Target::Point(..)) != matches!(tb, Target::Point(..)) {
+        return Err("a point-attached polygon mirrors only another point-attached one".into());
+    }
+    for t in [ta, tb] {
+        let name = name_of(doc, t);
+        if count_named(doc, name) != 1 {
+            return Err(format!(
+                "{name:?} names {} polygons; mirror links need unique names",
+                count_named(doc, name)
+            ));
+        }
+        if doc.mirror_of(name).is_some() {
+            return Err(format!("{name:?} is already mirrored; unmirror it first"));
+        }
+    }
+    let (na, nb) = (name_of(doc, ta).to_string(), name_of(doc, tb).to_string());
+    doc.mirrors.push((na, nb));
+    let source: Vec<Vec<Vec2>> = outlines_mut(doc, ta)
+        .into_iter()
+        .map(|v| v.clone())
+        .collect();
+    for (dst, src) in outlines_mut(doc, tb).into_iter().zip(source) {
+        *dst = mirrored(&src);
+    }
+    Ok(())
+}
+
+/// How many polygons are called `name`.
+fn count_named(doc: &Doc, name: &str) -> usize {
+    let d = &doc.design;
+    let names = std::iter::once(d.face.name.as_str())
+        .chain(d.holes.iter().map(|h| h.polygon.name.as_str()))
+        .chain(d.pupils.iter().map(|p| p.name.as_str()))
+        .chain(d.free.iter().map(|p| p.name.as_str()))
+        .chain(d.point_attached.iter().map(|p| p.name.as_str()))
+        .chain(d.feature_attached.iter().map(|p| p.polygon.name.as_str()));
+    names.filter(|n| *n == name).count()
+}
+
+/// A position's coordinate along a motor's direction.
+fn axis(p: Vec2, d: Direction) -> f32 {
+    match d {
+        Direction::Horizontal => p.x,
+        Direction::Vertical => p.y,
+    }
+}
+
+fn pupil_point(i: usize) -> ControlPoint {
+    [ControlPoint::Pr, ControlPoint::Pl][i]
+}
+
+/// The pupils an action on `side` changes.
+fn pupil_sides(doc: &Doc, side: Option<Side>) -> Result<Vec<usize>, String> {
+    match (doc.mirror_pupils, side) {
+        (true, _) => Ok(vec![0, 1]),
+        (false, Some(s)) => Ok(vec![s.index()]),
+        (false, None) => Err("the pupils are not mirrored: say which, right or left".into()),
+    }
+}
+
+/// Moves a control point at rest; its percent motors' ranges move with it
+/// (so it rests at the same percent), and a polygon pupil moves with its
+/// point (the other one too, mirrored, while the pupils are linked).
+fn move_control_point(doc: &mut Doc, point: ControlPoint, by: Vec2) {
+    let mut moves = vec![(point, by)];
+    if doc.mirror_pupils && matches!(point, ControlPoint::Pr | ControlPoint::Pl) {
+        let other = if point == ControlPoint::Pr {
+            ControlPoint::Pl
+        } else {
+            ControlPoint::Pr
+        };
+        moves.push((other, Vec2::new(-by.x, by.y)));
+    }
+    for (p, by) in moves {
+        let d = &mut doc.design;
+        d.points[p.index()] += by;
+        for dir in [Direction::Horizontal, Direction::Vertical] {
+            if let Some(m) = p.motor(dir).filter(|m| m.unit() == Unit::Percent) {
+                let l = &mut d.motors[m.index()];
+                l.min += axis(by, dir);
+                l.max += axis(by, dir);
+            }
+        }
+        if let Some(i) = [ControlPoint::Pr, ControlPoint::Pl]
+            .iter()
+            .position(|c| *c == p)
+            && let PupilShape::Polygon(vs) = &mut d.pupils[i].shape
+        {
+            vs.iter_mut().for_each(|v| *v += by);
+        }
+    }
+}
+
+fn sketch(doc: &mut Doc) -> Result<&mut Sketch, String> {
+    doc.sketch
+        .as_mut()
+        .ok_or_else(|| "there is no sketch; add one with sketch FILE".to_string())
+}

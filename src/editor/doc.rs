@@ -1,0 +1,222 @@
+//! The Editor's document: the face design, plus what only the Editor keeps
+//! (a sketch under the face, the last colour used, mirror links). Plain
+//! data: `Clone + PartialEq`, so the history keeps snapshots of it.
+
+use glam::Vec2;
+
+use crate::face::{Color, Design, Feature, Motor, Polygon, tfo};
+use crate::geometry::signed_area;
+
+/// A reference image under the face, for tracing (never exported).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sketch {
+    /// The image file, as the designer named it.
+    pub path: String,
+    /// Its centre, in face units.
+    pub offset: Vec2,
+    /// Face units per image pixel.
+    pub scale: f32,
+    /// 0 (invisible) to 1.
+    pub opacity: f32,
+}
+
+/// Everything the Editor saves in a `.face` file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Doc {
+    pub design: Design,
+    pub sketch: Option<Sketch>,
+    pub last_color: Option<Color>,
+    /// What is done to one pupil is done to the other.
+    pub mirror_pupils: bool,
+    /// Pairs of polygons (by name) linked as mirror images across the
+    /// face's vertical axis: what is done to the first is done, mirrored,
+    /// to the second, and the other way round.
+    pub mirrors: Vec<(String, String)>,
+}
+
+impl Doc {
+    pub fn new(design: Design) -> Doc {
+        Doc {
+            design,
+            sketch: None,
+            last_color: None,
+            mirror_pupils: true,
+            mirrors: Vec::new(),
+        }
+    }
+
+    /// The embedded default face, as the paper's Editor starts.
+    pub fn default_face() -> Doc {
+        Doc::new(crate::face::Face::default_face().design().clone())
+    }
+
+    /// The polygon mirrored with `name`, if any.
+    pub fn mirror_of(&self, name: &str) -> Option<&str> {
+        self.mirrors.iter().find_map(|(a, b)| match () {
+            _ if a == name => Some(b.as_str()),
+            _ if b == name => Some(a.as_str()),
+            _ => None,
+        })
+    }
+
+    /// Whether the design is one the Animator accepts and the Editor's own
+    /// rules allow; the reason when not.
+    pub fn validate(&self) -> Result<(), String> {
+        let d = &self.design;
+        for (what, vs) in outlines(d) {
+            if vs.len() < 3 {
+                return Err(format!("{what} needs at least 3 points, not {}", vs.len()));
+            }
+        }
+        for h in &d.holes {
+            if let Some(v) = h
+                .polygon
+                .vertices
+                .iter()
+                .find(|v| !contains(&d.face.vertices, **v))
+            {
+                return Err(format!(
+                    "hole {} has a point at ({}, {}) outside the face polygon",
+                    described(&h.polygon),
+                    v.x,
+                    v.y
+                ));
+            }
+        }
+        for m in Motor::ALL {
+            let l = d.limits(m);
+            if l.min >= l.max || l.min.is_nan() || l.max.is_nan() {
+                return Err(format!("{m}'s range {} to {} is empty", l.min, l.max));
+            }
+        }
+        for (upper, lower) in [(Motor::Eru, Motor::Erl), (Motor::Elu, Motor::Ell)] {
+            let (u, l) = (d.limits(upper), d.limits(lower));
+            if u.min < l.min || l.max > u.max {
+                return Err(format!(
+                    "the lids could pass each other: {upper} reaches down to {} and {lower} to {}; \
+                     {lower} up to {} and {upper} to {}",
+                    u.min, l.min, l.max, u.max
+                ));
+            }
+        }
+        // Last, everything the Animator checks when it loads the export.
+        tfo::parse_design(&tfo::save(d), "the face")
+            .map(|_| ())
+            .map_err(|e| match e {
+                tfo::TfoError::Invalid { diagnostics, .. } => diagnostics
+                    .into_iter()
+                    .map(|d| d.message)
+                    .collect::<Vec<_>>()
+                    .join("; "),
+                other => other.to_string(),
+            })
+    }
+}
+
+/// A polygon as messages name it.
+pub fn described(p: &Polygon) -> String {
+    if p.name.is_empty() {
+        "(unnamed)".into()
+    } else {
+        format!("{:?}", p.name)
+    }
+}
+
+/// Every outline of the design, with what it is.
+fn outlines(d: &Design) -> Vec<(String, &[Vec2])> {
+    let mut out: Vec<(String, &[Vec2])> = vec![("the face polygon".into(), &d.face.vertices)];
+    out.extend(d.holes.iter().map(|h| {
+        (
+            format!("hole {}", described(&h.polygon)),
+            &h.polygon.vertices[..],
+        )
+    }));
+    out.extend(
+        d.free
+            .iter()
+            .map(|p| (format!("free polygon {}", described(p)), &p.vertices[..])),
+    );
+    for p in &d.point_attached {
+        out.push((format!("point-attached polygon {:?}", p.name), &p.min));
+        out.push((format!("point-attached polygon {:?}", p.name), &p.max));
+    }
+    out.extend(d.feature_attached.iter().map(|p| {
+        (
+            format!("feature-attached polygon {}", described(&p.polygon)),
+            &p.polygon.vertices[..],
+        )
+    }));
+    for (p, side) in d.pupils.iter().zip(["right", "left"]) {
+        if let crate::face::PupilShape::Polygon(vs) = &p.shape {
+            out.push((format!("the {side} pupil"), vs));
+        }
+    }
+    out
+}
+
+/// Whether `p` is inside `outline` or on it (nonzero winding, as drawn).
+pub fn contains(outline: &[Vec2], p: Vec2) -> bool {
+    let n = outline.len();
+    let mut winding = 0;
+    for i in 0..n {
+        let (a, b) = (outline[i], outline[(i + 1) % n]);
+        // On an edge counts as inside.
+        let ab = b - a;
+        let ap = p - a;
+        if ab.perp_dot(ap).abs() <= 1e-4 * ab.length().max(1.0)
+            && ap.dot(ab) >= 0.0
+            && ap.dot(ab) <= ab.length_squared()
+        {
+            return true;
+        }
+        if a.y <= p.y {
+            if b.y > p.y && ab.perp_dot(ap) > 0.0 {
+                winding += 1;
+            }
+        } else if b.y <= p.y && ab.perp_dot(ap) < 0.0 {
+            winding -= 1;
+        }
+    }
+    winding != 0
+}
+
+/// The mirror image of an outline across the face's vertical axis (x = 0).
+pub fn mirrored(vs: &[Vec2]) -> Vec<Vec2> {
+    vs.iter().map(|v| Vec2::new(-v.x, v.y)).collect()
+}
+
+/// Which features a hole may follow.
+pub fn hole_features() -> [Feature; 3] {
+    [Feature::EyeRight, Feature::EyeLeft, Feature::Mouth]
+}
+
+/// The area of an outline, for choosing what a click hits (smaller first).
+pub fn area(vs: &[Vec2]) -> f32 {
+    signed_area(vs).abs()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_face_is_valid_and_its_holes_are_inside() {
+        let doc = Doc::default_face();
+        assert_eq!(doc.validate(), Ok(()));
+    }
+
+    #[test]
+    fn containment_counts_edges_as_inside() {
+        let sq = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(2.0, 0.0),
+            Vec2::new(2.0, 2.0),
+            Vec2::new(0.0, 2.0),
+        ];
+        assert!(contains(&sq, Vec2::new(1.0, 1.0)));
+        assert!(contains(&sq, Vec2::new(2.0, 1.0)));
+        assert!(!contains(&sq, Vec2::new(3.0, 1.0)));
+        let rev: Vec<Vec2> = sq.iter().rev().copied().collect();
+        assert!(contains(&rev, Vec2::new(0.5, 1.5)));
+    }
+}

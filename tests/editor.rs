@@ -1,0 +1,324 @@
+//! The Editor's document, actions and history, driven as the GUI and
+//! `--apply` scripts drive them, and `toonface edit` from the command line.
+
+mod common;
+
+use toonface::editor::action::{ACTIONS, Action};
+use toonface::editor::{Doc, Session, file, script};
+use toonface::face::{Color, Motor, PupilShape, tfo};
+
+fn run(s: &mut Session, line: &str) -> Result<(), String> {
+    s.run(&Action::parse(line).unwrap_or_else(|e| panic!("{line}: {e}")))
+}
+
+/// One line per action in the table, each valid on the default face after
+/// the lines before it.
+const SCRIPT: &[&str] = &[
+    "new-free-polygon hat 334455 -60,150 60,150 0,185",
+    "new-hole \"third eye\" mouth 000000 -5,-90 5,-90 0,-85",
+    "new-feature-polygon lash eye_right 111111 -120,112 -80,112 -100,118",
+    "new-point-polygon tongue Mb cc3344 -10,-95 10,-95 0,-100",
+    "delete-polygon \"third eye\"",
+    "duplicate-polygon hat \"hat copy\"",
+    "move-point hat 2 0,190.5",
+    "insert-point hat 3 30,160",
+    "delete-point hat 3",
+    "move-polygon \"hat copy\" 0,-4",
+    "set-color hat ff000080",
+    "swap-order hat \"hat copy\"",
+    "move-control-point Brl 0,5",
+    "set-range Hh -30 30",
+    "pupils polygon",
+    "pupil-size 1.25",
+    "mirror-pupils off",
+    "mirror hat \"hat copy\"",
+    "unmirror \"hat copy\"",
+    "sketch reference.png",
+    "move-sketch 10,-5",
+    "scale-sketch 0.5",
+    "sketch-opacity 0.4",
+    "remove-sketch",
+    "rename Robot",
+    "undo",
+    "redo",
+];
+
+#[test]
+fn every_action_applies_and_undoes_to_exactly_what_was_there() {
+    assert_eq!(SCRIPT.len(), ACTIONS.len());
+    let mut s = Session::new(Doc::default_face());
+    let mut states = vec![s.doc.clone()];
+    for (line, (name, _, _)) in SCRIPT.iter().zip(ACTIONS) {
+        assert!(line.starts_with(name), "{line} is the example of {name}");
+        run(&mut s, line).unwrap_or_else(|e| panic!("{line}: {e}"));
+        assert_eq!(s.doc.validate(), Ok(()), "after {line}");
+        if !matches!(*name, "undo" | "redo") {
+            assert_ne!(Some(&s.doc), states.last(), "{line} changed something");
+            states.push(s.doc.clone());
+        }
+    }
+    // Undo walks back through every state, and redo forward again.
+    for want in states.iter().rev().skip(1) {
+        run(&mut s, "undo").expect("undo");
+        assert_eq!(&s.doc, want);
+    }
+    assert!(
+        run(&mut s, "undo")
+            .expect_err("nothing left")
+            .contains("nothing to undo")
+    );
+    for want in states.iter().skip(1) {
+        run(&mut s, "redo").expect("redo");
+        assert_eq!(&s.doc, want);
+    }
+}
+
+#[test]
+fn what_the_actions_did() {
+    let mut s = Session::new(Doc::default_face());
+    for line in &SCRIPT[..SCRIPT.len() - 2] {
+        run(&mut s, line).unwrap_or_else(|e| panic!("{line}: {e}"));
+    }
+    let d = &s.doc.design;
+    let names: Vec<&str> = d.free.iter().map(|p| p.name.as_str()).collect();
+    // The copy was made above the hat, then the two swapped.
+    assert_eq!(&names[names.len() - 2..], ["hat copy", "hat"]);
+    let hat = d.free.iter().find(|p| p.name == "hat").expect("hat");
+    assert_eq!(hat.vertices[2], glam::Vec2::new(0.0, 190.5));
+    assert_eq!(hat.vertices.len(), 3);
+    assert_eq!(
+        hat.color,
+        Color {
+            r: 255,
+            g: 0,
+            b: 0,
+            a: 128
+        }
+    );
+    assert_eq!(s.doc.last_color, Some(hat.color));
+    assert!(d.holes.iter().all(|h| h.polygon.name != "third eye"));
+    let tongue = d
+        .point_attached
+        .iter()
+        .find(|p| p.name == "tongue")
+        .expect("tongue");
+    assert_eq!((tongue.motor, &tongue.min), (Motor::Mb, &tongue.max));
+    let hh = d.limits(Motor::Hh);
+    assert_eq!((hh.min, hh.max), (-30.0, 30.0));
+    let rest = Doc::default_face().design;
+    // The brow point moved up 5 with its range, so it rests at the same percent.
+    assert_eq!(
+        d.point(Motor::Brl.point()).y,
+        rest.point(Motor::Brl.point()).y + 5.0
+    );
+    assert_eq!(d.limits(Motor::Brl).rest, rest.limits(Motor::Brl).rest);
+    assert!(
+        d.pupils
+            .iter()
+            .all(|p| matches!(p.shape, PupilShape::Polygon(_)))
+    );
+    assert_eq!(d.name, "Robot");
+    assert!(s.doc.sketch.is_none() && !s.doc.mirror_pupils && s.doc.mirrors.is_empty());
+}
+
+#[test]
+fn a_drag_of_thirty_moves_is_one_undo_step() {
+    let mut s = Session::new(Doc::default_face());
+    let original = s.doc.clone();
+    s.begin("drag ear point 0");
+    for k in 1..=30 {
+        run(&mut s, &format!("move-point ear 0 {},{}", -200 + k, 40)).expect("moves");
+    }
+    s.commit();
+    assert_ne!(s.doc, original);
+    assert!(s.dirty());
+    run(&mut s, "undo").expect("one step");
+    assert_eq!(s.doc, original);
+    assert!(run(&mut s, "undo").is_err(), "and only one");
+    // Esc during a drag puts everything back, and leaves no step.
+    s.begin("drag");
+    run(&mut s, "move-point ear 0 -150,40").expect("moves");
+    assert!(
+        run(&mut s, "undo")
+            .expect_err("refused mid-drag")
+            .contains("finish the drag")
+    );
+    s.abort();
+    assert_eq!(s.doc, original);
+    assert!(!s.history.can_undo() || s.history.steps().count() == 0);
+}
+
+#[test]
+fn nudges_of_one_point_merge_into_one_step() {
+    let mut s = Session::new(Doc::default_face());
+    let original = s.doc.clone();
+    for _ in 0..5 {
+        let a = Action::parse("move-control-point Mb 0,1").expect("parses");
+        s.run_keyed(&a, Some("nudge Mb")).expect("nudges");
+    }
+    assert_eq!(s.history.steps().count(), 1);
+    run(&mut s, "undo").expect("undo");
+    assert_eq!(s.doc, original);
+}
+
+#[test]
+fn mirror_links_carry_every_edit_to_the_partner() {
+    let mut s = Session::new(Doc::default_face());
+    run(
+        &mut s,
+        "new-free-polygon \"ear left\" 884422 100,50 140,60 120,90",
+    )
+    .expect("left");
+    run(
+        &mut s,
+        "new-free-polygon \"ear right\" 884422 -1,-1 -2,-1 -2,-2",
+    )
+    .expect("right");
+    run(&mut s, "mirror \"ear left\" \"ear right\"").expect("links");
+    let right = |s: &Session| {
+        s.doc
+            .design
+            .free
+            .iter()
+            .find(|p| p.name == "ear right")
+            .expect("right")
+            .clone()
+    };
+    assert_eq!(
+        right(&s).vertices[0],
+        glam::Vec2::new(-100.0, 50.0),
+        "takes the mirrored shape"
+    );
+    run(&mut s, "move-point \"ear left\" 1 150,70").expect("moves");
+    assert_eq!(right(&s).vertices[1], glam::Vec2::new(-150.0, 70.0));
+    run(&mut s, "set-color \"ear right\" 112233").expect("recolours");
+    let left = s
+        .doc
+        .design
+        .free
+        .iter()
+        .find(|p| p.name == "ear left")
+        .expect("left");
+    assert_eq!(left.color, Color::rgb(0x11, 0x22, 0x33));
+    // Pupils are linked by default: sizing one sizes both.
+    run(&mut s, "pupil-size 2").expect("sizes");
+    let radii: Vec<f32> = s
+        .doc
+        .design
+        .pupils
+        .iter()
+        .map(|p| match p.shape {
+            PupilShape::Circle { radius } => radius,
+            PupilShape::Polygon(_) => 0.0,
+        })
+        .collect();
+    assert_eq!(radii[0], radii[1]);
+    run(&mut s, "mirror-pupils off").expect("unlinks");
+    assert!(
+        run(&mut s, "pupil-size 2")
+            .expect_err("which one?")
+            .contains("right or left")
+    );
+    // Names must be unique to link: the default face has two "ear"s.
+    assert!(
+        run(&mut s, "mirror ear \"ear left\"")
+            .expect_err("ambiguous")
+            .contains("unique")
+    );
+}
+
+#[test]
+fn invalid_edits_are_refused_with_a_reason_and_change_nothing() {
+    let mut s = Session::new(Doc::default_face());
+    run(&mut s, "new-free-polygon tri 000000 0,0 10,0 0,10").expect("a triangle");
+    let original = s.doc.clone();
+    let steps = s.history.steps().count();
+    let refused = [
+        ("set-range Brl 10 10", "empty"),
+        ("set-range Eru -1000 1000", "lids could pass"),
+        (
+            "new-hole gap mouth 000000 -900,0 -890,0 -895,10",
+            "outside the face polygon",
+        ),
+        ("delete-point tri 0", "at least 3 points"),
+        ("delete-polygon head", "cannot be deleted"),
+        ("move-point nose 99 0,0", "no vertex 99"),
+        ("set-color nobody 000000", "no polygon is called"),
+        ("new-free-polygon nose 000000 0,0 1,0 0,1", "already called"),
+        ("swap-order nose head", "only free polygons"),
+        ("move-sketch 1,1", "no sketch"),
+    ];
+    for (line, why) in refused {
+        let e = run(&mut s, line).expect_err(line);
+        assert!(e.contains(why), "{line}: {e}");
+        assert_eq!(s.doc, original, "{line} changed nothing");
+        assert_eq!(s.message, e, "the help line says why");
+    }
+    assert_eq!(s.history.steps().count(), steps, "no step was taken");
+}
+
+#[test]
+fn a_script_stops_at_the_first_failure_naming_file_and_line() {
+    let mut s = Session::new(Doc::default_face());
+    let text = "# a comment\nrename Kit\n\nset-color nose 00ff00\nfly away\nrename Never\n";
+    let e = script::run(&mut s, text, "act.txt").expect_err("line 5 fails");
+    assert!(e.starts_with("act.txt:5: unknown action \"fly\""), "{e}");
+    assert_eq!(s.doc.design.name, "Kit");
+}
+
+#[test]
+fn edit_applies_saves_and_exports_from_the_command_line() {
+    let dir = std::env::temp_dir().join(format!("toonface-edit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    let actions = dir.join("robot.txt");
+    std::fs::write(
+        &actions,
+        "rename Robot\nnew-free-polygon antenna 999999 -5,150 5,150 0,200\nmirror-pupils off\n",
+    )
+    .expect("writes");
+    let (face, tfo_out) = (dir.join("robot.face"), dir.join("robot.tfo"));
+    let path = |p: &std::path::Path| p.to_str().expect("utf8").to_string();
+    let out = common::bin::run(&[
+        "edit",
+        "--apply",
+        &path(&actions),
+        "--save",
+        &path(&face),
+        "--export",
+        &path(&tfo_out),
+    ]);
+    assert!(out.status.success(), "{}", common::bin::text(&out.stderr));
+    let doc = file::load(&face).expect("the .face opens");
+    assert_eq!(doc.design.name, "Robot");
+    assert!(!doc.mirror_pupils, "editor settings are kept in the .face");
+    let exported = tfo::load(&tfo_out).expect("the Animator reads the export");
+    assert_eq!(exported.design(), &doc.design);
+    // A failing script saves nothing and says where it failed.
+    std::fs::write(&actions, "rename Robot2\nset-color nobody 000000\n").expect("writes");
+    let out = common::bin::run(&[
+        "edit",
+        &path(&face),
+        "--apply",
+        &path(&actions),
+        "--save",
+        &path(&face),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = common::bin::text(&out.stderr);
+    assert!(
+        err.contains("robot.txt:2: no polygon is called \"nobody\""),
+        "{err}"
+    );
+    assert_eq!(file::load(&face).expect("unchanged").design.name, "Robot");
+    // A face file with errors lists them all, with their places.
+    let bad = dir.join("bad.face");
+    std::fs::write(&bad, "format = 1\nname = \"x\"\n").expect("writes");
+    let out = common::bin::run(&["edit", &path(&bad), "--export", &path(&tfo_out)]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        common::bin::text(&out.stderr).contains("bad.face:"),
+        "{}",
+        common::bin::text(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
