@@ -221,7 +221,7 @@ impl<S: FrameSource> ApplicationHandler for App<'_, S> {
                     posed = true;
                     source.frame(w, h, scene);
                 };
-                let drawn = r.draw(&mut pose, &mut self.scene);
+                let drawn = r.draw(&mut pose, &mut self.scene, None);
                 if !posed && let Some(w) = &self.window {
                     let size = w.inner_size();
                     let (w, h) = (size.width.max(1), size.height.max(1));

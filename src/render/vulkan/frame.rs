@@ -24,6 +24,14 @@ pub struct Frame {
     index_count: u32,
 }
 
+/// Where a pass draws: the framebuffer, its size and the clear colour.
+#[derive(Debug, Clone, Copy)]
+pub struct Target {
+    pub framebuffer: vk::Framebuffer,
+    pub extent: vk::Extent2D,
+    pub clear: [f32; 4],
+}
+
 impl Frame {
     pub fn new(gpu: &Gpu) -> Result<Frame, RenderError> {
         let info = vk::CommandPoolCreateInfo::default()
@@ -123,16 +131,21 @@ impl Frame {
         }
     }
 
-    /// Records the render pass drawing the uploaded mesh into `framebuffer`.
+    /// Records the render pass drawing the uploaded mesh into `target`,
+    /// then `over` (whatever is drawn over the face) in the same pass.
     pub fn record_pass(
         &self,
         gpu: &Gpu,
         pipelines: &Pipelines,
-        framebuffer: vk::Framebuffer,
-        extent: vk::Extent2D,
-        background: [f32; 4],
+        target: Target,
         mesh: &Mesh,
+        over: Option<&mut dyn FnMut(vk::CommandBuffer)>,
     ) {
+        let Target {
+            framebuffer,
+            extent,
+            clear: background,
+        } = target;
         let d = &gpu.device;
         let clears = [
             vk::ClearValue {
@@ -195,8 +208,14 @@ impl Frame {
                     d.cmd_draw_indexed(self.cmd, draw.index_count, 1, draw.first_index, 0, 0);
                 }
             }
-            d.cmd_end_render_pass(self.cmd);
         }
+        // Whatever is drawn over the face (the Editor's panels) records its
+        // own pipeline and state into the same pass.
+        if let Some(over) = over {
+            over(self.cmd);
+        }
+        // SAFETY: the render pass begun above is still open on this buffer.
+        unsafe { d.cmd_end_render_pass(self.cmd) };
     }
 
     /// Ends the command buffer and submits it, signalling the fence.

@@ -35,7 +35,9 @@ pub struct Gpu {
     pub device: ash::Device,
     pub queue: vk::Queue,
     pub queue_family: u32,
-    pub allocator: ManuallyDrop<Mutex<Allocator>>,
+    /// Shared with the egui renderer ([`super::overlay`]), which is
+    /// dropped first.
+    pub allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
     pub stencil_format: vk::Format,
     pub max_samples: vk::SampleCountFlags,
 }
@@ -191,7 +193,7 @@ impl Gpu {
             device,
             queue,
             queue_family,
-            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            allocator: ManuallyDrop::new(Arc::new(Mutex::new(allocator))),
             stencil_format,
             max_samples,
         })

@@ -5,7 +5,8 @@
 //! [`memory`] (buffers, images), [`pipeline`] (render pass, stencil
 //! pipelines, shaders), [`frame`] (command buffer, fence, mesh buffers),
 //! [`offscreen`] (headless rendering and readback), [`swapchain`] (a
-//! window's surface and swapchain).
+//! window's surface and swapchain), [`overlay`] (egui panels drawn over
+//! the face, for the Editor).
 //!
 //! Destruction order: every owner destroys its objects in reverse creation
 //! order after waiting for the device, and holds the [`gpu::Gpu`] last so
@@ -16,6 +17,7 @@ pub mod frame;
 pub mod gpu;
 pub mod memory;
 pub mod offscreen;
+pub mod overlay;
 pub mod pipeline;
 pub mod swapchain;
 

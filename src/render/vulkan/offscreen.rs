@@ -248,10 +248,13 @@ impl Renderer {
         self.frame.record_pass(
             &self.gpu,
             &self.pipelines,
-            target.framebuffer,
-            extent,
-            clear,
+            super::frame::Target {
+                framebuffer: target.framebuffer,
+                extent,
+                clear,
+            },
             &self.mesh,
+            None,
         );
         if readback && target.mode == Readback::Copy {
             record_copy(&self.gpu, self.frame.cmd, target, extent);

@@ -18,6 +18,7 @@ use super::frame::Frame;
 use super::gpu::{Gpu, WindowHandles};
 use super::memory::{Attachment, image_view, stencil_aspects};
 use super::offscreen::sample_count;
+use super::overlay::{Overlay, UiFrame};
 use super::pipeline::Pipelines;
 use crate::geometry::Scene;
 use crate::mesh::Mesh;
@@ -91,6 +92,8 @@ pub struct WindowRenderer {
     size: (u32, u32),
     stale: bool,
     samples: vk::SampleCountFlags,
+    /// egui over the face (the Editor), made on the first frame with panels.
+    overlay: Option<Overlay>,
     // Last: dropped after everything above has been destroyed in Drop.
     gpu: Gpu,
 }
@@ -132,6 +135,7 @@ impl WindowRenderer {
             size,
             stale: true,
             samples,
+            overlay: None,
             gpu,
         };
         for _ in 0..2 {
@@ -176,16 +180,21 @@ impl WindowRenderer {
 
     /// Draws one frame. `pose` fills `scene` for the image size it is given
     /// (the swapchain's, which can differ from the window's for a moment).
+    /// With `ui`, egui's panels are drawn over the face.
     pub fn draw(
         &mut self,
         pose: &mut dyn FnMut(u32, u32, &mut Scene),
         scene: &mut Scene,
+        ui: Option<&UiFrame>,
     ) -> Result<Presented, RenderError> {
         if self.size.0 == 0 || self.size.1 == 0 {
             return Ok(Presented::Skipped);
         }
         if self.stale || self.swapchain.is_none() {
             self.recreate()?;
+        }
+        if let Some(ui) = ui {
+            self.prepare_overlay(ui)?;
         }
         let (Some(sc), Some(pipelines)) = (&self.swapchain, &self.pipelines) else {
             return Ok(Presented::Skipped);
@@ -214,14 +223,27 @@ impl WindowRenderer {
         slot.frame.upload(&self.gpu, &self.mesh)?;
         slot.frame.begin(&self.gpu)?;
         let clear = self.options.clear_color();
+        let mut failed = None;
+        let overlay = &mut self.overlay;
+        let mut over = |cmd| {
+            if let (Some(o), Some(ui)) = (overlay.as_mut(), ui) {
+                failed = o.record(cmd, sc.extent, ui).err();
+            }
+        };
         slot.frame.record_pass(
             &self.gpu,
             pipelines,
-            sc.framebuffers[index],
-            sc.extent,
-            clear,
+            super::frame::Target {
+                framebuffer: sc.framebuffers[index],
+                extent: sc.extent,
+                clear,
+            },
             &self.mesh,
+            Some(&mut over),
         );
+        if let Some(e) = failed {
+            log::warn!("{e}");
+        }
         let rendered = sc.rendered[index];
         slot.frame.submit(
             &self.gpu,
@@ -232,6 +254,9 @@ impl WindowRenderer {
             Some(rendered),
         )?;
         let result = present(&self.loader, self.gpu.queue, sc.handle, index, rendered);
+        if let (Some(o), Some(ui)) = (self.overlay.as_mut(), ui) {
+            o.free(&self.gpu, &ui.textures)?;
+        }
         self.current = (self.current + 1) % self.frames.len();
         match result {
             Ok(false) => Ok(Presented::Frame),
@@ -243,6 +268,30 @@ impl WindowRenderer {
                 what: "presenting",
                 result,
             }),
+        }
+    }
+
+    /// Makes the egui overlay (or points it at a new render pass) and
+    /// uploads the frame's new textures.
+    fn prepare_overlay(&mut self, ui: &UiFrame) -> Result<(), RenderError> {
+        let Some(pipelines) = &self.pipelines else {
+            return Ok(());
+        };
+        if self.samples != vk::SampleCountFlags::TYPE_1 {
+            return Err(RenderError::Unsupported(
+                "panels draw over single-sampled frames; use --antialias fringe".into(),
+            ));
+        }
+        match &mut self.overlay {
+            Some(o) => o.set_render_pass(pipelines.render_pass)?,
+            None => {
+                let o = Overlay::new(&self.gpu, pipelines.render_pass, self.frames.len())?;
+                self.overlay = Some(o);
+            }
+        }
+        match &mut self.overlay {
+            Some(o) => o.upload(&self.gpu, &ui.textures),
+            None => Ok(()),
         }
     }
 
@@ -511,8 +560,12 @@ fn present(
 impl Drop for WindowRenderer {
     fn drop(&mut self) {
         self.gpu.wait_idle();
-        // Reverse creation order: pipelines (made for the first swapchain's
-        // format), the swapchain, then the frames.
+        // Reverse creation order: the overlay (it shares the allocator),
+        // pipelines (made for the first swapchain's format), the swapchain,
+        // then the frames.
+        if let Some(o) = self.overlay.take() {
+            o.destroy(&self.gpu);
+        }
         if let Some(mut p) = self.pipelines.take() {
             p.destroy(&self.gpu);
         }
