@@ -23,6 +23,7 @@ use winit::raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use winit::window::{Fullscreen, Window, WindowId};
 
 use crate::geometry::Scene;
+use crate::render::vulkan::overlay::UiFrame;
 use crate::render::{Presented, RenderError, RenderOptions, WindowHandles, WindowRenderer};
 
 /// Supplies the picture, frame by frame. The window only draws and
@@ -39,6 +40,24 @@ pub trait FrameSource {
     fn frame(&mut self, width: u32, height: u32, scene: &mut Scene);
     /// Called after each frame has been presented (or skipped).
     fn presented(&mut self) {}
+    /// Sees every window event first; true when it used it (then the
+    /// window's own keys, such as Escape, do nothing).
+    fn event(&mut self, _window: &Window, _event: &WindowEvent) -> bool {
+        false
+    }
+    /// Panels to draw over the face this frame (the Editor's).
+    fn ui(&mut self, _window: &Window) -> Option<UiFrame> {
+        None
+    }
+    /// The window manager asked to close; false keeps the window open
+    /// (the Editor asks about unsaved changes first).
+    fn close_requested(&mut self) -> bool {
+        true
+    }
+    /// The window's title now, when it should change.
+    fn title(&mut self) -> Option<String> {
+        None
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -187,8 +206,14 @@ impl<S: FrameSource> ApplicationHandler for App<'_, S> {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let used = match &self.window {
+            Some(w) => self.source.event(w, &event),
+            None => false,
+        };
         match event {
-            WindowEvent::CloseRequested => self.close(event_loop),
+            WindowEvent::CloseRequested if self.source.close_requested() => self.close(event_loop),
+            WindowEvent::CloseRequested => {}
+            WindowEvent::KeyboardInput { .. } if used => {}
             WindowEvent::Resized(size) => {
                 if let Some(r) = &mut self.renderer {
                     r.resize(size.width, size.height);
@@ -214,6 +239,10 @@ impl<S: FrameSource> ApplicationHandler for App<'_, S> {
                 if !self.source.wait() {
                     return self.close(event_loop);
                 }
+                let ui = self.window.as_ref().and_then(|w| self.source.ui(w));
+                if let (Some(w), Some(title)) = (&self.window, self.source.title()) {
+                    w.set_title(&title);
+                }
                 let Some(r) = &mut self.renderer else { return };
                 let source = &mut *self.source;
                 let mut posed = false;
@@ -221,7 +250,7 @@ impl<S: FrameSource> ApplicationHandler for App<'_, S> {
                     posed = true;
                     source.frame(w, h, scene);
                 };
-                let drawn = r.draw(&mut pose, &mut self.scene, None);
+                let drawn = r.draw(&mut pose, &mut self.scene, ui);
                 if !posed && let Some(w) = &self.window {
                     let size = w.inner_size();
                     let (w, h) = (size.width.max(1), size.height.max(1));

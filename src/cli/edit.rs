@@ -4,9 +4,10 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::Args;
 
+use super::args::RenderArgs;
 use crate::editor::{Doc, Session, file, script};
 
 /// The Editor: build faces point-and-click. With --apply, --save or
@@ -26,6 +27,11 @@ pub struct Edit {
     /// Write the .tfo the Animator reads.
     #[arg(long, value_name = "OUT.tfo")]
     export: Option<PathBuf>,
+    /// Close the window after this many frames (for tests and benchmarks).
+    #[arg(long, value_name = "N")]
+    frames: Option<u64>,
+    #[command(flatten)]
+    render: RenderArgs,
 }
 
 impl Edit {
@@ -34,12 +40,23 @@ impl Edit {
             Some(path) => file::load(path)?,
             None => Doc::default_face(),
         };
-        if self.apply.is_none() && self.save.is_none() && self.export.is_none() {
-            bail!(
-                "the Editor's window is not built yet; use --apply, --save or --export to edit without one"
-            );
-        }
         let mut session = Session::new(doc);
+        if self.apply.is_none() && self.save.is_none() && self.export.is_none() {
+            // The window: Ctrl+S saves the .face beside what was opened.
+            let path = match &self.file {
+                Some(f) => f.with_extension("face"),
+                None => PathBuf::from("untitled.face"),
+            };
+            let stats =
+                crate::editor::gui::run(session, path, &self.render.options(), self.frames)?;
+            println!(
+                "presented {} frames in {:.2} s ({:.1} fps)",
+                stats.frames,
+                stats.seconds,
+                stats.fps()
+            );
+            return Ok(ExitCode::SUCCESS);
+        }
         if let Some(actions) = &self.apply {
             let name = actions.display().to_string();
             let text =

@@ -16,6 +16,7 @@ pub mod action;
 pub mod apply;
 pub mod doc;
 pub mod file;
+pub mod gui;
 pub mod history;
 pub mod script;
 pub mod session;

@@ -91,9 +91,6 @@ impl Overlay {
 
     /// Uploads the textures egui added or changed (before the frame).
     pub fn upload(&mut self, gpu: &Gpu, textures: &egui::TexturesDelta) -> Result<(), RenderError> {
-        if textures.set.is_empty() {
-            return Ok(());
-        }
         for (id, deltas) in &textures.set {
             for delta in deltas {
                 self.renderer

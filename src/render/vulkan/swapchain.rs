@@ -94,6 +94,8 @@ pub struct WindowRenderer {
     samples: vk::SampleCountFlags,
     /// egui over the face (the Editor), made on the first frame with panels.
     overlay: Option<Overlay>,
+    /// egui texture changes not yet applied.
+    ui_textures: egui::TexturesDelta,
     // Last: dropped after everything above has been destroyed in Drop.
     gpu: Gpu,
 }
@@ -136,6 +138,7 @@ impl WindowRenderer {
             stale: true,
             samples,
             overlay: None,
+            ui_textures: egui::TexturesDelta::default(),
             gpu,
         };
         for _ in 0..2 {
@@ -185,16 +188,23 @@ impl WindowRenderer {
         &mut self,
         pose: &mut dyn FnMut(u32, u32, &mut Scene),
         scene: &mut Scene,
-        ui: Option<&UiFrame>,
+        ui: Option<UiFrame>,
     ) -> Result<Presented, RenderError> {
+        // egui's texture changes wait here until a frame applies them (a
+        // skipped frame must not lose the font texture).
+        let ui = ui.map(|mut u| {
+            self.ui_textures.append(std::mem::take(&mut u.textures));
+            u
+        });
+        let ui = ui.as_ref();
         if self.size.0 == 0 || self.size.1 == 0 {
             return Ok(Presented::Skipped);
         }
         if self.stale || self.swapchain.is_none() {
             self.recreate()?;
         }
-        if let Some(ui) = ui {
-            self.prepare_overlay(ui)?;
+        if ui.is_some() {
+            self.prepare_overlay()?;
         }
         let (Some(sc), Some(pipelines)) = (&self.swapchain, &self.pipelines) else {
             return Ok(Presented::Skipped);
@@ -254,8 +264,9 @@ impl WindowRenderer {
             Some(rendered),
         )?;
         let result = present(&self.loader, self.gpu.queue, sc.handle, index, rendered);
-        if let (Some(o), Some(ui)) = (self.overlay.as_mut(), ui) {
-            o.free(&self.gpu, &ui.textures)?;
+        if let (Some(o), Some(_)) = (self.overlay.as_mut(), ui) {
+            o.free(&self.gpu, &self.ui_textures)?;
+            self.ui_textures.free.clear();
         }
         self.current = (self.current + 1) % self.frames.len();
         match result {
@@ -273,7 +284,7 @@ impl WindowRenderer {
 
     /// Makes the egui overlay (or points it at a new render pass) and
     /// uploads the frame's new textures.
-    fn prepare_overlay(&mut self, ui: &UiFrame) -> Result<(), RenderError> {
+    fn prepare_overlay(&mut self) -> Result<(), RenderError> {
         let Some(pipelines) = &self.pipelines else {
             return Ok(());
         };
@@ -289,10 +300,11 @@ impl WindowRenderer {
                 self.overlay = Some(o);
             }
         }
-        match &mut self.overlay {
-            Some(o) => o.upload(&self.gpu, &ui.textures),
-            None => Ok(()),
+        if let Some(o) = &mut self.overlay {
+            o.upload(&self.gpu, &self.ui_textures)?;
+            self.ui_textures.set.clear();
         }
+        Ok(())
     }
 
     /// What the surface offers, chosen for our window: None while the
@@ -566,6 +578,7 @@ impl Drop for WindowRenderer {
         if let Some(o) = self.overlay.take() {
             o.destroy(&self.gpu);
         }
+        self.ui_textures.clear();
         if let Some(mut p) = self.pipelines.take() {
             p.destroy(&self.gpu);
         }

@@ -1,0 +1,340 @@
+//! The Editor's window: the face drawn by our renderer exactly as the
+//! Animator draws it, editing overlays and the control panel (egui) over
+//! it. Every change goes through [`Session::run`] as an [`Action`]; the
+//! panels and the viewport only read the session and push actions.
+//!
+//! [`Editor::run_ui`] takes egui's raw input and returns its output, with
+//! no window, so the tests drive the real panel with synthetic input.
+
+mod panel;
+mod viewport;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use winit::event::WindowEvent;
+use winit::window::Window;
+
+use super::action::Action;
+use super::apply::Target;
+use super::file;
+use super::session::Session;
+use crate::face::{Face, Motor, MotorState};
+use crate::geometry::{Projection, Scene, View};
+use crate::render::RenderOptions;
+use crate::render::vulkan::overlay::UiFrame;
+use crate::window::{self, FrameSource, WindowError, WindowOptions};
+
+/// What the mouse does in the viewport.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Select polygons, drag, add (click an edge) and delete their points.
+    Shape,
+    /// Select and drag control points (arrow keys nudge; Fast = 5x).
+    ControlPoints,
+    /// Each motor's range drawn full length; drag its ends.
+    Ranges,
+    /// Click a polygon to give it the current colour.
+    Colours,
+    /// Motor sliders and test motions; nothing is edited.
+    Preview,
+}
+
+impl Mode {
+    pub const ALL: [Mode; 5] = [
+        Mode::Shape,
+        Mode::ControlPoints,
+        Mode::Ranges,
+        Mode::Colours,
+        Mode::Preview,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Shape => "Shape",
+            Mode::ControlPoints => "Control points",
+            Mode::Ranges => "Ranges",
+            Mode::Colours => "Colours",
+            Mode::Preview => "Preview",
+        }
+    }
+
+    /// One line: what the mouse and keys do (the paper printed this to a
+    /// Listener window).
+    pub fn help(self) -> &'static str {
+        match self {
+            Mode::Shape => {
+                "Click a polygon to select it; drag a point to move it; click an edge to add a point; right-click a point to delete it."
+            }
+            Mode::ControlPoints => {
+                "Drag a control point (its motors' ranges move with it); arrow keys nudge the selected one, with Fast 5x."
+            }
+            Mode::Ranges => {
+                "Drag the ends of a motor's range line; degree motors (pupils, head) are set in the panel."
+            }
+            Mode::Colours => "Click a polygon to give it the colour in the panel.",
+            Mode::Preview => {
+                "Move the sliders or play a test motion; nothing here changes the face."
+            }
+        }
+    }
+}
+
+/// A built-in test motion for the preview.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Motion {
+    Blink,
+    LookAround,
+    Smile,
+    TurnAndNod,
+}
+
+/// The Editor: a session and what its window shows.
+pub struct Editor {
+    pub session: Session,
+    /// Where Ctrl+S saves the `.face`.
+    pub path: PathBuf,
+    pub mode: Mode,
+    /// Preview motor values (own units).
+    pub preview: MotorState,
+    pub motion: Option<(Motion, f64)>,
+    pub fast: bool,
+    /// The colour Colours mode paints with.
+    pub paint: crate::face::Color,
+    /// Which state of a point-attached polygon Shape mode edits.
+    pub point_max: bool,
+    pub quit_asked: bool,
+    pub quit: bool,
+    /// The control point Control points mode moves with the arrow keys.
+    pub selected_point: Option<crate::face::ControlPoint>,
+    ctx: egui::Context,
+    state: Option<egui_winit::State>,
+    face: Face,
+    /// The projection of the last frame posed, for the viewport.
+    projection: Option<Projection>,
+    scene: Scene,
+    drag: Option<viewport::Drag>,
+    started: Instant,
+    /// Seconds on the editor's clock (test motions run on it).
+    pub clock: f64,
+    scale: f32,
+    title: String,
+}
+
+impl std::fmt::Debug for Editor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Editor")
+            .field("path", &self.path)
+            .field("mode", &self.mode)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Editor {
+    pub fn new(session: Session, path: PathBuf) -> Editor {
+        let face = Face::new(session.doc.design.clone());
+        let preview = face.rest();
+        let paint = session
+            .doc
+            .last_color
+            .unwrap_or(crate::face::Color::rgb(0x99, 0x66, 0x33));
+        Editor {
+            session,
+            path,
+            mode: Mode::Shape,
+            preview,
+            motion: None,
+            fast: false,
+            paint,
+            point_max: false,
+            quit_asked: false,
+            quit: false,
+            selected_point: None,
+            ctx: egui::Context::default(),
+            state: None,
+            face,
+            projection: None,
+            scene: Scene::default(),
+            drag: None,
+            started: Instant::now(),
+            clock: 0.0,
+            scale: 0.85,
+            title: String::new(),
+        }
+    }
+
+    /// Runs one action, as every part of the window does.
+    pub fn act(&mut self, action: Action) {
+        let _ = self.session.run(&action);
+    }
+
+    /// The face as it is now (rebuilt when the design changed).
+    fn current_face(&mut self) -> &Face {
+        if *self.face.design() != self.session.doc.design {
+            self.face = Face::new(self.session.doc.design.clone());
+        }
+        &self.face
+    }
+
+    /// The motor values the face is drawn with: the preview's in Preview
+    /// mode, else rest (with a point-attached polygon being edited shown
+    /// in the state being edited).
+    pub fn motors(&mut self) -> MotorState {
+        let rest = self.current_face().rest();
+        match self.mode {
+            Mode::Preview => match self.motion {
+                Some((m, since)) => {
+                    panel::motion_at(self.face.design(), m, self.clock - since, rest)
+                }
+                None => self.preview,
+            },
+            _ => {
+                let mut m = rest;
+                if let Some(Target::Point(i, _)) = self.session.selected
+                    && let Some(p) = self.session.doc.design.point_attached.get(i)
+                {
+                    let (lo, hi) = self.face.design().command_range(p.motor);
+                    m.set(p.motor, if self.point_max { hi } else { lo });
+                }
+                m
+            }
+        }
+    }
+
+    /// Saves the working `.face` (Ctrl+S).
+    pub fn save(&mut self) {
+        let text = file::save_face(&self.session.doc);
+        self.session.message = match file::write_atomic(&self.path, text.as_bytes()) {
+            Ok(()) => {
+                self.session.mark_saved();
+                format!("saved {}", self.path.display())
+            }
+            Err(e) => e.to_string(),
+        };
+    }
+
+    /// Writes the `.tfo` beside the `.face`.
+    pub fn export(&mut self) {
+        let out = self.path.with_extension("tfo");
+        let text = file::export_tfo(&self.session.doc);
+        self.session.message = match file::write_atomic(&out, text.as_bytes()) {
+            Ok(()) => format!("exported {}", out.display()),
+            Err(e) => e.to_string(),
+        };
+    }
+
+    /// One frame of the panels for `raw` input: what egui wants drawn.
+    pub fn run_ui(&mut self, raw: egui::RawInput) -> egui::FullOutput {
+        self.clock = self.started.elapsed().as_secs_f64();
+        let ctx = self.ctx.clone();
+        ctx.run_ui(raw, |ui| {
+            panel::show(self, ui);
+            viewport::show(self, ui);
+        })
+    }
+
+    fn title_now(&self) -> String {
+        let dirty = if self.session.dirty() {
+            " (unsaved changes)"
+        } else {
+            ""
+        };
+        format!(
+            "toonface edit: {} — {}{dirty}",
+            self.session.doc.design.name,
+            self.path.display()
+        )
+    }
+}
+
+impl FrameSource for Editor {
+    fn wait(&mut self) -> bool {
+        !self.quit
+    }
+
+    fn frame(&mut self, width: u32, height: u32, scene: &mut Scene) {
+        let view = View {
+            width,
+            height,
+            scale: self.scale,
+        };
+        let motors = self.motors();
+        let face = self.current_face().clone();
+        face.pose_into(&motors, view, scene);
+        self.projection = Some(scene.projection);
+        self.scene.clone_from(scene);
+    }
+
+    fn event(&mut self, window: &Window, event: &WindowEvent) -> bool {
+        let state = self.state.get_or_insert_with(|| {
+            egui_winit::State::new(
+                self.ctx.clone(),
+                egui::ViewportId::ROOT,
+                window,
+                Some(window.scale_factor() as f32),
+                None,
+                None,
+            )
+        });
+        let used = state.on_window_event(window, event).consumed;
+        // Escape aborts a drag here; it never closes the Editor.
+        let escape = matches!(event, WindowEvent::KeyboardInput { event: k, .. }
+            if k.logical_key == winit::keyboard::Key::Named(winit::keyboard::NamedKey::Escape));
+        used || escape
+    }
+
+    fn ui(&mut self, window: &Window) -> Option<UiFrame> {
+        let state = self.state.as_mut()?;
+        let raw = state.take_egui_input(window);
+        let out = self.run_ui(raw);
+        if let Some(state) = self.state.as_mut() {
+            state.handle_platform_output(window, out.platform_output);
+        }
+        let primitives = self.ctx.tessellate(out.shapes, out.pixels_per_point);
+        Some(UiFrame {
+            primitives,
+            textures: out.textures_delta,
+            pixels_per_point: out.pixels_per_point,
+        })
+    }
+
+    fn close_requested(&mut self) -> bool {
+        if self.session.dirty() && !self.quit {
+            self.quit_asked = true;
+            return false;
+        }
+        true
+    }
+
+    fn title(&mut self) -> Option<String> {
+        let t = self.title_now();
+        (t != self.title).then(|| {
+            self.title = t.clone();
+            t
+        })
+    }
+}
+
+/// Opens the Editor's window on `session` (saving to `path`) until it is
+/// closed.
+pub fn run(
+    session: Session,
+    path: PathBuf,
+    render: &RenderOptions,
+    frames: Option<u64>,
+) -> Result<window::WindowStats, WindowError> {
+    let mut editor = Editor::new(session, path);
+    let options = WindowOptions {
+        title: editor.title_now(),
+        size: (1280, 800),
+        fullscreen: false,
+        vsync: true,
+        frames,
+    };
+    window::run(&options, render, &mut editor)
+}
+
+/// A motor's value as the preview sliders show it.
+pub fn slider_range(face: &Face, m: Motor) -> (f32, f32) {
+    face.design().command_range(m)
+}
