@@ -226,7 +226,9 @@ impl<S: FrameSource> ApplicationHandler for App<'_, S> {
                     && matches!(&event.logical_key, Key::Character(c) if c.eq_ignore_ascii_case("q"));
                 if quit_chord {
                     log::info!("Ctrl+Shift+Q: quitting");
-                    self.close(event_loop);
+                    if self.source.close_requested() {
+                        self.close(event_loop);
+                    }
                 } else if event.logical_key == Key::Named(NamedKey::Escape) {
                     if self.options.fullscreen {
                         log::info!("Escape ignored in fullscreen; Ctrl+Shift+Q or SIGTERM quits");

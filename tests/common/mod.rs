@@ -6,6 +6,7 @@
 pub mod bin;
 pub mod dectalk;
 pub mod net;
+pub mod x11;
 
 use std::path::{Path, PathBuf};
 

@@ -87,6 +87,8 @@ pub enum Motion {
     LookAround,
     Smile,
     TurnAndNod,
+    /// A sentence, with the mouth plan the Animator would use.
+    Say,
 }
 
 /// The Editor: a session and what its window shows.
@@ -183,9 +185,7 @@ impl Editor {
         let rest = self.current_face().rest();
         match self.mode {
             Mode::Preview => match self.motion {
-                Some((m, since)) => {
-                    panel::motion_at(self.face.design(), m, self.clock - since, rest)
-                }
+                Some((m, since)) => panel::motion_at(&self.face, m, self.clock - since, rest),
                 None => self.preview,
             },
             _ => {

@@ -8,7 +8,7 @@ use glam::Vec2;
 use super::{Editor, Mode, Motion};
 use crate::editor::action::{Action, PupilKind};
 use crate::editor::apply::{State, Target};
-use crate::face::{Color, Design, Feature, Motor, MotorState, PupilShape};
+use crate::face::{Color, Face, Feature, Motor, MotorState, PupilShape};
 
 const PANEL_WIDTH: f32 = 300.0;
 
@@ -387,6 +387,7 @@ fn preview(ed: &mut Editor, ui: &mut Ui) {
             (Motion::LookAround, "Look around"),
             (Motion::Smile, "Smile"),
             (Motion::TurnAndNod, "Turn and nod"),
+            (Motion::Say, "Say a sentence"),
         ] {
             if ui.button(label).clicked() {
                 ed.motion = Some((m, ed.clock));
@@ -439,7 +440,8 @@ fn quit_dialog(ed: &mut Editor, ui: &mut Ui) {
 }
 
 /// The motors at `t` seconds into a test motion, from `rest`.
-pub fn motion_at(d: &Design, motion: Motion, t: f64, rest: MotorState) -> MotorState {
+pub fn motion_at(face: &Face, motion: Motion, t: f64, rest: MotorState) -> MotorState {
+    let d = face.design();
     let mut m = rest;
     let wave = |period: f64| (t * std::f64::consts::TAU / period).sin() as f32;
     let range = |motor: Motor| d.limits(motor);
@@ -470,10 +472,32 @@ pub fn motion_at(d: &Design, motion: Motion, t: f64, rest: MotorState) -> MotorS
                 m.set(motor, r + (to - r) * k);
             }
         }
+        Motion::Say => say(face, t, &mut m),
         Motion::TurnAndNod => {
             m.set(Motor::Hh, range(Motor::Hh).max * 0.8 * wave(4.0));
             m.set(Motor::Hv, range(Motor::Hv).max * 0.6 * wave(2.0));
         }
     }
     m
+}
+
+/// The mouth `t` seconds into saying a sentence, from the speech plan:
+/// each move runs linearly from where the motor was to its target.
+fn say(face: &Face, t: f64, m: &mut MotorState) {
+    const SENTENCE: &str = "Hello, I am a face. How do I look?";
+    let mouth = crate::speech::plan::Mouth::of(face);
+    let plan = crate::speech::plan::plan(SENTENCE, 180, &mouth);
+    let t_ms = (t * 1000.0) % (plan.total_ms + 600.0);
+    for mv in &plan.mouth {
+        if mv.at_ms > t_ms {
+            continue;
+        }
+        let from = m.get(mv.motor);
+        let k = if mv.duration_ms <= 0.0 {
+            1.0
+        } else {
+            ((t_ms - mv.at_ms) / mv.duration_ms).min(1.0)
+        };
+        m.set(mv.motor, from + (mv.target - from) * k as f32);
+    }
 }

@@ -155,10 +155,13 @@ pub fn show(ed: &mut Editor, ui: &mut Ui) {
 
 fn pointer(ed: &mut Editor, ui: &Ui, m: &Mapping, r: &egui::Response) {
     let at = r.interact_pointer_pos();
+    // A drag is recognised once the pointer has moved a little: it starts
+    // where the button went down.
+    let origin = ui.input(|i| i.pointer.press_origin()).or(at);
     if r.drag_started()
-        && let Some(at) = at
+        && let Some(origin) = origin
     {
-        start_drag(ed, m, at);
+        start_drag(ed, m, origin);
     }
     if r.dragged()
         && let (Some(at), Some(drag)) = (at, ed.drag.clone())

@@ -1,0 +1,234 @@
+//! The Editor's window, for real: under Xvfb on lavapipe with the
+//! validation layer on, create a polygon and drag a control point with
+//! real mouse events (xdotool), save with Ctrl+S, and check the saved file
+//! and a screenshot. And its panel and viewport logic headless, with
+//! synthetic egui input.
+
+mod common;
+
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+use common::x11::Xvfb;
+use toonface::editor::gui::{Editor, Mode};
+use toonface::editor::{Doc, Session, file};
+use toonface::face::{ControlPoint, Face};
+use toonface::geometry::{Scene, View};
+use toonface::window::FrameSource;
+
+const W: u32 = 1280;
+const H: u32 = 800;
+/// The Editor draws the face at this scale, so the panel leaves it clear.
+const SCALE: f32 = 0.85;
+
+/// Where a face point is on the screen at rest.
+fn on_screen(face: &Face, p: glam::Vec2) -> (i32, i32) {
+    let scene = face.pose(
+        &face.rest(),
+        View {
+            width: W,
+            height: H,
+            scale: SCALE,
+        },
+    );
+    let s = scene.projection.project(p);
+    (s.x.round() as i32, s.y.round() as i32)
+}
+
+fn wait_for(what: &str, timeout: Duration, mut ready: impl FnMut() -> bool) {
+    let t = Instant::now();
+    while !ready() {
+        assert!(t.elapsed() < timeout, "timed out waiting for {what}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+#[test]
+fn in_a_real_window_make_a_polygon_drag_a_control_point_and_save() {
+    let x = Xvfb::start(W, H);
+    let dir = std::env::temp_dir().join(format!("toonface-editor-gui-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    let tfo = dir.join("robot.tfo");
+    std::fs::copy(common::root().join("faces/default.tfo"), &tfo).expect("copies");
+    let log = dir.join("editor.log");
+    let mut child = common::bin::toonface()
+        .args(["edit", tfo.to_str().expect("utf8")])
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("RUST_LOG", "info")
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(&log).expect("log"))
+        .spawn()
+        .expect("runs");
+    wait_for("the window", Duration::from_secs(20), || {
+        !x.xdotool(&["search", "--name", "toonface edit"])
+            .trim()
+            .is_empty()
+    });
+    let id = x.window_id();
+    std::thread::sleep(Duration::from_millis(1500));
+    let shot = |name: &str| {
+        let img = x.screenshot();
+        let path = std::env::temp_dir().join(format!("toonface-editor-{name}.png"));
+        std::fs::write(&path, img.to_png().expect("png")).expect("writes");
+        img
+    };
+    let click = |px: i32, py: i32| {
+        x.xdotool(&["mousemove", "--sync", &px.to_string(), &py.to_string()]);
+        x.xdotool(&["click", "1"]);
+        std::thread::sleep(Duration::from_millis(300));
+    };
+    // "New free polygon": an octagon of the panel's colour at the centre.
+    click(63, 152);
+    let img = shot("new-polygon");
+    let [r, g, b, _] = img.pixel(W / 2, H / 2);
+    assert!(
+        (r as i32 - 0x99).abs() < 8 && (g as i32 - 0x66).abs() < 8 && (b as i32 - 0x33).abs() < 8,
+        "the new polygon is drawn at the centre: {r},{g},{b}"
+    );
+    // The panel is there, left of the face.
+    assert_ne!(
+        img.pixel(150, 700),
+        img.pixel(1200, 700),
+        "the panel covers the left"
+    );
+    // "Control points", then drag Mb down by 30 pixels.
+    click(104, 83);
+    let face = Face::default_face();
+    let mb = face.design().point(ControlPoint::Mb);
+    let (mx, my) = on_screen(&face, mb);
+    x.xdotool(&["mousemove", "--sync", &mx.to_string(), &my.to_string()]);
+    x.xdotool(&["mousedown", "1"]);
+    for k in 1..=6 {
+        std::thread::sleep(Duration::from_millis(60));
+        x.xdotool(&[
+            "mousemove",
+            "--sync",
+            &mx.to_string(),
+            &(my + 5 * k).to_string(),
+        ]);
+    }
+    std::thread::sleep(Duration::from_millis(200));
+    x.xdotool(&["mouseup", "1"]);
+    std::thread::sleep(Duration::from_millis(300));
+    shot("dragged");
+    // Ctrl+S saves robot.face beside the .tfo.
+    x.xdotool(&["windowfocus", "--sync", &id]);
+    x.xdotool(&["key", "ctrl+s"]);
+    let saved = dir.join("robot.face");
+    wait_for("the saved .face", Duration::from_secs(10), || {
+        saved.exists()
+    });
+    let doc = file::load(&saved).expect("the saved face opens");
+    let rest = face.design();
+    assert_eq!(doc.design.free.len(), rest.free.len() + 1);
+    assert_eq!(
+        doc.design.free.last().map(|p| p.name.as_str()),
+        Some("polygon")
+    );
+    let moved = doc.design.point(ControlPoint::Mb);
+    let per_pixel = 1.0
+        / face
+            .pose(
+                &face.rest(),
+                View {
+                    width: W,
+                    height: H,
+                    scale: SCALE,
+                },
+            )
+            .projection
+            .pixels_per_unit;
+    assert!(
+        (mb.y - moved.y - 30.0 * per_pixel).abs() < 3.0 * per_pixel,
+        "Mb moved down 30 px: {mb} -> {moved}"
+    );
+    assert!((moved.x - mb.x).abs() < 3.0 * per_pixel);
+    // Saved, so Ctrl+Shift+Q quits at once, cleanly.
+    x.xdotool(&["key", "ctrl+shift+q"]);
+    let t = Instant::now();
+    let status = loop {
+        if let Ok(Some(s)) = child.try_wait() {
+            break s;
+        }
+        assert!(t.elapsed() < Duration::from_secs(10), "the Editor quits");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let log = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(status.success(), "{log}");
+    assert!(
+        !log.contains("vulkan validation:"),
+        "validation layer messages: {log}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn raw(events: Vec<egui::Event>) -> egui::RawInput {
+    egui::RawInput {
+        screen_rect: Some(egui::Rect::from_min_size(
+            egui::Pos2::ZERO,
+            egui::vec2(W as f32, H as f32),
+        )),
+        events,
+        ..Default::default()
+    }
+}
+
+fn frame(ed: &mut Editor, events: Vec<egui::Event>) {
+    let mut scene = Scene::default();
+    ed.frame(W, H, &mut scene);
+    let mut out = ed.run_ui(raw(events));
+    out.textures_delta.clear();
+}
+
+#[test]
+fn headless_a_drag_is_one_step_and_ctrl_z_undoes_it() {
+    let mut ed = Editor::new(
+        Session::new(Doc::default_face()),
+        std::env::temp_dir().join("never-saved.face"),
+    );
+    frame(&mut ed, vec![]);
+    ed.mode = Mode::ControlPoints;
+    let face = Face::default_face();
+    let at = |p: glam::Vec2| {
+        let (x, y) = on_screen(&face, p);
+        egui::pos2(x as f32, y as f32)
+    };
+    let start = at(face.design().point(ControlPoint::Brc));
+    let button = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::default(),
+    };
+    frame(&mut ed, vec![egui::Event::PointerMoved(start)]);
+    frame(&mut ed, vec![button(start, true)]);
+    for k in 1..=10 {
+        frame(
+            &mut ed,
+            vec![egui::Event::PointerMoved(
+                start + egui::vec2(0.0, -2.0 * k as f32),
+            )],
+        );
+    }
+    frame(&mut ed, vec![button(start + egui::vec2(0.0, -20.0), false)]);
+    let moved = ed.session.doc.design.point(ControlPoint::Brc);
+    assert!(
+        moved.y > face.design().point(ControlPoint::Brc).y,
+        "Brc moved up: {moved}"
+    );
+    assert_eq!(ed.session.history.steps().count(), 1, "one drag, one step");
+    let ctrl_z = egui::Event::Key {
+        key: egui::Key::Z,
+        physical_key: None,
+        pressed: true,
+        repeat: false,
+        modifiers: egui::Modifiers::COMMAND,
+    };
+    frame(&mut ed, vec![ctrl_z]);
+    assert_eq!(
+        &ed.session.doc.design,
+        face.design(),
+        "Ctrl+Z gives back the face"
+    );
+}
