@@ -322,3 +322,39 @@ fn edit_applies_saves_and_exports_from_the_command_line() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_sample_faces_are_their_face_files_exported() {
+    for name in ["default", "professor", "kit", "robot"] {
+        let doc = file::load(&common::root().join(format!("faces/{name}.face"))).expect("opens");
+        let tfo_text = std::fs::read_to_string(common::root().join(format!("faces/{name}.tfo")))
+            .expect("reads");
+        assert_eq!(
+            file::export_tfo(&doc),
+            tfo_text,
+            "faces/{name}.tfo is the export of faces/{name}.face"
+        );
+    }
+}
+
+#[test]
+fn the_robot_is_its_actions_applied_to_the_default_face() {
+    let mut s = Session::new(Doc::default_face());
+    let actions =
+        std::fs::read_to_string(common::root().join("faces/robot.actions")).expect("reads");
+    script::run(&mut s, &actions, "faces/robot.actions").expect("applies");
+    let saved = file::load(&common::root().join("faces/robot.face")).expect("opens");
+    assert_eq!(s.doc, saved);
+}
+
+#[test]
+fn the_readme_documents_every_action() {
+    let readme = std::fs::read_to_string(common::root().join("README.md")).expect("README");
+    for (name, args, _) in ACTIONS {
+        let row = format!(
+            "| `{name}{}{args}` |",
+            if args.is_empty() { "" } else { " " }
+        );
+        assert!(readme.contains(&row), "README lacks {row}");
+    }
+}

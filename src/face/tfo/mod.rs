@@ -198,7 +198,9 @@ fn friendly_toml_message(m: &str) -> String {
     if let Some(rest) = m.strip_prefix("missing field ") {
         return format!("missing {rest}: every face file needs it (see faces/README.md)");
     }
-    m.to_string()
+    // The [editor] table is the Editor's own (.face files), not a key to
+    // suggest to someone writing a .tfo.
+    m.replace(", `editor`", "")
 }
 
 #[cfg(test)]

@@ -132,6 +132,11 @@ fn vertices(o: &mut String, key: &str, vs: &[Vec2]) {
 /// Rust's shortest round-trip form; integers print without a point, which
 /// TOML reads back as the same number.
 fn num(v: f32) -> String {
+    // TOML reads "-0" as the integer 0: write zero one way, so a saved file
+    // reads back to the same text.
+    if v == 0.0 {
+        return "0".into();
+    }
     format!("{v}")
 }
 
