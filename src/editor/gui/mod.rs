@@ -7,6 +7,7 @@
 //! no window, so the tests drive the real panel with synthetic input.
 
 mod panel;
+pub mod sketch;
 mod viewport;
 
 use std::path::PathBuf;
@@ -121,6 +122,8 @@ pub struct Editor {
     pub clock: f64,
     scale: f32,
     title: String,
+    /// The sketch's image as loaded: its path and texture.
+    sketch: Option<(String, egui::TextureHandle)>,
 }
 
 impl std::fmt::Debug for Editor {
@@ -162,6 +165,7 @@ impl Editor {
             clock: 0.0,
             scale: 0.85,
             title: String::new(),
+            sketch: None,
         }
     }
 
@@ -226,11 +230,60 @@ impl Editor {
     /// One frame of the panels for `raw` input: what egui wants drawn.
     pub fn run_ui(&mut self, raw: egui::RawInput) -> egui::FullOutput {
         self.clock = self.started.elapsed().as_secs_f64();
+        self.sync_sketch();
         let ctx = self.ctx.clone();
         ctx.run_ui(raw, |ui| {
             panel::show(self, ui);
             viewport::show(self, ui);
         })
+    }
+
+    /// Loads the sketch's image when the document names a new one.
+    fn sync_sketch(&mut self) {
+        let wanted = self.session.doc.sketch.as_ref().map(|s| s.path.clone());
+        if wanted == self.sketch.as_ref().map(|s| s.0.clone()) {
+            return;
+        }
+        self.sketch = None;
+        let Some(path) = wanted else { return };
+        // A relative path is beside the .face file.
+        let base = self.path.parent().unwrap_or(std::path::Path::new("."));
+        match sketch::load(&base.join(&path)) {
+            Ok(image) => {
+                let tex = self
+                    .ctx
+                    .load_texture("sketch", image, egui::TextureOptions::LINEAR);
+                self.sketch = Some((path, tex));
+            }
+            Err(e) => self.session.message = e,
+        }
+    }
+
+    /// The sketch as egui meshes in screen pixels, drawn under the face.
+    fn sketch_primitives(&mut self, ppp: f32) -> Vec<egui::ClippedPrimitive> {
+        let (Some(s), Some((_, tex)), Some(projection)) =
+            (&self.session.doc.sketch, &self.sketch, self.projection)
+        else {
+            return Vec::new();
+        };
+        let size = tex.size_vec2() * s.scale;
+        let (a, b) = (
+            s.offset - glam::Vec2::new(size.x, -size.y) / 2.0,
+            s.offset + glam::Vec2::new(size.x, -size.y) / 2.0,
+        );
+        let (pa, pb) = (projection.project(a) / ppp, projection.project(b) / ppp);
+        let rect = egui::Rect::from_two_pos(egui::pos2(pa.x, pa.y), egui::pos2(pb.x, pb.y));
+        let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+        let tint = egui::Color32::from_white_alpha((s.opacity.clamp(0.0, 1.0) * 255.0) as u8);
+        let shape = egui::Shape::image(tex.id(), rect, uv, tint);
+        let clip = egui::Rect::EVERYTHING;
+        self.ctx.tessellate(
+            vec![egui::epaint::ClippedShape {
+                clip_rect: clip,
+                shape,
+            }],
+            ppp,
+        )
     }
 
     fn title_now(&self) -> String {
@@ -291,7 +344,9 @@ impl FrameSource for Editor {
             state.handle_platform_output(window, out.platform_output);
         }
         let primitives = self.ctx.tessellate(out.shapes, out.pixels_per_point);
+        let under = self.sketch_primitives(out.pixels_per_point);
         Some(UiFrame {
+            under,
             primitives,
             textures: out.textures_delta,
             pixels_per_point: out.pixels_per_point,

@@ -62,6 +62,8 @@ pub fn show(ed: &mut Editor, ui: &mut Ui) {
                         colour(ed, ui);
                         ui.separator();
                         pupils(ed, ui);
+                        ui.separator();
+                        sketch(ed, ui);
                         if ed.mode == Mode::Ranges {
                             ui.separator();
                             degree_ranges(ed, ui);
@@ -231,6 +233,11 @@ fn items(ed: &mut Editor, ui: &mut Ui) {
             ed.session.selected = None;
         }
     });
+    if let Some(t) = selected
+        && !matches!(t, Target::Face | Target::Pupil(_))
+    {
+        mirror(ed, ui, t);
+    }
     if let Some(Target::Point(..)) = selected {
         ui.horizontal(|ui| {
             ui.label("Editing state:");
@@ -243,6 +250,47 @@ fn items(ed: &mut Editor, ui: &mut Ui) {
         }
     }
     list(ed, ui);
+}
+
+/// Links the selected polygon to another as its mirror image, or unlinks it.
+fn mirror(ed: &mut Editor, ui: &mut Ui, t: Target) {
+    let name = crate::editor::apply::name_of(&ed.session.doc, t).to_string();
+    ui.horizontal(
+        |ui| match ed.session.doc.mirror_of(&name).map(String::from) {
+            Some(other) => {
+                ui.label(format!("Mirrored with {other:?}"));
+                if ui.button("Unmirror").clicked() {
+                    ed.act(Action::Unmirror {
+                        polygon: name.clone(),
+                    });
+                }
+            }
+            None => {
+                let d = &ed.session.doc.design;
+                let names: Vec<String> = d
+                    .free
+                    .iter()
+                    .map(|p| p.name.clone())
+                    .chain(d.holes.iter().map(|h| h.polygon.name.clone()))
+                    .chain(d.feature_attached.iter().map(|p| p.polygon.name.clone()))
+                    .chain(d.point_attached.iter().map(|p| p.name.clone()))
+                    .filter(|n| !n.is_empty() && *n != name)
+                    .collect();
+                egui::ComboBox::from_id_salt("mirror with")
+                    .selected_text("Mirror with...")
+                    .show_ui(ui, |ui| {
+                        for other in names {
+                            if ui.selectable_label(false, &other).clicked() {
+                                ed.act(Action::Mirror {
+                                    a: name.clone(),
+                                    b: other,
+                                });
+                            }
+                        }
+                    });
+            }
+        },
+    );
 }
 
 /// Every polygon in drawing order; free polygons' order is theirs to swap.
@@ -352,6 +400,61 @@ fn pupils(ed: &mut Editor, ui: &mut Ui) {
     let mut mirrored = ed.session.doc.mirror_pupils;
     if ui.checkbox(&mut mirrored, "Mirror pupils").changed() {
         ed.act(Action::MirrorPupils(mirrored));
+    }
+}
+
+/// The sketch under the face: load, move, scale, fade.
+fn sketch(ed: &mut Editor, ui: &mut Ui) {
+    let id = egui::Id::new("sketch path");
+    let mut path: String = ui.data_mut(|d| d.get_temp(id)).unwrap_or_default();
+    ui.horizontal(|ui| {
+        ui.label("Sketch");
+        ui.add(
+            egui::TextEdit::singleline(&mut path)
+                .desired_width(140.0)
+                .hint_text("image.png"),
+        );
+        if ui.button("Load").clicked() && !path.trim().is_empty() {
+            ed.act(Action::Sketch {
+                path: path.trim().to_string(),
+            });
+        }
+    });
+    ui.data_mut(|d| d.insert_temp(id, path));
+    let Some(s) = ed.session.doc.sketch.clone() else {
+        return;
+    };
+    ui.horizontal(|ui| {
+        for (label, by) in [
+            ("Left", Vec2::new(-10.0, 0.0)),
+            ("Right", Vec2::new(10.0, 0.0)),
+            ("Up", Vec2::new(0.0, 10.0)),
+            ("Down", Vec2::new(0.0, -10.0)),
+        ] {
+            if ui.button(label).clicked() {
+                ed.act(Action::MoveSketch { by });
+            }
+        }
+        if ui.button("Bigger").clicked() {
+            ed.act(Action::ScaleSketch { factor: 1.1 });
+        }
+        if ui.button("Smaller").clicked() {
+            ed.act(Action::ScaleSketch { factor: 1.0 / 1.1 });
+        }
+        if ui.button("Remove").clicked() {
+            ed.act(Action::RemoveSketch);
+        }
+    });
+    let mut opacity = s.opacity;
+    let r = ui.add(egui::Slider::new(&mut opacity, 0.0..=1.0).text("fade"));
+    if r.drag_started() {
+        ed.session.begin("fade the sketch");
+    }
+    if r.changed() {
+        ed.act(Action::SketchOpacity { opacity });
+    }
+    if r.drag_stopped() {
+        ed.session.commit();
     }
 }
 

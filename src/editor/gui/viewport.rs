@@ -296,6 +296,20 @@ fn keys(ed: &mut Editor, ui: &Ui) {
     if ui.input(|i| i.key_pressed(egui::Key::Escape)) && ed.drag.take().is_some() {
         ed.session.abort();
     }
+    if ed.mode == Mode::Shape {
+        // Up and down step through the free polygons, as in the paper.
+        let n = ed.session.doc.design.free.len();
+        let step = |i: usize, up: bool| if up { (i + 1) % n } else { (i + n - 1) % n };
+        for (key, up) in [(egui::Key::ArrowUp, true), (egui::Key::ArrowDown, false)] {
+            if n > 0 && ui.input(|i| i.key_pressed(key)) {
+                let next = match ed.session.selected {
+                    Some(Target::Free(i)) => step(i, up),
+                    _ => 0,
+                };
+                ed.session.selected = Some(Target::Free(next));
+            }
+        }
+    }
     if ed.mode != Mode::ControlPoints {
         return;
     }

@@ -131,14 +131,16 @@ impl Frame {
         }
     }
 
-    /// Records the render pass drawing the uploaded mesh into `target`,
-    /// then `over` (whatever is drawn over the face) in the same pass.
+    /// Records the render pass into `target`: `under` (what is drawn
+    /// beneath the face), the uploaded mesh, then `over` (what is drawn over
+    /// the face), all in the same pass.
     pub fn record_pass(
         &self,
         gpu: &Gpu,
         pipelines: &Pipelines,
         target: Target,
         mesh: &Mesh,
+        under: Option<&mut dyn FnMut(vk::CommandBuffer)>,
         over: Option<&mut dyn FnMut(vk::CommandBuffer)>,
     ) {
         let Target {
@@ -183,6 +185,14 @@ impl Frame {
         // within the uploaded buffers (checked against index_count).
         unsafe {
             d.cmd_begin_render_pass(self.cmd, &begin, vk::SubpassContents::INLINE);
+        }
+        // What lies under the face records its own pipeline and state; the
+        // face's are set after it.
+        if let Some(under) = under {
+            under(self.cmd);
+        }
+        // SAFETY: as above; the pass is open on this command buffer.
+        unsafe {
             d.cmd_set_viewport(self.cmd, 0, &[viewport]);
             d.cmd_set_scissor(self.cmd, 0, &[area]);
             if self.index_count > 0 {

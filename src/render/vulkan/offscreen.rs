@@ -255,6 +255,7 @@ impl Renderer {
             },
             &self.mesh,
             None,
+            None,
         );
         if readback && target.mode == Readback::Copy {
             record_copy(&self.gpu, self.frame.cmd, target, extent);

@@ -17,6 +17,9 @@ use crate::render::RenderError;
 /// What egui drew for one frame.
 #[derive(Debug, Default)]
 pub struct UiFrame {
+    /// Drawn before the face (the Editor's sketch).
+    pub under: Vec<egui::ClippedPrimitive>,
+    /// Drawn over the face (the panels, the editing overlays).
     pub primitives: Vec<egui::ClippedPrimitive>,
     pub textures: egui::TexturesDelta,
     pub pixels_per_point: f32,
@@ -116,15 +119,18 @@ impl Overlay {
         Ok(())
     }
 
-    /// Records egui's draws into `cmd`, inside the render pass.
+    /// Records egui's draws of `primitives` into `cmd`, inside the render
+    /// pass. At most two calls a frame (under and over the face): the
+    /// renderer's mesh buffers are a ring sized for that.
     pub fn record(
         &mut self,
         cmd: vk::CommandBuffer,
         extent: vk::Extent2D,
-        ui: &UiFrame,
+        pixels_per_point: f32,
+        primitives: &[egui::ClippedPrimitive],
     ) -> Result<(), RenderError> {
         self.renderer
-            .cmd_draw(cmd, extent, ui.pixels_per_point, &ui.primitives)
+            .cmd_draw(cmd, extent, pixels_per_point, primitives)
             .map_err(ui_err("drawing egui"))
     }
 

@@ -234,10 +234,23 @@ impl WindowRenderer {
         slot.frame.begin(&self.gpu)?;
         let clear = self.options.clear_color();
         let mut failed = None;
-        let overlay = &mut self.overlay;
+        let overlay = std::cell::RefCell::new(&mut self.overlay);
+        let mut draw = |cmd, prims: &[egui::ClippedPrimitive], ppp| {
+            if let Some(o) = overlay.borrow_mut().as_mut()
+                && let Err(e) = o.record(cmd, sc.extent, ppp, prims)
+            {
+                failed = Some(e);
+            }
+        };
+        let draw = std::cell::RefCell::new(&mut draw);
+        let mut under = |cmd| {
+            if let Some(ui) = ui.filter(|u| !u.under.is_empty()) {
+                (draw.borrow_mut())(cmd, &ui.under, ui.pixels_per_point);
+            }
+        };
         let mut over = |cmd| {
-            if let (Some(o), Some(ui)) = (overlay.as_mut(), ui) {
-                failed = o.record(cmd, sc.extent, ui).err();
+            if let Some(ui) = ui {
+                (draw.borrow_mut())(cmd, &ui.primitives, ui.pixels_per_point);
             }
         };
         slot.frame.record_pass(
@@ -249,6 +262,7 @@ impl WindowRenderer {
                 clear,
             },
             &self.mesh,
+            Some(&mut under),
             Some(&mut over),
         );
         if let Some(e) = failed {
@@ -296,7 +310,8 @@ impl WindowRenderer {
         match &mut self.overlay {
             Some(o) => o.set_render_pass(pipelines.render_pass)?,
             None => {
-                let o = Overlay::new(&self.gpu, pipelines.render_pass, self.frames.len())?;
+                // Two egui draws a frame (under and over the face) per frame in flight.
+                let o = Overlay::new(&self.gpu, pipelines.render_pass, 2 * self.frames.len())?;
                 self.overlay = Some(o);
             }
         }
