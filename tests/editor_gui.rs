@@ -232,3 +232,56 @@ fn headless_a_drag_is_one_step_and_ctrl_z_undoes_it() {
         "Ctrl+Z gives back the face"
     );
 }
+
+#[test]
+fn a_broken_file_opens_the_window_with_its_errors_and_is_left_alone() {
+    let x = Xvfb::start(W, H);
+    let dir = std::env::temp_dir().join(format!("toonface-editor-broken-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    let broken = dir.join("broken.face");
+    let text = "format = 1\nname = \"x\"\ncanvas = [10, 10]\n";
+    std::fs::write(&broken, text).expect("writes");
+    let out = dir.join("out.log");
+    let mut child = common::bin::toonface()
+        .args(["edit", broken.to_str().expect("utf8")])
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(&out).expect("log"))
+        .spawn()
+        .expect("runs");
+    wait_for("the window", Duration::from_secs(20), || {
+        !x.xdotool(&["search", "--name", "toonface edit"])
+            .trim()
+            .is_empty()
+    });
+    std::thread::sleep(Duration::from_millis(1500));
+    let shot = x.screenshot();
+    std::fs::write(
+        std::env::temp_dir().join("toonface-editor-broken.png"),
+        shot.to_png().expect("png"),
+    )
+    .expect("writes");
+    x.xdotool(&["windowfocus", "--sync", &x.window_id()]);
+    x.xdotool(&["key", "ctrl+shift+q"]);
+    let t = Instant::now();
+    let status = loop {
+        if let Ok(Some(s)) = child.try_wait() {
+            break s;
+        }
+        assert!(t.elapsed() < Duration::from_secs(10), "the Editor quits");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let log = std::fs::read_to_string(&out).unwrap_or_default();
+    assert!(status.success(), "{log}");
+    assert!(
+        log.contains("broken.face:1:1: missing `points`"),
+        "every error is listed: {log}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&broken).expect("still there"),
+        text,
+        "nothing lost"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -36,19 +36,31 @@ pub struct Edit {
 
 impl Edit {
     pub fn run(self) -> Result<ExitCode> {
-        let doc = match &self.file {
-            Some(path) => file::load(path)?,
-            None => Doc::default_face(),
+        let windowed = self.apply.is_none() && self.save.is_none() && self.export.is_none();
+        let (doc, errors) = match &self.file {
+            Some(path) => match file::load(path) {
+                Ok(doc) => (doc, None),
+                // The window opens anyway, listing every error, on the default
+                // face; the broken file is never written.
+                Err(e) if windowed => (Doc::default_face(), Some(e.to_string())),
+                Err(e) => return Err(e.into()),
+            },
+            None => (Doc::default_face(), None),
         };
         let mut session = Session::new(doc);
-        if self.apply.is_none() && self.save.is_none() && self.export.is_none() {
-            // The window: Ctrl+S saves the .face beside what was opened.
-            let path = match &self.file {
-                Some(f) => f.with_extension("face"),
-                None => PathBuf::from("untitled.face"),
+        if windowed {
+            // Ctrl+S saves the .face beside what was opened (beside it, under
+            // another name, when what was opened could not be read).
+            let path = match (&self.file, &errors) {
+                (Some(f), None) => f.with_extension("face"),
+                (Some(f), Some(_)) => f.with_extension("recovered.face"),
+                (None, _) => PathBuf::from("untitled.face"),
             };
-            let stats =
-                crate::editor::gui::run(session, path, &self.render.options(), self.frames)?;
+            if let Some(e) = &errors {
+                eprintln!("{e}");
+            }
+            let render = self.render.options();
+            let stats = crate::editor::gui::run(session, path, errors, &render, self.frames)?;
             println!(
                 "presented {} frames in {:.2} s ({:.1} fps)",
                 stats.frames,

@@ -122,6 +122,8 @@ pub struct Editor {
     pub clock: f64,
     scale: f32,
     title: String,
+    /// Why the file asked for could not be opened (shown until dismissed).
+    pub load_errors: Option<String>,
     /// The sketch's image as loaded: its path and texture.
     sketch: Option<(String, egui::TextureHandle)>,
 }
@@ -166,6 +168,7 @@ impl Editor {
             scale: 0.85,
             title: String::new(),
             sketch: None,
+            load_errors: None,
         }
     }
 
@@ -375,10 +378,12 @@ impl FrameSource for Editor {
 pub fn run(
     session: Session,
     path: PathBuf,
+    errors: Option<String>,
     render: &RenderOptions,
     frames: Option<u64>,
 ) -> Result<window::WindowStats, WindowError> {
     let mut editor = Editor::new(session, path);
+    editor.load_errors = errors;
     let options = WindowOptions {
         title: editor.title_now(),
         size: (1280, 800),

@@ -79,6 +79,30 @@ pub fn show(ed: &mut Editor, ui: &mut Ui) {
         }
     });
     quit_dialog(ed, ui);
+    load_errors(ed, ui);
+}
+
+/// The file asked for could not be opened: every error, with its place.
+fn load_errors(ed: &mut Editor, ui: &mut Ui) {
+    let Some(errors) = ed.load_errors.clone() else {
+        return;
+    };
+    egui::Window::new("The file could not be opened")
+        .collapsible(false)
+        .show(ui.ctx(), |ui| {
+            egui::ScrollArea::vertical()
+                .max_height(300.0)
+                .show(ui, |ui| {
+                    ui.monospace(&errors);
+                });
+            ui.label(format!(
+                "Showing the default face. The file is left as it is; Ctrl+S saves to {}.",
+                ed.path.display()
+            ));
+            if ui.button("OK").clicked() {
+                ed.load_errors = None;
+            }
+        });
 }
 
 fn shortcuts(ed: &mut Editor, ui: &mut Ui) {
