@@ -35,6 +35,18 @@ fn on_screen(face: &Face, p: glam::Vec2) -> (i32, i32) {
     (s.x.round() as i32, s.y.round() as i32)
 }
 
+/// Waits (at most 10 s) for the Editor to exit.
+fn wait_exit(child: &mut std::process::Child) -> std::process::ExitStatus {
+    let t = Instant::now();
+    loop {
+        if let Ok(Some(s)) = child.try_wait() {
+            return s;
+        }
+        assert!(t.elapsed() < Duration::from_secs(10), "the Editor quits");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
 fn wait_for(what: &str, timeout: Duration, mut ready: impl FnMut() -> bool) {
     let t = Instant::now();
     while !ready() {
@@ -146,14 +158,7 @@ fn in_a_real_window_make_a_polygon_drag_a_control_point_and_save() {
     assert!((moved.x - mb.x).abs() < 3.0 * per_pixel);
     // Saved, so Ctrl+Shift+Q quits at once, cleanly.
     x.xdotool(&["key", "ctrl+shift+q"]);
-    let t = Instant::now();
-    let status = loop {
-        if let Ok(Some(s)) = child.try_wait() {
-            break s;
-        }
-        assert!(t.elapsed() < Duration::from_secs(10), "the Editor quits");
-        std::thread::sleep(Duration::from_millis(50));
-    };
+    let status = wait_exit(&mut child);
     let log = std::fs::read_to_string(&log).unwrap_or_default();
     assert!(status.success(), "{log}");
     assert!(
@@ -264,14 +269,7 @@ fn a_broken_file_opens_the_window_with_its_errors_and_is_left_alone() {
     .expect("writes");
     x.xdotool(&["windowfocus", "--sync", &x.window_id()]);
     x.xdotool(&["key", "ctrl+shift+q"]);
-    let t = Instant::now();
-    let status = loop {
-        if let Ok(Some(s)) = child.try_wait() {
-            break s;
-        }
-        assert!(t.elapsed() < Duration::from_secs(10), "the Editor quits");
-        std::thread::sleep(Duration::from_millis(50));
-    };
+    let status = wait_exit(&mut child);
     let log = std::fs::read_to_string(&out).unwrap_or_default();
     assert!(status.success(), "{log}");
     assert!(

@@ -462,6 +462,14 @@ impl Action {
                 a: a[0].clone(),
                 b: a[1].clone(),
             },
+            other => return Action::more_from_words(other, a),
+        })
+    }
+
+    /// The actions on control points, ranges, pupils, mirrors, the sketch,
+    /// the name and the history.
+    fn more_from_words(name: &str, a: &[String]) -> Result<Action, String> {
+        Ok(match name {
             "move-control-point" => Action::MoveControlPoint {
                 point: control_point(&a[0])?,
                 by: xy(&a[1])?,

@@ -150,6 +150,117 @@ pub fn apply(doc: &mut Doc, action: &Action) -> Result<(), String> {
 
 fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
     match action {
+        Action::NewFreePolygon { .. }
+        | Action::NewHole { .. }
+        | Action::NewFeaturePolygon { .. }
+        | Action::NewPointPolygon { .. } => new_item(doc, action)?,
+        Action::DeletePolygon { polygon } => delete(doc, polygon)?,
+        Action::DuplicatePolygon { polygon, name } => {
+            let Target::Free(i) = find(doc, polygon)? else {
+                return Err(format!(
+                    "only free polygons can be duplicated; {polygon:?} is not one"
+                ));
+            };
+            let mut copy = doc.design.free[i].clone();
+            unique_name(doc, name)?;
+            copy.name = name.clone();
+            doc.design.free.insert(i + 1, copy);
+        }
+        Action::MovePoint { .. }
+        | Action::InsertPoint { .. }
+        | Action::DeletePoint { .. }
+        | Action::MovePolygon { .. } => points(doc, action)?,
+        Action::SetColor { polygon, color } => {
+            let t = find(doc, polygon)?;
+            *color_mut(doc, t) = *color;
+            for other in partners(doc, t) {
+                *color_mut(doc, other) = *color;
+            }
+            doc.last_color = Some(*color);
+        }
+        Action::SwapOrder { a, b } => {
+            let (Target::Free(i), Target::Free(j)) = (find(doc, a)?, find(doc, b)?) else {
+                return Err("only free polygons have an order of their own to swap".into());
+            };
+            doc.design.free.swap(i, j);
+        }
+        Action::MoveControlPoint { point, by } => move_control_point(doc, *point, *by),
+        Action::SetRange { motor, min, max } => set_range(doc, *motor, *min, *max),
+        Action::Pupils(..) | Action::PupilSize(..) => pupils(doc, action)?,
+        Action::MirrorPupils(on) => doc.mirror_pupils = *on,
+        Action::Mirror { a, b } => mirror(doc, a, b)?,
+        Action::Unmirror { polygon } => {
+            let before = doc.mirrors.len();
+            doc.mirrors.retain(|(a, b)| a != polygon && b != polygon);
+            if doc.mirrors.len() == before {
+                return Err(format!("{polygon:?} is not mirrored"));
+            }
+        }
+        Action::Sketch { path } => {
+            doc.sketch = Some(Sketch {
+                path: path.clone(),
+                offset: Vec2::ZERO,
+                scale: 1.0,
+                opacity: 0.5,
+            });
+        }
+        Action::MoveSketch { by } => sketch(doc)?.offset += *by,
+        Action::ScaleSketch { factor } => sketch(doc)?.scale *= factor,
+        Action::SketchOpacity { opacity } => sketch(doc)?.opacity = *opacity,
+        Action::RemoveSketch => {
+            doc.sketch.take().ok_or("there is no sketch")?;
+        }
+        Action::Rename { name } => {
+            if name.trim().is_empty() {
+                return Err("the face needs a name".into());
+            }
+            doc.design.name = name.trim().to_string();
+        }
+        Action::Undo | Action::Redo => {
+            return Err("undo and redo are the history's, not a change".into());
+        }
+    }
+    Ok(())
+}
+
+/// The actions on a polygon's points.
+fn points(doc: &mut Doc, action: &Action) -> Result<(), String> {
+    match action {
+        Action::MovePoint { polygon, index, to } => edit_outline(doc, polygon, |vs| {
+            let len = vs.len();
+            let v = vs.get_mut(*index).ok_or_else(|| no_vertex(*index, len))?;
+            *v = *to;
+            Ok(())
+        })?,
+        Action::InsertPoint { polygon, index, at } => edit_outline(doc, polygon, |vs| {
+            if *index > vs.len() {
+                return Err(no_vertex(*index, vs.len()));
+            }
+            vs.insert(*index, *at);
+            Ok(())
+        })?,
+        Action::DeletePoint { polygon, index } => edit_outline(doc, polygon, |vs| {
+            if *index >= vs.len() {
+                return Err(no_vertex(*index, vs.len()));
+            }
+            if vs.len() <= 3 {
+                return Err("a polygon keeps at least 3 points".into());
+            }
+            vs.remove(*index);
+            Ok(())
+        })?,
+        Action::MovePolygon { polygon, by } => edit_outline(doc, polygon, |vs| {
+            vs.iter_mut().for_each(|v| *v += *by);
+            Ok(())
+        })?,
+        other => return Err(format!("{} does not edit points", other.name())),
+    }
+    Ok(())
+}
+
+/// The new-polygon actions.
+fn new_item(doc: &mut Doc, action: &Action) -> Result<(), String> {
+    match action {
         Action::NewFreePolygon {
             name,
             color,
@@ -202,73 +313,30 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
             };
             doc.design.point_attached.push(p);
         }
-        Action::DeletePolygon { polygon } => delete(doc, polygon)?,
-        Action::DuplicatePolygon { polygon, name } => {
-            let Target::Free(i) = find(doc, polygon)? else {
-                return Err(format!(
-                    "only free polygons can be duplicated; {polygon:?} is not one"
-                ));
-            };
-            let mut copy = doc.design.free[i].clone();
-            unique_name(doc, name)?;
-            copy.name = name.clone();
-            doc.design.free.insert(i + 1, copy);
-        }
-        Action::MovePoint { polygon, index, to } => edit_outline(doc, polygon, |vs| {
-            let len = vs.len();
-            let v = vs.get_mut(*index).ok_or_else(|| no_vertex(*index, len))?;
-            *v = *to;
-            Ok(())
-        })?,
-        Action::InsertPoint { polygon, index, at } => edit_outline(doc, polygon, |vs| {
-            if *index > vs.len() {
-                return Err(no_vertex(*index, vs.len()));
-            }
-            vs.insert(*index, *at);
-            Ok(())
-        })?,
-        Action::DeletePoint { polygon, index } => edit_outline(doc, polygon, |vs| {
-            if *index >= vs.len() {
-                return Err(no_vertex(*index, vs.len()));
-            }
-            if vs.len() <= 3 {
-                return Err("a polygon keeps at least 3 points".into());
-            }
-            vs.remove(*index);
-            Ok(())
-        })?,
-        Action::MovePolygon { polygon, by } => edit_outline(doc, polygon, |vs| {
-            vs.iter_mut().for_each(|v| *v += *by);
-            Ok(())
-        })?,
-        Action::SetColor { polygon, color } => {
-            let t = find(doc, polygon)?;
-            *color_mut(doc, t) = *color;
-            for other in partners(doc, t) {
-                *color_mut(doc, other) = *color;
-            }
-            doc.last_color = Some(*color);
-        }
-        Action::SwapOrder { a, b } => {
-            let (Target::Free(i), Target::Free(j)) = (find(doc, a)?, find(doc, b)?) else {
-                return Err("only free polygons have an order of their own to swap".into());
-            };
-            doc.design.free.swap(i, j);
-        }
-        Action::MoveControlPoint { point, by } => move_control_point(doc, *point, *by),
-        Action::SetRange { motor, min, max } => {
-            let d = &mut doc.design;
-            let rest_at = match motor.unit() {
-                Unit::Percent => Some(axis(d.point(motor.point()), motor.direction())),
-                Unit::Degrees => None,
-            };
-            let l = &mut d.motors[motor.index()];
-            l.min = *min;
-            l.max = *max;
-            if let Some(at) = rest_at {
-                l.rest = (at - min) / (max - min) * 100.0;
-            }
-        }
+        other => return Err(format!("{} makes no new polygon", other.name())),
+    }
+    Ok(())
+}
+
+/// A motor's range; a percent motor's rest (in percent) follows from where
+/// its point is drawn.
+fn set_range(doc: &mut Doc, motor: crate::face::Motor, min: f32, max: f32) {
+    let d = &mut doc.design;
+    let rest_at = match motor.unit() {
+        Unit::Percent => Some(axis(d.point(motor.point()), motor.direction())),
+        Unit::Degrees => None,
+    };
+    let l = &mut d.motors[motor.index()];
+    l.min = min;
+    l.max = max;
+    if let Some(at) = rest_at {
+        l.rest = (at - min) / (max - min) * 100.0;
+    }
+}
+
+/// The pupils' shape and size.
+fn pupils(doc: &mut Doc, action: &Action) -> Result<(), String> {
+    match action {
         Action::Pupils(kind, side) => {
             for i in pupil_sides(doc, *side)? {
                 let centre = doc.design.point(pupil_point(i));
@@ -302,38 +370,7 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
                 }
             }
         }
-        Action::MirrorPupils(on) => doc.mirror_pupils = *on,
-        Action::Mirror { a, b } => mirror(doc, a, b)?,
-        Action::Unmirror { polygon } => {
-            let before = doc.mirrors.len();
-            doc.mirrors.retain(|(a, b)| a != polygon && b != polygon);
-            if doc.mirrors.len() == before {
-                return Err(format!("{polygon:?} is not mirrored"));
-            }
-        }
-        Action::Sketch { path } => {
-            doc.sketch = Some(Sketch {
-                path: path.clone(),
-                offset: Vec2::ZERO,
-                scale: 1.0,
-                opacity: 0.5,
-            });
-        }
-        Action::MoveSketch { by } => sketch(doc)?.offset += *by,
-        Action::ScaleSketch { factor } => sketch(doc)?.scale *= factor,
-        Action::SketchOpacity { opacity } => sketch(doc)?.opacity = *opacity,
-        Action::RemoveSketch => {
-            doc.sketch.take().ok_or("there is no sketch")?;
-        }
-        Action::Rename { name } => {
-            if name.trim().is_empty() {
-                return Err("the face needs a name".into());
-            }
-            doc.design.name = name.trim().to_string();
-        }
-        Action::Undo | Action::Redo => {
-            return Err("undo and redo are the history's, not a change".into());
-        }
+        other => return Err(format!("{} is not a pupil action", other.name())),
     }
     Ok(())
 }
@@ -423,15 +460,20 @@ fn edit_outline(
         f(vs)?;
     }
     for other in partners(doc, t) {
-        let source: Vec<Vec<Vec2>> = outlines_mut(doc, t)
-            .into_iter()
-            .map(|v| v.clone())
-            .collect();
-        for (dst, src) in outlines_mut(doc, other).into_iter().zip(source) {
-            *dst = mirrored(&src);
-        }
+        copy_mirrored(doc, t, other);
     }
     Ok(())
+}
+
+/// Makes `to`'s outlines the mirror images of `from`'s.
+fn copy_mirrored(doc: &mut Doc, from: Target, to: Target) {
+    let source: Vec<Vec<Vec2>> = outlines_mut(doc, from)
+        .into_iter()
+        .map(|v| v.clone())
+        .collect();
+    for (dst, src) in outlines_mut(doc, to).into_iter().zip(source) {
+        *dst = mirrored(&src);
+    }
 }
 
 fn mirror(doc: &mut Doc, a: &str, b: &str) -> Result<(), String> {
@@ -462,13 +504,7 @@ fn mirror(doc: &mut Doc, a: &str, b: &str) -> Result<(), String> {
     }
     let (na, nb) = (name_of(doc, ta).to_string(), name_of(doc, tb).to_string());
     doc.mirrors.push((na, nb));
-    let source: Vec<Vec<Vec2>> = outlines_mut(doc, ta)
-        .into_iter()
-        .map(|v| v.clone())
-        .collect();
-    for (dst, src) in outlines_mut(doc, tb).into_iter().zip(source) {
-        *dst = mirrored(&src);
-    }
+    copy_mirrored(doc, ta, tb);
     Ok(())
 }
 

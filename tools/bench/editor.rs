@@ -4,8 +4,10 @@
 //!
 //! `cargo bench --bench editor`. Target: at least 60 fps with the panel.
 
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+#[path = "xvfb.rs"]
+mod xvfb;
+
+use std::process::Command;
 
 const W: u32 = 1280;
 const H: u32 = 800;
@@ -13,37 +15,16 @@ const FRAMES: &str = "600";
 
 /// Runs the binary with `args` on a fresh Xvfb; its "presented ..." line.
 fn fps(args: &[&str]) -> Option<(f64, String)> {
-    let n = 500 + std::process::id() % 100;
-    let mut xvfb = Command::new("Xvfb")
-        .args([
-            format!(":{n}"),
-            "-screen".into(),
-            "0".into(),
-            format!("{W}x{H}x24"),
-            "-nolisten".into(),
-            "tcp".into(),
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .ok()?;
-    let socket = format!("/tmp/.X11-unix/X{n}");
-    let t = Instant::now();
-    while !std::path::Path::new(&socket).exists() && t.elapsed() < Duration::from_secs(10) {
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    let screen = xvfb::Screen::start(500 + std::process::id() % 100, W, H)?;
     let out = Command::new(env!("CARGO_BIN_EXE_toonface"))
         .args(args)
-        .env("DISPLAY", format!(":{n}"))
+        .env("DISPLAY", &screen.display)
         .env_remove("WAYLAND_DISPLAY")
         .env("RUST_LOG", "warn")
         .output();
-    let _ = xvfb.kill();
-    let _ = xvfb.wait();
+    drop(screen);
     let text = String::from_utf8_lossy(&out.ok()?.stdout).into_owned();
-    // "presented N frames in T s (F fps)"
-    let f = text.split('(').nth(1)?.split(' ').next()?.parse().ok()?;
-    Some((f, text.trim().to_string()))
+    Some((xvfb::fps_of(&text)?, text.trim().to_string()))
 }
 
 fn main() {

@@ -11,8 +11,10 @@
 
 #[path = "../cpu_render.rs"]
 mod cpu_render;
+#[path = "xvfb.rs"]
+mod xvfb;
 
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use toonface::face::Color;
@@ -60,37 +62,15 @@ fn fps(warm: usize, min: Duration, mut f: impl FnMut(usize)) -> f64 {
 }
 
 fn window_fps() -> Option<(f64, String)> {
-    let n = 400 + std::process::id() % 100;
-    let mut xvfb = Command::new("Xvfb")
-        .args([
-            format!(":{n}"),
-            "-screen".into(),
-            "0".into(),
-            format!("{W}x{H}x24"),
-            "-nolisten".into(),
-            "tcp".into(),
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .ok()?;
-    let socket = format!("/tmp/.X11-unix/X{n}");
-    let t = Instant::now();
-    while !std::path::Path::new(&socket).exists() && t.elapsed() < Duration::from_secs(10) {
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    let screen = xvfb::Screen::start(400 + std::process::id() % 100, W, H)?;
     let out = Command::new(env!("CARGO_BIN_EXE_toonface"))
         .args(["show", "--fullscreen", "--vsync", "off", "--frames", "600"])
-        .env("DISPLAY", format!(":{n}"))
+        .env("DISPLAY", &screen.display)
         .env("RUST_LOG", "warn")
         .output();
-    let _ = xvfb.kill();
-    let _ = xvfb.wait();
-    let out = out.ok()?;
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    // "presented N frames in T s (F fps)"
-    let f = text.split('(').nth(1)?.split(' ').next()?.parse().ok()?;
-    Some((f, text.trim().to_string()))
+    drop(screen);
+    let text = String::from_utf8_lossy(&out.ok()?.stdout).into_owned();
+    Some((xvfb::fps_of(&text)?, text.trim().to_string()))
 }
 
 fn main() {

@@ -168,6 +168,65 @@ fn modes(ed: &mut Editor, ui: &mut Ui) {
 
 fn items(ed: &mut Editor, ui: &mut Ui) {
     ui.label("Items");
+    new_items(ed, ui);
+    let selected = ed.session.selected;
+    ui.horizontal(|ui| {
+        if let Some(Target::Free(i)) = selected {
+            let polygon = format!("free:{i}");
+            if ui.button("Duplicate").clicked() {
+                let base = ed.session.doc.design.free[i].name.clone();
+                let name = fresh_name(ed, &format!("{base} copy"));
+                ed.act(Action::DuplicatePolygon {
+                    polygon: polygon.clone(),
+                    name,
+                });
+            }
+            let n = ed.session.doc.design.free.len();
+            if ui.add_enabled(i + 1 < n, egui::Button::new("Up")).clicked() {
+                ed.act(Action::SwapOrder {
+                    a: polygon.clone(),
+                    b: format!("free:{}", i + 1),
+                });
+                ed.session.selected = Some(Target::Free(i + 1));
+            }
+            if ui.add_enabled(i > 0, egui::Button::new("Down")).clicked() {
+                ed.act(Action::SwapOrder {
+                    a: polygon.clone(),
+                    b: format!("free:{}", i - 1),
+                });
+                ed.session.selected = Some(Target::Free(i - 1));
+            }
+        }
+        if let Some(t) = selected
+            && !matches!(t, Target::Face | Target::Pupil(_))
+            && ui.button("Delete").clicked()
+        {
+            let polygon = super::viewport::polygon_ref(t);
+            ed.act(Action::DeletePolygon { polygon });
+            ed.session.selected = None;
+        }
+    });
+    if let Some(t) = selected
+        && !matches!(t, Target::Face | Target::Pupil(_))
+    {
+        mirror(ed, ui, t);
+    }
+    if let Some(Target::Point(..)) = selected {
+        ui.horizontal(|ui| {
+            ui.label("Editing state:");
+            ui.radio_value(&mut ed.point_max, false, "min");
+            ui.radio_value(&mut ed.point_max, true, "max");
+        });
+        if let Some(Target::Point(i, _)) = ed.session.selected {
+            let state = if ed.point_max { State::Max } else { State::Min };
+            ed.session.selected = Some(Target::Point(i, state));
+        }
+    }
+    list(ed, ui);
+}
+
+/// The buttons that make new polygons (eight points, as in the paper).
+fn new_items(ed: &mut Editor, ui: &mut Ui) {
     ui.horizontal_wrapped(|ui| {
         let centre = Vec2::new(0.0, 0.0);
         let color = ed.paint;
@@ -216,64 +275,6 @@ fn items(ed: &mut Editor, ui: &mut Ui) {
             });
         }
     });
-    let selected = ed.session.selected;
-    ui.horizontal(|ui| {
-        if let Some(Target::Free(i)) = selected {
-            let polygon = format!("free:{i}");
-            if ui.button("Duplicate").clicked() {
-                let base = ed.session.doc.design.free[i].name.clone();
-                let name = fresh_name(ed, &format!("{base} copy"));
-                ed.act(Action::DuplicatePolygon {
-                    polygon: polygon.clone(),
-                    name,
-                });
-            }
-            let n = ed.session.doc.design.free.len();
-            if ui.add_enabled(i + 1 < n, egui::Button::new("Up")).clicked() {
-                ed.act(Action::SwapOrder {
-                    a: polygon.clone(),
-                    b: format!("free:{}", i + 1),
-                });
-                ed.session.selected = Some(Target::Free(i + 1));
-            }
-            if ui.add_enabled(i > 0, egui::Button::new("Down")).clicked() {
-                ed.act(Action::SwapOrder {
-                    a: polygon.clone(),
-                    b: format!("free:{}", i - 1),
-                });
-                ed.session.selected = Some(Target::Free(i - 1));
-            }
-        }
-        if let Some(t) = selected
-            && !matches!(t, Target::Face | Target::Pupil(_))
-            && ui.button("Delete").clicked()
-        {
-            let polygon = super::viewport::reference(t)
-                .split('@')
-                .next()
-                .unwrap_or_default()
-                .to_string();
-            ed.act(Action::DeletePolygon { polygon });
-            ed.session.selected = None;
-        }
-    });
-    if let Some(t) = selected
-        && !matches!(t, Target::Face | Target::Pupil(_))
-    {
-        mirror(ed, ui, t);
-    }
-    if let Some(Target::Point(..)) = selected {
-        ui.horizontal(|ui| {
-            ui.label("Editing state:");
-            ui.radio_value(&mut ed.point_max, false, "min");
-            ui.radio_value(&mut ed.point_max, true, "max");
-        });
-        if let Some(Target::Point(i, _)) = ed.session.selected {
-            let state = if ed.point_max { State::Max } else { State::Min };
-            ed.session.selected = Some(Target::Point(i, state));
-        }
-    }
-    list(ed, ui);
 }
 
 /// Links the selected polygon to another as its mirror image, or unlinks it.
@@ -388,11 +389,7 @@ fn colour(ed: &mut Editor, ui: &mut Ui) {
         if let Some(t) = ed.session.selected
             && ui.button("Apply").clicked()
         {
-            let polygon = super::viewport::reference(t)
-                .split('@')
-                .next()
-                .unwrap_or_default()
-                .to_string();
+            let polygon = super::viewport::polygon_ref(t);
             ed.act(Action::SetColor {
                 polygon,
                 color: ed.paint,

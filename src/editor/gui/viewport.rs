@@ -62,6 +62,14 @@ pub fn reference(t: Target) -> String {
     }
 }
 
+/// The reference for a whole polygon (both states of a point-attached one).
+pub fn polygon_ref(t: Target) -> String {
+    match t {
+        Target::Point(i, _) => format!("point:{i}"),
+        other => reference(other),
+    }
+}
+
 fn target_of(kind: PolygonKind, index: usize, point_max: bool) -> Target {
     match kind {
         PolygonKind::Hole => Target::Hole(index),
@@ -180,11 +188,7 @@ fn pointer(ed: &mut Editor, ui: &Ui, m: &Mapping, r: &egui::Response) {
             Mode::Colours => {
                 if let Some(t) = hit {
                     ed.session.selected = Some(t);
-                    let polygon = reference(t)
-                        .split('@')
-                        .next()
-                        .unwrap_or_default()
-                        .to_string();
+                    let polygon = polygon_ref(t);
                     ed.act(Action::SetColor {
                         polygon,
                         color: ed.paint,

@@ -171,6 +171,34 @@ impl Frame {
             .framebuffer(framebuffer)
             .render_area(area)
             .clear_values(&clears);
+        // SAFETY: the command buffer is recording and every handle belongs
+        // to this device and lives until the frame's fence signals.
+        unsafe {
+            d.cmd_begin_render_pass(self.cmd, &begin, vk::SubpassContents::INLINE);
+        }
+        // What lies under the face records its own pipeline and state; the
+        // face's are set after it.
+        if let Some(under) = under {
+            under(self.cmd);
+        }
+        self.record_mesh(gpu, pipelines, extent, mesh);
+        // Whatever is drawn over the face (the Editor's panels) records its
+        // own pipeline and state into the same pass.
+        if let Some(over) = over {
+            over(self.cmd);
+        }
+        // SAFETY: the render pass begun above is still open on this buffer.
+        unsafe { d.cmd_end_render_pass(self.cmd) };
+    }
+
+    /// Records the face's draws, one run of triangles per stencil mode and
+    /// blending, into the open render pass.
+    fn record_mesh(&self, gpu: &Gpu, pipelines: &Pipelines, extent: vk::Extent2D, mesh: &Mesh) {
+        let d = &gpu.device;
+        let area = vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent,
+        };
         let viewport = vk::Viewport {
             x: 0.0,
             y: 0.0,
@@ -180,52 +208,32 @@ impl Frame {
             max_depth: 1.0,
         };
         let push = Push::for_extent(extent).bytes();
-        // SAFETY: the command buffer is recording; every handle belongs to
-        // this device and lives until the frame's fence signals; draws stay
+        // SAFETY: the render pass is open on this recording command buffer;
+        // every handle lives until the frame's fence signals; draws stay
         // within the uploaded buffers (checked against index_count).
-        unsafe {
-            d.cmd_begin_render_pass(self.cmd, &begin, vk::SubpassContents::INLINE);
-        }
-        // What lies under the face records its own pipeline and state; the
-        // face's are set after it.
-        if let Some(under) = under {
-            under(self.cmd);
-        }
-        // SAFETY: as above; the pass is open on this command buffer.
         unsafe {
             d.cmd_set_viewport(self.cmd, 0, &[viewport]);
             d.cmd_set_scissor(self.cmd, 0, &[area]);
-            if self.index_count > 0 {
-                d.cmd_bind_vertex_buffers(self.cmd, 0, &[self.vertices.buffer], &[0]);
-                d.cmd_bind_index_buffer(self.cmd, self.indices.buffer, 0, vk::IndexType::UINT32);
-                d.cmd_push_constants(
-                    self.cmd,
-                    pipelines.layout,
-                    vk::ShaderStageFlags::VERTEX,
-                    0,
-                    &push,
-                );
-                let mut bound = vk::Pipeline::null();
-                for draw in &mesh.draws {
-                    if draw.first_index + draw.index_count > self.index_count {
-                        continue;
-                    }
-                    let pipeline = pipelines.for_mode(draw.stencil, draw.blend);
-                    if pipeline != bound {
-                        d.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
-                        bound = pipeline;
-                    }
-                    d.cmd_draw_indexed(self.cmd, draw.index_count, 1, draw.first_index, 0, 0);
+            if self.index_count == 0 {
+                return;
+            }
+            d.cmd_bind_vertex_buffers(self.cmd, 0, &[self.vertices.buffer], &[0]);
+            d.cmd_bind_index_buffer(self.cmd, self.indices.buffer, 0, vk::IndexType::UINT32);
+            let stage = vk::ShaderStageFlags::VERTEX;
+            d.cmd_push_constants(self.cmd, pipelines.layout, stage, 0, &push);
+            let mut bound = vk::Pipeline::null();
+            for draw in &mesh.draws {
+                if draw.first_index + draw.index_count > self.index_count {
+                    continue;
                 }
+                let pipeline = pipelines.for_mode(draw.stencil, draw.blend);
+                if pipeline != bound {
+                    d.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
+                    bound = pipeline;
+                }
+                d.cmd_draw_indexed(self.cmd, draw.index_count, 1, draw.first_index, 0, 0);
             }
         }
-        // Whatever is drawn over the face (the Editor's panels) records its
-        // own pipeline and state into the same pass.
-        if let Some(over) = over {
-            over(self.cmd);
-        }
-        // SAFETY: the render pass begun above is still open on this buffer.
-        unsafe { d.cmd_end_render_pass(self.cmd) };
     }
 
     /// Ends the command buffer and submits it, signalling the fence.

@@ -211,63 +211,30 @@ impl WindowRenderer {
         };
         let slot = &mut self.frames[self.current];
         slot.frame.wait(&self.gpu)?;
-        // SAFETY: the swapchain is live and the semaphore unsignalled (its
-        // last use was waited on by the frame whose fence we just waited).
-        let acquired = unsafe {
-            self.loader
-                .acquire_next_image(sc.handle, u64::MAX, slot.acquired, vk::Fence::null())
+        let Some((index, suboptimal)) = acquire(&self.loader, sc.handle, slot.acquired)? else {
+            self.stale = true;
+            return Ok(Presented::Skipped);
         };
-        let index = match acquired {
-            Ok((index, suboptimal)) => {
-                self.stale |= suboptimal;
-                index as usize
-            }
-            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => {
-                self.stale = true;
-                return Ok(Presented::Skipped);
-            }
-            Err(result) => return Err(vk_err("acquiring a swapchain image")(result)),
-        };
+        self.stale |= suboptimal;
         pose(sc.extent.width, sc.extent.height, scene);
         self.mesh.build(scene, self.options.antialias.edges());
         slot.frame.upload(&self.gpu, &self.mesh)?;
         slot.frame.begin(&self.gpu)?;
-        let clear = self.options.clear_color();
-        let mut failed = None;
-        let overlay = std::cell::RefCell::new(&mut self.overlay);
-        let mut draw = |cmd, prims: &[egui::ClippedPrimitive], ppp| {
-            if let Some(o) = overlay.borrow_mut().as_mut()
-                && let Err(e) = o.record(cmd, sc.extent, ppp, prims)
-            {
-                failed = Some(e);
-            }
+        let target = super::frame::Target {
+            framebuffer: sc.framebuffers[index],
+            extent: sc.extent,
+            clear: self.options.clear_color(),
         };
-        let draw = std::cell::RefCell::new(&mut draw);
-        let mut under = |cmd| {
-            if let Some(ui) = ui.filter(|u| !u.under.is_empty()) {
-                (draw.borrow_mut())(cmd, &ui.under, ui.pixels_per_point);
-            }
-        };
-        let mut over = |cmd| {
-            if let Some(ui) = ui {
-                (draw.borrow_mut())(cmd, &ui.primitives, ui.pixels_per_point);
-            }
-        };
-        slot.frame.record_pass(
+        let overlay = &mut self.overlay;
+        record(
+            &slot.frame,
             &self.gpu,
             pipelines,
-            super::frame::Target {
-                framebuffer: sc.framebuffers[index],
-                extent: sc.extent,
-                clear,
-            },
+            target,
             &self.mesh,
-            Some(&mut under),
-            Some(&mut over),
+            overlay,
+            ui,
         );
-        if let Some(e) = failed {
-            log::warn!("{e}");
-        }
         let rendered = sc.rendered[index];
         slot.frame.submit(
             &self.gpu,
@@ -550,6 +517,64 @@ impl WindowRenderer {
         }
         Ok(())
     }
+}
+
+/// The next swapchain image and whether the swapchain is suboptimal; None
+/// when it is out of date.
+/// <https://registry.khronos.org/vulkan/specs/1.3/html/vkspec.html#vkAcquireNextImageKHR>
+fn acquire(
+    loader: &ash::khr::swapchain::Device,
+    swapchain: vk::SwapchainKHR,
+    signal: vk::Semaphore,
+) -> Result<Option<(usize, bool)>, RenderError> {
+    // SAFETY: the swapchain is live and the semaphore unsignalled (its last
+    // use was waited on by the frame whose fence the caller just waited).
+    let acquired =
+        unsafe { loader.acquire_next_image(swapchain, u64::MAX, signal, vk::Fence::null()) };
+    match acquired {
+        Ok((index, suboptimal)) => Ok(Some((index as usize, suboptimal))),
+        Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(None),
+        Err(result) => Err(vk_err("acquiring a swapchain image")(result)),
+    }
+}
+
+/// Records a frame into `frame`'s command buffer: egui's layer under the
+/// face (the Editor's sketch), the face, then egui's panels over it.
+fn record(
+    frame: &Frame,
+    gpu: &Gpu,
+    pipelines: &Pipelines,
+    target: super::frame::Target,
+    mesh: &Mesh,
+    overlay: &mut Option<Overlay>,
+    ui: Option<&UiFrame>,
+) {
+    let overlay = std::cell::RefCell::new(overlay);
+    let draw = |cmd, prims: &[egui::ClippedPrimitive], ppp| {
+        if let Some(o) = overlay.borrow_mut().as_mut()
+            && let Err(e) = o.record(cmd, target.extent, ppp, prims)
+        {
+            log::warn!("{e}");
+        }
+    };
+    let mut under = |cmd| {
+        if let Some(ui) = ui.filter(|u| !u.under.is_empty()) {
+            draw(cmd, &ui.under, ui.pixels_per_point);
+        }
+    };
+    let mut over = |cmd| {
+        if let Some(ui) = ui {
+            draw(cmd, &ui.primitives, ui.pixels_per_point);
+        }
+    };
+    frame.record_pass(
+        gpu,
+        pipelines,
+        target,
+        mesh,
+        Some(&mut under),
+        Some(&mut over),
+    );
 }
 
 /// What [`WindowRenderer::recreate`] builds a swapchain with.

@@ -1,0 +1,50 @@
+//! A private Xvfb screen for the benchmarks that open windows.
+
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A running Xvfb; dropping it stops the server.
+pub struct Screen {
+    child: Child,
+    pub display: String,
+}
+
+impl Screen {
+    /// Starts Xvfb at `width`×`height` on display `:n`; None without Xvfb.
+    pub fn start(n: u32, width: u32, height: u32) -> Option<Screen> {
+        let child = Command::new("Xvfb")
+            .args([
+                format!(":{n}"),
+                "-screen".into(),
+                "0".into(),
+                format!("{width}x{height}x24"),
+                "-nolisten".into(),
+                "tcp".into(),
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .ok()?;
+        let socket = format!("/tmp/.X11-unix/X{n}");
+        let t = Instant::now();
+        while !std::path::Path::new(&socket).exists() && t.elapsed() < Duration::from_secs(10) {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        Some(Screen {
+            child,
+            display: format!(":{n}"),
+        })
+    }
+}
+
+impl Drop for Screen {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// The frame rate in a "presented N frames in T s (F fps)" line.
+pub fn fps_of(text: &str) -> Option<f64> {
+    text.split('(').nth(1)?.split(' ').next()?.parse().ok()
+}
