@@ -3,7 +3,9 @@
 //! | module | owns |
 //! | --- | --- |
 //! | [`doc`] | the document: the design, the sketch, the last colour, mirror links; its rules |
-//! | [`action`] | every change as a named action: parse one from a line, write it back |
+//! | [`action`] | every change as a named action and the table of them; written back as a line |
+//! | `words` | reading an action line: words, quotes, each kind of argument |
+//! | `target` | which polygon an action means, by name or by kind and index |
 //! | [`apply`] | what each action does to a document (mirror links included) |
 //! | [`history`] | undo and redo: snapshots, one step per gesture |
 //! | [`session`] | the document, its history and the selection; the one entry point |
@@ -20,6 +22,8 @@ pub mod gui;
 pub mod history;
 pub mod script;
 pub mod session;
+mod target;
+mod words;
 
 pub use action::Action;
 pub use doc::Doc;

@@ -7,6 +7,7 @@
 //! no window, so the tests drive the real panel with synthetic input.
 
 mod panel;
+mod preview;
 pub mod sketch;
 mod viewport;
 
@@ -192,7 +193,7 @@ impl Editor {
         let rest = self.current_face().rest();
         match self.mode {
             Mode::Preview => match self.motion {
-                Some((m, since)) => panel::motion_at(&self.face, m, self.clock - since, rest),
+                Some((m, since)) => preview::motion_at(&self.face, m, self.clock - since, rest),
                 None => self.preview,
             },
             _ => {

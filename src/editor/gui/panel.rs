@@ -5,10 +5,10 @@
 use egui::{Color32, Key, KeyboardShortcut, Modifiers, Ui};
 use glam::Vec2;
 
-use super::{Editor, Mode, Motion};
+use super::{Editor, Mode};
 use crate::editor::action::{Action, PupilKind};
 use crate::editor::apply::{State, Target};
-use crate::face::{Color, Face, Feature, Motor, MotorState, PupilShape};
+use crate::face::{Color, Feature, Motor, PupilShape};
 
 const PANEL_WIDTH: f32 = 300.0;
 
@@ -55,7 +55,7 @@ pub fn show(ed: &mut Editor, ui: &mut Ui) {
                 modes(ed, ui);
                 ui.separator();
                 match ed.mode {
-                    Mode::Preview => preview(ed, ui),
+                    Mode::Preview => super::preview::panel(ed, ui),
                     _ => {
                         items(ed, ui);
                         ui.separator();
@@ -63,7 +63,7 @@ pub fn show(ed: &mut Editor, ui: &mut Ui) {
                         ui.separator();
                         pupils(ed, ui);
                         ui.separator();
-                        sketch(ed, ui);
+                        super::sketch::panel(ed, ui);
                         if ed.mode == Mode::Ranges {
                             ui.separator();
                             degree_ranges(ed, ui);
@@ -424,61 +424,6 @@ fn pupils(ed: &mut Editor, ui: &mut Ui) {
     }
 }
 
-/// The sketch under the face: load, move, scale, fade.
-fn sketch(ed: &mut Editor, ui: &mut Ui) {
-    let id = egui::Id::new("sketch path");
-    let mut path: String = ui.data_mut(|d| d.get_temp(id)).unwrap_or_default();
-    ui.horizontal(|ui| {
-        ui.label("Sketch");
-        ui.add(
-            egui::TextEdit::singleline(&mut path)
-                .desired_width(140.0)
-                .hint_text("image.png"),
-        );
-        if ui.button("Load").clicked() && !path.trim().is_empty() {
-            ed.act(Action::Sketch {
-                path: path.trim().to_string(),
-            });
-        }
-    });
-    ui.data_mut(|d| d.insert_temp(id, path));
-    let Some(s) = ed.session.doc.sketch.clone() else {
-        return;
-    };
-    ui.horizontal(|ui| {
-        for (label, by) in [
-            ("Left", Vec2::new(-10.0, 0.0)),
-            ("Right", Vec2::new(10.0, 0.0)),
-            ("Up", Vec2::new(0.0, 10.0)),
-            ("Down", Vec2::new(0.0, -10.0)),
-        ] {
-            if ui.button(label).clicked() {
-                ed.act(Action::MoveSketch { by });
-            }
-        }
-        if ui.button("Bigger").clicked() {
-            ed.act(Action::ScaleSketch { factor: 1.1 });
-        }
-        if ui.button("Smaller").clicked() {
-            ed.act(Action::ScaleSketch { factor: 1.0 / 1.1 });
-        }
-        if ui.button("Remove").clicked() {
-            ed.act(Action::RemoveSketch);
-        }
-    });
-    let mut opacity = s.opacity;
-    let r = ui.add(egui::Slider::new(&mut opacity, 0.0..=1.0).text("fade"));
-    if r.drag_started() {
-        ed.session.begin("fade the sketch");
-    }
-    if r.changed() {
-        ed.act(Action::SketchOpacity { opacity });
-    }
-    if r.drag_stopped() {
-        ed.session.commit();
-    }
-}
-
 /// Degree motors (pupils, head) have no line to drag: their ranges here.
 fn degree_ranges(ed: &mut Editor, ui: &mut Ui) {
     ui.label("Degree ranges");
@@ -500,40 +445,6 @@ fn degree_ranges(ed: &mut Editor, ui: &mut Ui) {
                 });
             }
         });
-    }
-}
-
-fn preview(ed: &mut Editor, ui: &mut Ui) {
-    ui.label("Test motions");
-    ui.horizontal_wrapped(|ui| {
-        for (m, label) in [
-            (Motion::Blink, "Blink"),
-            (Motion::LookAround, "Look around"),
-            (Motion::Smile, "Smile"),
-            (Motion::TurnAndNod, "Turn and nod"),
-            (Motion::Say, "Say a sentence"),
-        ] {
-            if ui.button(label).clicked() {
-                ed.motion = Some((m, ed.clock));
-            }
-        }
-        if ui.button("Rest").clicked() {
-            ed.motion = None;
-            ed.preview = ed.current_face().rest();
-        }
-    });
-    ui.label("Motors");
-    let face = ed.current_face().clone();
-    for m in Motor::ALL {
-        let (lo, hi) = face.design().command_range(m);
-        let mut v = ed.preview.get(m);
-        if ui
-            .add(egui::Slider::new(&mut v, lo..=hi).text(format!("{m} {}", m.description())))
-            .changed()
-        {
-            ed.preview.set(m, v);
-            ed.motion = None;
-        }
     }
 }
 
@@ -561,67 +472,4 @@ fn quit_dialog(ed: &mut Editor, ui: &mut Ui) {
                 }
             });
         });
-}
-
-/// The motors at `t` seconds into a test motion, from `rest`.
-pub fn motion_at(face: &Face, motion: Motion, t: f64, rest: MotorState) -> MotorState {
-    let d = face.design();
-    let mut m = rest;
-    let wave = |period: f64| (t * std::f64::consts::TAU / period).sin() as f32;
-    let range = |motor: Motor| d.limits(motor);
-    match motion {
-        Motion::Blink => {
-            // Closed for a tenth of a second every second.
-            let closed = (t % 1.2) < 0.15;
-            for lid in [Motor::Eru, Motor::Elu] {
-                m.set(lid, if closed { 0.0 } else { rest.get(lid) });
-            }
-        }
-        Motion::LookAround => {
-            for (h, v) in [(Motor::Prh, Motor::Prv), (Motor::Plh, Motor::Plv)] {
-                m.set(h, range(h).max * 0.8 * wave(3.0));
-                m.set(v, range(v).max * 0.6 * wave(1.5));
-            }
-        }
-        Motion::Smile => {
-            let k = 0.5 - 0.5 * wave(2.0);
-            for (motor, to) in [
-                (Motor::Mrv, 100.0),
-                (Motor::Mlv, 100.0),
-                (Motor::Mrh, 0.0),
-                (Motor::Mlh, 100.0),
-                (Motor::Mb, 20.0),
-            ] {
-                let r = rest.get(motor);
-                m.set(motor, r + (to - r) * k);
-            }
-        }
-        Motion::Say => say(face, t, &mut m),
-        Motion::TurnAndNod => {
-            m.set(Motor::Hh, range(Motor::Hh).max * 0.8 * wave(4.0));
-            m.set(Motor::Hv, range(Motor::Hv).max * 0.6 * wave(2.0));
-        }
-    }
-    m
-}
-
-/// The mouth `t` seconds into saying a sentence, from the speech plan:
-/// each move runs linearly from where the motor was to its target.
-fn say(face: &Face, t: f64, m: &mut MotorState) {
-    const SENTENCE: &str = "Hello, I am a face. How do I look?";
-    let mouth = crate::speech::plan::Mouth::of(face);
-    let plan = crate::speech::plan::plan(SENTENCE, 180, &mouth);
-    let t_ms = (t * 1000.0) % (plan.total_ms + 600.0);
-    for mv in &plan.mouth {
-        if mv.at_ms > t_ms {
-            continue;
-        }
-        let from = m.get(mv.motor);
-        let k = if mv.duration_ms <= 0.0 {
-            1.0
-        } else {
-            ((t_ms - mv.at_ms) / mv.duration_ms).min(1.0)
-        };
-        m.set(mv.motor, from + (mv.target - from) * k as f32);
-    }
 }

@@ -1,12 +1,18 @@
 //! The sketch: a reference image (PNG or JPEG) drawn under the face for
-//! tracing. It is loaded into an egui texture and drawn before the face in
+//! tracing, and its part of the panel. It is loaded into an egui texture and drawn before the face in
 //! the same render pass, so the face covers it as the Animator's would.
 
 use std::path::Path;
 
+use egui::Ui;
+use glam::Vec2;
+
 use zune_jpeg::JpegDecoder;
 use zune_jpeg::zune_core::colorspace::ColorSpace;
 use zune_jpeg::zune_core::options::DecoderOptions;
+
+use super::Editor;
+use crate::editor::action::Action;
 
 /// Reads a PNG or JPEG (by its first bytes) as RGBA pixels.
 pub fn load(path: &Path) -> Result<egui::ColorImage, String> {
@@ -59,6 +65,61 @@ fn jpeg_rgba(bytes: &[u8]) -> Result<egui::ColorImage, String> {
         return Err("the JPEG decoded to an unexpected size".into());
     }
     Ok(egui::ColorImage::from_rgba_unmultiplied([w, h], &rgba))
+}
+
+/// The sketch under the face: load, move, scale, fade.
+pub fn panel(ed: &mut Editor, ui: &mut Ui) {
+    let id = egui::Id::new("sketch path");
+    let mut path: String = ui.data_mut(|d| d.get_temp(id)).unwrap_or_default();
+    ui.horizontal(|ui| {
+        ui.label("Sketch");
+        ui.add(
+            egui::TextEdit::singleline(&mut path)
+                .desired_width(140.0)
+                .hint_text("image.png"),
+        );
+        if ui.button("Load").clicked() && !path.trim().is_empty() {
+            ed.act(Action::Sketch {
+                path: path.trim().to_string(),
+            });
+        }
+    });
+    ui.data_mut(|d| d.insert_temp(id, path));
+    let Some(s) = ed.session.doc.sketch.clone() else {
+        return;
+    };
+    ui.horizontal(|ui| {
+        for (label, by) in [
+            ("Left", Vec2::new(-10.0, 0.0)),
+            ("Right", Vec2::new(10.0, 0.0)),
+            ("Up", Vec2::new(0.0, 10.0)),
+            ("Down", Vec2::new(0.0, -10.0)),
+        ] {
+            if ui.button(label).clicked() {
+                ed.act(Action::MoveSketch { by });
+            }
+        }
+        if ui.button("Bigger").clicked() {
+            ed.act(Action::ScaleSketch { factor: 1.1 });
+        }
+        if ui.button("Smaller").clicked() {
+            ed.act(Action::ScaleSketch { factor: 1.0 / 1.1 });
+        }
+        if ui.button("Remove").clicked() {
+            ed.act(Action::RemoveSketch);
+        }
+    });
+    let mut opacity = s.opacity;
+    let r = ui.add(egui::Slider::new(&mut opacity, 0.0..=1.0).text("fade"));
+    if r.drag_started() {
+        ed.session.begin("fade the sketch");
+    }
+    if r.changed() {
+        ed.act(Action::SketchOpacity { opacity });
+    }
+    if r.drag_stopped() {
+        ed.session.commit();
+    }
 }
 
 #[cfg(test)]

@@ -19,6 +19,7 @@ pub mod memory;
 pub mod offscreen;
 pub mod overlay;
 pub mod pipeline;
+pub mod surface;
 pub mod swapchain;
 
 /// Turns a failed Vulkan call into an error saying what was being done.

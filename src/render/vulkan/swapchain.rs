@@ -20,6 +20,7 @@ use super::memory::{Attachment, image_view, stencil_aspects};
 use super::offscreen::sample_count;
 use super::overlay::{Overlay, UiFrame};
 use super::pipeline::Pipelines;
+use super::surface;
 use crate::geometry::Scene;
 use crate::mesh::Mesh;
 use crate::render::{Antialias, RenderError, RenderOptions};
@@ -289,90 +290,12 @@ impl WindowRenderer {
         Ok(())
     }
 
-    /// What the surface offers, chosen for our window: None while the
-    /// window has no area.
-    fn choose(&self) -> Result<Option<Choice>, RenderError> {
-        let Some((surface_loader, surface)) = &self.gpu.surface else {
-            return Err(RenderError::Unsupported("no window surface".into()));
-        };
-        let physical = self.gpu.physical;
-        // SAFETY: plain queries on the live surface and device.
-        let (caps, formats, modes) = unsafe {
-            (
-                surface_loader
-                    .get_physical_device_surface_capabilities(physical, *surface)
-                    .map_err(vk_err("reading surface capabilities"))?,
-                surface_loader
-                    .get_physical_device_surface_formats(physical, *surface)
-                    .map_err(vk_err("reading surface formats"))?,
-                surface_loader
-                    .get_physical_device_surface_present_modes(physical, *surface)
-                    .map_err(vk_err("reading present modes"))?,
-            )
-        };
-        let extent = if caps.current_extent.width != u32::MAX {
-            caps.current_extent
-        } else {
-            let (min, max) = (caps.min_image_extent, caps.max_image_extent);
-            vk::Extent2D {
-                width: self.size.0.clamp(min.width, max.width),
-                height: self.size.1.clamp(min.height, max.height),
-            }
-        };
-        if extent.width == 0 || extent.height == 0 {
-            return Ok(None);
-        }
-        // UNORM, so blending happens on the sRGB values as in the headless
-        // renderer and the CPU reference.
-        let format = formats
-            .iter()
-            .find(|f| {
-                matches!(
-                    f.format,
-                    vk::Format::B8G8R8A8_UNORM | vk::Format::R8G8B8A8_UNORM
-                ) && f.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR
-            })
-            .or(formats.first())
-            .copied()
-            .ok_or_else(|| RenderError::Unsupported("the surface offers no formats".into()))?;
-        let mode = if self.vsync {
-            vk::PresentModeKHR::FIFO
-        } else {
-            [vk::PresentModeKHR::MAILBOX, vk::PresentModeKHR::IMMEDIATE]
-                .into_iter()
-                .find(|m| modes.contains(m))
-                .unwrap_or(vk::PresentModeKHR::FIFO)
-        };
-        let mut count = caps.min_image_count + 1;
-        if caps.max_image_count > 0 {
-            count = count.min(caps.max_image_count);
-        }
-        let alpha = [
-            vk::CompositeAlphaFlagsKHR::OPAQUE,
-            vk::CompositeAlphaFlagsKHR::INHERIT,
-            vk::CompositeAlphaFlagsKHR::PRE_MULTIPLIED,
-            vk::CompositeAlphaFlagsKHR::POST_MULTIPLIED,
-        ]
-        .into_iter()
-        .find(|a| caps.supported_composite_alpha.contains(*a))
-        .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE);
-        Ok(Some(Choice {
-            surface: *surface,
-            extent,
-            format,
-            mode,
-            count,
-            alpha,
-            transform: caps.current_transform,
-        }))
-    }
-
     /// Builds the swapchain for the current window size, replacing any old
     /// one.
     /// <https://registry.khronos.org/vulkan/specs/1.3/html/vkspec.html#vkCreateSwapchainKHR>
     fn recreate(&mut self) -> Result<(), RenderError> {
         self.gpu.wait_idle();
-        let Some(c) = self.choose()? else {
+        let Some(c) = surface::choose(&self.gpu, self.size, self.vsync)? else {
             // Minimised: keep the old swapchain (if any) until we have area.
             return Ok(());
         };
@@ -575,17 +498,6 @@ fn record(
         Some(&mut under),
         Some(&mut over),
     );
-}
-
-/// What [`WindowRenderer::recreate`] builds a swapchain with.
-struct Choice {
-    surface: vk::SurfaceKHR,
-    extent: vk::Extent2D,
-    format: vk::SurfaceFormatKHR,
-    mode: vk::PresentModeKHR,
-    count: u32,
-    alpha: vk::CompositeAlphaFlagsKHR,
-    transform: vk::SurfaceTransformFlagsKHR,
 }
 
 /// Queues image `index` for presentation once `rendered` is signalled.

@@ -1,0 +1,106 @@
+//! Preview motion (the paper's wish for "animation libraries in the
+//! Editor"): a slider per motor and built-in test motions, so the designer
+//! sees the face move while editing. Nothing here changes the face.
+
+use egui::Ui;
+
+use super::{Editor, Motion};
+use crate::face::{Face, Motor, MotorState};
+
+/// The preview's panel: test motions and a slider per motor.
+pub fn panel(ed: &mut Editor, ui: &mut Ui) {
+    ui.label("Test motions");
+    ui.horizontal_wrapped(|ui| {
+        for (m, label) in [
+            (Motion::Blink, "Blink"),
+            (Motion::LookAround, "Look around"),
+            (Motion::Smile, "Smile"),
+            (Motion::TurnAndNod, "Turn and nod"),
+            (Motion::Say, "Say a sentence"),
+        ] {
+            if ui.button(label).clicked() {
+                ed.motion = Some((m, ed.clock));
+            }
+        }
+        if ui.button("Rest").clicked() {
+            ed.motion = None;
+            ed.preview = ed.current_face().rest();
+        }
+    });
+    ui.label("Motors");
+    let face = ed.current_face().clone();
+    for m in Motor::ALL {
+        let (lo, hi) = face.design().command_range(m);
+        let mut v = ed.preview.get(m);
+        if ui
+            .add(egui::Slider::new(&mut v, lo..=hi).text(format!("{m} {}", m.description())))
+            .changed()
+        {
+            ed.preview.set(m, v);
+            ed.motion = None;
+        }
+    }
+}
+
+/// The motors at `t` seconds into a test motion, from `rest`.
+pub fn motion_at(face: &Face, motion: Motion, t: f64, rest: MotorState) -> MotorState {
+    let d = face.design();
+    let mut m = rest;
+    let wave = |period: f64| (t * std::f64::consts::TAU / period).sin() as f32;
+    let range = |motor: Motor| d.limits(motor);
+    match motion {
+        Motion::Blink => {
+            // Closed for a tenth of a second every second.
+            let closed = (t % 1.2) < 0.15;
+            for lid in [Motor::Eru, Motor::Elu] {
+                m.set(lid, if closed { 0.0 } else { rest.get(lid) });
+            }
+        }
+        Motion::LookAround => {
+            for (h, v) in [(Motor::Prh, Motor::Prv), (Motor::Plh, Motor::Plv)] {
+                m.set(h, range(h).max * 0.8 * wave(3.0));
+                m.set(v, range(v).max * 0.6 * wave(1.5));
+            }
+        }
+        Motion::Smile => {
+            let k = 0.5 - 0.5 * wave(2.0);
+            for (motor, to) in [
+                (Motor::Mrv, 100.0),
+                (Motor::Mlv, 100.0),
+                (Motor::Mrh, 0.0),
+                (Motor::Mlh, 100.0),
+                (Motor::Mb, 20.0),
+            ] {
+                let r = rest.get(motor);
+                m.set(motor, r + (to - r) * k);
+            }
+        }
+        Motion::Say => say(face, t, &mut m),
+        Motion::TurnAndNod => {
+            m.set(Motor::Hh, range(Motor::Hh).max * 0.8 * wave(4.0));
+            m.set(Motor::Hv, range(Motor::Hv).max * 0.6 * wave(2.0));
+        }
+    }
+    m
+}
+
+/// The mouth `t` seconds into saying a sentence, from the speech plan:
+/// each move runs linearly from where the motor was to its target.
+fn say(face: &Face, t: f64, m: &mut MotorState) {
+    const SENTENCE: &str = "Hello, I am a face. How do I look?";
+    let mouth = crate::speech::plan::Mouth::of(face);
+    let plan = crate::speech::plan::plan(SENTENCE, 180, &mouth);
+    let t_ms = (t * 1000.0) % (plan.total_ms + 600.0);
+    for mv in &plan.mouth {
+        if mv.at_ms > t_ms {
+            continue;
+        }
+        let from = m.get(mv.motor);
+        let k = if mv.duration_ms <= 0.0 {
+            1.0
+        } else {
+            ((t_ms - mv.at_ms) / mv.duration_ms).min(1.0)
+        };
+        m.set(mv.motor, from + (mv.target - from) * k as f32);
+    }
+}
