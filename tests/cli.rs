@@ -151,14 +151,6 @@ fn bad_pose_arguments_are_clear_errors() {
             vec!["pose", "--set", "Brl=high"],
             "\"high\" is not a number",
         ),
-        (
-            vec!["pose", "--set", "Brl=150"],
-            "outside Brl's range 0 to 100 (percent)",
-        ),
-        (
-            vec!["pose", "--set", "Hh=-60"],
-            "outside Hh's range -40 to 40 (degrees)",
-        ),
         (vec!["pose", "--size", "12"], "expected WIDTHxHEIGHT"),
         (vec!["pose", "--scale", "0"], "the scale must be above 0"),
         (
@@ -174,6 +166,37 @@ fn bad_pose_arguments_are_clear_errors() {
             "{args:?}: wanted {wanted:?} in\n{stderr}"
         );
         assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+}
+
+/// Out of range, `--set` clamps and warns, as the protocol does.
+#[test]
+fn pose_values_outside_a_range_are_clamped_with_a_warning() {
+    for (set, warning, code, value) in [
+        (
+            "Brl=150",
+            "Brl: 150 is outside its range 0 to 100; moving to 100",
+            "Brl",
+            100.0,
+        ),
+        (
+            "Hh=-60",
+            "Hh: -60 is outside its range -40 to 40; moving to -40",
+            "Hh",
+            -40.0,
+        ),
+    ] {
+        let out = toonface(&["pose", "--set", set]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        assert!(text(&out.stderr).contains(warning), "{}", text(&out.stderr));
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        let m = json["motors"]
+            .as_array()
+            .expect("motors")
+            .iter()
+            .find(|m| m["code"] == code)
+            .cloned();
+        assert_eq!(m.map(|m| m["value"].as_f64()), Some(Some(value)));
     }
 }
 

@@ -69,20 +69,18 @@ impl PoseArgs {
         }
     }
 
-    /// The face's rest state with the `--set` values applied, each checked
-    /// against the face's limits.
+    /// The face's rest state with the `--set` values applied; a value
+    /// outside its motor's range is clamped with a warning, as the
+    /// protocol does.
     pub fn motors(&self, face: &Face) -> Result<MotorState> {
         let mut m = face.rest();
         for (motor, value) in &self.set {
             let (lo, hi) = face.design().command_range(*motor);
-            if !(lo..=hi).contains(value) {
-                bail!(
-                    "--set {motor}={value}: outside {motor}'s range {lo} to {hi} ({}) in face {:?}",
-                    motor.unit().name(),
-                    face.name()
-                );
+            let v = value.clamp(lo, hi);
+            if v != *value {
+                log::warn!("{motor}: {value} is outside its range {lo} to {hi}; moving to {v}");
             }
-            m.set(*motor, *value);
+            m.set(*motor, v);
         }
         Ok(m)
     }

@@ -24,6 +24,9 @@ enum Telnet {
     SubIac,
 }
 
+/// The longest telnet subnegotiation read as one.
+pub const MAX_SUB: usize = 64;
+
 const IAC: u8 = 255;
 const SB: u8 = 250;
 const SE: u8 = 240;
@@ -35,6 +38,8 @@ pub struct LineReader {
     too_long: bool,
     after_cr: bool,
     telnet: Telnet,
+    /// The bytes of a subnegotiation so far.
+    sub: Vec<u8>,
 }
 
 impl LineReader {
@@ -45,51 +50,76 @@ impl LineReader {
     /// Feeds bytes; complete lines are appended to `out`.
     pub fn feed(&mut self, bytes: &[u8], out: &mut Vec<Line>) {
         for &b in bytes {
-            // Telnet negotiation first: it can appear anywhere.
-            match self.telnet {
-                Telnet::Iac => {
-                    self.telnet = match b {
-                        IAC => {
-                            self.push(IAC);
-                            Telnet::Data
-                        }
-                        251..=254 => Telnet::Option,
-                        SB => Telnet::Sub,
-                        _ => Telnet::Data,
-                    };
-                    continue;
-                }
-                Telnet::Option => {
-                    self.telnet = Telnet::Data;
-                    continue;
-                }
-                Telnet::Sub => {
-                    if b == IAC {
-                        self.telnet = Telnet::SubIac;
+            self.byte(b, out);
+        }
+    }
+
+    /// One byte: telnet negotiation first (it can appear anywhere), then
+    /// line data.
+    fn byte(&mut self, b: u8, out: &mut Vec<Line>) {
+        match self.telnet {
+            // IAC starts a command only before a command byte (240 to 255);
+            // otherwise the 0xFF is text, and so is what follows.
+            Telnet::Iac if b < SE => {
+                self.telnet = Telnet::Data;
+                self.data(IAC, out);
+                self.data(b, out);
+            }
+            Telnet::Iac => {
+                self.telnet = match b {
+                    IAC => {
+                        self.data(IAC, out);
+                        Telnet::Data
                     }
-                    continue;
-                }
-                Telnet::SubIac => {
-                    self.telnet = if b == SE { Telnet::Data } else { Telnet::Sub };
-                    continue;
-                }
-                Telnet::Data if b == IAC => {
-                    self.telnet = Telnet::Iac;
-                    continue;
-                }
-                Telnet::Data => {}
+                    251..=254 => Telnet::Option,
+                    SB => Telnet::Sub,
+                    _ => Telnet::Data,
+                };
+                self.sub.clear();
             }
-            let after_cr = std::mem::replace(&mut self.after_cr, false);
-            match b {
-                b'\r' => {
-                    self.end_line(out);
-                    self.after_cr = true;
-                }
-                // CR LF and CR NUL are one end of line.
-                b'\n' | 0 if after_cr => {}
-                b'\n' => self.end_line(out),
-                _ => self.push(b),
+            Telnet::Option => self.telnet = Telnet::Data,
+            Telnet::Sub | Telnet::SubIac => self.sub_byte(b, out),
+            Telnet::Data if b == IAC => self.telnet = Telnet::Iac,
+            Telnet::Data => self.data(b, out),
+        }
+    }
+
+    /// A byte of a subnegotiation, which ends at IAC SE. One that runs
+    /// past [`MAX_SUB`] bytes was no subnegotiation (a stray IAC SB): its
+    /// bytes are read as text again, so it cannot swallow the connection.
+    fn sub_byte(&mut self, b: u8, out: &mut Vec<Line>) {
+        if self.telnet == Telnet::SubIac && b == SE {
+            self.telnet = Telnet::Data;
+            self.sub.clear();
+            return;
+        }
+        self.telnet = if b == IAC {
+            Telnet::SubIac
+        } else {
+            Telnet::Sub
+        };
+        self.sub.push(b);
+        if self.sub.len() > MAX_SUB {
+            self.telnet = Telnet::Data;
+            let held = std::mem::take(&mut self.sub);
+            for b in held {
+                self.data(b, out);
             }
+        }
+    }
+
+    /// A byte of line data.
+    fn data(&mut self, b: u8, out: &mut Vec<Line>) {
+        let after_cr = std::mem::replace(&mut self.after_cr, false);
+        match b {
+            b'\r' => {
+                self.end_line(out);
+                self.after_cr = true;
+            }
+            // CR LF and CR NUL are one end of line.
+            b'\n' | 0 if after_cr => {}
+            b'\n' => self.end_line(out),
+            _ => self.push(b),
         }
     }
 
@@ -109,13 +139,12 @@ impl LineReader {
             )));
             return;
         }
-        match String::from_utf8(bytes) {
-            Ok(s) if s.trim().is_empty() => {}
-            Ok(s) => out.push(Line::Text(s)),
-            Err(e) => out.push(Line::Invalid(format!(
-                "byte {} of the line is not ASCII or UTF-8 text, line dropped",
-                e.utf8_error().valid_up_to() + 1
-            ))),
+        // A line that is not UTF-8 is read as Latin-1 (every byte a
+        // character), so its good records still count.
+        let text = String::from_utf8(bytes)
+            .unwrap_or_else(|e| e.into_bytes().iter().map(|&b| char::from(b)).collect());
+        if !text.trim().is_empty() {
+            out.push(Line::Text(text));
         }
     }
 
@@ -180,11 +209,23 @@ mod tests {
             "{out:?}"
         );
         assert_eq!(out[1], text("# 3 1 100 500"));
-        let out = lines(b"# 3 1 \xc3\x28 500\nok\n");
-        assert!(
-            matches!(&out[0], Line::Invalid(m) if m.contains("byte 7")),
-            "{out:?}"
-        );
+        // Not UTF-8: read as Latin-1, so the line's records still count.
+        let out = lines(b"# 3 1 \xc3\x28 500 # 4 1 20 0\nok\n");
+        assert_eq!(out[0], text("# 3 1 \u{c3}( 500 # 4 1 20 0"));
         assert_eq!(out[1], text("ok"));
+    }
+
+    #[test]
+    fn a_stray_iac_is_text_and_a_stray_subnegotiation_ends() {
+        // 0xFF before a byte that is no telnet command is text.
+        assert_eq!(lines(b"a\xffb\n"), vec![text("a\u{ff}b")]);
+        // IAC SB with no IAC SE within MAX_SUB bytes: the bytes are text
+        // again and the lines after it arrive.
+        let mut b = b"x\xff\xfa".to_vec();
+        b.extend(std::iter::repeat_n(b'y', MAX_SUB + 1));
+        b.extend_from_slice(b"\n# 3 1 100 500\n");
+        let out = lines(&b);
+        assert_eq!(out.len(), 2, "{out:?}");
+        assert_eq!(out[1], text("# 3 1 100 500"));
     }
 }

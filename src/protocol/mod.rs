@@ -23,6 +23,9 @@ pub use lines::{Line, LineReader};
 
 use crate::face::{ControlPoint, Direction, Motor};
 
+/// The longest EXEC-TIME accepted: an hour.
+pub const MAX_EXEC_MS: f64 = 3_600_000.0;
+
 /// Longest line accepted, in bytes (without its end-of-line).
 pub const MAX_LINE: usize = 4096;
 
@@ -260,6 +263,15 @@ fn parse_motor(body: &[char], col0: usize) -> Result<Record, RecordError> {
                     format!("EXEC-TIME must not be negative, got {}", time.1),
                 ));
             }
+            if duration_ms > MAX_EXEC_MS {
+                return Err(err(
+                    time.0,
+                    format!(
+                        "EXEC-TIME {} ms is more than an hour ({MAX_EXEC_MS} ms)",
+                        time.1
+                    ),
+                ));
+            }
             Ok(Record::Motor {
                 motor,
                 position: position as f32,
@@ -282,7 +294,10 @@ fn parse_motor(body: &[char], col0: usize) -> Result<Record, RecordError> {
 }
 
 /// A `$` record starting after the `$` at index `from`; returns the record
-/// and where the next one may start.
+/// and where the next one may start. Quoted text may hold `\"` and `\\`;
+/// unquoted text runs to the end of the line, or to a record code that
+/// stands alone between spaces (` # `, ` $ `), so `$ I owe you $5` is one
+/// utterance. The paper's generic form, `$ 0 0 "Hello" 0`, speaks the text.
 fn parse_speech(chars: &[char], from: usize) -> (Result<Record, RecordError>, usize) {
     let queue = chars.get(from) == Some(&'+');
     let from = if queue { from + 1 } else { from };
@@ -290,30 +305,96 @@ fn parse_speech(chars: &[char], from: usize) -> (Result<Record, RecordError>, us
     while i < chars.len() && chars[i].is_whitespace() {
         i += 1;
     }
+    if let Some((text, end)) = generic_form(chars, i) {
+        return (Ok(Record::Speech { text, queue }), end);
+    }
     if chars.get(i) == Some(&'"') {
-        let open = i;
-        match chars[open + 1..].iter().position(|c| *c == '"') {
-            Some(len) => {
-                let text: String = chars[open + 1..open + 1 + len].iter().collect();
-                let end = open + 2 + len;
-                if text.trim().is_empty() {
-                    return (Err(err(open + 1, "empty speech text")), end);
-                }
-                (Ok(Record::Speech { text, queue }), end)
+        return match quoted(chars, i) {
+            Some((text, _)) if text.trim().is_empty() => {
+                let end = closing(chars, i);
+                (Err(err(i + 1, "empty speech text")), end)
             }
+            Some((text, end)) => (Ok(Record::Speech { text, queue }), end),
             None => (
-                Err(err(open + 1, "quoted speech text has no closing \"")),
+                Err(err(i + 1, "quoted speech text has no closing \"")),
                 chars.len(),
             ),
-        }
-    } else {
-        let end = next_record(chars, i);
-        let text: String = chars[i..end].iter().collect::<String>().trim().to_string();
-        if text.is_empty() {
-            return (Err(err(from, "empty speech text after $")), end);
-        }
-        (Ok(Record::Speech { text, queue }), end)
+        };
     }
+    let end = standalone_record(chars, i);
+    let text: String = chars[i..end].iter().collect::<String>().trim().to_string();
+    if text.is_empty() {
+        return (Err(err(from, "empty speech text after $")), end);
+    }
+    (Ok(Record::Speech { text, queue }), end)
+}
+
+/// The quoted text starting at `open` (a `"`), unescaped, and the index
+/// after its closing quote; None when it is not closed.
+fn quoted(chars: &[char], open: usize) -> Option<(String, usize)> {
+    let mut text = String::new();
+    let mut i = open + 1;
+    while i < chars.len() {
+        match chars[i] {
+            '"' => return Some((text, i + 1)),
+            '\\' if matches!(chars.get(i + 1), Some('"' | '\\')) => {
+                text.push(chars[i + 1]);
+                i += 2;
+            }
+            c => {
+                text.push(c);
+                i += 1;
+            }
+        }
+    }
+    None
+}
+
+/// Where the quoted text at `open` ends (the end of the line if never).
+fn closing(chars: &[char], open: usize) -> usize {
+    quoted(chars, open)
+        .map(|(_, end)| end)
+        .unwrap_or(chars.len())
+}
+
+/// Index of the next record code standing alone (`#`, `$` or `$+` with
+/// whitespace before and after), or the end of the line.
+fn standalone_record(chars: &[char], from: usize) -> usize {
+    let alone = |p: usize, len: usize| {
+        p > from
+            && chars[p - 1].is_whitespace()
+            && chars.get(p + len).is_none_or(|c| c.is_whitespace())
+    };
+    (from..chars.len())
+        .find(|&p| match chars[p] {
+            '#' => alone(p, 1),
+            '$' if chars.get(p + 1) == Some(&'+') => alone(p, 2),
+            '$' => alone(p, 1),
+            _ => false,
+        })
+        .unwrap_or(chars.len())
+}
+
+/// The paper's generic record form for speech, `0 0 "text" 0` (control
+/// point, direction, the text as ABS-POS, EXEC-TIME), from `i`.
+fn generic_form(chars: &[char], i: usize) -> Option<(String, usize)> {
+    let rest: String = chars[i..].iter().collect();
+    let mut parts = rest.splitn(3, char::is_whitespace);
+    let (a, b) = (parts.next()?, parts.next()?);
+    a.parse::<f64>().ok()?;
+    b.parse::<f64>().ok()?;
+    let open = i + a.chars().count() + 1 + b.chars().count();
+    let open = (open..chars.len()).find(|&p| !chars[p].is_whitespace())?;
+    if chars[open] != '"' {
+        return None;
+    }
+    let (text, after) = quoted(chars, open)?;
+    // The EXEC-TIME after the text, then the record's end.
+    let tail: String = chars[after..standalone_record(chars, after)]
+        .iter()
+        .collect();
+    tail.trim().parse::<f64>().ok()?;
+    Some((text, standalone_record(chars, after)))
 }
 
 fn parse_query(rest: &[char], col0: usize) -> Result<Record, RecordError> {
@@ -487,20 +568,57 @@ mod tests {
     }
 
     #[test]
-    fn nothing_panics_on_odd_input() {
-        for line in [
-            "#####",
-            "$$$$",
-            "# \"",
-            "$ \"\"",
-            "? ",
-            "!",
-            "# 3 1 1e400 5",
-            "# 1.5 1 0 0",
-            "#\u{1F600} 1",
-            "# -3 1 0 0",
-        ] {
-            let _ = parse_line(line);
+    fn odd_input_gets_an_error_for_each_record_and_never_panics() {
+        // Each line, the number of records found and how many are errors.
+        let cases: [(&str, usize, usize); 10] = [
+            ("#####", 5, 5),
+            ("$$$$", 1, 0),
+            ("# \"", 1, 1),
+            ("$ \"\"", 1, 1),
+            ("? ", 1, 1),
+            ("!", 1, 1),
+            ("# 3 1 1e400 5", 1, 1),
+            ("# 1.5 1 0 0", 1, 1),
+            ("#\u{1F600} 1", 1, 1),
+            ("# -3 1 0 0", 1, 1),
+        ];
+        for (line, records, errors) in cases {
+            let out = parse_line(line);
+            let bad = out.iter().filter(|r| r.is_err()).count();
+            assert_eq!((out.len(), bad), (records, errors), "{line:?}: {out:?}");
         }
+    }
+
+    fn speech(text: &str) -> Result<Record, RecordError> {
+        Ok(Record::Speech {
+            text: text.into(),
+            queue: false,
+        })
+    }
+
+    #[test]
+    fn speech_text_escapes_and_record_codes_that_stand_alone() {
+        assert_eq!(
+            parse_line(r#"$ "say \"hi\" and \\ back""#),
+            vec![speech(r#"say "hi" and \ back"#)]
+        );
+        assert_eq!(parse_line("$ I owe you $5"), vec![speech("I owe you $5")]);
+        assert_eq!(parse_line("$ room #5"), vec![speech("room #5")]);
+        let two = parse_line("$ hello # 3 1 100 500");
+        assert_eq!(two[0], speech("hello"));
+        assert!(matches!(two[1], Ok(Record::Motor { .. })), "{two:?}");
+        assert_eq!(parse_line("$ one $ two").len(), 2);
+        // The paper's generic form: the text stands as ABS-POS.
+        assert_eq!(parse_line(r#"$ 0 0 "Hello" 0"#), vec![speech("Hello")]);
+        assert_eq!(parse_line(r#"$ 0 0 "Hello" 0 # 3 1 0 0"#).len(), 2);
+    }
+
+    #[test]
+    fn an_exec_time_over_an_hour_is_refused() {
+        let e = parse_line("# 3 1 50 99999999999999999999")
+            .remove(0)
+            .expect_err("too long");
+        assert!(e.message.contains("more than an hour"), "{e}");
+        assert!(parse_line("# 3 1 50 3600000")[0].is_ok());
     }
 }
