@@ -402,3 +402,51 @@ fn values_outside_the_limits_are_held_at_the_limit() {
     );
     assert_eq!(diff, None, "NaN means rest");
 }
+
+/// With the viewer close, a turn or a nod shows which way it goes: the
+/// half of the face that turns toward the viewer is drawn larger.
+#[test]
+fn turn_and_nod_signs_with_a_near_camera() {
+    let mut design = load("faces/default.tfo").design().clone();
+    design.camera = design.canvas.length() * 1.2;
+    let face = Face::new(design);
+    let pivot = face.design().point(ControlPoint::H);
+    let extents = |motor: Motor, value: f32| {
+        let mut m = face.rest();
+        m.set(motor, value);
+        let scene = face.pose(&m, View::default());
+        let c = scene.projection.project(pivot);
+        let outline = &polygons(&scene, PolygonKind::Face)[0];
+        let image: Vec<Vec2> = outline
+            .iter()
+            .map(|v| scene.projection.project(*v))
+            .collect();
+        let (min, max) = image.iter().fold((Vec2::MAX, Vec2::MIN), |(lo, hi), v| {
+            (lo.min(*v), hi.max(*v))
+        });
+        // (left of the pivot, right of it, above it, below it), in pixels.
+        (c.x - min.x, max.x - c.x, c.y - min.y, max.y - c.y)
+    };
+    let rest = extents(Motor::Hh, 0.0);
+    // Positive Hh turns the face toward the viewer's left: its right-hand
+    // half (on the viewer's right) comes nearer and is drawn wider.
+    let (left, right, _, _) = extents(Motor::Hh, 30.0);
+    assert!(
+        right > left * 1.05,
+        "Hh +30: left {left}, right {right} (rest {rest:?})"
+    );
+    let (left, right, _, _) = extents(Motor::Hh, -30.0);
+    assert!(left > right * 1.05, "Hh -30: left {left}, right {right}");
+    // Positive Hv nods the face up: its lower half comes nearer.
+    let (_, _, above, below) = extents(Motor::Hv, 20.0);
+    let (_, _, rest_above, rest_below) = (rest.0, rest.1, rest.2, rest.3);
+    assert!(
+        below / above > 1.05 * rest_below / rest_above,
+        "Hv +20: above {above}, below {below}"
+    );
+    let (_, _, above, below) = extents(Motor::Hv, -20.0);
+    assert!(
+        above / below > 1.05 * rest_above / rest_below,
+        "Hv -20: above {above}, below {below}"
+    );
+}

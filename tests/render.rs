@@ -319,7 +319,8 @@ fn the_golden_comparison_catches_a_change_and_writes_actual_and_difference() {
     let mut r = renderer(BACKGROUND);
     let face = load("faces/default.tfo");
     let mut image = r.render(&pose(&face, &[], W, H)).expect("renders");
-    assert!(check_golden("default/rest", &image).is_ok());
+    // Never blessed: with TOONFACE_BLESS=1 this would bless the broken image.
+    assert!(compare_golden("default/rest", &image, false).is_ok());
     // Paint a 20×20 block: 400 pixels, more than the 0.1 % (172) allowed.
     for y in 100..120 {
         for x in 200..220 {
@@ -327,7 +328,7 @@ fn the_golden_comparison_catches_a_change_and_writes_actual_and_difference() {
             image.rgba[i..i + 3].copy_from_slice(&[255, 0, 255]);
         }
     }
-    let err = check_golden("default/rest", &image).expect_err("a changed block is caught");
+    let err = compare_golden("default/rest", &image, false).expect_err("a changed block is caught");
     assert!(err.contains("pixels off by more than 24"), "{err}");
     let dir = root().join("tests/images/default");
     for suffix in ["actual", "difference"] {

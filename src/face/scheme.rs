@@ -466,6 +466,50 @@ impl<'de> serde::Deserialize<'de> for Motor {
 mod tests {
     use super::*;
 
+    /// Section 3.1's list, transcribed from the paper (with its 15/16 typo
+    /// for the pupils read as the figure shows: 15 left, 16 right), and not
+    /// from this module's own tables.
+    const PAPER: [(&str, u8, u8); 21] = [
+        ("Brl", 3, 1),
+        ("Brc", 2, 1),
+        ("Brm", 1, 1),
+        ("Bll", 6, 1),
+        ("Blc", 5, 1),
+        ("Blm", 4, 1),
+        ("Eru", 7, 1),
+        ("Erl", 9, 1),
+        ("Elu", 8, 1),
+        ("Ell", 10, 1),
+        ("Plh", 15, 0),
+        ("Plv", 15, 1),
+        ("Prh", 16, 0),
+        ("Prv", 16, 1),
+        ("Mlh", 14, 0),
+        ("Mlv", 14, 1),
+        ("Mrh", 13, 0),
+        ("Mrv", 13, 1),
+        ("Mb", 12, 1),
+        ("Hh", 17, 0),
+        ("Hv", 17, 1),
+    ];
+
+    #[test]
+    fn every_motor_is_where_the_paper_puts_it() {
+        for (code, cp, dir) in PAPER {
+            let m = Motor::from_code(code).unwrap_or_else(|| panic!("{code} is a motor"));
+            assert_eq!(
+                (m.point_number(), m.direction().number()),
+                (cp, dir),
+                "{code}"
+            );
+            assert_eq!(Motor::from_point_direction(cp, dir), Some(m), "{code}");
+        }
+        let mut codes: Vec<&str> = PAPER.iter().map(|p| p.0).collect();
+        codes.sort();
+        codes.dedup();
+        assert_eq!(codes.len(), Motor::COUNT, "21 different motors");
+    }
+
     #[test]
     fn table_matches_the_paper() {
         // Section 4.2's example: control point 3, vertical, is Brl.

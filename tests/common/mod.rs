@@ -139,10 +139,17 @@ pub fn difference_image(a: &Image, b: &Image) -> Image {
 /// On failure writes `<case>-actual.png` and `<case>-difference.png` beside
 /// the reference. `TOONFACE_BLESS=1` writes the reference instead.
 pub fn check_golden(case: &str, actual: &Image) -> Result<(), String> {
+    let bless = std::env::var("TOONFACE_BLESS").is_ok_and(|v| v == "1");
+    compare_golden(case, actual, bless)
+}
+
+/// [`check_golden`], blessing only when `bless` says so (a test that
+/// compares a deliberately changed image never blesses it).
+pub fn compare_golden(case: &str, actual: &Image, bless: bool) -> Result<(), String> {
     let reference = root().join("tests/images").join(format!("{case}.png"));
     let beside =
         |suffix: &str| reference.with_file_name(format!("{}-{suffix}.png", file_stem(&reference)));
-    if std::env::var("TOONFACE_BLESS").is_ok_and(|v| v == "1") {
+    if bless {
         std::fs::create_dir_all(reference.parent().expect("has a parent")).expect("mkdir");
         std::fs::write(&reference, actual.to_png().expect("png")).expect("write reference");
         return Ok(());
