@@ -450,3 +450,92 @@ fn turn_and_nod_signs_with_a_near_camera() {
         "Hv -20: above {above}, below {below}"
     );
 }
+
+/// A lid never passes the other: with the upper lids at their lowest and
+/// the lower lids at their highest (ranges that overlap), the eyes are
+/// closed, not flipped open; the mouth's lower lip never rises above the
+/// upper one.
+#[test]
+fn lids_and_lips_never_cross() {
+    for name in ["faces/default.tfo", "faces/professor.tfo", "faces/kit.tfo"] {
+        let face = load(name);
+        let mut m = face.rest();
+        for (motor, v) in [
+            (Motor::Eru, 0.0),
+            (Motor::Elu, 0.0),
+            (Motor::Erl, 100.0),
+            (Motor::Ell, 100.0),
+        ] {
+            m.set(motor, v);
+        }
+        let scene = face.pose(&m, View::default());
+        for (i, h) in face.design().holes.iter().enumerate() {
+            if matches!(h.feature, Some(Feature::EyeRight | Feature::EyeLeft)) {
+                let a = area(&polygons(&scene, PolygonKind::Hole)[i]).abs();
+                assert!(
+                    a < 1e-2,
+                    "{name}: crossed lids leave eye {:?} open, area {a}",
+                    h.polygon.name
+                );
+            }
+        }
+    }
+    // A mouth whose bottom may rise past its top: at the top of Mb's range
+    // the mouth is shut, not turned inside out.
+    let mut design = load("faces/default.tfo").design().clone();
+    let mt = design.point(ControlPoint::Mt).y;
+    design.motors[Motor::Mb.index()].max = mt + 30.0;
+    let face = Face::new(design);
+    let mut m = face.rest();
+    m.set(Motor::Mb, 100.0);
+    let scene = face.pose(&m, View::default());
+    for (i, h) in face.design().holes.iter().enumerate() {
+        if h.feature == Some(Feature::Mouth) {
+            let a = area(&polygons(&scene, PolygonKind::Hole)[i]).abs();
+            assert!(a < 1e-2, "the mouth is shut, area {a}");
+        }
+    }
+}
+
+/// Past an eye's corner the two lid lines, extended, cross; a lash tip
+/// drawn above the corner follows the upper lid, not the lower one.
+#[test]
+fn lash_tips_past_the_corner_follow_the_upper_lid() {
+    let base = load("faces/default.tfo");
+    let mut design = base.design().clone();
+    let corner = design.point(ControlPoint::ErOut);
+    // A small lash polygon whose tip is past the outer corner, above it.
+    let tip = corner + Vec2::new(-14.0, 10.0);
+    design.feature_attached.push(FeaturePolygon {
+        polygon: Polygon {
+            name: "lash tip".into(),
+            color: toonface::face::Color::rgb(0, 0, 0),
+            vertices: vec![
+                corner + Vec2::new(6.0, 4.0),
+                corner + Vec2::new(6.0, 8.0),
+                tip,
+            ],
+        },
+        feature: Feature::EyeRight,
+        follow: Follow::Lines,
+    });
+    let face = Face::new(design);
+    let index = face.design().feature_attached.len() - 1;
+    let tip_at = |set: &[(Motor, f32)]| {
+        let mut m = face.rest();
+        for (motor, v) in set {
+            m.set(*motor, *v);
+        }
+        let scene = face.pose(&m, View::default());
+        polygons(&scene, PolygonKind::FeatureAttached)[index][2]
+    };
+    let rest = tip_at(&[]);
+    assert_close(rest, tip);
+    let up = tip_at(&[(Motor::Eru, 100.0)]);
+    let lower_down = tip_at(&[(Motor::Erl, 0.0)]);
+    assert!(
+        (up - rest).length() > 0.5,
+        "the upper lid opening moves the tip: {rest} -> {up}"
+    );
+    assert_close(lower_down, rest);
+}

@@ -174,16 +174,27 @@ fn closed_eyes_leave_no_pupil_pixel() {
             pixels_where(&open, |_, _, p| is_green(p)).len() > 50,
             "{file}: open pupils are visible"
         );
-        let closed = r
-            .render(&pose(&face, &[(Motor::Eru, 0.0), (Motor::Elu, 0.0)], W, H))
-            .expect("renders");
-        let left = pixels_where(&closed, |_, _, p| p[1] > p[0].max(p[2]).saturating_add(40));
-        assert!(
-            left.is_empty(),
-            "{file}: {} pupil-colored pixels remain, e.g. {:?}",
-            left.len(),
-            left.first()
-        );
+        // Upper lids down, and upper lids down with lower lids up (the
+        // lids would cross): either way no pupil shows.
+        let ways: [&[(Motor, f32)]; 2] = [
+            &[(Motor::Eru, 0.0), (Motor::Elu, 0.0)],
+            &[
+                (Motor::Eru, 0.0),
+                (Motor::Elu, 0.0),
+                (Motor::Erl, 100.0),
+                (Motor::Ell, 100.0),
+            ],
+        ];
+        for set in ways {
+            let closed = r.render(&pose(&face, set, W, H)).expect("renders");
+            let left = pixels_where(&closed, |_, _, p| p[1] > p[0].max(p[2]).saturating_add(40));
+            assert!(
+                left.is_empty(),
+                "{file} {set:?}: {} pupil-colored pixels remain, e.g. {:?}",
+                left.len(),
+                left.first()
+            );
+        }
     }
     assert_clean(&r);
 }

@@ -206,9 +206,14 @@ impl Rig {
         if chains.len() == 1 {
             return Binding::Line(self.on_line(f, 0, v));
         }
-        let a = self.on_line(f, 0, v);
-        let b = self.on_line(f, 1, v);
-        let (low, up) = if a.base <= b.base { (a, b) } else { (b, a) };
+        // Chain 0 is the upper lid (lip), chain 1 the lower one.
+        let (up, low) = (self.on_line(f, 0, v), self.on_line(f, 1, v));
+        if up.base < low.base {
+            // Past a corner the extended lines have crossed: a vertex above
+            // where they cross belongs to the upper line, below to the lower.
+            let cross = (up.base + low.base) / 2.0;
+            return Binding::Line(if v.y >= cross { up } else { low });
+        }
         let gap = up.base - low.base;
         let between = v.y >= low.base && v.y <= up.base;
         if gap > MIN_GAP && (between || follow == Follow::Opening) {
@@ -247,10 +252,7 @@ impl Rig {
         };
         // Vertical change at the new x: the paper's y' = x'·S' + I' + d with
         // d = y − base, written as y + (line'(x') − base).
-        let dy = |o: &OnLine, x: f32| {
-            let (_, c) = self.line_pair(now, fi, o);
-            c.at(x) - o.base
-        };
+        let dy = |o: &OnLine, x: f32| self.height(now, f, o, x, points) - o.base;
         match b {
             Binding::Line(o) => {
                 let x = v.x + dx(o);
@@ -262,6 +264,55 @@ impl Rig {
             }
             Binding::Rigid(p) => v + (points[p.index()] - rest_points[p.index()]),
         }
+    }
+
+    /// The current height at `x` of the line `o` is on. Between a feature's
+    /// corners its upper line never passes below its lower one: where they
+    /// cross, an eye's upper lid stops at the lower lid (so either lid
+    /// closing closes the eye), and the mouth's lower lip stops at the upper
+    /// one. Where they do not cross the height is the line's own, exactly.
+    fn height(
+        &self,
+        now: &FeatureLines,
+        f: Feature,
+        o: &OnLine,
+        x: f32,
+        points: &[Vec2; ControlPoint::COUNT],
+    ) -> f32 {
+        let fi = f.index();
+        let h = self.line_pair(now, fi, o).1.at(x);
+        let chains = &self.chains[fi].chains;
+        if chains.len() != 2 || chains[0].len() < 2 {
+            return h;
+        }
+        // The corners are the chains' shared end points.
+        let (a, b) = (
+            points[chains[0][0].index()].x,
+            points[chains[0][chains[0].len() - 1].index()].x,
+        );
+        if x < a.min(b) || x > a.max(b) {
+            return h;
+        }
+        let other = self.chain_height(now, fi, 1 - o.chain as usize, x);
+        let (up, low) = if o.chain == 0 { (h, other) } else { (other, h) };
+        if up >= low {
+            return h;
+        }
+        match f {
+            Feature::EyeRight | Feature::EyeLeft => low,
+            _ => up,
+        }
+    }
+
+    /// The current height of chain `c` of feature `fi` at `x`.
+    fn chain_height(&self, now: &FeatureLines, fi: usize, c: usize, x: f32) -> f32 {
+        let n = self.chains[fi].chains[c]
+            .len()
+            .saturating_sub(1)
+            .min(MAX_LINES);
+        let lines = &now.lines[fi][c][..n];
+        let line = lines.iter().find(|l| x <= l.h0 + l.w).or(lines.last());
+        line.map(|l| l.at(x)).unwrap_or(0.0)
     }
 
     fn line_pair(&self, now: &FeatureLines, fi: usize, o: &OnLine) -> (Line, Line) {
