@@ -539,3 +539,46 @@ fn lash_tips_past_the_corner_follow_the_upper_lid() {
     );
     assert_close(lower_down, rest);
 }
+
+/// A mouth drawn closed at rest (its top and bottom points together, the
+/// hole a sliver along the line between them) opens with Mb.
+#[test]
+fn a_mouth_drawn_closed_opens() {
+    let mut design = load("faces/default.tfo").design().clone();
+    let (mr, mt, ml) = (
+        design.point(ControlPoint::Mr),
+        design.point(ControlPoint::Mt),
+        design.point(ControlPoint::Ml),
+    );
+    design.points[ControlPoint::Mb.index()] = mt;
+    let on = |x: f32| {
+        let (a, b) = if x <= 0.0 { (mr, mt) } else { (mt, ml) };
+        Vec2::new(x, a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x))
+    };
+    let there: Vec<Vec2> = [-82.0, -41.0, 0.0, 41.0, 82.0].map(on).to_vec();
+    let back: Vec<Vec2> = [41.0, 0.0, -41.0].map(on).to_vec();
+    let hole = design
+        .holes
+        .iter_mut()
+        .find(|h| h.feature == Some(Feature::Mouth))
+        .expect("a mouth");
+    hole.polygon.vertices = there.into_iter().chain(back).collect();
+    let face = Face::new(design);
+    let i = face
+        .design()
+        .holes
+        .iter()
+        .position(|h| h.feature == Some(Feature::Mouth))
+        .expect("mouth");
+    let area_at = |mb: f32| {
+        let mut m = face.rest();
+        m.set(Motor::Mb, mb);
+        area(&polygons(&face.pose(&m, View::default()), PolygonKind::Hole)[i]).abs()
+    };
+    assert!(area_at(100.0) < 1e-2, "closed at rest");
+    assert!(
+        area_at(0.0) > 1000.0,
+        "open with Mb at 0: area {}",
+        area_at(0.0)
+    );
+}

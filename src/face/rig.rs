@@ -230,7 +230,50 @@ impl Rig {
     }
 
     fn bind_all(&self, f: Feature, follow: Follow, vertices: &[Vec2]) -> Vec<Binding> {
-        vertices.iter().map(|v| self.bind(f, follow, *v)).collect()
+        let mut binds: Vec<Binding> = vertices.iter().map(|v| self.bind(f, follow, *v)).collect();
+        self.split_closed(f, vertices, &mut binds);
+        binds
+    }
+
+    /// A feature drawn closed at rest (its two lines coincide where the
+    /// polygon is) could never open if every vertex bound to one line. The
+    /// outline runs from one corner to the other and back: the vertices on
+    /// the way there follow the upper line, those on the way back the lower
+    /// one (both ways lie on the same line at rest, so which is which does
+    /// not change the shape), and the feature opens when its lines part.
+    fn split_closed(&self, f: Feature, vertices: &[Vec2], binds: &mut [Binding]) {
+        if self.chains[f.index()].chains.len() != 2 || vertices.len() < 4 {
+            return;
+        }
+        let closed = |v: &Vec2| {
+            let (up, low) = (self.on_line(f, 0, *v), self.on_line(f, 1, *v));
+            (up.base - low.base).abs() <= MIN_GAP
+        };
+        if !vertices.iter().all(closed) {
+            return;
+        }
+        let by_x = |a: &&Vec2, b: &&Vec2| a.x.total_cmp(&b.x);
+        let left = vertices
+            .iter()
+            .enumerate()
+            .min_by(|a, b| by_x(&a.1, &b.1))
+            .map(|(i, _)| i);
+        let right = vertices
+            .iter()
+            .enumerate()
+            .max_by(|a, b| by_x(&a.1, &b.1))
+            .map(|(i, _)| i);
+        let (Some(left), Some(right)) = (left, right) else {
+            return;
+        };
+        let n = vertices.len();
+        for (i, (b, v)) in binds.iter_mut().zip(vertices).enumerate() {
+            // Steps from the left corner, going forward round the outline.
+            let along = (i + n - left) % n;
+            let there = (right + n - left) % n;
+            let chain = if along <= there { 0 } else { 1 };
+            *b = Binding::Line(self.on_line(f, chain, *v));
+        }
     }
 
     /// Moves a vertex `v` (its rest position) bound by `b`, given the
