@@ -85,6 +85,24 @@ impl Scheduler {
         }
     }
 
+    /// A layer of offsets (speech, later expressions and idle motion): every
+    /// motor at 0, with no range of its own (the sum of the layers is held
+    /// within the motor's range).
+    pub fn offsets(loop_us: u64) -> Scheduler {
+        let still = Track {
+            value: 0.0,
+            from: 0.0,
+            target: 0.0,
+            slices: 0,
+            done: 0,
+        };
+        Scheduler {
+            loop_us: loop_us.max(1),
+            ranges: [(f32::MIN, f32::MAX); Motor::COUNT],
+            tracks: [still; Motor::COUNT],
+        }
+    }
+
     pub fn loop_us(&self) -> u64 {
         self.loop_us
     }

@@ -15,7 +15,7 @@ use toonface::console::app::{App, Key, KeyCode, Link};
 use toonface::console::ui;
 
 const MOTORS: &str = r#"{"face":"Default","motors":[{"code":"Brm","cp":1,"dir":1,"name":"brow right medial","unit":"percent","min":0,"max":100,"rest":40},{"code":"Brc","cp":2,"dir":1,"name":"brow right central","unit":"percent","min":0,"max":100,"rest":46.7},{"code":"Brl","cp":3,"dir":1,"name":"brow right lateral","unit":"percent","min":0,"max":100,"rest":43.3},{"code":"Mb","cp":12,"dir":1,"name":"mouth bottom","unit":"percent","min":0,"max":100,"rest":60},{"code":"Hh","cp":17,"dir":0,"name":"head turn","unit":"degrees","min":-40,"max":40,"rest":0}]}"#;
-const STATE: &str = r#"{"frame":1200,"loop_ms":16.667,"late":2,"clients":3,"speech":{"speaking":true,"text":"Hello world","word":"world"},"motors":[{"code":"Brm","cp":1,"dir":1,"value":40,"target":40,"pending":0},{"code":"Brl","cp":3,"dir":1,"value":62.5,"target":100,"pending":9},{"code":"Mb","cp":12,"dir":1,"value":35,"target":20,"pending":30},{"code":"Hh","cp":17,"dir":0,"value":-12,"target":-30,"pending":4}]}"#;
+const STATE: &str = r#"{"frame":1200,"loop_ms":16.667,"late":2,"clients":3,"speech":{"speaking":true,"text":"Hello world","word":"world"},"motors":[{"code":"Brm","cp":1,"dir":1,"value":40,"target":40,"pending":0},{"code":"Brl","cp":3,"dir":1,"value":62.5,"target":100,"pending":9},{"code":"Mb","cp":12,"dir":1,"layers":{"speech":-10},"value":35,"target":20,"pending":30},{"code":"Hh","cp":17,"dir":0,"value":-12,"target":-30,"pending":4}]}"#;
 
 fn sample() -> App {
     let mut app = App::new("127.0.0.1:4050");

@@ -36,6 +36,8 @@ pub struct MotorNow {
     pub value: f64,
     pub target: f64,
     pub pending: u64,
+    /// Whether speech (a layer over the clients' base) moves it now.
+    pub speech: bool,
 }
 
 /// A key, as the console's state sees it (the terminal's own key events
@@ -285,6 +287,7 @@ impl App {
                     value: m.value,
                     target: m.target,
                     pending: m.pending,
+                    speech: m.layers.contains_key("speech"),
                 };
             }
         }

@@ -126,8 +126,10 @@ fn motors(f: &mut Frame, app: &App, area: Rect) {
             } else {
                 name.to_string()
             };
+            // Which layer moves it besides the clients' slices.
+            let layer = if now.speech { " +say" } else { "" };
             let text = format!(
-                " {marker} {:<4} {name:<NAME$} {cp:>2} {dir:>1}  {} {:>6.1} {:>6.1}  {}",
+                " {marker} {:<4} {name:<NAME$} {cp:>2} {dir:>1}  {} {:>6.1} {:>6.1}  {}{layer}",
                 code.code(),
                 bar(now.value, min, max),
                 now.value,

@@ -79,7 +79,12 @@ struct Client {
 #[derive(Debug)]
 pub struct Engine<'f> {
     face: &'f Face,
+    /// The base layer: what clients commanded (the paper's slices).
     scheduler: Scheduler,
+    /// The speech layer: the mouth's motion, as offsets from the base.
+    speech_layer: Scheduler,
+    /// Mouth moves held for the next loop, so a syllable's opening shows.
+    deferred: Vec<Move>,
     speaker: Speaker,
     clients: HashMap<ClientId, Client>,
     clock: LoopClock,
@@ -105,6 +110,8 @@ impl<'f> Engine<'f> {
         Engine {
             face,
             scheduler: Scheduler::new(face, loop_us),
+            speech_layer: Scheduler::offsets(loop_us),
+            deferred: Vec::new(),
             speaker: Speaker::new(face, speech),
             clients: HashMap::new(),
             clock: LoopClock::new(Duration::from_micros(loop_us), start),
@@ -156,13 +163,32 @@ impl<'f> Engine<'f> {
         self.clients.len()
     }
 
+    /// The motors as drawn: the layers added (base, then speech) and held
+    /// within each motor's range.
     pub fn motors(&self) -> MotorState {
-        self.scheduler.state()
+        let (base, speech) = (self.scheduler.state(), self.speech_layer.state());
+        let mut m = MotorState::default();
+        for motor in Motor::ALL {
+            let (lo, hi) = self.face.design().command_range(motor);
+            m.set(motor, (base.get(motor) + speech.get(motor)).clamp(lo, hi));
+        }
+        m
+    }
+
+    /// What each layer above the base adds to `motor` now (only those that
+    /// add something).
+    pub fn layers(&self, motor: Motor) -> Vec<(&'static str, f32)> {
+        let speech = self.speech_layer.state().get(motor);
+        if speech == 0.0 {
+            vec![]
+        } else {
+            vec![("speech", speech)]
+        }
     }
 
     /// Whether anything is still moving or being said.
     pub fn busy(&self) -> bool {
-        self.scheduler.busy() || self.speaker.speaking()
+        self.scheduler.busy() || self.speaker.speaking() || self.speech_layer.busy()
     }
 
     /// The bytes that set the synthesizer up, each time its port opens.
@@ -188,10 +214,11 @@ impl<'f> Engine<'f> {
         }
         self.speech(now);
         self.scheduler.step();
+        self.speech_layer.step();
         self.frame += 1;
         // Every record received so far has its first slice in this frame.
         self.in_frame.append(&mut self.waiting);
-        self.face.pose_into(&self.scheduler.state(), view, scene);
+        self.face.pose_into(&self.motors(), view, scene);
         self.speaker.take_port_messages()
     }
 
@@ -342,9 +369,10 @@ impl<'f> Engine<'f> {
     /// Advances speech to `now`: schedules its due mouth moves and tells
     /// the clients that asked what is being said.
     fn speech(&mut self, now: Instant) {
+        self.due.append(&mut self.deferred);
         self.speaker.tick(now, &mut self.due);
-        for m in self.due.drain(..) {
-            self.scheduler.command(m.motor, m.target, m.duration_ms);
+        for m in mouth_moves(&mut self.due, &mut self.deferred) {
+            self.speech_layer.command(m.motor, m.offset, m.duration_ms);
         }
         for e in self.speaker.take_events() {
             let quoted = |t: String| serde_json::Value::String(t).to_string();
@@ -358,6 +386,31 @@ impl<'f> Engine<'f> {
             }
         }
     }
+}
+
+/// The mouth moves to apply this loop, one per motor, from `due` (in the
+/// order they fell due); `due` is emptied. When a syllable's opening and a
+/// later move of the same motor fall in one loop, the opening is applied
+/// and the last later move waits in `deferred` for the next loop (where a
+/// newer opening replaces it), so every syllable shows for at least a frame
+/// and the mouth never falls behind.
+fn mouth_moves(due: &mut Vec<Move>, deferred: &mut Vec<Move>) -> Vec<Move> {
+    let mut out: Vec<Move> = Vec::new();
+    for motor in Motor::ALL {
+        let moves: Vec<Move> = due.iter().filter(|m| m.motor == motor).copied().collect();
+        let Some(last) = moves.last().copied() else {
+            continue;
+        };
+        match moves.iter().rposition(|m| m.opens) {
+            Some(i) if i + 1 < moves.len() => {
+                out.push(moves[i]);
+                deferred.push(last);
+            }
+            _ => out.push(last),
+        }
+    }
+    due.clear();
+    out
 }
 
 #[cfg(test)]
@@ -474,5 +527,132 @@ mod tests {
         }
         assert!(opened, "the mouth opened");
         assert!(!e.busy(), "and speech ended within a second");
+    }
+
+    fn say(at: Instant, text: &str) -> Input {
+        Input::Records {
+            at,
+            records: vec![Record::Speech {
+                text: text.into(),
+                queue: false,
+            }],
+        }
+    }
+
+    fn motor(at: Instant, motor: Motor, position: f32) -> Input {
+        Input::Records {
+            at,
+            records: vec![Record::Motor {
+                motor,
+                position,
+                duration_ms: 0.0,
+            }],
+        }
+    }
+
+    #[test]
+    fn speech_rides_on_the_clients_mouth_and_gives_it_back() {
+        let face = Face::default_face();
+        let t0 = Instant::now();
+        let mut e = Engine::new(&face, 10_000, SpeechOptions::default(), t0);
+        let mut scene = Scene::default();
+        // A smile the client set, then speech on top of it.
+        let smile = [
+            motor(t0, Motor::Mrv, 100.0),
+            motor(t0, Motor::Mlv, 100.0),
+            motor(t0, Motor::Mb, 30.0),
+        ];
+        e.tick(t0, smile, View::default(), &mut scene);
+        e.frame_done(t0, None);
+        let mut inputs = vec![say(t0, "hello world, oh no")];
+        let (mut moved, mut smiled) = (false, true);
+        for k in 1..400 {
+            let t = t0 + Duration::from_millis(10 * k);
+            if k == 40 {
+                // The client moves the mouth during speech: the base changes
+                // and speech goes on on top of it.
+                inputs.push(motor(t, Motor::Mb, 50.0));
+            }
+            e.tick(t, inputs.drain(..), View::default(), &mut scene);
+            e.frame_done(t, None);
+            let m = e.motors();
+            moved |= !e.layers(Motor::Mb).is_empty();
+            smiled &= m.get(Motor::Mrv) == 100.0 && m.get(Motor::Mlv) == 100.0;
+        }
+        assert!(moved, "speech moved the mouth");
+        assert!(smiled, "and the smile stayed");
+        assert!(!e.busy(), "speech ended");
+        let m = e.motors();
+        // Exactly where the client last put it.
+        assert_eq!(m.get(Motor::Mb), 50.0);
+        assert_eq!(m.get(Motor::Mrh), face.rest().get(Motor::Mrh));
+        assert!(e.layers(Motor::Mb).is_empty() && e.layers(Motor::Mrh).is_empty());
+    }
+
+    #[test]
+    fn an_opening_waits_for_no_close_in_the_same_loop() {
+        let m = |offset, opens| Move {
+            motor: Motor::Mb,
+            offset,
+            duration_ms: 50.0,
+            opens,
+        };
+        let mut deferred = Vec::new();
+        let mut due = vec![m(-20.0, true), m(-5.0, false)];
+        assert_eq!(mouth_moves(&mut due, &mut deferred), vec![m(-20.0, true)]);
+        assert_eq!(deferred, vec![m(-5.0, false)]);
+        // Next loop the held close comes first; a newer opening replaces it.
+        let mut due: Vec<Move> = deferred.drain(..).chain([m(-30.0, true)]).collect();
+        assert_eq!(mouth_moves(&mut due, &mut deferred), vec![m(-30.0, true)]);
+        assert!(deferred.is_empty());
+        // Alone, a close is applied.
+        let mut due = vec![m(-5.0, false)];
+        assert_eq!(mouth_moves(&mut due, &mut deferred), vec![m(-5.0, false)]);
+    }
+
+    #[test]
+    fn every_syllable_shows_at_the_papers_loop_time_and_fast_speech() {
+        let face = Face::default_face();
+        let options = SpeechOptions {
+            rate_wpm: 400,
+            ..SpeechOptions::default()
+        };
+        let text = "hello, we do it today";
+        let mouth = crate::speech::plan::Mouth::of(&face);
+        let plan = crate::speech::plan::plan(text, 400, &mouth);
+        // Each syllable's opening: when it falls due, and the offset it
+        // gives Mb.
+        let openings: Vec<(f64, f32)> = plan
+            .mouth
+            .iter()
+            .filter(|m| m.opens && m.motor == Motor::Mb)
+            .map(|m| (m.at_ms, m.target - mouth.rest_of(Motor::Mb)))
+            .collect();
+        let t0 = Instant::now();
+        let mut e = Engine::new(&face, 100_000, options, t0);
+        let mut scene = Scene::default();
+        let mut inputs = vec![say(t0, text)];
+        let mut frames = Vec::new();
+        for k in 0..100 {
+            let t = t0 + Duration::from_millis(100 * k);
+            e.tick(t, inputs.drain(..), View::default(), &mut scene);
+            e.frame_done(t, None);
+            frames.push(e.layers(Motor::Mb).first().map(|l| l.1).unwrap_or(0.0));
+        }
+        assert!(
+            plan.syllables_per_second > 7.0,
+            "fast: {}",
+            plan.syllables_per_second
+        );
+        assert!(openings.len() >= 7, "{openings:?}");
+        // Syllables are longer than a loop here, so each opening falls due
+        // in a loop of its own, and is drawn in that loop's frame.
+        for (at_ms, offset) in &openings {
+            let k = (at_ms / 100.0).ceil() as usize;
+            assert_eq!(
+                frames[k], *offset,
+                "the syllable at {at_ms} ms shows in frame {k}: {frames:?}"
+            );
+        }
     }
 }

@@ -8,17 +8,23 @@ use crate::protocol::reply::{MotorInfo, MotorNow, Motors, State, Stats, short};
 impl Engine<'_> {
     /// `? state`.
     pub fn state(&self) -> State {
+        let drawn = self.motors();
         let motors = Motor::ALL
             .iter()
             .map(|&m| {
                 let r = self.scheduler.report(m);
+                let layers = self
+                    .layers(m)
+                    .into_iter()
+                    .map(|(name, v)| (name.to_string(), short(v)));
                 MotorNow {
                     code: m,
                     cp: m.point_number(),
                     dir: m.direction().number(),
+                    layers: layers.collect(),
                     pending: r.pending.into(),
                     target: short(r.target),
-                    value: short(r.value),
+                    value: short(drawn.get(m)),
                 }
             })
             .collect();

@@ -20,9 +20,15 @@ pub struct MotorNow {
     pub code: Motor,
     pub cp: u8,
     pub dir: u8,
-    /// Slices still queued.
+    /// What each layer above the base adds now (`speech`: the mouth while
+    /// speaking); only the layers that add something.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub layers: std::collections::BTreeMap<String, f64>,
+    /// The base layer's slices still queued.
     pub pending: u64,
+    /// The base layer's target: what the clients asked for.
     pub target: f64,
+    /// Where the motor is drawn: every layer added, within the range.
     pub value: f64,
 }
 
@@ -166,6 +172,7 @@ mod tests {
                 code: Motor::Mb,
                 cp: 12,
                 dir: 1,
+                layers: [("speech".to_string(), -20.0)].into(),
                 pending: 3,
                 target: 0.1,
                 value: short(0.1),
@@ -174,6 +181,10 @@ mod tests {
         };
         let line = to_line(&state);
         assert!(line.contains(r#""value":0.1}"#), "{line}");
+        assert!(
+            line.contains(r#""layers":{"speech":-20.0},"pending":3"#),
+            "{line}"
+        );
         assert_eq!(Reply::parse(&line), Some(Reply::State(state)));
         assert_eq!(Reply::parse("{not json"), None);
         assert_eq!(Reply::parse(r#"{"code":"Xx"}"#), None);

@@ -69,12 +69,15 @@ pub enum FromPort {
     Reply(Reply, Instant),
 }
 
-/// A mouth motor command that has fallen due.
+/// A mouth motor command that has fallen due, for the speech layer: an
+/// offset from wherever the client has put the motor (0: no change).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Move {
     pub motor: Motor,
-    pub target: f32,
+    pub offset: f32,
     pub duration_ms: f64,
+    /// A syllable's opening, which must show for at least one frame.
+    pub opens: bool,
 }
 
 /// Something clients may want to hear about.
@@ -230,7 +233,7 @@ impl Speaker {
             return;
         };
         let elapsed = now.saturating_duration_since(u.started).as_secs_f64() * 1000.0 - u.shift_ms;
-        let hold_word = u.issue_due(elapsed, due);
+        let hold_word = u.issue_due(elapsed, &self.mouth, due);
         if let Some(w) = u.spoken_word(elapsed, hold_word) {
             self.events.push(SpeechEvent::Word(w.0, w.1));
         }
@@ -324,13 +327,14 @@ impl Utterance {
 
     /// Issues the moves due by `elapsed`; returns the word that holds the
     /// rest back, if one does.
-    fn issue_due(&mut self, elapsed: f64, due: &mut Vec<Move>) -> Option<u32> {
+    fn issue_due(&mut self, elapsed: f64, mouth: &Mouth, due: &mut Vec<Move>) -> Option<u32> {
         while let Some(&MouthMove {
             at_ms,
             motor,
             target,
             duration_ms,
             word,
+            opens,
         }) = self.plan.mouth.get(self.next_move)
         {
             if at_ms > elapsed {
@@ -343,8 +347,9 @@ impl Utterance {
             }
             due.push(Move {
                 motor,
-                target,
+                offset: target - mouth.rest_of(motor),
                 duration_ms,
+                opens,
             });
             self.next_move += 1;
         }

@@ -78,6 +78,17 @@ impl Mouth {
         }
     }
 
+    /// Where the plan's targets for `motor` are measured from: the mouth
+    /// at rest. Speech moves the mouth by target minus this, on top of
+    /// where the client has put it.
+    pub fn rest_of(&self, motor: Motor) -> f32 {
+        match motor {
+            Motor::Mrh => self.right_rest,
+            Motor::Mlh => self.left_rest,
+            _ => self.rest,
+        }
+    }
+
     fn mb(&self, openness: f32) -> f32 {
         self.closed + (self.open - self.closed) * openness
     }
@@ -120,6 +131,8 @@ pub struct MouthMove {
     pub duration_ms: f64,
     /// The word it belongs to (0: pauses and the final close).
     pub word: u32,
+    /// A syllable's opening (the rest are closings, pauses and the end).
+    pub opens: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -150,6 +163,7 @@ pub fn plan(text: &str, wpm: u32, mouth: &Mouth) -> Plan {
             target,
             duration_ms,
             word,
+            opens: false,
         });
     };
     for token in tokens(text) {
@@ -226,6 +240,7 @@ fn syllable(
             target,
             duration_ms: opening,
             word,
+            opens: true,
         });
     }
     for &(motor, _, back) in &targets {
@@ -235,6 +250,7 @@ fn syllable(
             target: back,
             duration_ms: length - opening,
             word,
+            opens: false,
         });
     }
 }
