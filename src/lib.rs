@@ -10,6 +10,7 @@
 //!
 //! | layer | pure | owns |
 //! | --- | --- | --- |
+//! | `files` | yes | writing a file atomically (a temporary file beside it, then a rename) |
 //! | [`face`] | yes | the coding scheme (features, control points, 21 motors), the face model and its rig, `MotorState`, the `.tfo` file format |
 //! | [`geometry`] | yes | interpolation (section 3.3), the head projection, [`Face::pose`] |
 //! | [`mesh`] | yes | tessellation and edge fringes |
@@ -78,6 +79,7 @@ const fn layer(module: &'static str, pure: bool, uses: &'static [&'static str]) 
 
 /// The layer map, bottom up; the table in this page's docs says the same.
 pub const LAYERS: &[Layer] = &[
+    layer("files", true, &[]),
     layer("face", true, &[]),
     layer("geometry", true, &["face"]),
     layer("mesh", true, &["face", "geometry"]),
@@ -89,7 +91,7 @@ pub const LAYERS: &[Layer] = &[
         true,
         &["face", "geometry", "scheduler", "protocol", "speech"],
     ),
-    layer("editor", true, &["face", "geometry", "speech"]),
+    layer("editor", true, &["files", "face", "geometry", "speech"]),
     layer("render", false, &["face", "geometry", "mesh"]),
     layer("window", false, &["geometry", "render"]),
     layer(
@@ -117,6 +119,7 @@ pub const LAYERS: &[Layer] = &[
         "cli",
         false,
         &[
+            "files",
             "face",
             "geometry",
             "mesh",
