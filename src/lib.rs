@@ -10,7 +10,7 @@
 //!
 //! | layer | pure | owns |
 //! | --- | --- | --- |
-//! | `files` | yes | writing a file atomically (a temporary file beside it, then a rename) |
+//! | [`files`] | yes | writing a file atomically (a temporary file beside it, then a rename) |
 //! | [`face`] | yes | the coding scheme (features, control points, 21 motors), the face model and its rig, `MotorState`, the `.tfo` file format |
 //! | [`geometry`] | yes | interpolation (section 3.3), the head projection, [`Face::pose`] |
 //! | [`mesh`] | yes | tessellation and edge fringes |
@@ -49,6 +49,7 @@ pub mod console;
 pub mod editor;
 pub mod engine;
 pub mod face;
+pub mod files;
 pub mod geometry;
 pub mod mesh;
 pub mod protocol;

@@ -418,3 +418,52 @@ fn the_readme_animation_is_what_record_makes() {
         }
     }
 }
+
+/// A web page posting to the port gets an error, and its body never runs.
+#[test]
+fn an_http_request_is_refused_and_runs_nothing() {
+    let a = Animator::start(&["--loop-ms", "20"]);
+    let mut web = a.connect();
+    web.send(b"POST / HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n# 3 1 100 0 # 4 1 100 0\r\n");
+    assert_eq!(web.line(), "ERR this is not an HTTP server; closing");
+    let mut c = a.connect();
+    let s = c.settle("Brl");
+    let rest = toonface::Face::default_face().rest();
+    let value = |code: &str| Client::motor(&s, code)["value"].as_f64().map(|v| v as f32);
+    assert_eq!(
+        value("Brl"),
+        Some(rest.get(toonface::Motor::Brl)),
+        "the body did not run"
+    );
+    assert_eq!(value("Blm"), Some(rest.get(toonface::Motor::Blm)));
+}
+
+/// `toonface run | head -1`: the reader goes away; stopping later must not
+/// panic on the closed stdout.
+#[test]
+fn a_closed_stdout_is_no_panic() {
+    use std::io::BufRead as _;
+    let mut child = common::bin::toonface()
+        .args(["run", "--headless", "--no-render", "--port", "0"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("runs");
+    let mut first = String::new();
+    std::io::BufReader::new(child.stdout.take().expect("stdout"))
+        .read_line(&mut first)
+        .expect("a line");
+    assert!(first.starts_with("listening on"), "{first}");
+    // The BufReader (and with it the pipe) is gone now.
+    std::thread::sleep(Duration::from_millis(200));
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    let out = child.wait_with_output().expect("exits");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+}

@@ -16,7 +16,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::engine::{Input, ReplySink};
-use crate::protocol::LineReader;
+use crate::protocol::{Line, LineReader, looks_like_http};
 
 /// Replies queued per client before new ones are dropped.
 pub const OUTGOING_LINES: usize = 512;
@@ -174,6 +174,7 @@ fn spawn_client(
         tx,
         dropped: Arc::default(),
     };
+    let refusals = out.clone();
     let _ = events.send(Input::Connected {
         id,
         peer: peer.to_string(),
@@ -207,15 +208,23 @@ fn spawn_client(
     std::thread::Builder::new()
         .name(format!("toonface-read-{id}"))
         .spawn(move || {
-            read_loop(id, reader, &events, &stop);
+            read_loop(id, reader, &refusals, &events, &stop);
+            drop(refusals);
             let _ = events.send(Input::Disconnected { id });
             log::info!("client {id} disconnected");
         })?;
     Ok(())
 }
 
-fn read_loop(id: u64, mut stream: TcpStream, events: &Sender<Input>, stop: &AtomicBool) {
+fn read_loop(
+    id: u64,
+    mut stream: TcpStream,
+    out: &ClientOut,
+    events: &Sender<Input>,
+    stop: &AtomicBool,
+) {
     let mut reader = LineReader::new();
+    let mut first = true;
     let mut buf = [0u8; 4096];
     let mut lines = Vec::new();
     let _ = stream.set_read_timeout(Some(Duration::from_millis(250)));
@@ -226,6 +235,18 @@ fn read_loop(id: u64, mut stream: TcpStream, events: &Sender<Input>, stop: &Atom
                 let at = Instant::now();
                 reader.feed(&buf[..n], &mut lines);
                 for line in lines.drain(..) {
+                    if std::mem::take(&mut first)
+                        && let Line::Text(t) = &line
+                        && looks_like_http(t)
+                    {
+                        // Nothing on an HTTP connection runs (a web page
+                        // cannot drive the face); the writer sends this and
+                        // closes it.
+                        log::warn!("client {id}: an HTTP request, refused");
+                        out.send("ERR this is not an HTTP server; closing".into());
+                        let _ = stream.shutdown(Shutdown::Read);
+                        return;
+                    }
                     if events.send(Input::Line { id, at, line }).is_err() {
                         return;
                     }

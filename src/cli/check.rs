@@ -26,7 +26,7 @@ fn check(faces: &[String]) -> Result<ExitCode> {
     let mut failed = 0;
     for name in faces {
         match load_face(Some(name)) {
-            Ok(face) => println!("{name}: {}", summary(&face)),
+            Ok(face) => super::print_line(format_args!("{name}: {}", summary(&face))),
             Err(e) => {
                 eprintln!("{e:#}");
                 failed += 1;

@@ -61,12 +61,12 @@ impl Edit {
             }
             let render = self.render.options();
             let stats = crate::editor::gui::run(session, path, errors, &render, self.frames)?;
-            println!(
+            super::print_line(format_args!(
                 "presented {} frames in {:.2} s ({:.1} fps)",
                 stats.frames,
                 stats.seconds,
                 stats.fps()
-            );
+            ));
             return Ok(ExitCode::SUCCESS);
         }
         if let Some(actions) = &self.apply {

@@ -44,6 +44,14 @@ enum Command {
     Edit(edit::Edit),
 }
 
+/// Prints a line on stdout; a reader that has gone away (`toonface run |
+/// head -1`) is no error, and never a panic.
+fn print_line(text: impl std::fmt::Display) {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{text}").and_then(|()| out.flush());
+}
+
 /// Runs the command line; the exit code is 0 on success, 1 on an error.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();

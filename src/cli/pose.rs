@@ -28,7 +28,7 @@ impl Pose {
         let scene = face.pose(&motors, view);
         let json = serde_json::to_string_pretty(&pose_json(&face, &motors, &scene, view))
             .context("writing JSON")?;
-        println!("{json}");
+        super::print_line(format_args!("{json}"));
         Ok(ExitCode::SUCCESS)
     }
 }

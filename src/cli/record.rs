@@ -41,7 +41,7 @@ impl Record {
         let bytes =
             crate::app::record::record(&face, &script, loop_us, view, &self.render.options())?;
         let out = &self.out;
-        std::fs::write(out, bytes).with_context(|| format!("writing {}", out.display()))?;
+        crate::files::write_atomic(out, &bytes)?;
         log::info!("wrote {}", out.display());
         Ok(ExitCode::SUCCESS)
     }

@@ -33,7 +33,7 @@ impl Render {
         let image = renderer.render(&scene)?;
         let png = image.to_png().context("encoding the PNG")?;
         let out = &self.out;
-        std::fs::write(out, png).with_context(|| format!("writing {}", out.display()))?;
+        crate::files::write_atomic(out, &png)?;
         log::info!(
             "wrote {} ({}x{}, {} triangles, on {})",
             out.display(),

@@ -171,9 +171,7 @@ impl Run {
         let console_stop = Arc::new(AtomicBool::new(false));
         let mut console = None;
         let summary = crate::app::run::run(&face, &options, |addr| {
-            println!("listening on {addr}");
-            use std::io::Write as _;
-            let _ = std::io::stdout().flush();
+            super::print_line(format_args!("listening on {addr}"));
             if self.run.console {
                 let stop = console_stop.clone();
                 let target = format!("127.0.0.1:{}", addr.port());
@@ -195,10 +193,10 @@ impl Run {
             }
         }
         let summary = summary?;
-        println!(
+        super::print_line(format_args!(
             "stopped after {} frames ({} late)",
             summary.frames, summary.late
-        );
+        ));
         Ok(ExitCode::SUCCESS)
     }
 }

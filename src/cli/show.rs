@@ -57,12 +57,12 @@ impl Show {
         let title = format!("toonface: {}", face.name());
         let window = self.window.options(&title, self.pose.size, self.frames);
         let stats = crate::window::run(&window, &self.render.options(), &mut still)?;
-        println!(
+        super::print_line(format_args!(
             "presented {} frames in {:.2} s ({:.1} fps)",
             stats.frames,
             stats.seconds,
             stats.fps()
-        );
+        ));
         Ok(ExitCode::SUCCESS)
     }
 }

@@ -29,7 +29,7 @@ impl SpeechPlan {
         let mouth = crate::speech::plan::Mouth::of(&face);
         let plan = crate::speech::plan::plan(&self.text.join(" "), self.rate, &mouth);
         let json = serde_json::to_string_pretty(&plan).context("writing JSON")?;
-        println!("{json}");
+        super::print_line(format_args!("{json}"));
         Ok(ExitCode::SUCCESS)
     }
 }

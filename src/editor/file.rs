@@ -57,8 +57,8 @@ pub enum FileError {
     },
     #[error("{file}: the face is not valid: {message}")]
     Invalid { file: String, message: String },
-    #[error("writing {file}: {error}")]
-    Write { file: String, error: std::io::Error },
+    #[error(transparent)]
+    Write(#[from] crate::files::WriteError),
 }
 
 /// Reads a `.face` or `.tfo` file's text; `file` names it in errors.
@@ -138,24 +138,7 @@ pub fn export_tfo(doc: &Doc) -> String {
     tfo::save(&doc.design)
 }
 
-/// Writes `bytes` to `path` atomically.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
-    let file = path.display().to_string();
-    let fail = |error| FileError::Write {
-        file: file.clone(),
-        error,
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp"));
-    std::fs::write(&tmp, bytes).map_err(fail)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        fail(e)
-    })
-}
+pub use crate::files::write_atomic;
 
 #[cfg(test)]
 mod tests {

@@ -77,6 +77,17 @@ impl std::fmt::Display for RecordError {
     }
 }
 
+/// Whether a connection's first line is an HTTP request (a page in a
+/// browser posting to the animator's port): such a connection is refused
+/// and nothing on it runs.
+pub fn looks_like_http(first_line: &str) -> bool {
+    const METHODS: [&str; 9] = [
+        "GET ", "POST ", "PUT ", "HEAD ", "DELETE ", "OPTIONS ", "PATCH ", "CONNECT ", "TRACE ",
+    ];
+    let l = first_line.trim_start();
+    METHODS.iter().any(|m| l.starts_with(m)) || l.to_ascii_lowercase().starts_with("host:")
+}
+
 /// Parses one line into its records, good and bad, in order.
 pub fn parse_line(line: &str) -> Vec<Result<Record, RecordError>> {
     let chars: Vec<char> = line.chars().collect();
