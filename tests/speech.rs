@@ -329,3 +329,28 @@ fn speech_plan_prints_words_syllables_and_mouth_motion() {
     assert!(mouth.iter().any(|m| m["motor"] == "Mb"));
     assert!(v["total_ms"].as_f64().expect("total") > 1000.0);
 }
+
+/// A flood of `$` in one go: the unit is sent only the newest utterance,
+/// not a queue of interrupted ones to work through.
+#[test]
+fn a_flood_of_speech_sends_only_the_newest() {
+    let unit = Emulator::start(Replies::Express, 100);
+    let a = animator(unit.path.to_str().expect("utf8"), &[]);
+    assert!(unit.wait_for(b"[:tsr off]", Duration::from_secs(5)));
+    let mut c = a.connect();
+    let flood: String = (0..50).map(|k| format!("$ \"w{k:02}\" ")).collect();
+    c.send(format!("{flood}\r\n").as_bytes());
+    assert!(
+        unit.wait_for(b"w49", Duration::from_secs(5)),
+        "the newest is said"
+    );
+    std::thread::sleep(Duration::from_millis(300));
+    let got = String::from_utf8_lossy(&unit.received()).into_owned();
+    let said = (0..49)
+        .filter(|k| got.contains(&format!("w{k:02}")))
+        .count();
+    assert_eq!(
+        said, 0,
+        "none of the 49 cut-off utterances was sent: {got:?}"
+    );
+}

@@ -21,7 +21,7 @@ use crate::engine::{Engine, Input};
 use crate::face::Face;
 use crate::geometry::{Scene, View};
 use crate::protocol::{Record, parse_line};
-use crate::render::{Image, RenderError, RenderOptions, Renderer};
+use crate::render::{RenderError, RenderOptions, Renderer};
 
 /// The longest animation `record` makes, in seconds.
 pub const MAX_SECONDS: f64 = 120.0;
@@ -115,7 +115,10 @@ pub fn parse_script(text: &str, file: &str) -> Result<Script, RecordError> {
     Ok(Script { events, end_us })
 }
 
-/// Plays `script` on a virtual clock of `loop_us` and renders every loop.
+/// Plays `script` on a virtual clock of `loop_us` and renders every loop
+/// into an APNG. The script is played twice: once to count the frames (the
+/// APNG header needs the count; no rendering), then to render and encode
+/// each frame as it comes, so memory does not grow with the length.
 pub fn record(
     face: &Face,
     script: &Script,
@@ -124,15 +127,47 @@ pub fn record(
     render: &RenderOptions,
 ) -> Result<Vec<u8>, RecordError> {
     let loop_us = loop_us.max(1000);
+    let frames = play(face, script, loop_us, view, |_| Ok(()))?;
+    if frames == 0 {
+        return Err(RecordError::Script("the script produced no frames".into()));
+    }
+    let mut renderer = Renderer::new(render)?;
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, view.width.max(1), view.height.max(1));
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_animated(u32::try_from(frames).unwrap_or(u32::MAX), 0)?;
+        // Delays in units of 1/10000 s.
+        let delay = (loop_us / 100).clamp(1, u16::MAX as u64) as u16;
+        enc.set_frame_delay(delay, 10_000)?;
+        let mut w = enc.write_header()?;
+        play(face, script, loop_us, view, |scene| {
+            let image = renderer.render(scene)?;
+            w.write_image_data(&image.rgba)?;
+            Ok(())
+        })?;
+        w.finish()?;
+    }
+    Ok(out)
+}
+
+/// Runs the script through the engine on the virtual clock, handing each
+/// loop's scene to `frame`; returns how many frames there were.
+fn play(
+    face: &Face,
+    script: &Script,
+    loop_us: u64,
+    view: View,
+    mut frame: impl FnMut(&Scene) -> Result<(), RecordError>,
+) -> Result<u64, RecordError> {
     let t0 = Instant::now();
     // Speech moves the mouth on the same virtual clock (no synthesizer).
     let mut engine = Engine::new(face, loop_us, crate::speech::SpeechOptions::default(), t0);
-    let mut renderer = Renderer::new(render)?;
     let mut scene = Scene::default();
-    let mut frames: Vec<Image> = Vec::new();
     let max_loops = (MAX_SECONDS * 1e6 / loop_us as f64) as u64;
     let last_event = script.events.last().map(|(t, _)| *t).unwrap_or(0);
-    let mut next = 0;
+    let (mut next, mut frames) = (0, 0);
     let mut idle_since: Option<u64> = None;
     for k in 0..max_loops {
         let t = k * loop_us;
@@ -150,7 +185,8 @@ pub fn record(
         let inputs: Vec<Input> = due.collect();
         next += inputs.len();
         engine.tick(now, inputs, view, &mut scene);
-        frames.push(renderer.render(&scene)?);
+        frame(&scene)?;
+        frames += 1;
         engine.frame_done(now, None);
         if script.end_us.is_none() && next == script.events.len() && t >= last_event {
             // Hold half a second after the last slice, then stop.
@@ -164,30 +200,7 @@ pub fn record(
             }
         }
     }
-    apng(&frames, loop_us)
-}
-
-/// Encodes frames as an animated PNG, each shown for `loop_us`.
-fn apng(frames: &[Image], loop_us: u64) -> Result<Vec<u8>, RecordError> {
-    let Some(first) = frames.first() else {
-        return Err(RecordError::Script("the script produced no frames".into()));
-    };
-    let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, first.width, first.height);
-        enc.set_color(png::ColorType::Rgba);
-        enc.set_depth(png::BitDepth::Eight);
-        enc.set_animated(frames.len() as u32, 0)?;
-        // Delays in units of 1/10000 s.
-        let delay = (loop_us / 100).clamp(1, u16::MAX as u64) as u16;
-        enc.set_frame_delay(delay, 10_000)?;
-        let mut w = enc.write_header()?;
-        for f in frames {
-            w.write_image_data(&f.rgba)?;
-        }
-        w.finish()?;
-    }
-    Ok(out)
+    Ok(frames)
 }
 
 #[cfg(test)]

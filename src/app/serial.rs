@@ -169,18 +169,13 @@ fn worker(config: SerialConfig, init: Vec<u8>, rx: Receiver<ToPort>, tx: Sender<
                 None
             }
         };
-        // Commands.
-        loop {
-            match rx.try_recv() {
-                Ok(cmd) => {
-                    if let Some(p) = port.as_mut()
-                        && let Err(e) = command(p.as_mut(), cmd, &mut reader, &tx)
-                    {
-                        lost = Some(e.to_string());
-                    }
-                }
-                Err(TryRecvError::Empty) => break,
-                Err(TryRecvError::Disconnected) => return,
+        // Commands: only what is still to be said goes out.
+        let Some(cmds) = waiting(&rx) else { return };
+        for cmd in cmds {
+            if let Some(p) = port.as_mut()
+                && let Err(e) = command(p.as_mut(), cmd, &mut reader, &tx)
+            {
+                lost = Some(e.to_string());
             }
         }
         if let Some(why) = lost {
@@ -194,6 +189,33 @@ fn worker(config: SerialConfig, init: Vec<u8>, rx: Receiver<ToPort>, tx: Sender<
             port = None;
         }
     }
+}
+
+/// The commands waiting on `rx`, from the newest that interrupts (a new `$`
+/// or a stop) on: whatever came before it would be cut off at once, so it
+/// is never sent, and a flood of `$` cannot pile up ahead of the unit. None
+/// when the engine has gone.
+fn waiting(rx: &Receiver<ToPort>) -> Option<Vec<ToPort>> {
+    let mut cmds = Vec::new();
+    loop {
+        match rx.try_recv() {
+            Ok(cmd) => cmds.push(cmd),
+            Err(TryRecvError::Empty) => break,
+            Err(TryRecvError::Disconnected) => return None,
+        }
+    }
+    let interrupts = |c: &ToPort| {
+        matches!(
+            c,
+            ToPort::Stop
+                | ToPort::Speak {
+                    interrupt: true,
+                    ..
+                }
+        )
+    };
+    let newest = cmds.iter().rposition(interrupts).unwrap_or(0);
+    Some(cmds.split_off(newest))
 }
 
 /// Opens the port and sets the unit up; logs a failure once per kind.

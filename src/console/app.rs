@@ -317,7 +317,8 @@ impl App {
 
     fn target_line(&self, code: Motor, target: f64) -> String {
         let target = match self.info(code) {
-            Some(m) => target.clamp(m.min, m.max),
+            // A server's min above its max must not panic the console.
+            Some(m) => target.clamp(m.min.min(m.max), m.max.max(m.min)),
             None => target,
         };
         // Short numbers: at most two decimals, no trailing zeros.
@@ -512,5 +513,14 @@ mod tests {
         assert_eq!(a.peers, vec!["127.0.0.1:5000", "127.0.0.1:5001"]);
         a.on_line("{not json", Instant::now());
         assert!(a.log.back().is_some_and(|l| l.starts_with("(unreadable)")));
+    }
+
+    #[test]
+    fn a_server_with_min_above_max_does_not_panic_the_console() {
+        let mut a = App::new("x");
+        let motors = r#"{"face":"Odd","motors":[{"code":"Brm","cp":1,"dir":1,"name":"brow","unit":"percent","min":100,"max":0,"rest":40}]}"#;
+        a.on_line(motors, Instant::now());
+        let lines = a.handle_key(key(KeyCode::Right));
+        assert_eq!(lines.len(), 1, "{lines:?}");
     }
 }

@@ -64,6 +64,23 @@ fn restore_terminal() {
     let _ = execute!(io::stdout(), LeaveAlternateScreen, crossterm::cursor::Show);
 }
 
+/// The longest line the console reads from the animator.
+const MAX_REPLY: usize = 1 << 20;
+
+/// Connects within a second (trying each address `addr` names), so quitting
+/// never waits on a connection attempt.
+fn connect(addr: &str) -> io::Result<TcpStream> {
+    use std::net::ToSocketAddrs as _;
+    let mut last = io::Error::new(io::ErrorKind::NotFound, format!("{addr} names no address"));
+    for a in addr.to_socket_addrs()? {
+        match TcpStream::connect_timeout(&a, Duration::from_secs(1)) {
+            Ok(s) => return Ok(s),
+            Err(e) => last = e,
+        }
+    }
+    Err(last)
+}
+
 /// Connects (and reconnects) to the animator, forwarding lines; the writer
 /// half goes in `writer` for the UI to send on.
 fn network(
@@ -73,7 +90,7 @@ fn network(
     stop: Arc<AtomicBool>,
 ) {
     while !stop.load(Ordering::Relaxed) {
-        match TcpStream::connect(&addr) {
+        match connect(&addr) {
             Ok(stream) => {
                 let _ = stream.set_nodelay(true);
                 let _ = stream.set_read_timeout(Some(Duration::from_millis(250)));
@@ -91,6 +108,12 @@ fn network(
                     }
                     match reader.read_until(b'\n', &mut line) {
                         Ok(0) => break "the animator closed the connection".to_string(),
+                        // A server that never ends a line cannot grow it
+                        // without bound: past the protocol's longest reply
+                        // the connection is dropped.
+                        Ok(_) if line.len() > MAX_REPLY => {
+                            break format!("a reply longer than {MAX_REPLY} bytes");
+                        }
                         Ok(_) if line.ends_with(b"\n") => {
                             let text = String::from_utf8_lossy(&line).trim_end().to_string();
                             line.clear();

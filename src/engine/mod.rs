@@ -298,12 +298,14 @@ impl<'f> Engine<'f> {
                 position,
                 duration_ms,
             } => self.motor(id, at, ack, motor, position, duration_ms),
-            Record::Speech { text, queue } => {
-                self.speaker.say(&text, queue, at);
-                if ack {
-                    self.reply(id, "OK speech".into());
+            Record::Speech { text, queue } => match self.speaker.say(&text, queue, at) {
+                Ok(()) if ack => self.reply(id, "OK speech".into()),
+                Ok(()) => {}
+                Err(e) => {
+                    self.errors += 1;
+                    self.reply(id, format!("ERR {e}"));
                 }
-            }
+            },
             Record::Query(q) => {
                 let answer = match q {
                     Query::State => reply::to_line(&self.state()),
@@ -654,5 +656,33 @@ mod tests {
                 "the syllable at {at_ms} ms shows in frame {k}: {frames:?}"
             );
         }
+    }
+
+    #[test]
+    fn the_speech_queue_holds_sixteen() {
+        let face = Face::default_face();
+        let t0 = Instant::now();
+        let mut e = Engine::new(&face, 10_000, SpeechOptions::default(), t0);
+        let out = Outbox::default();
+        let mut scene = Scene::default();
+        let mut inputs = vec![
+            Input::Connected {
+                id: 1,
+                peer: "x".into(),
+                out: Box::new(out.clone()),
+            },
+            line(1, t0, "$ a long first sentence to say"),
+        ];
+        for k in 0..17 {
+            inputs.push(line(1, t0, &format!("$+ and then {k}")));
+        }
+        e.tick(t0, inputs, View::default(), &mut scene);
+        let replies = out.take();
+        assert_eq!(replies.len(), 1, "only the 17th is refused: {replies:?}");
+        assert!(
+            replies[0].starts_with("ERR speech queue full"),
+            "{replies:?}"
+        );
+        assert_eq!(e.state().speech.queued, crate::speech::QUEUE);
     }
 }

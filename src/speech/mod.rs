@@ -101,6 +101,14 @@ struct Utterance {
     last_mark: u32,
 }
 
+/// How many `$+` utterances may wait behind the one being said.
+pub const QUEUE: usize = 16;
+
+/// `$+` with [`QUEUE`] utterances already waiting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("speech queue full: {QUEUE} utterances are waiting; try again when one has been said")]
+pub struct QueueFull;
+
 /// Once the unit has answered a mark, a word's mouth motion waits for its
 /// own mark, but no longer than this past its estimated start.
 pub const HOLD_MS: f64 = 1000.0;
@@ -137,10 +145,14 @@ impl Speaker {
 
     /// Speaks `text`: at once, interrupting what is being said, or after it
     /// when `queue` is set.
-    pub fn say(&mut self, text: &str, queue: bool, now: Instant) {
+    /// Refuses a queued utterance when [`QUEUE`] are already waiting.
+    pub fn say(&mut self, text: &str, queue: bool, now: Instant) -> Result<(), QueueFull> {
         if queue && self.current.is_some() {
+            if self.queue.len() >= QUEUE {
+                return Err(QueueFull);
+            }
             self.queue.push_back(text.to_string());
-            return;
+            return Ok(());
         }
         // Ctrl-C only when something is being said: a fresh utterance goes
         // straight out.
@@ -150,6 +162,7 @@ impl Speaker {
         }
         self.queue.clear();
         self.start(text, now, speaking);
+        Ok(())
     }
 
     fn start(&mut self, text: &str, now: Instant, interrupt: bool) {
