@@ -72,7 +72,7 @@ fn in_a_real_window_make_a_polygon_drag_a_control_point_and_save() {
         .stderr(std::fs::File::create(&log).expect("log"))
         .spawn()
         .expect("runs");
-    wait_for("the window", Duration::from_secs(20), || {
+    wait_for("the window", Duration::from_secs(60), || {
         !x.xdotool(&["search", "--name", "toonface edit"])
             .trim()
             .is_empty()
@@ -90,13 +90,27 @@ fn in_a_real_window_make_a_polygon_drag_a_control_point_and_save() {
         x.xdotool(&["click", "1"]);
         std::thread::sleep(Duration::from_millis(300));
     };
+    // The first frames can be slow on a busy machine: wait for the panel.
+    wait_for("the panel", Duration::from_secs(30), || {
+        let img = x.screenshot();
+        img.pixel(150, 700) != img.pixel(1200, 700)
+    });
     // "New free polygon": an octagon of the panel's colour at the centre.
     click(63, 152);
+    let brown = |img: &toonface::render::Image| {
+        let [r, g, b, _] = img.pixel(W / 2, H / 2);
+        (r as i32 - 0x99).abs() < 8 && (g as i32 - 0x66).abs() < 8 && (b as i32 - 0x33).abs() < 8
+    };
+    wait_for(
+        "the new polygon at the centre",
+        Duration::from_secs(15),
+        || brown(&x.screenshot()),
+    );
     let img = shot("new-polygon");
-    let [r, g, b, _] = img.pixel(W / 2, H / 2);
     assert!(
-        (r as i32 - 0x99).abs() < 8 && (g as i32 - 0x66).abs() < 8 && (b as i32 - 0x33).abs() < 8,
-        "the new polygon is drawn at the centre: {r},{g},{b}"
+        brown(&img),
+        "the new polygon is drawn at the centre: {:?}",
+        img.pixel(W / 2, H / 2)
     );
     // The panel is there, left of the face.
     assert_ne!(
@@ -255,7 +269,7 @@ fn a_broken_file_opens_the_window_with_its_errors_and_is_left_alone() {
         .stderr(std::fs::File::create(&out).expect("log"))
         .spawn()
         .expect("runs");
-    wait_for("the window", Duration::from_secs(20), || {
+    wait_for("the window", Duration::from_secs(60), || {
         !x.xdotool(&["search", "--name", "toonface edit"])
             .trim()
             .is_empty()
