@@ -38,7 +38,11 @@ mod tests {
 
     #[test]
     fn replaces_the_file_and_leaves_no_temporary() {
-        let dir = std::env::temp_dir().join(format!("toonface-files-{}", std::process::id()));
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_nanos())
+            .unwrap_or_default();
+        let dir = std::env::temp_dir().join(format!("toonface-files-{nanos}"));
         std::fs::create_dir_all(&dir).expect("tmp");
         let p = dir.join("out.png");
         std::fs::write(&p, b"old").expect("writes");
