@@ -35,6 +35,26 @@ fn on_screen(face: &Face, p: glam::Vec2) -> (i32, i32) {
     (s.x.round() as i32, s.y.round() as i32)
 }
 
+/// Starts `toonface edit FILE` on `x`'s screen, logging to `log`, and waits
+/// (a busy machine may take a while) for its window.
+fn open_editor(x: &Xvfb, file: &std::path::Path, log: &std::path::Path) -> std::process::Child {
+    let child = common::bin::toonface()
+        .args(["edit", file.to_str().expect("utf8")])
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("RUST_LOG", "info")
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(log).expect("log"))
+        .spawn()
+        .expect("runs");
+    wait_for("the window", Duration::from_secs(60), || {
+        !x.xdotool(&["search", "--name", "toonface edit"])
+            .trim()
+            .is_empty()
+    });
+    child
+}
+
 /// Waits (at most 10 s) for the Editor to exit.
 fn wait_exit(child: &mut std::process::Child) -> std::process::ExitStatus {
     let t = Instant::now();
@@ -63,20 +83,7 @@ fn in_a_real_window_make_a_polygon_drag_a_control_point_and_save() {
     let tfo = dir.join("robot.tfo");
     std::fs::copy(common::root().join("faces/default.tfo"), &tfo).expect("copies");
     let log = dir.join("editor.log");
-    let mut child = common::bin::toonface()
-        .args(["edit", tfo.to_str().expect("utf8")])
-        .env("DISPLAY", &x.display)
-        .env_remove("WAYLAND_DISPLAY")
-        .env("RUST_LOG", "info")
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(&log).expect("log"))
-        .spawn()
-        .expect("runs");
-    wait_for("the window", Duration::from_secs(60), || {
-        !x.xdotool(&["search", "--name", "toonface edit"])
-            .trim()
-            .is_empty()
-    });
+    let mut child = open_editor(&x, &tfo, &log);
     let id = x.window_id();
     std::thread::sleep(Duration::from_millis(1500));
     let shot = |name: &str| {
@@ -261,19 +268,7 @@ fn a_broken_file_opens_the_window_with_its_errors_and_is_left_alone() {
     let text = "format = 1\nname = \"x\"\ncanvas = [10, 10]\n";
     std::fs::write(&broken, text).expect("writes");
     let out = dir.join("out.log");
-    let mut child = common::bin::toonface()
-        .args(["edit", broken.to_str().expect("utf8")])
-        .env("DISPLAY", &x.display)
-        .env_remove("WAYLAND_DISPLAY")
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(&out).expect("log"))
-        .spawn()
-        .expect("runs");
-    wait_for("the window", Duration::from_secs(60), || {
-        !x.xdotool(&["search", "--name", "toonface edit"])
-            .trim()
-            .is_empty()
-    });
+    let mut child = open_editor(&x, &broken, &out);
     std::thread::sleep(Duration::from_millis(1500));
     let shot = x.screenshot();
     std::fs::write(

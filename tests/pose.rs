@@ -24,6 +24,15 @@ fn all_faces() -> Vec<Face> {
 
 use toonface::geometry::signed_area as area;
 
+/// The index of the face's mouth hole.
+fn mouth_hole(face: &Face) -> usize {
+    let holes = &face.design().holes;
+    holes
+        .iter()
+        .position(|h| h.feature == Some(Feature::Mouth))
+        .expect("a mouth hole")
+}
+
 fn assert_close(got: Vec2, want: Vec2) {
     assert!((got - want).length() < 1e-3, "got {got}, want {want}");
 }
@@ -266,12 +275,7 @@ fn closing_the_mouth_leaves_a_hole_of_zero_area() {
         let mut m = face.rest();
         m.set(Motor::Mb, 100.0);
         let scene = face.pose(&m, View::default());
-        let i = face
-            .design()
-            .holes
-            .iter()
-            .position(|h| h.feature == Some(Feature::Mouth))
-            .expect("mouth");
+        let i = mouth_hole(&face);
         let a = area(&polygons(&scene, PolygonKind::Hole)[i]).abs();
         assert!(a < 1e-2, "{name}: closed mouth area {a}");
     }
@@ -564,12 +568,7 @@ fn a_mouth_drawn_closed_opens() {
         .expect("a mouth");
     hole.polygon.vertices = there.into_iter().chain(back).collect();
     let face = Face::new(design);
-    let i = face
-        .design()
-        .holes
-        .iter()
-        .position(|h| h.feature == Some(Feature::Mouth))
-        .expect("mouth");
+    let i = mouth_hole(&face);
     let area_at = |mb: f32| {
         let mut m = face.rest();
         m.set(Motor::Mb, mb);

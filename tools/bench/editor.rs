@@ -7,31 +7,22 @@
 #[path = "xvfb.rs"]
 mod xvfb;
 
-use std::process::Command;
-
 const W: u32 = 1280;
 const H: u32 = 800;
 const FRAMES: &str = "600";
 
 /// Runs the binary with `args` on a fresh Xvfb; its "presented ..." line.
-fn fps(args: &[&str]) -> Option<(f64, String)> {
-    let screen = xvfb::Screen::start(500 + std::process::id() % 100, W, H)?;
-    let out = Command::new(env!("CARGO_BIN_EXE_toonface"))
-        .args(args)
-        .env("DISPLAY", &screen.display)
-        .env_remove("WAYLAND_DISPLAY")
-        .env("RUST_LOG", "warn")
-        .output();
-    drop(screen);
-    let text = String::from_utf8_lossy(&out.ok()?.stdout).into_owned();
-    Some((xvfb::fps_of(&text)?, text.trim().to_string()))
+/// Each run gets a display of its own (`base` + a number from the process
+/// id), so a server just stopped cannot be mistaken for the next one.
+fn fps(base: u32, args: &[&str]) -> Option<(f64, String)> {
+    xvfb::presented(base + std::process::id() % 100, W, H, args)
 }
 
 fn main() {
     println!("editor benchmark: default face, {W}x{H} under Xvfb, {FRAMES} frames each");
     let size = format!("{W}x{H}");
-    let editor = fps(&["edit", "--frames", FRAMES]);
-    let show = fps(&["show", "--size", &size, "--frames", FRAMES]);
+    let editor = fps(500, &["edit", "--frames", FRAMES]);
+    let show = fps(600, &["show", "--size", &size, "--frames", FRAMES]);
     match (&editor, &show) {
         (Some((e, et)), Some((s, st))) => {
             println!("  editor, panel open: {et}");

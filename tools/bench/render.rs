@@ -14,7 +14,6 @@ mod cpu_render;
 #[path = "xvfb.rs"]
 mod xvfb;
 
-use std::process::Command;
 use std::time::{Duration, Instant};
 
 use toonface::face::Color;
@@ -62,15 +61,8 @@ fn fps(warm: usize, min: Duration, mut f: impl FnMut(usize)) -> f64 {
 }
 
 fn window_fps() -> Option<(f64, String)> {
-    let screen = xvfb::Screen::start(400 + std::process::id() % 100, W, H)?;
-    let out = Command::new(env!("CARGO_BIN_EXE_toonface"))
-        .args(["show", "--fullscreen", "--vsync", "off", "--frames", "600"])
-        .env("DISPLAY", &screen.display)
-        .env("RUST_LOG", "warn")
-        .output();
-    drop(screen);
-    let text = String::from_utf8_lossy(&out.ok()?.stdout).into_owned();
-    Some((xvfb::fps_of(&text)?, text.trim().to_string()))
+    let args = ["show", "--fullscreen", "--vsync", "off", "--frames", "600"];
+    xvfb::presented(400 + std::process::id() % 100, W, H, &args)
 }
 
 fn main() {

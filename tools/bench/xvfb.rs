@@ -44,6 +44,21 @@ impl Drop for Screen {
     }
 }
 
+/// Runs the binary with `args` on a fresh `width`×`height` screen `:n`;
+/// the frame rate it reports and its "presented ..." line.
+pub fn presented(n: u32, width: u32, height: u32, args: &[&str]) -> Option<(f64, String)> {
+    let screen = Screen::start(n, width, height)?;
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_toonface"))
+        .args(args)
+        .env("DISPLAY", &screen.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("RUST_LOG", "warn")
+        .output();
+    drop(screen);
+    let text = String::from_utf8_lossy(&out.ok()?.stdout).into_owned();
+    Some((fps_of(&text)?, text.trim().to_string()))
+}
+
 /// The frame rate in a "presented N frames in T s (F fps)" line.
 pub fn fps_of(text: &str) -> Option<f64> {
     text.split('(').nth(1)?.split(' ').next()?.parse().ok()
