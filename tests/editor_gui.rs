@@ -36,23 +36,46 @@ fn on_screen(face: &Face, p: glam::Vec2) -> (i32, i32) {
 }
 
 /// Starts `toonface edit FILE` on `x`'s screen, logging to `log`, and waits
-/// (a busy machine may take a while) for its window.
+/// (a busy machine may take a while) for its window. An editor that exits
+/// before its window shows (the new X server refused its first connection)
+/// is started again, twice at most.
 fn open_editor(x: &Xvfb, file: &std::path::Path, log: &std::path::Path) -> std::process::Child {
-    let child = common::bin::toonface()
-        .args(["edit", file.to_str().expect("utf8")])
-        .env("DISPLAY", &x.display)
-        .env_remove("WAYLAND_DISPLAY")
-        .env("RUST_LOG", "info")
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(log).expect("log"))
-        .spawn()
-        .expect("runs");
-    wait_for("the window", Duration::from_secs(60), || {
-        !x.xdotool(&["search", "--name", "toonface edit"])
-            .trim()
-            .is_empty()
-    });
-    child
+    for attempt in 1..=3 {
+        let mut child = common::bin::toonface()
+            .args(["edit", file.to_str().expect("utf8")])
+            .env("DISPLAY", &x.display)
+            .env_remove("WAYLAND_DISPLAY")
+            .env("RUST_LOG", "info")
+            .stdout(Stdio::null())
+            .stderr(std::fs::File::create(log).expect("log"))
+            .spawn()
+            .expect("runs");
+        let t = Instant::now();
+        while t.elapsed() < Duration::from_secs(60) {
+            if !x
+                .xdotool(&["search", "--name", "toonface edit"])
+                .trim()
+                .is_empty()
+            {
+                return child;
+            }
+            if let Ok(Some(status)) = child.try_wait() {
+                let why = std::fs::read_to_string(log).unwrap_or_default();
+                eprintln!(
+                    "attempt {attempt}: the editor exited ({status}) before its window: {why}"
+                );
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        let _ = child.kill();
+        let _ = child.wait();
+        std::thread::sleep(Duration::from_millis(500));
+    }
+    panic!(
+        "no editor window after three tries: {}",
+        std::fs::read_to_string(log).unwrap_or_default()
+    );
 }
 
 /// Waits (at most 10 s) for the Editor to exit.

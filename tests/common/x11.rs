@@ -46,7 +46,9 @@ impl Xvfb {
                 if let Ok(Some(_)) = child.try_wait() {
                     break;
                 }
-                if socket.exists() {
+                // The socket file appears when the server binds it, a moment
+                // before it listens: wait until it takes a connection.
+                if std::os::unix::net::UnixStream::connect(&socket).is_ok() {
                     return Xvfb {
                         child,
                         display: format!(":{n}"),

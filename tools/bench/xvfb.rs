@@ -27,7 +27,10 @@ impl Screen {
             .ok()?;
         let socket = format!("/tmp/.X11-unix/X{n}");
         let t = Instant::now();
-        while !std::path::Path::new(&socket).exists() && t.elapsed() < Duration::from_secs(10) {
+        // The server takes connections a moment after its socket appears.
+        while std::os::unix::net::UnixStream::connect(&socket).is_err()
+            && t.elapsed() < Duration::from_secs(10)
+        {
             std::thread::sleep(Duration::from_millis(50));
         }
         Some(Screen {
