@@ -163,12 +163,32 @@ fn sixty_four_clients_at_once_and_the_next_is_refused() {
             "client {i}"
         );
     }
+    // The 65th, which does not claim the operator's slot, is told why
+    // within a second.
     let mut extra = a.connect();
+    let t = Instant::now();
     let refused = extra.line();
     assert!(
         refused.starts_with("ERR too many clients: 64 are connected"),
         "{refused}"
     );
+    assert!(
+        t.elapsed() < Duration::from_millis(1500),
+        "{:?}",
+        t.elapsed()
+    );
+    // The operator's console still gets in, as the 65th from this machine...
+    let mut operator = a.connect();
+    operator.send(b"! console\r\n? stats\r\n");
+    assert_eq!(operator.line(), "OK console");
+    let stats = operator.line();
+    assert!(stats.contains("(operator)"), "{stats}");
+    // ...but only one: the slot is taken.
+    let mut second = a.connect();
+    second.send(b"! console\r\n");
+    let refused = second.line();
+    assert!(refused.starts_with("ERR too many clients"), "{refused}");
+    drop(operator);
     // One leaves; a newcomer is welcome again.
     drop(clients.pop());
     let t = Instant::now();

@@ -9,11 +9,10 @@
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::Receiver;
 use std::time::Instant;
 
 use super::serial::{SerialConfig, SerialLink};
-use super::server::{Server, events};
+use super::server::{Inbox, Server, ServerError, ServerOptions};
 use crate::engine::{Engine, Input};
 use crate::face::{Face, Motor};
 use crate::geometry::{Scene, View};
@@ -34,9 +33,8 @@ pub enum Mode {
 #[derive(Debug, Clone)]
 pub struct RunOptions {
     pub loop_us: u64,
-    pub bind: String,
-    pub port: u16,
-    pub max_clients: usize,
+    /// Where clients connect, and who may.
+    pub server: ServerOptions,
     pub mode: Mode,
     /// Window size (or headless render size) and face scale.
     pub view: View,
@@ -63,8 +61,8 @@ pub struct Summary {
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    #[error("cannot listen on {addr}: {error}")]
-    Listen { addr: String, error: std::io::Error },
+    #[error(transparent)]
+    Server(#[from] ServerError),
     #[error(transparent)]
     Window(#[from] WindowError),
     #[error("signal handling: {0}")]
@@ -82,7 +80,9 @@ pub fn display_present() -> bool {
 /// what the headless loop and the window both drive.
 struct Live<'a, 'f> {
     engine: Engine<'f>,
-    network: &'a Receiver<Input>,
+    network: Inbox,
+    /// This loop's inputs (kept to reuse their memory).
+    inputs: Vec<Input>,
     port: Option<SerialLink>,
     quit: &'a AtomicBool,
     loops: Option<u64>,
@@ -110,11 +110,11 @@ impl Live<'_, '_> {
 
     /// One engine step now, with whatever arrived since the last one.
     fn tick(&mut self, view: View, scene: &mut Scene) {
-        let from_port = self
-            .port
-            .iter()
-            .flat_map(|p| p.rx.try_iter().map(Input::Port));
-        let inputs = self.network.try_iter().chain(from_port);
+        self.network.take(&mut self.inputs);
+        if let Some(p) = &self.port {
+            self.inputs.extend(p.rx.try_iter().map(Input::Port));
+        }
+        let inputs = self.inputs.drain(..);
         let to_port = self.engine.tick(Instant::now(), inputs, view, scene);
         if let Some(p) = &self.port {
             for m in to_port {
@@ -133,16 +133,13 @@ pub fn run(
 ) -> Result<Summary, RunError> {
     let quit = Arc::new(AtomicBool::new(false));
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        // The first signal asks the loop to stop (within a loop); a second
+        // one, while it is stopping, exits at once (status 1).
+        signal_hook::flag::register_conditional_shutdown(signal, 1, Arc::clone(&quit))
+            .map_err(RunError::Signal)?;
         signal_hook::flag::register(signal, Arc::clone(&quit)).map_err(RunError::Signal)?;
     }
-    let (tx, rx) = events();
-    let mut server =
-        Server::start(&options.bind, options.port, options.max_clients, tx).map_err(|error| {
-            RunError::Listen {
-                addr: format!("{}:{}", options.bind, options.port),
-                error,
-            }
-        })?;
+    let (mut server, inbox) = Server::start(&options.server)?;
     on_listen(server.addr);
     let mut engine = Engine::new(
         face,
@@ -156,7 +153,8 @@ pub fn run(
     let port = (options.serial.clone()).map(|c| SerialLink::spawn(c, engine.port_init()));
     let mut live = Live {
         engine,
-        network: &rx,
+        network: inbox,
+        inputs: Vec::new(),
         port,
         quit: &quit,
         loops: options.loops,

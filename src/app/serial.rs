@@ -1,10 +1,13 @@
 //! The serial side of speech: one thread owns the port, so serial work
 //! never blocks the main loop. It opens the port (retrying every two
 //! seconds while it is missing), sets the unit up, writes utterances,
-//! stops speech with Ctrl-C (waiting a bounded time for Ctrl-A), and reports
-//! the unit's replies with the time they arrived.
+//! stops speech with Ctrl-C (holding what follows until Ctrl-A, for a
+//! bounded time), and reports the unit's replies with the time they
+//! arrived. Nothing in it waits without a bound: writes time out after
+//! 20 ms, the port is never drained, and a unit that holds its input off
+//! for [`STALL`] has what waits for it dropped and reported.
 
-use std::io::Write;
+use std::io::ErrorKind;
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -156,14 +159,20 @@ fn worker(config: SerialConfig, init: Vec<u8>, rx: Receiver<ToPort>, tx: Sender<
     let mut last_try: Option<Instant> = None;
     let mut last_error = String::new();
     let mut reader = ReplyReader::default();
+    let mut output = Output::default();
     loop {
         if port.is_none() && last_try.is_none_or(|t| t.elapsed() >= RETRY) {
             last_try = Some(Instant::now());
-            port = try_open(&config, &init, &mut last_error, &tx);
+            port = try_open(&config, &mut last_error, &tx);
+            if port.is_some() {
+                // Whatever was waiting for the old port is stale.
+                output = Output::default();
+                output.pending.extend_from_slice(&init);
+            }
         }
         // Replies (the read times out after 20 ms, which paces this loop).
         let mut lost = match port.as_mut() {
-            Some(p) => read_replies(p.as_mut(), &mut reader, &tx),
+            Some(p) => read_replies(p.as_mut(), &mut reader, &mut output, &tx),
             None => {
                 std::thread::sleep(Duration::from_millis(20));
                 None
@@ -171,10 +180,11 @@ fn worker(config: SerialConfig, init: Vec<u8>, rx: Receiver<ToPort>, tx: Sender<
         };
         // Commands: only what is still to be said goes out.
         let Some(cmds) = waiting(&rx) else { return };
-        for cmd in cmds {
-            if let Some(p) = port.as_mut()
-                && let Err(e) = command(p.as_mut(), cmd, &mut reader, &tx)
-            {
+        if let Some(p) = port.as_mut() {
+            for cmd in cmds {
+                output.command(p.as_mut(), cmd);
+            }
+            if let Err(e) = output.write(p.as_mut(), &tx) {
                 lost = Some(e.to_string());
             }
         }
@@ -188,6 +198,113 @@ fn worker(config: SerialConfig, init: Vec<u8>, rx: Receiver<ToPort>, tx: Sender<
             let _ = tx.send(FromPort::Lost(why));
             port = None;
         }
+    }
+}
+
+/// How long the unit may hold our output (XOFF, or CTS low with RTS/CTS)
+/// before what is waiting for it is dropped and the hold is reported.
+pub const STALL: Duration = Duration::from_secs(5);
+
+/// What waits to go out to the unit. Written a piece at a time with the
+/// port's 20 ms timeout, never drained with an unbounded wait, so a unit
+/// that stops taking bytes cannot hang the thread (or shutdown).
+#[derive(Debug, Default)]
+struct Output {
+    pending: Vec<u8>,
+    /// After a Ctrl-C: what to send once the unit answers Ctrl-A (or
+    /// [`STOP_WAIT`] after the Ctrl-C went out, when that is known).
+    after_stop: Option<(Option<Instant>, Vec<u8>)>,
+    /// Since when bytes have waited with none going out.
+    stuck_since: Option<Instant>,
+    /// Bytes waiting in the kernel at the last look.
+    kernel: u32,
+    /// Whether the hold has been reported.
+    stalled: bool,
+}
+
+impl Output {
+    fn command(&mut self, p: &mut dyn SerialPort, cmd: ToPort) {
+        let (bytes, interrupt) = match cmd {
+            ToPort::Stop => (Vec::new(), true),
+            ToPort::Speak { bytes, interrupt } => (bytes, interrupt),
+        };
+        if interrupt {
+            // What has not gone out yet would be cut off at once.
+            self.pending.clear();
+            let _ = p.clear(serialport::ClearBuffer::Output);
+            self.pending.push(CTRL_C);
+            self.after_stop = Some((None, bytes));
+        } else if let Some((_, after)) = self.after_stop.as_mut() {
+            after.extend_from_slice(&bytes);
+        } else {
+            self.pending.extend_from_slice(&bytes);
+        }
+    }
+
+    /// The unit answered Ctrl-C: what waited for that goes out.
+    fn stopped(&mut self) {
+        if let Some((_, after)) = self.after_stop.take() {
+            self.pending.extend_from_slice(&after);
+        }
+    }
+
+    /// Writes what the port takes within its timeout; watches for a unit
+    /// that takes nothing.
+    fn write(&mut self, p: &mut dyn SerialPort, tx: &Sender<FromPort>) -> std::io::Result<()> {
+        let now = Instant::now();
+        let mut moved = false;
+        if !self.pending.is_empty() {
+            match p.write(&self.pending) {
+                Ok(n) => {
+                    self.pending.drain(..n);
+                    moved = n > 0;
+                }
+                Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => {}
+                Err(e) if e.kind() == ErrorKind::Interrupted => {}
+                Err(e) => return Err(e),
+            }
+        }
+        if let Some((sent, _)) = self.after_stop.as_mut() {
+            if self.pending.is_empty() && sent.is_none() {
+                *sent = Some(now);
+            }
+            if sent.is_some_and(|t| now.duration_since(t) >= STOP_WAIT) {
+                log::warn!(
+                    "speech: the unit did not answer Ctrl-C within {} ms; going on",
+                    STOP_WAIT.as_millis()
+                );
+                self.stopped();
+            }
+        }
+        let kernel = p.bytes_to_write().unwrap_or(0);
+        moved |= kernel < self.kernel;
+        self.kernel = kernel;
+        let waiting = self.pending.len() + kernel as usize;
+        if moved || waiting == 0 {
+            self.stuck_since = None;
+            if moved && std::mem::take(&mut self.stalled) {
+                log::info!("speech: the unit takes output again");
+                let _ = tx.send(FromPort::Flowing);
+            }
+            return Ok(());
+        }
+        let since = *self.stuck_since.get_or_insert(now);
+        if now.duration_since(since) >= STALL {
+            let held = waiting + self.after_stop.as_ref().map_or(0, |a| a.1.len());
+            log::warn!(
+                "speech: the unit has taken no output for {} s (XOFF or CTS held); dropping {held} bytes waiting for it",
+                STALL.as_secs()
+            );
+            self.pending.clear();
+            self.after_stop = None;
+            self.stuck_since = None;
+            let _ = p.clear(serialport::ClearBuffer::Output);
+            self.kernel = 0;
+            if !std::mem::replace(&mut self.stalled, true) {
+                let _ = tx.send(FromPort::Stalled);
+            }
+        }
+        Ok(())
     }
 }
 
@@ -221,16 +338,10 @@ fn waiting(rx: &Receiver<ToPort>) -> Option<Vec<ToPort>> {
 /// Opens the port and sets the unit up; logs a failure once per kind.
 fn try_open(
     config: &SerialConfig,
-    init: &[u8],
     last_error: &mut String,
     tx: &Sender<FromPort>,
 ) -> Option<Box<dyn SerialPort>> {
-    let opened = open(config).and_then(|mut p| {
-        p.write_all(init)?;
-        p.flush()?;
-        Ok(p)
-    });
-    match opened {
+    match open(config) {
         Ok(p) => {
             log::info!("speech: DECtalk on {} at {} baud", config.path, config.baud);
             last_error.clear();
@@ -259,6 +370,7 @@ fn try_open(
 fn read_replies(
     p: &mut dyn SerialPort,
     reader: &mut ReplyReader,
+    output: &mut Output,
     tx: &Sender<FromPort>,
 ) -> Option<String> {
     let mut buf = [0u8; 256];
@@ -269,6 +381,9 @@ fn read_replies(
             let at = Instant::now();
             reader.feed(&buf[..n], &mut replies);
             for r in replies.drain(..) {
+                if r == Reply::Stopped {
+                    output.stopped();
+                }
                 let _ = tx.send(FromPort::Reply(r, at));
             }
             None
@@ -277,65 +392,4 @@ fn read_replies(
         Err(e) if e.kind() == std::io::ErrorKind::Interrupted => None,
         Err(e) => Some(e.to_string()),
     }
-}
-
-fn command(
-    p: &mut dyn SerialPort,
-    cmd: ToPort,
-    reader: &mut ReplyReader,
-    tx: &Sender<FromPort>,
-) -> std::io::Result<()> {
-    let interrupt = matches!(
-        cmd,
-        ToPort::Stop
-            | ToPort::Speak {
-                interrupt: true,
-                ..
-            }
-    );
-    if interrupt {
-        p.write_all(&[CTRL_C])?;
-        p.flush()?;
-        wait_for_stop(p, reader, tx)?;
-    }
-    if let ToPort::Speak { bytes, .. } = cmd {
-        p.write_all(&bytes)?;
-        p.flush()?;
-    }
-    Ok(())
-}
-
-/// Waits up to [`STOP_WAIT`] for Ctrl-A, passing other replies on.
-fn wait_for_stop(
-    p: &mut dyn SerialPort,
-    reader: &mut ReplyReader,
-    tx: &Sender<FromPort>,
-) -> std::io::Result<()> {
-    let until = Instant::now() + STOP_WAIT;
-    let mut buf = [0u8; 64];
-    let mut replies = Vec::new();
-    while Instant::now() < until {
-        match p.read(&mut buf) {
-            Ok(0) => return Err(std::io::Error::other("the port closed")),
-            Ok(n) => {
-                let at = Instant::now();
-                reader.feed(&buf[..n], &mut replies);
-                let mut stopped = false;
-                for r in replies.drain(..) {
-                    stopped |= r == Reply::Stopped;
-                    let _ = tx.send(FromPort::Reply(r, at));
-                }
-                if stopped {
-                    return Ok(());
-                }
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
-            Err(e) => return Err(e),
-        }
-    }
-    log::warn!(
-        "speech: the unit did not answer Ctrl-C within {} ms; going on",
-        STOP_WAIT.as_millis()
-    );
-    Ok(())
 }

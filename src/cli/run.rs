@@ -10,6 +10,7 @@ use clap::Args;
 use super::args::{FaceArg, PoseArgs, RenderArgs, WindowArgs, parse_loop_ms};
 use crate::app::run::{Mode, RunOptions};
 use crate::app::serial::SerialConfig;
+use crate::app::server::{Auth, ServerOptions, Token};
 use crate::speech::SpeechOptions;
 
 /// The Animator: load a face, take motor and speech commands over TCP in
@@ -39,9 +40,19 @@ pub struct RunArgs {
     /// Address to listen on; 0.0.0.0 accepts other machines (see the README).
     #[arg(long, default_value = "127.0.0.1")]
     pub bind: String,
-    /// Most clients connected at once; the next is told why it is refused.
+    /// Most clients connected at once; the next is told why it is refused
+    /// (one more from this machine may still come in as the operator's
+    /// console: see the README).
     #[arg(long, value_name = "N", default_value_t = 64)]
     pub max_clients: usize,
+    /// A file holding a secret: every client's first line must then be
+    /// `! auth SECRET`. Needed (or --no-auth) to bind a non-loopback
+    /// address.
+    #[arg(long, value_name = "FILE", conflicts_with = "no_auth")]
+    pub token: Option<std::path::PathBuf>,
+    /// Let anyone who can reach the port drive the face, on any address.
+    #[arg(long)]
+    pub no_auth: bool,
     /// Force a window (the default when a display is present).
     #[arg(long, conflicts_with_all = ["fullscreen", "headless"])]
     pub window: bool,
@@ -148,11 +159,19 @@ impl Run {
         // Checks the --set values against the face's limits.
         self.pose.motors(&face)?;
         let (speech, serial) = run.speech.options()?;
+        let auth = match (&run.token, run.no_auth) {
+            (Some(path), _) => Auth::Token(Token::read(path).map_err(|e| anyhow!("--token: {e}"))?),
+            (None, true) => Auth::Off,
+            (None, false) => Auth::LoopbackOnly,
+        };
         Ok(RunOptions {
             loop_us: (run.loop_ms * 1000.0).round() as u64,
-            bind: run.bind.clone(),
-            port: run.port,
-            max_clients: run.max_clients.max(1),
+            server: ServerOptions {
+                bind: run.bind.clone(),
+                port: run.port,
+                max_clients: run.max_clients.max(1),
+                auth,
+            },
             mode,
             view: self.pose.view(),
             render: self.render.options(),
@@ -170,15 +189,23 @@ impl Run {
         let options = self.options()?;
         let console_stop = Arc::new(AtomicBool::new(false));
         let mut console = None;
+        let secret = match &options.server.auth {
+            Auth::Token(t) => Some(t.secret().to_string()),
+            _ => None,
+        };
         let summary = crate::app::run::run(&face, &options, |addr| {
             super::print_line(format_args!("listening on {addr}"));
             if self.run.console {
                 let stop = console_stop.clone();
-                let target = format!("127.0.0.1:{}", addr.port());
+                let target = dial(addr).to_string();
                 console = Some(std::thread::spawn(move || {
-                    let result = crate::console::run(&target, stop);
-                    // The operator quit the console: stop the animator.
-                    let _ = signal_hook::low_level::raise(signal_hook::consts::SIGTERM);
+                    let result = crate::console::run(&target, secret.as_deref(), stop.clone());
+                    // The operator quit the console: stop the animator. (Not
+                    // when the animator is stopping already: a second signal
+                    // would make it exit at once.)
+                    if !stop.load(Ordering::Relaxed) {
+                        let _ = signal_hook::low_level::raise(signal_hook::consts::SIGTERM);
+                    }
                     result
                 }));
             }
@@ -198,5 +225,31 @@ impl Run {
             summary.frames, summary.late
         ));
         Ok(ExitCode::SUCCESS)
+    }
+}
+
+/// The address to reach a server listening on `addr` from this machine:
+/// itself, or loopback (of the same family) for an unspecified address.
+fn dial(addr: std::net::SocketAddr) -> std::net::SocketAddr {
+    use std::net::{IpAddr, Ipv4Addr, Ipv6Addr};
+    let ip = match addr.ip() {
+        IpAddr::V4(a) if a.is_unspecified() => IpAddr::V4(Ipv4Addr::LOCALHOST),
+        IpAddr::V6(a) if a.is_unspecified() => IpAddr::V6(Ipv6Addr::LOCALHOST),
+        ip => ip,
+    };
+    std::net::SocketAddr::new(ip, addr.port())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::dial;
+
+    #[test]
+    fn the_console_dials_what_was_bound() {
+        let d = |a: &str| dial(a.parse().unwrap()).to_string();
+        assert_eq!(d("0.0.0.0:4050"), "127.0.0.1:4050");
+        assert_eq!(d("[::]:4050"), "[::1]:4050");
+        assert_eq!(d("[::1]:7"), "[::1]:7");
+        assert_eq!(d("192.168.1.5:4050"), "192.168.1.5:4050");
     }
 }

@@ -85,14 +85,24 @@ fn connect(addr: &str) -> io::Result<TcpStream> {
 /// half goes in `writer` for the UI to send on.
 fn network(
     addr: String,
+    secret: Option<String>,
     tx: Sender<NetEvent>,
     writer: Arc<Mutex<Option<TcpStream>>>,
     stop: Arc<AtomicBool>,
 ) {
     while !stop.load(Ordering::Relaxed) {
         match connect(&addr) {
-            Ok(stream) => {
+            Ok(mut stream) => {
                 let _ = stream.set_nodelay(true);
+                // First the secret, if the animator wants one, then the
+                // claim on the operator's slot, so a full house never locks
+                // the console out.
+                let mut hello = String::new();
+                if let Some(s) = &secret {
+                    hello.push_str(&format!("! auth {s}\r\n"));
+                }
+                hello.push_str("! console\r\n");
+                let _ = stream.write_all(hello.as_bytes());
                 let _ = stream.set_read_timeout(Some(Duration::from_millis(250)));
                 if let (Ok(mut w), Ok(clone)) = (writer.lock(), stream.try_clone()) {
                     *w = Some(clone);
@@ -186,7 +196,8 @@ fn drain(app: &mut App, rx: &Receiver<NetEvent>, writer: &Arc<Mutex<Option<TcpSt
 
 /// Runs the console on this terminal until the operator quits or `stop`
 /// is set.
-pub fn run(addr: &str, stop: Arc<AtomicBool>) -> io::Result<()> {
+/// `secret` is the animator's token, when it has one.
+pub fn run(addr: &str, secret: Option<&str>, stop: Arc<AtomicBool>) -> io::Result<()> {
     // Restore the terminal before any panic message is printed.
     let previous = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
@@ -206,7 +217,8 @@ pub fn run(addr: &str, stop: Arc<AtomicBool>) -> io::Result<()> {
         let net_stop = Arc::new(AtomicBool::new(false));
         let net = {
             let (addr, writer, net_stop) = (addr.to_string(), writer.clone(), net_stop.clone());
-            std::thread::spawn(move || network(addr, tx, writer, net_stop))
+            let secret = secret.map(str::to_string);
+            std::thread::spawn(move || network(addr, secret, tx, writer, net_stop))
         };
         let mut app = App::new(addr);
         let mut asked = Instant::now();

@@ -54,6 +54,14 @@ pub enum Input {
         at: Instant,
         line: Line,
     },
+    /// One record of a client's line (or why it is not one), and when the
+    /// line arrived: what the server sends, having parsed the line on the
+    /// client's own thread so it can hand records over within a budget.
+    Record {
+        id: ClientId,
+        at: Instant,
+        record: Result<Record, String>,
+    },
     Disconnected {
         id: ClientId,
     },
@@ -257,6 +265,13 @@ impl<'f> Engine<'f> {
                 self.clients.remove(&id);
             }
             Input::Line { id, at, line } => self.line(id, at, line),
+            Input::Record { id, at, record } => match record {
+                Ok(r) => self.apply(Some(id), at, r),
+                Err(e) => {
+                    self.errors += 1;
+                    self.reply(Some(id), format!("ERR {e}"));
+                }
+            },
             Input::Records { at, records } => {
                 for r in records {
                     self.apply(None, at, r);
@@ -352,12 +367,14 @@ impl<'f> Engine<'f> {
                 Setting::Ack(on) => c.ack = on,
                 Setting::Watch(on) => c.watch = on,
                 Setting::Notify(on) => c.notify = on,
+                Setting::Console => {}
             }
         }
         let (what, on) = match s {
             Setting::Ack(on) => ("ack", on),
             Setting::Watch(on) => ("watch", on),
             Setting::Notify(on) => ("notify", on),
+            Setting::Console => return self.reply(id, "OK console".into()),
         };
         self.reply(id, format!("OK {what} {}", if on { "on" } else { "off" }));
     }
@@ -377,7 +394,7 @@ impl<'f> Engine<'f> {
             self.speech_layer.command(m.motor, m.offset, m.duration_ms);
         }
         for e in self.speaker.take_events() {
-            let quoted = |t: String| serde_json::Value::String(t).to_string();
+            let quoted = |t: String| serde_json::Value::String(reply::shown(&t)).to_string();
             let line = match e {
                 SpeechEvent::Started(t) => format!("SPEECH start {}", quoted(t)),
                 SpeechEvent::Word(n, w) => format!("SPEECH word {n} {}", quoted(w)),

@@ -11,7 +11,9 @@
 //! - several records on one line (`# 7 1 0 500 # 8 1 0 500`); a `#` inside
 //!   quoted speech is text;
 //! - extensions, one per line: `? state`, `? motors`, `? stats`,
-//!   `! ack on|off`, `! watch on|off`, `! notify on|off`.
+//!   `! ack on|off`, `! watch on|off`, `! notify on|off`, `! console`
+//!   (the operator's console; see the server), and `! auth SECRET`
+//!   ([`auth_secret`]), which the server answers itself.
 //!
 //! A bad record is an error naming its column; the good records on the same
 //! line still count. "Need more bytes" is not an error. Pure: no sockets.
@@ -61,6 +63,34 @@ pub enum Setting {
     Watch(bool),
     /// `SPEECH start|word|end` lines as speech progresses.
     Notify(bool),
+    /// `! console`: this client is the operator's console (the line that
+    /// takes the slot kept for it when every other slot is in use).
+    Console,
+}
+
+impl Record {
+    /// What the record costs a client's budget of work per loop: a motor
+    /// record or a setting 1, speech 4 (it is planned syllable by
+    /// syllable), a query 16 (its reply is built and serialized).
+    pub fn cost(&self) -> u32 {
+        match self {
+            Record::Motor { .. } | Record::Set(_) => 1,
+            Record::Speech { .. } => 4,
+            Record::Query(_) => 16,
+        }
+    }
+}
+
+/// The secret of an `! auth SECRET` line, if the line is one. The server
+/// answers these lines itself, so a secret never reaches the engine or
+/// its logs.
+pub fn auth_secret(line: &str) -> Option<&str> {
+    let rest = line.trim().strip_prefix('!')?.trim_start();
+    let secret = rest.strip_prefix("auth")?;
+    if !secret.is_empty() && !secret.starts_with(char::is_whitespace) {
+        return None;
+    }
+    Some(secret.trim())
 }
 
 /// A record that could not be understood, and where.
@@ -438,9 +468,10 @@ fn parse_setting(rest: &[char], col0: usize) -> Result<Record, RecordError> {
         ["ack", v] if on(v).is_some() => Ok(Record::Set(Setting::Ack(on(v) == Some(true)))),
         ["watch", v] if on(v).is_some() => Ok(Record::Set(Setting::Watch(on(v) == Some(true)))),
         ["notify", v] if on(v).is_some() => Ok(Record::Set(Setting::Notify(on(v) == Some(true)))),
+        ["console"] => Ok(Record::Set(Setting::Console)),
         _ => Err(err(
             col0,
-            "unknown setting; expected ! ack on|off, ! watch on|off or ! notify on|off",
+            "unknown setting; expected ! ack on|off, ! watch on|off, ! notify on|off or ! console",
         )),
     }
 }
@@ -455,6 +486,25 @@ mod tests {
             position: p,
             duration_ms: t,
         })
+    }
+
+    #[test]
+    fn auth_lines_and_the_console() {
+        assert_eq!(auth_secret("! auth s3cret "), Some("s3cret"));
+        assert_eq!(auth_secret("  !auth   a b"), Some("a b"));
+        assert_eq!(auth_secret("! auth"), Some(""));
+        assert_eq!(auth_secret("! authx"), None);
+        assert_eq!(auth_secret("! ack on"), None);
+        assert_eq!(auth_secret("# 3 1 0 0"), None);
+        assert_eq!(
+            parse_line("! console"),
+            vec![Ok(Record::Set(Setting::Console))]
+        );
+        let costs: Vec<u32> = ["# 3 1 0 0", "$ hi", "? stats", "! ack on"]
+            .iter()
+            .map(|l| parse_line(l)[0].as_ref().map(Record::cost).unwrap_or(0))
+            .collect();
+        assert_eq!(costs, [1, 4, 16, 1]);
     }
 
     #[test]

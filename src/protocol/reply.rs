@@ -39,8 +39,12 @@ pub struct MotorNow {
 pub struct SpeechStatus {
     pub queued: usize,
     pub speaking: bool,
+    /// Whether the synthesizer holds its input off (XOFF or CTS) for
+    /// longer than the serial side waits; what waited for it was dropped.
+    pub stalled: bool,
     pub synthesizer: String,
-    /// What is being said, or what was said last.
+    /// What is being said, or what was said last ([`shown`]: at most
+    /// [`SHOWN`] characters).
     pub text: Option<String>,
     /// `index marks`, `estimate` or `idle`.
     pub timing: String,
@@ -133,6 +137,21 @@ impl Reply {
 }
 
 /// Writes a reply as one line of JSON.
+/// The most characters of a client's text a reply shows.
+pub const SHOWN: usize = 200;
+
+/// `text` as replies show it: its first [`SHOWN`] characters, and how many
+/// more there were. (A speech record may be 4 KiB of control bytes, each
+/// six bytes once escaped in JSON; watchers get one such line a loop.)
+pub fn shown(text: &str) -> String {
+    let n = text.chars().count();
+    if n <= SHOWN {
+        return text.to_string();
+    }
+    let head: String = text.chars().take(SHOWN).collect();
+    format!("{head}… ({} more characters)", n - SHOWN)
+}
+
 pub fn to_line(reply: &impl Serialize) -> String {
     // Serializing plain structs of numbers and strings cannot fail.
     serde_json::to_string(reply).unwrap_or_else(|e| format!("ERR cannot write the reply: {e}"))
@@ -141,6 +160,19 @@ pub fn to_line(reply: &impl Serialize) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_texts_are_shown_cut() {
+        assert_eq!(shown("hello"), "hello");
+        let long = "\u{1}".repeat(4000);
+        let s = shown(&long);
+        assert!(s.ends_with("… (3800 more characters)"), "{s}");
+        let status = SpeechStatus {
+            text: Some(s),
+            ..SpeechStatus::default()
+        };
+        assert!(to_line(&status).len() < 1400, "{}", to_line(&status).len());
+    }
 
     #[test]
     fn replies_read_back_as_the_right_kind() {

@@ -24,7 +24,7 @@ use std::collections::VecDeque;
 use std::time::Instant;
 
 use crate::face::{Face, Motor};
-use crate::protocol::reply::SpeechStatus;
+use crate::protocol::reply::{self, SpeechStatus};
 use dectalk::Reply;
 use plan::{Mouth, MouthMove, Plan};
 
@@ -66,6 +66,11 @@ pub enum FromPort {
     Connected,
     /// The port is missing or was lost; retrying.
     Lost(String),
+    /// The unit has taken no output for a while (XOFF or CTS held); what
+    /// waited for it was dropped.
+    Stalled,
+    /// It takes output again.
+    Flowing,
     Reply(Reply, Instant),
 }
 
@@ -119,6 +124,8 @@ pub struct Speaker {
     options: SpeechOptions,
     mouth: Mouth,
     connected: bool,
+    /// The unit holds its input off (see [`FromPort::Stalled`]).
+    stalled: bool,
     current: Option<Utterance>,
     queue: VecDeque<String>,
     events: Vec<SpeechEvent>,
@@ -134,6 +141,7 @@ impl Speaker {
             mouth: Mouth::of(face),
             options,
             connected: false,
+            stalled: false,
             current: None,
             queue: VecDeque::new(),
             events: Vec::new(),
@@ -210,7 +218,17 @@ impl Speaker {
     pub fn from_port(&mut self, m: FromPort) {
         match m {
             FromPort::Connected => self.connected = true,
-            FromPort::Lost(_) => self.connected = false,
+            FromPort::Lost(_) => {
+                self.connected = false;
+                self.stalled = false;
+            }
+            FromPort::Stalled => {
+                // The port dropped what was waiting: the queue would be
+                // said by no one.
+                self.stalled = true;
+                self.queue.clear();
+            }
+            FromPort::Flowing => self.stalled = false,
             FromPort::Reply(Reply::Index(n), at) => self.index_reached(n, at),
             FromPort::Reply(..) => {}
         }
@@ -294,6 +312,9 @@ impl Speaker {
     pub fn status(&self) -> SpeechStatus {
         let synthesizer = match (&self.options.synthesizer, self.connected) {
             (None, _) => "none".to_string(),
+            (Some(name), true) if self.stalled => {
+                format!("{name} (holding its input off: XOFF or CTS; text dropped)")
+            }
             (Some(name), true) => format!("{name} (connected)"),
             (Some(name), false) => format!("{name} (not connected)"),
         };
@@ -306,12 +327,14 @@ impl Speaker {
         });
         SpeechStatus {
             speaking: self.current.is_some(),
+            stalled: self.stalled,
             text: self
                 .current
                 .as_ref()
-                .map(|u| u.plan.text.clone())
-                .or(self.last_text.clone()),
-            word,
+                .map(|u| u.plan.text.as_str())
+                .or(self.last_text.as_deref())
+                .map(reply::shown),
+            word: word.as_deref().map(reply::shown),
             queued: self.queue.len(),
             synthesizer,
             timing: match &self.current {
