@@ -337,3 +337,116 @@ fn run_console_in_process_quits_cleanly_with_q_and_on_sigterm() {
         );
     }
 }
+
+/// The console against a fake server that sends what no animator would:
+/// a motor whose min is above its max, huge numbers, control bytes and an
+/// escape sequence, bytes that are not UTF-8, JSON that is not a reply,
+/// and then a line that never ends. The console keeps drawing, its keys
+/// still work, it drops the connection past its line bound and dials
+/// again, and it quits cleanly.
+#[test]
+fn the_console_survives_a_hostile_server() {
+    use std::io::{BufRead, BufReader, Write};
+    use std::net::TcpListener;
+    let listener = TcpListener::bind("127.0.0.1:0").expect("listens");
+    let addr = listener.local_addr().expect("addr").to_string();
+    let (tx, rx) = std::sync::mpsc::channel::<String>();
+    let server = std::thread::spawn(move || {
+        for round in 0..2 {
+            let (stream, _) = listener.accept().expect("the console connects");
+            let mut w = stream.try_clone().expect("clone");
+            let mut r = BufReader::new(stream);
+            let mut first = String::new();
+            r.read_line(&mut first).expect("a first line");
+            tx.send(first.trim_end().to_string()).expect("report");
+            // What the console sends from now on is read and dropped.
+            std::thread::spawn(move || for _ in r.lines() {});
+            if round == 1 {
+                let _ = w.write_all(MOTORS.as_bytes());
+                let _ = w.write_all(b"\r\n");
+                std::thread::sleep(Duration::from_secs(30));
+                return;
+            }
+            let evil_state = format!(
+                r#"{{"frame":18446744073709551615,"loop_ms":1e308,"late":0,"clients":1,"speech":{{"speaking":true,"text":"{}","word":"\u001b[2J"}},"motors":[{{"code":"Brm","cp":1,"dir":1,"value":1e308,"target":-1e308,"pending":4294967295}}]}}"#,
+                "\\u0001\\u001b[31mEVIL".repeat(500)
+            );
+            let lines: Vec<Vec<u8>> = vec![
+                br#"{"face":"Evil\u001b[2J","motors":[{"code":"Brm","cp":1,"dir":1,"name":"brow","unit":"percent","min":100,"max":0,"rest":1e308},{"code":"Hh","cp":17,"dir":0,"name":"turn","unit":"degrees","min":1e308,"max":-1e308,"rest":0}]}"#.to_vec(),
+                evil_state.into_bytes(),
+                b"\xff\xfe\xfd not UTF-8".to_vec(),
+                b"{not json".to_vec(),
+                br#"{"motors":5}"#.to_vec(),
+                b"\x1b[2J\x1b[31mthe screen is mine".to_vec(),
+            ];
+            for l in lines {
+                let _ = w.write_all(&l);
+                let _ = w.write_all(b"\r\n");
+            }
+            std::thread::sleep(Duration::from_millis(1500));
+            // A line that never ends: 2 MiB without a newline.
+            let chunk = vec![b'x'; 64 * 1024];
+            for _ in 0..32 {
+                if w.write_all(&chunk).is_err() {
+                    break;
+                }
+            }
+        }
+    });
+    let cmd = format!(
+        "{} console {addr}; echo EXIT=$?; sleep 30",
+        common::bin::PATH
+    );
+    let session = Session::start("toonface-console-hostile", &["bash", "-c", &cmd]);
+    let first = rx
+        .recv_timeout(Duration::from_secs(10))
+        .expect("a first line");
+    assert_eq!(first, "! console", "the console claims its slot first");
+    let s = wait_screen(&session.0, "the hostile lines", |s| {
+        s.contains("the screen is mine")
+    });
+    assert!(
+        s.contains("^[[2J"),
+        "escape sequences are shown, not obeyed:\n{s}"
+    );
+    // Nudge the motor whose limits are upside down, and the one with
+    // enormous ones: no panic.
+    tmux(&[
+        "send-keys",
+        "-t",
+        &session.0,
+        "Right",
+        "Left",
+        "]",
+        "[",
+        "r",
+        "+",
+        "Right",
+    ]);
+    tmux(&[
+        "send-keys",
+        "-t",
+        &session.0,
+        "End",
+        "j",
+        "Right",
+        "Left",
+        "]",
+        "[",
+    ]);
+    let s = wait_screen(&session.0, "the endless line to be cut off", |s| {
+        s.contains("a reply longer than 1048576 bytes")
+    });
+    assert!(!s.contains("EXIT="), "still running:\n{s}");
+    let again = rx
+        .recv_timeout(Duration::from_secs(10))
+        .expect("it dials again");
+    assert_eq!(again, "! console");
+    wait_screen(&session.0, "the good server", |s| {
+        s.contains("face \"Default\"")
+    });
+    tmux(&["send-keys", "-t", &session.0, "q"]);
+    let s = wait_screen(&session.0, "the exit", |s| s.contains("EXIT="));
+    assert!(s.contains("EXIT=0"), "{s}");
+    drop(server);
+}

@@ -354,3 +354,98 @@ fn a_flood_of_speech_sends_only_the_newest() {
         "none of the 49 cut-off utterances was sent: {got:?}"
     );
 }
+
+/// `$+` holds 16; a line full of them gets `ERR speech queue full` for the
+/// rest, and the unit hears only what is said.
+#[test]
+fn a_flood_of_queued_speech_is_refused_past_sixteen() {
+    let unit = Emulator::start(Replies::Express, 100);
+    let a = animator(unit.path.to_str().expect("utf8"), &[]);
+    assert!(unit.wait_for(b"[:tsr off]", Duration::from_secs(5)));
+    let mut c = a.connect();
+    // About 4 KiB: the first speaks, 16 wait, the rest are refused.
+    let line: String = std::iter::once("$ \"first words\" ".to_string())
+        .chain((0..400).map(|k| format!("$+\"q{k:03}\"")))
+        .collect();
+    assert!(line.len() < 4096);
+    c.send(format!("{line}\r\n").as_bytes());
+    for k in 0..(400 - 16) {
+        let l = c.line();
+        assert!(l.starts_with("ERR speech queue full"), "refusal {k}: {l}");
+    }
+    let s = c.ask("? state");
+    assert_eq!(s["speech"]["queued"], 16, "{s}");
+    assert!(unit.wait_for(b"words", Duration::from_secs(5)));
+    let got = String::from_utf8_lossy(&unit.received()).into_owned();
+    assert!(
+        !got.contains("q016"),
+        "a refused one never reaches the unit"
+    );
+}
+
+/// A unit that holds XOFF (and stops reading) while long sentences pile
+/// up: after 5 s the hold is reported in `? state` and the log and what
+/// waited is dropped; XON lets speech through again; SIGTERM during a hold
+/// stops the animator within a second.
+#[test]
+fn a_unit_holding_xoff_is_reported_and_cannot_hang_shutdown() {
+    let unit = Emulator::start(Replies::Express, 100);
+    let a = animator(unit.path.to_str().expect("utf8"), &[]);
+    assert!(unit.wait_for(b"[:tsr off]", Duration::from_secs(5)));
+    let mut c = a.connect();
+    unit.hold(true);
+    std::thread::sleep(Duration::from_millis(100));
+    let sentence =
+        "this is a long sentence that the unit will not take while it holds XOFF ".repeat(20);
+    for k in 0..20 {
+        c.send(format!("$+ \"{k} {sentence}\"\r\n").as_bytes());
+    }
+    let t = Instant::now();
+    let state = loop {
+        let s = c.ask("? state");
+        if s["speech"]["stalled"] == true {
+            break s;
+        }
+        assert!(
+            t.elapsed() < Duration::from_secs(10),
+            "no hold reported: {s}"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    let held = t.elapsed();
+    assert!(held >= Duration::from_secs(4), "reported after {held:?}");
+    let synthesizer = state["speech"]["synthesizer"].as_str().unwrap_or("");
+    assert!(synthesizer.contains("XOFF"), "{synthesizer}");
+    assert_eq!(state["speech"]["queued"], 0, "the queue was dropped");
+    assert!(a.log().contains("taken no output for 5 s"), "{}", a.log());
+    // XON: the next utterance goes out, and the hold is over.
+    unit.hold(false);
+    c.send(b"$ \"afterwards\"\r\n");
+    assert!(
+        unit.wait_for(b"afterwards", Duration::from_secs(3)),
+        "{}\n{:?}",
+        a.log(),
+        String::from_utf8_lossy(&unit.received())
+            .chars()
+            .rev()
+            .take(300)
+            .collect::<String>()
+    );
+    let t = Instant::now();
+    while c.ask("? state")["speech"]["stalled"] == true {
+        assert!(t.elapsed() < Duration::from_secs(3), "still reported held");
+    }
+    // Held again, with text waiting: SIGTERM still stops it at once.
+    unit.hold(true);
+    std::thread::sleep(Duration::from_millis(100));
+    c.send(format!("$ \"{sentence}\"\r\n").as_bytes());
+    std::thread::sleep(Duration::from_millis(500));
+    let t = Instant::now();
+    let (code, _) = a.terminate();
+    assert_eq!(code, Some(0));
+    assert!(
+        t.elapsed() < Duration::from_secs(1),
+        "stopped in {:?}",
+        t.elapsed()
+    );
+}

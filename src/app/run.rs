@@ -20,6 +20,9 @@ use crate::render::{RenderOptions, Renderer};
 use crate::speech::SpeechOptions;
 use crate::window::{self, FrameSource, WindowError, WindowOptions};
 
+/// The longest the loop sleeps before it looks for a signal again.
+const SIGNAL_SLICE: std::time::Duration = std::time::Duration::from_millis(50);
+
 /// Where the face is shown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
@@ -100,12 +103,19 @@ impl Live<'_, '_> {
             // renderer or the window took their time since.
             self.engine.start_loops(Instant::now());
         }
+        // Sleep to the deadline a slice at a time, so a signal is acted on
+        // within a slice even at a loop time of seconds.
         let deadline = self.engine.deadline();
-        let now = Instant::now();
-        if now < deadline {
-            std::thread::sleep(deadline - now);
+        loop {
+            let now = Instant::now();
+            if now >= deadline {
+                return true;
+            }
+            if self.quit.load(Ordering::Relaxed) {
+                return false;
+            }
+            std::thread::sleep((deadline - now).min(SIGNAL_SLICE));
         }
-        true
     }
 
     /// One engine step now, with whatever arrived since the last one.

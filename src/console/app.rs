@@ -213,6 +213,35 @@ pub struct App {
     fps_mark: Option<(Instant, u64)>,
 }
 
+/// The most characters of a server's text kept for a log line or the
+/// speech line.
+const LOG_WIDTH: usize = 400;
+/// The most kept of a name (the face's, a motor's, a unit).
+const NAME_WIDTH: usize = 60;
+
+/// `text` safe to put on a terminal: control characters (an escape
+/// sequence from a hostile server, a DECtalk control byte) in caret
+/// notation (`^[`), cut to `max` characters.
+pub fn printable(text: &str, max: usize) -> String {
+    let mut out = String::new();
+    for (n, c) in text.chars().enumerate() {
+        if n >= max {
+            out.push('…');
+            break;
+        }
+        match c {
+            '\0'..='\u{1f}' => {
+                out.push('^');
+                out.push(char::from(b'@' + c as u8));
+            }
+            '\u{7f}' => out.push_str("^?"),
+            c if c.is_control() => out.push('\u{fffd}'),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
 impl App {
     pub fn new(addr: &str) -> App {
         App {
@@ -246,13 +275,14 @@ impl App {
     }
 
     pub fn push_log(&mut self, line: impl Into<String>) {
-        self.log.push_back(line.into());
+        self.log.push_back(printable(&line.into(), LOG_WIDTH));
         while self.log.len() > LOG_LINES {
             self.log.pop_front();
         }
     }
 
-    /// The lines to send when the connection (re)opens.
+    /// The lines to send after the console's claim on its slot, when the
+    /// connection (re)opens.
     pub fn hello() -> Vec<String> {
         vec!["! watch on".into(), "? motors".into(), "? stats".into()]
     }
@@ -265,8 +295,12 @@ impl App {
         }
         match Reply::parse(line) {
             Some(Reply::Motors(m)) => {
-                self.face = m.face;
+                self.face = printable(&m.face, NAME_WIDTH);
                 self.motors = m.motors;
+                for m in &mut self.motors {
+                    m.name = printable(&m.name, NAME_WIDTH);
+                    m.unit = printable(&m.unit, NAME_WIDTH);
+                }
             }
             // `? stats`: who is connected.
             Some(Reply::Stats(s)) => self.peers = s.clients,
@@ -292,8 +326,8 @@ impl App {
             }
         }
         self.speaking = s.speech.speaking;
-        self.speech_text = s.speech.text.unwrap_or_default();
-        self.speech_word = s.speech.word.unwrap_or_default();
+        self.speech_text = printable(&s.speech.text.unwrap_or_default(), LOG_WIDTH);
+        self.speech_word = printable(&s.speech.word.unwrap_or_default(), NAME_WIDTH);
         // Frames per second over at least half a second.
         match self.fps_mark {
             Some((t, f)) if at.duration_since(t).as_secs_f64() >= 0.5 => {
@@ -433,6 +467,16 @@ impl App {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn server_text_is_made_printable() {
+        assert_eq!(printable("ok", 10), "ok");
+        assert_eq!(
+            printable("\x1b[2Jx\u{1}\u{7f}\u{9b}", 10),
+            "^[[2Jx^A^?\u{fffd}"
+        );
+        assert_eq!(printable("abcdef", 3), "abc…");
+    }
 
     fn key(c: KeyCode) -> Key {
         Key::new(c)

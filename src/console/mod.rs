@@ -11,7 +11,7 @@
 pub mod app;
 pub mod ui;
 
-use std::io::{self, BufRead, BufReader, Write};
+use std::io::{self, BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
@@ -116,14 +116,16 @@ fn network(
                     if stop.load(Ordering::Relaxed) {
                         return;
                     }
-                    match reader.read_until(b'\n', &mut line) {
+                    // Never more than the protocol's longest reply, read
+                    // in one go or across timeouts: past it, a server that
+                    // never ends its line is dropped.
+                    let room = (MAX_REPLY + 1).saturating_sub(line.len()) as u64;
+                    let read = reader.by_ref().take(room).read_until(b'\n', &mut line);
+                    if line.len() > MAX_REPLY {
+                        break format!("a reply longer than {MAX_REPLY} bytes");
+                    }
+                    match read {
                         Ok(0) => break "the animator closed the connection".to_string(),
-                        // A server that never ends a line cannot grow it
-                        // without bound: past the protocol's longest reply
-                        // the connection is dropped.
-                        Ok(_) if line.len() > MAX_REPLY => {
-                            break format!("a reply longer than {MAX_REPLY} bytes");
-                        }
                         Ok(_) if line.ends_with(b"\n") => {
                             let text = String::from_utf8_lossy(&line).trim_end().to_string();
                             line.clear();

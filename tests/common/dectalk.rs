@@ -4,8 +4,10 @@
 //! It keeps every byte it receives, "speaks" buffered text when Ctrl-K
 //! arrives (answering each `[:i r N]` index mark when it would reach it:
 //! a start-up latency, then `word_ms` per word), stops on Ctrl-C (dropping
-//! pending marks and answering Ctrl-A), and can be unplugged (the master is
-//! closed, so the Animator's reads fail as with a pulled USB adapter).
+//! pending marks and answering Ctrl-A), can hold its input off as a unit
+//! with a full buffer does (XOFF, and it stops reading), and can be
+//! unplugged (the master is closed, so the Animator's reads fail as with a
+//! pulled USB adapter).
 
 use std::fs::File;
 use std::io::{Read, Write};
@@ -35,6 +37,7 @@ pub struct Emulator {
     /// (time, mark) for every index reply sent.
     pub sent_marks: Arc<Mutex<Vec<(Instant, u32)>>>,
     stop: Arc<AtomicBool>,
+    hold: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
     _slave: OwnedFd,
 }
@@ -63,15 +66,24 @@ impl Emulator {
         let received = Arc::new(Mutex::new(Vec::new()));
         let sent_marks = Arc::new(Mutex::new(Vec::new()));
         let stop = Arc::new(AtomicBool::new(false));
+        let hold = Arc::new(AtomicBool::new(false));
         let thread = {
-            let (received, sent_marks, stop) = (received.clone(), sent_marks.clone(), stop.clone());
-            std::thread::spawn(move || run(master, replies, word_ms, received, sent_marks, stop))
+            let unit = Unit {
+                replies,
+                word_ms,
+                received: received.clone(),
+                sent_marks: sent_marks.clone(),
+                stop: stop.clone(),
+                hold: hold.clone(),
+            };
+            std::thread::spawn(move || unit.run(master))
         };
         Emulator {
             path,
             received,
             sent_marks,
             stop,
+            hold,
             thread: Some(thread),
             _slave: pty.slave,
         }
@@ -91,6 +103,12 @@ impl Emulator {
             std::thread::sleep(Duration::from_millis(10));
         }
         false
+    }
+
+    /// Holds input off (sends XOFF and stops reading), or lets it flow
+    /// again (XON).
+    pub fn hold(&self, on: bool) {
+        self.hold.store(on, Ordering::Relaxed);
     }
 
     /// Pulls the plug: the master side closes.
@@ -157,60 +175,76 @@ fn marks(text: &[u8]) -> Vec<(u32, usize)> {
     out
 }
 
-fn run(
-    mut master: File,
+struct Unit {
     replies: Replies,
     word_ms: u64,
     received: Arc<Mutex<Vec<u8>>>,
     sent_marks: Arc<Mutex<Vec<(Instant, u32)>>>,
     stop: Arc<AtomicBool>,
-) {
-    let mut buffer = Vec::new();
-    let mut pending: Vec<(Instant, Vec<u8>, Option<u32>)> = Vec::new();
-    let mut buf = [0u8; 1024];
-    while !stop.load(Ordering::Relaxed) {
-        match master.read(&mut buf) {
-            Ok(n) if n > 0 => {
-                if let Ok(mut r) = received.lock() {
-                    r.extend_from_slice(&buf[..n]);
-                }
-                for &b in &buf[..n] {
-                    match b {
-                        0x0B => {
-                            let now = Instant::now();
-                            for (mark, words_before) in marks(&buffer) {
-                                let at = now
-                                    + LATENCY
-                                    + Duration::from_millis(word_ms * words_before as u64);
-                                pending.push((at, reply_bytes(replies, mark), Some(mark)));
+    hold: Arc<AtomicBool>,
+}
+
+impl Unit {
+    fn run(self, mut master: File) {
+        let (replies, word_ms) = (self.replies, self.word_ms);
+        let mut buffer = Vec::new();
+        let mut pending: Vec<(Instant, Vec<u8>, Option<u32>)> = Vec::new();
+        let mut buf = [0u8; 1024];
+        let mut held = false;
+        while !self.stop.load(Ordering::Relaxed) {
+            let hold = self.hold.load(Ordering::Relaxed);
+            if hold != held {
+                // XOFF (DC3) or XON (DC1).
+                let _ = master.write_all(&[if hold { 0x13 } else { 0x11 }]);
+                held = hold;
+            }
+            if held {
+                std::thread::sleep(Duration::from_millis(2));
+                continue;
+            }
+            match master.read(&mut buf) {
+                Ok(n) if n > 0 => {
+                    if let Ok(mut r) = self.received.lock() {
+                        r.extend_from_slice(&buf[..n]);
+                    }
+                    for &b in &buf[..n] {
+                        match b {
+                            0x0B => {
+                                let now = Instant::now();
+                                for (mark, words_before) in marks(&buffer) {
+                                    let at = now
+                                        + LATENCY
+                                        + Duration::from_millis(word_ms * words_before as u64);
+                                    pending.push((at, reply_bytes(replies, mark), Some(mark)));
+                                }
+                                buffer.clear();
                             }
-                            buffer.clear();
-                        }
-                        0x03 => {
-                            pending.clear();
-                            buffer.clear();
-                            if replies != Replies::Silent {
-                                pending.push((
-                                    Instant::now() + Duration::from_millis(20),
-                                    vec![0x01],
-                                    None,
-                                ));
+                            0x03 => {
+                                pending.clear();
+                                buffer.clear();
+                                if replies != Replies::Silent {
+                                    pending.push((
+                                        Instant::now() + Duration::from_millis(20),
+                                        vec![0x01],
+                                        None,
+                                    ));
+                                }
                             }
+                            _ => buffer.push(b),
                         }
-                        _ => buffer.push(b),
                     }
                 }
+                _ => std::thread::sleep(Duration::from_millis(2)),
             }
-            _ => std::thread::sleep(Duration::from_millis(2)),
-        }
-        let now = Instant::now();
-        pending.sort_by_key(|p| p.0);
-        while pending.first().is_some_and(|p| p.0 <= now) {
-            let (_, bytes, mark) = pending.remove(0);
-            if !bytes.is_empty() {
-                let _ = master.write_all(&bytes);
-                if let (Some(m), Ok(mut s)) = (mark, sent_marks.lock()) {
-                    s.push((Instant::now(), m));
+            let now = Instant::now();
+            pending.sort_by_key(|p| p.0);
+            while pending.first().is_some_and(|p| p.0 <= now) {
+                let (_, bytes, mark) = pending.remove(0);
+                if !bytes.is_empty() {
+                    let _ = master.write_all(&bytes);
+                    if let (Some(m), Ok(mut s)) = (mark, self.sent_marks.lock()) {
+                        s.push((Instant::now(), m));
+                    }
                 }
             }
         }

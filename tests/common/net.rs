@@ -76,23 +76,31 @@ impl Animator {
         Client::new(TcpStream::connect(&self.addr).expect("connects"))
     }
 
-    pub fn terminate(mut self) -> (Option<i32>, String) {
+    pub fn terminate(self) -> (Option<i32>, String) {
+        let (code, log, _) = self.signal("TERM");
+        (code, log)
+    }
+
+    /// Sends `signal` (`TERM`, `INT`...) and waits for the exit: its
+    /// status, the log, and how long the exit took.
+    pub fn signal(mut self, signal: &str) -> (Option<i32>, String, Duration) {
         Command::new("kill")
-            .args(["-TERM", &self.child.id().to_string()])
+            .args([&format!("-{signal}"), &self.child.id().to_string()])
             .status()
             .expect("kill");
         let t = Instant::now();
         loop {
             if let Ok(Some(status)) = self.child.try_wait() {
+                let took = t.elapsed();
                 // Give the stderr reader a moment to take the last lines.
                 std::thread::sleep(Duration::from_millis(100));
-                return (status.code(), self.log());
+                return (status.code(), self.log(), took);
             }
             assert!(
                 t.elapsed() < Duration::from_secs(10),
-                "no exit after SIGTERM"
+                "no exit after SIG{signal}"
             );
-            std::thread::sleep(Duration::from_millis(20));
+            std::thread::sleep(Duration::from_millis(5));
         }
     }
 }
