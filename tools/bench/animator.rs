@@ -1,61 +1,126 @@
 //! Benchmark: the Animator's latency and loop jitter, headless on the
-//! default Vulkan device (lavapipe here).
+//! default Vulkan device (lavapipe here), calm and under a flood.
 //!
 //! `cargo bench --bench animator`. Starts `toonface run --headless` at the
-//! default loop time (1000/60 ms), rendering 1920×1080 offscreen, sends a
-//! motor record every 37 ms for 10 s over TCP, then reads `? stats`:
-//! latency from a record's arrival to the end of the frame that shows its
-//! first slice (target: p99 below one loop time plus one frame's render
-//! time), loop jitter (how late each loop wakes past its deadline), render
-//! time and late loops.
+//! default loop time (1000/60 ms), rendering 1920×1080 offscreen.
+//!
+//! 1. Calm: one client sends a motor record every 37 ms for 10 s, then
+//!    reads `? stats`: latency from a record's arrival to the end of the
+//!    frame that shows its first slice (target: p99 below one loop time
+//!    plus one frame's render time), loop jitter (how late each loop wakes
+//!    past its deadline), render time and late loops.
+//! 2. Floods, each for 3 s: one client sends `?stats` (then motor records,
+//!    then `$` speech) as fast as its socket takes them, never reading,
+//!    while another goes on as in the calm run and times its own `? state`.
+//!    Printed: frames kept against the loops due (target: at least 95 %),
+//!    the other client's record latency against the calm run's, its worst
+//!    query (target: one loop plus 50 ms), and the animator's RSS growth.
 
 use std::io::{BufRead, BufReader, Write};
 use std::net::TcpStream;
-use std::process::{Command, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn main() {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_toonface"))
-        .args(["run", "--headless", "--port", "0", "--size", "1920x1080"])
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::piped())
-        .spawn()
-        .expect("toonface runs");
-    let mut out = BufReader::new(child.stdout.take().expect("stdout"));
-    let mut first = String::new();
-    out.read_line(&mut first).expect("listening line");
-    let addr = first
-        .trim()
-        .strip_prefix("listening on ")
-        .expect("address")
-        .to_string();
-    let stream = TcpStream::connect(&addr).expect("connects");
-    let mut reader = BufReader::new(stream.try_clone().expect("clone"));
-    let mut w = stream;
-    // Let the renderer warm up before measuring.
-    std::thread::sleep(Duration::from_secs(1));
-    let t = Instant::now();
-    let mut sent: i32 = 0;
-    while t.elapsed() < Duration::from_secs(10) {
-        let v = (sent * 17) % 100;
-        write!(w, "# Mb {v} 100 # Hh {} 200\r\n", (sent % 60) - 30).expect("writes");
-        sent += 2;
-        std::thread::sleep(Duration::from_millis(37));
+use serde_json::Value;
+
+struct Animator {
+    child: Child,
+    addr: String,
+}
+
+impl Animator {
+    fn start() -> Animator {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_toonface"))
+            .args(["run", "--headless", "--port", "0", "--size", "1920x1080"])
+            .env("RUST_LOG", "warn")
+            .stdout(Stdio::piped())
+            .spawn()
+            .expect("toonface runs");
+        let mut out = BufReader::new(child.stdout.take().expect("stdout"));
+        let mut first = String::new();
+        out.read_line(&mut first).expect("listening line");
+        let addr = first
+            .trim()
+            .strip_prefix("listening on ")
+            .expect("address")
+            .to_string();
+        Animator { child, addr }
     }
-    write!(w, "? stats\r\n").expect("writes");
-    let mut line = String::new();
-    loop {
-        line.clear();
-        reader.read_line(&mut line).expect("reply");
-        if line.starts_with('{') {
-            break;
+
+    /// Resident memory, MiB.
+    fn rss_mib(&self) -> f64 {
+        let status = std::fs::read_to_string(format!("/proc/{}/status", self.child.id()))
+            .unwrap_or_default();
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix("VmRSS:"))
+            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+            .map_or(f64::NAN, |kb| kb / 1024.0)
+    }
+}
+
+impl Drop for Animator {
+    fn drop(&mut self) {
+        let _ = Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status();
+        let _ = self.child.wait();
+    }
+}
+
+/// A line client.
+struct Client {
+    reader: BufReader<TcpStream>,
+    w: TcpStream,
+}
+
+impl Client {
+    fn new(addr: &str) -> Client {
+        let stream = TcpStream::connect(addr).expect("connects");
+        // Each record is its own small write: without this, Nagle's
+        // algorithm holds the query behind the record's ACK (40 ms).
+        stream.set_nodelay(true).expect("nodelay");
+        let reader = BufReader::new(stream.try_clone().expect("clone"));
+        Client { reader, w: stream }
+    }
+
+    fn ask(&mut self, q: &str) -> Value {
+        write!(self.w, "{q}\r\n").expect("writes");
+        let mut line = String::new();
+        loop {
+            line.clear();
+            self.reader.read_line(&mut line).expect("reply");
+            if line.starts_with('{') {
+                return serde_json::from_str(&line).expect("JSON");
+            }
         }
     }
-    let _ = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status();
-    let _ = child.wait();
-    let s: serde_json::Value = serde_json::from_str(&line).expect("JSON");
+
+    /// A motor record every 37 ms for `secs`, timing a `? state` after
+    /// each; returns the records sent and the worst query.
+    fn steady(&mut self, secs: u64) -> (i32, Duration) {
+        let t = Instant::now();
+        let (mut sent, mut worst) = (0, Duration::ZERO);
+        while t.elapsed() < Duration::from_secs(secs) {
+            let v = (sent * 17) % 100;
+            write!(self.w, "# Mb {v} 100 # Hh {} 200\r\n", (sent % 60) - 30).expect("writes");
+            sent += 2;
+            let q = Instant::now();
+            self.ask("? state");
+            worst = worst.max(q.elapsed());
+            std::thread::sleep(Duration::from_millis(37));
+        }
+        (sent, worst)
+    }
+}
+
+fn main() {
+    let a = Animator::start();
+    let mut c = Client::new(&a.addr);
+    // Let the renderer warm up before measuring.
+    std::thread::sleep(Duration::from_secs(1));
+    let (sent, _) = c.steady(10);
+    let s = c.ask("? stats");
     let loop_ms = s["loop_ms"].as_f64().unwrap_or(0.0);
     let render_p50 = s["render_ms"]["p50"].as_f64().unwrap_or(0.0);
     let lat99 = s["latency_ms"]["p99"].as_f64().unwrap_or(f64::NAN);
@@ -82,5 +147,57 @@ fn main() {
     println!(
         "  target p99 latency < loop + render ({bound:.2} ms): {}",
         if lat99 < bound { "met" } else { "NOT met" }
+    );
+    drop(c);
+    drop(a);
+
+    println!("floods, 3 s each (a fresh animator each; the calm run above is the reference):");
+    for (name, chunk) in [
+        ("?stats", "?stats\n".repeat(600)),
+        ("motor records", "# Brl 50 0 # Blm 20 100\n".repeat(200)),
+        ("$ speech", "$a$b$c$d$e$f$g$h\n".repeat(300)),
+    ] {
+        flood(name, &chunk, loop_ms, lat99);
+    }
+}
+
+/// One client floods with `chunk` for 3 s while another goes on calmly.
+fn flood(name: &str, chunk: &str, loop_ms: f64, calm_p99: f64) {
+    let a = Animator::start();
+    let mut c = Client::new(&a.addr);
+    std::thread::sleep(Duration::from_secs(1));
+    let before = c.ask("? stats");
+    let (t0, rss0) = (Instant::now(), a.rss_mib());
+    let flooder = {
+        let mut s = TcpStream::connect(&a.addr).expect("connects");
+        // Once the socket is full TCP holds the sender back; a write held
+        // this long ends the flood.
+        s.set_write_timeout(Some(Duration::from_millis(200)))
+            .expect("timeout");
+        let chunk = chunk.to_string();
+        std::thread::spawn(move || {
+            let mut bytes = 0usize;
+            while t0.elapsed() < Duration::from_secs(3) && s.write_all(chunk.as_bytes()).is_ok() {
+                bytes += chunk.len();
+            }
+            bytes
+        })
+    };
+    let (_, worst) = c.steady(3);
+    let after = c.ask("? stats");
+    let wall_ms = t0.elapsed().as_secs_f64() * 1000.0;
+    let rss1 = a.rss_mib();
+    let bytes = flooder.join().unwrap_or(0);
+    let frames = after["frame"].as_u64().unwrap_or(0) - before["frame"].as_u64().unwrap_or(0);
+    let kept = 100.0 * frames as f64 / (wall_ms / loop_ms);
+    let p99 = after["latency_ms"]["p99"].as_f64().unwrap_or(f64::NAN);
+    let worst_ms = worst.as_secs_f64() * 1000.0;
+    println!(
+        "  {name}: {:.1} MB sent; frames kept {kept:.1} % (target >= 95 %); record latency (every client's) p99 {p99} ms ({:.2}x calm), max {} ms; its worst query {worst_ms:.1} ms (target <= {:.1}); RSS {rss0:.1} -> {rss1:.1} MiB (+{:.1})",
+        bytes as f64 / 1e6,
+        p99 / calm_p99,
+        after["latency_ms"]["max"],
+        loop_ms + 50.0,
+        rss1 - rss0
     );
 }
