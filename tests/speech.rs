@@ -17,6 +17,16 @@ fn animator(device: &str, extra: &[&str]) -> Animator {
     Animator::start(&args)
 }
 
+/// An Express unit (100 ms a word), an animator that has set it up, and a
+/// client.
+fn express_unit() -> (Emulator, Animator, Client) {
+    let unit = Emulator::start(Replies::Express, 100);
+    let a = animator(unit.path.to_str().expect("utf8"), &[]);
+    assert!(unit.wait_for(b"[:tsr off]", Duration::from_secs(5)));
+    let c = a.connect();
+    (unit, a, c)
+}
+
 /// Reads lines until one starts with `prefix`; returns it and when.
 fn until(c: &mut Client, prefix: &str) -> (String, Instant) {
     let t = Instant::now();
@@ -178,10 +188,7 @@ fn a_new_utterance_interrupts_with_ctrl_c_and_a_queued_one_waits() {
 
 #[test]
 fn hostile_text_is_sanitised_unless_the_operator_allows_commands() {
-    let unit = Emulator::start(Replies::Express, 100);
-    let a = animator(unit.path.to_str().expect("utf8"), &[]);
-    assert!(unit.wait_for(b"[:tsr off]", Duration::from_secs(5)));
-    let mut c = a.connect();
+    let (unit, a, mut c) = express_unit();
     // A bell, an escape, an in-line rate command and a phoneme bracket.
     c.send(b"$ \"hi\x07\x1b [:rate 600][hx ax l ow] there\"\r\n");
     assert!(
@@ -334,10 +341,7 @@ fn speech_plan_prints_words_syllables_and_mouth_motion() {
 /// not a queue of interrupted ones to work through.
 #[test]
 fn a_flood_of_speech_sends_only_the_newest() {
-    let unit = Emulator::start(Replies::Express, 100);
-    let a = animator(unit.path.to_str().expect("utf8"), &[]);
-    assert!(unit.wait_for(b"[:tsr off]", Duration::from_secs(5)));
-    let mut c = a.connect();
+    let (unit, _a, mut c) = express_unit();
     let flood: String = (0..50).map(|k| format!("$ \"w{k:02}\" ")).collect();
     c.send(format!("{flood}\r\n").as_bytes());
     assert!(
@@ -359,10 +363,7 @@ fn a_flood_of_speech_sends_only_the_newest() {
 /// rest, and the unit hears only what is said.
 #[test]
 fn a_flood_of_queued_speech_is_refused_past_sixteen() {
-    let unit = Emulator::start(Replies::Express, 100);
-    let a = animator(unit.path.to_str().expect("utf8"), &[]);
-    assert!(unit.wait_for(b"[:tsr off]", Duration::from_secs(5)));
-    let mut c = a.connect();
+    let (unit, _a, mut c) = express_unit();
     // About 4 KiB: the first speaks, 16 wait, the rest are refused.
     let line: String = std::iter::once("$ \"first words\" ".to_string())
         .chain((0..400).map(|k| format!("$+\"q{k:03}\"")))
@@ -389,10 +390,7 @@ fn a_flood_of_queued_speech_is_refused_past_sixteen() {
 /// stops the animator within a second.
 #[test]
 fn a_unit_holding_xoff_is_reported_and_cannot_hang_shutdown() {
-    let unit = Emulator::start(Replies::Express, 100);
-    let a = animator(unit.path.to_str().expect("utf8"), &[]);
-    assert!(unit.wait_for(b"[:tsr off]", Duration::from_secs(5)));
-    let mut c = a.connect();
+    let (unit, a, mut c) = express_unit();
     unit.hold(true);
     std::thread::sleep(Duration::from_millis(100));
     let sentence =

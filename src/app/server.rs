@@ -200,6 +200,14 @@ pub struct Inbox {
 }
 
 impl Inbox {
+    fn new(joined: Receiver<Receiver<Input>>) -> Inbox {
+        Inbox {
+            joined,
+            queues: Vec::new(),
+            next: 0,
+        }
+    }
+
     /// Appends this loop's share of what the clients sent to `out`: one
     /// input from each client in turn (starting one further each loop),
     /// until each has spent [`CLIENT_BUDGET`], all together
@@ -333,12 +341,7 @@ impl Server {
             shared,
             acceptor: Some(acceptor),
         };
-        let inbox = Inbox {
-            joined,
-            queues: Vec::new(),
-            next: 0,
-        };
-        Ok((server, inbox))
+        Ok((server, Inbox::new(joined)))
     }
 
     /// Connections being served.
@@ -744,6 +747,11 @@ mod tests {
         }
     }
 
+    fn inbox() -> (Sender<Receiver<Input>>, Inbox) {
+        let (joined_tx, joined) = channel();
+        (joined_tx, Inbox::new(joined))
+    }
+
     fn id_of(i: &Input) -> ClientId {
         match i {
             Input::Record { id, .. } | Input::Disconnected { id } => *id,
@@ -753,12 +761,7 @@ mod tests {
 
     #[test]
     fn the_inbox_takes_a_fair_share_from_each_client() {
-        let (joined_tx, joined) = channel();
-        let mut inbox = Inbox {
-            joined,
-            queues: Vec::new(),
-            next: 0,
-        };
+        let (joined_tx, mut inbox) = inbox();
         let (flood, q1) = sync_channel(INCOMING_RECORDS);
         let (calm, q2) = sync_channel(INCOMING_RECORDS);
         joined_tx.send(q1).unwrap();
@@ -783,12 +786,7 @@ mod tests {
 
     #[test]
     fn the_loop_budget_bounds_all_clients_together() {
-        let (joined_tx, joined) = channel();
-        let mut inbox = Inbox {
-            joined,
-            queues: Vec::new(),
-            next: 0,
-        };
+        let (joined_tx, mut inbox) = inbox();
         let mut senders = Vec::new();
         for id in 0..40 {
             let (tx, q) = sync_channel(INCOMING_RECORDS);
