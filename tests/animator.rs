@@ -256,6 +256,54 @@ fn sigterm_closes_clients_and_exits_0() {
     assert_eq!(n, 0, "the server closed the connection");
 }
 
+/// The issue's case: 20,000 random lines over 8 connections (records,
+/// quotes, control and telnet bytes, invalid UTF-8), then a full house:
+/// the animator still answers at once, and the 65th connection is told
+/// why it is refused within a second.
+#[test]
+fn random_lines_then_a_full_house() {
+    let a = Animator::start(&["--no-render", "--loop-ms", "20"]);
+    const ALPHABET: &[u8] =
+        b"#$?!+\" 0123456789.-abcdefgiklmnorstuwBEMHPrlumchv\t\x00\x03\x1b\xff\xfe\xc3";
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    };
+    let mut clients: Vec<Client> = (0..8).map(|_| a.connect()).collect();
+    for k in 0..20_000 {
+        let n = (next() % 60) as usize;
+        let mut line: Vec<u8> = (0..n)
+            .map(|_| ALPHABET[(next() % ALPHABET.len() as u64) as usize])
+            .collect();
+        line.extend_from_slice(b"\r\n");
+        clients[k % 8].send(&line);
+    }
+    let mut probe = a.connect();
+    let t = Instant::now();
+    assert!(probe.ask("? state")["frame"].as_u64().is_some());
+    assert!(
+        t.elapsed() < Duration::from_millis(500),
+        "{:?}",
+        t.elapsed()
+    );
+    clients.extend((0..55).map(|_| a.connect()));
+    let t = Instant::now();
+    let mut extra = a.connect();
+    let refused = extra.line();
+    assert!(refused.starts_with("ERR too many clients"), "{refused}");
+    assert!(
+        t.elapsed() < Duration::from_millis(1500),
+        "{:?}",
+        t.elapsed()
+    );
+    assert!(!a.log().contains("panicked"), "{}", a.log());
+    let (code, log) = a.terminate();
+    assert_eq!(code, Some(0), "{log}");
+}
+
 /// SIGINT and SIGTERM stop the animator within a second in a bad state: a
 /// loop time of seconds, a client flooding, one that never reads, one
 /// stuck mid-line.

@@ -575,13 +575,15 @@ impl Reader {
         let mut buf = [0u8; 4096];
         let mut lines = Vec::new();
         let opened = Instant::now();
+        // Until it is let in, the reader wakes to check the time it has
+        // left; then (in connect) it just waits for bytes.
+        let _ = self
+            .stream
+            .set_read_timeout(Some(Duration::from_millis(100)));
         let gated = self.gate.token.is_some() || self.gate.operator.is_some();
         if !gated {
             self.connect();
         }
-        let _ = self
-            .stream
-            .set_read_timeout(Some(Duration::from_millis(100)));
         let mut first = true;
         loop {
             match self.stream.read(&mut buf) {

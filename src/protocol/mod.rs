@@ -480,6 +480,45 @@ fn parse_setting(rest: &[char], col0: usize) -> Result<Record, RecordError> {
 mod tests {
     use super::*;
 
+    /// Random bytes from the protocol's alphabet and beyond (records,
+    /// quotes, escapes, telnet IAC, control bytes, invalid UTF-8, long
+    /// runs) through the line reader and the parser: no panic, and every
+    /// error names a column inside its line.
+    #[test]
+    fn random_input_never_panics() {
+        const ALPHABET: &[u8] = b"#$?!+\"\\ 0123456789.-eE abcdefghijklmnopqrstuvwxyzBEMHPrlumchv\r\n\t\x00\x01\x03\x1b\xff\xfe\xc3\xa9\xf0";
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut reader = LineReader::new();
+        let mut lines = Vec::new();
+        let mut records = 0;
+        for _ in 0..20_000 {
+            let n = (next() % 120) as usize;
+            let chunk: Vec<u8> = (0..n)
+                .map(|_| ALPHABET[(next() % ALPHABET.len() as u64) as usize])
+                .collect();
+            reader.feed(&chunk, &mut lines);
+            for line in lines.drain(..) {
+                let Line::Text(t) = line else { continue };
+                let len = t.chars().count();
+                for r in parse_line(&t) {
+                    match r {
+                        Ok(_) => records += 1,
+                        Err(e) => assert!(e.col >= 1 && e.col <= len + 2, "{e} in {t:?}"),
+                    }
+                }
+                let _ = auth_secret(&t);
+                let _ = looks_like_http(&t);
+            }
+        }
+        assert!(records > 100, "some of it parsed: {records}");
+    }
+
     fn motor(m: Motor, p: f32, t: f64) -> Result<Record, RecordError> {
         Ok(Record::Motor {
             motor: m,
