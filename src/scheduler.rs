@@ -6,9 +6,103 @@
 //! same motor replaces what is left of the old one. Motors are independent.
 //! Pure: the main loop calls [`Scheduler::step`] once per loop, so tests run
 //! a ten-second animation in microseconds and exactly.
+//!
+//! A command may name an [`Ease`] for its slices: `linear` (the paper's
+//! equal slices, the default) or a curve; the number of slices is the same
+//! and the last slice lands exactly on the target.
 
 use crate::face::MotorState;
 use crate::face::{Face, Motor};
+
+/// The curve a command's slices follow from start to target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Ease {
+    /// Equal slices, as in the paper.
+    #[default]
+    Linear,
+    /// CSS `ease`: a quick start that settles gently.
+    Ease,
+    /// Slow start (CSS `ease-in`).
+    In,
+    /// Slow end (CSS `ease-out`).
+    Out,
+    /// Slow start and end (CSS `ease-in-out`).
+    InOut,
+    /// Past the target by about 9 % and back, ending on it.
+    Spring,
+}
+
+impl Ease {
+    pub const ALL: [Ease; 6] = [
+        Ease::Linear,
+        Ease::Ease,
+        Ease::In,
+        Ease::Out,
+        Ease::InOut,
+        Ease::Spring,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Ease::Linear => "linear",
+            Ease::Ease => "ease",
+            Ease::In => "in",
+            Ease::Out => "out",
+            Ease::InOut => "in-out",
+            Ease::Spring => "spring",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Ease> {
+        Ease::ALL.into_iter().find(|e| e.name() == s)
+    }
+
+    /// How far along (0 at the start, 1 at the end) the motion is at
+    /// `t` (0..=1) of its time.
+    pub fn at(self, t: f64) -> f64 {
+        let t = t.clamp(0.0, 1.0);
+        match self {
+            Ease::Linear => t,
+            Ease::Ease => cubic_bezier(0.25, 0.1, 0.25, 1.0, t),
+            Ease::In => cubic_bezier(0.42, 0.0, 1.0, 1.0, t),
+            Ease::Out => cubic_bezier(0.0, 0.0, 0.58, 1.0, t),
+            Ease::InOut => cubic_bezier(0.42, 0.0, 0.58, 1.0, t),
+            // A damped spring whose last swing ends at t = 1.
+            Ease::Spring => 1.0 - (-6.0 * t).exp() * (2.5 * std::f64::consts::PI * t).cos(),
+        }
+    }
+}
+
+/// CSS's `cubic-bezier(x1, y1, x2, y2)` at `x` (bisection on x, which is
+/// monotonic for control points within 0..=1).
+fn cubic_bezier(x1: f64, y1: f64, x2: f64, y2: f64, x: f64) -> f64 {
+    let b = |p1: f64, p2: f64, s: f64| {
+        let r = 1.0 - s;
+        3.0 * r * r * s * p1 + 3.0 * r * s * s * p2 + s * s * s
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..40 {
+        let mid = (lo + hi) / 2.0;
+        if b(x1, x2, mid) < x {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    b(y1, y2, (lo + hi) / 2.0)
+}
+
+/// How many slices a command of `duration_ms` makes at a loop time of
+/// `loop_us`: `max(1, ceil(T / loop))`.
+pub fn slices(loop_us: u64, duration_ms: f64) -> u32 {
+    let us = (duration_ms.max(0.0) * 1000.0).round();
+    let n = (us / loop_us.max(1) as f64).ceil();
+    if n.is_finite() {
+        (n as u32).max(1)
+    } else {
+        u32::MAX
+    }
+}
 
 /// Slices of one motor's current command.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,6 +114,7 @@ struct Track {
     /// Slices in the command and slices executed.
     slices: u32,
     done: u32,
+    ease: Ease,
 }
 
 impl Track {
@@ -66,6 +161,7 @@ impl Scheduler {
             target: 0.0,
             slices: 0,
             done: 0,
+            ease: Ease::Linear,
         }; Motor::COUNT];
         for m in Motor::ALL {
             ranges[m.index()] = face.design().command_range(m);
@@ -76,6 +172,7 @@ impl Scheduler {
                 target: v,
                 slices: 0,
                 done: 0,
+                ease: Ease::Linear,
             };
         }
         Scheduler {
@@ -95,6 +192,7 @@ impl Scheduler {
             target: 0.0,
             slices: 0,
             done: 0,
+            ease: Ease::Linear,
         };
         Scheduler {
             loop_us: loop_us.max(1),
@@ -109,19 +207,24 @@ impl Scheduler {
 
     /// How many slices a command of `duration_ms` makes.
     pub fn slices_for(&self, duration_ms: f64) -> u32 {
-        let us = (duration_ms.max(0.0) * 1000.0).round();
-        let n = (us / self.loop_us as f64).ceil();
-        if n.is_finite() {
-            (n as u32).max(1)
-        } else {
-            u32::MAX
-        }
+        slices(self.loop_us, duration_ms)
     }
 
     /// Moves `motor` to `target` (its own units) over `duration_ms`,
     /// replacing what is left of its previous command. The target is held
     /// within the motor's range.
     pub fn command(&mut self, motor: Motor, target: f32, duration_ms: f64) -> Scheduled {
+        self.command_eased(motor, target, duration_ms, Ease::Linear)
+    }
+
+    /// [`Scheduler::command`] with its slices along `ease`.
+    pub fn command_eased(
+        &mut self,
+        motor: Motor,
+        target: f32,
+        duration_ms: f64,
+        ease: Ease,
+    ) -> Scheduled {
         let (lo, hi) = self.ranges[motor.index()];
         let clamped = target.clamp(lo, hi);
         let slices = self.slices_for(duration_ms);
@@ -132,6 +235,7 @@ impl Scheduler {
             target: clamped,
             slices,
             done: 0,
+            ease,
         };
         Scheduled {
             motor,
@@ -152,11 +256,14 @@ impl Scheduler {
                 // equal fractions of the way from where the command started.
                 // Weighted as (from·(n−k) + target·k)/n in f64, which is exact
                 // whenever the true value is representable: 20 %, 40 %, ...
+                let (n, k) = (t.slices as f64, t.done as f64);
                 t.value = if t.done == t.slices {
                     t.target
-                } else {
-                    let (n, k) = (t.slices as f64, t.done as f64);
+                } else if t.ease == Ease::Linear {
                     ((t.from as f64 * (n - k) + t.target as f64 * k) / n) as f32
+                } else {
+                    let f = t.ease.at(k / n);
+                    (t.from as f64 + (t.target as f64 - t.from as f64) * f) as f32
                 };
                 ran += 1;
             }
@@ -197,6 +304,41 @@ impl Scheduler {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn eased_slices_keep_their_count_and_land_on_the_target() {
+        let face = Face::default_face();
+        for ease in Ease::ALL {
+            let mut s = Scheduler::new(&face, 10_000);
+            let c = s.command_eased(Motor::Brl, 100.0, 200.0, ease);
+            assert_eq!(c.slices, 20, "{ease:?}");
+            let mut seen = Vec::new();
+            while s.step() > 0 {
+                seen.push(s.state().get(Motor::Brl));
+            }
+            assert_eq!(seen.len(), 20, "{ease:?}");
+            assert_eq!(*seen.last().unwrap(), 100.0, "{ease:?}");
+            let peak = seen.iter().cloned().fold(f32::MIN, f32::max);
+            let half = seen[9];
+            match ease {
+                Ease::Spring => assert!(peak > 100.5 && peak < 115.0, "{seen:?}"),
+                _ => assert!(peak <= 100.0, "{ease:?}: {seen:?}"),
+            }
+            match ease {
+                Ease::In => assert!(half < 43.3 + 0.5 * 56.7 - 5.0, "{half}"),
+                Ease::Out | Ease::Ease => assert!(half > 43.3 + 0.5 * 56.7 + 5.0, "{half}"),
+                _ => {}
+            }
+        }
+        assert_eq!(Ease::parse("in-out"), Some(Ease::InOut));
+        assert_eq!(Ease::parse("bounce"), None);
+        for e in Ease::ALL {
+            assert!(
+                (e.at(0.0)).abs() < 1e-6 && (e.at(1.0) - 1.0).abs() < 1e-6,
+                "{e:?}"
+            );
+        }
+    }
 
     fn sched(loop_ms: u64) -> Scheduler {
         Scheduler::new(&Face::default_face(), loop_ms * 1000)

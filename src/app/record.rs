@@ -17,6 +17,7 @@
 
 use std::time::{Duration, Instant};
 
+use crate::engine::idle::IdleOptions;
 use crate::engine::{Engine, Input};
 use crate::face::Face;
 use crate::geometry::{Scene, View};
@@ -119,15 +120,24 @@ pub fn parse_script(text: &str, file: &str) -> Result<Script, RecordError> {
 /// into an APNG. The script is played twice: once to count the frames (the
 /// APNG header needs the count; no rendering), then to render and encode
 /// each frame as it comes, so memory does not grow with the length.
+/// How `record` plays and draws.
+#[derive(Debug, Clone)]
+pub struct RecordOptions {
+    pub loop_us: u64,
+    pub view: View,
+    pub render: RenderOptions,
+    pub idle: IdleOptions,
+}
+
 pub fn record(
     face: &Face,
     script: &Script,
-    loop_us: u64,
-    view: View,
-    render: &RenderOptions,
+    options: &RecordOptions,
 ) -> Result<Vec<u8>, RecordError> {
-    let loop_us = loop_us.max(1000);
-    let frames = play(face, script, loop_us, view, |_| Ok(()))?;
+    let loop_us = options.loop_us.max(1000);
+    let (view, render) = (options.view, &options.render);
+    let play = |frame| play(face, script, loop_us, view, &options.idle, frame);
+    let frames = play(Box::new(|_| Ok(())))?;
     if frames == 0 {
         return Err(RecordError::Script("the script produced no frames".into()));
     }
@@ -142,11 +152,11 @@ pub fn record(
         let delay = (loop_us / 100).clamp(1, u16::MAX as u64) as u16;
         enc.set_frame_delay(delay, 10_000)?;
         let mut w = enc.write_header()?;
-        play(face, script, loop_us, view, |scene| {
+        play(Box::new(|scene| {
             let image = renderer.render(scene)?;
             w.write_image_data(&image.rgba)?;
             Ok(())
-        })?;
+        }))?;
         w.finish()?;
     }
     Ok(out)
@@ -154,16 +164,21 @@ pub fn record(
 
 /// Runs the script through the engine on the virtual clock, handing each
 /// loop's scene to `frame`; returns how many frames there were.
+/// A frame's destination.
+type FrameSink<'a> = Box<dyn FnMut(&Scene) -> Result<(), RecordError> + 'a>;
+
 fn play(
     face: &Face,
     script: &Script,
     loop_us: u64,
     view: View,
-    mut frame: impl FnMut(&Scene) -> Result<(), RecordError>,
+    idle: &IdleOptions,
+    mut frame: FrameSink,
 ) -> Result<u64, RecordError> {
     let t0 = Instant::now();
     // Speech moves the mouth on the same virtual clock (no synthesizer).
     let mut engine = Engine::new(face, loop_us, crate::speech::SpeechOptions::default(), t0);
+    engine.set_idle(idle.clone());
     let mut scene = Scene::default();
     let max_loops = (MAX_SECONDS * 1e6 / loop_us as f64) as u64;
     let last_event = script.events.last().map(|(t, _)| *t).unwrap_or(0);

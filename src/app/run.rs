@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use super::serial::{SerialConfig, SerialLink};
 use super::server::{Inbox, Server, ServerError, ServerOptions};
+use crate::engine::idle::IdleOptions;
 use crate::engine::{Engine, Input};
 use crate::face::{Face, Motor};
 use crate::geometry::{Scene, View};
@@ -52,6 +53,8 @@ pub struct RunOptions {
     pub speech: SpeechOptions,
     /// The synthesizer's port (None: no synthesizer).
     pub serial: Option<SerialConfig>,
+    /// Blinks, breathing and gaze.
+    pub idle: IdleOptions,
 }
 
 /// What a run did.
@@ -160,6 +163,7 @@ pub fn run(
     for (motor, value) in &options.initial {
         engine.preset(*motor, *value);
     }
+    engine.set_idle(options.idle.clone());
     let port = (options.serial.clone()).map(|c| SerialLink::spawn(c, engine.port_init()));
     let mut live = Live {
         engine,

@@ -45,6 +45,42 @@ impl FaceArg {
     }
 }
 
+/// Idle behaviour: blinks, breathing and gaze (`run` and `record`).
+#[derive(Debug, Args)]
+pub struct IdleArgs {
+    /// Blinks, breathing and gaze when no client moves a motor.
+    #[arg(long, value_name = "on|off", default_value = "on", value_parser = parse_on_off)]
+    pub idle: bool,
+    /// How long a client's command keeps idle gaze and breathing off its
+    /// motor, in milliseconds.
+    #[arg(long, value_name = "MS", default_value_t = 5000.0)]
+    pub idle_yield: f64,
+    /// How lively idle behaviour is, 0 to 100 (50: the published rates).
+    #[arg(long, value_name = "0..100", default_value_t = 50.0, value_parser = parse_liveliness)]
+    pub liveliness: f32,
+    /// Seed for idle behaviour, so a run repeats exactly.
+    #[arg(long, value_name = "N", default_value_t = 1996)]
+    pub seed: u64,
+}
+
+impl IdleArgs {
+    pub fn options(&self) -> crate::engine::idle::IdleOptions {
+        crate::engine::idle::IdleOptions {
+            on: self.idle,
+            seed: self.seed,
+            yield_ms: self.idle_yield.max(0.0),
+            liveliness: self.liveliness,
+        }
+    }
+}
+
+fn parse_liveliness(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(v) if (0.0..=100.0).contains(&v) => Ok(v),
+        _ => Err(format!("{s:?}: liveliness is 0 to 100")),
+    }
+}
+
 /// Arguments shared by everything that poses a face.
 #[derive(Debug, Args)]
 pub struct PoseArgs {

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use super::args::{FaceArg, PoseArgs, RenderArgs, parse_loop_ms};
+use super::args::{FaceArg, IdleArgs, PoseArgs, RenderArgs, parse_loop_ms};
 
 /// Play a script of timed records through the scheduler on a virtual
 /// clock, headless, and write an animated PNG (deterministic).
@@ -27,6 +27,9 @@ pub struct Record {
     pose: PoseArgs,
     #[command(flatten)]
     render: RenderArgs,
+    /// (In `record` the seed is fixed unless given, so output repeats.)
+    #[command(flatten)]
+    idle: IdleArgs,
 }
 
 impl Record {
@@ -38,8 +41,13 @@ impl Record {
         let script = crate::app::record::parse_script(&text, &name)?;
         let loop_us = (self.loop_ms * 1000.0).round() as u64;
         let view = self.pose.view();
-        let bytes =
-            crate::app::record::record(&face, &script, loop_us, view, &self.render.options())?;
+        let options = crate::app::record::RecordOptions {
+            loop_us,
+            view,
+            render: self.render.options(),
+            idle: self.idle.options(),
+        };
+        let bytes = crate::app::record::record(&face, &script, &options)?;
         let out = &self.out;
         crate::files::write_atomic(out, &bytes)?;
         log::info!("wrote {}", out.display());

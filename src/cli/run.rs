@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::{Result, anyhow};
 use clap::Args;
 
-use super::args::{FaceArg, PoseArgs, RenderArgs, WindowArgs, parse_loop_ms};
+use super::args::{FaceArg, IdleArgs, PoseArgs, RenderArgs, WindowArgs, parse_loop_ms};
 use crate::app::run::{Mode, RunOptions};
 use crate::app::serial::SerialConfig;
 use crate::app::server::{Auth, ServerOptions, Token};
@@ -74,6 +74,8 @@ pub struct RunArgs {
     pub display: WindowArgs,
     #[command(flatten)]
     pub speech: SpeechArgs,
+    #[command(flatten)]
+    pub idle: IdleArgs,
 }
 
 /// How `$` records are spoken.
@@ -181,6 +183,7 @@ impl Run {
             initial: self.pose.set.clone(),
             speech,
             serial,
+            idle: run.idle.options(),
         })
     }
 

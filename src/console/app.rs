@@ -210,6 +210,10 @@ pub struct App {
     pub fast: bool,
     pub duration_ms: u32,
     pub quit: bool,
+    /// The face's expressions (`? expressions`), for the keys 1 to 9.
+    pub expressions: Vec<String>,
+    /// The expressions on the face and their target intensity.
+    pub active: Vec<(String, f64)>,
     fps_mark: Option<(Instant, u64)>,
 }
 
@@ -259,6 +263,8 @@ impl App {
             speech_text: String::new(),
             speech_word: String::new(),
             speaking: false,
+            expressions: Vec::new(),
+            active: Vec::new(),
             log: VecDeque::new(),
             input: LineEditor::default(),
             focus: Focus::Motors,
@@ -284,7 +290,12 @@ impl App {
     /// The lines to send after the console's claim on its slot, when the
     /// connection (re)opens.
     pub fn hello() -> Vec<String> {
-        vec!["! watch on".into(), "? motors".into(), "? stats".into()]
+        vec![
+            "! watch on".into(),
+            "? motors".into(),
+            "? expressions".into(),
+            "? stats".into(),
+        ]
     }
 
     /// One line from the animator, received at `at`.
@@ -304,6 +315,13 @@ impl App {
             }
             // `? stats`: who is connected.
             Some(Reply::Stats(s)) => self.peers = s.clients,
+            Some(Reply::Expressions(e)) => {
+                self.expressions = e
+                    .expressions
+                    .into_iter()
+                    .map(|x| printable(&x.name, NAME_WIDTH))
+                    .collect();
+            }
             Some(Reply::State(s)) => self.on_state(s, at),
             None => self.push_log(format!("(unreadable) {line}")),
         }
@@ -325,6 +343,11 @@ impl App {
                 };
             }
         }
+        self.active = s
+            .expressions
+            .into_iter()
+            .map(|e| (printable(&e.name, NAME_WIDTH), e.target))
+            .collect();
         self.speaking = s.speech.speaking;
         self.speech_text = printable(&s.speech.text.unwrap_or_default(), LOG_WIDTH);
         self.speech_word = printable(&s.speech.word.unwrap_or_default(), NAME_WIDTH);
@@ -455,6 +478,36 @@ impl App {
                 self.focus = Focus::Command;
                 vec![]
             }
+            // A record's first character opens the command line with it.
+            KeyCode::Char(c @ ('#' | '$' | '@' | '?' | '!')) => {
+                self.focus = Focus::Command;
+                self.input.text = c.to_string();
+                self.input.cursor = 1;
+                vec![]
+            }
+            KeyCode::Char(d @ '1'..='9') => {
+                let n = d as usize - '1' as usize;
+                let Some(name) = self.expressions.get(n).cloned() else {
+                    return vec![];
+                };
+                // On at full intensity, or off again.
+                let on = self.active.iter().any(|(a, t)| *a == name && *t > 0.0);
+                let line = format!("@ {name} {} {}", if on { 0 } else { 100 }, self.duration_ms);
+                self.push_log(format!("> {line}"));
+                vec![line]
+            }
+            KeyCode::Char('0') => {
+                let lines: Vec<String> = self
+                    .active
+                    .iter()
+                    .filter(|(_, t)| *t > 0.0)
+                    .map(|(name, _)| format!("@ {name} 0 {}", self.duration_ms))
+                    .collect();
+                for l in &lines {
+                    self.push_log(format!("> {l}"));
+                }
+                lines
+            }
             KeyCode::Char('q') => {
                 self.quit = true;
                 vec![]
@@ -467,6 +520,31 @@ impl App {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn expression_keys_toggle_and_record_characters_open_the_command_line() {
+        let mut a = App::new("x");
+        a.on_line(
+            r#"{"expressions":[{"name":"happy","units":"6C+12"},{"name":"sad","units":"1+4B+15"}],"face":"Default","units":[]}"#,
+            Instant::now(),
+        );
+        assert_eq!(a.expressions, ["happy", "sad"]);
+        assert_eq!(a.handle_key(key(KeyCode::Char('2'))), ["@ sad 100 200"]);
+        a.active = vec![("sad".into(), 100.0)];
+        assert_eq!(a.handle_key(key(KeyCode::Char('2'))), ["@ sad 0 200"]);
+        assert_eq!(a.handle_key(key(KeyCode::Char('0'))), ["@ sad 0 200"]);
+        assert!(a.handle_key(key(KeyCode::Char('9'))).is_empty());
+        for c in ['#', '$', '@', '?', '!'] {
+            let mut a = App::new("x");
+            assert!(a.handle_key(key(KeyCode::Char(c))).is_empty());
+            assert_eq!(a.focus, Focus::Command);
+            for k in "3 1 0 0".chars() {
+                a.handle_key(key(KeyCode::Char(k)));
+            }
+            let sent = a.handle_key(key(KeyCode::Enter));
+            assert_eq!(sent, [format!("{c}3 1 0 0")]);
+        }
+    }
 
     #[test]
     fn server_text_is_made_printable() {

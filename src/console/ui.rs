@@ -10,8 +10,7 @@ use ratatui::widgets::{Block, Borders, Paragraph, Wrap};
 use super::app::{App, Focus, GROUPS, Link, display_order};
 
 /// The key help shown at the bottom.
-pub const KEYS: &str =
-    "Tab command/motors  ↑↓ pick  ←→ nudge  f fast  [ ] min/max  r rest  -/+ duration  q quit";
+pub const KEYS: &str = "Tab command/motors  ↑↓ pick  ←→ nudge  f fast  [ ] min/max  r rest  -/+ duration  1-9 expression  0 none  # $ @ ? ! record  q quit";
 
 const BAR: usize = 12;
 const QUEUE: usize = 12;
@@ -46,6 +45,7 @@ pub fn draw(f: &mut Frame, app: &App) {
         .constraints([
             Constraint::Length(3),
             Constraint::Min(10),
+            Constraint::Length(1),
             Constraint::Length(3),
             Constraint::Length(1),
         ])
@@ -67,11 +67,40 @@ pub fn draw(f: &mut Frame, app: &App) {
     speech(f, app, side[0]);
     clients(f, app, side[1]);
     log(f, app, side[2]);
-    command(f, app, rows[2]);
+    expressions(f, app, rows[2]);
+    command(f, app, rows[3]);
     f.render_widget(
         Paragraph::new(KEYS).style(Style::default().fg(Color::DarkGray)),
-        rows[3],
+        rows[4],
     );
+}
+
+/// The row of expression keys: `1 happy  2 sad ...`, those on the face
+/// highlighted with their intensity.
+fn expressions(f: &mut Frame, app: &App, area: Rect) {
+    let mut spans = vec![Span::styled(
+        " Expressions ",
+        Style::default().add_modifier(Modifier::BOLD),
+    )];
+    if app.expressions.is_empty() {
+        spans.push(Span::raw("(none yet)"));
+    }
+    for (i, name) in app.expressions.iter().take(9).enumerate() {
+        let on = app.active.iter().find(|(a, t)| a == name && *t > 0.0);
+        let (text, style) = match on {
+            Some((_, t)) => (
+                format!(" {} {name} {t:.0}% ", i + 1),
+                Style::default().fg(Color::Black).bg(Color::Yellow),
+            ),
+            None => (format!(" {} {name} ", i + 1), Style::default()),
+        };
+        spans.push(Span::styled(text, style));
+    }
+    spans.push(Span::styled(
+        " 0 none",
+        Style::default().fg(Color::DarkGray),
+    ));
+    f.render_widget(Paragraph::new(Line::from(spans)), area);
 }
 
 fn header(f: &mut Frame, app: &App, area: Rect) {

@@ -11,6 +11,8 @@
 //! returned from each tick.
 
 pub mod clock;
+pub mod expression;
+pub mod idle;
 mod replies;
 pub mod stats;
 
@@ -20,10 +22,12 @@ use std::time::{Duration, Instant};
 use crate::face::{Face, Motor, MotorState};
 use crate::geometry::{Scene, View};
 use crate::protocol::reply;
-use crate::protocol::{Line, Query, Record, Setting, parse_line};
-use crate::scheduler::Scheduler;
+use crate::protocol::{ExpressionRef, Line, Query, Record, Setting, parse_line};
+use crate::scheduler::{Ease, Scheduler};
 use crate::speech::{FromPort, Move, Speaker, SpeechEvent, SpeechOptions, ToPort};
 use clock::LoopClock;
+use expression::Expressions;
+use idle::{Idle, IdleOptions};
 use stats::Samples;
 
 /// A client of the engine, as the server numbers them.
@@ -89,6 +93,10 @@ pub struct Engine<'f> {
     face: &'f Face,
     /// The base layer: what clients commanded (the paper's slices).
     scheduler: Scheduler,
+    /// The expression layer: `@` records, as offsets from the base.
+    expressions: Expressions,
+    /// The idle layer: blinks, breathing, gaze.
+    idle: Idle,
     /// The speech layer: the mouth's motion, as offsets from the base.
     speech_layer: Scheduler,
     /// Mouth moves held for the next loop, so a syllable's opening shows.
@@ -118,6 +126,8 @@ impl<'f> Engine<'f> {
         Engine {
             face,
             scheduler: Scheduler::new(face, loop_us),
+            expressions: Expressions::new(loop_us),
+            idle: Idle::new(IdleOptions::default()),
             speech_layer: Scheduler::offsets(loop_us),
             deferred: Vec::new(),
             speaker: Speaker::new(face, speech),
@@ -143,6 +153,18 @@ impl<'f> Engine<'f> {
 
     pub fn face(&self) -> &'f Face {
         self.face
+    }
+
+    /// Sets idle behaviour up (off in a new engine).
+    pub fn set_idle(&mut self, options: IdleOptions) {
+        let last = self.ms(self.now);
+        self.idle = Idle::new(options);
+        self.idle.tick(last, false, (0.0, 0.0));
+    }
+
+    /// Milliseconds from the engine's start to `t`.
+    fn ms(&self, t: Instant) -> f64 {
+        t.saturating_duration_since(self.started).as_secs_f64() * 1000.0
     }
 
     /// Starts the loop schedule at `start` (the first loop is due then):
@@ -171,32 +193,62 @@ impl<'f> Engine<'f> {
         self.clients.len()
     }
 
-    /// The motors as drawn: the layers added (base, then speech) and held
-    /// within each motor's range.
+    /// The motors as drawn: the layers added (base, expression, idle,
+    /// speech) and held within each motor's range, then blinks on the lids.
     pub fn motors(&self) -> MotorState {
-        let (base, speech) = (self.scheduler.state(), self.speech_layer.state());
+        let drawn = self.drawn(true);
         let mut m = MotorState::default();
         for motor in Motor::ALL {
-            let (lo, hi) = self.face.design().command_range(motor);
-            m.set(motor, (base.get(motor) + speech.get(motor)).clamp(lo, hi));
+            m.set(motor, drawn[motor.index()]);
         }
         m
     }
 
-    /// What each layer above the base adds to `motor` now (only those that
-    /// add something).
-    pub fn layers(&self, motor: Motor) -> Vec<(&'static str, f32)> {
-        let speech = self.speech_layer.state().get(motor);
-        if speech == 0.0 {
-            vec![]
-        } else {
-            vec![("speech", speech)]
+    /// Every motor with the layers added, up to idle (blinks included) when
+    /// `idle` is set, within range.
+    fn drawn(&self, idle: bool) -> [f32; Motor::COUNT] {
+        let (base, speech) = (self.scheduler.state(), self.speech_layer.state());
+        let expression = self.expressions.offsets();
+        let offsets = self.idle.offsets();
+        let mut out = [0.0; Motor::COUNT];
+        for motor in Motor::ALL {
+            let i = motor.index();
+            let (lo, hi) = self.face.design().command_range(motor);
+            let idle_part = if idle { offsets[i] } else { 0.0 };
+            let v = base.get(motor) + expression[i] + idle_part + speech.get(motor);
+            out[i] = v.clamp(lo, hi);
         }
+        if idle {
+            self.idle.blink_lids(self.face.design(), &mut out);
+        }
+        out
     }
 
-    /// Whether anything is still moving or being said.
+    /// What each layer above the base adds to `motor` now (only those that
+    /// add something). Idle's share is what it changes in the drawn value
+    /// (a blink included).
+    pub fn layers(&self, motor: Motor) -> Vec<(&'static str, f32)> {
+        let i = motor.index();
+        let expression = self.expressions.offsets()[i];
+        let speech = self.speech_layer.state().get(motor);
+        let idle = self.drawn(true)[i] - self.drawn(false)[i];
+        [
+            ("expression", expression),
+            ("idle", idle),
+            ("speech", speech),
+        ]
+        .into_iter()
+        .filter(|(_, v)| *v != 0.0)
+        .collect()
+    }
+
+    /// Whether anything commanded is still moving or being said (idle
+    /// motion does not count).
     pub fn busy(&self) -> bool {
-        self.scheduler.busy() || self.speaker.speaking() || self.speech_layer.busy()
+        self.scheduler.busy()
+            || self.speaker.speaking()
+            || self.speech_layer.busy()
+            || self.expressions.busy()
     }
 
     /// The bytes that set the synthesizer up, each time its port opens.
@@ -223,6 +275,10 @@ impl<'f> Engine<'f> {
         self.speech(now);
         self.scheduler.step();
         self.speech_layer.step();
+        self.expressions.step();
+        let below = self.drawn(false);
+        let head = (below[Motor::Hh.index()], below[Motor::Hv.index()]);
+        self.idle.tick(self.ms(now), self.speaker.speaking(), head);
         self.frame += 1;
         // Every record received so far has its first slice in this frame.
         self.in_frame.append(&mut self.waiting);
@@ -312,7 +368,14 @@ impl<'f> Engine<'f> {
                 motor,
                 position,
                 duration_ms,
-            } => self.motor(id, at, ack, motor, position, duration_ms),
+                ease,
+            } => self.motor(id, at, ack, motor, position, duration_ms, ease),
+            Record::Expression {
+                what,
+                intensity,
+                duration_ms,
+                ease,
+            } => self.expression(id, ack, what, intensity, duration_ms, ease),
             Record::Speech { text, queue } => match self.speaker.say(&text, queue, at) {
                 Ok(()) if ack => self.reply(id, "OK speech".into()),
                 Ok(()) => {}
@@ -326,6 +389,7 @@ impl<'f> Engine<'f> {
                     Query::State => reply::to_line(&self.state()),
                     Query::Motors => reply::to_line(&self.motors_reply()),
                     Query::Stats => reply::to_line(&self.stats()),
+                    Query::Expressions => reply::to_line(&self.expressions_reply()),
                 };
                 self.reply(id, answer);
             }
@@ -333,6 +397,7 @@ impl<'f> Engine<'f> {
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn motor(
         &mut self,
         id: Option<ClientId>,
@@ -341,8 +406,12 @@ impl<'f> Engine<'f> {
         motor: Motor,
         position: f32,
         duration_ms: f64,
+        ease: Ease,
     ) {
-        let s = self.scheduler.command(motor, position, duration_ms);
+        let s = self
+            .scheduler
+            .command_eased(motor, position, duration_ms, ease);
+        self.idle.commanded(motor, self.ms(self.now));
         self.waiting.push(at);
         if let Some(asked) = s.clamped_from {
             let (lo, hi) = self.face.design().command_range(motor);
@@ -361,20 +430,83 @@ impl<'f> Engine<'f> {
         }
     }
 
+    /// An `@` record: the expression's (or units') offsets, blended in.
+    fn expression(
+        &mut self,
+        id: Option<ClientId>,
+        ack: bool,
+        what: ExpressionRef,
+        intensity: f32,
+        duration_ms: f64,
+        ease: Ease,
+    ) {
+        let facs = &self.face.design().facs;
+        let found = match &what {
+            ExpressionRef::Named(name) => match facs.expression(name) {
+                Some((key, c)) => Ok((key.to_string(), c.clone())),
+                None => {
+                    let names: Vec<&str> = facs.expressions.keys().map(String::as_str).collect();
+                    Err(format!(
+                        "unknown expression {name:?}; this face has {}, or name action units as in @ 1+2+5 100 300",
+                        names.join(", ")
+                    ))
+                }
+            },
+            ExpressionRef::Units(c) => Ok((c.to_string(), c.clone())),
+        };
+        let offsets = found.and_then(|(key, c)| match facs.offsets(&c) {
+            Ok(o) => Ok((key, o)),
+            Err(au) => Err(format!(
+                "AU {au} is not in this face's FACS table (? expressions lists them)"
+            )),
+        });
+        match offsets {
+            Ok((key, offsets)) => {
+                let n = self
+                    .expressions
+                    .set(&key, offsets, intensity / 100.0, duration_ms, ease);
+                if ack {
+                    let plural = if n == 1 { "" } else { "s" };
+                    self.reply(id, format!("OK @ {key} {intensity} in {n} slice{plural}"));
+                }
+            }
+            Err(e) => {
+                self.errors += 1;
+                self.reply(id, format!("ERR {e}"));
+            }
+        }
+    }
+
     fn set(&mut self, id: Option<ClientId>, s: Setting) {
         if let Some(c) = id.and_then(|id| self.clients.get_mut(&id)) {
             match s {
                 Setting::Ack(on) => c.ack = on,
                 Setting::Watch(on) => c.watch = on,
                 Setting::Notify(on) => c.notify = on,
-                Setting::Console => {}
+                _ => {}
             }
         }
         let (what, on) = match s {
             Setting::Ack(on) => ("ack", on),
             Setting::Watch(on) => ("watch", on),
             Setting::Notify(on) => ("notify", on),
+            Setting::Idle(on) => {
+                self.idle.set_on(on);
+                ("idle", on)
+            }
             Setting::Console => return self.reply(id, "OK console".into()),
+            Setting::Liveliness(l) => {
+                self.idle.set_liveliness(l);
+                return self.reply(id, format!("OK idle liveliness {l}"));
+            }
+            Setting::Viewer(v) => {
+                self.idle.set_viewer(v);
+                let line = match v {
+                    Some((x, y)) => format!("OK viewer {x} {y}"),
+                    None => "OK viewer off".to_string(),
+                };
+                return self.reply(id, line);
+            }
         };
         self.reply(id, format!("OK {what} {}", if on { "on" } else { "off" }));
     }
@@ -565,6 +697,7 @@ mod tests {
                 motor,
                 position,
                 duration_ms: 0.0,
+                ease: Ease::Linear,
             }],
         }
     }

@@ -3,7 +3,10 @@
 
 use super::Engine;
 use crate::face::Motor;
-use crate::protocol::reply::{MotorInfo, MotorNow, Motors, State, Stats, short};
+use crate::protocol::reply::{
+    ExpressionInfo, ExpressionNow, Expressions, IdleStatus, MotorInfo, MotorNow, Motors, State,
+    Stats, UnitInfo, short,
+};
 
 impl Engine<'_> {
     /// `? state`.
@@ -28,9 +31,21 @@ impl Engine<'_> {
                 }
             })
             .collect();
+        let expressions = self.expressions.shown().into_iter().map(|e| ExpressionNow {
+            intensity: short(e.intensity),
+            name: e.name,
+            target: short(e.target),
+        });
         State {
             clients: self.clients.len(),
+            expressions: expressions.collect(),
             frame: self.frame,
+            idle: IdleStatus {
+                blinks: self.idle.blinks(),
+                liveliness: short(self.idle.liveliness()),
+                on: self.idle.on(),
+                viewer: self.idle.viewer().map(|(x, y)| [short(x), short(y)]),
+            },
             late: self.clock.late(),
             loop_ms: self.loop_ms(),
             motors,
@@ -64,6 +79,29 @@ impl Engine<'_> {
         Motors {
             face: self.face.name().to_string(),
             motors,
+        }
+    }
+
+    /// `? expressions`.
+    pub fn expressions_reply(&self) -> Expressions {
+        let facs = &self.face.design().facs;
+        let units = facs.units.values().map(|u| UnitInfo {
+            au: u.number,
+            name: u.name.clone(),
+            offsets: u
+                .offsets
+                .iter()
+                .map(|(m, v)| (m.code().to_string(), short(*v)))
+                .collect(),
+        });
+        let expressions = facs.expressions.iter().map(|(name, c)| ExpressionInfo {
+            name: name.clone(),
+            units: c.to_string(),
+        });
+        Expressions {
+            expressions: expressions.collect(),
+            face: self.face.name().to_string(),
+            units: units.collect(),
         }
     }
 

@@ -6,6 +6,7 @@
 //! This module owns no I/O beyond text; it must not import GPU, window,
 //! terminal, socket or serial code.
 
+pub mod facs;
 pub mod rig;
 pub mod scheme;
 pub mod tfo;
@@ -178,6 +179,9 @@ pub struct Design {
     pub free: Vec<Polygon>,
     pub point_attached: Vec<PointPolygon>,
     pub feature_attached: Vec<FeaturePolygon>,
+    /// Action units and expressions: the scheme's defaults with what the
+    /// face file changes.
+    pub facs: facs::Facs,
 }
 
 impl Design {

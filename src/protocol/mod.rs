@@ -23,7 +23,9 @@ pub mod reply;
 
 pub use lines::{Line, LineReader};
 
+use crate::face::facs::Combination;
 use crate::face::{ControlPoint, Direction, Motor};
+use crate::scheduler::Ease;
 
 /// The longest EXEC-TIME accepted: an hour.
 pub const MAX_EXEC_MS: f64 = 3_600_000.0;
@@ -39,6 +41,17 @@ pub enum Record {
         motor: Motor,
         position: f32,
         duration_ms: f64,
+        /// The curve of its slices (an optional last field).
+        ease: Ease,
+    },
+    /// `@ happy 80 400` or `@ 1+2+5 100 300`: blend the expression (or
+    /// the action units) to `intensity` percent over `duration_ms`; 0
+    /// removes it.
+    Expression {
+        what: ExpressionRef,
+        intensity: f32,
+        duration_ms: f64,
+        ease: Ease,
     },
     /// Speak `text`: at once, interrupting (`$`), or after what is being
     /// said (`$+`, `queue`).
@@ -50,14 +63,24 @@ pub enum Record {
     Set(Setting),
 }
 
+/// What an `@` record names.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ExpressionRef {
+    /// One of the face's expressions (checked by the engine).
+    Named(String),
+    Units(Combination),
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Query {
     State,
     Motors,
     Stats,
+    /// The face's expressions and action units.
+    Expressions,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Setting {
     Ack(bool),
     Watch(bool),
@@ -66,6 +89,12 @@ pub enum Setting {
     /// `! console`: this client is the operator's console (the line that
     /// takes the slot kept for it when every other slot is in use).
     Console,
+    /// `! idle on|off`.
+    Idle(bool),
+    /// `! idle 0..100`: how lively idle behaviour is.
+    Liveliness(f32),
+    /// `! viewer X Y` (degrees from the screen's centre), `! viewer off`.
+    Viewer(Option<(f32, f32)>),
 }
 
 impl Record {
@@ -74,7 +103,7 @@ impl Record {
     /// syllable), a query 16 (its reply is built and serialized).
     pub fn cost(&self) -> u32 {
         match self {
-            Record::Motor { .. } | Record::Set(_) => 1,
+            Record::Motor { .. } | Record::Expression { .. } | Record::Set(_) => 1,
             Record::Speech { .. } => 4,
             Record::Query(_) => 16,
         }
@@ -149,13 +178,18 @@ pub fn parse_line(line: &str) -> Vec<Result<Record, RecordError>> {
                 out.push(record);
                 i = end;
             }
+            '@' => {
+                let end = next_record(&chars, i + 1);
+                out.push(parse_expression(&chars[i + 1..end], i + 2));
+                i = end;
+            }
             _ => {
                 let end = next_record(&chars, i);
                 let junk: String = chars[i..end].iter().collect();
                 out.push(Err(RecordError {
                     col: i + 1,
                     message: format!(
-                        "expected a record starting with # (motor) or $ (speech), found {:?}",
+                        "expected a record starting with # (motor), $ (speech) or @ (expression), found {:?}",
                         junk.trim()
                     ),
                 }));
@@ -166,11 +200,11 @@ pub fn parse_line(line: &str) -> Vec<Result<Record, RecordError>> {
     out
 }
 
-/// Index of the next `#` or `$` at or after `from`, or the end.
+/// Index of the next `#`, `$` or `@` at or after `from`, or the end.
 fn next_record(chars: &[char], from: usize) -> usize {
     chars[from.min(chars.len())..]
         .iter()
-        .position(|c| *c == '#' || *c == '$')
+        .position(|c| matches!(c, '#' | '$' | '@'))
         .map(|p| p + from)
         .unwrap_or(chars.len())
 }
@@ -295,28 +329,14 @@ fn parse_motor(body: &[char], col0: usize) -> Result<Record, RecordError> {
         (point_motor(first, dir)?, &w[2..])
     };
     match rest {
-        [pos, time] => {
+        [pos, time] | [pos, time, _] => {
             let position = number(pos, "ABS-POS")?;
-            let duration_ms = number(time, "EXEC-TIME")?;
-            if duration_ms < 0.0 {
-                return Err(err(
-                    time.0,
-                    format!("EXEC-TIME must not be negative, got {}", time.1),
-                ));
-            }
-            if duration_ms > MAX_EXEC_MS {
-                return Err(err(
-                    time.0,
-                    format!(
-                        "EXEC-TIME {} ms is more than an hour ({MAX_EXEC_MS} ms)",
-                        time.1
-                    ),
-                ));
-            }
+            let duration_ms = exec_time(time)?;
             Ok(Record::Motor {
                 motor,
                 position: position as f32,
                 duration_ms,
+                ease: ease_word(rest.get(2))?,
             })
         }
         [] => Err(err(
@@ -327,11 +347,94 @@ fn parse_motor(body: &[char], col0: usize) -> Result<Record, RecordError> {
             hash,
             format!("# {motor}: missing EXEC-TIME (milliseconds)"),
         )),
-        [_, _, extra, ..] => Err(err(
+        [_, _, _, extra, ..] => Err(err(
             extra.0,
-            format!("# {motor}: unexpected {:?} after EXEC-TIME", extra.1),
+            format!("# {motor}: unexpected {:?} after the easing", extra.1),
         )),
     }
+}
+
+/// An EXEC-TIME: milliseconds, 0 to an hour.
+fn exec_time(time: &(usize, String)) -> Result<f64, RecordError> {
+    let duration_ms = number(time, "EXEC-TIME")?;
+    if duration_ms < 0.0 {
+        return Err(err(
+            time.0,
+            format!("EXEC-TIME must not be negative, got {}", time.1),
+        ));
+    }
+    if duration_ms > MAX_EXEC_MS {
+        return Err(err(
+            time.0,
+            format!(
+                "EXEC-TIME {} ms is more than an hour ({MAX_EXEC_MS} ms)",
+                time.1
+            ),
+        ));
+    }
+    Ok(duration_ms)
+}
+
+/// The optional easing word after EXEC-TIME.
+fn ease_word(word: Option<&(usize, String)>) -> Result<Ease, RecordError> {
+    let Some(w) = word else {
+        return Ok(Ease::Linear);
+    };
+    Ease::parse(&w.1).ok_or_else(|| {
+        let names: Vec<&str> = Ease::ALL.iter().map(|e| e.name()).collect();
+        let what = if w.1.parse::<f64>().is_ok() {
+            format!("unexpected {:?} after EXEC-TIME", w.1)
+        } else {
+            format!("unknown easing {:?}", w.1)
+        };
+        err(
+            w.0,
+            format!(
+                "{what}; the field after EXEC-TIME is an easing: {}",
+                names.join(", ")
+            ),
+        )
+    })
+}
+
+/// The body of an `@` record: `NAME|UNITS INTENSITY EXEC-TIME [EASE]`.
+fn parse_expression(body: &[char], col0: usize) -> Result<Record, RecordError> {
+    let w = words(body, col0);
+    let at = col0 - 1;
+    let usage =
+        "expected @ EXPRESSION INTENSITY EXEC-TIME, as in @ happy 80 400 or @ 1+2+5 100 300";
+    let [what, intensity, time, ease @ ..] = w.as_slice() else {
+        return Err(err(at, usage));
+    };
+    if ease.len() > 1 {
+        return Err(err(
+            ease[1].0,
+            format!("unexpected {:?} after the easing", ease[1].1),
+        ));
+    }
+    let units = what
+        .1
+        .trim_start_matches(['R', 'L', 'r', 'l'])
+        .starts_with(|c: char| c.is_ascii_digit());
+    let what_ref = if units {
+        let c = Combination::parse(&what.1).map_err(|e| err(what.0, e.0))?;
+        ExpressionRef::Units(c)
+    } else {
+        ExpressionRef::Named(what.1.to_ascii_lowercase())
+    };
+    let pct = number(intensity, "INTENSITY")?;
+    if !(0.0..=100.0).contains(&pct) {
+        return Err(err(
+            intensity.0,
+            format!("INTENSITY is a percentage, 0 to 100, not {}", intensity.1),
+        ));
+    }
+    Ok(Record::Expression {
+        what: what_ref,
+        intensity: pct as f32,
+        duration_ms: exec_time(time)?,
+        ease: ease_word(ease.first())?,
+    })
 }
 
 /// A `$` record starting after the `$` at index `from`; returns the record
@@ -449,9 +552,10 @@ fn parse_query(rest: &[char], col0: usize) -> Result<Record, RecordError> {
         ["state"] => Ok(Record::Query(Query::State)),
         ["motors"] => Ok(Record::Query(Query::Motors)),
         ["stats"] => Ok(Record::Query(Query::Stats)),
+        ["expressions"] => Ok(Record::Query(Query::Expressions)),
         _ => Err(err(
             col0,
-            "unknown query; expected ? state, ? motors or ? stats",
+            "unknown query; expected ? state, ? motors, ? stats or ? expressions",
         )),
     }
 }
@@ -469,9 +573,29 @@ fn parse_setting(rest: &[char], col0: usize) -> Result<Record, RecordError> {
         ["watch", v] if on(v).is_some() => Ok(Record::Set(Setting::Watch(on(v) == Some(true)))),
         ["notify", v] if on(v).is_some() => Ok(Record::Set(Setting::Notify(on(v) == Some(true)))),
         ["console"] => Ok(Record::Set(Setting::Console)),
+        ["idle", v] if on(v).is_some() => Ok(Record::Set(Setting::Idle(on(v) == Some(true)))),
+        ["idle", v] => match v.parse::<f32>() {
+            Ok(x) if (0.0..=100.0).contains(&x) => Ok(Record::Set(Setting::Liveliness(x))),
+            _ => Err(err(
+                w[1].0,
+                format!("! idle takes on, off or a liveliness from 0 to 100, not {v:?}"),
+            )),
+        },
+        ["viewer", "off"] => Ok(Record::Set(Setting::Viewer(None))),
+        ["viewer", x, y] => {
+            let deg = |i: usize| -> Result<f32, RecordError> {
+                let v = number(&w[i], "viewer angle")?;
+                if v.abs() > 90.0 {
+                    return Err(err(w[i].0, "viewer angles are degrees, -90 to 90"));
+                }
+                Ok(v as f32)
+            };
+            let _ = (x, y);
+            Ok(Record::Set(Setting::Viewer(Some((deg(1)?, deg(2)?)))))
+        }
         _ => Err(err(
             col0,
-            "unknown setting; expected ! ack on|off, ! watch on|off, ! notify on|off or ! console",
+            "unknown setting; expected ! ack on|off, ! watch on|off, ! notify on|off, ! idle on|off|0..100, ! viewer X Y|off or ! console",
         )),
     }
 }
@@ -524,6 +648,7 @@ mod tests {
             motor: m,
             position: p,
             duration_ms: t,
+            ease: Ease::Linear,
         })
     }
 
@@ -644,6 +769,18 @@ mod tests {
             ("# 3", 1, "missing DIRECTION"),
             ("#", 1, "empty motor record"),
             ("# 3 1 100 500 9", 15, "unexpected \"9\""),
+            ("# 3 1 100 500 bounce", 15, "unknown easing \"bounce\""),
+            (
+                "# 3 1 100 500 ease x",
+                20,
+                "unexpected \"x\" after the easing",
+            ),
+            ("@ happy 80", 1, "expected @ EXPRESSION INTENSITY EXEC-TIME"),
+            ("@ happy 180 400", 9, "INTENSITY is a percentage"),
+            ("@ 1+x 100 300", 3, "not an action unit"),
+            ("@ 12F 100 300", 3, "one of A B C D E"),
+            ("! idle 150", 8, "liveliness from 0 to 100"),
+            ("! viewer 100 0", 10, "-90 to 90"),
             ("# 3 1 100 -5", 11, "must not be negative"),
             ("# Xyz 1 500", 3, "unknown motor \"Xyz\""),
             ("# 3 1 nan 500", 7, "finite"),
@@ -656,6 +793,46 @@ mod tests {
             assert!(e.message.contains(wanted), "{line:?}: {e}");
             assert_eq!(e.col, col, "{line:?}: {e}");
         }
+    }
+
+    #[test]
+    fn expressions_easing_idle_and_the_viewer() {
+        let p = |l: &str| parse_line(l).remove(0).expect(l);
+        assert_eq!(
+            p("# 3 1 100 500 spring"),
+            Record::Motor {
+                motor: Motor::Brl,
+                position: 100.0,
+                duration_ms: 500.0,
+                ease: Ease::Spring
+            }
+        );
+        assert_eq!(
+            p("@ Happy 80 400"),
+            Record::Expression {
+                what: ExpressionRef::Named("happy".into()),
+                intensity: 80.0,
+                duration_ms: 400.0,
+                ease: Ease::Linear
+            }
+        );
+        let Record::Expression { what, ease, .. } = p("@ 1+2+R5C 100 300 in-out") else {
+            panic!("an expression");
+        };
+        assert_eq!(
+            what,
+            ExpressionRef::Units(Combination::parse("1+2+R5C").unwrap())
+        );
+        assert_eq!(ease, Ease::InOut);
+        assert_eq!(parse_line("@ happy 50 0 # 3 1 0 0 @ sad 10 10").len(), 3);
+        assert_eq!(p("? expressions"), Record::Query(Query::Expressions));
+        assert_eq!(p("! idle off"), Record::Set(Setting::Idle(false)));
+        assert_eq!(p("! idle 75"), Record::Set(Setting::Liveliness(75.0)));
+        assert_eq!(
+            p("! viewer -10 5.5"),
+            Record::Set(Setting::Viewer(Some((-10.0, 5.5))))
+        );
+        assert_eq!(p("! viewer off"), Record::Set(Setting::Viewer(None)));
     }
 
     #[test]

@@ -55,11 +55,63 @@ pub struct SpeechStatus {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct State {
     pub clients: usize,
+    /// The expressions on the face, with their intensities (percent).
+    #[serde(default)]
+    pub expressions: Vec<ExpressionNow>,
     pub frame: u64,
+    #[serde(default)]
+    pub idle: IdleStatus,
     pub late: u64,
     pub loop_ms: f64,
     pub motors: Vec<MotorNow>,
     pub speech: SpeechStatus,
+}
+
+/// One expression in `? state`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExpressionNow {
+    /// Percent, now.
+    pub intensity: f64,
+    pub name: String,
+    /// Percent, where it is blending to.
+    pub target: f64,
+}
+
+/// Idle behaviour in `? state`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct IdleStatus {
+    /// Blinks so far.
+    pub blinks: u64,
+    pub liveliness: f64,
+    pub on: bool,
+    /// Where the viewer is (degrees), when a client said.
+    pub viewer: Option<[f64; 2]>,
+}
+
+/// One action unit in `? expressions`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UnitInfo {
+    pub au: u8,
+    pub name: String,
+    /// Motor code to offset at full intensity (percent points or degrees).
+    pub offsets: std::collections::BTreeMap<String, f64>,
+}
+
+/// One expression in `? expressions`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExpressionInfo {
+    pub name: String,
+    /// Its action units, as `@` takes them (`6C+12`).
+    pub units: String,
+}
+
+/// `? expressions`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Expressions {
+    pub expressions: Vec<ExpressionInfo>,
+    pub face: String,
+    pub units: Vec<UnitInfo>,
 }
 
 /// One motor in `? motors`.
@@ -124,6 +176,7 @@ pub struct Stats {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum Reply {
+    Expressions(Expressions),
     Motors(Motors),
     Stats(Stats),
     State(State),
@@ -197,7 +250,13 @@ mod tests {
         assert_eq!(Reply::parse(&line), Some(Reply::Motors(motors)));
         let state = State {
             clients: 1,
+            expressions: vec![ExpressionNow {
+                intensity: 40.0,
+                name: "happy".into(),
+                target: 80.0,
+            }],
             frame: 2,
+            idle: IdleStatus::default(),
             late: 0,
             loop_ms: 16.667,
             motors: vec![MotorNow {

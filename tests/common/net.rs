@@ -26,6 +26,13 @@ impl Animator {
             } else {
                 &["--port", "0"][..]
             })
+            // A still face unless the test is about idle behaviour: the
+            // protocol's tests check exact motor values.
+            .args(if extra.contains(&"--idle") {
+                &[][..]
+            } else {
+                &["--idle", "off"][..]
+            })
             .args(extra)
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())

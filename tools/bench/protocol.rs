@@ -58,9 +58,10 @@ fn main() {
                         motor,
                         position,
                         duration_ms,
+                        ease,
                     }) = r
                     {
-                        black_box(sched.command(motor, position, duration_ms));
+                        black_box(sched.command_eased(motor, position, duration_ms, ease));
                     }
                     records += 1;
                 }

@@ -10,6 +10,7 @@ use toml::Spanned;
 
 use super::raw::*;
 use super::{FORMAT, MAX_COORD, MAX_DEGREES};
+use crate::face::facs::{ActionUnit, Combination, Facs};
 use crate::face::{
     Color, ControlPoint, Design, Direction, Feature, FeaturePolygon, Follow, Hole, Motor,
     MotorLimits, PointPolygon, Polygon, Pupil, PupilShape, Unit,
@@ -132,6 +133,84 @@ impl Check {
         })
     }
 
+    /// The scheme's FACS table with the file's `[facs]` and
+    /// `[expressions]` applied.
+    fn facs(&mut self, raw: &RawFile) -> Facs {
+        let mut facs = Facs::scheme();
+        for (key, offsets) in raw.facs.iter().flat_map(|t| t.get_ref()) {
+            let number = match key.get_ref().parse::<u8>() {
+                Ok(n) if (1..=99).contains(&n) => n,
+                _ => {
+                    self.problem(
+                        span(key),
+                        format!(
+                            "[facs] keys are action unit numbers, 1 to 99, not {:?}",
+                            key.get_ref()
+                        ),
+                    );
+                    continue;
+                }
+            };
+            let mut list = Vec::new();
+            for (code, v) in offsets.get_ref() {
+                let Ok(motor) = Motor::parse(code.get_ref()) else {
+                    self.problem(
+                        span(code),
+                        format!("AU {number}: {:?} is not a motor code", code.get_ref()),
+                    );
+                    continue;
+                };
+                let x = *v.get_ref();
+                if !x.is_finite() || x.abs() > 360.0 {
+                    self.problem(
+                        span(v),
+                        format!("AU {number}: the offset of {motor} must be within ±360, not {x}"),
+                    );
+                    continue;
+                }
+                list.push((motor, x as f32));
+            }
+            let name = facs
+                .units
+                .get(&number)
+                .map_or_else(|| format!("action unit {number}"), |u| u.name.clone());
+            let unit = ActionUnit {
+                number,
+                name,
+                offsets: list,
+            };
+            facs.units.insert(number, unit);
+        }
+        for (name, units) in raw.expressions.iter().flat_map(|t| t.get_ref()) {
+            let n = name.get_ref();
+            let plain = n
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || c == '-');
+            if n.is_empty() || !plain || n.starts_with(|c: char| c.is_ascii_digit()) {
+                self.problem(
+                    span(name),
+                    format!(
+                        "expression names are lower case letters, digits, _ and -, starting with a letter, not {n:?}"
+                    ),
+                );
+                continue;
+            }
+            match Combination::parse(units.get_ref()) {
+                Ok(c) => match facs.offsets(&c) {
+                    Ok(_) => {
+                        facs.expressions.insert(n.clone(), c);
+                    }
+                    Err(au) => self.problem(
+                        span(units),
+                        format!("expression {n}: AU {au} is not in the face's [facs] table"),
+                    ),
+                },
+                Err(e) => self.problem(span(units), format!("expression {n}: {e}")),
+            }
+        }
+        facs
+    }
+
     pub(super) fn design(&mut self, raw: &RawFile) -> Option<Design> {
         let (name, canvas, camera) = self.header(raw);
         let points = self.points(&raw.points);
@@ -173,6 +252,7 @@ impl Check {
             free,
             point_attached: point_attached.into_iter().collect::<Option<Vec<_>>>()?,
             feature_attached: feature_attached.into_iter().collect::<Option<Vec<_>>>()?,
+            facs: self.facs(raw),
         })
     }
 

@@ -11,6 +11,9 @@ use toml::Spanned;
 
 pub(super) type S<T> = Spanned<T>;
 
+/// An action unit's offsets: motor code to offset.
+pub(super) type RawOffsets = BTreeMap<S<String>, S<f64>>;
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawFile {
@@ -30,6 +33,11 @@ pub(super) struct RawFile {
     pub(super) point_attached: Vec<S<RawPointPolygon>>,
     #[serde(default)]
     pub(super) feature_attached: Vec<S<RawFeaturePolygon>>,
+    /// Action units whose offsets replace the scheme's (or add to it):
+    /// `12 = { Mrv = 50, Mlv = 50 }`.
+    pub(super) facs: Option<S<BTreeMap<S<String>, S<RawOffsets>>>>,
+    /// Expressions added or replaced: `smirk = "R12C+R14"`.
+    pub(super) expressions: Option<S<BTreeMap<S<String>, S<String>>>>,
     /// Only in the Editor's `.face` files: its own settings.
     pub(super) editor: Option<S<toml::Table>>,
 }

@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 use glam::Vec2;
 
 use super::FORMAT;
+use crate::face::facs::Facs;
 use crate::face::{Color, ControlPoint, Design, Follow, Motor, PupilShape, Unit};
 
 /// The design as `.tfo` text.
@@ -26,7 +27,46 @@ pub fn save(d: &Design) -> String {
     vertices(o, "vertices", &d.face.vertices);
     holes_and_pupils(o, d);
     polygons(o, d);
+    facs(o, d);
     out
+}
+
+/// The action units and expressions that differ from the scheme's.
+fn facs(o: &mut String, d: &Design) {
+    let scheme = Facs::scheme();
+    let units: Vec<_> = d
+        .facs
+        .units
+        .values()
+        .filter(|u| scheme.units.get(&u.number) != Some(*u))
+        .collect();
+    if !units.is_empty() {
+        let _ = writeln!(
+            o,
+            "\n# Action units that replace the scheme's: offsets at full intensity."
+        );
+        let _ = writeln!(o, "[facs]");
+        for u in units {
+            let offsets: Vec<String> = u
+                .offsets
+                .iter()
+                .map(|(m, v)| format!("{m} = {}", num(*v)))
+                .collect();
+            let _ = writeln!(o, "{} = {{ {} }}", u.number, offsets.join(", "));
+        }
+    }
+    let expressions: Vec<_> = d
+        .facs
+        .expressions
+        .iter()
+        .filter(|(name, c)| scheme.expressions.get(*name) != Some(*c))
+        .collect();
+    if !expressions.is_empty() {
+        let _ = writeln!(o, "\n[expressions]");
+        for (name, c) in expressions {
+            let _ = writeln!(o, "{name} = {}", quote(&c.to_string()));
+        }
+    }
 }
 
 fn points(o: &mut String, d: &Design) {
