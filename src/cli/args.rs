@@ -49,7 +49,7 @@ impl FaceArg {
 #[derive(Debug, Args)]
 pub struct IdleArgs {
     /// Blinks, breathing and gaze when no client moves a motor.
-    #[arg(long, value_name = "on|off", default_value = "on", value_parser = parse_on_off)]
+    #[arg(long, value_name = "on|off", default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
     pub idle: bool,
     /// How long a client's command keeps idle gaze and breathing off its
     /// motor, in milliseconds.

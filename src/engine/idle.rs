@@ -187,9 +187,11 @@ impl Idle {
         self.blinks
     }
 
-    /// A client commanded `m` at `now_ms`.
+    /// A client commanded `m` at `now_ms`: idle lets go of it at once.
     pub fn commanded(&mut self, m: Motor, now_ms: f64) {
         self.commanded[m.index()] = Some(now_ms);
+        self.weights[m.index()] = 0.0;
+        self.offsets[m.index()] = 0.0;
     }
 
     fn k(&self) -> f64 {
@@ -243,15 +245,15 @@ impl Idle {
         self.offsets[m.index()] += v * self.weights[m.index()];
     }
 
-    /// Fades each motor's share out within 300 ms of a client's command,
-    /// and back in over a second once the yield time has passed.
+    /// Keeps each motor a client commanded out of breathing and gaze for
+    /// the yield time, then fades it back in over a second.
     fn weigh(&mut self, now_ms: f64, dt: f64) {
         for m in Motor::ALL {
             let i = m.index();
             let yielding = self.commanded[i].is_some_and(|t| now_ms - t < self.options.yield_ms);
             let w = &mut self.weights[i];
             *w = if yielding {
-                (*w - (dt / 300.0) as f32).max(0.0)
+                0.0
             } else {
                 (*w + (dt / 1000.0) as f32).min(1.0)
             };
@@ -422,7 +424,7 @@ mod tests {
             let t = k as f64 * 10.0;
             idle.tick(t, false, (0.0, 0.0));
             let prh = idle.offsets()[Motor::Prh.index()];
-            if (400.0..5000.0).contains(&t) {
+            if t < 5000.0 {
                 assert_eq!(prh, 0.0, "at {t} ms");
                 assert_ne!(idle.offsets()[Motor::Hv.index()], 0.0, "others breathe");
             }

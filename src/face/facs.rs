@@ -246,8 +246,8 @@ impl Facs {
             ),
             (
                 15,
-                "lip corner depressor",
-                &[(M::Mrv, -50.0), (M::Mlv, -50.0)],
+                "lip corner depressor (the lower lip closes up under it)",
+                &[(M::Mrv, -35.0), (M::Mlv, -35.0), (M::Mb, 30.0)],
             ),
             (16, "lower lip depressor", &[(M::Mb, -15.0)]),
             (
@@ -256,8 +256,8 @@ impl Facs {
                 &[
                     (M::Mrh, -40.0),
                     (M::Mlh, 40.0),
-                    (M::Mrv, -10.0),
-                    (M::Mlv, -10.0),
+                    (M::Mrv, -20.0),
+                    (M::Mlv, -20.0),
                 ],
             ),
             (
