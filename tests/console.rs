@@ -15,13 +15,17 @@ use toonface::console::app::{App, Key, KeyCode, Link};
 use toonface::console::ui;
 
 const MOTORS: &str = r#"{"face":"Default","motors":[{"code":"Brm","cp":1,"dir":1,"name":"brow right medial","unit":"percent","min":0,"max":100,"rest":40},{"code":"Brc","cp":2,"dir":1,"name":"brow right central","unit":"percent","min":0,"max":100,"rest":46.7},{"code":"Brl","cp":3,"dir":1,"name":"brow right lateral","unit":"percent","min":0,"max":100,"rest":43.3},{"code":"Mb","cp":12,"dir":1,"name":"mouth bottom","unit":"percent","min":0,"max":100,"rest":60},{"code":"Hh","cp":17,"dir":0,"name":"head turn","unit":"degrees","min":-40,"max":40,"rest":0}]}"#;
-const STATE: &str = r#"{"frame":1200,"loop_ms":16.667,"late":2,"clients":3,"speech":{"speaking":true,"text":"Hello world","word":"world"},"motors":[{"code":"Brm","cp":1,"dir":1,"value":40,"target":40,"pending":0},{"code":"Brl","cp":3,"dir":1,"value":62.5,"target":100,"pending":9},{"code":"Mb","cp":12,"dir":1,"layers":{"speech":-10},"value":35,"target":20,"pending":30},{"code":"Hh","cp":17,"dir":0,"value":-12,"target":-30,"pending":4}]}"#;
+const STATE: &str = r#"{"expressions":[{"name":"happy","intensity":40,"target":80}],"frame":1200,"loop_ms":16.667,"late":2,"clients":3,"speech":{"speaking":true,"text":"Hello world","word":"world"},"motors":[{"code":"Brm","cp":1,"dir":1,"value":40,"target":40,"pending":0},{"code":"Brl","cp":3,"dir":1,"value":62.5,"target":100,"pending":9},{"code":"Mb","cp":12,"dir":1,"layers":{"speech":-10},"value":35,"target":20,"pending":30},{"code":"Hh","cp":17,"dir":0,"value":-12,"target":-30,"pending":4}]}"#;
 
 fn sample() -> App {
     let mut app = App::new("127.0.0.1:4050");
     app.link = Link::Connected;
     let t = Instant::now();
     app.on_line(MOTORS, t);
+    app.on_line(
+        r#"{"expressions":[{"name":"happy","units":"6C+12"},{"name":"sad","units":"1+4B+15"}],"face":"Default","units":[]}"#,
+        t,
+    );
     app.on_line(STATE, t);
     app.on_line(
         r#"{"records":12,"clients":["127.0.0.1:50214","127.0.0.1:50230","10.0.0.7:41002"]}"#,
@@ -93,6 +97,11 @@ fn the_screen_as_a_function_of_state() {
     );
     assert!(screen.contains("ERR col 3"));
     assert!(screen.contains("q quit"));
+    assert!(
+        screen.contains(" 1 happy 80% "),
+        "the expression keys:\n{screen}"
+    );
+    assert!(screen.contains(" 2 sad "));
     assert!(
         screen.contains("Clients (3)") && screen.contains("10.0.0.7:41002"),
         "{screen}"
@@ -250,6 +259,31 @@ fn in_tmux_the_console_moves_a_motor_and_shows_its_queue_draining() {
     assert!(brl_line(&s).contains("▶ Brl"), "{s}");
     let done = c.settle("Brl");
     assert_eq!(Client::motor(&done, "Brl")["value"], 0.0);
+
+    // Key 1 puts the first expression (happy) on; @ opens the command
+    // line with an @ already typed.
+    // (Escape alone: an escape followed at once by a key reads as Alt.)
+    tmux(&["send-keys", "-t", &session.0, "Escape"]);
+    std::thread::sleep(Duration::from_millis(300));
+    tmux(&["send-keys", "-t", &session.0, "1"]);
+    let t = Instant::now();
+    while c.ask("? state")["expressions"][0]["name"] != "happy" {
+        assert!(
+            t.elapsed() < Duration::from_secs(5),
+            "{}",
+            capture(&session.0)
+        );
+    }
+    wait_screen(&session.0, "the key lit", |s| s.contains(" 1 happy 100% "));
+    tmux(&["send-keys", "-t", &session.0, "@", " sad 50 0", "Enter"]);
+    let t = Instant::now();
+    while c.ask("? state")["expressions"][1]["name"] != "sad" {
+        assert!(
+            t.elapsed() < Duration::from_secs(5),
+            "{}",
+            capture(&session.0)
+        );
+    }
 
     // A resize redraws; q quits and restores the terminal.
     tmux(&["resize-window", "-t", &session.0, "-x", "100", "-y", "30"]);

@@ -208,3 +208,42 @@ fn mutated_files_never_panic() {
         }
     }
 }
+
+/// `[facs]` and `[expressions]` change the face's table, and survive a
+/// save.
+#[test]
+fn a_face_file_can_change_its_action_units_and_add_expressions() {
+    use toonface::face::facs::Combination;
+    let base = std::fs::read_to_string("tests/tfo/minimal.tfo").expect("minimal.tfo");
+    let text = format!(
+        "{base}\n[facs]\n12 = {{ Mrv = 60, Mlv = 60 }}\n70 = {{ Hv = 5 }}\n\n[expressions]\nsmug = \"R12C+70\"\nhappy = \"12\"\n"
+    );
+    let face = tfo::parse(&text, "facs.tfo").unwrap_or_else(|e| panic!("{e}"));
+    let facs = &face.design().facs;
+    assert_eq!(
+        facs.units[&12].offsets,
+        [(toonface::Motor::Mrv, 60.0), (toonface::Motor::Mlv, 60.0)]
+    );
+    assert_eq!(facs.units[&70].name, "action unit 70");
+    assert_eq!(
+        facs.expression("smug").map(|e| e.1.to_string()),
+        Some("R12C+70".into())
+    );
+    assert_eq!(
+        facs.expression("joy").map(|e| e.1),
+        Some(&Combination::parse("12").unwrap())
+    );
+    // The other units are the scheme's.
+    assert_eq!(
+        facs.units[&1],
+        toonface::face::facs::Facs::scheme().units[&1]
+    );
+    let saved = tfo::save(face.design());
+    assert!(
+        saved.contains("[facs]\n12 = { Mrv = 60, Mlv = 60 }\n70 = { Hv = 5 }"),
+        "{saved}"
+    );
+    assert!(saved.contains("smug = \"R12C+70\""), "{saved}");
+    assert!(!saved.contains("sad ="), "only what differs is saved");
+    assert!(tfo::parse(&saved, "saved").expect("loads") == face);
+}

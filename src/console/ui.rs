@@ -10,7 +10,7 @@ use ratatui::widgets::{Block, Borders, Paragraph, Wrap};
 use super::app::{App, Focus, GROUPS, Link, display_order};
 
 /// The key help shown at the bottom.
-pub const KEYS: &str = "Tab command/motors  ↑↓ pick  ←→ nudge  f fast  [ ] min/max  r rest  -/+ duration  1-9 expression  0 none  # $ @ ? ! record  q quit";
+pub const KEYS: &str = "Tab cmd  ↑↓ pick  ←→ nudge  f fast  [ ] min/max  r rest  -/+ time  1-9 expression  0 none  #$@?! type  q quit";
 
 const BAR: usize = 12;
 const QUEUE: usize = 12;

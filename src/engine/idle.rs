@@ -229,8 +229,10 @@ impl Idle {
         }
         let (x, y) = self.saccades(now_ms);
         let (cx, cy) = match self.viewer {
-            // Eye contact: the eyes turn against the head.
-            Some((vx, vy)) => (vx + head.0, vy - head.1),
+            // Eye contact: the eyes turn toward the viewer and against the
+            // head (both in the motors' sense: positive toward the viewer's
+            // left, and up).
+            Some((vx, vy)) => (vx - head.0, vy - head.1),
             None => (0.0, 0.0),
         };
         for m in [Motor::Prh, Motor::Plh] {
@@ -464,7 +466,7 @@ mod tests {
         idle.tick(16.0, false, (20.0, 4.0));
         let o = idle.offsets();
         assert!(
-            (o[Motor::Prh.index()] - 30.0).abs() < 0.1,
+            (o[Motor::Prh.index()] + 10.0).abs() < 0.1,
             "{}",
             o[Motor::Prh.index()]
         );

@@ -94,7 +94,17 @@ impl Engine<'_> {
                 .map(|(m, v)| (m.code().to_string(), short(*v)))
                 .collect(),
         });
-        let expressions = facs.expressions.iter().map(|(name, c)| ExpressionInfo {
+        // The basic ones first, in the order of the EMFACS list, then the
+        // face's own.
+        let mut named: Vec<_> = facs.expressions.iter().collect();
+        let rank = |name: &str| {
+            crate::face::facs::EXPRESSIONS
+                .iter()
+                .position(|e| e.0 == name)
+                .unwrap_or(usize::MAX)
+        };
+        named.sort_by_key(|(name, _)| rank(name));
+        let expressions = named.into_iter().map(|(name, c)| ExpressionInfo {
             name: name.clone(),
             units: c.to_string(),
         });

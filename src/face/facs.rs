@@ -291,8 +291,8 @@ impl Facs {
             (52, "head turn right", &[(M::Hh, 30.0)]),
             (53, "head up", &[(M::Hv, 20.0)]),
             (54, "head down", &[(M::Hv, -20.0)]),
-            (61, "eyes turn left", &[(M::Prh, 25.0), (M::Plh, 25.0)]),
-            (62, "eyes turn right", &[(M::Prh, -25.0), (M::Plh, -25.0)]),
+            (61, "eyes turn left", &[(M::Prh, -25.0), (M::Plh, -25.0)]),
+            (62, "eyes turn right", &[(M::Prh, 25.0), (M::Plh, 25.0)]),
             (63, "eyes up", &[(M::Prv, 20.0), (M::Plv, 20.0)]),
             (64, "eyes down", &[(M::Prv, -20.0), (M::Plv, -20.0)]),
         ];

@@ -170,6 +170,7 @@ impl Check {
                 }
                 list.push((motor, x as f32));
             }
+            list.sort_by_key(|(m, _)| m.index());
             let name = facs
                 .units
                 .get(&number)
