@@ -404,9 +404,16 @@ fn record_writes_the_same_animated_png_every_time() {
     let dir = std::env::temp_dir().join(format!("toonface-record-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
     let script = dir.join("blink.txt");
-    std::fs::write(&script, "// blink and raise a brow\nat 0s # 3 1 100 200\nat 100ms # Eru 0 100 # Elu 0 100\nat 300ms # Eru 100 100 # Elu 100 100\nend 1s\n").expect("script");
+    std::fs::write(&script, "// blink, raise a brow, smile\nat 0s # 3 1 100 200\nat 100ms # Eru 0 100 # Elu 0 100\nat 300ms # Eru 100 100 # Elu 100 100\nat 500ms @ happy 100 300\nend 1s\n").expect("script");
     let mut outputs = Vec::new();
-    for name in ["a.png", "b.png"] {
+    // Idle behaviour is on, with the same seed each time unless told.
+    let runs: [(&str, &[&str]); 4] = [
+        ("a.png", &[]),
+        ("b.png", &[]),
+        ("c.png", &["--seed", "7"]),
+        ("d.png", &["--idle", "off"]),
+    ];
+    for (name, extra) in runs {
         let out = dir.join(name);
         let o = common::bin::toonface()
             .args([
@@ -420,12 +427,18 @@ fn record_writes_the_same_animated_png_every_time() {
                 "--size",
                 "160x120",
             ])
+            .args(extra)
             .output()
             .expect("runs");
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         outputs.push(std::fs::read(&out).expect("written"));
     }
     assert_eq!(outputs[0], outputs[1], "deterministic");
+    assert_ne!(outputs[0], outputs[2], "another seed, other idle motion");
+    // With idle off, only the @ record moves anything after 0.4 s.
+    let still = apng_frames(&outputs[3]);
+    assert_eq!(still[8], still[9], "nothing moves before the @ record");
+    assert_ne!(still[9], still[19], "the smile of the @ record shows");
     assert_eq!(actl_frames(&outputs[0]), 20, "1 s at 50 ms per frame");
     // A bad script names file:line:col.
     std::fs::write(&script, "at 0s # 3 1 100 200\nat later # 3 1 0 0\n").expect("script");
