@@ -174,3 +174,29 @@ fn eased_slices_follow_their_curve_and_land_on_the_target() {
     // Ease-in: the first half covers well under half the way.
     assert!(moving[9] < rest + 0.35 * (100.0 - rest), "{moving:?}");
 }
+
+#[test]
+fn the_eyes_find_the_viewer_and_keep_contact_while_the_head_turns() {
+    let a = Animator::start(&["--no-render", "--loop-ms", "10", "--idle", "off"]);
+    let mut c = a.connect();
+    c.send(b"! ack on\r\n! viewer 10 -5\r\n");
+    assert_eq!(c.line(), "OK ack on");
+    assert_eq!(c.line(), "OK viewer 10 -5");
+    std::thread::sleep(Duration::from_millis(100));
+    let s = c.ask("? state");
+    assert_eq!((value(&s, "Prh"), value(&s, "Plv")), (10.0, -5.0));
+    assert_eq!(s["idle"]["viewer"], serde_json::json!([10.0, -5.0]));
+    // The head turns 20° toward the viewer's left: the eyes turn back.
+    c.send(b"# Hh 20 0\r\n");
+    assert!(c.line().starts_with("OK Hh 20"));
+    std::thread::sleep(Duration::from_millis(100));
+    let s = c.ask("? state");
+    assert_eq!((value(&s, "Prh"), value(&s, "Plh")), (-10.0, -10.0));
+    // A client that moves the pupils itself wins.
+    c.send(b"# Prh 3 0\r\n");
+    assert!(c.line().starts_with("OK Prh 3"));
+    std::thread::sleep(Duration::from_millis(100));
+    assert_eq!(value(&c.ask("? state"), "Prh"), 3.0);
+    c.send(b"! viewer off\r\n");
+    assert_eq!(c.line(), "OK viewer off");
+}

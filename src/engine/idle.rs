@@ -203,38 +203,42 @@ impl Idle {
     pub fn tick(&mut self, now_ms: f64, speaking: bool, head: (f32, f32)) {
         let dt = (now_ms - self.last_ms).max(0.0);
         self.last_ms = now_ms;
-        if !self.options.on || self.k() <= 0.0 {
-            self.offsets = [0.0; Motor::COUNT];
-            self.closure = 0.0;
-            self.blink.started = None;
-            return;
-        }
         self.weigh(now_ms, dt);
-        self.closure = self.blink(now_ms, speaking);
         self.offsets = [0.0; Motor::COUNT];
-        let k = self.k() as f32;
-        let tau = std::f64::consts::TAU;
-        let nod = (tau * now_ms / BREATH_NOD_MS + self.phases.0).sin() as f32;
-        let lift = (tau * now_ms / BREATH_BROW_MS + self.phases.1).sin() as f32;
-        self.add(Motor::Hv, BREATH_NOD_DEG * k * nod);
-        for m in [
-            Motor::Brm,
-            Motor::Brc,
-            Motor::Brl,
-            Motor::Blm,
-            Motor::Blc,
-            Motor::Bll,
-        ] {
-            self.add(m, BREATH_BROW_PCT * k * lift);
-        }
-        let (x, y) = self.saccades(now_ms);
+        let lively = self.options.on && self.k() > 0.0;
+        self.closure = if lively {
+            self.blink(now_ms, speaking)
+        } else {
+            self.blink.started = None;
+            0.0
+        };
+        // Eye contact holds with idle behaviour off too: the viewer was
+        // asked for.
         let (cx, cy) = match self.viewer {
-            // Eye contact: the eyes turn toward the viewer and against the
-            // head (both in the motors' sense: positive toward the viewer's
-            // left, and up).
+            // The eyes turn toward the viewer and against the head (both in
+            // the motors' sense: positive toward the viewer's left, and up).
             Some((vx, vy)) => (vx - head.0, vy - head.1),
             None => (0.0, 0.0),
         };
+        let (mut x, mut y) = (0.0, 0.0);
+        if lively {
+            let k = self.k() as f32;
+            let tau = std::f64::consts::TAU;
+            let nod = (tau * now_ms / BREATH_NOD_MS + self.phases.0).sin() as f32;
+            let lift = (tau * now_ms / BREATH_BROW_MS + self.phases.1).sin() as f32;
+            self.add(Motor::Hv, BREATH_NOD_DEG * k * nod);
+            for m in [
+                Motor::Brm,
+                Motor::Brc,
+                Motor::Brl,
+                Motor::Blm,
+                Motor::Blc,
+                Motor::Bll,
+            ] {
+                self.add(m, BREATH_BROW_PCT * k * lift);
+            }
+            (x, y) = self.saccades(now_ms);
+        }
         for m in [Motor::Prh, Motor::Plh] {
             self.add(m, cx + x);
         }
@@ -453,6 +457,10 @@ mod tests {
             off.tick(k as f64 * 16.0, false, (0.0, 0.0));
             assert!(off.offsets().iter().all(|v| *v == 0.0) && off.closure == 0.0);
         }
+        // Off, the eyes still find a viewer who was pointed out.
+        off.set_viewer(Some((8.0, 0.0)));
+        off.tick(9000.0, false, (0.0, 0.0));
+        assert_eq!(off.offsets()[Motor::Plh.index()], 8.0);
     }
 
     #[test]
