@@ -85,7 +85,7 @@ pub const LAYERS: &[Layer] = &[
     layer("geometry", true, &["face"]),
     layer("mesh", true, &["face", "geometry"]),
     layer("scheduler", true, &["face"]),
-    layer("protocol", true, &["face"]),
+    layer("protocol", true, &["face", "scheduler"]),
     layer("speech", true, &["face", "geometry", "protocol"]),
     layer(
         "engine",
