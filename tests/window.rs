@@ -212,6 +212,9 @@ fn the_animator_in_a_window_moves_the_face_on_command() {
             "20",
             "--background",
             "00ff00",
+            // Still, so the screenshot can be compared with a render.
+            "--idle",
+            "off",
         ])
         .env("DISPLAY", &x.display)
         .env_remove("WAYLAND_DISPLAY")

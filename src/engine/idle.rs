@@ -366,6 +366,7 @@ mod tests {
                 .map(|_| blink_interval(&mut rng, speaking, 1.0))
                 .sum();
             let got = sum / n as f64;
+            eprintln!("blink intervals, speaking {speaking}: mean {got:.0} ms over {n} (target {mean:.0})");
             assert!(
                 (got - mean).abs() < mean * 0.1,
                 "speaking {speaking}: mean {got:.0} ms, target {mean:.0}"
@@ -411,6 +412,10 @@ mod tests {
         // About 17 a minute, plus the doubles.
         assert!((16.0..23.0).contains(&per_minute), "{per_minute} a minute");
         let share = doubles as f64 / (blinks - doubles) as f64;
+        eprintln!(
+            "an hour of idle: {blinks} blinks ({per_minute:.1} a minute), double share {share:.3}, closed {:.0} ms a blink",
+            closed_ms / blinks as f64
+        );
         assert!((0.10..0.20).contains(&share), "double share {share}");
         // Each blink: 10 ms steps of closing 100, holding 50, opening 150.
         assert!(
