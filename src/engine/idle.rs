@@ -366,7 +366,9 @@ mod tests {
                 .map(|_| blink_interval(&mut rng, speaking, 1.0))
                 .sum();
             let got = sum / n as f64;
-            eprintln!("blink intervals, speaking {speaking}: mean {got:.0} ms over {n} (target {mean:.0})");
+            eprintln!(
+                "blink intervals, speaking {speaking}: mean {got:.0} ms over {n} (target {mean:.0})"
+            );
             assert!(
                 (got - mean).abs() < mean * 0.1,
                 "speaking {speaking}: mean {got:.0} ms, target {mean:.0}"

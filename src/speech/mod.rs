@@ -19,6 +19,7 @@
 pub mod dectalk;
 pub mod plan;
 pub mod syllables;
+pub mod viseme;
 
 use std::collections::VecDeque;
 use std::time::Instant;
