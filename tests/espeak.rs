@@ -1,0 +1,118 @@
+//! Speech with the real espeak-ng (tools/test installs it): a sentence to a
+//! WAV, and the visemes its phoneme events time checked against the audio.
+
+mod common;
+
+use serde_json::Value;
+
+/// `speech-plan --speech espeak` on `text`, with the WAV it writes.
+fn plan(text: &str, wav: &std::path::Path) -> Value {
+    let out = common::bin::run(&[
+        "speech-plan",
+        "--speech",
+        "espeak",
+        "--frame-ms",
+        "10",
+        "--audio-out",
+        wav.to_str().expect("utf8"),
+        text,
+    ]);
+    assert!(out.status.success(), "{}", common::bin::text(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("JSON")
+}
+
+/// RMS of each 10 ms window of the WAV.
+fn energy(wav: &std::path::Path) -> (u32, Vec<f64>) {
+    let mut r = hound::WavReader::open(wav).expect("a WAV");
+    let rate = r.spec().sample_rate;
+    let samples: Vec<f64> = r
+        .samples::<i16>()
+        .map(|s| s.expect("sample") as f64)
+        .collect();
+    // Window k holds the samples of [10k, 10k + 10) ms.
+    let at = |k: usize| (k as u64 * rate as u64 / 100) as usize;
+    let windows = (samples.len() as u64 * 100).div_ceil(rate as u64) as usize;
+    let rms = (0..windows)
+        .map(|k| {
+            let w = &samples[at(k)..at(k + 1).min(samples.len())];
+            (w.iter().map(|s| s * s).sum::<f64>() / w.len().max(1) as f64).sqrt()
+        })
+        .collect();
+    (rate, rms)
+}
+
+fn viseme_at(plan: &Value, t: f64) -> String {
+    plan["visemes"]
+        .as_array()
+        .expect("visemes")
+        .iter()
+        .find(|c| c["at_ms"].as_f64().unwrap() <= t && t < c["end_ms"].as_f64().unwrap())
+        .map_or("X".to_string(), |c| {
+            c["viseme"].as_str().unwrap_or("X").to_string()
+        })
+}
+
+#[test]
+fn the_mouth_is_open_when_the_voice_sounds_and_shut_on_p_b_m() {
+    let dir = std::env::temp_dir().join(format!("toonface-espeak-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let wav = dir.join("sentence.wav");
+    let p = plan(
+        "Good morning everybody, my name is Toonface and I am very happy to be speaking with all of you.",
+        &wav,
+    );
+    let (rate, rms) = energy(&wav);
+    assert_eq!(p["sample_rate"].as_u64(), Some(rate as u64));
+    let duration = p["duration_ms"].as_f64().expect("duration");
+    assert!((rms.len() as f64 * 10.0 - duration).abs() <= 10.0);
+    // Voiced: energy over a tenth of the loud windows' level.
+    let mut sorted = rms.clone();
+    sorted.sort_by(f64::total_cmp);
+    let loud = sorted[sorted.len() * 95 / 100];
+    // Where the mouth is open (not closed, not the lower lip on the teeth
+    // of f and v, not at rest) the voice sounds; and the other way round,
+    // for the record.
+    let (mut open, mut open_voiced, mut agree) = (0, 0, 0);
+    for (k, e) in rms.iter().enumerate() {
+        let v = viseme_at(&p, k as f64 * 10.0 + 5.0);
+        let is_open = !matches!(v.as_str(), "A" | "G" | "X");
+        let voiced = *e > loud * 0.1;
+        open += usize::from(is_open);
+        open_voiced += usize::from(is_open && voiced);
+        agree += usize::from(is_open == voiced);
+    }
+    let share = open_voiced as f64 / open as f64;
+    eprintln!(
+        "mouth open and voice sounding: {open_voiced} of {open} open 10 ms windows ({:.1} %); open = voiced in {agree} of {} windows ({:.1} %)",
+        share * 100.0,
+        rms.len(),
+        agree as f64 * 100.0 / rms.len() as f64
+    );
+    assert!(share >= 0.85, "{:.1} %", share * 100.0);
+    // Every p, b and m shows the lips closed at its middle.
+    let phonemes = p["phonemes"].as_array().expect("phonemes");
+    let mut closings = 0;
+    for (i, ph) in phonemes.iter().enumerate() {
+        let name = ph["name"].as_str().unwrap_or("");
+        if !matches!(name, "p" | "b" | "m") {
+            continue;
+        }
+        let at = ph["at_ms"].as_f64().unwrap();
+        let end = phonemes
+            .get(i + 1)
+            .and_then(|n| n["at_ms"].as_f64())
+            .unwrap_or(duration);
+        assert_eq!(viseme_at(&p, (at + end) / 2.0), "A", "{name} at {at} ms");
+        closings += 1;
+    }
+    assert!(closings >= 5, "the sentence has its p, b and m: {closings}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_missing_voice_is_a_clear_error() {
+    let out = common::bin::run(&["speech-plan", "--speech", "espeak:no-such-voice", "hello"]);
+    assert!(!out.status.success());
+    let err = common::bin::text(&out.stderr);
+    assert!(err.contains("no voice \"no-such-voice\""), "{err}");
+}
