@@ -304,3 +304,117 @@ pub fn write_wav(path: &std::path::Path, sample_rate: u32, samples: &[i16]) -> s
     }
     crate::files::write_atomic(path, bytes.get_ref()).map_err(std::io::Error::other)
 }
+
+/// A running espeak-ng thread: it takes `ToPort::Say` (the newest that
+/// interrupts wins, as with a DECtalk), synthesizes, writes the voice to
+/// `audio_out` when given, and answers with the voice's timeline.
+#[derive(Debug)]
+pub struct EspeakLink {
+    tx: Option<std::sync::mpsc::Sender<crate::speech::ToPort>>,
+    pub rx: std::sync::mpsc::Receiver<crate::speech::FromPort>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+/// How `run` speaks with espeak-ng.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EspeakConfig {
+    pub voice: String,
+    pub rate_wpm: u32,
+    /// Where each utterance's voice is written (the latest replaces the one
+    /// before); None: nowhere yet (no sound device support).
+    pub audio_out: Option<std::path::PathBuf>,
+}
+
+impl EspeakLink {
+    pub fn spawn(config: EspeakConfig) -> EspeakLink {
+        let (tx, worker_rx) = std::sync::mpsc::channel();
+        let (worker_tx, rx) = std::sync::mpsc::channel();
+        let thread = std::thread::Builder::new()
+            .name("toonface-espeak".into())
+            .spawn(move || espeak_worker(config, worker_rx, worker_tx))
+            .ok();
+        EspeakLink {
+            tx: Some(tx),
+            rx,
+            thread,
+        }
+    }
+
+    pub fn send(&self, m: crate::speech::ToPort) {
+        if let Some(tx) = &self.tx {
+            let _ = tx.send(m);
+        }
+    }
+}
+
+impl Drop for EspeakLink {
+    fn drop(&mut self) {
+        self.tx = None;
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+fn espeak_worker(
+    config: EspeakConfig,
+    rx: std::sync::mpsc::Receiver<crate::speech::ToPort>,
+    tx: std::sync::mpsc::Sender<crate::speech::FromPort>,
+) {
+    use crate::speech::{FromPort, ToPort};
+    match available() {
+        Ok(()) => {
+            let _ = tx.send(FromPort::Connected);
+        }
+        Err(e) => {
+            log::warn!("speech: {e}; the mouth still moves");
+            let _ = tx.send(FromPort::Lost(e.to_string()));
+            return;
+        }
+    }
+    if config.audio_out.is_none() {
+        log::warn!(
+            "speech: espeak-ng has no sound device output in this build; the mouth follows the voice's timeline (--audio-out FILE.wav writes the voice)"
+        );
+    }
+    while let Ok(first) = rx.recv() {
+        // What came meanwhile: only the newest interruption on counts.
+        let mut cmds: Vec<ToPort> = std::iter::once(first).chain(rx.try_iter()).collect();
+        let interrupts = |c: &ToPort| {
+            matches!(
+                c,
+                ToPort::Stop
+                    | ToPort::Say {
+                        interrupt: true,
+                        ..
+                    }
+                    | ToPort::Speak {
+                        interrupt: true,
+                        ..
+                    }
+            )
+        };
+        let newest = cmds.iter().rposition(interrupts).unwrap_or(0);
+        for cmd in cmds.split_off(newest) {
+            let ToPort::Say { text, .. } = cmd else {
+                continue;
+            };
+            match synthesize(&text, &config.voice, config.rate_wpm) {
+                Ok(s) => {
+                    if let Some(path) = &config.audio_out
+                        && let Err(e) = write_wav(path, s.sample_rate, &s.samples)
+                    {
+                        log::warn!("speech: cannot write {}: {e}", path.display());
+                    }
+                    let _ = tx.send(FromPort::Timeline {
+                        duration_ms: s.duration_ms(),
+                        words: s.words.iter().map(|w| w.0).collect(),
+                        phonemes: s.phonemes,
+                        at: std::time::Instant::now(),
+                    });
+                }
+                Err(e) => log::warn!("speech: {e}"),
+            }
+        }
+    }
+}

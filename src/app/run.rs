@@ -11,6 +11,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
+use super::espeak::{EspeakConfig, EspeakLink};
 use super::serial::{SerialConfig, SerialLink};
 use super::server::{Inbox, Server, ServerError, ServerOptions};
 use crate::engine::idle::IdleOptions;
@@ -18,7 +19,7 @@ use crate::engine::{Engine, Input};
 use crate::face::{Face, Motor};
 use crate::geometry::{Scene, View};
 use crate::render::{RenderOptions, Renderer};
-use crate::speech::SpeechOptions;
+use crate::speech::{FromPort, SpeechOptions, ToPort};
 use crate::window::{self, FrameSource, WindowError, WindowOptions};
 
 /// The longest the loop sleeps before it looks for a signal again.
@@ -51,10 +52,41 @@ pub struct RunOptions {
     /// Motor values to start from instead of rest (own units).
     pub initial: Vec<(Motor, f32)>,
     pub speech: SpeechOptions,
-    /// The synthesizer's port (None: no synthesizer).
-    pub serial: Option<SerialConfig>,
+    /// The synthesizer.
+    pub voice: Synthesizer,
     /// Blinks, breathing and gaze.
     pub idle: IdleOptions,
+}
+
+/// Where `$` records are spoken.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Synthesizer {
+    None,
+    Dectalk(SerialConfig),
+    Espeak(EspeakConfig),
+}
+
+/// The running synthesizer's thread.
+#[derive(Debug)]
+enum Port {
+    Serial(SerialLink),
+    Espeak(EspeakLink),
+}
+
+impl Port {
+    fn send(&self, m: ToPort) {
+        match self {
+            Port::Serial(p) => p.send(m),
+            Port::Espeak(p) => p.send(m),
+        }
+    }
+
+    fn rx(&self) -> &std::sync::mpsc::Receiver<FromPort> {
+        match self {
+            Port::Serial(p) => &p.rx,
+            Port::Espeak(p) => &p.rx,
+        }
+    }
 }
 
 /// What a run did.
@@ -89,7 +121,7 @@ struct Live<'a, 'f> {
     network: Inbox,
     /// This loop's inputs (kept to reuse their memory).
     inputs: Vec<Input>,
-    port: Option<SerialLink>,
+    port: Option<Port>,
     quit: &'a AtomicBool,
     loops: Option<u64>,
 }
@@ -125,7 +157,7 @@ impl Live<'_, '_> {
     fn tick(&mut self, view: View, scene: &mut Scene) {
         self.network.take(&mut self.inputs);
         if let Some(p) = &self.port {
-            self.inputs.extend(p.rx.try_iter().map(Input::Port));
+            self.inputs.extend(p.rx().try_iter().map(Input::Port));
         }
         let inputs = self.inputs.drain(..);
         let to_port = self.engine.tick(Instant::now(), inputs, view, scene);
@@ -164,7 +196,14 @@ pub fn run(
         engine.preset(*motor, *value);
     }
     engine.set_idle(options.idle.clone());
-    let port = (options.serial.clone()).map(|c| SerialLink::spawn(c, engine.port_init()));
+    let port = match &options.voice {
+        Synthesizer::None => None,
+        Synthesizer::Dectalk(c) => Some(Port::Serial(SerialLink::spawn(
+            c.clone(),
+            engine.port_init(),
+        ))),
+        Synthesizer::Espeak(c) => Some(Port::Espeak(EspeakLink::spawn(c.clone()))),
+    };
     let mut live = Live {
         engine,
         network: inbox,

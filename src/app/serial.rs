@@ -227,6 +227,8 @@ impl Output {
         let (bytes, interrupt) = match cmd {
             ToPort::Stop => (Vec::new(), true),
             ToPort::Speak { bytes, interrupt } => (bytes, interrupt),
+            // Plain text (for a phoneme synthesizer): the unit says it.
+            ToPort::Say { text, interrupt } => (text.into_bytes(), interrupt),
         };
         if interrupt {
             // What has not gone out yet would be cut off at once.

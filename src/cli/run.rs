@@ -81,10 +81,14 @@ pub struct RunArgs {
 /// How `$` records are spoken.
 #[derive(Debug, Args)]
 pub struct SpeechArgs {
-    /// `none` (the mouth still moves), or `dectalk:/dev/ttyUSB0[@BAUD]`
-    /// (9600 baud by default).
+    /// `none` (the mouth still moves), `dectalk:/dev/ttyUSB0[@BAUD]`
+    /// (9600 baud by default), or `espeak[:VOICE]` (espeak-ng, loaded at
+    /// run time; voices as `espeak-ng --voices` lists them).
     #[arg(long, value_name = "SPEC", default_value = "none")]
     pub speech: String,
+    /// With espeak: write each utterance's voice to this WAV file.
+    #[arg(long, value_name = "FILE.wav")]
+    pub audio_out: Option<std::path::PathBuf>,
     /// DECtalk voice: paul harry frank dennis betty ursula rita wendy kit val.
     #[arg(long, default_value = "paul")]
     pub voice: String,
@@ -103,23 +107,29 @@ pub struct SpeechArgs {
     pub allow_inline_commands: bool,
 }
 
+use crate::app::run::Synthesizer as Voice;
+
 impl SpeechArgs {
-    /// The speech options and the synthesizer's port.
-    pub fn options(&self) -> Result<(SpeechOptions, Option<SerialConfig>)> {
-        let serial = match self.speech.as_str() {
-            "none" => None,
-            spec => {
-                let path = spec.strip_prefix("dectalk:").ok_or_else(|| {
-                    anyhow!("--speech {spec:?}: expected none or dectalk:/dev/DEVICE[@BAUD]")
-                })?;
+    /// The speech options and the synthesizer.
+    pub fn options(&self) -> Result<(SpeechOptions, Voice)> {
+        let out = match self.speech.split_once(':') {
+            _ if self.speech == "none" => Voice::None,
+            None if self.speech == "espeak" => self.espeak("en")?,
+            Some(("espeak", v)) if !v.is_empty() => self.espeak(v)?,
+            Some(("dectalk", path)) => {
+                let spec = &self.speech;
                 let mut c =
                     SerialConfig::parse(path).map_err(|e| anyhow!("--speech {spec:?}: {e}"))?;
                 c.set_flow(&self.serial_flow)
                     .map_err(|e| anyhow!("--serial-flow {e}"))?;
                 c.set_format(&self.serial_format)
                     .map_err(|e| anyhow!("--serial-format {e}"))?;
-                Some(c)
+                Voice::Dectalk(c)
             }
+            _ => anyhow::bail!(
+                "--speech {:?}: expected none, dectalk:/dev/DEVICE[@BAUD] or espeak[:VOICE]",
+                self.speech
+            ),
         };
         let voice = crate::speech::dectalk::voice_code(&self.voice).ok_or_else(|| {
             let names: Vec<&str> = crate::speech::dectalk::VOICES.iter().map(|v| v.0).collect();
@@ -129,13 +139,31 @@ impl SpeechArgs {
                 names.join(", ")
             )
         })?;
+        let synthesizer = match &out {
+            Voice::None => None,
+            Voice::Dectalk(c) => Some(format!("dectalk {}", c.path)),
+            Voice::Espeak(e) => Some(format!("espeak-ng {}", e.voice)),
+        };
         let options = SpeechOptions {
-            synthesizer: serial.as_ref().map(|c| format!("dectalk {}", c.path)),
+            synthesizer,
             voice,
             rate_wpm: self.rate,
             allow_inline: self.allow_inline_commands,
+            phonemes: matches!(out, Voice::Espeak(_)),
+            ..SpeechOptions::default()
         };
-        Ok((options, serial))
+        Ok((options, out))
+    }
+
+    /// espeak-ng with `voice`: it must load, or the run stops with what to
+    /// install.
+    fn espeak(&self, voice: &str) -> Result<Voice> {
+        crate::app::espeak::available()?;
+        Ok(Voice::Espeak(crate::app::espeak::EspeakConfig {
+            voice: voice.to_string(),
+            rate_wpm: self.rate.clamp(80, 450),
+            audio_out: self.audio_out.clone(),
+        }))
     }
 }
 
@@ -160,7 +188,7 @@ impl Run {
         let face = self.face.load()?;
         // Checks the --set values against the face's limits.
         self.pose.motors(&face)?;
-        let (speech, serial) = run.speech.options()?;
+        let (speech, voice) = run.speech.options()?;
         let auth = match (&run.token, run.no_auth) {
             (Some(path), _) => Auth::Token(Token::read(path).map_err(|e| anyhow!("--token: {e}"))?),
             (None, true) => Auth::Off,
@@ -182,7 +210,7 @@ impl Run {
             headless_render: !run.no_render,
             initial: self.pose.set.clone(),
             speech,
-            serial,
+            voice,
             idle: run.idle.options(),
         })
     }

@@ -130,7 +130,13 @@ impl<'f> Engine<'f> {
             idle: Idle::new(IdleOptions::default()),
             speech_layer: Scheduler::offsets(loop_us),
             deferred: Vec::new(),
-            speaker: Speaker::new(face, speech),
+            speaker: Speaker::new(
+                face,
+                SpeechOptions {
+                    frame_ms: loop_us as f64 / 1000.0,
+                    ..speech
+                },
+            ),
             clients: HashMap::new(),
             clock: LoopClock::new(Duration::from_micros(loop_us), start),
             started: start,

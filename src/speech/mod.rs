@@ -39,6 +39,12 @@ pub struct SpeechOptions {
     pub rate_wpm: u32,
     /// Let client text carry DECtalk `[:` in-line commands.
     pub allow_inline: bool,
+    /// The synthesizer takes text and answers with the phonemes it says
+    /// ([`ToPort::Say`], [`FromPort::Timeline`]): espeak-ng. Otherwise it
+    /// takes DECtalk bytes.
+    pub phonemes: bool,
+    /// The loop time: the shortest a viseme shows.
+    pub frame_ms: f64,
 }
 
 impl Default for SpeechOptions {
@@ -48,6 +54,8 @@ impl Default for SpeechOptions {
             voice: 'p',
             rate_wpm: 180,
             allow_inline: false,
+            phonemes: false,
+            frame_ms: 1000.0 / 60.0,
         }
     }
 }
@@ -59,6 +67,8 @@ pub enum ToPort {
     Speak { bytes: Vec<u8>, interrupt: bool },
     /// Stop speaking.
     Stop,
+    /// Say this text (a synthesizer that reports its phonemes).
+    Say { text: String, interrupt: bool },
 }
 
 /// From the synthesizer.
@@ -72,6 +82,14 @@ pub enum FromPort {
     Stalled,
     /// It takes output again.
     Flowing,
+    /// The voice of the latest `Say` starts at `at`: its phonemes and
+    /// words (ms into the audio) and its length.
+    Timeline {
+        phonemes: Vec<viseme::Phoneme>,
+        words: Vec<f64>,
+        duration_ms: f64,
+        at: Instant,
+    },
     Reply(Reply, Instant),
 }
 
@@ -105,7 +123,15 @@ struct Utterance {
     replied: bool,
     /// The last index mark the unit reported.
     last_mark: u32,
+    /// Waiting for the synthesizer's timeline (phoneme synthesizers).
+    waiting: bool,
+    /// Timed by the synthesizer's phonemes.
+    phonemes: bool,
 }
+
+/// How long the mouth waits for a phoneme synthesizer's timeline before
+/// it follows the estimate.
+pub const TIMELINE_WAIT_MS: f64 = 1000.0;
 
 /// How many `$+` utterances may wait behind the one being said.
 pub const QUEUE: usize = 16;
@@ -177,7 +203,12 @@ impl Speaker {
     fn start(&mut self, text: &str, now: Instant, interrupt: bool) {
         let clean = dectalk::sanitize(text, self.options.allow_inline);
         let plan = plan::plan(&clean, self.options.rate_wpm, &self.mouth);
-        if self.options.synthesizer.is_some() {
+        if self.options.phonemes {
+            self.to_port.push(ToPort::Say {
+                text: text.to_string(),
+                interrupt,
+            });
+        } else if self.options.synthesizer.is_some() {
             let offsets: Vec<usize> = plan.words.iter().map(|w| w.at).collect();
             self.to_port.push(ToPort::Speak {
                 bytes: dectalk::utterance(&clean, &offsets),
@@ -196,7 +227,35 @@ impl Speaker {
             word: 0,
             replied: false,
             last_mark: 0,
+            waiting: self.options.phonemes,
+            phonemes: false,
         });
+    }
+
+    /// The synthesizer's timeline for the utterance being said: the mouth
+    /// follows its visemes from the voice's start.
+    fn timeline(
+        &mut self,
+        phonemes: &[viseme::Phoneme],
+        words: &[f64],
+        duration_ms: f64,
+        at: Instant,
+    ) {
+        let Some(u) = self.current.as_mut().filter(|u| u.waiting) else {
+            return;
+        };
+        let frame_ms = self.options.frame_ms.max(1.0);
+        let cues = viseme::cues(phonemes, duration_ms, viseme::espeak, frame_ms);
+        u.plan.mouth = viseme::mouth_moves(&cues, &self.mouth);
+        for (w, start) in u.plan.words.iter_mut().zip(words) {
+            w.start_ms = *start;
+        }
+        u.plan.total_ms = duration_ms;
+        u.started = at;
+        u.shift_ms = 0.0;
+        u.next_move = 0;
+        u.waiting = false;
+        u.phonemes = true;
     }
 
     /// Stops speaking (and the mouth returns to rest with the next move).
@@ -230,6 +289,12 @@ impl Speaker {
                 self.queue.clear();
             }
             FromPort::Flowing => self.stalled = false,
+            FromPort::Timeline {
+                phonemes,
+                words,
+                duration_ms,
+                at,
+            } => self.timeline(&phonemes, &words, duration_ms, at),
             FromPort::Reply(Reply::Index(n), at) => self.index_reached(n, at),
             FromPort::Reply(..) => {}
         }
@@ -264,7 +329,16 @@ impl Speaker {
         let Some(u) = self.current.as_mut() else {
             return;
         };
-        let elapsed = now.saturating_duration_since(u.started).as_secs_f64() * 1000.0 - u.shift_ms;
+        let since = now.saturating_duration_since(u.started).as_secs_f64() * 1000.0;
+        if u.waiting {
+            if since < TIMELINE_WAIT_MS {
+                return;
+            }
+            // No timeline came: the estimate, from now.
+            u.waiting = false;
+            u.shift_ms = since;
+        }
+        let elapsed = since - u.shift_ms;
         let hold_word = u.issue_due(elapsed, &self.mouth, due);
         if let Some(w) = u.spoken_word(elapsed, hold_word) {
             self.events.push(SpeechEvent::Word(w.0, w.1));
@@ -280,6 +354,7 @@ impl Speaker {
             return;
         };
         if self.options.synthesizer.is_some()
+            && !self.options.phonemes
             && self.connected
             && !u.replied
             && !u.plan.words.is_empty()
@@ -339,6 +414,7 @@ impl Speaker {
             queued: self.queue.len(),
             synthesizer,
             timing: match &self.current {
+                Some(u) if u.phonemes => "phonemes",
                 Some(u) if u.replied => "index marks",
                 Some(_) => "estimate",
                 None => "idle",

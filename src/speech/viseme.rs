@@ -288,6 +288,37 @@ fn blend_short(cues: Vec<Cue>, frame_ms: f64) -> Vec<Cue> {
     merged
 }
 
+/// How long the mouth takes to move into a viseme, at most.
+pub const TRANSITION_MS: f64 = 50.0;
+
+/// The mouth moves that show `cues` on `mouth`, ending at rest: each cue's
+/// shape is reached from the one before within [`TRANSITION_MS`] (or half
+/// the cue, when shorter). Every move counts as an opening, so each viseme
+/// shows for at least a frame.
+pub fn mouth_moves(cues: &[Cue], mouth: &Mouth) -> Vec<super::plan::MouthMove> {
+    let mut out = Vec::new();
+    let end = cues.last().map_or(0.0, |c| c.end_ms);
+    let last = Cue {
+        at_ms: end,
+        end_ms: end + TRANSITION_MS,
+        viseme: Viseme::X,
+    };
+    for c in cues.iter().chain(std::iter::once(&last)) {
+        let duration_ms = TRANSITION_MS.min((c.end_ms - c.at_ms) / 2.0).max(0.0);
+        for (motor, target) in c.viseme.targets(mouth) {
+            out.push(super::plan::MouthMove {
+                at_ms: c.at_ms,
+                motor,
+                target,
+                duration_ms,
+                word: 0,
+                opens: true,
+            });
+        }
+    }
+    out
+}
+
 /// The viseme on show at `t_ms` (X outside the cues).
 pub fn at(cues: &[Cue], t_ms: f64) -> Viseme {
     cues.iter()
