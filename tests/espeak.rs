@@ -116,3 +116,56 @@ fn a_missing_voice_is_a_clear_error() {
     let err = common::bin::text(&out.stderr);
     assert!(err.contains("no voice \"no-such-voice\""), "{err}");
 }
+
+/// `record` with a script that speaks writes the voice beside the APNG, on
+/// the same timeline, the same every time; `--speech none` writes none.
+#[test]
+fn record_writes_the_voice_beside_the_animation() {
+    let dir = std::env::temp_dir().join(format!("toonface-espeak-rec-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let script = dir.join("say.script");
+    std::fs::write(
+        &script,
+        "at 0.1s $ \"Hello, my name is Toonface.\"\nat 0.1s @ happy 60 300\n",
+    )
+    .expect("script");
+    let record = |name: &str, extra: &[&str]| {
+        let out = dir.join(name);
+        let mut args = vec![
+            "record",
+            "--script",
+            script.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--loop-ms",
+            "40",
+            "--size",
+            "64x64",
+        ];
+        args.extend_from_slice(extra);
+        let o = common::bin::run(&args);
+        assert!(o.status.success(), "{}", common::bin::text(&o.stderr));
+        out
+    };
+    let a = record("a.png", &[]);
+    let b = record("b.png", &[]);
+    let (wa, wb) = (a.with_extension("wav"), b.with_extension("wav"));
+    assert_eq!(
+        std::fs::read(&wa).expect("a.wav"),
+        std::fs::read(&wb).expect("b.wav"),
+        "the same every time"
+    );
+    let png = std::fs::read(&a).expect("a.png");
+    let at = png.windows(4).position(|w| w == b"acTL").expect("an APNG");
+    let frames = u32::from_be_bytes(png[at + 4..at + 8].try_into().unwrap());
+    let r = hound::WavReader::open(&wa).expect("a WAV");
+    let secs = r.duration() as f64 / r.spec().sample_rate as f64;
+    assert!(
+        (secs - frames as f64 * 0.04).abs() < 0.001,
+        "{secs} s of voice for {frames} frames of 40 ms"
+    );
+    assert!(secs > 1.5, "the sentence fits: {secs} s");
+    let silent = record("c.png", &["--speech", "none"]);
+    assert!(!silent.with_extension("wav").exists());
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -127,17 +127,82 @@ pub struct RecordOptions {
     pub view: View,
     pub render: RenderOptions,
     pub idle: IdleOptions,
+    /// Speak `$` records with espeak-ng in this voice, into the recording's
+    /// sound track (None: the mouth follows the estimate, silently).
+    pub voice: Option<String>,
+}
+
+/// A recording: the APNG, and the voice on the same timeline when the
+/// script speaks and a voice was asked for.
+#[derive(Debug, Clone)]
+pub struct Recording {
+    pub png: Vec<u8>,
+    /// Sample rate and 16-bit mono samples.
+    pub wav: Option<(u32, Vec<i16>)>,
+}
+
+/// The sound track being made: each utterance at the virtual time it
+/// starts, cutting off the one before.
+#[derive(Debug)]
+struct Track {
+    voice: String,
+    rate_wpm: u32,
+    sample_rate: u32,
+    samples: Vec<i16>,
+}
+
+impl Track {
+    /// Says `text` from `t_us` on; returns its timeline for the engine.
+    fn say(&mut self, text: &str, t_us: u64, at: Instant) -> Option<crate::speech::FromPort> {
+        let s = match super::espeak::synthesize(text, &self.voice, self.rate_wpm) {
+            Ok(s) => s,
+            Err(e) => {
+                log::warn!("record: {e}");
+                return None;
+            }
+        };
+        self.sample_rate = s.sample_rate;
+        let start = (t_us as u128 * s.sample_rate as u128 / 1_000_000) as usize;
+        self.samples.resize(start, 0);
+        self.samples.extend_from_slice(&s.samples);
+        Some(crate::speech::FromPort::Timeline {
+            duration_ms: s.duration_ms(),
+            words: s.words.iter().map(|w| w.0).collect(),
+            phonemes: s.phonemes,
+            at,
+        })
+    }
 }
 
 pub fn record(
     face: &Face,
     script: &Script,
     options: &RecordOptions,
-) -> Result<Vec<u8>, RecordError> {
+) -> Result<Recording, RecordError> {
     let loop_us = options.loop_us.max(1000);
     let (view, render) = (options.view, &options.render);
-    let play = |frame| play(face, script, loop_us, view, &options.idle, frame);
-    let frames = play(Box::new(|_| Ok(())))?;
+    let speaks = script
+        .events
+        .iter()
+        .any(|(_, rs)| rs.iter().any(|r| matches!(r, Record::Speech { .. })));
+    let mut track = options.voice.clone().filter(|_| speaks).map(|voice| Track {
+        voice,
+        rate_wpm: 180,
+        sample_rate: 22_050,
+        samples: Vec::new(),
+    });
+    let play = |frame, track: Option<&mut Track>| {
+        play(face, script, loop_us, view, &options.idle, track, frame)
+    };
+    // The counting pass speaks too, so the mouth (and where an open-ended
+    // script stops) is the same in both passes.
+    let mut counting = track.as_ref().map(|t| Track {
+        voice: t.voice.clone(),
+        rate_wpm: t.rate_wpm,
+        sample_rate: t.sample_rate,
+        samples: Vec::new(),
+    });
+    let frames = play(Box::new(|_| Ok(())), counting.as_mut())?;
     if frames == 0 {
         return Err(RecordError::Script("the script produced no frames".into()));
     }
@@ -152,14 +217,21 @@ pub fn record(
         let delay = (loop_us / 100).clamp(1, u16::MAX as u64) as u16;
         enc.set_frame_delay(delay, 10_000)?;
         let mut w = enc.write_header()?;
-        play(Box::new(|scene| {
+        let sink: FrameSink = Box::new(|scene| {
             let image = renderer.render(scene)?;
             w.write_image_data(&image.rgba)?;
             Ok(())
-        }))?;
+        });
+        play(sink, track.as_mut())?;
         w.finish()?;
     }
-    Ok(out)
+    // The sound track lasts as long as the animation.
+    let wav = track.map(|mut t| {
+        let len = (frames as u128 * loop_us as u128 * t.sample_rate as u128 / 1_000_000) as usize;
+        t.samples.resize(len, 0);
+        (t.sample_rate, t.samples)
+    });
+    Ok(Recording { png: out, wav })
 }
 
 /// Runs the script through the engine on the virtual clock, handing each
@@ -173,11 +245,19 @@ fn play(
     loop_us: u64,
     view: View,
     idle: &IdleOptions,
+    mut track: Option<&mut Track>,
     mut frame: FrameSink,
 ) -> Result<u64, RecordError> {
     let t0 = Instant::now();
-    // Speech moves the mouth on the same virtual clock (no synthesizer).
-    let mut engine = Engine::new(face, loop_us, crate::speech::SpeechOptions::default(), t0);
+    // Speech moves the mouth on the same virtual clock: by espeak-ng's
+    // timeline when the voice is recorded, else by the estimate.
+    let speech = crate::speech::SpeechOptions {
+        synthesizer: track.as_ref().map(|t| format!("espeak-ng {}", t.voice)),
+        phonemes: track.is_some(),
+        ..crate::speech::SpeechOptions::default()
+    };
+    let mut engine = Engine::new(face, loop_us, speech, t0);
+    let mut timelines: Vec<Input> = Vec::new();
     engine.set_idle(idle.clone());
     let mut scene = Scene::default();
     let max_loops = (MAX_SECONDS * 1e6 / loop_us as f64) as u64;
@@ -199,7 +279,17 @@ fn play(
             });
         let inputs: Vec<Input> = due.collect();
         next += inputs.len();
-        engine.tick(now, inputs, view, &mut scene);
+        let inputs = timelines.drain(..).chain(inputs);
+        let to_port = engine.tick(now, inputs, view, &mut scene);
+        if let Some(track) = track.as_deref_mut() {
+            for m in to_port {
+                if let crate::speech::ToPort::Say { text, .. } = m
+                    && let Some(timeline) = track.say(&text, t, now)
+                {
+                    timelines.push(Input::Port(timeline));
+                }
+            }
+        }
         frame(&scene)?;
         frames += 1;
         engine.frame_done(now, None);

@@ -30,9 +30,34 @@ pub struct Record {
     /// (In `record` the seed is fixed unless given, so output repeats.)
     #[command(flatten)]
     idle: IdleArgs,
+    /// `espeak[:VOICE]`: a script that speaks gets its voice, from
+    /// espeak-ng, in a WAV beside the APNG (same name, `.wav`), and the
+    /// mouth follows it; `none`: the mouth follows the estimate, silently.
+    #[arg(long, value_name = "SPEC", default_value = "espeak")]
+    speech: String,
 }
 
 impl Record {
+    /// The espeak voice, when espeak-ng is asked for and loads.
+    fn voice(&self) -> Result<Option<String>> {
+        let voice = match self.speech.split_once(':') {
+            _ if self.speech == "none" => return Ok(None),
+            None if self.speech == "espeak" => "en",
+            Some(("espeak", v)) if !v.is_empty() => v,
+            _ => anyhow::bail!(
+                "--speech {:?}: expected espeak[:VOICE] or none",
+                self.speech
+            ),
+        };
+        match crate::app::espeak::available() {
+            Ok(()) => Ok(Some(voice.to_string())),
+            Err(e) => {
+                log::warn!("record: {e}; no sound track, the mouth follows the estimate");
+                Ok(None)
+            }
+        }
+    }
+
     pub fn run(self) -> Result<ExitCode> {
         let face = self.face.load()?;
         let name = self.script.display().to_string();
@@ -46,11 +71,18 @@ impl Record {
             view,
             render: self.render.options(),
             idle: self.idle.options(),
+            voice: self.voice()?,
         };
-        let bytes = crate::app::record::record(&face, &script, &options)?;
+        let recording = crate::app::record::record(&face, &script, &options)?;
         let out = &self.out;
-        crate::files::write_atomic(out, &bytes)?;
+        crate::files::write_atomic(out, &recording.png)?;
         log::info!("wrote {}", out.display());
+        if let Some((rate, samples)) = &recording.wav {
+            let wav = out.with_extension("wav");
+            crate::app::espeak::write_wav(&wav, *rate, samples)
+                .with_context(|| format!("writing {}", wav.display()))?;
+            log::info!("wrote {}", wav.display());
+        }
         Ok(ExitCode::SUCCESS)
     }
 }

@@ -68,7 +68,8 @@ impl Viseme {
             })
         };
         match self {
-            Viseme::A => s(0.0, 0.0, 0.0),
+            // Not quite 0: a face whose mouth is only a hole would lose it.
+            Viseme::A => s(0.04, 0.0, 0.0),
             Viseme::B => s(0.18, 0.0, 0.35),
             Viseme::C => s(0.5, 0.0, 0.2),
             Viseme::D => s(0.9, 0.0, 0.0),
@@ -402,7 +403,7 @@ mod tests {
         let face = crate::face::Face::default_face();
         let mouth = Mouth::of(&face);
         let mb = |v: Viseme| v.targets(&mouth)[0].1;
-        assert_eq!(mb(A), mouth.closed);
+        assert!((mb(A) - mouth.closed).abs() <= 5.0, "nearly shut");
         assert_eq!(mb(X), mouth.rest);
         let openness = |v| (mb(v) - mouth.closed).abs();
         assert!(openness(D) > openness(C) && openness(C) > openness(B));
