@@ -209,14 +209,14 @@ fn mutated_files_never_panic() {
     }
 }
 
-/// `[facs]` and `[expressions]` change the face's table, and survive a
-/// save.
+/// `[facs]`, `[expressions]` and `[visemes]` change the face's tables, and
+/// survive a save.
 #[test]
 fn a_face_file_can_change_its_action_units_and_add_expressions() {
     use toonface::face::facs::Combination;
     let base = std::fs::read_to_string("tests/tfo/minimal.tfo").expect("minimal.tfo");
     let text = format!(
-        "{base}\n[facs]\n12 = {{ Mrv = 60, Mlv = 60 }}\n70 = {{ Hv = 5 }}\n\n[expressions]\nsmug = \"R12C+70\"\nhappy = \"12\"\n"
+        "{base}\n[facs]\n12 = {{ Mrv = 60, Mlv = 60 }}\n70 = {{ Hv = 5 }}\n\n[expressions]\nsmug = \"R12C+70\"\nhappy = \"12\"\n\n[visemes]\nD = {{ Mb = -55, Mrv = 5 }}\n"
     );
     let face = tfo::parse(&text, "facs.tfo").unwrap_or_else(|e| panic!("{e}"));
     let facs = &face.design().facs;
@@ -245,5 +245,13 @@ fn a_face_file_can_change_its_action_units_and_add_expressions() {
     );
     assert!(saved.contains("smug = \"R12C+70\""), "{saved}");
     assert!(!saved.contains("sad ="), "only what differs is saved");
+    assert!(
+        saved.contains("[visemes]\nD = { Mb = -55, Mrv = 5 }"),
+        "{saved}"
+    );
+    assert_eq!(
+        face.design().visemes[&'D'],
+        [(toonface::Motor::Mb, -55.0), (toonface::Motor::Mrv, 5.0)]
+    );
     assert!(tfo::parse(&saved, "saved").expect("loads") == face);
 }

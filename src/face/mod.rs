@@ -182,6 +182,9 @@ pub struct Design {
     /// Action units and expressions: the scheme's defaults with what the
     /// face file changes.
     pub facs: facs::Facs,
+    /// Mouth shapes of speech the face file sets itself, by viseme letter
+    /// (`A`-`H`, `X`): offsets from rest of the mouth motors, in percent.
+    pub visemes: std::collections::BTreeMap<char, Vec<(Motor, f32)>>,
 }
 
 impl Design {

@@ -18,7 +18,7 @@ pub fn syllables_per_second(wpm: u32) -> f64 {
 }
 
 /// How a face's mouth opens: which end of each motor's range is which.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Mouth {
     /// Mb (percent) with the mouth closed, at rest, and wide open.
     pub closed: f32,
@@ -29,6 +29,8 @@ pub struct Mouth {
     pub right_in: f32,
     pub left_rest: f32,
     pub left_in: f32,
+    /// The face's own viseme shapes (offsets from rest), by letter.
+    pub visemes: std::collections::BTreeMap<char, Vec<(Motor, f32)>>,
 }
 
 impl Mouth {
@@ -75,6 +77,7 @@ impl Mouth {
             right_in: r + (toward_centre(Motor::Mrh) - r) * 0.5,
             left_rest: l,
             left_in: l + (toward_centre(Motor::Mlh) - l) * 0.5,
+            visemes: d.visemes.clone(),
         }
     }
 

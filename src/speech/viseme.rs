@@ -86,10 +86,37 @@ impl Viseme {
         self == Viseme::A
     }
 
-    /// The mouth motors' targets (percent) for this viseme on `mouth`.
-    pub fn targets(self, mouth: &Mouth) -> [(Motor, f32); 3] {
+    pub fn letter(self) -> char {
+        match self {
+            Viseme::A => 'A',
+            Viseme::B => 'B',
+            Viseme::C => 'C',
+            Viseme::D => 'D',
+            Viseme::E => 'E',
+            Viseme::F => 'F',
+            Viseme::G => 'G',
+            Viseme::H => 'H',
+            Viseme::X => 'X',
+        }
+    }
+
+    /// The mouth motors' targets (percent) for this viseme on `mouth`: the
+    /// face's own shape when its file gives one (offsets from rest), else
+    /// the default shape fitted to its mouth.
+    pub fn targets(self, mouth: &Mouth) -> Vec<(Motor, f32)> {
+        if let Some(offsets) = mouth.visemes.get(&self.letter()) {
+            let set = |m: Motor| offsets.iter().find(|o| o.0 == m).map_or(0.0, |o| o.1);
+            let mut out = vec![];
+            for m in [Motor::Mb, Motor::Mrh, Motor::Mrv, Motor::Mlh, Motor::Mlv] {
+                let given = offsets.iter().any(|o| o.0 == m);
+                if given || matches!(m, Motor::Mb | Motor::Mrh | Motor::Mlh) {
+                    out.push((m, (mouth.rest_of(m) + set(m)).clamp(0.0, 100.0)));
+                }
+            }
+            return out;
+        }
         let Some(s) = self.shape() else {
-            return [
+            return vec![
                 (Motor::Mb, mouth.rest),
                 (Motor::Mrh, mouth.right_rest),
                 (Motor::Mlh, mouth.left_rest),
@@ -101,7 +128,7 @@ impl Viseme {
             let d = inward - rest;
             (rest + d * s.round - d * 0.5 * s.spread).clamp(0.0, 100.0)
         };
-        [
+        vec![
             (Motor::Mb, mb),
             (Motor::Mrh, corner(mouth.right_rest, mouth.right_in)),
             (Motor::Mlh, corner(mouth.left_rest, mouth.left_in)),
@@ -407,6 +434,17 @@ mod tests {
         assert_eq!(mb(X), mouth.rest);
         let openness = |v| (mb(v) - mouth.closed).abs();
         assert!(openness(D) > openness(C) && openness(C) > openness(B));
+        // A face's own shape replaces the default.
+        let mut own = mouth.clone();
+        own.visemes
+            .insert('D', vec![(Motor::Mb, -50.0), (Motor::Mrv, 4.0)]);
+        let d = D.targets(&own);
+        assert!(d.contains(&(Motor::Mb, mouth.rest - 50.0)), "{d:?}");
+        assert!(
+            d.contains(&(Motor::Mrv, mouth.rest_of(Motor::Mrv) + 4.0)),
+            "{d:?}"
+        );
+        assert!(d.contains(&(Motor::Mrh, mouth.right_rest)), "{d:?}");
         // Rounded: the corners come in.
         let right = |v: Viseme| v.targets(&mouth)[1].1;
         assert!((right(F) - mouth.right_in).abs() < (right(X) - mouth.right_in).abs());

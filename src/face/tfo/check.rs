@@ -212,6 +212,56 @@ impl Check {
         facs
     }
 
+    /// The `[visemes]` table: letters to mouth motor offsets.
+    fn visemes(&mut self, raw: &RawFile) -> BTreeMap<char, Vec<(Motor, f32)>> {
+        let mut out = BTreeMap::new();
+        let mouth = [Motor::Mb, Motor::Mrh, Motor::Mrv, Motor::Mlh, Motor::Mlv];
+        for (key, offsets) in raw.visemes.iter().flat_map(|t| t.get_ref()) {
+            let letter = match key.get_ref().as_str() {
+                k @ ("A" | "B" | "C" | "D" | "E" | "F" | "G" | "H" | "X") => {
+                    k.chars().next().unwrap_or('X')
+                }
+                k => {
+                    self.problem(
+                        span(key),
+                        format!("[visemes] keys are the visemes A to H and X, not {k:?}"),
+                    );
+                    continue;
+                }
+            };
+            let mut list = Vec::new();
+            for (code, v) in offsets.get_ref() {
+                let motor = Motor::parse(code.get_ref())
+                    .ok()
+                    .filter(|m| mouth.contains(m));
+                let Some(motor) = motor else {
+                    self.problem(
+                        span(code),
+                        format!(
+                            "viseme {letter}: {:?} is not a mouth motor (Mb, Mrh, Mrv, Mlh, Mlv)",
+                            code.get_ref()
+                        ),
+                    );
+                    continue;
+                };
+                let x = *v.get_ref();
+                if !x.is_finite() || x.abs() > 100.0 {
+                    self.problem(
+                        span(v),
+                        format!(
+                            "viseme {letter}: the offset of {motor} must be within ±100, not {x}"
+                        ),
+                    );
+                    continue;
+                }
+                list.push((motor, x as f32));
+            }
+            list.sort_by_key(|(m, _)| m.index());
+            out.insert(letter, list);
+        }
+        out
+    }
+
     pub(super) fn design(&mut self, raw: &RawFile) -> Option<Design> {
         let (name, canvas, camera) = self.header(raw);
         let points = self.points(&raw.points);
@@ -254,6 +304,7 @@ impl Check {
             point_attached: point_attached.into_iter().collect::<Option<Vec<_>>>()?,
             feature_attached: feature_attached.into_iter().collect::<Option<Vec<_>>>()?,
             facs: self.facs(raw),
+            visemes: self.visemes(raw),
         })
     }
 

@@ -36,6 +36,8 @@ pub(super) struct RawFile {
     /// Action units whose offsets replace the scheme's (or add to it):
     /// `12 = { Mrv = 50, Mlv = 50 }`.
     pub(super) facs: Option<S<BTreeMap<S<String>, S<RawOffsets>>>>,
+    /// Mouth shapes of speech: `D = { Mb = -50 }`.
+    pub(super) visemes: Option<S<BTreeMap<S<String>, S<RawOffsets>>>>,
     /// Expressions added or replaced: `smirk = "R12C+R14"`.
     pub(super) expressions: Option<S<BTreeMap<S<String>, S<String>>>>,
     /// Only in the Editor's `.face` files: its own settings.

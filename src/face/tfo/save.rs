@@ -28,6 +28,17 @@ pub fn save(d: &Design) -> String {
     holes_and_pupils(o, d);
     polygons(o, d);
     facs(o, d);
+    if !d.visemes.is_empty() {
+        let _ = writeln!(o, "\n# Mouth shapes of speech: offsets from rest, percent.");
+        let _ = writeln!(o, "[visemes]");
+        for (letter, offsets) in &d.visemes {
+            let offsets: Vec<String> = offsets
+                .iter()
+                .map(|(m, v)| format!("{m} = {}", num(*v)))
+                .collect();
+            let _ = writeln!(o, "{letter} = {{ {} }}", offsets.join(", "));
+        }
+    }
     out
 }
 
