@@ -169,3 +169,90 @@ fn record_writes_the_voice_beside_the_animation() {
     assert!(!silent.with_extension("wav").exists());
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// The engine's mouth against espeak's own phoneme events, at a 10 ms
+/// loop: each viseme's motion starts in the first frame at or after its
+/// phoneme's time (within one loop), however late the timeline arrives.
+#[test]
+fn the_mouth_follows_espeaks_phonemes_within_a_loop() {
+    use std::time::{Duration, Instant};
+    use toonface::engine::{Engine, Input};
+    use toonface::protocol::Record;
+    use toonface::speech::{FromPort, SpeechOptions, plan::Mouth, viseme};
+    let face = toonface::Face::default_face();
+    let text = "Good morning everybody, my name is Toonface and I am very happy to be speaking with all of you.";
+    let s = toonface::app::espeak::synthesize(text, "en", 180).expect("espeak-ng speaks");
+    let loop_ms = 10.0;
+    let options = SpeechOptions {
+        synthesizer: Some("espeak-ng en".into()),
+        phonemes: true,
+        ..SpeechOptions::default()
+    };
+    let t0 = Instant::now();
+    let mut e = Engine::new(&face, 10_000, options, t0);
+    let mut scene = toonface::Scene::default();
+    let view = toonface::View::default();
+    let say = Input::Records {
+        at: t0,
+        records: vec![Record::Speech {
+            text: text.into(),
+            queue: false,
+        }],
+    };
+    // The voice is ready (and starts) 37 ms after the record, mid-loop.
+    let voice = t0 + Duration::from_millis(37);
+    let mut inputs = vec![say];
+    let mut frames: Vec<(f64, f32)> = Vec::new();
+    let rest = face.rest().get(toonface::Motor::Mb);
+    for k in 0..((s.duration_ms() + 500.0) / loop_ms) as u64 {
+        let t = t0 + Duration::from_millis(k * 10);
+        if k == 4 {
+            inputs.push(Input::Port(FromPort::Timeline {
+                phonemes: s.phonemes.clone(),
+                words: s.words.iter().map(|w| w.0).collect(),
+                duration_ms: s.duration_ms(),
+                at: voice,
+            }));
+        }
+        e.tick(t, inputs.drain(..), view, &mut scene);
+        e.frame_done(t, None);
+        let ms = t.saturating_duration_since(voice).as_secs_f64() * 1000.0;
+        frames.push((ms, e.motors().get(toonface::Motor::Mb)));
+    }
+    assert_eq!(e.state().speech.timing, "idle", "speech ended");
+    assert!(
+        (frames.last().unwrap().1 - rest).abs() < 1e-3,
+        "back at rest"
+    );
+    let mouth = Mouth::of(&face);
+    let cues = viseme::cues(&s.phonemes, s.duration_ms(), viseme::espeak, loop_ms);
+    let mut errors = Vec::new();
+    let mut prev_target = rest;
+    for c in &cues {
+        let target = c.viseme.targets(&mouth)[0].1;
+        if (target - prev_target).abs() > 1.0 && c.at_ms >= 40.0 {
+            // The first frame at or after the cue whose Mb moved toward it
+            // (from the frame before).
+            let first = frames.iter().position(|f| f.0 >= c.at_ms).expect("a frame");
+            let moved = frames[first - 1..].windows(2).position(|w| {
+                let (a, b) = (w[0].1, w[1].1);
+                (b - a).abs() > 1e-4 && (b - a).signum() == (target - a).signum()
+            });
+            let Some(j) = moved else { continue };
+            let at = frames[first + j].0;
+            errors.push(at - c.at_ms);
+        }
+        prev_target = target;
+    }
+    let max = errors.iter().cloned().fold(0.0, f64::max);
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    eprintln!(
+        "mouth onset after espeak's phoneme, {} visemes at a {loop_ms} ms loop: mean {mean:.1} ms, max {max:.1} ms",
+        errors.len()
+    );
+    assert!(errors.len() > 40, "{} visemes measured", errors.len());
+    assert!(
+        errors.iter().all(|e| *e >= 0.0 && *e < loop_ms + 1e-6),
+        "{errors:?}"
+    );
+}
