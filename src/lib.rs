@@ -19,9 +19,9 @@
 //! | [`speech`] | yes | syllables, mouth plans, DECtalk bytes, the speech timeline |
 //! | [`engine`] | yes | one step of the main loop, [`engine::Engine::tick`]: records, slices, speech, pose; loop timing, statistics |
 //! | [`editor`] | yes | the Editor's document, actions, undo history and scripts (section 4.1) |
-//! | [`render`] | no | options and images; `render::vulkan` holds `unsafe` code (as does `app::espeak`, the only other place) |
+//! | [`render`] | no | options and images; `render::vulkan` holds `unsafe` code (as do `app::espeak` and `app::audio`, the only other places) |
 //! | [`window`] | no | the winit window, windowed or fullscreen |
-//! | [`app`] | no | the TCP server, the serial port thread, espeak-ng (loaded at run time), the live loop, `record` |
+//! | [`app`] | no | the TCP server, the serial port thread, espeak-ng and ALSA (loaded at run time), the live loop, `record` |
 //! | `console::app` | yes | the terminal console's state and keys |
 //! | `console::ui` | no | drawing the console (ratatui widgets, any backend) |
 //! | [`console`] | no | the console's terminal and connection |
