@@ -256,3 +256,54 @@ fn the_mouth_follows_espeaks_phonemes_within_a_loop() {
         "{errors:?}"
     );
 }
+
+/// `run --speech espeak`: on a device that cannot be opened it says so and
+/// the mouth follows the timeline; on ALSA's null device (which takes
+/// samples as fast as they come) the audio clock ends speech as soon as
+/// the voice has gone out.
+#[test]
+fn run_speaks_with_espeak_with_and_without_a_sound_device() {
+    use common::net::Animator;
+    use std::time::{Duration, Instant};
+    for device in ["nosuch", "null"] {
+        let a = Animator::start(&[
+            "--no-render",
+            "--loop-ms",
+            "10",
+            "--speech",
+            "espeak",
+            "--audio-device",
+            device,
+        ]);
+        let mut c = a.connect();
+        c.send(b"! notify on\r\n$ \"Hello there, how are you?\"\r\n");
+        assert_eq!(c.line(), "OK notify on");
+        let t = Instant::now();
+        let mut lines = Vec::new();
+        while !lines.iter().any(|l: &String| l.starts_with("SPEECH end")) {
+            lines.push(c.line());
+            assert!(t.elapsed() < Duration::from_secs(5), "{device}: {lines:?}");
+        }
+        let took = t.elapsed();
+        let s = c.ask("? state");
+        assert_eq!(
+            s["speech"]["synthesizer"], "espeak-ng en (connected)",
+            "{device}"
+        );
+        if device == "nosuch" {
+            assert!(
+                lines.iter().any(|l| l.starts_with("SPEECH word 2")),
+                "every word is said: {lines:?}"
+            );
+            assert!(
+                a.log().contains("no sound device \"nosuch\""),
+                "{}",
+                a.log()
+            );
+            // The timeline's own length: about 1.5 s of voice.
+            assert!(took > Duration::from_millis(1000), "{took:?}");
+        } else {
+            assert!(took < Duration::from_millis(1000), "{took:?}");
+        }
+    }
+}

@@ -223,6 +223,14 @@ fn open(lib: libloading::Library) -> Result<Library, EspeakError> {
     })
 }
 
+/// espeak-ng's sample rate (loading it once, for good).
+pub fn sample_rate() -> Result<u32, EspeakError> {
+    match ESPEAK.get_or_init(|| load().map(Mutex::new)) {
+        Ok(l) => Ok(l.lock().map(|l| l.sample_rate).unwrap_or(22_050)),
+        Err(e) => Err(e.clone()),
+    }
+}
+
 /// Whether espeak-ng can be loaded here (loading it once, for good).
 pub fn available() -> Result<(), EspeakError> {
     match ESPEAK.get_or_init(|| load().map(Mutex::new)) {
@@ -321,8 +329,10 @@ pub struct EspeakConfig {
     pub voice: String,
     pub rate_wpm: u32,
     /// Where each utterance's voice is written (the latest replaces the one
-    /// before); None: nowhere yet (no sound device support).
+    /// before) instead of the sound device.
     pub audio_out: Option<std::path::PathBuf>,
+    /// The ALSA device to play on (`default`).
+    pub device: String,
 }
 
 impl EspeakLink {
@@ -356,65 +366,158 @@ impl Drop for EspeakLink {
     }
 }
 
+/// The utterance being played: its samples and how many were written.
+struct Playing {
+    samples: Vec<i16>,
+    written: usize,
+}
+
 fn espeak_worker(
     config: EspeakConfig,
     rx: std::sync::mpsc::Receiver<crate::speech::ToPort>,
     tx: std::sync::mpsc::Sender<crate::speech::FromPort>,
 ) {
-    use crate::speech::{FromPort, ToPort};
-    match available() {
-        Ok(()) => {
+    use crate::speech::FromPort;
+    let rate = match sample_rate() {
+        Ok(rate) => {
             let _ = tx.send(FromPort::Connected);
+            rate
         }
         Err(e) => {
             log::warn!("speech: {e}; the mouth still moves");
             let _ = tx.send(FromPort::Lost(e.to_string()));
             return;
         }
-    }
-    if config.audio_out.is_none() {
-        log::warn!(
-            "speech: espeak-ng has no sound device output in this build; the mouth follows the voice's timeline (--audio-out FILE.wav writes the voice)"
-        );
-    }
-    while let Ok(first) = rx.recv() {
-        // What came meanwhile: only the newest interruption on counts.
-        let mut cmds: Vec<ToPort> = std::iter::once(first).chain(rx.try_iter()).collect();
-        let interrupts = |c: &ToPort| {
-            matches!(
-                c,
-                ToPort::Stop
-                    | ToPort::Say {
-                        interrupt: true,
-                        ..
-                    }
-                    | ToPort::Speak {
-                        interrupt: true,
-                        ..
-                    }
-            )
+    };
+    let mut pcm = match &config.audio_out {
+        Some(_) => None,
+        None => match super::audio::Pcm::open(&config.device, rate) {
+            Ok(p) => {
+                log::info!("speech: espeak-ng plays on {:?}", config.device);
+                Some(p)
+            }
+            Err(e) => {
+                log::warn!(
+                    "speech: {e}; the mouth follows the voice's timeline without sound (--audio-out FILE.wav writes it)"
+                );
+                None
+            }
+        },
+    };
+    let mut playing: Option<Playing> = None;
+    // 20 ms a write: the audio clock is reported as often.
+    let chunk = (rate / 50).max(1) as usize;
+    loop {
+        let Some(cmds) = commands(&rx, playing.is_none()) else {
+            return;
         };
-        let newest = cmds.iter().rposition(interrupts).unwrap_or(0);
-        for cmd in cmds.split_off(newest) {
-            let ToPort::Say { text, .. } = cmd else {
+        for text in cmds {
+            let Some(text) = text else {
+                // A stop: the voice is cut.
+                if let Some(p) = pcm.as_mut() {
+                    p.cut();
+                }
+                playing = None;
                 continue;
             };
-            match synthesize(&text, &config.voice, config.rate_wpm) {
-                Ok(s) => {
-                    if let Some(path) = &config.audio_out
-                        && let Err(e) = write_wav(path, s.sample_rate, &s.samples)
-                    {
-                        log::warn!("speech: cannot write {}: {e}", path.display());
-                    }
-                    let _ = tx.send(FromPort::Timeline {
-                        duration_ms: s.duration_ms(),
-                        words: s.words.iter().map(|w| w.0).collect(),
-                        phonemes: s.phonemes,
-                        at: std::time::Instant::now(),
-                    });
+            let s = match synthesize(&text, &config.voice, config.rate_wpm) {
+                Ok(s) => s,
+                Err(e) => {
+                    log::warn!("speech: {e}");
+                    continue;
                 }
-                Err(e) => log::warn!("speech: {e}"),
+            };
+            if let Some(path) = &config.audio_out
+                && let Err(e) = write_wav(path, s.sample_rate, &s.samples)
+            {
+                log::warn!("speech: cannot write {}: {e}", path.display());
+            }
+            let _ = tx.send(FromPort::Timeline {
+                duration_ms: s.duration_ms(),
+                words: s.words.iter().map(|w| w.0).collect(),
+                phonemes: s.phonemes,
+                at: std::time::Instant::now(),
+            });
+            if let Some(p) = pcm.as_mut() {
+                p.cut();
+                playing = Some(Playing {
+                    samples: s.samples,
+                    written: 0,
+                });
+            }
+        }
+        let (Some(p), Some(play)) = (pcm.as_mut(), playing.as_mut()) else {
+            continue;
+        };
+        let end = (play.written + chunk).min(play.samples.len());
+        match p.write(&play.samples[play.written..end]) {
+            Ok(n) => play.written += n,
+            Err(e) => {
+                log::warn!("speech: {e}; no more sound");
+                pcm = None;
+                playing = None;
+                continue;
+            }
+        }
+        let queued = p.queued();
+        let played = play.written.saturating_sub(queued);
+        let _ = tx.send(FromPort::Played {
+            ms: played as f64 * 1000.0 / rate as f64,
+            at: std::time::Instant::now(),
+        });
+        if play.written >= play.samples.len() {
+            if queued == 0 {
+                playing = None;
+            } else {
+                // Draining: look again in a chunk's time.
+                std::thread::sleep(std::time::Duration::from_millis(20));
             }
         }
     }
+}
+
+/// The texts to say (None: a stop) from the newest interruption on, waiting
+/// for one when `wait`; None when the engine has gone.
+fn commands(
+    rx: &std::sync::mpsc::Receiver<crate::speech::ToPort>,
+    wait: bool,
+) -> Option<Vec<Option<String>>> {
+    use crate::speech::ToPort;
+    use std::sync::mpsc::TryRecvError;
+    let mut cmds = Vec::new();
+    if wait {
+        cmds.push(rx.recv().ok()?);
+    }
+    loop {
+        match rx.try_recv() {
+            Ok(c) => cmds.push(c),
+            Err(TryRecvError::Empty) => break,
+            Err(TryRecvError::Disconnected) => return None,
+        }
+    }
+    let interrupts = |c: &ToPort| {
+        matches!(
+            c,
+            ToPort::Stop
+                | ToPort::Say {
+                    interrupt: true,
+                    ..
+                }
+                | ToPort::Speak {
+                    interrupt: true,
+                    ..
+                }
+        )
+    };
+    let newest = cmds.iter().rposition(interrupts).unwrap_or(0);
+    Some(
+        cmds.split_off(newest)
+            .into_iter()
+            .filter_map(|c| match c {
+                ToPort::Say { text, .. } => Some(Some(text)),
+                ToPort::Stop => Some(None),
+                ToPort::Speak { .. } => None,
+            })
+            .collect(),
+    )
 }

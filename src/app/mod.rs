@@ -10,6 +10,7 @@
 //!
 //! Every loop here drives the same [`crate::engine::Engine::tick`].
 
+pub mod audio;
 pub mod espeak;
 pub mod record;
 pub mod run;

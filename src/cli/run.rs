@@ -86,9 +86,13 @@ pub struct SpeechArgs {
     /// run time; voices as `espeak-ng --voices` lists them).
     #[arg(long, value_name = "SPEC", default_value = "none")]
     pub speech: String,
-    /// With espeak: write each utterance's voice to this WAV file.
+    /// With espeak: write each utterance's voice to this WAV file instead
+    /// of playing it.
     #[arg(long, value_name = "FILE.wav")]
     pub audio_out: Option<std::path::PathBuf>,
+    /// With espeak: the ALSA device to play on.
+    #[arg(long, value_name = "NAME", default_value = "default")]
+    pub audio_device: String,
     /// DECtalk voice: paul harry frank dennis betty ursula rita wendy kit val.
     #[arg(long, default_value = "paul")]
     pub voice: String,
@@ -163,6 +167,7 @@ impl SpeechArgs {
             voice: voice.to_string(),
             rate_wpm: self.rate.clamp(80, 450),
             audio_out: self.audio_out.clone(),
+            device: self.audio_device.clone(),
         }))
     }
 }

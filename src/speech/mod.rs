@@ -90,6 +90,12 @@ pub enum FromPort {
         duration_ms: f64,
         at: Instant,
     },
+    /// The sound device had played `ms` of the voice at `at`: the audio
+    /// clock, which the mouth follows so it cannot drift.
+    Played {
+        ms: f64,
+        at: Instant,
+    },
     Reply(Reply, Instant),
 }
 
@@ -295,6 +301,12 @@ impl Speaker {
                 duration_ms,
                 at,
             } => self.timeline(&phonemes, &words, duration_ms, at),
+            FromPort::Played { ms, at } => {
+                if let Some(u) = self.current.as_mut().filter(|u| u.phonemes) {
+                    let since = at.saturating_duration_since(u.started).as_secs_f64() * 1000.0;
+                    u.shift_ms = since - ms;
+                }
+            }
             FromPort::Reply(Reply::Index(n), at) => self.index_reached(n, at),
             FromPort::Reply(..) => {}
         }
@@ -481,5 +493,68 @@ impl Utterance {
         }
         self.word = w.index;
         Some((w.index, w.text.clone()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::Duration;
+
+    use super::*;
+    use viseme::Phoneme;
+
+    /// A device that plays at 76 % of real time: the mouth keeps to what
+    /// was heard, not to the wall clock.
+    #[test]
+    fn the_mouth_follows_the_audio_clock_not_the_wall() {
+        let face = Face::default_face();
+        let options = SpeechOptions {
+            synthesizer: Some("espeak-ng en".into()),
+            phonemes: true,
+            frame_ms: 10.0,
+            ..SpeechOptions::default()
+        };
+        let mut sp = Speaker::new(&face, options);
+        let t0 = Instant::now();
+        sp.say("hello", false, t0).expect("said");
+        assert_eq!(sp.take_port_messages().len(), 1, "the text went out");
+        let phonemes: Vec<Phoneme> = [
+            (0.0, "h"),
+            (100.0, "@"),
+            (200.0, "l"),
+            (300.0, "oU"),
+            (500.0, "_:"),
+        ]
+        .iter()
+        .map(|(t, n)| Phoneme {
+            at_ms: *t,
+            name: n.to_string(),
+        })
+        .collect();
+        let mut due = Vec::new();
+        // Until the timeline comes, the mouth waits.
+        sp.tick(t0 + Duration::from_millis(50), &mut due);
+        assert!(due.is_empty());
+        sp.from_port(FromPort::Timeline {
+            phonemes: phonemes.clone(),
+            words: vec![0.0],
+            duration_ms: 600.0,
+            at: t0,
+        });
+        let wall = t0 + Duration::from_millis(500);
+        sp.from_port(FromPort::Played {
+            ms: 380.0,
+            at: wall,
+        });
+        sp.tick(wall, &mut due);
+        let cues = viseme::cues(&phonemes, 600.0, viseme::espeak, 10.0);
+        let moves = viseme::mouth_moves(&cues, &Mouth::of(&face));
+        let by = |ms: f64| moves.iter().filter(|m| m.at_ms <= ms).count();
+        assert_eq!(due.len(), by(380.0), "moves up to what was heard");
+        assert!(
+            by(500.0) > by(380.0),
+            "the wall clock would have gone further"
+        );
+        assert_eq!(sp.status().timing, "phonemes");
     }
 }
