@@ -99,7 +99,7 @@ pub const LAYERS: &[Layer] = &[
         "app",
         false,
         &[
-            "face", "geometry", "protocol", "speech", "engine", "render", "window",
+            "files", "face", "geometry", "protocol", "speech", "engine", "render", "window",
         ],
     ),
     layer("console::app", true, &["face", "protocol"]),
