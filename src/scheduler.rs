@@ -104,21 +104,78 @@ pub fn slices(loop_us: u64, duration_ms: f64) -> u32 {
     }
 }
 
-/// Slices of one motor's current command.
+/// A value moving to a target in slices, one per [`Ramp::step`]: a
+/// motor's command, an expression's intensity.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Track {
+pub struct Ramp {
     value: f32,
-    /// Where the command started and where it ends.
+    /// Where the move started and where it ends.
     from: f32,
     target: f32,
-    /// Slices in the command and slices executed.
+    /// Slices in the move and slices executed.
     slices: u32,
     done: u32,
     ease: Ease,
 }
 
-impl Track {
-    fn pending(&self) -> u32 {
+impl Ramp {
+    /// Still at `v`.
+    pub fn at(v: f32) -> Ramp {
+        Ramp {
+            value: v,
+            from: v,
+            target: v,
+            slices: 0,
+            done: 0,
+            ease: Ease::Linear,
+        }
+    }
+
+    /// Moves from where it is to `target` in `slices` along `ease`,
+    /// replacing what is left of the move before.
+    pub fn to(&mut self, target: f32, slices: u32, ease: Ease) {
+        *self = Ramp {
+            value: self.value,
+            from: self.value,
+            target,
+            slices,
+            done: 0,
+            ease,
+        };
+    }
+
+    /// One slice; false when there was none left.
+    pub fn step(&mut self) -> bool {
+        if self.done >= self.slices {
+            return false;
+        }
+        self.done += 1;
+        // The last slice lands exactly on the target; the others are
+        // fractions of the way from where the move started. Linear slices
+        // are weighted as (from·(n−k) + target·k)/n in f64, which is exact
+        // whenever the true value is representable: 20 %, 40 %, ...
+        let (n, k) = (self.slices as f64, self.done as f64);
+        let (from, target) = (self.from as f64, self.target as f64);
+        self.value = if self.done == self.slices {
+            self.target
+        } else if self.ease == Ease::Linear {
+            ((from * (n - k) + target * k) / n) as f32
+        } else {
+            (from + (target - from) * self.ease.at(k / n)) as f32
+        };
+        true
+    }
+
+    pub fn value(&self) -> f32 {
+        self.value
+    }
+
+    pub fn target(&self) -> f32 {
+        self.target
+    }
+
+    /// Slices still to go.
+    pub fn pending(&self) -> u32 {
         self.slices - self.done
     }
 }
@@ -147,7 +204,7 @@ pub struct MotorReport {
 pub struct Scheduler {
     loop_us: u64,
     ranges: [(f32, f32); Motor::COUNT],
-    tracks: [Track; Motor::COUNT],
+    tracks: [Ramp; Motor::COUNT],
 }
 
 impl Scheduler {
@@ -155,25 +212,10 @@ impl Scheduler {
     pub fn new(face: &Face, loop_us: u64) -> Scheduler {
         let rest = face.rest();
         let mut ranges = [(0.0, 0.0); Motor::COUNT];
-        let mut tracks = [Track {
-            value: 0.0,
-            from: 0.0,
-            target: 0.0,
-            slices: 0,
-            done: 0,
-            ease: Ease::Linear,
-        }; Motor::COUNT];
+        let mut tracks = [Ramp::at(0.0); Motor::COUNT];
         for m in Motor::ALL {
             ranges[m.index()] = face.design().command_range(m);
-            let v = rest.get(m);
-            tracks[m.index()] = Track {
-                value: v,
-                from: v,
-                target: v,
-                slices: 0,
-                done: 0,
-                ease: Ease::Linear,
-            };
+            tracks[m.index()] = Ramp::at(rest.get(m));
         }
         Scheduler {
             loop_us: loop_us.max(1),
@@ -186,18 +228,10 @@ impl Scheduler {
     /// motor at 0, with no range of its own (the sum of the layers is held
     /// within the motor's range).
     pub fn offsets(loop_us: u64) -> Scheduler {
-        let still = Track {
-            value: 0.0,
-            from: 0.0,
-            target: 0.0,
-            slices: 0,
-            done: 0,
-            ease: Ease::Linear,
-        };
         Scheduler {
             loop_us: loop_us.max(1),
             ranges: [(f32::MIN, f32::MAX); Motor::COUNT],
-            tracks: [still; Motor::COUNT],
+            tracks: [Ramp::at(0.0); Motor::COUNT],
         }
     }
 
@@ -228,15 +262,7 @@ impl Scheduler {
         let (lo, hi) = self.ranges[motor.index()];
         let clamped = target.clamp(lo, hi);
         let slices = self.slices_for(duration_ms);
-        let t = &mut self.tracks[motor.index()];
-        *t = Track {
-            value: t.value,
-            from: t.value,
-            target: clamped,
-            slices,
-            done: 0,
-            ease,
-        };
+        self.tracks[motor.index()].to(clamped, slices, ease);
         Scheduled {
             motor,
             target: clamped,
@@ -248,34 +274,17 @@ impl Scheduler {
     /// Executes one slice of every motor that has one. Returns how many
     /// slices ran.
     pub fn step(&mut self) -> usize {
-        let mut ran = 0;
-        for t in &mut self.tracks {
-            if t.done < t.slices {
-                t.done += 1;
-                // The last slice lands exactly on the target; the others are
-                // equal fractions of the way from where the command started.
-                // Weighted as (from·(n−k) + target·k)/n in f64, which is exact
-                // whenever the true value is representable: 20 %, 40 %, ...
-                let (n, k) = (t.slices as f64, t.done as f64);
-                t.value = if t.done == t.slices {
-                    t.target
-                } else if t.ease == Ease::Linear {
-                    ((t.from as f64 * (n - k) + t.target as f64 * k) / n) as f32
-                } else {
-                    let f = t.ease.at(k / n);
-                    (t.from as f64 + (t.target as f64 - t.from as f64) * f) as f32
-                };
-                ran += 1;
-            }
-        }
-        ran
+        self.tracks
+            .iter_mut()
+            .filter_map(|t| t.step().then_some(()))
+            .count()
     }
 
     /// Current motor values, for posing.
     pub fn state(&self) -> MotorState {
         let mut m = MotorState::default();
         for motor in Motor::ALL {
-            m.set(motor, self.tracks[motor.index()].value);
+            m.set(motor, self.tracks[motor.index()].value());
         }
         m
     }
@@ -284,8 +293,8 @@ impl Scheduler {
         let t = &self.tracks[motor.index()];
         MotorReport {
             motor,
-            value: t.value,
-            target: t.target,
+            value: t.value(),
+            target: t.target(),
             pending: t.pending(),
         }
     }

@@ -483,36 +483,9 @@ fn commands(
     wait: bool,
 ) -> Option<Vec<Option<String>>> {
     use crate::speech::ToPort;
-    use std::sync::mpsc::TryRecvError;
-    let mut cmds = Vec::new();
-    if wait {
-        cmds.push(rx.recv().ok()?);
-    }
-    loop {
-        match rx.try_recv() {
-            Ok(c) => cmds.push(c),
-            Err(TryRecvError::Empty) => break,
-            Err(TryRecvError::Disconnected) => return None,
-        }
-    }
-    let interrupts = |c: &ToPort| {
-        matches!(
-            c,
-            ToPort::Stop
-                | ToPort::Say {
-                    interrupt: true,
-                    ..
-                }
-                | ToPort::Speak {
-                    interrupt: true,
-                    ..
-                }
-        )
-    };
-    let newest = cmds.iter().rposition(interrupts).unwrap_or(0);
+    let cmds = super::serial::waiting(rx, wait)?;
     Some(
-        cmds.split_off(newest)
-            .into_iter()
+        cmds.into_iter()
             .filter_map(|c| match c {
                 ToPort::Say { text, .. } => Some(Some(text)),
                 ToPort::Stop => Some(None),

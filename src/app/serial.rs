@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits};
 
 use crate::speech::dectalk::{CTRL_C, Reply, ReplyReader};
-use crate::speech::{FromPort, ToPort};
+use crate::speech::{FromPort, ToPort, from_newest_interrupt};
 
 /// How to open the port.
 #[derive(Debug, Clone, PartialEq)]
@@ -179,7 +179,9 @@ fn worker(config: SerialConfig, init: Vec<u8>, rx: Receiver<ToPort>, tx: Sender<
             }
         };
         // Commands: only what is still to be said goes out.
-        let Some(cmds) = waiting(&rx) else { return };
+        let Some(cmds) = waiting(&rx, false) else {
+            return;
+        };
         if let Some(p) = port.as_mut() {
             for cmd in cmds {
                 output.command(p.as_mut(), cmd);
@@ -310,12 +312,14 @@ impl Output {
     }
 }
 
-/// The commands waiting on `rx`, from the newest that interrupts (a new `$`
-/// or a stop) on: whatever came before it would be cut off at once, so it
-/// is never sent, and a flood of `$` cannot pile up ahead of the unit. None
-/// when the engine has gone.
-fn waiting(rx: &Receiver<ToPort>) -> Option<Vec<ToPort>> {
+/// The commands waiting on `rx` (waiting for one first when `wait`), from
+/// the newest that interrupts on ([`from_newest_interrupt`]); None when
+/// the engine has gone.
+pub(super) fn waiting(rx: &Receiver<ToPort>, wait: bool) -> Option<Vec<ToPort>> {
     let mut cmds = Vec::new();
+    if wait {
+        cmds.push(rx.recv().ok()?);
+    }
     loop {
         match rx.try_recv() {
             Ok(cmd) => cmds.push(cmd),
@@ -323,18 +327,7 @@ fn waiting(rx: &Receiver<ToPort>) -> Option<Vec<ToPort>> {
             Err(TryRecvError::Disconnected) => return None,
         }
     }
-    let interrupts = |c: &ToPort| {
-        matches!(
-            c,
-            ToPort::Stop
-                | ToPort::Speak {
-                    interrupt: true,
-                    ..
-                }
-        )
-    };
-    let newest = cmds.iter().rposition(interrupts).unwrap_or(0);
-    Some(cmds.split_off(newest))
+    Some(from_newest_interrupt(cmds))
 }
 
 /// Opens the port and sets the unit up; logs a failure once per kind.

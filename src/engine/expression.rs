@@ -3,7 +3,7 @@
 //! in slices as motor commands do; their offsets add up.
 
 use crate::face::Motor;
-use crate::scheduler::{Ease, slices};
+use crate::scheduler::{Ease, Ramp, slices};
 
 /// One expression on the face.
 #[derive(Debug, Clone)]
@@ -11,13 +11,8 @@ struct Active {
     name: String,
     /// Offsets at full intensity.
     offsets: Vec<(Motor, f32)>,
-    /// 0..=1.
-    value: f32,
-    from: f32,
-    target: f32,
-    slices: u32,
-    done: u32,
-    ease: Ease,
+    /// Its intensity, 0..=1.
+    intensity: Ramp,
 }
 
 /// What `? state` shows of one.
@@ -58,26 +53,18 @@ impl Expressions {
         let target = target.clamp(0.0, 1.0);
         match self.active.iter_mut().find(|a| a.name == name) {
             Some(a) => {
-                *a = Active {
-                    offsets,
-                    from: a.value,
-                    target,
-                    slices: n,
-                    done: 0,
-                    ease,
-                    ..a.clone()
-                };
+                a.offsets = offsets;
+                a.intensity.to(target, n, ease);
             }
-            None => self.active.push(Active {
-                name: name.to_string(),
-                offsets,
-                value: 0.0,
-                from: 0.0,
-                target,
-                slices: n,
-                done: 0,
-                ease,
-            }),
+            None => {
+                let mut intensity = Ramp::at(0.0);
+                intensity.to(target, n, ease);
+                self.active.push(Active {
+                    name: name.to_string(),
+                    offsets,
+                    intensity,
+                });
+            }
         }
         n
     }
@@ -86,18 +73,10 @@ impl Expressions {
     /// gone.
     pub fn step(&mut self) {
         for a in &mut self.active {
-            if a.done < a.slices {
-                a.done += 1;
-                let f = a.ease.at(a.done as f64 / a.slices as f64) as f32;
-                a.value = if a.done == a.slices {
-                    a.target
-                } else {
-                    a.from + (a.target - a.from) * f
-                };
-            }
+            a.intensity.step();
         }
         self.active
-            .retain(|a| !(a.done == a.slices && a.target == 0.0));
+            .retain(|a| a.intensity.pending() > 0 || a.intensity.value() != 0.0);
     }
 
     /// The layer's offset for every motor.
@@ -105,7 +84,7 @@ impl Expressions {
         let mut out = [0.0; Motor::COUNT];
         for a in &self.active {
             for &(m, v) in &a.offsets {
-                out[m.index()] += v * a.value;
+                out[m.index()] += v * a.intensity.value();
             }
         }
         out
@@ -116,14 +95,14 @@ impl Expressions {
             .iter()
             .map(|a| Shown {
                 name: a.name.clone(),
-                intensity: (a.value * 1000.0).round() / 10.0,
-                target: (a.target * 1000.0).round() / 10.0,
+                intensity: (a.intensity.value() * 1000.0).round() / 10.0,
+                target: (a.intensity.target() * 1000.0).round() / 10.0,
             })
             .collect()
     }
 
     pub fn busy(&self) -> bool {
-        self.active.iter().any(|a| a.done < a.slices)
+        self.active.iter().any(|a| a.intensity.pending() > 0)
     }
 }
 

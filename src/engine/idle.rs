@@ -227,14 +227,8 @@ impl Idle {
             let nod = (tau * now_ms / BREATH_NOD_MS + self.phases.0).sin() as f32;
             let lift = (tau * now_ms / BREATH_BROW_MS + self.phases.1).sin() as f32;
             self.add(Motor::Hv, BREATH_NOD_DEG * k * nod);
-            for m in [
-                Motor::Brm,
-                Motor::Brc,
-                Motor::Brl,
-                Motor::Blm,
-                Motor::Blc,
-                Motor::Bll,
-            ] {
+            // The six brow motors come first in the scheme.
+            for &m in &Motor::ALL[..6] {
                 self.add(m, BREATH_BROW_PCT * k * lift);
             }
             (x, y) = self.saccades(now_ms);

@@ -71,6 +71,32 @@ pub enum ToPort {
     Say { text: String, interrupt: bool },
 }
 
+impl ToPort {
+    /// Whether it cuts off what is being said.
+    pub fn interrupts(&self) -> bool {
+        matches!(
+            self,
+            ToPort::Stop
+                | ToPort::Speak {
+                    interrupt: true,
+                    ..
+                }
+                | ToPort::Say {
+                    interrupt: true,
+                    ..
+                }
+        )
+    }
+}
+
+/// `cmds` from the newest that interrupts on: whatever came before it would
+/// be cut off at once, so it is never sent, and a flood of `$` cannot pile
+/// up ahead of the synthesizer.
+pub fn from_newest_interrupt(mut cmds: Vec<ToPort>) -> Vec<ToPort> {
+    let newest = cmds.iter().rposition(ToPort::interrupts).unwrap_or(0);
+    cmds.split_off(newest)
+}
+
 /// From the synthesizer.
 #[derive(Debug, Clone, PartialEq)]
 pub enum FromPort {
