@@ -389,91 +389,113 @@ fn espeak_worker(
             return;
         }
     };
-    let mut pcm = match &config.audio_out {
-        Some(_) => None,
-        None => match super::audio::Pcm::open(&config.device, rate) {
-            Ok(p) => {
-                log::info!("speech: espeak-ng plays on {:?}", config.device);
-                Some(p)
-            }
-            Err(e) => {
-                log::warn!(
-                    "speech: {e}; the mouth follows the voice's timeline without sound (--audio-out FILE.wav writes it)"
-                );
-                None
-            }
-        },
-    };
+    let mut pcm = open_device(&config, rate);
     let mut playing: Option<Playing> = None;
-    // 20 ms a write: the audio clock is reported as often.
-    let chunk = (rate / 50).max(1) as usize;
     loop {
         let Some(cmds) = commands(&rx, playing.is_none()) else {
             return;
         };
         for text in cmds {
-            let Some(text) = text else {
-                // A stop: the voice is cut.
-                if let Some(p) = pcm.as_mut() {
-                    p.cut();
-                }
-                playing = None;
-                continue;
-            };
-            let s = match synthesize(&text, &config.voice, config.rate_wpm) {
-                Ok(s) => s,
-                Err(e) => {
-                    log::warn!("speech: {e}");
-                    continue;
-                }
-            };
-            if let Some(path) = &config.audio_out
-                && let Err(e) = write_wav(path, s.sample_rate, &s.samples)
-            {
-                log::warn!("speech: cannot write {}: {e}", path.display());
-            }
-            let _ = tx.send(FromPort::Timeline {
-                duration_ms: s.duration_ms(),
-                words: s.words.iter().map(|w| w.0).collect(),
-                phonemes: s.phonemes,
-                at: std::time::Instant::now(),
-            });
             if let Some(p) = pcm.as_mut() {
+                // A stop or a new utterance: the voice is cut.
                 p.cut();
-                playing = Some(Playing {
-                    samples: s.samples,
-                    written: 0,
-                });
+            }
+            playing = text.and_then(|t| say(&config, &t, &tx));
+            if pcm.is_none() {
+                playing = None;
             }
         }
-        let (Some(p), Some(play)) = (pcm.as_mut(), playing.as_mut()) else {
-            continue;
-        };
-        let end = (play.written + chunk).min(play.samples.len());
-        match p.write(&play.samples[play.written..end]) {
-            Ok(n) => play.written += n,
-            Err(e) => {
-                log::warn!("speech: {e}; no more sound");
-                pcm = None;
-                playing = None;
-                continue;
-            }
-        }
-        let queued = p.queued();
-        let played = play.written.saturating_sub(queued);
-        let _ = tx.send(FromPort::Played {
-            ms: played as f64 * 1000.0 / rate as f64,
-            at: std::time::Instant::now(),
-        });
-        if play.written >= play.samples.len() {
-            if queued == 0 {
-                playing = None;
-            } else {
-                // Draining: look again in a chunk's time.
-                std::thread::sleep(std::time::Duration::from_millis(20));
+        if let (Some(p), Some(play)) = (pcm.as_mut(), playing.as_mut()) {
+            match play_chunk(p, play, &tx) {
+                Ok(true) => {}
+                Ok(false) => playing = None,
+                Err(e) => {
+                    log::warn!("speech: {e}; no more sound");
+                    pcm = None;
+                    playing = None;
+                }
             }
         }
     }
+}
+
+/// The sound device, unless the voice goes to a file; None (said once)
+/// when there is none.
+fn open_device(config: &EspeakConfig, rate: u32) -> Option<super::audio::Pcm> {
+    if config.audio_out.is_some() {
+        return None;
+    }
+    match super::audio::Pcm::open(&config.device, rate) {
+        Ok(p) => {
+            log::info!("speech: espeak-ng plays on {:?}", config.device);
+            Some(p)
+        }
+        Err(e) => {
+            log::warn!(
+                "speech: {e}; the mouth follows the voice's timeline without sound (--audio-out FILE.wav writes it)"
+            );
+            None
+        }
+    }
+}
+
+/// Synthesizes `text`, writes it to the file when asked, and tells the
+/// engine its timeline; returns it to play.
+fn say(
+    config: &EspeakConfig,
+    text: &str,
+    tx: &std::sync::mpsc::Sender<crate::speech::FromPort>,
+) -> Option<Playing> {
+    let s = match synthesize(text, &config.voice, config.rate_wpm) {
+        Ok(s) => s,
+        Err(e) => {
+            log::warn!("speech: {e}");
+            return None;
+        }
+    };
+    if let Some(path) = &config.audio_out
+        && let Err(e) = write_wav(path, s.sample_rate, &s.samples)
+    {
+        log::warn!("speech: cannot write {}: {e}", path.display());
+    }
+    let _ = tx.send(crate::speech::FromPort::Timeline {
+        duration_ms: s.duration_ms(),
+        words: s.words.iter().map(|w| w.0).collect(),
+        phonemes: s.phonemes,
+        at: std::time::Instant::now(),
+    });
+    Some(Playing {
+        samples: s.samples,
+        written: 0,
+    })
+}
+
+/// Writes the next 20 ms (so the audio clock is reported as often) and
+/// reports what the device has played; false once all of it has.
+fn play_chunk(
+    p: &mut super::audio::Pcm,
+    play: &mut Playing,
+    tx: &std::sync::mpsc::Sender<crate::speech::FromPort>,
+) -> Result<bool, super::audio::AudioError> {
+    let rate = p.rate();
+    let chunk = (rate / 50).max(1) as usize;
+    let end = (play.written + chunk).min(play.samples.len());
+    play.written += p.write(&play.samples[play.written..end])?;
+    let queued = p.queued();
+    let played = play.written.saturating_sub(queued);
+    let _ = tx.send(crate::speech::FromPort::Played {
+        ms: played as f64 * 1000.0 / rate as f64,
+        at: std::time::Instant::now(),
+    });
+    if play.written < play.samples.len() {
+        return Ok(true);
+    }
+    if queued == 0 {
+        return Ok(false);
+    }
+    // Draining: look again in a chunk's time.
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    Ok(true)
 }
 
 /// The texts to say (None: a stop) from the newest interruption on, waiting

@@ -415,7 +415,51 @@ impl App {
         }
     }
 
+    /// The keys that do not concern the selected motor: a record's first
+    /// character, and the expression keys.
+    fn typed(&mut self, c: char) -> Option<Vec<String>> {
+        match c {
+            // A record's first character opens the command line with it.
+            '#' | '$' | '@' | '?' | '!' => {
+                self.focus = Focus::Command;
+                self.input.text = c.to_string();
+                self.input.cursor = 1;
+                Some(vec![])
+            }
+            '1'..='9' => {
+                let n = c as usize - '1' as usize;
+                let Some(name) = self.expressions.get(n).cloned() else {
+                    return Some(vec![]);
+                };
+                // On at full intensity, or off again.
+                let on = self.active.iter().any(|(a, t)| *a == name && *t > 0.0);
+                let line = format!("@ {name} {} {}", if on { 0 } else { 100 }, self.duration_ms);
+                self.push_log(format!("> {line}"));
+                Some(vec![line])
+            }
+            '0' => {
+                let lines: Vec<String> = self
+                    .active
+                    .iter()
+                    .filter(|(_, t)| *t > 0.0)
+                    .map(|(name, _)| format!("@ {name} 0 {}", self.duration_ms))
+                    .collect();
+                for l in &lines {
+                    self.push_log(format!("> {l}"));
+                }
+                Some(lines)
+            }
+            _ => None,
+        }
+    }
+
     fn motor_key(&mut self, key: Key) -> Vec<String> {
+        if let KeyCode::Char(c) = key.code
+            && !key.ctrl
+            && let Some(lines) = self.typed(c)
+        {
+            return lines;
+        }
         let order = display_order();
         let code = order[self.selected.min(order.len() - 1)];
         let now = self.now[self.selected];
@@ -477,36 +521,6 @@ impl App {
             KeyCode::Char(':') | KeyCode::Char('/') | KeyCode::Enter => {
                 self.focus = Focus::Command;
                 vec![]
-            }
-            // A record's first character opens the command line with it.
-            KeyCode::Char(c @ ('#' | '$' | '@' | '?' | '!')) => {
-                self.focus = Focus::Command;
-                self.input.text = c.to_string();
-                self.input.cursor = 1;
-                vec![]
-            }
-            KeyCode::Char(d @ '1'..='9') => {
-                let n = d as usize - '1' as usize;
-                let Some(name) = self.expressions.get(n).cloned() else {
-                    return vec![];
-                };
-                // On at full intensity, or off again.
-                let on = self.active.iter().any(|(a, t)| *a == name && *t > 0.0);
-                let line = format!("@ {name} {} {}", if on { 0 } else { 100 }, self.duration_ms);
-                self.push_log(format!("> {line}"));
-                vec![line]
-            }
-            KeyCode::Char('0') => {
-                let lines: Vec<String> = self
-                    .active
-                    .iter()
-                    .filter(|(_, t)| *t > 0.0)
-                    .map(|(name, _)| format!("@ {name} 0 {}", self.duration_ms))
-                    .collect();
-                for l in &lines {
-                    self.push_log(format!("> {l}"));
-                }
-                lines
             }
             KeyCode::Char('q') => {
                 self.quit = true;

@@ -159,143 +159,148 @@ pub const EXPRESSIONS: [(&str, &str, &[&str]); 7] = [
     ("contempt", "R12C+R14", &["contemptuous", "smirk"]),
 ];
 
+/// The scheme's action units (see the module docs): number, name, offsets.
+const SCHEME: [UnitRow; 30] = {
+    use Motor as M;
+    [
+        (
+            1,
+            "inner brow raiser",
+            &[
+                (M::Brm, 45.0),
+                (M::Blm, 45.0),
+                (M::Brc, 15.0),
+                (M::Blc, 15.0),
+            ],
+        ),
+        (
+            2,
+            "outer brow raiser",
+            &[
+                (M::Brl, 45.0),
+                (M::Bll, 45.0),
+                (M::Brc, 25.0),
+                (M::Blc, 25.0),
+            ],
+        ),
+        (
+            4,
+            "brow lowerer",
+            &[
+                (M::Brm, -40.0),
+                (M::Blm, -40.0),
+                (M::Brc, -15.0),
+                (M::Blc, -15.0),
+                (M::Brl, -5.0),
+                (M::Bll, -5.0),
+            ],
+        ),
+        (5, "upper lid raiser", &[(M::Eru, 15.0), (M::Elu, 15.0)]),
+        (
+            6,
+            "cheek raiser (the lower lids rise)",
+            &[(M::Erl, 25.0), (M::Ell, 25.0)],
+        ),
+        (
+            7,
+            "lid tightener",
+            &[
+                (M::Erl, 35.0),
+                (M::Ell, 35.0),
+                (M::Eru, -15.0),
+                (M::Elu, -15.0),
+            ],
+        ),
+        (
+            9,
+            "nose wrinkler (no nose: brows down, lids narrowed)",
+            &[
+                (M::Brm, -25.0),
+                (M::Blm, -25.0),
+                (M::Brc, -10.0),
+                (M::Blc, -10.0),
+                (M::Erl, 20.0),
+                (M::Ell, 20.0),
+            ],
+        ),
+        (
+            12,
+            "lip corner puller",
+            &[
+                (M::Mrv, 40.0),
+                (M::Mlv, 40.0),
+                (M::Mrh, -20.0),
+                (M::Mlh, 20.0),
+            ],
+        ),
+        (
+            14,
+            "dimpler",
+            &[
+                (M::Mrh, -12.0),
+                (M::Mlh, 12.0),
+                (M::Mrv, 10.0),
+                (M::Mlv, 10.0),
+            ],
+        ),
+        (
+            15,
+            "lip corner depressor (the lower lip closes up under it)",
+            &[(M::Mrv, -35.0), (M::Mlv, -35.0), (M::Mb, 30.0)],
+        ),
+        (16, "lower lip depressor", &[(M::Mb, -15.0)]),
+        (
+            20,
+            "lip stretcher",
+            &[
+                (M::Mrh, -40.0),
+                (M::Mlh, 40.0),
+                (M::Mrv, -20.0),
+                (M::Mlv, -20.0),
+            ],
+        ),
+        (
+            23,
+            "lip tightener",
+            &[(M::Mrh, 25.0), (M::Mlh, -25.0), (M::Mb, 20.0)],
+        ),
+        (25, "lips part", &[(M::Mb, -15.0)]),
+        (26, "jaw drop", &[(M::Mb, -35.0)]),
+        (
+            27,
+            "mouth stretch",
+            &[(M::Mb, -60.0), (M::Mrh, 15.0), (M::Mlh, -15.0)],
+        ),
+        (41, "lid droop", &[(M::Eru, -30.0), (M::Elu, -30.0)]),
+        (42, "slit", &[(M::Eru, -60.0), (M::Elu, -60.0)]),
+        (43, "eyes closed", &[(M::Eru, -100.0), (M::Elu, -100.0)]),
+        (
+            44,
+            "squint",
+            &[
+                (M::Eru, -25.0),
+                (M::Elu, -25.0),
+                (M::Erl, 30.0),
+                (M::Ell, 30.0),
+            ],
+        ),
+        (45, "blink", &[(M::Eru, -100.0), (M::Elu, -100.0)]),
+        (46, "wink", &[(M::Eru, -100.0)]),
+        (51, "head turn left", &[(M::Hh, -30.0)]),
+        (52, "head turn right", &[(M::Hh, 30.0)]),
+        (53, "head up", &[(M::Hv, 20.0)]),
+        (54, "head down", &[(M::Hv, -20.0)]),
+        (61, "eyes turn left", &[(M::Prh, -25.0), (M::Plh, -25.0)]),
+        (62, "eyes turn right", &[(M::Prh, 25.0), (M::Plh, 25.0)]),
+        (63, "eyes up", &[(M::Prv, 20.0), (M::Plv, 20.0)]),
+        (64, "eyes down", &[(M::Prv, -20.0), (M::Plv, -20.0)]),
+    ]
+};
+
 impl Facs {
     /// The defaults from the coding scheme (see the module docs).
     pub fn scheme() -> Facs {
-        use Motor as M;
-        let table: [UnitRow; 30] = [
-            (
-                1,
-                "inner brow raiser",
-                &[
-                    (M::Brm, 45.0),
-                    (M::Blm, 45.0),
-                    (M::Brc, 15.0),
-                    (M::Blc, 15.0),
-                ],
-            ),
-            (
-                2,
-                "outer brow raiser",
-                &[
-                    (M::Brl, 45.0),
-                    (M::Bll, 45.0),
-                    (M::Brc, 25.0),
-                    (M::Blc, 25.0),
-                ],
-            ),
-            (
-                4,
-                "brow lowerer",
-                &[
-                    (M::Brm, -40.0),
-                    (M::Blm, -40.0),
-                    (M::Brc, -15.0),
-                    (M::Blc, -15.0),
-                    (M::Brl, -5.0),
-                    (M::Bll, -5.0),
-                ],
-            ),
-            (5, "upper lid raiser", &[(M::Eru, 15.0), (M::Elu, 15.0)]),
-            (
-                6,
-                "cheek raiser (the lower lids rise)",
-                &[(M::Erl, 25.0), (M::Ell, 25.0)],
-            ),
-            (
-                7,
-                "lid tightener",
-                &[
-                    (M::Erl, 35.0),
-                    (M::Ell, 35.0),
-                    (M::Eru, -15.0),
-                    (M::Elu, -15.0),
-                ],
-            ),
-            (
-                9,
-                "nose wrinkler (no nose: brows down, lids narrowed)",
-                &[
-                    (M::Brm, -25.0),
-                    (M::Blm, -25.0),
-                    (M::Brc, -10.0),
-                    (M::Blc, -10.0),
-                    (M::Erl, 20.0),
-                    (M::Ell, 20.0),
-                ],
-            ),
-            (
-                12,
-                "lip corner puller",
-                &[
-                    (M::Mrv, 40.0),
-                    (M::Mlv, 40.0),
-                    (M::Mrh, -20.0),
-                    (M::Mlh, 20.0),
-                ],
-            ),
-            (
-                14,
-                "dimpler",
-                &[
-                    (M::Mrh, -12.0),
-                    (M::Mlh, 12.0),
-                    (M::Mrv, 10.0),
-                    (M::Mlv, 10.0),
-                ],
-            ),
-            (
-                15,
-                "lip corner depressor (the lower lip closes up under it)",
-                &[(M::Mrv, -35.0), (M::Mlv, -35.0), (M::Mb, 30.0)],
-            ),
-            (16, "lower lip depressor", &[(M::Mb, -15.0)]),
-            (
-                20,
-                "lip stretcher",
-                &[
-                    (M::Mrh, -40.0),
-                    (M::Mlh, 40.0),
-                    (M::Mrv, -20.0),
-                    (M::Mlv, -20.0),
-                ],
-            ),
-            (
-                23,
-                "lip tightener",
-                &[(M::Mrh, 25.0), (M::Mlh, -25.0), (M::Mb, 20.0)],
-            ),
-            (25, "lips part", &[(M::Mb, -15.0)]),
-            (26, "jaw drop", &[(M::Mb, -35.0)]),
-            (
-                27,
-                "mouth stretch",
-                &[(M::Mb, -60.0), (M::Mrh, 15.0), (M::Mlh, -15.0)],
-            ),
-            (41, "lid droop", &[(M::Eru, -30.0), (M::Elu, -30.0)]),
-            (42, "slit", &[(M::Eru, -60.0), (M::Elu, -60.0)]),
-            (43, "eyes closed", &[(M::Eru, -100.0), (M::Elu, -100.0)]),
-            (
-                44,
-                "squint",
-                &[
-                    (M::Eru, -25.0),
-                    (M::Elu, -25.0),
-                    (M::Erl, 30.0),
-                    (M::Ell, 30.0),
-                ],
-            ),
-            (45, "blink", &[(M::Eru, -100.0), (M::Elu, -100.0)]),
-            (46, "wink", &[(M::Eru, -100.0)]),
-            (51, "head turn left", &[(M::Hh, -30.0)]),
-            (52, "head turn right", &[(M::Hh, 30.0)]),
-            (53, "head up", &[(M::Hv, 20.0)]),
-            (54, "head down", &[(M::Hv, -20.0)]),
-            (61, "eyes turn left", &[(M::Prh, -25.0), (M::Plh, -25.0)]),
-            (62, "eyes turn right", &[(M::Prh, 25.0), (M::Plh, 25.0)]),
-            (63, "eyes up", &[(M::Prv, 20.0), (M::Plv, 20.0)]),
-            (64, "eyes down", &[(M::Prv, -20.0), (M::Plv, -20.0)]),
-        ];
+        let table = SCHEME;
         let units = table
             .into_iter()
             .map(|(number, name, offsets)| {
