@@ -171,8 +171,8 @@ fn record_writes_the_voice_beside_the_animation() {
 }
 
 /// The engine's mouth against espeak's own phoneme events, at a 10 ms
-/// loop: each viseme's motion starts in the first frame at or after its
-/// phoneme's time (within one loop), however late the timeline arrives.
+/// loop: each viseme's motion starts within one loop of its phoneme's time,
+/// however late in a loop the timeline arrives.
 #[test]
 fn the_mouth_follows_espeaks_phonemes_within_a_loop() {
     use std::time::{Duration, Instant};
@@ -225,36 +225,39 @@ fn the_mouth_follows_espeaks_phonemes_within_a_loop() {
         "back at rest"
     );
     let mouth = Mouth::of(&face);
-    let cues = viseme::cues(&s.phonemes, s.duration_ms(), viseme::espeak, loop_ms);
+    // Against espeak's own phoneme times: the cues before any blending into
+    // frames (only the early closing before p, b and m, by design), each at
+    // least a loop long (shorter ones cannot show).
+    let cues = viseme::cues(&s.phonemes, s.duration_ms(), viseme::espeak, 0.0);
     let mut errors = Vec::new();
     let mut prev_target = rest;
     for c in &cues {
         let target = c.viseme.targets(&mouth)[0].1;
-        if (target - prev_target).abs() > 1.0 && c.at_ms >= 40.0 {
-            // The first frame at or after the cue whose Mb moved toward it
-            // (from the frame before).
-            let first = frames.iter().position(|f| f.0 >= c.at_ms).expect("a frame");
+        if (target - prev_target).abs() > 1.0 && c.at_ms >= 40.0 && c.end_ms - c.at_ms >= loop_ms {
+            // The first frame, from a loop before the cue on, whose Mb moved
+            // toward its target (from the frame before).
+            let first = frames
+                .iter()
+                .position(|f| f.0 >= c.at_ms - loop_ms)
+                .expect("a frame");
             let moved = frames[first - 1..].windows(2).position(|w| {
                 let (a, b) = (w[0].1, w[1].1);
                 (b - a).abs() > 1e-4 && (b - a).signum() == (target - a).signum()
             });
-            let Some(j) = moved else { continue };
-            let at = frames[first + j].0;
-            errors.push(at - c.at_ms);
+            if let Some(j) = moved {
+                errors.push(frames[first + j].0 - c.at_ms);
+            }
         }
         prev_target = target;
     }
-    let max = errors.iter().cloned().fold(0.0, f64::max);
-    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    let worst = errors.iter().map(|e| e.abs()).fold(0.0, f64::max);
+    let mean = errors.iter().map(|e| e.abs()).sum::<f64>() / errors.len() as f64;
     eprintln!(
-        "mouth onset after espeak's phoneme, {} visemes at a {loop_ms} ms loop: mean {mean:.1} ms, max {max:.1} ms",
+        "mouth onset against espeak's phoneme times, {} visemes at a {loop_ms} ms loop: mean |error| {mean:.1} ms, worst {worst:.1} ms",
         errors.len()
     );
     assert!(errors.len() > 40, "{} visemes measured", errors.len());
-    assert!(
-        errors.iter().all(|e| *e >= 0.0 && *e < loop_ms + 1e-6),
-        "{errors:?}"
-    );
+    assert!(worst <= loop_ms + 1e-6, "{errors:?}");
 }
 
 /// `run --speech espeak`: on a device that cannot be opened it says so and

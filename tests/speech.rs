@@ -294,7 +294,7 @@ fn a_missing_port_is_one_log_line_and_the_mouth_still_moves() {
 }
 
 #[test]
-fn speech_plan_prints_words_syllables_and_mouth_motion() {
+fn speech_plan_prints_words_syllables_phonemes_visemes_and_mouth_motion() {
     let out = common::bin::toonface()
         .args([
             "speech-plan",
@@ -335,6 +335,25 @@ fn speech_plan_prints_words_syllables_and_mouth_motion() {
     let mouth = v["mouth"].as_array().expect("mouth");
     assert!(mouth.iter().any(|m| m["motor"] == "Mb"));
     assert!(v["total_ms"].as_f64().expect("total") > 1000.0);
+    // "Hello" from the dictionary: HH AH L OW; the visemes with times.
+    let phonemes: Vec<&str> = v["phonemes"]
+        .as_array()
+        .expect("phonemes")
+        .iter()
+        .filter_map(|p| p["name"].as_str())
+        .take(4)
+        .collect();
+    assert_eq!(phonemes, ["HH", "AH", "L", "OW"]);
+    let visemes = v["visemes"].as_array().expect("visemes");
+    assert!(
+        visemes.iter().any(|c| c["viseme"] == "H"),
+        "the l: {visemes:?}"
+    );
+    assert!(
+        visemes
+            .iter()
+            .all(|c| c["at_ms"].as_f64() < c["end_ms"].as_f64())
+    );
 }
 
 /// A flood of `$` in one go: the unit is sent only the newest utterance,

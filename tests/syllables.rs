@@ -4,15 +4,17 @@
 
 use toonface::speech::syllables::{Source, rule_syllables, word};
 
-const DICTIONARY: &str = include_str!("../src/speech/cmudict-vowels.txt");
+const DICTIONARY: &str = include_str!("../src/speech/cmudict-phonemes.txt");
 
 #[test]
 fn the_rules_alone_agree_with_the_dictionary_on_most_words() {
     let (mut right, mut total) = (0usize, 0usize);
     for line in DICTIONARY.lines() {
-        let Some((w, vowels)) = line.split_once('\t') else {
+        let Some((w, phonemes)) = line.split_once('\t') else {
             continue;
         };
+        // Vowels (the syllable nuclei) are the lower-case letters.
+        let vowels: Vec<char> = phonemes.chars().filter(char::is_ascii_lowercase).collect();
         if !w.chars().all(|c| c.is_ascii_lowercase()) {
             continue;
         }

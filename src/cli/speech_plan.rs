@@ -26,7 +26,7 @@ pub struct SpeechPlan {
     /// With espeak: write the speech to this WAV file too.
     #[arg(long, value_name = "FILE.wav")]
     audio_out: Option<std::path::PathBuf>,
-    /// With espeak: the frame (loop) time visemes must last at least.
+    /// The frame (loop) time visemes must last at least.
     #[arg(long, value_name = "MS", default_value_t = 1000.0 / 60.0)]
     frame_ms: f64,
     /// The text.
@@ -41,8 +41,15 @@ impl SpeechPlan {
         if let Some(voice) = self.espeak_voice()? {
             return self.espeak(&voice, &mouth);
         }
-        let plan = crate::speech::plan::plan(&self.text.join(" "), self.rate, &mouth);
-        let json = serde_json::to_string_pretty(&plan).context("writing JSON")?;
+        let mut plan = crate::speech::plan::plan(&self.text.join(" "), self.rate, &mouth);
+        // The mouth as the animator moves it: the words' phonemes as
+        // visemes, timed by the rate.
+        let v = crate::speech::plan::visemes(&plan, &mouth, self.frame_ms);
+        plan.mouth = v.moves.clone();
+        let mut json = serde_json::to_value(&plan).context("writing JSON")?;
+        json["phonemes"] = serde_json::to_value(&v.phonemes).context("writing JSON")?;
+        json["visemes"] = serde_json::to_value(&v.visemes).context("writing JSON")?;
+        let json = serde_json::to_string_pretty(&json).context("writing JSON")?;
         super::print_line(format_args!("{json}"));
         Ok(ExitCode::SUCCESS)
     }

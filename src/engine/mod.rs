@@ -778,10 +778,10 @@ mod tests {
         let text = "hello, we do it today";
         let mouth = crate::speech::plan::Mouth::of(&face);
         let plan = crate::speech::plan::plan(text, 400, &mouth);
-        // Each syllable's opening: when it falls due, and the offset it
-        // gives Mb.
-        let openings: Vec<(f64, f32)> = plan
-            .mouth
+        // Each viseme's move, as the speaker plans them at this loop time:
+        // when it falls due, and the offset it gives Mb.
+        let moves = crate::speech::plan::visemes(&plan, &mouth, 100.0).moves;
+        let openings: Vec<(f64, f32)> = moves
             .iter()
             .filter(|m| m.opens && m.motor == Motor::Mb)
             .map(|m| (m.at_ms, m.target - mouth.rest_of(Motor::Mb)))
@@ -803,13 +803,13 @@ mod tests {
             plan.syllables_per_second
         );
         assert!(openings.len() >= 7, "{openings:?}");
-        // Syllables are longer than a loop here, so each opening falls due
-        // in a loop of its own, and is drawn in that loop's frame.
+        // Visemes last at least a loop (the speaker makes them so), so each
+        // falls due in a loop of its own, and is drawn in that loop's frame.
         for (at_ms, offset) in &openings {
             let k = (at_ms / 100.0).ceil() as usize;
             assert_eq!(
                 frames[k], *offset,
-                "the syllable at {at_ms} ms shows in frame {k}: {frames:?}"
+                "the viseme at {at_ms} ms shows in frame {k}: {frames:?}"
             );
         }
     }

@@ -234,7 +234,12 @@ impl Speaker {
 
     fn start(&mut self, text: &str, now: Instant, interrupt: bool) {
         let clean = dectalk::sanitize(text, self.options.allow_inline);
-        let plan = plan::plan(&clean, self.options.rate_wpm, &self.mouth);
+        let mut plan = plan::plan(&clean, self.options.rate_wpm, &self.mouth);
+        if !self.options.phonemes {
+            // Timed by the rate (and the unit's index marks): the words'
+            // phonemes, from the dictionary, as visemes.
+            plan.mouth = plan::visemes(&plan, &self.mouth, self.options.frame_ms).moves;
+        }
         if self.options.phonemes {
             self.to_port.push(ToPort::Say {
                 text: text.to_string(),
@@ -278,7 +283,7 @@ impl Speaker {
         };
         let frame_ms = self.options.frame_ms.max(1.0);
         let cues = viseme::cues(phonemes, duration_ms, viseme::espeak, frame_ms);
-        u.plan.mouth = viseme::mouth_moves(&cues, &self.mouth);
+        u.plan.mouth = viseme::mouth_moves(&cues, &self.mouth, |_| 0);
         for (w, start) in u.plan.words.iter_mut().zip(words) {
             w.start_ms = *start;
         }
@@ -574,7 +579,7 @@ mod tests {
         });
         sp.tick(wall, &mut due);
         let cues = viseme::cues(&phonemes, 600.0, viseme::espeak, 10.0);
-        let moves = viseme::mouth_moves(&cues, &Mouth::of(&face));
+        let moves = viseme::mouth_moves(&cues, &Mouth::of(&face), |_| 0);
         let by = |ms: f64| moves.iter().filter(|m| m.at_ms <= ms).count();
         assert_eq!(due.len(), by(380.0), "moves up to what was heard");
         assert!(

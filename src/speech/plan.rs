@@ -217,6 +217,72 @@ pub fn plan(text: &str, wpm: u32, mouth: &Mouth) -> Plan {
     }
 }
 
+/// The plan's words as phonemes and visemes, for a synthesizer that does
+/// not say which phonemes it speaks (a DECtalk, or none).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VisemePlan {
+    pub phonemes: Vec<super::viseme::Phoneme>,
+    pub visemes: Vec<super::viseme::Cue>,
+    #[serde(skip)]
+    pub moves: Vec<MouthMove>,
+}
+
+/// Each word's phonemes (ARPAbet, from the dictionary; a word it lacks
+/// has its syllables' vowels), spread over the word's planned time (a vowel
+/// twice as long as a consonant), with rest between words that pause, as
+/// visemes at least `frame_ms` long; their mouth moves belong to their
+/// words, so the unit's index marks still re-time them.
+pub fn visemes(plan: &Plan, mouth: &Mouth, frame_ms: f64) -> VisemePlan {
+    use super::viseme::{self, Phoneme};
+    let mut phonemes: Vec<Phoneme> = Vec::new();
+    let mut last_end = 0.0;
+    for w in &plan.words {
+        if w.start_ms > last_end + 1.0 {
+            phonemes.push(Phoneme {
+                at_ms: last_end,
+                name: String::new(),
+            });
+        }
+        let key: String = w.text.to_lowercase();
+        let names: Vec<&str> = super::syllables::phonemes(&key).unwrap_or_else(|| w.vowels.clone());
+        let weight = |p: &str| {
+            if p.starts_with(['A', 'E', 'I', 'O', 'U']) {
+                2.0
+            } else {
+                1.0
+            }
+        };
+        let total: f64 = names.iter().map(|p| weight(p)).sum::<f64>().max(1.0);
+        let mut t = w.start_ms;
+        for p in names {
+            phonemes.push(Phoneme {
+                at_ms: round_ms(t),
+                name: p.to_string(),
+            });
+            t += (w.end_ms - w.start_ms) * weight(p) / total;
+        }
+        last_end = w.end_ms;
+    }
+    phonemes.push(Phoneme {
+        at_ms: last_end,
+        name: String::new(),
+    });
+    let end = plan.total_ms.max(last_end);
+    let cues = viseme::cues(&phonemes, end, viseme::arpabet, frame_ms);
+    let word_of = |ms: f64| {
+        plan.words
+            .iter()
+            .find(|w| w.start_ms <= ms && ms < w.end_ms)
+            .map_or(0, |w| w.index)
+    };
+    let moves = viseme::mouth_moves(&cues, mouth, word_of);
+    VisemePlan {
+        phonemes,
+        visemes: cues,
+        moves,
+    }
+}
+
 /// The moves of one syllable of word `word` over `(start, length)` ms:
 /// the mouth opens by how open the vowel is (rounded vowels draw the
 /// corners in), then closes, nearly within a word and fully at its end.
@@ -265,6 +331,44 @@ fn round_ms(v: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_dectalk_gets_visemes_from_the_dictionary_timed_by_the_rate() {
+        use crate::speech::viseme::Viseme;
+        let face = crate::face::Face::default_face();
+        let mouth = Mouth::of(&face);
+        let p = plan("my mom, zork", 180, &mouth);
+        let v = visemes(&p, &mouth, 10.0);
+        let names: Vec<&str> = v.phonemes.iter().map(|p| p.name.as_str()).collect();
+        // From the dictionary, then a pause, then a word it lacks (its
+        // syllables' vowels).
+        assert_eq!(
+            names,
+            ["M", "AY", "M", "AA", "M", "", "AH", ""],
+            "{names:?}"
+        );
+        let shown: Vec<Viseme> = v.visemes.iter().map(|c| c.viseme).collect();
+        assert_eq!(
+            shown.iter().filter(|v| **v == Viseme::A).count(),
+            3,
+            "{shown:?}"
+        );
+        assert!(shown.contains(&Viseme::D));
+        // Inside its word's planned time, and its moves belong to it.
+        let mom = &p.words[1];
+        let a = v
+            .visemes
+            .iter()
+            .filter(|c| c.viseme == Viseme::A)
+            .nth(1)
+            .unwrap();
+        assert!(
+            a.at_ms >= mom.start_ms - 41.0 && a.at_ms < mom.end_ms,
+            "{a:?} {mom:?}"
+        );
+        assert!(v.moves.iter().any(|m| m.word == 2));
+        assert!(v.moves.iter().all(|m| m.word <= 3));
+    }
 
     #[test]
     fn the_rate_sets_the_syllable_speed() {

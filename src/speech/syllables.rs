@@ -105,7 +105,16 @@ pub enum Token {
     Pause(Pause),
 }
 
-const DICTIONARY: &str = include_str!("cmudict-vowels.txt");
+/// The CMU dictionary's first pronunciation of each word, a letter a
+/// phoneme: vowels lower case (`Vowel` order), consonants upper case
+/// ([`CONSONANTS`] order); see tools/make_cmudict.py.
+const DICTIONARY: &str = include_str!("cmudict-phonemes.txt");
+
+/// ARPAbet consonants, in the dictionary's letter order (A, B, ...).
+pub const CONSONANTS: [&str; 24] = [
+    "B", "CH", "D", "DH", "F", "G", "HH", "JH", "K", "L", "M", "N", "NG", "P", "R", "S", "SH", "T",
+    "TH", "V", "W", "Y", "Z", "ZH",
+];
 
 fn dictionary() -> &'static HashMap<&'static str, &'static str> {
     static D: OnceLock<HashMap<&'static str, &'static str>> = OnceLock::new();
@@ -121,6 +130,20 @@ fn dictionary() -> &'static HashMap<&'static str, &'static str> {
 /// which would stall whichever animation loop first speaks).
 pub fn warm_up() {
     let _ = dictionary();
+}
+
+/// The dictionary's phonemes (ARPAbet, without stress) for a (lower-case)
+/// word.
+pub fn phonemes(word: &str) -> Option<Vec<&'static str>> {
+    dictionary().get(word).map(|p| {
+        p.chars()
+            .filter_map(|c| match c {
+                'a'..='z' => Vowel::from_letter(c).map(Vowel::name),
+                'A'..='Z' => CONSONANTS.get((c as u8 - b'A') as usize).copied(),
+                _ => None,
+            })
+            .collect()
+    })
 }
 
 /// The dictionary's vowels for a (lower-case) word.
@@ -442,6 +465,8 @@ mod tests {
     #[test]
     fn dictionary_words() {
         assert_eq!(lookup("hello"), Some(vec![Vowel::AH, Vowel::OW]));
+        assert_eq!(phonemes("hello"), Some(vec!["HH", "AH", "L", "OW"]));
+        assert_eq!(phonemes("mommy"), Some(vec!["M", "AA", "M", "IY"]));
         assert_eq!(count("world"), 1);
         assert_eq!(count("syllable"), 3);
         assert_eq!(count("Animator"), 4);

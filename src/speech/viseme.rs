@@ -252,68 +252,55 @@ fn close_early(cues: &mut [Cue]) {
     }
 }
 
-/// A cue shorter than a frame gives its time to its longer neighbour,
-/// unless it closes the lips (a p, b or m must show): then it takes a
-/// frame from its neighbours instead.
+/// When some cue is shorter than a frame, the cues become frames: each
+/// frame-long slot shows the viseme that fills most of it, except that a
+/// closing (p, b, m) always takes the slot at its middle, so the lips shut
+/// however short it is. Cues a frame long or more are left as they are.
 fn blend_short(cues: Vec<Cue>, frame_ms: f64) -> Vec<Cue> {
+    if cues.iter().all(|c| c.end_ms - c.at_ms >= frame_ms - 1e-9) || cues.is_empty() {
+        return cues;
+    }
+    let start = cues[0].at_ms;
+    let end = cues[cues.len() - 1].end_ms;
+    let n = ((end - start) / frame_ms).ceil().max(1.0) as usize;
+    let mut slots: Vec<Viseme> = (0..n)
+        .map(|k| {
+            let (a, b) = (
+                start + k as f64 * frame_ms,
+                start + (k + 1) as f64 * frame_ms,
+            );
+            let mut share = [0.0f64; 9];
+            for c in &cues {
+                let overlap = c.end_ms.min(b) - c.at_ms.max(a);
+                if overlap > 0.0 {
+                    share[c.viseme as usize] += overlap;
+                }
+            }
+            let best = (0..9)
+                .max_by(|x, y| share[*x].total_cmp(&share[*y]))
+                .unwrap_or(8);
+            Viseme::ALL[best]
+        })
+        .collect();
+    for c in cues.iter().filter(|c| c.viseme.closed()) {
+        let k = (((c.at_ms + c.end_ms) / 2.0 - start) / frame_ms).floor() as usize;
+        if let Some(s) = slots.get_mut(k) {
+            *s = c.viseme;
+        }
+    }
     let mut out: Vec<Cue> = Vec::new();
-    let n = cues.len();
-    let mut i = 0;
-    while i < n {
-        let c = cues[i];
-        let len = c.end_ms - c.at_ms;
-        if len >= frame_ms || n == 1 {
-            out.push(c);
-        } else if c.viseme.closed() {
-            // Show it for a frame, centred where it was.
-            let mid = (c.at_ms + c.end_ms) / 2.0;
-            let at = mid - frame_ms / 2.0;
-            if let Some(last) = out.last_mut() {
-                last.end_ms = last.end_ms.min(at).max(last.at_ms);
-            }
-            out.push(Cue {
-                at_ms: at.max(out.last().map_or(at, |l| l.end_ms)),
+    for (k, v) in slots.drain(..).enumerate() {
+        let at = start + k as f64 * frame_ms;
+        match out.last_mut() {
+            Some(last) if last.viseme == v => last.end_ms = at + frame_ms,
+            _ => out.push(Cue {
+                at_ms: at,
                 end_ms: at + frame_ms,
-                viseme: c.viseme,
-            });
-        } else {
-            let next_len = cues.get(i + 1).map_or(0.0, |n| n.end_ms - n.at_ms);
-            let prev_len = out.last().map_or(0.0, |p| p.end_ms - p.at_ms);
-            match out.last_mut() {
-                Some(prev) if prev_len >= next_len && !prev.viseme.closed() => {
-                    prev.end_ms = c.end_ms;
-                }
-                _ if i + 1 < n => {
-                    // The next cue starts here instead.
-                    let mut next = cues[i + 1];
-                    next.at_ms = c.at_ms;
-                    out.push(next);
-                    i += 2;
-                    continue;
-                }
-                _ => out.push(c),
-            }
-        }
-        i += 1;
-    }
-    // Neighbours that now have the same viseme become one; the next cue
-    // starts where a closing one pushed it.
-    let mut merged: Vec<Cue> = Vec::new();
-    for mut c in out {
-        if let Some(last) = merged.last_mut() {
-            if last.viseme == c.viseme {
-                last.end_ms = last.end_ms.max(c.end_ms);
-                continue;
-            }
-            if c.at_ms < last.end_ms {
-                c.at_ms = last.end_ms;
-            }
-        }
-        if c.end_ms > c.at_ms {
-            merged.push(c);
+                viseme: v,
+            }),
         }
     }
-    merged
+    out
 }
 
 /// How long the mouth takes to move into a viseme, at most.
@@ -323,7 +310,11 @@ pub const TRANSITION_MS: f64 = 50.0;
 /// shape is reached from the one before within [`TRANSITION_MS`] (or half
 /// the cue, when shorter). Every move counts as an opening, so each viseme
 /// shows for at least a frame.
-pub fn mouth_moves(cues: &[Cue], mouth: &Mouth) -> Vec<super::plan::MouthMove> {
+pub fn mouth_moves(
+    cues: &[Cue],
+    mouth: &Mouth,
+    word_of: impl Fn(f64) -> u32,
+) -> Vec<super::plan::MouthMove> {
     let mut out = Vec::new();
     let end = cues.last().map_or(0.0, |c| c.end_ms);
     let last = Cue {
@@ -339,7 +330,7 @@ pub fn mouth_moves(cues: &[Cue], mouth: &Mouth) -> Vec<super::plan::MouthMove> {
                 motor,
                 target,
                 duration_ms,
-                word: 0,
+                word: word_of(c.at_ms),
                 opens: true,
             });
         }
