@@ -27,6 +27,7 @@ const SCRIPT: &[&str] = &[
     "set-color hat ff000080",
     "swap-order hat \"hat copy\"",
     "move-control-point Brl 0,5",
+    "set-viseme D Mb=-55 Mrv=5",
     "set-range Hh -30 30",
     "pupils polygon",
     "pupil-size 1.25",
@@ -117,6 +118,7 @@ fn what_the_actions_did() {
             .iter()
             .all(|p| matches!(p.shape, PupilShape::Polygon(_)))
     );
+    assert_eq!(d.visemes[&'D'], [(Motor::Mb, -55.0), (Motor::Mrv, 5.0)]);
     assert_eq!(d.name, "Robot");
     assert!(s.doc.sketch.is_none() && !s.doc.mirror_pupils && s.doc.mirrors.is_empty());
 }
@@ -247,6 +249,8 @@ fn invalid_edits_are_refused_with_a_reason_and_change_nothing() {
         ("new-free-polygon nose 000000 0,0 1,0 0,1", "already called"),
         ("swap-order nose head", "only free polygons"),
         ("move-sketch 1,1", "no sketch"),
+        ("set-viseme D Brm=10", "not a mouth motor"),
+        ("set-viseme D Mb=500", "within ±100"),
     ];
     for (line, why) in refused {
         let e = run(&mut s, line).expect_err(line);

@@ -101,6 +101,12 @@ pub enum Action {
         point: ControlPoint,
         by: Vec2,
     },
+    /// The face's own mouth shape for a viseme (letter `A`-`H` or `X`):
+    /// offsets from rest of mouth motors; none: back to the default shape.
+    SetViseme {
+        viseme: char,
+        offsets: Vec<(Motor, f32)>,
+    },
     SetRange {
         motor: Motor,
         min: f32,
@@ -205,6 +211,11 @@ pub const ACTIONS: &[(&str, &str, &str)] = &[
         "move a control point at rest, with its motors' ranges (CODE: a motor such as Brl or Mb, or a point such as Mt)",
     ),
     (
+        "set-viseme",
+        "VISEME [MOTOR=OFFSET] ...",
+        "the face's own mouth shape for a viseme of speech (A-H, X): offsets from rest of Mb, Mrh, Mrv, Mlh, Mlv in percent; none: back to the default",
+    ),
+    (
         "set-range",
         "MOTOR MIN MAX",
         "a motor's range in its own units: positions on its axis in face units for percent motors, degrees for pupils and head",
@@ -262,6 +273,7 @@ impl Action {
             Action::SwapOrder { .. } => "swap-order",
             Action::MoveControlPoint { .. } => "move-control-point",
             Action::SetRange { .. } => "set-range",
+            Action::SetViseme { .. } => "set-viseme",
             Action::Pupils(..) => "pupils",
             Action::PupilSize(..) => "pupil-size",
             Action::MirrorPupils(_) => "mirror-pupils",
@@ -332,6 +344,9 @@ impl Action {
             Action::SetRange { motor, min, max } => {
                 vec![motor.code().into(), min.to_string(), max.to_string()]
             }
+            Action::SetViseme { viseme, offsets } => std::iter::once(viseme.to_string())
+                .chain(offsets.iter().map(|(m, v)| format!("{m}={v}")))
+                .collect(),
             Action::Pupils(kind, side) => {
                 let kind = match kind {
                     PupilKind::Circle => "circle",

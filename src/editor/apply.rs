@@ -62,6 +62,7 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
         }
         Action::MoveControlPoint { point, by } => move_control_point(doc, *point, *by),
         Action::SetRange { motor, min, max } => set_range(doc, *motor, *min, *max),
+        Action::SetViseme { viseme, offsets } => set_viseme(doc, *viseme, offsets)?,
         Action::Pupils(..) | Action::PupilSize(..) => pupils(doc, action)?,
         Action::MirrorPupils(on) => doc.mirror_pupils = *on,
         Action::Mirror { a, b } => mirror(doc, a, b)?,
@@ -196,6 +197,33 @@ fn new_item(doc: &mut Doc, action: &Action) -> Result<(), String> {
 
 /// A motor's range; a percent motor's rest (in percent) follows from where
 /// its point is drawn.
+/// A viseme's own shape (mouth motors, within ±100), or the default again.
+fn set_viseme(
+    doc: &mut Doc,
+    viseme: char,
+    offsets: &[(crate::face::Motor, f32)],
+) -> Result<(), String> {
+    use crate::face::Motor as M;
+    for (m, v) in offsets {
+        if !matches!(m, M::Mb | M::Mrh | M::Mrv | M::Mlh | M::Mlv) {
+            return Err(format!("{m} is not a mouth motor (Mb, Mrh, Mrv, Mlh, Mlv)"));
+        }
+        if !v.is_finite() || v.abs() > 100.0 {
+            return Err(format!("the offset of {m} must be within ±100, not {v}"));
+        }
+    }
+    if offsets.is_empty() {
+        doc.design.visemes.remove(&viseme);
+    } else {
+        // A motor given twice: the last one counts (the sort is stable).
+        let mut list: Vec<_> = offsets.iter().rev().copied().collect();
+        list.sort_by_key(|(m, _)| m.index());
+        list.dedup_by_key(|(m, _)| *m);
+        doc.design.visemes.insert(viseme, list);
+    }
+    Ok(())
+}
+
 fn set_range(doc: &mut Doc, motor: crate::face::Motor, min: f32, max: f32) {
     let d = &mut doc.design;
     let rest_at = match motor.unit() {

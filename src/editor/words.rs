@@ -238,6 +238,23 @@ impl Action {
                 point: control_point(&a[0])?,
                 by: xy(&a[1])?,
             },
+            "set-viseme" => {
+                let offsets = a[1..]
+                    .iter()
+                    .map(|w| {
+                        let (m, v) = w
+                            .split_once('=')
+                            .ok_or_else(|| format!("expected MOTOR=OFFSET, found {w:?}"))?;
+                        let m = Motor::parse(m).map_err(|e| e.to_string())?;
+                        Ok((m, number(v, "OFFSET")?))
+                    })
+                    .collect::<Result<Vec<_>, String>>()?;
+                let mut letters = a[0].chars();
+                match (letters.next(), letters.next()) {
+                    (Some(v @ ('A'..='H' | 'X')), None) => Action::SetViseme { viseme: v, offsets },
+                    _ => return Err(format!("the visemes are A to H and X, not {:?}", a[0])),
+                }
+            }
             "set-range" => Action::SetRange {
                 motor: Motor::parse(&a[0]).map_err(|e| e.to_string())?,
                 min: number(&a[1], "MIN")?,

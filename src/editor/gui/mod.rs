@@ -76,7 +76,7 @@ impl Mode {
             }
             Mode::Colours => "Click a polygon to give it the colour in the panel.",
             Mode::Preview => {
-                "Move the sliders or play a test motion; nothing here changes the face."
+                "Move the sliders or play a test motion; only the viseme sliders change the face."
             }
         }
     }
@@ -111,6 +111,8 @@ pub struct Editor {
     pub quit: bool,
     /// The control point Control points mode moves with the arrow keys.
     pub selected_point: Option<crate::face::ControlPoint>,
+    /// The viseme the preview shows and edits.
+    pub viseme: Option<crate::speech::viseme::Viseme>,
     ctx: egui::Context,
     state: Option<egui_winit::State>,
     face: Face,
@@ -152,6 +154,7 @@ impl Editor {
             mode: Mode::Shape,
             preview,
             motion: None,
+            viseme: None,
             fast: false,
             paint,
             point_max: false,

@@ -27,6 +27,7 @@ pub fn panel(ed: &mut Editor, ui: &mut Ui) {
             ed.preview = ed.current_face().rest();
         }
     });
+    visemes(ed, ui);
     ui.label("Motors");
     let face = ed.current_face().clone();
     for m in Motor::ALL {
@@ -40,6 +41,72 @@ pub fn panel(ed: &mut Editor, ui: &mut Ui) {
             ed.motion = None;
         }
     }
+}
+
+/// The mouth shapes of speech: a button per viseme shows it on the preview,
+/// and sliders edit the face's own shape for the one shown (as
+/// `set-viseme` actions, so undo and scripts know them).
+fn visemes(ed: &mut Editor, ui: &mut Ui) {
+    use crate::speech::viseme::Viseme;
+    ui.label("Visemes (speech mouth shapes)");
+    ui.horizontal_wrapped(|ui| {
+        for v in Viseme::ALL {
+            let on = ed.viseme == Some(v);
+            if ui.selectable_label(on, v.letter().to_string()).clicked() {
+                ed.viseme = if on { None } else { Some(v) };
+                ed.motion = None;
+            }
+        }
+    });
+    let Some(v) = ed.viseme else { return };
+    let face = ed.current_face().clone();
+    let mouth = crate::speech::plan::Mouth::of(&face);
+    let targets = v.targets(&mouth);
+    ed.preview = face.rest();
+    for (m, t) in &targets {
+        ed.preview.set(*m, *t);
+    }
+    let own = face.design().visemes.get(&v.letter()).cloned();
+    ui.label(match own {
+        Some(_) => format!("{}: the face's own shape", v.letter()),
+        None => format!("{}: the default shape", v.letter()),
+    });
+    let mut offsets: Vec<(Motor, f32)> =
+        [Motor::Mb, Motor::Mrh, Motor::Mrv, Motor::Mlh, Motor::Mlv]
+            .into_iter()
+            .map(|m| {
+                let shown = targets
+                    .iter()
+                    .find(|t| t.0 == m)
+                    .map_or(mouth.rest_of(m), |t| t.1);
+                (m, shown - mouth.rest_of(m))
+            })
+            .collect();
+    let mut changed = false;
+    for (m, o) in &mut offsets {
+        changed |= ui
+            .add(egui::Slider::new(o, -100.0..=100.0).text(format!("{m} from rest")))
+            .changed();
+    }
+    ui.horizontal(|ui| {
+        if changed {
+            let offsets = offsets
+                .iter()
+                .filter(|o| o.1.abs() > 1e-3)
+                .copied()
+                .collect();
+            ed.act(crate::editor::action::Action::SetViseme {
+                viseme: v.letter(),
+                offsets,
+            });
+        }
+        if own.is_some() && ui.button("Default shape").clicked() {
+            ed.act(crate::editor::action::Action::SetViseme {
+                viseme: v.letter(),
+                offsets: vec![],
+            });
+        }
+    });
 }
 
 /// The motors at `t` seconds into a test motion, from `rest`.
@@ -84,14 +151,17 @@ pub fn motion_at(face: &Face, motion: Motion, t: f64, rest: MotorState) -> Motor
     m
 }
 
-/// The mouth `t` seconds into saying a sentence, from the speech plan:
+/// The mouth `t` seconds into saying a sentence, from the speech plan's
+/// visemes:
 /// each move runs linearly from where the motor was to its target.
 fn say(face: &Face, t: f64, m: &mut MotorState) {
     const SENTENCE: &str = "Hello, I am a face. How do I look?";
     let mouth = crate::speech::plan::Mouth::of(face);
     let plan = crate::speech::plan::plan(SENTENCE, 180, &mouth);
+    // The visemes the animator would show, at 60 frames a second.
+    let moves = crate::speech::plan::visemes(&plan, &mouth, 1000.0 / 60.0).moves;
     let t_ms = (t * 1000.0) % (plan.total_ms + 600.0);
-    for mv in &plan.mouth {
+    for mv in &moves {
         if mv.at_ms > t_ms {
             continue;
         }
