@@ -260,6 +260,34 @@ fn the_mouth_follows_espeaks_phonemes_within_a_loop() {
     assert!(worst <= loop_ms + 1e-6, "{errors:?}");
 }
 
+/// `--voice` names an espeak-ng voice as well as a DECtalk one; one espeak
+/// does not have is refused at the start with a reason.
+#[test]
+fn the_voice_option_picks_an_espeak_voice() {
+    let a = common::net::Animator::start(&[
+        "--no-render",
+        "--speech",
+        "espeak",
+        "--voice",
+        "en-us",
+        "--audio-device",
+        "nosuch",
+    ]);
+    let mut c = a.connect();
+    let t = std::time::Instant::now();
+    // The espeak thread says it is ready as the loop runs.
+    while c.ask("? state")["speech"]["synthesizer"] != "espeak-ng en-us (connected)" {
+        assert!(
+            t.elapsed() < std::time::Duration::from_secs(3),
+            "{}",
+            a.log()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let out = common::bin::run(&["speech-plan", "--speech", "espeak:xx-nope", "hi"]);
+    assert!(common::bin::text(&out.stderr).contains("no voice"));
+}
+
 /// `run --speech espeak`: on a device that cannot be opened it says so and
 /// the mouth follows the timeline; on ALSA's null device (which takes
 /// samples as fast as they come) the audio clock ends speech as soon as

@@ -93,7 +93,8 @@ pub struct SpeechArgs {
     /// With espeak: the ALSA device to play on.
     #[arg(long, value_name = "NAME", default_value = "default")]
     pub audio_device: String,
-    /// DECtalk voice: paul harry frank dennis betty ursula rita wendy kit val.
+    /// The voice: for a DECtalk paul harry frank dennis betty ursula rita
+    /// wendy kit val; for espeak-ng any of its voices (`en-us`, `en+f3`...).
     #[arg(long, default_value = "paul")]
     pub voice: String,
     /// Speaking rate in words per minute (75 to 650).
@@ -118,6 +119,9 @@ impl SpeechArgs {
     pub fn options(&self) -> Result<(SpeechOptions, Voice)> {
         let out = match self.speech.split_once(':') {
             _ if self.speech == "none" => Voice::None,
+            // --voice names an espeak voice too, unless it is the
+            // DECtalk's default.
+            None if self.speech == "espeak" && self.voice != "paul" => self.espeak(&self.voice)?,
             None if self.speech == "espeak" => self.espeak("en")?,
             Some(("espeak", v)) if !v.is_empty() => self.espeak(v)?,
             Some(("dectalk", path)) => {
@@ -135,7 +139,11 @@ impl SpeechArgs {
                 self.speech
             ),
         };
-        let voice = crate::speech::dectalk::voice_code(&self.voice).ok_or_else(|| {
+        let dectalk_voice = match out {
+            Voice::Espeak(_) => "paul",
+            _ => self.voice.as_str(),
+        };
+        let voice = crate::speech::dectalk::voice_code(dectalk_voice).ok_or_else(|| {
             let names: Vec<&str> = crate::speech::dectalk::VOICES.iter().map(|v| v.0).collect();
             anyhow!(
                 "--voice {:?}: the voices are {}",
