@@ -95,10 +95,13 @@ fn visemes(ed: &mut Editor, ui: &mut Ui) {
                 .filter(|o| o.1.abs() > 1e-3)
                 .copied()
                 .collect();
-            ed.act(crate::editor::action::Action::SetViseme {
+            let a = crate::editor::action::Action::SetViseme {
                 viseme: v.letter(),
                 offsets,
-            });
+            };
+            // A drag of the sliders of one viseme is one undo step.
+            let key = format!("viseme {}", v.letter());
+            let _ = ed.session.run_keyed(&a, Some(&key));
         }
         if own.is_some() && ui.button("Default shape").clicked() {
             ed.act(crate::editor::action::Action::SetViseme {
