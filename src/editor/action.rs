@@ -400,6 +400,7 @@ mod tests {
         "set-color hat ff000080",
         "swap-order hat \"hat copy\"",
         "move-control-point Brl 0,5",
+        "set-viseme D Mb=-55 Mrv=5.5",
         "set-range Hh -30 30",
         "pupils circle",
         "pupil-size 1.25 left",
