@@ -313,16 +313,6 @@ pub fn write_wav(path: &std::path::Path, sample_rate: u32, samples: &[i16]) -> s
     crate::files::write_atomic(path, bytes.get_ref()).map_err(std::io::Error::other)
 }
 
-/// A running espeak-ng thread: it takes `ToPort::Say` (the newest that
-/// interrupts wins, as with a DECtalk), synthesizes, writes the voice to
-/// `audio_out` when given, and answers with the voice's timeline.
-#[derive(Debug)]
-pub struct EspeakLink {
-    tx: Option<std::sync::mpsc::Sender<crate::speech::ToPort>>,
-    pub rx: std::sync::mpsc::Receiver<crate::speech::FromPort>,
-    thread: Option<std::thread::JoinHandle<()>>,
-}
-
 /// How `run` speaks with espeak-ng.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EspeakConfig {
@@ -335,35 +325,13 @@ pub struct EspeakConfig {
     pub device: String,
 }
 
-impl EspeakLink {
-    pub fn spawn(config: EspeakConfig) -> EspeakLink {
-        let (tx, worker_rx) = std::sync::mpsc::channel();
-        let (worker_tx, rx) = std::sync::mpsc::channel();
-        let thread = std::thread::Builder::new()
-            .name("toonface-espeak".into())
-            .spawn(move || espeak_worker(config, worker_rx, worker_tx))
-            .ok();
-        EspeakLink {
-            tx: Some(tx),
-            rx,
-            thread,
-        }
-    }
-
-    pub fn send(&self, m: crate::speech::ToPort) {
-        if let Some(tx) = &self.tx {
-            let _ = tx.send(m);
-        }
-    }
-}
-
-impl Drop for EspeakLink {
-    fn drop(&mut self) {
-        self.tx = None;
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
-    }
+/// espeak-ng's thread: it takes `ToPort::Say` (the newest that interrupts
+/// wins, as with a DECtalk), synthesizes, plays the voice (or writes it to
+/// `audio_out`), and answers with the voice's timeline and the audio clock.
+pub fn link(config: EspeakConfig) -> super::serial::SynthLink {
+    super::serial::SynthLink::spawn("toonface-espeak", move |rx, tx| {
+        espeak_worker(config, rx, tx)
+    })
 }
 
 /// The utterance being played: its samples and how many were written.

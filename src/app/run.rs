@@ -11,15 +11,15 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use super::espeak::{EspeakConfig, EspeakLink};
-use super::serial::{SerialConfig, SerialLink};
+use super::espeak::EspeakConfig;
+use super::serial::{SerialConfig, SynthLink};
 use super::server::{Inbox, Server, ServerError, ServerOptions};
 use crate::engine::idle::IdleOptions;
 use crate::engine::{Engine, Input};
 use crate::face::{Face, Motor};
 use crate::geometry::{Scene, View};
 use crate::render::{RenderOptions, Renderer};
-use crate::speech::{FromPort, SpeechOptions, ToPort};
+use crate::speech::SpeechOptions;
 use crate::window::{self, FrameSource, WindowError, WindowOptions};
 
 /// The longest the loop sleeps before it looks for a signal again.
@@ -66,29 +66,6 @@ pub enum Synthesizer {
     Espeak(EspeakConfig),
 }
 
-/// The running synthesizer's thread.
-#[derive(Debug)]
-enum Port {
-    Serial(SerialLink),
-    Espeak(EspeakLink),
-}
-
-impl Port {
-    fn send(&self, m: ToPort) {
-        match self {
-            Port::Serial(p) => p.send(m),
-            Port::Espeak(p) => p.send(m),
-        }
-    }
-
-    fn rx(&self) -> &std::sync::mpsc::Receiver<FromPort> {
-        match self {
-            Port::Serial(p) => &p.rx,
-            Port::Espeak(p) => &p.rx,
-        }
-    }
-}
-
 /// What a run did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
@@ -121,7 +98,7 @@ struct Live<'a, 'f> {
     network: Inbox,
     /// This loop's inputs (kept to reuse their memory).
     inputs: Vec<Input>,
-    port: Option<Port>,
+    port: Option<SynthLink>,
     quit: &'a AtomicBool,
     loops: Option<u64>,
 }
@@ -157,7 +134,7 @@ impl Live<'_, '_> {
     fn tick(&mut self, view: View, scene: &mut Scene) {
         self.network.take(&mut self.inputs);
         if let Some(p) = &self.port {
-            self.inputs.extend(p.rx().try_iter().map(Input::Port));
+            self.inputs.extend(p.rx.try_iter().map(Input::Port));
         }
         let inputs = self.inputs.drain(..);
         let to_port = self.engine.tick(Instant::now(), inputs, view, scene);
@@ -198,11 +175,8 @@ pub fn run(
     engine.set_idle(options.idle.clone());
     let port = match &options.voice {
         Synthesizer::None => None,
-        Synthesizer::Dectalk(c) => Some(Port::Serial(SerialLink::spawn(
-            c.clone(),
-            engine.port_init(),
-        ))),
-        Synthesizer::Espeak(c) => Some(Port::Espeak(EspeakLink::spawn(c.clone()))),
+        Synthesizer::Dectalk(c) => Some(SynthLink::serial(c.clone(), engine.port_init())),
+        Synthesizer::Espeak(c) => Some(super::espeak::link(c.clone())),
     };
     let mut live = Live {
         engine,

@@ -100,28 +100,40 @@ pub const STOP_WAIT: Duration = Duration::from_millis(500);
 /// How often to try a missing port again.
 pub const RETRY: Duration = Duration::from_secs(2);
 
-/// A running port thread.
+/// A synthesizer's thread (the serial port's, or espeak-ng's): commands
+/// in, its messages out. Dropping it closes the command channel, which
+/// ends the thread within one of its waits, and joins it.
 #[derive(Debug)]
-pub struct SerialLink {
+pub struct SynthLink {
     tx: Option<Sender<ToPort>>,
     pub rx: Receiver<FromPort>,
     thread: Option<JoinHandle<()>>,
 }
 
-impl SerialLink {
-    /// Starts the thread; `init` is sent each time the port opens.
-    pub fn spawn(config: SerialConfig, init: Vec<u8>) -> SerialLink {
+impl SynthLink {
+    /// Starts `worker` on a thread called `name`.
+    pub fn spawn(
+        name: &str,
+        worker: impl FnOnce(Receiver<ToPort>, Sender<FromPort>) + Send + 'static,
+    ) -> SynthLink {
         let (tx, worker_rx) = channel();
         let (worker_tx, rx) = channel();
         let thread = std::thread::Builder::new()
-            .name("toonface-serial".into())
-            .spawn(move || worker(config, init, worker_rx, worker_tx))
+            .name(name.into())
+            .spawn(move || worker(worker_rx, worker_tx))
             .ok();
-        SerialLink {
+        SynthLink {
             tx: Some(tx),
             rx,
             thread,
         }
+    }
+
+    /// The serial port's thread; `init` is sent each time the port opens.
+    pub fn serial(config: SerialConfig, init: Vec<u8>) -> SynthLink {
+        SynthLink::spawn("toonface-serial", move |rx, tx| {
+            worker(config, init, rx, tx)
+        })
     }
 
     pub fn send(&self, m: ToPort) {
@@ -131,9 +143,8 @@ impl SerialLink {
     }
 }
 
-impl Drop for SerialLink {
+impl Drop for SynthLink {
     fn drop(&mut self) {
-        // Closing the channel ends the thread within one read timeout.
         self.tx = None;
         if let Some(t) = self.thread.take() {
             let _ = t.join();
