@@ -77,6 +77,7 @@ pub fn image_polygons(scene: &Scene, kind: PolygonKind) -> Vec<Vec<Vec2>> {
 }
 
 /// Per-channel absolute differences between two same-sized images.
+#[derive(Debug)]
 pub struct Diff {
     pub mean: f64,
     pub max: u8,

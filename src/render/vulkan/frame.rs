@@ -24,12 +24,27 @@ pub struct Frame {
     index_count: u32,
 }
 
-/// Where a pass draws: the framebuffer, its size and the clear colour.
+/// Where a pass draws: the framebuffer, its size and the clear colour, and
+/// the part of it to redraw.
 #[derive(Debug, Clone, Copy)]
 pub struct Target {
     pub framebuffer: vk::Framebuffer,
     pub extent: vk::Extent2D,
     pub clear: [f32; 4],
+    /// Only this rectangle, keeping the rest of the last frame (the
+    /// image must hold it, and the pipelines offer a keeping pass); None
+    /// clears and draws the whole image.
+    pub damage: Option<vk::Rect2D>,
+}
+
+impl Target {
+    /// The rectangle the pass draws in.
+    fn area(&self) -> vk::Rect2D {
+        self.damage.unwrap_or(vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent: self.extent,
+        })
+    }
 }
 
 impl Frame {
@@ -147,7 +162,15 @@ impl Frame {
             framebuffer,
             extent,
             clear: background,
+            damage,
         } = target;
+        let area = target.area();
+        let render_pass = match damage {
+            Some(_) if pipelines.render_pass_keep != vk::RenderPass::null() => {
+                pipelines.render_pass_keep
+            }
+            _ => pipelines.render_pass,
+        };
         let d = &gpu.device;
         let clears = [
             vk::ClearValue {
@@ -162,12 +185,8 @@ impl Frame {
                 },
             },
         ];
-        let area = vk::Rect2D {
-            offset: vk::Offset2D::default(),
-            extent,
-        };
         let begin = vk::RenderPassBeginInfo::default()
-            .render_pass(pipelines.render_pass)
+            .render_pass(render_pass)
             .framebuffer(framebuffer)
             .render_area(area)
             .clear_values(&clears);
@@ -181,7 +200,7 @@ impl Frame {
         if let Some(under) = under {
             under(self.cmd);
         }
-        self.record_mesh(gpu, pipelines, extent, mesh);
+        self.record_mesh(gpu, pipelines, extent, area, mesh);
         // Whatever is drawn over the face (the Editor's panels) records its
         // own pipeline and state into the same pass.
         if let Some(over) = over {
@@ -193,12 +212,15 @@ impl Frame {
 
     /// Records the face's draws, one run of triangles per stencil mode and
     /// blending, into the open render pass.
-    fn record_mesh(&self, gpu: &Gpu, pipelines: &Pipelines, extent: vk::Extent2D, mesh: &Mesh) {
+    fn record_mesh(
+        &self,
+        gpu: &Gpu,
+        pipelines: &Pipelines,
+        extent: vk::Extent2D,
+        area: vk::Rect2D,
+        mesh: &Mesh,
+    ) {
         let d = &gpu.device;
-        let area = vk::Rect2D {
-            offset: vk::Offset2D::default(),
-            extent,
-        };
         let viewport = vk::Viewport {
             x: 0.0,
             y: 0.0,

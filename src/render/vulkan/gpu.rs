@@ -40,6 +40,9 @@ pub struct Gpu {
     pub allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
     pub stencil_format: vk::Format,
     pub max_samples: vk::SampleCountFlags,
+    /// `VK_KHR_incremental_present` is on: a present may name the
+    /// rectangles that changed.
+    pub incremental_present: bool,
 }
 
 impl std::fmt::Debug for Gpu {
@@ -160,7 +163,19 @@ impl Gpu {
         let (physical, queue_family, device_name) =
             pick_device(base.instance(), gpu, base.surface.as_ref())?;
         let with_swapchain = base.surface.is_some();
-        let device = create_device(base.instance(), physical, queue_family, with_swapchain)?;
+        let incremental_present = with_swapchain
+            && has_extension(
+                base.instance(),
+                physical,
+                ash::khr::incremental_present::NAME,
+            );
+        let device = create_device(
+            base.instance(),
+            physical,
+            queue_family,
+            with_swapchain,
+            incremental_present,
+        )?;
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: base.instance().clone(),
             device: device.clone(),
@@ -179,7 +194,8 @@ impl Gpu {
         let stencil_format = stencil_format(base.instance(), physical);
         let max_samples = max_samples(base.instance(), physical);
         log::info!(
-            "rendering on {device_name} (stencil {stencil_format:?}, validation {validate})"
+            "rendering on {device_name} (stencil {stencil_format:?}, validation {validate}, \
+             incremental present {incremental_present})"
         );
         let (instance, debug, surface) = base.into_parts();
         Ok(Gpu {
@@ -196,6 +212,7 @@ impl Gpu {
             allocator: ManuallyDrop::new(Arc::new(Mutex::new(allocator))),
             stencil_format,
             max_samples,
+            incremental_present,
         })
     }
 
@@ -309,13 +326,25 @@ fn create_surface(
     Ok((ash::khr::surface::Instance::new(entry, instance), s))
 }
 
+/// Whether the device offers the extension `name`.
+fn has_extension(instance: &ash::Instance, physical: vk::PhysicalDevice, name: &CStr) -> bool {
+    // SAFETY: a plain query on a physical device of this instance.
+    let offered = unsafe { instance.enumerate_device_extension_properties(physical) };
+    offered
+        .unwrap_or_default()
+        .iter()
+        .any(|e| e.extension_name_as_c_str().is_ok_and(|n| n == name))
+}
+
 /// The logical device with one queue of `queue_family`, and the swapchain
-/// extension when it presents to a window.
+/// extension when it presents to a window (with incremental present when
+/// `incremental`).
 fn create_device(
     instance: &ash::Instance,
     physical: vk::PhysicalDevice,
     queue_family: u32,
     with_swapchain: bool,
+    incremental: bool,
 ) -> Result<ash::Device, RenderError> {
     let priorities = [1.0f32];
     let queues = [vk::DeviceQueueCreateInfo::default()
@@ -324,6 +353,9 @@ fn create_device(
     let mut extensions = vec![];
     if with_swapchain {
         extensions.push(ash::khr::swapchain::NAME.as_ptr());
+    }
+    if incremental {
+        extensions.push(ash::khr::incremental_present::NAME.as_ptr());
     }
     let info = vk::DeviceCreateInfo::default()
         .queue_create_infos(&queues)

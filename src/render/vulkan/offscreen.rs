@@ -15,6 +15,7 @@ use super::gpu::Gpu;
 use super::memory::{Attachment, HostBuffer, Placement, stencil_aspects};
 use super::pipeline::Pipelines;
 use crate::geometry::Scene;
+use crate::geometry::damage::{Damage, damage};
 use crate::mesh::Mesh;
 use crate::render::{Antialias, Image, RenderError, RenderOptions};
 
@@ -148,6 +149,11 @@ pub struct Renderer {
     pipelines: Pipelines,
     frame: Frame,
     target: Option<Target>,
+    /// The scene the target's image shows, when it shows a whole scene
+    /// (drawn by [`Renderer::render`] or [`Renderer::draw_changes`]).
+    shown: Option<Scene>,
+    /// The last frame drawn was brought to host memory.
+    read_back: bool,
     mesh: Mesh,
     options: RenderOptions,
     // Last: dropped after everything above has been destroyed in Drop.
@@ -187,6 +193,8 @@ impl Renderer {
             pipelines,
             frame,
             target: None,
+            shown: None,
+            read_back: false,
             mesh: Mesh::default(),
             options: options.clone(),
             gpu,
@@ -217,21 +225,82 @@ impl Renderer {
     pub fn render(&mut self, scene: &Scene) -> Result<Image, RenderError> {
         self.tessellate(scene);
         self.draw(scene.projection.width, scene.projection.height, true)?;
+        self.shown_now(scene);
         self.read()
+    }
+
+    /// Brings the image up to `scene`, redrawing only what changed since
+    /// the scene it shows (moves of at most `tolerance_px` pixels are
+    /// left undrawn; see [`crate::geometry::damage`]); with `readback`,
+    /// the result is readable with [`Renderer::pixels`]. Returns what was
+    /// redrawn: nothing at all (no GPU work) when nothing changed.
+    pub fn draw_changes(
+        &mut self,
+        scene: &Scene,
+        tolerance_px: f32,
+        readback: bool,
+    ) -> Result<Damage, RenderError> {
+        let (w, h) = (scene.projection.width, scene.projection.height);
+        let damaged = match &self.shown {
+            Some(old) if self.pipelines.render_pass_keep != vk::RenderPass::null() => {
+                damage(old, scene, tolerance_px)
+            }
+            _ => Damage::Full,
+        };
+        let area = match damaged {
+            // In host memory already, or the image is read in place.
+            Damage::None if !readback || self.read_back || self.readback == Readback::InPlace => {
+                return Ok(Damage::None);
+            }
+            Damage::None => None,
+            Damage::Area(r) => Some(super::swapchain::vk_rect(r)),
+            Damage::Full => None,
+        };
+        self.tessellate(scene);
+        self.draw_area(w, h, readback, area)?;
+        self.shown_now(scene);
+        Ok(if area.is_some() {
+            damaged
+        } else {
+            Damage::Full
+        })
+    }
+
+    fn shown_now(&mut self, scene: &Scene) {
+        match &mut self.shown {
+            Some(s) => s.clone_from(scene),
+            None => self.shown = Some(scene.clone()),
+        }
     }
 
     /// Draws the last tessellated mesh into a `width × height` image and
     /// waits for the GPU; with `readback`, also copies it to host memory.
     pub fn draw(&mut self, width: u32, height: u32, readback: bool) -> Result<(), RenderError> {
+        // Which scene the mesh came from is not known here.
+        self.shown = None;
+        self.draw_area(width, height, readback, None)
+    }
+
+    /// [`Renderer::draw`] of only `area` (None: all), keeping the rest.
+    fn draw_area(
+        &mut self,
+        width: u32,
+        height: u32,
+        readback: bool,
+        area: Option<vk::Rect2D>,
+    ) -> Result<(), RenderError> {
         let extent = vk::Extent2D {
             width: width.max(1),
             height: height.max(1),
         };
         self.frame.wait(&self.gpu)?;
+        let mut area = area;
         if self.target.as_ref().is_none_or(|t| t.extent != extent) {
             if let Some(mut old) = self.target.take() {
                 old.destroy(&self.gpu);
             }
+            // A new image holds nothing to keep.
+            area = None;
             self.target = Some(Target::new(
                 &self.gpu,
                 &self.pipelines,
@@ -252,6 +321,7 @@ impl Renderer {
                 framebuffer: target.framebuffer,
                 extent,
                 clear,
+                damage: area,
             },
             &self.mesh,
             None,
@@ -261,6 +331,7 @@ impl Renderer {
             record_copy(&self.gpu, self.frame.cmd, target, extent);
         }
         self.frame.submit(&self.gpu, None, None)?;
+        self.read_back = readback;
         self.frame.wait(&self.gpu)
     }
 

@@ -52,6 +52,11 @@ impl Push {
 #[derive(Debug)]
 pub struct Pipelines {
     pub render_pass: vk::RenderPass,
+    /// The same pass keeping the colour image's contents outside the render
+    /// area (for damage redraws); null with MSAA, whose samples are not
+    /// kept. Compatible with `render_pass`, so the pipelines and
+    /// framebuffers serve both.
+    pub render_pass_keep: vk::RenderPass,
     pub layout: vk::PipelineLayout,
     /// Indexed by `stencil.index() * 2 + blend as usize`.
     pipelines: [vk::Pipeline; 8],
@@ -134,11 +139,14 @@ fn depth_stencil(mode: Stencil) -> vk::PipelineDepthStencilStateCreateInfo<'stat
 
 /// The attachments: colour (multisampled when MSAA, then resolved into a
 /// third), and stencil.
+/// With `keep`, the colour image holds the last frame (in `final_layout`),
+/// and what lies outside the render area is kept.
 fn attachments(
     gpu: &Gpu,
     color_format: vk::Format,
     final_layout: vk::ImageLayout,
     samples: vk::SampleCountFlags,
+    keep: bool,
 ) -> Vec<vk::AttachmentDescription> {
     let msaa = samples != vk::SampleCountFlags::TYPE_1;
     let (color_store, color_final) = if msaa {
@@ -149,13 +157,20 @@ fn attachments(
     } else {
         (vk::AttachmentStoreOp::STORE, final_layout)
     };
+    // The clear covers only the render area; coming from the last
+    // frame's layout (not UNDEFINED) keeps the pixels outside it.
+    let color_initial = if keep && !msaa {
+        final_layout
+    } else {
+        vk::ImageLayout::UNDEFINED
+    };
     let mut attachments = vec![
         vk::AttachmentDescription::default()
             .format(color_format)
             .samples(samples)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(color_store)
-            .initial_layout(vk::ImageLayout::UNDEFINED)
+            .initial_layout(color_initial)
             .final_layout(color_final),
         // Both aspects are cleared (cheaper on lavapipe than clearing
         // stencil alone) and neither is kept.
@@ -215,8 +230,9 @@ fn create_render_pass(
     color_format: vk::Format,
     final_layout: vk::ImageLayout,
     samples: vk::SampleCountFlags,
+    keep: bool,
 ) -> Result<vk::RenderPass, RenderError> {
-    let attachments = attachments(gpu, color_format, final_layout, samples);
+    let attachments = attachments(gpu, color_format, final_layout, samples, keep);
     let color_ref = [vk::AttachmentReference {
         attachment: 0,
         layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
@@ -280,18 +296,26 @@ impl Pipelines {
         final_layout: vk::ImageLayout,
         samples: vk::SampleCountFlags,
     ) -> Result<Pipelines, RenderError> {
-        let render_pass = create_render_pass(gpu, color_format, final_layout, samples)?;
+        let render_pass = create_render_pass(gpu, color_format, final_layout, samples, false)?;
         let mut p = Pipelines {
             render_pass,
+            render_pass_keep: vk::RenderPass::null(),
             layout: vk::PipelineLayout::null(),
             pipelines: [vk::Pipeline::null(); 8],
             samples,
             color_format,
         };
         // On failure, destroy what was made (null handles are ignored).
-        let made = create_layout(gpu)
-            .map(|layout| p.layout = layout)
-            .and_then(|()| p.create_pipelines(gpu));
+        let msaa = samples != vk::SampleCountFlags::TYPE_1;
+        let made = (if msaa {
+            Ok(vk::RenderPass::null())
+        } else {
+            create_render_pass(gpu, color_format, final_layout, samples, true)
+        })
+        .map(|keep| p.render_pass_keep = keep)
+        .and_then(|()| create_layout(gpu))
+        .map(|layout| p.layout = layout)
+        .and_then(|()| p.create_pipelines(gpu));
         if let Err(e) = made {
             p.destroy(gpu);
             return Err(e);
@@ -409,8 +433,10 @@ impl Pipelines {
                 gpu.device.destroy_pipeline(*p, None);
             }
             gpu.device.destroy_pipeline_layout(self.layout, None);
+            gpu.device.destroy_render_pass(self.render_pass_keep, None);
             gpu.device.destroy_render_pass(self.render_pass, None);
         }
+        self.render_pass_keep = vk::RenderPass::null();
         self.pipelines = [vk::Pipeline::null(); 8];
         self.layout = vk::PipelineLayout::null();
         self.render_pass = vk::RenderPass::null();

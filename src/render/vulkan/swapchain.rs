@@ -22,6 +22,7 @@ use super::overlay::{Overlay, UiFrame};
 use super::pipeline::Pipelines;
 use super::surface;
 use crate::geometry::Scene;
+use crate::geometry::damage::{DEFAULT_TOLERANCE_PX, Damage, Rect, damage};
 use crate::mesh::Mesh;
 use crate::render::{Antialias, RenderError, RenderOptions};
 
@@ -33,6 +34,9 @@ pub enum Presented {
     /// Nothing to draw into (minimised, or the swapchain was just found out
     /// of date and will be recreated on the next call).
     Skipped,
+    /// Nothing visible changed since the frame on the screen: nothing was
+    /// drawn or presented.
+    Unchanged,
 }
 
 #[derive(Debug)]
@@ -46,9 +50,18 @@ struct Swapchain {
     msaa: Option<Attachment>,
     framebuffers: Vec<vk::Framebuffer>,
     rendered: Vec<vk::Semaphore>,
+    /// The scene each image shows (None: unknown, so it is redrawn whole).
+    shown: Vec<Option<Scene>>,
+    /// The image presented last.
+    last: Option<usize>,
 }
 
 impl Swapchain {
+    /// What the screen shows, when known.
+    fn on_screen(&self) -> Option<&Scene> {
+        self.last.and_then(|i| self.shown[i].as_ref())
+    }
+
     fn destroy(&mut self, gpu: &Gpu, loader: &ash::khr::swapchain::Device) {
         // SAFETY: the owner waited for the device; these objects are unused.
         unsafe {
@@ -207,9 +220,20 @@ impl WindowRenderer {
         if ui.is_some() {
             self.prepare_overlay()?;
         }
-        let (Some(sc), Some(pipelines)) = (&self.swapchain, &self.pipelines) else {
+        let (Some(sc), Some(pipelines)) = (&mut self.swapchain, &self.pipelines) else {
             return Ok(Presented::Skipped);
         };
+        pose(sc.extent.width, sc.extent.height, scene);
+        // Damage redraws keep the rest of an image; the Editor's panels
+        // (and MSAA) redraw whole frames.
+        let keep = ui.is_none() && pipelines.render_pass_keep != vk::RenderPass::null();
+        if keep
+            && sc
+                .on_screen()
+                .is_some_and(|old| damage(old, scene, DEFAULT_TOLERANCE_PX) == Damage::None)
+        {
+            return Ok(Presented::Unchanged);
+        }
         let slot = &mut self.frames[self.current];
         slot.frame.wait(&self.gpu)?;
         let Some((index, suboptimal)) = acquire(&self.loader, sc.handle, slot.acquired)? else {
@@ -217,7 +241,15 @@ impl WindowRenderer {
             return Ok(Presented::Skipped);
         };
         self.stale |= suboptimal;
-        pose(sc.extent.width, sc.extent.height, scene);
+        // What this image lacks; an image that already shows the scene
+        // (the pose came back to it) is redrawn whole, which is rare.
+        let damaged = match &sc.shown[index] {
+            Some(old) if keep => match damage(old, scene, DEFAULT_TOLERANCE_PX) {
+                Damage::Area(r) => Some(r),
+                Damage::None | Damage::Full => None,
+            },
+            _ => None,
+        };
         self.mesh.build(scene, self.options.antialias.edges());
         slot.frame.upload(&self.gpu, &self.mesh)?;
         slot.frame.begin(&self.gpu)?;
@@ -225,6 +257,7 @@ impl WindowRenderer {
             framebuffer: sc.framebuffers[index],
             extent: sc.extent,
             clear: self.options.clear_color(),
+            damage: damaged.map(vk_rect),
         };
         let overlay = &mut self.overlay;
         record(
@@ -245,7 +278,20 @@ impl WindowRenderer {
             )),
             Some(rendered),
         )?;
-        let result = present(&self.loader, self.gpu.queue, sc.handle, index, rendered);
+        let region = damaged.filter(|_| self.gpu.incremental_present);
+        let result = present(
+            &self.loader,
+            self.gpu.queue,
+            sc.handle,
+            index,
+            rendered,
+            region,
+        );
+        match &mut sc.shown[index] {
+            Some(s) => s.clone_from(scene),
+            shown => *shown = Some(scene.clone()),
+        }
+        sc.last = Some(index);
         if let (Some(o), Some(_)) = (self.overlay.as_mut(), ui) {
             o.free(&self.gpu, &self.ui_textures)?;
             self.ui_textures.free.clear();
@@ -261,6 +307,14 @@ impl WindowRenderer {
                 what: "presenting",
                 result,
             }),
+        }
+    }
+
+    /// Forgets what the images show, so the next draw redraws and presents
+    /// a whole frame (the window system lost the window's contents).
+    pub fn invalidate(&mut self) {
+        if let Some(sc) = &mut self.swapchain {
+            sc.shown.iter_mut().for_each(|s| *s = None);
         }
     }
 
@@ -335,6 +389,8 @@ impl WindowRenderer {
             msaa: None,
             framebuffers: Vec::new(),
             rendered: Vec::new(),
+            shown: Vec::new(),
+            last: None,
         };
         let built = self
             .pipelines_for(c.format.format)
@@ -437,6 +493,7 @@ impl WindowRenderer {
             }
             .map_err(vk_err("creating a semaphore"))?;
             sc.rendered.push(s);
+            sc.shown.push(None);
         }
         Ok(())
     }
@@ -502,23 +559,59 @@ fn record(
 
 /// Queues image `index` for presentation once `rendered` is signalled.
 /// <https://registry.khronos.org/vulkan/specs/1.3/html/vkspec.html#vkQueuePresentKHR>
+/// With `region` (incremental present on), only that rectangle is named as
+/// changed, so the window system need not copy the rest.
 fn present(
     loader: &ash::khr::swapchain::Device,
     queue: vk::Queue,
     swapchain: vk::SwapchainKHR,
     index: usize,
     rendered: vk::Semaphore,
+    region: Option<Rect>,
 ) -> Result<bool, vk::Result> {
     let waits = [rendered];
     let swapchains = [swapchain];
     let indices = [index as u32];
-    let info = vk::PresentInfoKHR::default()
+    let rects: Vec<vk::RectLayerKHR> = region
+        .map(|r| vk::RectLayerKHR {
+            offset: vk::Offset2D {
+                x: r.x as i32,
+                y: r.y as i32,
+            },
+            extent: vk::Extent2D {
+                width: r.width,
+                height: r.height,
+            },
+            layer: 0,
+        })
+        .into_iter()
+        .collect();
+    let regions = [vk::PresentRegionKHR::default().rectangles(&rects)];
+    let mut incremental = vk::PresentRegionsKHR::default().regions(&regions);
+    let mut info = vk::PresentInfoKHR::default()
         .wait_semaphores(&waits)
         .swapchains(&swapchains)
         .image_indices(&indices);
+    if region.is_some() {
+        info = info.push_next(&mut incremental);
+    }
     // SAFETY: the image was acquired and its rendering is submitted to
     // signal `rendered`, which presentation waits on.
     unsafe { loader.queue_present(queue, &info) }
+}
+
+/// A damage rectangle as Vulkan's.
+pub(crate) fn vk_rect(r: Rect) -> vk::Rect2D {
+    vk::Rect2D {
+        offset: vk::Offset2D {
+            x: r.x as i32,
+            y: r.y as i32,
+        },
+        extent: vk::Extent2D {
+            width: r.width,
+            height: r.height,
+        },
+    }
 }
 
 impl Drop for WindowRenderer {
