@@ -38,8 +38,16 @@ pub trait FrameSource {
     /// per frame, also for a frame that is skipped because the window has
     /// no area (so an animation keeps its time).
     fn frame(&mut self, width: u32, height: u32, scene: &mut Scene);
-    /// Called after each frame has been presented (or skipped).
+    /// Called after each frame has been presented (or skipped, or found
+    /// unchanged).
     fn presented(&mut self) {}
+    /// When the next frame is due, for a source on a clock of its own
+    /// (the animator's loop): the window then wakes for each deadline,
+    /// draws only what changed, and otherwise sleeps. None (the default)
+    /// draws continuously, pacing itself in [`FrameSource::wait`].
+    fn due(&mut self) -> Option<Instant> {
+        None
+    }
     /// Sees every window event first; true when it used it (then the
     /// window's own keys, such as Escape, do nothing).
     fn event(&mut self, _window: &Window, _event: &WindowEvent) -> bool {
@@ -70,6 +78,9 @@ pub struct WindowOptions {
     pub vsync: bool,
     /// Close after this many presented frames (for tests and benchmarks).
     pub frames: Option<u64>,
+    /// Redraw and present a whole frame every time, changed or not (to
+    /// measure); otherwise only what changed is drawn and presented.
+    pub redraw_always: bool,
 }
 
 /// What a window session did.
@@ -118,9 +129,50 @@ struct App<'a, S: FrameSource> {
     started: Option<Instant>,
     error: Option<WindowError>,
     validation: Vec<String>,
+    /// The source has a clock of its own ([`FrameSource::due`]).
+    paced: bool,
 }
 
 impl<S: FrameSource> App<'_, S> {
+    /// One frame: waits for it to be due, has the source pose it, draws
+    /// and presents what changed.
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+        if !self.source.wait() {
+            return self.close(event_loop);
+        }
+        let ui = self.window.as_ref().and_then(|w| self.source.ui(w));
+        if let (Some(w), Some(title)) = (&self.window, self.source.title()) {
+            w.set_title(&title);
+        }
+        let Some(r) = &mut self.renderer else { return };
+        if self.options.redraw_always {
+            r.invalidate();
+        }
+        let source = &mut *self.source;
+        let mut posed = false;
+        let mut pose = |w, h, scene: &mut Scene| {
+            posed = true;
+            source.frame(w, h, scene);
+        };
+        let drawn = r.draw(&mut pose, &mut self.scene, ui);
+        if !posed && let Some(w) = &self.window {
+            let size = w.inner_size();
+            let (w, h) = (size.width.max(1), size.height.max(1));
+            self.source.frame(w, h, &mut self.scene);
+        }
+        match drawn {
+            Ok(Presented::Frame) => {
+                self.source.presented();
+                self.frames += 1;
+                if self.options.frames.is_some_and(|n| self.frames >= n) {
+                    self.close(event_loop);
+                }
+            }
+            Ok(Presented::Skipped | Presented::Unchanged) => self.source.presented(),
+            Err(e) => self.fail(event_loop, e.into()),
+        }
+    }
+
     fn fail(&mut self, event_loop: &ActiveEventLoop, e: WindowError) {
         log::error!("{e}");
         self.error = Some(e);
@@ -237,39 +289,14 @@ impl<S: FrameSource> ApplicationHandler for App<'_, S> {
                     }
                 }
             }
-            WindowEvent::RedrawRequested => {
-                if !self.source.wait() {
-                    return self.close(event_loop);
-                }
-                let ui = self.window.as_ref().and_then(|w| self.source.ui(w));
-                if let (Some(w), Some(title)) = (&self.window, self.source.title()) {
-                    w.set_title(&title);
-                }
-                let Some(r) = &mut self.renderer else { return };
-                let source = &mut *self.source;
-                let mut posed = false;
-                let mut pose = |w, h, scene: &mut Scene| {
-                    posed = true;
-                    source.frame(w, h, scene);
-                };
-                let drawn = r.draw(&mut pose, &mut self.scene, ui);
-                if !posed && let Some(w) = &self.window {
-                    let size = w.inner_size();
-                    let (w, h) = (size.width.max(1), size.height.max(1));
-                    self.source.frame(w, h, &mut self.scene);
-                }
-                match drawn {
-                    Ok(Presented::Frame) => {
-                        self.source.presented();
-                        self.frames += 1;
-                        if self.options.frames.is_some_and(|n| self.frames >= n) {
-                            self.close(event_loop);
-                        }
-                    }
-                    Ok(Presented::Skipped) => self.source.presented(),
-                    Err(e) => self.fail(event_loop, e.into()),
+            WindowEvent::RedrawRequested if self.paced => {
+                // The window system lost the picture (or this is the
+                // first): the next loop redraws it whole.
+                if let Some(r) = &mut self.renderer {
+                    r.invalidate();
                 }
             }
+            WindowEvent::RedrawRequested => self.redraw(event_loop),
             _ => {}
         }
     }
@@ -281,6 +308,20 @@ impl<S: FrameSource> ApplicationHandler for App<'_, S> {
         }
         let Some(window) = &self.window else { return };
         let size = window.inner_size();
+        let due = self.source.due();
+        self.paced = due.is_some();
+        if let Some(due) = due {
+            // On the source's clock: each loop runs when it is due (even
+            // minimised, so the animation keeps its time); between loops
+            // the window sleeps.
+            if Instant::now() >= due {
+                self.redraw(event_loop);
+            }
+            if let Some(next) = self.source.due() {
+                event_loop.set_control_flow(ControlFlow::WaitUntil(next));
+            }
+            return;
+        }
         if size.width == 0 || size.height == 0 {
             // Minimised: nothing to draw; look again shortly.
             event_loop.set_control_flow(ControlFlow::WaitUntil(
@@ -319,6 +360,7 @@ pub fn run(
         started: None,
         error: None,
         validation: Vec::new(),
+        paced: false,
     };
     event_loop
         .run_app(&mut app)

@@ -7,6 +7,7 @@
 //! | [`serial`] | the synthesizer's serial port, on its own thread |
 //! | [`run`] | the live loop on the wall clock: window, fullscreen or headless |
 //! | [`record`] | scripts played on a virtual clock into an APNG |
+//! | [`snapshot`] | `? frame`: the face rendered on demand into a PNG line |
 //!
 //! Every loop here drives the same [`crate::engine::Engine::tick`].
 
@@ -16,3 +17,4 @@ pub mod record;
 pub mod run;
 pub mod serial;
 pub mod server;
+pub mod snapshot;

@@ -14,6 +14,7 @@ use std::time::Instant;
 use super::espeak::EspeakConfig;
 use super::serial::{SerialConfig, SynthLink};
 use super::server::{Inbox, Server, ServerError, ServerOptions};
+use super::snapshot::Snapshots;
 use crate::engine::idle::IdleOptions;
 use crate::engine::{Engine, Input};
 use crate::face::{Face, Motor};
@@ -45,6 +46,8 @@ pub struct RunOptions {
     pub view: View,
     pub render: RenderOptions,
     pub vsync: bool,
+    /// A window redraws whole frames every loop, changed or not.
+    pub redraw_always: bool,
     /// Stop after this many loops (for tests and benchmarks).
     pub loops: Option<u64>,
     /// Headless: render each frame offscreen (on by default).
@@ -219,16 +222,19 @@ fn show(live: &mut Live, options: &RunOptions) -> Result<Mode, WindowError> {
     }
 }
 
+/// Headless, nothing is drawn but what a client asks for with `? frame`;
+/// the loop itself only runs the engine.
 fn headless(live: &mut Live, options: &RunOptions) {
     let mut renderer = None;
     if options.headless_render {
+        // Made now, so the first `? frame` is answered at once.
         match Renderer::new(&options.render) {
             Ok(r) => renderer = Some(r),
             Err(e) => log::warn!("headless without rendering: {e}"),
         }
     }
     let offscreen = if renderer.is_some() {
-        ", rendering offscreen"
+        ", rendering offscreen on request"
     } else {
         ""
     };
@@ -236,21 +242,15 @@ fn headless(live: &mut Live, options: &RunOptions) {
         "running headless, loop {} ms{offscreen}",
         options.loop_us as f64 / 1000.0
     );
+    let mut snapshots = Snapshots::new(&options.render, renderer);
     let view = options.view;
     let mut scene = Scene::default();
     while live.wait() {
-        let t = Instant::now();
         live.tick(view, &mut scene);
-        let render_ms = renderer.as_mut().map(|r| {
-            r.tessellate(&scene);
-            if let Err(e) = r.draw(view.width, view.height, false) {
-                log::warn!("render failed: {e}");
-            }
-            t.elapsed().as_secs_f64() * 1000.0
-        });
+        let render_ms = snapshots.serve(&mut live.engine, view);
         live.engine.frame_done(Instant::now(), render_ms);
     }
-    if let Some(r) = &renderer {
+    if let Some(r) = snapshots.renderer() {
         for m in r.validation_messages() {
             log::error!("validation: {m}");
         }
@@ -262,11 +262,18 @@ struct Windowed<'l, 'a, 'f> {
     live: &'l mut Live<'a, 'f>,
     scale: f32,
     drawn_from: Instant,
+    /// The window's size at the last frame.
+    view: View,
+    snapshots: Snapshots,
 }
 
 impl FrameSource for Windowed<'_, '_, '_> {
     fn wait(&mut self) -> bool {
         self.live.wait()
+    }
+
+    fn due(&mut self) -> Option<Instant> {
+        Some(self.live.engine.deadline())
     }
 
     fn frame(&mut self, width: u32, height: u32, scene: &mut Scene) {
@@ -276,12 +283,15 @@ impl FrameSource for Windowed<'_, '_, '_> {
             height,
             scale: self.scale,
         };
+        self.view = view;
         self.live.tick(view, scene);
     }
 
     fn presented(&mut self) {
         let now = Instant::now();
         let ms = now.saturating_duration_since(self.drawn_from).as_secs_f64() * 1000.0;
+        // `? frame` is drawn offscreen, after the window's frame.
+        self.snapshots.serve(&mut self.live.engine, self.view);
         self.live.engine.frame_done(now, Some(ms));
     }
 }
@@ -293,11 +303,14 @@ fn windowed(live: &mut Live, options: &RunOptions, fullscreen: bool) -> Result<(
         fullscreen,
         vsync: options.vsync,
         frames: None,
+        redraw_always: options.redraw_always,
     };
     let mut source = Windowed {
         live,
         scale: options.view.scale,
         drawn_from: Instant::now(),
+        view: options.view,
+        snapshots: Snapshots::new(&options.render, None),
     };
     window::run(&window_options, &options.render, &mut source).map(|_| ())
 }

@@ -162,6 +162,19 @@ pub struct WindowArgs {
     /// `on`: wait for the display (FIFO); `off`: the fastest present mode.
     #[arg(long, value_name = "on|off", default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
     pub vsync: bool,
+    /// `changes`: draw and present only what changed (an unchanged face
+    /// costs nothing); `always`: a whole frame every loop (to measure).
+    #[arg(long, value_name = "changes|always", default_value = "changes", value_parser = parse_redraw)]
+    pub redraw: bool,
+}
+
+/// `always` is true.
+fn parse_redraw(s: &str) -> Result<bool, String> {
+    match s {
+        "changes" => Ok(false),
+        "always" => Ok(true),
+        _ => Err(format!("`{s}`: use changes or always")),
+    }
 }
 
 impl WindowArgs {
@@ -172,6 +185,7 @@ impl WindowArgs {
             fullscreen: self.fullscreen,
             vsync: self.vsync,
             frames,
+            redraw_always: self.redraw,
         }
     }
 }

@@ -219,6 +219,7 @@ impl Run {
             view: self.pose.view(),
             render: self.render.options(),
             vsync: run.display.vsync,
+            redraw_always: run.display.redraw,
             loops: run.loops,
             headless_render: !run.no_render,
             initial: self.pose.set.clone(),

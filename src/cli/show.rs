@@ -1,6 +1,7 @@
 //! `toonface show`: a still face in a window.
 
 use std::process::ExitCode;
+use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use clap::Args;
@@ -32,9 +33,27 @@ struct Still<'a> {
     face: &'a Face,
     motors: MotorState,
     scale: f32,
+    /// When the next frame is due, when the window draws only changes:
+    /// a still face then costs nothing between the window system's
+    /// requests. None: frames as fast as the window presents them.
+    next: Option<Instant>,
 }
 
+/// How often a still face looks for a change (a resize).
+const STILL_LOOP: Duration = Duration::from_micros(16_667);
+
 impl FrameSource for Still<'_> {
+    fn due(&mut self) -> Option<Instant> {
+        self.next
+    }
+
+    fn wait(&mut self) -> bool {
+        if let Some(next) = &mut self.next {
+            *next = (*next + STILL_LOOP).max(Instant::now());
+        }
+        true
+    }
+
     fn frame(&mut self, width: u32, height: u32, scene: &mut Scene) {
         let view = View {
             width,
@@ -53,6 +72,7 @@ impl Show {
             face: &face,
             motors,
             scale: self.pose.scale,
+            next: (!self.window.redraw).then(Instant::now),
         };
         let title = format!("toonface: {}", face.name());
         let window = self.window.options(&title, self.pose.size, self.frames);

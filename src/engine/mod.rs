@@ -16,7 +16,7 @@ pub mod idle;
 mod replies;
 pub mod stats;
 
-use std::collections::HashMap;
+use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
 
 use crate::face::{Face, Motor, MotorState};
@@ -32,6 +32,18 @@ use stats::Samples;
 
 /// A client of the engine, as the server numbers them.
 pub type ClientId = u64;
+
+/// A `? frame` waiting to be rendered by the loop that drives the engine
+/// (the engine itself draws nothing).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameRequest {
+    pub client: ClientId,
+    /// None: the size the face is shown at.
+    pub size: Option<(u32, u32)>,
+}
+
+/// How many `? frame` requests may wait at once; more get `ERR`.
+pub const MAX_FRAME_REQUESTS: usize = 16;
 
 /// Where replies to one client go. The server's implementation queues them
 /// for the client's socket; tests collect them.
@@ -118,6 +130,8 @@ pub struct Engine<'f> {
     render_ms: Samples,
     /// Mouth moves speech issued this tick (kept to reuse its memory).
     due: Vec<Move>,
+    /// `? frame` requests, oldest first.
+    frames_wanted: VecDeque<FrameRequest>,
 }
 
 impl<'f> Engine<'f> {
@@ -149,6 +163,7 @@ impl<'f> Engine<'f> {
             latency_ms: Samples::default(),
             render_ms: Samples::default(),
             due: Vec::new(),
+            frames_wanted: VecDeque::new(),
         }
     }
 
@@ -292,6 +307,23 @@ impl<'f> Engine<'f> {
         self.speaker.take_port_messages()
     }
 
+    /// The oldest `? frame` request not yet answered (see
+    /// [`Engine::answer`]).
+    pub fn take_frame_request(&mut self) -> Option<FrameRequest> {
+        self.frames_wanted.pop_front()
+    }
+
+    /// Poses the face as it is now for `view` into `scene`, without a tick
+    /// (for a frame at another size than the loop's).
+    pub fn pose(&self, view: View, scene: &mut Scene) {
+        self.face.pose_into(&self.motors(), view, scene);
+    }
+
+    /// Sends `line` to `client`, if it is still connected.
+    pub fn answer(&self, client: ClientId, line: String) {
+        self.reply(Some(client), line);
+    }
+
     /// The frame of the latest tick was finished (drawn, presented or
     /// skipped) at `now`, after `render_ms` of drawing. Ends the loop.
     pub fn frame_done(&mut self, now: Instant, render_ms: Option<f64>) {
@@ -390,8 +422,24 @@ impl<'f> Engine<'f> {
                     self.reply(id, format!("ERR {e}"));
                 }
             },
+            Record::Query(Query::Frame { size }) => {
+                match id {
+                    Some(client) if self.frames_wanted.len() < MAX_FRAME_REQUESTS => {
+                        self.frames_wanted.push_back(FrameRequest { client, size });
+                    }
+                    Some(_) => {
+                        self.errors += 1;
+                        self.reply(
+                        id,
+                        format!("ERR busy: {MAX_FRAME_REQUESTS} frames wait to be rendered; ask again"),
+                    );
+                    }
+                    None => {}
+                }
+            }
             Record::Query(q) => {
                 let answer = match q {
+                    Query::Frame { .. } => return,
                     Query::State => reply::to_line(&self.state()),
                     Query::Motors => reply::to_line(&self.motors_reply()),
                     Query::Stats => reply::to_line(&self.stats()),

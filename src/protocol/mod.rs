@@ -78,7 +78,15 @@ pub enum Query {
     Stats,
     /// The face's expressions and action units.
     Expressions,
+    /// The current frame as a PNG, rendered on demand: at the shown size,
+    /// or at `width × height`.
+    Frame {
+        size: Option<(u32, u32)>,
+    },
 }
+
+/// The largest `? frame WxH` side, in pixels.
+pub const MAX_FRAME_SIDE: u32 = 4096;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Setting {
@@ -105,6 +113,8 @@ impl Record {
         match self {
             Record::Motor { .. } | Record::Expression { .. } | Record::Set(_) => 1,
             Record::Speech { .. } => 4,
+            // A frame is rendered and encoded: a loop's whole budget.
+            Record::Query(Query::Frame { .. }) => 256,
             Record::Query(_) => 16,
         }
     }
@@ -553,11 +563,30 @@ fn parse_query(rest: &[char], col0: usize) -> Result<Record, RecordError> {
         ["motors"] => Ok(Record::Query(Query::Motors)),
         ["stats"] => Ok(Record::Query(Query::Stats)),
         ["expressions"] => Ok(Record::Query(Query::Expressions)),
+        ["frame"] => Ok(Record::Query(Query::Frame { size: None })),
+        ["frame", size] => match parse_size(size) {
+            Some(size) => Ok(Record::Query(Query::Frame { size: Some(size) })),
+            None => Err(err(
+                w[1].0,
+                format!("`{size}`: a frame size is WIDTHxHEIGHT, each 1 to {MAX_FRAME_SIDE}"),
+            )),
+        },
         _ => Err(err(
             col0,
-            "unknown query; expected ? state, ? motors, ? stats or ? expressions",
+            "unknown query; expected ? state, ? motors, ? stats, ? expressions or ? frame [WxH]",
         )),
     }
+}
+
+/// `640x480`, each side 1 to [`MAX_FRAME_SIDE`].
+fn parse_size(s: &str) -> Option<(u32, u32)> {
+    let (w, h) = s.split_once(['x', 'X'])?;
+    let side = |t: &str| {
+        t.parse::<u32>()
+            .ok()
+            .filter(|v| (1..=MAX_FRAME_SIDE).contains(v))
+    };
+    Some((side(w)?, side(h)?))
 }
 
 fn parse_setting(rest: &[char], col0: usize) -> Result<Record, RecordError> {
@@ -826,6 +855,22 @@ mod tests {
         assert_eq!(ease, Ease::InOut);
         assert_eq!(parse_line("@ happy 50 0 # 3 1 0 0 @ sad 10 10").len(), 3);
         assert_eq!(p("? expressions"), Record::Query(Query::Expressions));
+        assert_eq!(p("? frame"), Record::Query(Query::Frame { size: None }));
+        assert_eq!(
+            p("? frame 640x480"),
+            Record::Query(Query::Frame {
+                size: Some((640, 480))
+            })
+        );
+        for bad in [
+            "? frame 0x10",
+            "? frame 5000x10",
+            "? frame 64",
+            "? frame axb",
+            "? frame 1x1 2",
+        ] {
+            assert!(parse_line(bad)[0].is_err(), "{bad}");
+        }
         assert_eq!(p("! idle off"), Record::Set(Setting::Idle(false)));
         assert_eq!(p("! idle 75"), Record::Set(Setting::Liveliness(75.0)));
         assert_eq!(

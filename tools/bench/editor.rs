@@ -22,7 +22,12 @@ fn main() {
     println!("editor benchmark: default face, {W}x{H} under Xvfb, {FRAMES} frames each");
     let size = format!("{W}x{H}");
     let editor = fps(500, &["edit", "--frames", FRAMES]);
-    let show = fps(600, &["show", "--size", &size, "--frames", FRAMES]);
+    let show = fps(
+        600,
+        &[
+            "show", "--size", &size, "--redraw", "always", "--frames", FRAMES,
+        ],
+    );
     match (&editor, &show) {
         (Some((e, et)), Some((s, st))) => {
             println!("  editor, panel open: {et}");

@@ -61,7 +61,16 @@ fn fps(warm: usize, min: Duration, mut f: impl FnMut(usize)) -> f64 {
 }
 
 fn window_fps() -> Option<(f64, String)> {
-    let args = ["show", "--fullscreen", "--vsync", "off", "--frames", "600"];
+    let args = [
+        "show",
+        "--fullscreen",
+        "--vsync",
+        "off",
+        "--redraw",
+        "always",
+        "--frames",
+        "600",
+    ];
     xvfb::presented(400 + std::process::id() % 100, W, H, &args)
 }
 
@@ -159,6 +168,8 @@ fn main() {
         in_place / skia,
         readback / skia
     );
+    breakdown(&mut r, &scenes, &options, min);
+    damage_cost(&mut r, &face, min);
     match window_fps() {
         Some((f, line)) => {
             println!("  window under Xvfb, {W}x{H} fullscreen, --vsync off: {f:.1} fps ({line})")
@@ -169,4 +180,79 @@ fn main() {
     if !messages.is_empty() {
         println!("  validation messages: {}", messages.join("; "));
     }
+}
+
+/// Where a full frame's time goes: the clear alone (an empty mesh), the
+/// fills without fringes, and the whole frame.
+fn breakdown(r: &mut Renderer, scenes: &[Scene], options: &RenderOptions, min: Duration) {
+    r.tessellate(&Scene::default());
+    let clear = fps(10, min, |_| r.draw(W, H, false).expect("draws"));
+    let hard_options = RenderOptions {
+        antialias: toonface::render::Antialias::None,
+        ..options.clone()
+    };
+    let mut hard = Renderer::new(&hard_options).expect("a Vulkan device");
+    let fills = fps(10, min, |i| {
+        hard.tessellate(&scenes[i % scenes.len()]);
+        hard.draw(W, H, false).expect("draws");
+    });
+    let whole = fps(10, min, |i| {
+        r.tessellate(&scenes[i % scenes.len()]);
+        r.draw(W, H, false).expect("draws");
+    });
+    let ms = |f: f64| 1000.0 / f;
+    println!(
+        "  where a frame goes: clear + submit + wait {:.2} ms, fills {:.2} ms, fringes {:.2} ms (whole {:.2} ms)",
+        ms(clear),
+        ms(fills) - ms(clear),
+        ms(whole) - ms(fills),
+        ms(whole)
+    );
+}
+
+/// A blink and a glance drawn by damage against the same frames drawn
+/// whole, both read into host memory.
+fn damage_cost(r: &mut Renderer, face: &Face, min: Duration) {
+    let d = face.design();
+    let view = View {
+        width: W,
+        height: H,
+        scale: 1.0,
+    };
+    let (open, shut) = d.command_range(Motor::Eru);
+    let blink: Vec<Scene> = (0..24)
+        .map(|k| {
+            let t = (k as f32 / 12.0 - 1.0).abs();
+            let mut m = face.rest();
+            for lid in [Motor::Eru, Motor::Elu] {
+                m.set(lid, shut + t * (open - shut));
+            }
+            m.set(Motor::Prh, (k % 7) as f32);
+            m.set(Motor::Plh, (k % 7) as f32);
+            face.pose(&m, view)
+        })
+        .collect();
+    let full = fps(10, min, |i| {
+        r.tessellate(&blink[i % blink.len()]);
+        r.draw(W, H, true).expect("draws");
+    });
+    let tolerance = toonface::geometry::damage::DEFAULT_TOLERANCE_PX;
+    let mut area = 0u64;
+    let mut n = 0u64;
+    let damaged = fps(10, min, |i| {
+        let d = r
+            .draw_changes(&blink[i % blink.len()], tolerance, true)
+            .expect("draws");
+        if let Some(rect) = d.rect(W, H) {
+            area += rect.area();
+            n += 1;
+        }
+    });
+    println!(
+        "  damage (a blink and a glance, read in host memory): {:.2} ms a frame against {:.2} ms whole: {:.1} % of a full frame; {:.1} % of the pixels redrawn",
+        1000.0 / damaged,
+        1000.0 / full,
+        100.0 * full / damaged,
+        100.0 * area as f64 / (n.max(1) as f64 * W as f64 * H as f64)
+    );
 }

@@ -394,6 +394,7 @@ pub fn run(
         fullscreen: false,
         vsync: true,
         frames,
+        redraw_always: false,
     };
     window::run(&options, render, &mut editor)
 }
