@@ -76,7 +76,8 @@ pub struct WindowOptions {
     pub fullscreen: bool,
     /// FIFO (true) or the fastest present mode available (false).
     pub vsync: bool,
-    /// Close after this many presented frames (for tests and benchmarks).
+    /// Close after this many frames, presented or found unchanged (for
+    /// tests and benchmarks).
     pub frames: Option<u64>,
     /// Redraw and present a whole frame every time, changed or not (to
     /// measure); otherwise only what changed is drawn and presented.
@@ -125,7 +126,10 @@ struct App<'a, S: FrameSource> {
     scene: Scene,
     modifiers: ModifiersState,
     quit: Arc<AtomicBool>,
+    /// Frames presented.
     frames: u64,
+    /// Frames presented, skipped or found unchanged.
+    loops: u64,
     started: Option<Instant>,
     error: Option<WindowError>,
     validation: Vec<String>,
@@ -161,14 +165,14 @@ impl<S: FrameSource> App<'_, S> {
             self.source.frame(w, h, &mut self.scene);
         }
         match drawn {
-            Ok(Presented::Frame) => {
+            Ok(presented) => {
                 self.source.presented();
-                self.frames += 1;
-                if self.options.frames.is_some_and(|n| self.frames >= n) {
+                self.frames += (presented == Presented::Frame) as u64;
+                self.loops += 1;
+                if self.options.frames.is_some_and(|n| self.loops >= n) {
                     self.close(event_loop);
                 }
             }
-            Ok(Presented::Skipped | Presented::Unchanged) => self.source.presented(),
             Err(e) => self.fail(event_loop, e.into()),
         }
     }
@@ -357,6 +361,7 @@ pub fn run(
         modifiers: ModifiersState::empty(),
         quit,
         frames: 0,
+        loops: 0,
         started: None,
         error: None,
         validation: Vec::new(),

@@ -735,3 +735,54 @@ fn a_token_guards_the_port_and_a_lan_bind_needs_one() {
     );
     let _ = std::fs::remove_file(token);
 }
+
+/// `? frame` renders the face as it is now, on demand, into one line.
+#[test]
+fn a_frame_is_rendered_on_demand_as_one_line() {
+    use base64::Engine as _;
+    use toonface::render::Image;
+    let a = Animator::start(&["--loop-ms", "20"]);
+    let mut c = a.connect();
+    let frame = |c: &mut Client, q: &str| -> Image {
+        c.send(format!("{q}\r\n").as_bytes());
+        let line = c.line();
+        let mut words = line.splitn(3, ' ');
+        assert_eq!(
+            words.next(),
+            Some("FRAME"),
+            "{}",
+            &line[..line.len().min(80)]
+        );
+        let size = words.next().expect("a size").to_string();
+        let png = base64::engine::general_purpose::STANDARD
+            .decode(words.next().expect("base64").trim_end())
+            .expect("base64");
+        let image = Image::from_png(&png).expect("a PNG");
+        assert_eq!(size, format!("{}x{}", image.width, image.height));
+        image
+    };
+    let rest = frame(&mut c, "? frame");
+    assert_eq!((rest.width, rest.height), (160, 120));
+    // The same pixels as the renderer draws for the rest pose.
+    let face = common::load("faces/default.tfo");
+    let mut r = common::renderer(toonface::render::RenderOptions::default().background);
+    let expected = r
+        .render(&common::pose(&face, &[], 160, 120))
+        .expect("renders");
+    let d = common::diff(&expected, &rest);
+    assert!(d.mean < 0.5 && d.bad_pixels <= d.pixels / 1000, "{d:?}");
+    // At another size, and after a move.
+    c.send(b"# Mb 100 0\r\n");
+    c.settle("Mb");
+    let open = frame(&mut c, "? frame 320x240");
+    assert_eq!((open.width, open.height), (320, 240));
+    let small = frame(&mut c, "? frame");
+    assert!(
+        common::diff(&rest, &small).bad_pixels > 50,
+        "the mouth opened"
+    );
+    // A bad size is an error, and the connection carries on.
+    c.send(b"? frame 0x10\r\n");
+    assert!(c.line().starts_with("ERR"), "a bad size");
+    assert_eq!(c.ask("? state")["loop_ms"], 20.0);
+}

@@ -167,6 +167,23 @@ fn a_window_shows_the_face_follows_a_resize_and_quits_on_sigterm() {
     assert!(!log.contains("validation:"), "{log}");
 }
 
+/// A still face is drawn once and then costs nothing: of 90 loops, only
+/// the first (and the window system's own requests) present a frame.
+#[test]
+fn a_still_face_presents_only_what_changed_unless_asked_to_redraw() {
+    let x = Xvfb::start(640, 480);
+    let presented = |args: &[&str]| -> u64 {
+        let (code, out) = Show::start(&x, args).finish();
+        assert_eq!(code, Some(0), "{out}");
+        let n = out.split_whitespace().nth(1).and_then(|n| n.parse().ok());
+        n.unwrap_or_else(|| panic!("no count in {out:?}"))
+    };
+    let changes = presented(&["--size", "320x240", "--frames", "90"]);
+    assert!((1..=3).contains(&changes), "{changes} frames presented");
+    let always = presented(&["--size", "320x240", "--frames", "90", "--redraw", "always"]);
+    assert_eq!(always, 90);
+}
+
 #[test]
 fn fullscreen_fills_the_screen_ignores_escape_and_quits_on_the_chord() {
     let x = Xvfb::start(1024, 576);

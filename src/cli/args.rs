@@ -164,7 +164,7 @@ pub struct WindowArgs {
     pub vsync: bool,
     /// `changes`: draw and present only what changed (an unchanged face
     /// costs nothing); `always`: a whole frame every loop (to measure).
-    #[arg(long, value_name = "changes|always", default_value = "changes", value_parser = parse_redraw)]
+    #[arg(long, value_name = "changes|always", default_value = "changes", value_parser = parse_redraw, action = clap::ArgAction::Set)]
     pub redraw: bool,
 }
 

@@ -23,7 +23,8 @@ pub struct Show {
     render: RenderArgs,
     #[command(flatten)]
     window: WindowArgs,
-    /// Close after this many frames (for tests and benchmarks).
+    /// Close after this many loops, each presenting a frame or finding
+    /// nothing changed (for tests and benchmarks).
     #[arg(long, value_name = "N")]
     frames: Option<u64>,
 }

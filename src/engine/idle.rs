@@ -56,6 +56,10 @@ const BREATH_NOD_DEG: f32 = 0.5;
 const BREATH_BROW_PCT: f32 = 2.0;
 const BREATH_NOD_MS: f64 = 3400.0;
 const BREATH_BROW_MS: f64 = 3900.0 * 1.0137;
+/// Breathing moves in steps this far apart (10 a second): its motion is a
+/// fraction of a pixel a loop, too slow to see stepping, and a still face
+/// then redraws 10 times a second instead of every loop.
+const BREATH_STEP_MS: f64 = 100.0;
 /// Share of saccades that return to the viewer.
 const TO_VIEWER: f64 = 0.7;
 
@@ -224,8 +228,9 @@ impl Idle {
         if lively {
             let k = self.k() as f32;
             let tau = std::f64::consts::TAU;
-            let nod = (tau * now_ms / BREATH_NOD_MS + self.phases.0).sin() as f32;
-            let lift = (tau * now_ms / BREATH_BROW_MS + self.phases.1).sin() as f32;
+            let breath_ms = (now_ms / BREATH_STEP_MS).floor() * BREATH_STEP_MS;
+            let nod = (tau * breath_ms / BREATH_NOD_MS + self.phases.0).sin() as f32;
+            let lift = (tau * breath_ms / BREATH_BROW_MS + self.phases.1).sin() as f32;
             self.add(Motor::Hv, BREATH_NOD_DEG * k * nod);
             // The six brow motors come first in the scheme.
             for &m in &Motor::ALL[..6] {
@@ -420,6 +425,21 @@ mod tests {
         );
         let peak = shapes.iter().cloned().fold(0.0, f32::max);
         assert_eq!(peak, 1.0, "the lids close fully");
+    }
+
+    #[test]
+    fn breathing_moves_ten_times_a_second() {
+        let mut idle = on(7);
+        let mut changes = 0;
+        let mut last = f32::NAN;
+        // Ten seconds of 10 ms loops.
+        for k in 0..1000 {
+            idle.tick(k as f64 * 10.0, false, (0.0, 0.0));
+            let hv = idle.offsets()[Motor::Hv.index()];
+            changes += (hv != last) as usize;
+            last = hv;
+        }
+        assert!((95..=101).contains(&changes), "{changes} changes in 10 s");
     }
 
     #[test]

@@ -2,13 +2,20 @@
 //! default Vulkan device (lavapipe here), calm and under a flood.
 //!
 //! `cargo bench --bench animator`. Starts `toonface run --headless` at the
-//! default loop time (1000/60 ms), rendering 1920×1080 offscreen.
+//! default loop time (1000/60 ms), 1920×1080 (headless, frames are only
+//! rendered for `? frame`).
 //!
+//! 0. CPU: the share of a core the animator uses over 10 s with nothing
+//!    moving (idle off), with idle life on, and speaking continuously;
+//!    headless, and where Xvfb is installed in a 1920×1080 fullscreen
+//!    window on Xvfb, the X server's share counted too (target under 3 %
+//!    with nothing moving).
 //! 1. Calm: one client sends a motor record every 37 ms for 10 s, then
 //!    reads `? stats`: latency from a record's arrival to the end of the
-//!    frame that shows its first slice (target: p99 below one loop time
-//!    plus one frame's render time), loop jitter (how late each loop wakes
-//!    past its deadline), render time and late loops.
+//!    frame that shows its first slice (target: p99 at most one loop time
+//!    plus 5 ms), loop jitter (how late each loop wakes past its
+//!    deadline) and late loops; then the same in a fullscreen window on
+//!    Xvfb, with the time to draw and present.
 //! 2. Floods, each for 3 s: one client sends `?stats` (then motor records,
 //!    then `$` speech) as fast as its socket takes them, never reading,
 //!    while another goes on as in the calm run and times its own `? state`.
@@ -23,6 +30,10 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
+#[path = "xvfb.rs"]
+#[allow(dead_code)] // presented() and fps_of() serve the other benchmarks.
+mod xvfb;
+
 struct Animator {
     child: Child,
     addr: String,
@@ -30,12 +41,22 @@ struct Animator {
 
 impl Animator {
     fn start() -> Animator {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_toonface"))
-            .args(["run", "--headless", "--port", "0", "--size", "1920x1080"])
+        Animator::with(&["--headless", "--idle", "off"], None)
+    }
+
+    /// `toonface run` with `args`, in a window on `display` when given.
+    fn with(args: &[&str], display: Option<&str>) -> Animator {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_toonface"));
+        command
+            .args(["run", "--port", "0", "--size", "1920x1080"])
+            .args(args)
             .env("RUST_LOG", "warn")
-            .stdout(Stdio::piped())
-            .spawn()
-            .expect("toonface runs");
+            .stdout(Stdio::piped());
+        match display {
+            Some(d) => command.env("DISPLAY", d).env_remove("WAYLAND_DISPLAY"),
+            None => command.env_remove("DISPLAY").env_remove("WAYLAND_DISPLAY"),
+        };
+        let mut child = command.spawn().expect("toonface runs");
         let mut out = BufReader::new(child.stdout.take().expect("stdout"));
         let mut first = String::new();
         out.read_line(&mut first).expect("listening line");
@@ -114,7 +135,104 @@ impl Client {
     }
 }
 
+/// CPU-seconds a process has used (user + system).
+fn cpu_seconds(pid: u32) -> f64 {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+    // The fields after the command name (which is in parentheses).
+    let after = stat.rsplit_once(')').map_or("", |(_, a)| a);
+    let f: Vec<f64> = after
+        .split_whitespace()
+        .map(|x| x.parse().unwrap_or(0.0))
+        .collect();
+    // utime and stime are fields 14 and 15 of the whole line, in ticks.
+    (f.get(11).unwrap_or(&0.0) + f.get(12).unwrap_or(&0.0)) / 100.0
+}
+
+/// Percent of one core used by `pids` over `secs`, while `during` runs
+/// (it is called every 100 ms).
+fn cpu_percent(pids: &[u32], secs: f64, mut during: impl FnMut()) -> f64 {
+    let before: f64 = pids.iter().map(|p| cpu_seconds(*p)).sum();
+    let t = Instant::now();
+    while t.elapsed().as_secs_f64() < secs {
+        during();
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let used: f64 = pids.iter().map(|p| cpu_seconds(*p)).sum::<f64>() - before;
+    100.0 * used / t.elapsed().as_secs_f64()
+}
+
+/// The animator's CPU in each state, headless and (with Xvfb) windowed.
+fn cpu() {
+    const SECS: f64 = 10.0;
+    let sentence = "$+ \"Good morning everybody, my name is Toonface and I am very happy to be speaking with all of you today about animated faces.\"";
+    let states: [(&str, &[&str], bool); 3] = [
+        ("nothing moving (idle off)", &["--idle", "off"], false),
+        ("idle life on", &[], false),
+        ("speaking continuously (idle off)", &["--idle", "off"], true),
+    ];
+    let screen = xvfb::Screen::start(500 + std::process::id() % 100, 1920, 1080);
+    let xpid = screen.as_ref().map(|s| s.pid());
+    for (name, args, speak) in states {
+        let mut line = format!("  CPU, {name}:");
+        let mut modes: Vec<(&str, Vec<&str>, Option<&str>)> =
+            vec![("headless", vec!["--headless"], None)];
+        if let Some(s) = &screen {
+            modes.push((
+                "fullscreen window on Xvfb",
+                vec!["--fullscreen"],
+                Some(s.display.as_str()),
+            ));
+        }
+        for (mode, extra, display) in modes {
+            let mut all: Vec<&str> = extra.clone();
+            all.extend_from_slice(args);
+            let a = Animator::with(&all, display);
+            let mut c = Client::new(&a.addr);
+            std::thread::sleep(Duration::from_secs(2));
+            let mut pids = vec![a.child.id()];
+            let mut talk = || {
+                if speak && c.ask("? state")["speech"]["queued"].as_u64().unwrap_or(0) < 2 {
+                    write!(c.w, "{sentence}\r\n").expect("writes");
+                }
+            };
+            let own = cpu_percent(&pids, SECS, &mut talk);
+            line += &format!(" {mode} {own:.1} %");
+            if let (Some(x), Some(_)) = (xpid, display) {
+                pids.push(x);
+                let both = cpu_percent(&pids, SECS, &mut talk);
+                line += &format!(" (with the X server {both:.1} %)");
+            }
+        }
+        println!("{line}");
+    }
+}
+
+/// The calm run's latency in a fullscreen window on Xvfb, where each
+/// loop's changes are drawn and presented.
+fn windowed_latency() {
+    let Some(screen) = xvfb::Screen::start(600 + std::process::id() % 100, 1920, 1080) else {
+        return println!("  windowed latency: not measured (no Xvfb)");
+    };
+    let a = Animator::with(&["--fullscreen", "--idle", "off"], Some(&screen.display));
+    let mut c = Client::new(&a.addr);
+    std::thread::sleep(Duration::from_secs(2));
+    c.steady(10);
+    let s = c.ask("? stats");
+    let bound = s["loop_ms"].as_f64().unwrap_or(0.0) + 5.0;
+    let p99 = s["latency_ms"]["p99"].as_f64().unwrap_or(f64::NAN);
+    println!(
+        "  windowed (1920x1080 fullscreen on Xvfb): latency p50 {} ms, p99 {p99} ms (target <= {bound:.2}: {}); draw + present p50 {} ms, p99 {} ms; frames {}, late {}",
+        s["latency_ms"]["p50"],
+        if p99 <= bound { "met" } else { "NOT met" },
+        s["render_ms"]["p50"],
+        s["render_ms"]["p99"],
+        s["frame"],
+        s["late"]
+    );
+}
+
 fn main() {
+    cpu();
     let a = Animator::start();
     let mut c = Client::new(&a.addr);
     // Let the renderer warm up before measuring.
@@ -122,7 +240,6 @@ fn main() {
     let (sent, _) = c.steady(10);
     let s = c.ask("? stats");
     let loop_ms = s["loop_ms"].as_f64().unwrap_or(0.0);
-    let render_p50 = s["render_ms"]["p50"].as_f64().unwrap_or(0.0);
     let lat99 = s["latency_ms"]["p99"].as_f64().unwrap_or(f64::NAN);
     println!(
         "animator benchmark: headless, 1920x1080 on the default device, loop {loop_ms:.3} ms, {sent} records in 10 s"
@@ -138,18 +255,15 @@ fn main() {
         "  loop jitter (wake-up past deadline): p50 {} ms, p99 {} ms, max {} ms",
         s["jitter_ms"]["p50"], s["jitter_ms"]["p99"], s["jitter_ms"]["max"]
     );
-    println!(
-        "  render per frame: p50 {} ms, p99 {} ms",
-        s["render_ms"]["p50"], s["render_ms"]["p99"]
-    );
     println!("  frames {}, late {}", s["frame"], s["late"]);
-    let bound = loop_ms + render_p50;
+    let bound = loop_ms + 5.0;
     println!(
-        "  target p99 latency < loop + render ({bound:.2} ms): {}",
-        if lat99 < bound { "met" } else { "NOT met" }
+        "  target p99 latency <= one loop + 5 ms ({bound:.2} ms): {}",
+        if lat99 <= bound { "met" } else { "NOT met" }
     );
     drop(c);
     drop(a);
+    windowed_latency();
 
     println!("floods, 3 s each (a fresh animator each; the calm run above is the reference):");
     for (name, chunk) in [

@@ -1,13 +1,16 @@
 //! Benchmark: rendering the default face at 1920×1080 with smooth edges.
 //!
 //! `cargo bench --bench render`. Measures, in one run on the same machine:
-//! - Vulkan frames per second without readback (submit and wait) and with
-//!   readback to host memory, on the default device (lavapipe here);
 //! - tessellation time per frame;
-//! - tiny-skia's anti-aliased fill of the same poses (the CPU reference),
-//!   and the ratio Vulkan / tiny-skia (target ≥ 1, aim 1.5);
+//! - Vulkan frames per second with the frame in host memory (lavapipe:
+//!   the image itself, read in place; a GPU: copied back), against
+//!   tiny-skia's anti-aliased fill of the same poses (the CPU reference),
+//!   both also with every byte of the frame then read, and Vulkan copied
+//!   into a `Vec`: medians of 5 interleaved rounds (target 1.5x);
+//! - where a full frame's time goes (clear, fills, fringes);
+//! - a blink and a glance drawn by damage, as a share of a full frame;
 //! - the frame rate of `toonface show` in a 1920×1080 window under Xvfb
-//!   with `--vsync off`, when Xvfb is installed.
+//!   with `--vsync off --redraw always`, when Xvfb is installed.
 
 #[path = "../cpu_render.rs"]
 mod cpu_render;
@@ -98,75 +101,84 @@ fn main() {
     let tess = fps(20, Duration::from_secs(1), |i| {
         r.tessellate(&scenes[i % scenes.len()])
     });
-    let no_readback = fps(10, min, |i| {
-        r.tessellate(&scenes[i % scenes.len()]);
-        r.draw(W, H, false).expect("draws");
-    });
-    // The frame read where it lies in host memory: every byte is touched
-    // (summed), as an encoder or a network sender would.
-    let in_place = fps(10, min, |i| {
-        r.tessellate(&scenes[i % scenes.len()]);
-        r.draw(W, H, true).expect("draws");
-        let p = r.pixels().expect("pixels");
-        let sum: u64 = (0..p.height)
-            .map(|y| p.row(y).iter().map(|b| *b as u64).sum::<u64>())
-            .sum();
-        std::hint::black_box(sum);
-    });
+    // tiny-skia reuses its pixmap and mask between frames, as a real CPU
+    // renderer would.
+    let mut pixmap = tiny_skia::Pixmap::new(W, H).expect("size");
+    let mut mask = tiny_skia::Mask::new(W, H).expect("size");
     let mut image = toonface::render::Image {
         width: 0,
         height: 0,
         rgba: Vec::new(),
     };
-    let readback = fps(10, min, |i| {
-        r.tessellate(&scenes[i % scenes.len()]);
-        r.draw(W, H, true).expect("draws");
-        r.read_into(&mut image).expect("reads");
-        std::hint::black_box(&image);
-    });
-    // tiny-skia reuses its pixmap and mask between frames, as a real CPU
-    // renderer would.
-    let mut pixmap = tiny_skia::Pixmap::new(W, H).expect("size");
-    let mut mask = tiny_skia::Mask::new(W, H).expect("size");
-    let skia = fps(3, min, |i| {
-        cpu_render::render_into(
-            &scenes[i % scenes.len()],
-            background,
-            true,
-            &mut pixmap,
-            &mut mask,
-        );
-        std::hint::black_box(&pixmap);
+    // The machine's speed drifts over a run: each figure is the median of
+    // rounds taken in turn, one second each.
+    let round = Duration::from_secs(1);
+    let mut runs: [Vec<f64>; 5] = Default::default();
+    for _ in 0..5 {
+        // Vulkan: the frame in host memory (on lavapipe the colour image is
+        // host memory, read in place; elsewhere it is copied back).
+        runs[0].push(fps(3, round, |i| {
+            r.tessellate(&scenes[i % scenes.len()]);
+            r.draw(W, H, true).expect("draws");
+            std::hint::black_box(r.pixels().expect("pixels").row(0));
+        }));
+        runs[1].push(fps(1, round, |i| {
+            cpu_render::render_into(
+                &scenes[i % scenes.len()],
+                background,
+                true,
+                &mut pixmap,
+                &mut mask,
+            );
+            std::hint::black_box(&pixmap);
+        }));
+        // Both, with every byte then read (summed), as an encoder or a
+        // network sender would.
+        runs[2].push(fps(3, round, |i| {
+            r.tessellate(&scenes[i % scenes.len()]);
+            r.draw(W, H, true).expect("draws");
+            let p = r.pixels().expect("pixels");
+            std::hint::black_box((0..p.height).map(|y| sum(p.row(y))).sum::<u64>());
+        }));
+        runs[3].push(fps(1, round, |i| {
+            cpu_render::render_into(
+                &scenes[i % scenes.len()],
+                background,
+                true,
+                &mut pixmap,
+                &mut mask,
+            );
+            std::hint::black_box(sum(pixmap.data()));
+        }));
+        runs[4].push(fps(3, round, |i| {
+            r.tessellate(&scenes[i % scenes.len()]);
+            r.draw(W, H, true).expect("draws");
+            r.read_into(&mut image).expect("reads");
+            std::hint::black_box(&image);
+        }));
+    }
+    let [host, skia, host_read, skia_read, copied] = runs.map(|mut v| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
     });
     println!(
         "  tessellation:               {:8.3} ms/frame",
         1000.0 / tess
     );
+    for (name, f) in [
+        ("Vulkan, frame in host memory", host),
+        ("tiny-skia, anti-aliased", skia),
+        ("Vulkan, every byte read", host_read),
+        ("tiny-skia, every byte read", skia_read),
+        ("Vulkan, copied to a Vec", copied),
+    ] {
+        println!("  {name:<30}{f:8.1} fps ({:.2} ms)", 1000.0 / f);
+    }
     println!(
-        "  Vulkan, no readback:        {:8.1} fps ({:.2} ms)",
-        no_readback,
-        1000.0 / no_readback
-    );
-    println!(
-        "  Vulkan, read in host memory:{:8.1} fps ({:.2} ms) (every byte summed where it lies)",
-        in_place,
-        1000.0 / in_place
-    );
-    println!(
-        "  Vulkan, copied to a Vec:    {:8.1} fps ({:.2} ms)",
-        readback,
-        1000.0 / readback
-    );
-    println!(
-        "  tiny-skia, anti-aliased:    {:8.1} fps ({:.2} ms)",
-        skia,
-        1000.0 / skia
-    );
-    println!(
-        "  ratio Vulkan/tiny-skia:     {:8.2}x without readback, {:.2}x read in place, {:.2}x copied (target >= 1, aim 1.5)",
-        no_readback / skia,
-        in_place / skia,
-        readback / skia
+        "  ratio Vulkan/tiny-skia (medians of 5 rounds): {:.2}x in host memory, {:.2}x with every byte read, {:.2}x copied to a Vec (target 1.5)",
+        host / skia,
+        host_read / skia_read,
+        copied / skia
     );
     breakdown(&mut r, &scenes, &options, min);
     damage_cost(&mut r, &face, min);
@@ -180,6 +192,14 @@ fn main() {
     if !messages.is_empty() {
         println!("  validation messages: {}", messages.join("; "));
     }
+}
+
+/// The bytes' sum: reads every byte (vectorised, as a consumer would).
+fn sum(bytes: &[u8]) -> u64 {
+    bytes
+        .chunks(4096)
+        .map(|c| c.iter().map(|b| *b as u32).sum::<u32>() as u64)
+        .sum()
 }
 
 /// Where a full frame's time goes: the clear alone (an empty mesh), the

@@ -40,6 +40,14 @@ impl Screen {
     }
 }
 
+impl Screen {
+    /// The server's process id.
+    #[allow(dead_code)] // Only the animator benchmark counts the server's CPU.
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+}
+
 impl Drop for Screen {
     fn drop(&mut self) {
         let _ = self.child.kill();
