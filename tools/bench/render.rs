@@ -105,6 +105,9 @@ fn main() {
     // renderer would.
     let mut pixmap = tiny_skia::Pixmap::new(W, H).expect("size");
     let mut mask = tiny_skia::Mask::new(W, H).expect("size");
+    let skia_frame = |pixmap: &mut tiny_skia::Pixmap, mask: &mut tiny_skia::Mask, scene| {
+        cpu_render::render_into(scene, background, true, pixmap, mask)
+    };
     let mut image = toonface::render::Image {
         width: 0,
         height: 0,
@@ -123,13 +126,7 @@ fn main() {
             std::hint::black_box(r.pixels().expect("pixels").row(0));
         }));
         runs[1].push(fps(1, round, |i| {
-            cpu_render::render_into(
-                &scenes[i % scenes.len()],
-                background,
-                true,
-                &mut pixmap,
-                &mut mask,
-            );
+            skia_frame(&mut pixmap, &mut mask, &scenes[i % scenes.len()]);
             std::hint::black_box(&pixmap);
         }));
         // Both, with every byte then read (summed), as an encoder or a
@@ -141,13 +138,7 @@ fn main() {
             std::hint::black_box((0..p.height).map(|y| sum(p.row(y))).sum::<u64>());
         }));
         runs[3].push(fps(1, round, |i| {
-            cpu_render::render_into(
-                &scenes[i % scenes.len()],
-                background,
-                true,
-                &mut pixmap,
-                &mut mask,
-            );
+            skia_frame(&mut pixmap, &mut mask, &scenes[i % scenes.len()]);
             std::hint::black_box(sum(pixmap.data()));
         }));
         runs[4].push(fps(3, round, |i| {

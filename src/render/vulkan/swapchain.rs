@@ -62,6 +62,17 @@ impl Swapchain {
         self.last.and_then(|i| self.shown[i].as_ref())
     }
 
+    /// The rectangle image `index` lacks to show `scene`; None: redraw it
+    /// whole (it shows nothing known, or already shows the scene because
+    /// the pose came back to it, which is rare).
+    fn lacks(&self, index: usize, scene: &Scene) -> Option<Rect> {
+        let old = self.shown[index].as_ref()?;
+        match damage(old, scene, DEFAULT_TOLERANCE_PX) {
+            Damage::Area(r) => Some(r),
+            Damage::None | Damage::Full => None,
+        }
+    }
+
     fn destroy(&mut self, gpu: &Gpu, loader: &ash::khr::swapchain::Device) {
         // SAFETY: the owner waited for the device; these objects are unused.
         unsafe {
@@ -241,15 +252,7 @@ impl WindowRenderer {
             return Ok(Presented::Skipped);
         };
         self.stale |= suboptimal;
-        // What this image lacks; an image that already shows the scene
-        // (the pose came back to it) is redrawn whole, which is rare.
-        let damaged = match &sc.shown[index] {
-            Some(old) if keep => match damage(old, scene, DEFAULT_TOLERANCE_PX) {
-                Damage::Area(r) => Some(r),
-                Damage::None | Damage::Full => None,
-            },
-            _ => None,
-        };
+        let damaged = sc.lacks(index, scene).filter(|_| keep);
         self.mesh.build(scene, self.options.antialias.edges());
         slot.frame.upload(&self.gpu, &self.mesh)?;
         slot.frame.begin(&self.gpu)?;
@@ -297,6 +300,12 @@ impl WindowRenderer {
             self.ui_textures.free.clear();
         }
         self.current = (self.current + 1) % self.frames.len();
+        self.presented(result)
+    }
+
+    /// What a present's result means: out of date or suboptimal marks the
+    /// swapchain for recreation (the frame still counts).
+    fn presented(&mut self, result: Result<bool, vk::Result>) -> Result<Presented, RenderError> {
         match result {
             Ok(false) => Ok(Presented::Frame),
             Ok(true) | Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => {
@@ -573,15 +582,10 @@ fn present(
     let swapchains = [swapchain];
     let indices = [index as u32];
     let rects: Vec<vk::RectLayerKHR> = region
+        .map(vk_rect)
         .map(|r| vk::RectLayerKHR {
-            offset: vk::Offset2D {
-                x: r.x as i32,
-                y: r.y as i32,
-            },
-            extent: vk::Extent2D {
-                width: r.width,
-                height: r.height,
-            },
+            offset: r.offset,
+            extent: r.extent,
             layer: 0,
         })
         .into_iter()
