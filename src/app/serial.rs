@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits};
 
-use crate::speech::dectalk::{CTRL_C, Reply, ReplyReader};
+use crate::speech::dectalk::{CTRL_C, CTRL_K, Reply, ReplyReader};
 use crate::speech::{FromPort, ToPort, from_newest_interrupt};
 
 /// How to open the port.
@@ -177,7 +177,10 @@ fn worker(config: SerialConfig, init: Vec<u8>, rx: Receiver<ToPort>, tx: Sender<
             port = try_open(&config, &mut last_error, &tx);
             if port.is_some() {
                 // Whatever was waiting for the old port is stale.
-                output = Output::default();
+                output = Output {
+                    baud: config.baud,
+                    ..Output::default()
+                };
                 output.pending.extend_from_slice(&init);
             }
         }
@@ -233,6 +236,9 @@ struct Output {
     kernel: u32,
     /// Whether the hold has been reported.
     stalled: bool,
+    /// The port's speed, to tell when a byte left the kernel reaches the
+    /// unit.
+    baud: u32,
 }
 
 impl Output {
@@ -256,6 +262,14 @@ impl Output {
         }
     }
 
+    /// When what was just written reaches the unit: after the kernel's
+    /// queue has gone out at the port's speed (10 bits a byte).
+    fn arrives(&self, p: &mut dyn SerialPort) -> Instant {
+        let queued = p.bytes_to_write().unwrap_or(0) as f64;
+        let per_byte = 10.0 / self.baud.max(1) as f64;
+        Instant::now() + Duration::from_secs_f64(queued * per_byte)
+    }
+
     /// The unit answered Ctrl-C: what waited for that goes out.
     fn stopped(&mut self) {
         if let Some((_, after)) = self.after_stop.take() {
@@ -271,8 +285,12 @@ impl Output {
         if !self.pending.is_empty() {
             match p.write(&self.pending) {
                 Ok(n) => {
+                    let sent_ctrl_k = self.pending[..n].contains(&CTRL_K);
                     self.pending.drain(..n);
                     moved = n > 0;
+                    if sent_ctrl_k {
+                        let _ = tx.send(FromPort::Sent(self.arrives(p)));
+                    }
                 }
                 Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => {}
                 Err(e) if e.kind() == ErrorKind::Interrupted => {}

@@ -78,6 +78,13 @@ pub struct RunArgs {
     pub idle: IdleArgs,
 }
 
+fn parse_lead(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (0.0..=200.0).contains(&v) => Ok(v),
+        _ => Err(format!("`{s}`: a lead is 0 to 200 ms")),
+    }
+}
+
 /// How `$` records are spoken.
 #[derive(Debug, Args)]
 pub struct SpeechArgs {
@@ -97,6 +104,10 @@ pub struct SpeechArgs {
     /// wendy kit val; for espeak-ng any of its voices (`en-us`, `en+f3`...).
     #[arg(long, default_value = "paul")]
     pub voice: String,
+    /// With a DECtalk: how long before the voice is predicted to reach a
+    /// word the mouth starts shaping it (ms, 0 to 200).
+    #[arg(long, value_name = "MS", default_value_t = 40.0, value_parser = parse_lead)]
+    pub speech_lead: f64,
     /// Speaking rate in words per minute (75 to 650).
     #[arg(long, value_name = "WPM", default_value_t = 180, value_parser = clap::value_parser!(u32).range(75..=650))]
     pub rate: u32,
@@ -162,6 +173,7 @@ impl SpeechArgs {
             rate_wpm: self.rate,
             allow_inline: self.allow_inline_commands,
             phonemes: matches!(out, Voice::Espeak(_)),
+            lead_ms: self.speech_lead,
             ..SpeechOptions::default()
         };
         Ok((options, out))

@@ -202,6 +202,8 @@ pub struct App {
     pub fps: f64,
     pub speech_text: String,
     pub speech_word: String,
+    /// The DECtalk as learned: start latency (ms) and syllables a second.
+    pub unit: (Option<f64>, Option<f64>),
     pub speaking: bool,
     pub log: VecDeque<String>,
     pub input: LineEditor,
@@ -262,6 +264,7 @@ impl App {
             fps: 0.0,
             speech_text: String::new(),
             speech_word: String::new(),
+            unit: (None, None),
             speaking: false,
             expressions: Vec::new(),
             active: Vec::new(),
@@ -351,6 +354,7 @@ impl App {
         self.speaking = s.speech.speaking;
         self.speech_text = printable(&s.speech.text.unwrap_or_default(), LOG_WIDTH);
         self.speech_word = printable(&s.speech.word.unwrap_or_default(), NAME_WIDTH);
+        self.unit = (s.speech.unit_latency_ms, s.speech.unit_syllables_per_second);
         // Frames per second over at least half a second.
         match self.fps_mark {
             Some((t, f)) if at.duration_since(t).as_secs_f64() >= 0.5 => {

@@ -49,6 +49,16 @@ pub struct SpeechStatus {
     /// `index marks`, `estimate` or `idle`.
     pub timing: String,
     pub word: Option<String>,
+    /// The DECtalk's start latency (Ctrl-K to its first word), as learned
+    /// on this connection (ms).
+    #[serde(default)]
+    pub unit_latency_ms: Option<f64>,
+    /// Its speaking rate, as learned.
+    #[serde(default)]
+    pub unit_syllables_per_second: Option<f64>,
+    /// The word (1-based) whose mouth motion the face is on.
+    #[serde(default)]
+    pub mouth_word: Option<u32>,
 }
 
 /// `? state`, and each line of `! watch on`.

@@ -6,6 +6,7 @@
 //! | [`syllables`] | words, numbers, abbreviations, syllables (CMU dictionary + rules) |
 //! | [`plan`] | text to timed mouth motion from the speaking rate |
 //! | [`dectalk`] | the unit's bytes: set-up, text with index marks, replies |
+//! | [`unit`] | the unit's latency and rate, learned; when each mouth move is due |
 //!
 //! All of it is pure: no port, no thread. [`Speaker`] runs in the engine's
 //! step: it turns each utterance into a plan, hands back the mouth moves
@@ -19,6 +20,7 @@
 pub mod dectalk;
 pub mod plan;
 pub mod syllables;
+pub mod unit;
 pub mod viseme;
 
 use std::collections::VecDeque;
@@ -45,6 +47,9 @@ pub struct SpeechOptions {
     pub phonemes: bool,
     /// The loop time: the shortest a viseme shows.
     pub frame_ms: f64,
+    /// How long before a DECtalk's voice is predicted to reach a word the
+    /// mouth starts shaping it (ms).
+    pub lead_ms: f64,
 }
 
 impl Default for SpeechOptions {
@@ -56,6 +61,7 @@ impl Default for SpeechOptions {
             allow_inline: false,
             phonemes: false,
             frame_ms: 1000.0 / 60.0,
+            lead_ms: 40.0,
         }
     }
 }
@@ -123,6 +129,9 @@ pub enum FromPort {
         at: Instant,
     },
     Reply(Reply, Instant),
+    /// An utterance's Ctrl-K reached the unit at this time (a DECtalk's
+    /// start latency counts from here).
+    Sent(Instant),
 }
 
 /// A mouth motor command that has fallen due, for the speech layer: an
@@ -159,6 +168,21 @@ struct Utterance {
     waiting: bool,
     /// Timed by the synthesizer's phonemes.
     phonemes: bool,
+    /// Timed by a DECtalk's index marks and what was learned of the unit
+    /// ([`unit::due_ms`]); otherwise by the estimate (shifted by marks).
+    by_marks: bool,
+    marks: unit::Marks,
+    /// The mark after the last word (0: none).
+    ending_mark: u32,
+    /// The unit reached the ending mark: the mouth closes now.
+    ended: bool,
+    /// It cut another utterance off (so its start latency includes the
+    /// unit's stopping, and is not learned).
+    interrupted: bool,
+    /// The word of the latest mouth move issued.
+    mouth_word: u32,
+    /// Its Ctrl-K is known to have reached the unit ([`FromPort::Sent`]).
+    sent: bool,
 }
 
 /// How long the mouth waits for a phoneme synthesizer's timeline before
@@ -177,6 +201,14 @@ pub struct QueueFull;
 /// own mark, but no longer than this past its estimated start.
 pub const HOLD_MS: f64 = 1000.0;
 
+/// With no index reply this long after Ctrl-K reached the unit (or after
+/// it was sent, when that is not reported), an utterance follows the
+/// estimate: longer than any DECtalk takes to start.
+pub const FIRST_MARK_WAIT_MS: f64 = 600.0;
+
+/// How fast the mouth closes when the unit reaches the ending mark (ms).
+pub const CLOSE_MS: f64 = 50.0;
+
 /// The speech timeline of the engine (see the module docs).
 #[derive(Debug)]
 pub struct Speaker {
@@ -191,6 +223,8 @@ pub struct Speaker {
     to_port: Vec<ToPort>,
     warned_no_replies: bool,
     last_text: Option<String>,
+    /// The unit on the port, as learned on this connection.
+    unit: unit::Unit,
 }
 
 impl Speaker {
@@ -207,6 +241,7 @@ impl Speaker {
             to_port: Vec::new(),
             warned_no_replies: false,
             last_text: None,
+            unit: unit::Unit::default(),
         }
     }
 
@@ -246,7 +281,13 @@ impl Speaker {
                 interrupt,
             });
         } else if self.options.synthesizer.is_some() {
-            let offsets: Vec<usize> = plan.words.iter().map(|w| w.at).collect();
+            // A mark before each word, and one after the last: the unit
+            // says when the voice has finished.
+            let mut offsets: Vec<usize> = plan.words.iter().map(|w| w.at).collect();
+            // Right after the last word, before its full stop's pause.
+            if let Some(w) = plan.words.last() {
+                offsets.push((w.at + w.text.len()).min(clean.len()));
+            }
             self.to_port.push(ToPort::Speak {
                 bytes: dectalk::utterance(&clean, &offsets),
                 interrupt,
@@ -256,7 +297,22 @@ impl Speaker {
         }
         self.events.push(SpeechEvent::Started(text.to_string()));
         self.last_text = Some(text.to_string());
+        let dectalk = self.options.synthesizer.is_some() && !self.options.phonemes;
+        let by_marks =
+            dectalk && self.connected && self.unit.answers != Some(false) && !plan.words.is_empty();
+        let ending_mark = if dectalk && !plan.words.is_empty() {
+            plan.words.len() as u32 + 1
+        } else {
+            0
+        };
         self.current = Some(Utterance {
+            by_marks,
+            marks: unit::Marks::default(),
+            ending_mark,
+            ended: false,
+            interrupted: interrupt,
+            mouth_word: 0,
+            sent: false,
             plan,
             started: now,
             shift_ms: 0.0,
@@ -314,7 +370,11 @@ impl Speaker {
     /// One message from the synthesizer.
     pub fn from_port(&mut self, m: FromPort) {
         match m {
-            FromPort::Connected => self.connected = true,
+            FromPort::Connected => {
+                // Maybe another unit: learn it afresh.
+                self.connected = true;
+                self.unit = unit::Unit::default();
+            }
             FromPort::Lost(_) => {
                 self.connected = false;
                 self.stalled = false;
@@ -339,21 +399,54 @@ impl Speaker {
                 }
             }
             FromPort::Reply(Reply::Index(n), at) => self.index_reached(n, at),
+            FromPort::Sent(at) => {
+                if let Some(u) = self.current.as_mut().filter(|u| !u.sent && !u.replied) {
+                    // Time from when the unit got it, not when it was asked.
+                    u.started = at;
+                    u.sent = true;
+                }
+            }
             FromPort::Reply(..) => {}
         }
     }
 
-    /// The unit is starting word `n` at `at`: shift the rest of the plan.
+    /// The unit is starting word `n` (or has ended: the ending mark) at
+    /// `at`: the rest of the plan follows it.
     fn index_reached(&mut self, n: u32, at: Instant) {
         let Some(u) = self.current.as_mut() else {
             return;
         };
-        let Some(w) = u.plan.words.get((n as usize).wrapping_sub(1)) else {
-            return;
-        };
         let elapsed = at.saturating_duration_since(u.started).as_secs_f64() * 1000.0;
-        u.shift_ms = elapsed - w.start_ms;
+        let plan_ms = match u.plan.words.get((n as usize).wrapping_sub(1)) {
+            Some(w) => w.start_ms,
+            None if n == u.ending_mark => u.plan.words.last().map_or(0.0, |w| w.end_ms),
+            None => return,
+        };
         u.replied = true;
+        if u.by_marks {
+            if u.marks.newest() + 1 == n
+                && let Some(predicted) = unit::predicted_ms(plan_ms, &u.marks, &self.unit)
+            {
+                self.unit.learn_miss(elapsed - predicted);
+            }
+            u.marks.reached(n, plan_ms, elapsed);
+            if n == 1 && !u.interrupted {
+                self.unit.learn_latency(elapsed);
+            }
+            if n == u.ending_mark {
+                u.ended = true;
+            } else if let Some(w) = u.plan.words.get(n as usize - 1)
+                && n > u.word
+            {
+                u.word = n;
+                self.events.push(SpeechEvent::Word(n, w.text.clone()));
+            }
+            return;
+        }
+        if n == u.ending_mark {
+            return;
+        }
+        u.shift_ms = elapsed - plan_ms;
         u.last_mark = u.last_mark.max(n);
         // Skip moves of words already passed.
         while u
@@ -373,6 +466,24 @@ impl Speaker {
             return;
         };
         let since = now.saturating_duration_since(u.started).as_secs_f64() * 1000.0;
+        if u.by_marks && !u.replied && since >= FIRST_MARK_WAIT_MS {
+            // No reply in time: the estimate, from where the unit was
+            // expected to start.
+            u.by_marks = false;
+            u.shift_ms = self.unit.latency_ms.unwrap_or(since).min(since);
+        }
+        if u.by_marks && !u.sent && !u.replied {
+            // Nothing is timed before the unit has the text.
+            return;
+        }
+        if u.by_marks {
+            let lead = self.options.lead_ms;
+            u.issue_by_marks(since, &self.unit, lead, &self.mouth, due);
+            if u.done_by_marks(since, &self.unit) {
+                self.finish(now);
+            }
+            return;
+        }
         if u.waiting {
             if since < TIMELINE_WAIT_MS {
                 return;
@@ -396,6 +507,15 @@ impl Speaker {
         let Some(u) = self.current.take() else {
             return;
         };
+        if u.by_marks
+            && let Some(scale) = u.marks.scale()
+        {
+            self.unit.learn_scale(scale);
+        }
+        if self.options.synthesizer.is_some() && !self.options.phonemes && !u.plan.words.is_empty()
+        {
+            self.unit.answers = Some(u.replied || self.unit.answers == Some(true));
+        }
         if self.options.synthesizer.is_some()
             && !self.options.phonemes
             && self.connected
@@ -456,6 +576,12 @@ impl Speaker {
             word: word.as_deref().map(reply::shown),
             queued: self.queue.len(),
             synthesizer,
+            unit_latency_ms: self.unit.latency_ms.map(|v| (v * 10.0).round() / 10.0),
+            unit_syllables_per_second: self
+                .unit
+                .syllables_per_second(plan::syllables_per_second(self.options.rate_wpm))
+                .map(|v| (v * 100.0).round() / 100.0),
+            mouth_word: self.current.as_ref().map(|u| u.mouth_word),
             timing: match &self.current {
                 Some(u) if u.phonemes => "phonemes",
                 Some(u) if u.replied => "index marks",
@@ -468,6 +594,73 @@ impl Speaker {
 }
 
 impl Utterance {
+    /// The move `i` as [`unit::due_ms`] sees it.
+    fn planned(&self, i: usize) -> Option<unit::Planned> {
+        let m = self.plan.mouth.get(i)?;
+        let end = self.plan.words.last().map_or(0.0, |w| w.end_ms);
+        let (mark, mark_ms) = match self.plan.words.get((m.word as usize).wrapping_sub(1)) {
+            Some(w) => (m.word, w.start_ms),
+            None if m.at_ms >= end && self.ending_mark != 0 => (self.ending_mark, end),
+            None => (0, 0.0),
+        };
+        Some(unit::Planned {
+            plan_ms: m.at_ms,
+            mark,
+            mark_ms,
+        })
+    }
+
+    /// Issues the moves due by `since` (ms after Ctrl-K) by the marks and
+    /// the unit; once the unit has ended, all that is left, quickly.
+    fn issue_by_marks(
+        &mut self,
+        since: f64,
+        unit: &unit::Unit,
+        lead_ms: f64,
+        mouth: &Mouth,
+        due: &mut Vec<Move>,
+    ) {
+        while let Some(p) = self.planned(self.next_move) {
+            let m = self.plan.mouth[self.next_move];
+            // A move whose mark never comes goes by the estimate, late.
+            let overdue = || {
+                let scale = unit::scale(&self.marks, unit).unwrap_or(1.0);
+                since >= unit.latency_ms.unwrap_or(0.0) + p.plan_ms * scale + HOLD_MS
+            };
+            let ready = self.ended
+                || unit::due_ms(p, &self.marks, unit, lead_ms).is_some_and(|d| d <= since)
+                || overdue();
+            if !ready {
+                break;
+            }
+            let duration_ms = if self.ended {
+                m.duration_ms.min(CLOSE_MS)
+            } else {
+                m.duration_ms
+            };
+            due.push(Move {
+                motor: m.motor,
+                offset: m.target - mouth.rest_of(m.motor),
+                duration_ms,
+                opens: m.opens,
+            });
+            self.mouth_word = self.mouth_word.max(m.word);
+            self.next_move += 1;
+        }
+    }
+
+    /// Whether an utterance timed by marks is over: every move issued, and
+    /// the unit has ended (or was due to long ago).
+    fn done_by_marks(&self, since: f64, unit: &unit::Unit) -> bool {
+        if self.next_move < self.plan.mouth.len() {
+            return false;
+        }
+        let scale = unit::scale(&self.marks, unit).unwrap_or(1.0);
+        self.ended
+            || self.ending_mark == 0
+            || since >= unit.latency_ms.unwrap_or(0.0) + self.plan.total_ms * scale + HOLD_MS
+    }
+
     /// Closed loop: once marks arrive, a word waits for its own mark
     /// (within [`HOLD_MS`]), so the mouth never runs ahead of the voice.
     fn held(&self, word: u32, at_ms: f64, elapsed: f64) -> bool {

@@ -269,18 +269,44 @@ pub fn visemes(plan: &Plan, mouth: &Mouth, frame_ms: f64) -> VisemePlan {
     });
     let end = plan.total_ms.max(last_end);
     let cues = viseme::cues(&phonemes, end, viseme::arpabet, frame_ms);
+    // A shape held across a word's start is split there for the moves, so
+    // each word's motion starts with a move of its own (which the unit's
+    // mark for it times), not inside the word before.
+    let split = split_at_words(&cues, plan.words.iter().map(|w| w.start_ms), frame_ms);
     let word_of = |ms: f64| {
         plan.words
             .iter()
             .find(|w| w.start_ms <= ms && ms < w.end_ms)
             .map_or(0, |w| w.index)
     };
-    let moves = viseme::mouth_moves(&cues, mouth, word_of);
+    let moves = viseme::mouth_moves(&split, mouth, word_of);
     VisemePlan {
         phonemes,
         visemes: cues,
         moves,
     }
+}
+
+/// `cues` with any cue that spans one of `starts` cut in two there, when
+/// both parts last a frame.
+fn split_at_words(
+    cues: &[super::viseme::Cue],
+    starts: impl Iterator<Item = f64>,
+    frame_ms: f64,
+) -> Vec<super::viseme::Cue> {
+    let starts: Vec<f64> = starts.collect();
+    let mut out = Vec::with_capacity(cues.len() + starts.len());
+    for &c in cues {
+        let mut c = c;
+        for &s in &starts {
+            if c.at_ms + frame_ms <= s + 1e-6 && s + frame_ms <= c.end_ms + 1e-6 {
+                out.push(super::viseme::Cue { end_ms: s, ..c });
+                c.at_ms = s;
+            }
+        }
+        out.push(c);
+    }
+    out
 }
 
 /// The moves of one syllable of word `word` over `(start, length)` ms:

@@ -3,7 +3,9 @@
 //!
 //! It keeps every byte it receives, "speaks" buffered text when Ctrl-K
 //! arrives (answering each `[:i r N]` index mark when it would reach it:
-//! a start-up latency, then `word_ms` per word), stops on Ctrl-C (dropping
+//! a start-up latency, then `word_ms` per word, or, like real units that
+//! differ in how long they take to start and how fast they speak, its own
+//! latency and syllables per second: see [`Timing`]), stops on Ctrl-C (dropping
 //! pending marks and answering Ctrl-A), can hold its input off as a unit
 //! with a full buffer does (XOFF, and it stops reading), and can be
 //! unplugged (the master is closed, so the Animator's reads fail as with a
@@ -31,6 +33,22 @@ pub enum Replies {
     Silent,
 }
 
+/// How a unit times its speech.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Timing {
+    /// 100 ms to start, then this many ms a word.
+    PerWord(u64),
+    /// `latency_ms` from Ctrl-K to the first word, then each word's
+    /// syllables (counted as toonface counts them) at this rate, each word
+    /// 5 % longer or shorter (fixed by its place), and pauses at
+    /// punctuation (220 ms at a comma, 420 at a full stop at 4.1
+    /// syllables a second) scaled with the rate.
+    Rate {
+        latency_ms: f64,
+        syllables_per_second: f64,
+    },
+}
+
 pub struct Emulator {
     pub path: PathBuf,
     received: Arc<Mutex<Vec<u8>>>,
@@ -46,6 +64,13 @@ const LATENCY: Duration = Duration::from_millis(100);
 
 impl Emulator {
     pub fn start(replies: Replies, word_ms: u64) -> Emulator {
+        Emulator::timed(replies, Timing::PerWord(word_ms))
+    }
+
+    pub fn timed(replies: Replies, timing: Timing) -> Emulator {
+        // The syllable dictionary is built on first use; not while a
+        // Ctrl-K waits to be timed.
+        toonface::speech::syllables::warm_up();
         let pty = nix::pty::openpty(None, None).expect("openpty");
         // openpty's descriptors are inherited by default; the Animator is a
         // child of the test process, and a master it inherited would keep
@@ -70,7 +95,7 @@ impl Emulator {
         let thread = {
             let unit = Unit {
                 replies,
-                word_ms,
+                timing,
                 received: received.clone(),
                 sent_marks: sent_marks.clone(),
                 stop: stop.clone(),
@@ -138,25 +163,26 @@ fn reply_bytes(replies: Replies, n: u32) -> Vec<u8> {
     }
 }
 
+/// `t` without its bracketed (unspoken) commands.
+fn unbracketed(t: &str) -> String {
+    let mut depth = 0;
+    t.chars()
+        .filter(|c| {
+            match c {
+                '[' => depth += 1,
+                ']' => depth -= 1,
+                _ => return depth == 0,
+            }
+            false
+        })
+        .collect()
+}
+
 /// The index marks in an utterance, with the number of spoken words before
 /// each (bracketed commands are not spoken).
 fn marks(text: &[u8]) -> Vec<(u32, usize)> {
     let s = String::from_utf8_lossy(text);
-    let spoken = |t: &str| {
-        let mut depth = 0;
-        let plain: String = t
-            .chars()
-            .filter(|c| {
-                match c {
-                    '[' => depth += 1,
-                    ']' => depth -= 1,
-                    _ => return depth == 0,
-                }
-                false
-            })
-            .collect();
-        plain.split_whitespace().count()
-    };
+    let spoken = |t: &str| unbracketed(t).split_whitespace().count();
     let mut out = Vec::new();
     let mut words = 0;
     let mut rest = s.as_ref();
@@ -175,9 +201,59 @@ fn marks(text: &[u8]) -> Vec<(u32, usize)> {
     out
 }
 
+/// When the unit reaches each index mark in `text`, after Ctrl-K.
+fn mark_times(text: &[u8], timing: Timing) -> Vec<(u32, Duration)> {
+    match timing {
+        Timing::PerWord(word_ms) => marks(text)
+            .into_iter()
+            .map(|(mark, words)| {
+                (
+                    mark,
+                    LATENCY + Duration::from_millis(word_ms * words as u64),
+                )
+            })
+            .collect(),
+        Timing::Rate {
+            latency_ms,
+            syllables_per_second: sps,
+        } => {
+            use toonface::speech::syllables::{Pause, Token, tokens};
+            let s = String::from_utf8_lossy(text);
+            let mut t = latency_ms;
+            let mut word = 0usize;
+            let mut out = Vec::new();
+            let mut rest = s.as_ref();
+            loop {
+                let found = rest.find("[:i r ");
+                let spoken = unbracketed(&rest[..found.unwrap_or(rest.len())]);
+                for token in tokens(&spoken) {
+                    t += match token {
+                        Token::Word(w) => {
+                            word += 1;
+                            let jitter = [1.0, 1.05, 0.95, 1.03, 0.97][word % 5];
+                            w.vowels.len() as f64 * 1000.0 / sps * jitter
+                        }
+                        Token::Pause(Pause::Short) => 220.0 * 4.1 / sps,
+                        Token::Pause(Pause::Long) => 420.0 * 4.1 / sps,
+                    };
+                }
+                let Some(p) = found else {
+                    return out;
+                };
+                let after = &rest[p + 6..];
+                let end = after.find(']').unwrap_or(after.len());
+                if let Ok(m) = after[..end].parse::<u32>() {
+                    out.push((m, Duration::from_secs_f64(t / 1000.0)));
+                }
+                rest = &after[(end + 1).min(after.len())..];
+            }
+        }
+    }
+}
+
 struct Unit {
     replies: Replies,
-    word_ms: u64,
+    timing: Timing,
     received: Arc<Mutex<Vec<u8>>>,
     sent_marks: Arc<Mutex<Vec<(Instant, u32)>>>,
     stop: Arc<AtomicBool>,
@@ -186,7 +262,7 @@ struct Unit {
 
 impl Unit {
     fn run(self, mut master: File) {
-        let (replies, word_ms) = (self.replies, self.word_ms);
+        let (replies, timing) = (self.replies, self.timing);
         let mut buffer = Vec::new();
         let mut pending: Vec<(Instant, Vec<u8>, Option<u32>)> = Vec::new();
         let mut buf = [0u8; 1024];
@@ -211,10 +287,8 @@ impl Unit {
                         match b {
                             0x0B => {
                                 let now = Instant::now();
-                                for (mark, words_before) in marks(&buffer) {
-                                    let at = now
-                                        + LATENCY
-                                        + Duration::from_millis(word_ms * words_before as u64);
+                                for (mark, after) in mark_times(&buffer, timing) {
+                                    let at = now + after;
                                     pending.push((at, reply_bytes(replies, mark), Some(mark)));
                                 }
                                 buffer.clear();
