@@ -385,7 +385,10 @@ fn a_real_telnet_session_in_tmux_moves_the_brow_and_speaks() {
     assert_eq!(Client::motor(&s, "Brl")["value"], 100.0);
     assert_eq!(s["speech"]["text"], "Hello world");
     assert!(
-        unit.wait_for(b"[:i r 1]Hello [:i r 2]world\x0b", Duration::from_secs(3)),
+        unit.wait_for(
+            b"[:i r 1]Hello [:i r 2]world[:i r 3]\x0b",
+            Duration::from_secs(3)
+        ),
         "the unit was asked to say it"
     );
     tmux(&["kill-session", "-t", &session]);
