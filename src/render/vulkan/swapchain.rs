@@ -57,9 +57,21 @@ struct Swapchain {
 }
 
 impl Swapchain {
-    /// What the screen shows, when known.
-    fn on_screen(&self) -> Option<&Scene> {
-        self.last.and_then(|i| self.shown[i].as_ref())
+    /// Whether the screen already shows `scene` (within the damage
+    /// tolerance).
+    fn shows(&self, scene: &Scene) -> bool {
+        self.last
+            .and_then(|i| self.shown[i].as_ref())
+            .is_some_and(|old| damage(old, scene, DEFAULT_TOLERANCE_PX) == Damage::None)
+    }
+
+    /// Image `index` was presented showing `scene`.
+    fn presented(&mut self, index: usize, scene: &Scene) {
+        match &mut self.shown[index] {
+            Some(s) => s.clone_from(scene),
+            shown => *shown = Some(scene.clone()),
+        }
+        self.last = Some(index);
     }
 
     /// The rectangle image `index` lacks to show `scene`; None: redraw it
@@ -238,11 +250,7 @@ impl WindowRenderer {
         // Damage redraws keep the rest of an image; the Editor's panels
         // (and MSAA) redraw whole frames.
         let keep = ui.is_none() && pipelines.render_pass_keep != vk::RenderPass::null();
-        if keep
-            && sc
-                .on_screen()
-                .is_some_and(|old| damage(old, scene, DEFAULT_TOLERANCE_PX) == Damage::None)
-        {
+        if keep && sc.shows(scene) {
             return Ok(Presented::Unchanged);
         }
         let slot = &mut self.frames[self.current];
@@ -262,25 +270,12 @@ impl WindowRenderer {
             clear: self.options.clear_color(),
             damage: damaged.map(vk_rect),
         };
-        let overlay = &mut self.overlay;
-        record(
-            &slot.frame,
-            &self.gpu,
-            pipelines,
-            target,
-            &self.mesh,
-            overlay,
-            ui,
-        );
+        let (gpu, overlay) = (&self.gpu, &mut self.overlay);
+        record(&slot.frame, gpu, pipelines, target, &self.mesh, overlay, ui);
         let rendered = sc.rendered[index];
-        slot.frame.submit(
-            &self.gpu,
-            Some((
-                slot.acquired,
-                vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT,
-            )),
-            Some(rendered),
-        )?;
+        let stage = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT;
+        slot.frame
+            .submit(&self.gpu, Some((slot.acquired, stage)), Some(rendered))?;
         let region = damaged.filter(|_| self.gpu.incremental_present);
         let result = present(
             &self.loader,
@@ -290,11 +285,7 @@ impl WindowRenderer {
             rendered,
             region,
         );
-        match &mut sc.shown[index] {
-            Some(s) => s.clone_from(scene),
-            shown => *shown = Some(scene.clone()),
-        }
-        sc.last = Some(index);
+        sc.presented(index, scene);
         if let (Some(o), Some(_)) = (self.overlay.as_mut(), ui) {
             o.free(&self.gpu, &self.ui_textures)?;
             self.ui_textures.free.clear();
