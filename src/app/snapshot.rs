@@ -47,7 +47,7 @@ impl Snapshots {
         self.renderer.as_ref()
     }
 
-    /// Answers the oldest waiting requests (at most [`PER_LOOP`]). `view`
+    /// Answers the oldest waiting requests (one a loop). `view`
     /// is the size the face is shown at. Returns how long rendering them
     /// took (ms), when there were any.
     pub fn serve(&mut self, engine: &mut Engine, view: View) -> Option<f64> {

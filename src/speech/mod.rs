@@ -6,7 +6,7 @@
 //! | [`syllables`] | words, numbers, abbreviations, syllables (CMU dictionary + rules) |
 //! | [`plan`] | text to timed mouth motion from the speaking rate |
 //! | [`dectalk`] | the unit's bytes: set-up, text with index marks, replies |
-//! | [`unit`] | the unit's latency and rate, learned; when each mouth move is due |
+//! | [`unit`](mod@unit) | the unit's latency and rate, learned; when each mouth move is due |
 //!
 //! All of it is pure: no port, no thread. [`Speaker`] runs in the engine's
 //! step: it turns each utterance into a plan, hands back the mouth moves
