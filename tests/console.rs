@@ -484,3 +484,18 @@ fn the_console_survives_a_hostile_server() {
     assert!(s.contains("EXIT=0"), "{s}");
     drop(server);
 }
+
+/// The speech panel shows the DECtalk as the Animator has learned it.
+#[test]
+fn the_speech_panel_shows_the_learned_unit() {
+    let mut app = sample();
+    let state = STATE.replace(
+        r#""word":"world""#,
+        r#""word":"world","unit_latency_ms":152.6,"unit_syllables_per_second":4.11"#,
+    );
+    app.on_line(&state, Instant::now());
+    let screen = render(&app, 120, 40);
+    assert!(screen.contains("unit: 153 ms, 4.11 syl/s"), "{screen}");
+    // The rest of the panel is still there.
+    assert!(screen.contains("word: world"), "{screen}");
+}

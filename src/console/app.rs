@@ -202,7 +202,8 @@ pub struct App {
     pub fps: f64,
     pub speech_text: String,
     pub speech_word: String,
-    /// The DECtalk as learned: start latency (ms) and syllables a second.
+    /// The DECtalk as learned: start latency (ms) and syllables a second
+    /// (shown as `unit: 153 ms, 4.11 syl/s`).
     pub unit: (Option<f64>, Option<f64>),
     pub speaking: bool,
     pub log: VecDeque<String>,

@@ -209,7 +209,7 @@ fn speech(f: &mut Frame, app: &App, area: Rect) {
     let mut lines = lines;
     if let (Some(latency), rate) = app.unit {
         let rate = rate.map_or("-".to_string(), |r| format!("{r:.2} syl/s"));
-        lines.push(Line::from(format!("unit: starts {latency:.0} ms, {rate}")));
+        lines.push(Line::from(format!("unit: {latency:.0} ms, {rate}")));
     }
     f.render_widget(
         Paragraph::new(lines)
