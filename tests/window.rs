@@ -286,6 +286,20 @@ fn the_animator_in_a_window_moves_the_face_on_command() {
         d.mean,
         d.bad_pixels
     );
+    // Nothing moves now, so nothing is drawn; when the window system loses
+    // the picture (the window is unmapped and mapped again) and asks for
+    // it, the next loop draws it whole.
+    let id = x.window_id();
+    x.xdotool(&["windowunmap", "--sync", &id]);
+    x.xdotool(&["windowmap", "--sync", &id]);
+    std::thread::sleep(Duration::from_millis(400));
+    let again = diff(&crop(&x.screenshot(), 480, 360), &want);
+    assert!(
+        again.mean < 0.5 && again.bad_pixels < 200,
+        "the window is redrawn after it is mapped again (mean {:.3}, {} bad)",
+        again.mean,
+        again.bad_pixels
+    );
     Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
         .status()

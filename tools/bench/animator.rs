@@ -195,6 +195,8 @@ fn cpu() {
                     write!(c.w, "{sentence}\r\n").expect("writes");
                 }
             };
+            let mut stats = Client::new(&a.addr);
+            let before = stats.ask("? stats");
             let own = cpu_percent(&pids, SECS, &mut talk);
             line += &format!(" {mode} {own:.1} %");
             if let (Some(x), Some(_)) = (xpid, display) {
@@ -202,6 +204,9 @@ fn cpu() {
                 let both = cpu_percent(&pids, SECS, &mut talk);
                 line += &format!(" (with the X server {both:.1} %)");
             }
+            let after = stats.ask("? stats");
+            let delta = |k: &str| after[k].as_u64().unwrap_or(0) - before[k].as_u64().unwrap_or(0);
+            line += &format!(", {} of {} loops late;", delta("late"), delta("frame"));
         }
         println!("{line}");
     }
