@@ -351,6 +351,8 @@ pub fn run(
             .map_err(|e| WindowError::Window(e.to_string()))?;
     }
     let event_loop = EventLoop::new().map_err(|e| WindowError::NoDisplay(e.to_string()))?;
+    // Known before the window's first redraw request arrives.
+    let paced = source.due().is_some();
     let mut app = App {
         renderer: None,
         window: None,
@@ -365,7 +367,7 @@ pub fn run(
         started: None,
         error: None,
         validation: Vec::new(),
-        paced: false,
+        paced,
     };
     event_loop
         .run_app(&mut app)
