@@ -623,13 +623,9 @@ impl Utterance {
         while let Some(p) = self.planned(self.next_move) {
             let m = self.plan.mouth[self.next_move];
             // A move whose mark never comes goes by the estimate, late.
-            let overdue = || {
-                let scale = unit::scale(&self.marks, unit).unwrap_or(1.0);
-                since >= unit.latency_ms.unwrap_or(0.0) + p.plan_ms * scale + HOLD_MS
-            };
             let ready = self.ended
                 || unit::due_ms(p, &self.marks, unit, lead_ms).is_some_and(|d| d <= since)
-                || overdue();
+                || since >= self.estimated_ms(p.plan_ms, unit) + HOLD_MS;
             if !ready {
                 break;
             }
@@ -655,10 +651,16 @@ impl Utterance {
         if self.next_move < self.plan.mouth.len() {
             return false;
         }
-        let scale = unit::scale(&self.marks, unit).unwrap_or(1.0);
         self.ended
             || self.ending_mark == 0
-            || since >= unit.latency_ms.unwrap_or(0.0) + self.plan.total_ms * scale + HOLD_MS
+            || since >= self.estimated_ms(self.plan.total_ms, unit) + HOLD_MS
+    }
+
+    /// When the unit is expected at plan time `plan_ms` (ms after Ctrl-K),
+    /// from what is known of it alone.
+    fn estimated_ms(&self, plan_ms: f64, unit: &unit::Unit) -> f64 {
+        let scale = unit::scale(&self.marks, unit).unwrap_or(1.0);
+        unit.latency_ms.unwrap_or(0.0) + plan_ms * scale
     }
 
     /// Closed loop: once marks arrive, a word waits for its own mark

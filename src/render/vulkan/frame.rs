@@ -37,6 +37,20 @@ pub struct Target {
     pub damage: Option<vk::Rect2D>,
 }
 
+/// A damage rectangle as Vulkan's.
+pub(crate) fn vk_rect(r: crate::geometry::damage::Rect) -> vk::Rect2D {
+    vk::Rect2D {
+        offset: vk::Offset2D {
+            x: r.x as i32,
+            y: r.y as i32,
+        },
+        extent: vk::Extent2D {
+            width: r.width,
+            height: r.height,
+        },
+    }
+}
+
 impl Target {
     /// The rectangle the pass draws in.
     fn area(&self) -> vk::Rect2D {

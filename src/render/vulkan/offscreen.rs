@@ -253,7 +253,7 @@ impl Renderer {
                 return Ok(Damage::None);
             }
             Damage::None => None,
-            Damage::Area(r) => Some(super::swapchain::vk_rect(r)),
+            Damage::Area(r) => Some(super::frame::vk_rect(r)),
             Damage::Full => None,
         };
         self.tessellate(scene);

@@ -14,7 +14,7 @@ use ash::vk;
 
 use super::vk_err;
 
-use super::frame::Frame;
+use super::frame::{Frame, vk_rect};
 use super::gpu::{Gpu, WindowHandles};
 use super::memory::{Attachment, image_view, stencil_aspects};
 use super::offscreen::sample_count;
@@ -593,20 +593,6 @@ fn present(
     // SAFETY: the image was acquired and its rendering is submitted to
     // signal `rendered`, which presentation waits on.
     unsafe { loader.queue_present(queue, &info) }
-}
-
-/// A damage rectangle as Vulkan's.
-pub(crate) fn vk_rect(r: Rect) -> vk::Rect2D {
-    vk::Rect2D {
-        offset: vk::Offset2D {
-            x: r.x as i32,
-            y: r.y as i32,
-        },
-        extent: vk::Extent2D {
-            width: r.width,
-            height: r.height,
-        },
-    }
 }
 
 impl Drop for WindowRenderer {
