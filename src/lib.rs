@@ -14,6 +14,7 @@
 //! | [`face`] | yes | the coding scheme (features, control points, 21 motors), the face model and its rig, `MotorState`, the `.tfo` file format |
 //! | [`geometry`] | yes | interpolation (section 3.3), the head projection, [`Face::pose`] |
 //! | [`mesh`] | yes | tessellation and edge fringes |
+//! | [`import`] | yes | SVG drawings to designs: shapes to polygons, automatic rigging |
 //! | [`scheduler`] | yes | motor commands as per-loop slices (section 3.4) |
 //! | [`protocol`] | yes | bytes to lines to records (section 4.2); the typed JSON replies |
 //! | [`speech`] | yes | syllables, mouth plans, DECtalk bytes, the speech timeline |
@@ -32,6 +33,7 @@
 //!
 //! ```text
 //! faces/*.tfo --tfo::load--> Face
+//! drawing.svg --import::svg--> Design (+ report) --editor--> .face / .tfo
 //! TCP (app::server) / script (app::record) --Input--> Engine::tick
 //!   Engine::tick: protocol::parse_line --> Record --> Scheduler (slices per motor)
 //!                 Record($ speech) --> Speaker --plan, index marks--> due mouth moves --> Scheduler
@@ -51,6 +53,7 @@ pub mod engine;
 pub mod face;
 pub mod files;
 pub mod geometry;
+pub mod import;
 pub mod mesh;
 pub mod protocol;
 pub mod render;
@@ -84,6 +87,7 @@ pub const LAYERS: &[Layer] = &[
     layer("face", true, &[]),
     layer("geometry", true, &["face"]),
     layer("mesh", true, &["face", "geometry"]),
+    layer("import", true, &["face", "geometry"]),
     layer("scheduler", true, &["face"]),
     layer("protocol", true, &["face", "scheduler"]),
     layer("speech", true, &["face", "geometry", "protocol"]),
@@ -92,7 +96,11 @@ pub const LAYERS: &[Layer] = &[
         true,
         &["face", "geometry", "scheduler", "protocol", "speech"],
     ),
-    layer("editor", true, &["files", "face", "geometry", "speech"]),
+    layer(
+        "editor",
+        true,
+        &["files", "face", "geometry", "import", "speech"],
+    ),
     layer("render", false, &["face", "geometry", "mesh"]),
     layer("window", false, &["geometry", "render"]),
     layer(
@@ -113,7 +121,7 @@ pub const LAYERS: &[Layer] = &[
         "editor::gui",
         false,
         &[
-            "face", "geometry", "mesh", "speech", "editor", "render", "window",
+            "face", "geometry", "mesh", "import", "speech", "editor", "render", "window",
         ],
     ),
     layer(
@@ -124,6 +132,7 @@ pub const LAYERS: &[Layer] = &[
             "face",
             "geometry",
             "mesh",
+            "import",
             "scheduler",
             "protocol",
             "speech",
