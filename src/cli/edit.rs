@@ -8,15 +8,32 @@ use anyhow::{Context, Result};
 use clap::Args;
 
 use super::args::RenderArgs;
+use crate::editor::action::Action;
 use crate::editor::{Doc, Session, file, script};
+use crate::import::Rigging;
+
+/// How `--import` rigs the drawing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Rig {
+    Auto,
+    None,
+}
 
 /// The Editor: build faces point-and-click. With --apply, --save or
 /// --export it runs without a window (actions are listed in the README).
 #[derive(Debug, Args)]
 pub struct Edit {
     /// A .face or .tfo file; the embedded default face when left out.
-    #[arg(value_name = "FILE.face|FILE.tfo")]
+    #[arg(value_name = "FILE.face|FILE.tfo", conflicts_with = "import")]
     file: Option<PathBuf>,
+    /// Start from an SVG drawing: its shapes as polygons, rigged
+    /// automatically (see --rig); prints what was recognized.
+    #[arg(long, value_name = "FILE.svg")]
+    import: Option<PathBuf>,
+    /// With --import: `auto` recognizes the face, eyes, pupils, mouth and
+    /// brows; `none` keeps every shape a free polygon.
+    #[arg(long, value_enum, default_value_t = Rig::Auto, requires = "import")]
+    rig: Rig,
     /// Run the actions in this file, one a line (`#` comments), stopping at
     /// the first that fails (then nothing is saved).
     #[arg(long, value_name = "ACTIONS.txt")]
@@ -48,10 +65,31 @@ impl Edit {
             None => (Doc::default_face(), None),
         };
         let mut session = Session::new(doc);
+        if let Some(svg) = &self.import {
+            let rigging = match self.rig {
+                Rig::Auto => Rigging::Auto,
+                Rig::None => Rigging::None,
+            };
+            let path = svg.to_string_lossy().into_owned();
+            session
+                .run(&Action::ImportSvg { path, rigging })
+                .map_err(anyhow::Error::msg)?;
+            if let Some(import) = &session.doc.import {
+                super::print_line(format_args!("imported {}", svg.display()));
+                for line in import.report.to_string().lines() {
+                    super::print_line(format_args!("  {line}"));
+                }
+            }
+        }
         if windowed {
             // Ctrl+S saves the .face beside what was opened (beside it, under
             // another name, when what was opened could not be read).
             let path = match (&self.file, &errors) {
+                _ if self.import.is_some() => self
+                    .import
+                    .as_ref()
+                    .map(|f| f.with_extension("face"))
+                    .unwrap_or_default(),
                 (Some(f), None) => f.with_extension("face"),
                 (Some(f), Some(_)) => f.with_extension("recovered.face"),
                 (None, _) => PathBuf::from("untitled.face"),

@@ -9,6 +9,7 @@ use glam::Vec2;
 
 use super::words::quoted;
 use crate::face::{Color, ControlPoint, Feature, Motor};
+use crate::import::Rigging;
 
 /// The pupils' shape.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -139,6 +140,11 @@ pub enum Action {
     Rename {
         name: String,
     },
+    /// A face from an SVG drawing, replacing the design.
+    ImportSvg {
+        path: String,
+        rigging: Rigging,
+    },
     Undo,
     Redo,
 }
@@ -251,6 +257,11 @@ pub const ACTIONS: &[(&str, &str, &str)] = &[
     ("sketch-opacity", "ALPHA", "the sketch's opacity, 0 to 1"),
     ("remove-sketch", "", "no sketch"),
     ("rename", "NAME", "the face's name"),
+    (
+        "import-svg",
+        "FILE [auto|none]",
+        "replace the face with an SVG drawing, rigged automatically (none: every shape a free polygon); what was recognized is shown",
+    ),
     ("undo", "", "undo the last change"),
     ("redo", "", "redo what was undone"),
 ];
@@ -285,6 +296,7 @@ impl Action {
             Action::SketchOpacity { .. } => "sketch-opacity",
             Action::RemoveSketch => "remove-sketch",
             Action::Rename { .. } => "rename",
+            Action::ImportSvg { .. } => "import-svg",
             Action::Undo => "undo",
             Action::Redo => "redo",
         }
@@ -366,6 +378,10 @@ impl Action {
             Action::MoveSketch { by } => vec![p(by)],
             Action::SketchOpacity { opacity } => vec![opacity.to_string()],
             Action::Rename { name } => vec![q(name)],
+            Action::ImportSvg { path, rigging } => match rigging {
+                Rigging::Auto => vec![q(path)],
+                Rigging::None => vec![q(path), "none".into()],
+            },
             Action::RemoveSketch | Action::Undo | Action::Redo => vec![],
         }
     }
@@ -413,6 +429,7 @@ mod tests {
         "sketch-opacity 0.4",
         "remove-sketch",
         "rename Robot",
+        "import-svg \"my face.svg\" none",
         "undo",
         "redo",
     ];

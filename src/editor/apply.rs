@@ -93,10 +93,31 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
             }
             doc.design.name = name.trim().to_string();
         }
+        Action::ImportSvg { path, rigging } => import_svg(doc, path, *rigging)?,
         Action::Undo | Action::Redo => {
             return Err("undo and redo are the history's, not a change".into());
         }
     }
+    Ok(())
+}
+
+/// Replaces the design with the drawing at `path` (read from the current
+/// directory when relative). The sketch stays; mirror links go with the
+/// polygons they named.
+fn import_svg(doc: &mut Doc, path: &str, rigging: crate::import::Rigging) -> Result<(), String> {
+    let data = std::fs::read(path).map_err(|e| format!("{path}: {e}"))?;
+    let name = std::path::Path::new(path)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .filter(|s| !s.trim().is_empty())
+        .unwrap_or_else(|| "Imported".into());
+    let imported = crate::import::svg(&data, &name, rigging).map_err(|e| format!("{path}: {e}"))?;
+    doc.design = imported.design;
+    doc.mirrors.clear();
+    doc.import = Some(super::doc::Imported {
+        path: path.to_string(),
+        report: imported.report,
+    });
     Ok(())
 }
 

@@ -32,6 +32,16 @@ pub struct Doc {
     /// face's vertical axis: what is done to the first is done, mirrored,
     /// to the second, and the other way round.
     pub mirrors: Vec<(String, String)>,
+    /// The drawing the design was last imported from, and what the import
+    /// recognized (shown for correction; not saved).
+    pub import: Option<Imported>,
+}
+
+/// An SVG import, as the Editor shows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Imported {
+    pub path: String,
+    pub report: crate::import::Report,
 }
 
 impl Doc {
@@ -42,6 +52,7 @@ impl Doc {
             last_color: None,
             mirror_pupils: true,
             mirrors: Vec::new(),
+            import: None,
         }
     }
 

@@ -57,11 +57,31 @@ impl Session {
                 })
             }
         };
-        self.message = match &result {
-            Ok(m) => m.clone(),
-            Err(e) => e.clone(),
+        self.message = match (&result, action) {
+            (Ok(_), Action::ImportSvg { path, .. }) => self.import_summary(path),
+            (Ok(m), _) => m.clone(),
+            (Err(e), _) => e.clone(),
         };
         result.map(|_| ())
+    }
+
+    /// One line on what the last import recognized.
+    fn import_summary(&self, path: &str) -> String {
+        let Some(import) = &self.doc.import else {
+            return String::new();
+        };
+        let r = &import.report.recognized;
+        let count = |pick: fn(crate::import::Role) -> bool| r.named(pick).len();
+        use crate::import::Role as R;
+        format!(
+            "imported {path}: face {}, eyes {}, pupils {}, mouth {}, brows {}, free {}",
+            count(|x| x == R::Face),
+            count(|x| matches!(x, R::Eye(_))),
+            count(|x| matches!(x, R::Pupil(_))),
+            count(|x| x == R::Mouth),
+            count(|x| matches!(x, R::Brow(_))),
+            count(|x| x == R::Free),
+        )
     }
 
     /// Opens a gesture (a drag): the actions until [`Session::commit`] are

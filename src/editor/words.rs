@@ -301,6 +301,14 @@ impl Action {
             }
             "remove-sketch" => Action::RemoveSketch,
             "rename" => Action::Rename { name: a[0].clone() },
+            "import-svg" => Action::ImportSvg {
+                path: a[0].clone(),
+                rigging: match a.get(1).map(String::as_str) {
+                    None | Some("auto") => crate::import::Rigging::Auto,
+                    Some("none") => crate::import::Rigging::None,
+                    Some(other) => return Err(format!("expected auto or none, found {other:?}")),
+                },
+            },
             "undo" => Action::Undo,
             "redo" => Action::Redo,
             other => return Err(format!("unknown action {other:?}")),

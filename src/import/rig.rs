@@ -1,0 +1,672 @@
+//! Automatic rigging: which of a drawing's shapes are the face, the eyes,
+//! pupils, the mouth and brows, and where their control points and motor
+//! ranges go. Everything not recognized stays a free polygon.
+//!
+//! All of it works in face units (origin at the canvas centre, y up). The
+//! rules, each from what cartoon faces share:
+//! - the face: the largest shape that encloses at least half the shapes
+//!   drawn after it;
+//! - eyes: a pair of similar shapes mirrored across the face's vertical
+//!   axis in its upper half, not inside another shape (that would make them
+//!   pupils), and not an elongated pair above another pair (brows);
+//! - a pupil: the largest shape drawn after an eye with its centre inside
+//!   it; other such shapes are the eye's details and close with it;
+//! - the mouth: the largest shape on the axis below the eyes; shapes drawn
+//!   after it with their centre inside (teeth, tongue) open and close with it;
+//! - brows: elongated shapes above each eye, the nearest one a side.
+
+use glam::Vec2;
+
+use super::contours::inside;
+use super::shapes::{Drawing, bounds};
+use super::{Recognized, Role};
+use crate::face::{
+    Color, ControlPoint as P, Design, Face, Feature, FeaturePolygon, Follow, Hole, Motor,
+    MotorLimits, Polygon, Pupil, PupilShape, Unit,
+};
+
+/// One piece in face units.
+#[derive(Debug, Clone)]
+struct Shape {
+    name: String,
+    color: Color,
+    outline: Vec<Vec2>,
+    area: f32,
+    min: Vec2,
+    max: Vec2,
+}
+
+impl Shape {
+    fn centre(&self) -> Vec2 {
+        (self.min + self.max) * 0.5
+    }
+    fn size(&self) -> Vec2 {
+        self.max - self.min
+    }
+    /// Long over short side of the shape's principal axes.
+    fn elongation(&self) -> f32 {
+        let n = self.outline.len() as f32;
+        let mean = self.outline.iter().copied().sum::<Vec2>() / n;
+        let (mut xx, mut yy, mut xy) = (0.0, 0.0, 0.0);
+        for v in &self.outline {
+            let d = *v - mean;
+            xx += d.x * d.x;
+            yy += d.y * d.y;
+            xy += d.x * d.y;
+        }
+        let (t, det) = ((xx + yy) / n, (xx * yy - xy * xy) / (n * n));
+        let disc = (t * t / 4.0 - det).max(0.0).sqrt();
+        let (big, small) = (t / 2.0 + disc, (t / 2.0 - disc).max(1e-12));
+        (big / small).sqrt()
+    }
+    fn encloses(&self, other: &Shape) -> bool {
+        let eps = 1e-3 * self.size().max_element();
+        other.min.cmpge(self.min - eps).all()
+            && other.max.cmple(self.max + eps).all()
+            && inside(&self.outline, other.centre())
+    }
+    /// Every vertex of `other` inside this shape (a hole must be).
+    fn holds(&self, other: &Shape) -> bool {
+        other.outline.iter().all(|v| inside(&self.outline, *v))
+    }
+}
+
+/// Lowest and highest crossing of the vertical line at `x`.
+fn span_at(outline: &[Vec2], x: f32) -> Option<(f32, f32)> {
+    let n = outline.len();
+    let mut out: Option<(f32, f32)> = None;
+    for i in 0..n {
+        let (a, b) = (outline[i], outline[(i + 1) % n]);
+        if (a.x > x) != (b.x > x) {
+            let y = a.y + (x - a.x) * (b.y - a.y) / (b.x - a.x);
+            out = Some(match out {
+                None => (y, y),
+                Some((lo, hi)) => (lo.min(y), hi.max(y)),
+            });
+        }
+    }
+    out
+}
+
+fn leftmost(vs: &[Vec2]) -> Vec2 {
+    vs.iter()
+        .copied()
+        .fold(vs[0], |a, v| if v.x < a.x { v } else { a })
+}
+
+fn rightmost(vs: &[Vec2]) -> Vec2 {
+    vs.iter()
+        .copied()
+        .fold(vs[0], |a, v| if v.x > a.x { v } else { a })
+}
+
+fn limits(min: f32, max: f32) -> MotorLimits {
+    MotorLimits {
+        min,
+        max,
+        rest: 0.0,
+    }
+}
+
+/// The shapes, numbered in drawing order, converted to face units.
+fn shapes(drawing: &Drawing) -> Vec<Shape> {
+    let half = drawing.size * 0.5;
+    let to_face = |v: Vec2| Vec2::new(v.x - half.x, half.y - v.y);
+    let mut taken = std::collections::HashSet::new();
+    drawing
+        .pieces
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let outline: Vec<Vec2> = p.outline.iter().map(|v| to_face(*v)).collect();
+            let (min, max) = bounds(&outline);
+            let base = if p.id.is_empty() {
+                format!("shape {}", i + 1)
+            } else {
+                p.id.clone()
+            };
+            let mut name = base.clone();
+            let mut k = 2;
+            while !taken.insert(name.clone()) {
+                name = format!("{base} {k}");
+                k += 1;
+            }
+            Shape {
+                name,
+                color: p.color,
+                outline,
+                area: p.area,
+                min,
+                max,
+            }
+        })
+        .collect()
+}
+
+/// The default face fitted to a box (its face polygon's bounds onto
+/// `min..max`): control points, motor ranges and pupils for whatever the
+/// drawing does not show.
+fn fitted_default(min: Vec2, max: Vec2) -> Design {
+    let mut d = Face::default_face().design().clone();
+    let (dmin, dmax) = bounds(&d.face.vertices);
+    let s = (max - min).min_element() / (dmax - dmin).max_element();
+    let offset = (min + max) * 0.5 - (dmin + dmax) * 0.5 * s;
+    let map = |v: Vec2| v * s + offset;
+    for p in d.points.iter_mut() {
+        *p = map(*p);
+    }
+    for m in Motor::ALL {
+        if m.unit() == Unit::Percent {
+            let l = &mut d.motors[m.index()];
+            let axis = match m.direction() {
+                crate::face::Direction::Horizontal => offset.x,
+                crate::face::Direction::Vertical => offset.y,
+            };
+            l.min = l.min * s + axis;
+            l.max = l.max * s + axis;
+        }
+    }
+    for p in d.pupils.iter_mut() {
+        p.eyeball *= s;
+        p.shape = match &p.shape {
+            PupilShape::Circle { radius } => PupilShape::Circle { radius: radius * s },
+            PupilShape::Polygon(vs) => PupilShape::Polygon(vs.iter().map(|v| map(*v)).collect()),
+        };
+    }
+    d.holes.clear();
+    d.free.clear();
+    d.point_attached.clear();
+    d.feature_attached.clear();
+    d.visemes.clear();
+    d
+}
+
+/// A pupil that shows nothing: the drawing's eye has none.
+fn invisible_pupil(name: &str, eye_color: Color, radius: f32, eyeball: f32) -> Pupil {
+    Pupil {
+        name: name.into(),
+        color: Color { a: 0, ..eye_color },
+        shape: PupilShape::Circle { radius },
+        eyeball,
+    }
+}
+
+/// Shapes only: every shape a free polygon, on an invisible face covering
+/// the canvas, with the default face's motors fitted to the canvas.
+pub fn none(drawing: &Drawing, name: &str) -> (Design, Recognized) {
+    let half = drawing.size * 0.5;
+    let mut d = fitted_default(-half, half);
+    d.name = name.into();
+    d.canvas = drawing.size;
+    d.camera = 3.0 * drawing.size.max_element();
+    d.face = Polygon {
+        name: "canvas".into(),
+        color: Color {
+            r: 0,
+            g: 0,
+            b: 0,
+            a: 0,
+        },
+        vertices: vec![
+            Vec2::new(-half.x, -half.y),
+            Vec2::new(half.x, -half.y),
+            Vec2::new(half.x, half.y),
+            Vec2::new(-half.x, half.y),
+        ],
+    };
+    for p in d.pupils.iter_mut() {
+        p.color.a = 0;
+    }
+    let mut rec = Recognized::default();
+    for s in shapes(drawing) {
+        rec.roles.push((Role::Free, s.name.clone()));
+        d.free.push(Polygon {
+            name: s.name,
+            color: s.color,
+            vertices: s.outline,
+        });
+    }
+    rec.missing
+        .push("no rigging asked for (--rig none): every shape is a free polygon".into());
+    settle_rests(&mut d);
+    (d, rec)
+}
+
+/// Automatic rigging. `Err` when no shape encloses the others.
+pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), String> {
+    let all = shapes(drawing);
+    let face_at = find_face(&all).ok_or_else(|| {
+        "no shape encloses the others, so there is no face shape to rig \
+         (--rig none imports the shapes as free polygons)"
+            .to_string()
+    })?;
+    let face = all[face_at].clone();
+    let mut d = fitted_default(face.min, face.max);
+    d.name = name.into();
+    d.canvas = drawing.size;
+    d.camera = 3.0 * drawing.size.max_element();
+    d.face = Polygon {
+        name: face.name.clone(),
+        color: face.color,
+        vertices: face.outline.clone(),
+    };
+    let mut rec = Recognized::default();
+    rec.roles.push((Role::Face, face.name.clone()));
+    let mut role: Vec<Option<Role>> = vec![None; all.len()];
+    role[face_at] = Some(Role::Face);
+    // What lies wholly under the face never showed.
+    for (i, s) in all.iter().enumerate().take(face_at) {
+        if face.holds(s) {
+            role[i] = Some(Role::Hidden);
+        }
+    }
+    let inner: Vec<usize> = (face_at + 1..all.len())
+        .filter(|&i| face.encloses(&all[i]))
+        .collect();
+    let f = Frame {
+        axis: face.centre().x,
+        centre: face.centre(),
+        size: face.size(),
+    };
+    let eyes = find_eyes(&all, &inner, &f, &face);
+    let mut eye_box: Option<(Vec2, Vec2)> = None;
+    match eyes {
+        Some([r, l]) => {
+            role[r] = Some(Role::Eye(Feature::EyeRight));
+            role[l] = Some(Role::Eye(Feature::EyeLeft));
+            let (lo, _) = bounds(&[all[r].min, all[l].min]);
+            let (_, hi) = bounds(&[all[r].max, all[l].max]);
+            eye_box = Some((lo, hi));
+            for (k, (eye, feature)) in [(r, Feature::EyeRight), (l, Feature::EyeLeft)]
+                .into_iter()
+                .enumerate()
+            {
+                rig_eye(&mut d, &all[eye], feature);
+                let within: Vec<usize> = (eye + 1..all.len())
+                    .filter(|&j| {
+                        role[j].is_none()
+                            && inner.contains(&j)
+                            && j != eye
+                            && all[j].area < 0.9 * all[eye].area
+                            && inside(&all[eye].outline, all[j].centre())
+                    })
+                    .collect();
+                let pupil = within
+                    .iter()
+                    .copied()
+                    .max_by(|a, b| all[*a].area.total_cmp(&all[*b].area));
+                let pupil_feature = [Feature::PupilRight, Feature::PupilLeft][k];
+                match pupil {
+                    Some(p) => {
+                        role[p] = Some(Role::Pupil(pupil_feature));
+                        let s = &all[p];
+                        let point = [P::Pr, P::Pl][k];
+                        d.points[point.index()] = s.centre();
+                        d.pupils[k] = Pupil {
+                            name: s.name.clone(),
+                            color: s.color,
+                            shape: PupilShape::Polygon(s.outline.clone()),
+                            eyeball: all[eye].size().x * 0.5,
+                        };
+                    }
+                    None => {
+                        let e = &all[eye];
+                        d.points[[P::Pr, P::Pl][k].index()] = e.centre();
+                        d.pupils[k] = invisible_pupil(
+                            ["pupil right", "pupil left"][k],
+                            e.color,
+                            e.size().min_element() * 0.25,
+                            e.size().x * 0.5,
+                        );
+                    }
+                }
+                for j in within.into_iter().filter(|j| Some(*j) != pupil) {
+                    role[j] = Some(Role::EyeDetail(feature));
+                }
+            }
+        }
+        None => {
+            for p in d.pupils.iter_mut() {
+                p.color.a = 0;
+            }
+            rec.missing.push(
+                "eyes: no pair of similar shapes mirrored across the face's axis in its upper half"
+                    .into(),
+            )
+        }
+    }
+    if eyes.is_some() && rec_pupils(&role) == 0 {
+        rec.missing
+            .push("pupils: the eyes have no smaller shapes inside; gaze moves nothing".into());
+    }
+    // The mouth.
+    let below = eye_box.map(|(lo, _)| lo.y).unwrap_or(f.centre.y);
+    let candidates: Vec<usize> = inner
+        .iter()
+        .copied()
+        .filter(|&i| {
+            let s = &all[i];
+            role[i].is_none()
+                && s.centre().y < below
+                && (s.centre().x - f.axis).abs() <= 0.12 * f.size.x
+                && s.size().x > 0.0
+                && face.holds(s)
+        })
+        .collect();
+    // The largest, unless one drawn before it is nearly as large and under
+    // it: a tongue over a mouth is bigger than the mouth's opening.
+    let largest = candidates
+        .iter()
+        .map(|&i| all[i].area)
+        .fold(0.0f32, f32::max);
+    let mouth = candidates
+        .iter()
+        .copied()
+        .find(|&i| all[i].area >= 0.5 * largest);
+    match mouth {
+        Some(m) => {
+            role[m] = Some(Role::Mouth);
+            rig_mouth(&mut d, &all[m], &face);
+            let (lo, hi) = (all[m].min, all[m].max);
+            for j in m + 1..all.len() {
+                let c = all[j].centre();
+                if role[j].is_none() && c.cmpge(lo).all() && c.cmple(hi).all() {
+                    role[j] = Some(Role::MouthInside);
+                }
+            }
+        }
+        None => rec
+            .missing
+            .push("mouth: no shape on the face's axis below the eyes".into()),
+    }
+    // Brows.
+    if let Some([r, l]) = eyes {
+        for (eye, feature) in [(r, Feature::BrowRight), (l, Feature::BrowLeft)] {
+            let e = &all[eye];
+            let brow = inner
+                .iter()
+                .copied()
+                .filter(|&i| {
+                    let s = &all[i];
+                    let c = s.centre();
+                    role[i].is_none()
+                        && s.elongation() >= 2.0
+                        && s.min.y >= e.centre().y
+                        && c.y > e.max.y - 0.25 * e.size().y
+                        && c.y < e.max.y + 2.5 * e.size().y.max(e.size().x)
+                        && c.x > e.min.x - 0.6 * e.size().x
+                        && c.x < e.max.x + 0.6 * e.size().x
+                })
+                .min_by(|a, b| all[*a].centre().y.total_cmp(&all[*b].centre().y));
+            match brow {
+                Some(b) => {
+                    role[b] = Some(Role::Brow(feature));
+                    rig_brow(&mut d, &all[b], feature, f.axis, e.size().y);
+                }
+                None => {
+                    // Where brows would be, so the motors have something to move.
+                    let h = e.size().y;
+                    let (near, far) = if feature == Feature::BrowRight {
+                        (e.max.x, e.min.x)
+                    } else {
+                        (e.min.x, e.max.x)
+                    };
+                    let top = e.max.y + 0.45 * h;
+                    let at = [(near, top), ((near + far) * 0.5, top + 0.1 * h), (far, top)];
+                    place_brow(&mut d, feature, at.map(|(x, y)| Vec2::new(x, y)), h);
+                    rec.missing.push(format!(
+                        "{}: no elongated shape above the eye",
+                        feature.name().replace('_', " ")
+                    ));
+                }
+            }
+        }
+    } else {
+        rec.missing
+            .push("brows: not looked for without eyes".into());
+    }
+    // A free shape on the face drawn before an eye or the mouth it
+    // overlaps (a cheek under an eye) is drawn under it as a hole of its
+    // own, so the eye covers it as in the drawing, and shows it on a blink.
+    let features: Vec<usize> = (0..all.len())
+        .filter(|&j| matches!(role[j], Some(Role::Eye(_) | Role::Mouth)))
+        .collect();
+    for i in face_at + 1..all.len() {
+        let s = &all[i];
+        if role[i].is_none()
+            && face.holds(s)
+            && features
+                .iter()
+                .any(|&j| j > i && s.min.cmple(all[j].max).all() && s.max.cmpge(all[j].min).all())
+        {
+            role[i] = Some(Role::Under);
+        }
+    }
+    // Everything into the design, in drawing order within each kind.
+    for (i, s) in all.iter().enumerate() {
+        let r = role[i].unwrap_or(Role::Free);
+        let poly = || Polygon {
+            name: s.name.clone(),
+            color: s.color,
+            vertices: s.outline.clone(),
+        };
+        match r {
+            Role::Face | Role::Pupil(_) => {}
+            Role::Hidden => {}
+            Role::Eye(feature) => d.holes.push(Hole {
+                polygon: poly(),
+                feature: Some(feature),
+                follow: Follow::Opening,
+            }),
+            Role::Mouth => d.holes.push(Hole {
+                polygon: poly(),
+                feature: Some(Feature::Mouth),
+                follow: Follow::Opening,
+            }),
+            Role::EyeDetail(feature) => d.feature_attached.push(FeaturePolygon {
+                polygon: poly(),
+                feature,
+                follow: Follow::Opening,
+            }),
+            Role::MouthInside => d.feature_attached.push(FeaturePolygon {
+                polygon: poly(),
+                feature: Feature::Mouth,
+                follow: Follow::Opening,
+            }),
+            Role::Brow(feature) => d.feature_attached.push(FeaturePolygon {
+                polygon: poly(),
+                feature,
+                follow: Follow::Lines,
+            }),
+            Role::Under => d.holes.push(Hole {
+                polygon: poly(),
+                feature: None,
+                follow: Follow::Opening,
+            }),
+            Role::Free => d.free.push(poly()),
+        }
+        if r != Role::Face {
+            rec.roles.push((r, s.name.clone()));
+        }
+        if r == Role::Free && i < face_at {
+            rec.notes.push(format!(
+                "{:?} is drawn under the face in the drawing and over it here \
+                 (a free polygon is drawn after the face)",
+                s.name
+            ));
+        }
+    }
+    settle_rests(&mut d);
+    Ok((d, rec))
+}
+
+/// Each percent motor rests where its control point is drawn.
+fn settle_rests(d: &mut Design) {
+    for m in Motor::ALL.into_iter().filter(|m| m.unit() == Unit::Percent) {
+        let p = d.points[m.point().index()];
+        let at = match m.direction() {
+            crate::face::Direction::Horizontal => p.x,
+            crate::face::Direction::Vertical => p.y,
+        };
+        let l = &mut d.motors[m.index()];
+        l.rest = ((at - l.min) / (l.max - l.min) * 100.0).clamp(0.0, 100.0);
+    }
+}
+
+fn rec_pupils(role: &[Option<Role>]) -> usize {
+    role.iter()
+        .filter(|r| matches!(r, Some(Role::Pupil(_))))
+        .count()
+}
+
+/// The face's axis, centre and size.
+struct Frame {
+    axis: f32,
+    centre: Vec2,
+    size: Vec2,
+}
+
+fn find_face(all: &[Shape]) -> Option<usize> {
+    let mut by_area: Vec<usize> = (0..all.len()).collect();
+    by_area.sort_by(|a, b| all[*b].area.total_cmp(&all[*a].area));
+    by_area.into_iter().find(|&i| {
+        let after = all.len() - i - 1;
+        if all.len() == 1 {
+            return true;
+        }
+        let enclosed = all[i + 1..].iter().filter(|s| all[i].encloses(s)).count();
+        after > 0 && enclosed * 2 >= after
+    })
+}
+
+/// The right eye (viewer's left) and the left eye.
+fn find_eyes(all: &[Shape], inner: &[usize], f: &Frame, face: &Shape) -> Option<[usize; 2]> {
+    let similar = |a: f32, b: f32| a.min(b) >= 0.7 * a.max(b);
+    // Shapes inside another (non-face) shape drawn before them are pupils
+    // or details, not eyes.
+    let nested = |i: usize| {
+        inner
+            .iter()
+            .any(|&j| j < i && all[j].area > all[i].area && all[j].encloses(&all[i]))
+    };
+    let mut pairs: Vec<[usize; 2]> = Vec::new();
+    for &a in inner {
+        for &b in inner {
+            let (sa, sb) = (&all[a], &all[b]);
+            let (ca, cb) = (sa.centre(), sb.centre());
+            if !(ca.x < f.axis && cb.x > f.axis) {
+                continue;
+            }
+            let mirrored = ((f.axis - ca.x) - (cb.x - f.axis)).abs() <= 0.06 * f.size.x
+                && (ca.y - cb.y).abs() <= 0.05 * f.size.y
+                && f.axis - ca.x > 0.04 * f.size.x;
+            let upper = ca.y > f.centre.y - 0.05 * f.size.y;
+            if mirrored
+                && upper
+                && similar(sa.area, sb.area)
+                && similar(sa.size().x, sb.size().x)
+                && similar(sa.size().y, sb.size().y)
+                && !nested(a)
+                && !nested(b)
+                && face.holds(sa)
+                && face.holds(sb)
+            {
+                pairs.push([a, b]);
+            }
+        }
+    }
+    // An elongated pair above another pair is the brows.
+    let is_brows = |p: &[usize; 2]| {
+        all[p[0]].elongation() >= 2.0
+            && pairs.iter().any(|q| {
+                q != p
+                    && all[q[0]].max.y <= all[p[0]].centre().y
+                    && (all[q[0]].centre().x - all[p[0]].centre().x).abs()
+                        < all[p[0]].size().x.max(all[q[0]].size().x)
+            })
+    };
+    pairs
+        .iter()
+        .filter(|p| !is_brows(p))
+        .max_by(|p, q| {
+            let area = |p: &[usize; 2]| all[p[0]].area + all[p[1]].area;
+            area(p).total_cmp(&area(q))
+        })
+        .copied()
+}
+
+/// Control points at the eye's extremes; the upper lid closes onto the
+/// lower one.
+fn rig_eye(d: &mut Design, e: &Shape, feature: Feature) {
+    let (left, right) = (leftmost(&e.outline), rightmost(&e.outline));
+    let cx = (left.x + right.x) * 0.5;
+    let (lo, hi) = span_at(&e.outline, cx).unwrap_or((e.min.y, e.max.y));
+    let h = (hi - lo).max(1e-3);
+    let (inner, outer, upper, lower) = match feature {
+        Feature::EyeRight => (P::ErIn, P::ErOut, Motor::Eru, Motor::Erl),
+        _ => (P::ElIn, P::ElOut, Motor::Elu, Motor::Ell),
+    };
+    // The right eye is on the viewer's left: its inner corner is its right.
+    let (inner_at, outer_at) = if feature == Feature::EyeRight {
+        (right, left)
+    } else {
+        (left, right)
+    };
+    d.points[inner.index()] = inner_at;
+    d.points[outer.index()] = outer_at;
+    d.points[upper.point().index()] = Vec2::new(cx, hi);
+    d.points[lower.point().index()] = Vec2::new(cx, lo);
+    d.motors[upper.index()] = limits(lo, hi + 0.2 * h);
+    d.motors[lower.index()] = limits(lo - 0.2 * h, lo + 0.5 * h);
+}
+
+/// Corners at the mouth's left and right extremes, top and bottom where its
+/// middle is; `Mb` opens it by up to 40 % of its width, within the chin.
+fn rig_mouth(d: &mut Design, m: &Shape, face: &Shape) {
+    let (left, right) = (leftmost(&m.outline), rightmost(&m.outline));
+    let w = right.x - left.x;
+    let cx = (left.x + right.x) * 0.5;
+    let (lo, hi) = span_at(&m.outline, cx).unwrap_or((m.min.y, m.max.y));
+    d.points[P::Mr.index()] = left;
+    d.points[P::Ml.index()] = right;
+    d.points[P::Mt.index()] = Vec2::new(cx, hi);
+    d.points[P::Mb.index()] = Vec2::new(cx, lo);
+    let chin = span_at(&face.outline, cx).map_or(face.min.y, |s| s.0);
+    let open = (lo - 0.4 * w).max(chin + 0.3 * (lo - chin));
+    d.motors[Motor::Mb.index()] = limits(open.min(lo - 1e-3 * w), hi.max(lo + 1e-3 * w));
+    d.motors[Motor::Mrh.index()] = limits(left.x - 0.12 * w, left.x + 0.12 * w);
+    d.motors[Motor::Mlh.index()] = limits(right.x - 0.12 * w, right.x + 0.12 * w);
+    d.motors[Motor::Mrv.index()] = limits(left.y - 0.25 * w, left.y + 0.25 * w);
+    d.motors[Motor::Mlv.index()] = limits(right.y - 0.25 * w, right.y + 0.25 * w);
+}
+
+/// Medial, central and lateral points along the brow's middle line.
+fn rig_brow(d: &mut Design, b: &Shape, feature: Feature, axis: f32, eye_h: f32) {
+    let w = b.size().x;
+    let inset = 0.08 * w;
+    let (near, far) = if (b.min.x - axis).abs() < (b.max.x - axis).abs() {
+        (b.min.x + inset, b.max.x - inset)
+    } else {
+        (b.max.x - inset, b.min.x + inset)
+    };
+    let at = [near, (near + far) * 0.5, far].map(|x| {
+        let y = span_at(&b.outline, x).map_or(b.centre().y, |(lo, hi)| (lo + hi) * 0.5);
+        Vec2::new(x, y)
+    });
+    place_brow(d, feature, at, eye_h);
+}
+
+/// A brow's medial, central and lateral points, each free to move down by
+/// 30 % and up by 50 % of the eye's height.
+fn place_brow(d: &mut Design, feature: Feature, at: [Vec2; 3], eye_h: f32) {
+    let points = match feature {
+        Feature::BrowRight => [P::Brm, P::Brc, P::Brl],
+        _ => [P::Blm, P::Blc, P::Bll],
+    };
+    for (p, v) in points.into_iter().zip(at) {
+        d.points[p.index()] = v;
+        if let Some(m) = p.motor(crate::face::Direction::Vertical) {
+            d.motors[m.index()] = limits(v.y - 0.3 * eye_h, v.y + 0.5 * eye_h);
+        }
+    }
+}
