@@ -16,7 +16,6 @@ use toonface::render::Image;
 use toonface::{Face, Motor, View};
 
 const SIZE: u32 = 256;
-const WHITE: Color = Color::rgb(255, 255, 255);
 
 /// The vendored smileys, in file name order.
 fn smileys() -> Vec<PathBuf> {

@@ -94,7 +94,7 @@ pub fn regions(rings: Vec<Vec<Vec2>>, rule: Rule) -> Vec<Region> {
             let (filled_in, filled_out) = match rule {
                 Rule::EvenOdd => {
                     let depth = ancestors[i].len();
-                    (depth % 2 == 0, depth % 2 == 1)
+                    (depth.is_multiple_of(2), !depth.is_multiple_of(2))
                 }
                 Rule::NonZero => {
                     let out: i32 = ancestors[i].iter().map(|&j| sign(j)).sum();

@@ -112,6 +112,9 @@ pub struct Report {
     pub notes: Vec<String>,
 }
 
+/// Picks the roles one line of the report lists.
+type Pick = fn(Role) -> bool;
+
 impl fmt::Display for Report {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let r = &self.recognized;
@@ -135,16 +138,16 @@ impl fmt::Display for Report {
             }
         };
         if self.rigging == Rigging::Auto {
-            let rows: [(&str, Box<dyn Fn(Role) -> bool>); 9] = [
-                ("face", Box::new(|x| x == Role::Face)),
-                ("eyes (holes)", Box::new(|x| matches!(x, Role::Eye(_)))),
-                ("pupils", Box::new(|x| matches!(x, Role::Pupil(_)))),
-                ("eye details", Box::new(|x| matches!(x, Role::EyeDetail(_)))),
-                ("mouth (hole)", Box::new(|x| x == Role::Mouth)),
-                ("inside the mouth", Box::new(|x| x == Role::MouthInside)),
-                ("brows", Box::new(|x| matches!(x, Role::Brow(_)))),
-                ("under the features (holes)", Box::new(|x| x == Role::Under)),
-                ("left out (under the face)", Box::new(|x| x == Role::Hidden)),
+            let rows: [(&str, Pick); 9] = [
+                ("face", |x| x == Role::Face),
+                ("eyes (holes)", |x| matches!(x, Role::Eye(_))),
+                ("pupils", |x| matches!(x, Role::Pupil(_))),
+                ("eye details", |x| matches!(x, Role::EyeDetail(_))),
+                ("mouth (hole)", |x| x == Role::Mouth),
+                ("inside the mouth", |x| x == Role::MouthInside),
+                ("brows", |x| matches!(x, Role::Brow(_))),
+                ("under the features (holes)", |x| x == Role::Under),
+                ("left out (under the face)", |x| x == Role::Hidden),
             ];
             for (label, pick) in rows {
                 writeln!(f, "{label}: {}", list(r.named(pick)))?;
