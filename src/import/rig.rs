@@ -401,7 +401,7 @@ pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), Strin
             match brow {
                 Some(b) => {
                     role[b] = Some(Role::Brow(feature));
-                    rig_brow(&mut d, &all[b], feature, f.axis, e.size().y);
+                    rig_brow(&mut d, &all[b], feature, f.axis, f.size.y);
                 }
                 None => {
                     // Where brows would be, so the motors have something to move.
@@ -413,7 +413,7 @@ pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), Strin
                     };
                     let top = e.max.y + 0.45 * h;
                     let at = [(near, top), ((near + far) * 0.5, top + 0.1 * h), (far, top)];
-                    place_brow(&mut d, feature, at.map(|(x, y)| Vec2::new(x, y)), h);
+                    place_brow(&mut d, feature, at.map(|(x, y)| Vec2::new(x, y)), f.size.y);
                     rec.missing.push(format!(
                         "{}: no elongated shape above the eye",
                         feature.name().replace('_', " ")
@@ -458,20 +458,23 @@ pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), Strin
                 feature: Some(feature),
                 follow: Follow::Opening,
             }),
+            // Lines, not Opening: a curved mouth has vertices above its
+            // upper line, which Opening would move up as the lower lip drops.
             Role::Mouth => d.holes.push(Hole {
                 polygon: poly(),
                 feature: Some(Feature::Mouth),
-                follow: Follow::Opening,
+                follow: Follow::Lines,
             }),
             Role::EyeDetail(feature) => d.feature_attached.push(FeaturePolygon {
                 polygon: poly(),
                 feature,
                 follow: Follow::Opening,
             }),
+            // Teeth stay with the upper lip, a tongue with the lower.
             Role::MouthInside => d.feature_attached.push(FeaturePolygon {
                 polygon: poly(),
                 feature: Feature::Mouth,
-                follow: Follow::Opening,
+                follow: Follow::Lines,
             }),
             Role::Brow(feature) => d.feature_attached.push(FeaturePolygon {
                 polygon: poly(),
@@ -560,7 +563,8 @@ fn find_eyes(all: &[Shape], inner: &[usize], f: &Frame, face: &Shape) -> Option<
             let mirrored = ((f.axis - ca.x) - (cb.x - f.axis)).abs() <= 0.06 * f.size.x
                 && (ca.y - cb.y).abs() <= 0.05 * f.size.y
                 && f.axis - ca.x > 0.04 * f.size.x;
-            let upper = ca.y > f.centre.y - 0.05 * f.size.y;
+            // Above the face's middle: cheeks sit on it or below.
+            let upper = ca.y > f.centre.y + 0.01 * f.size.y;
             if mirrored
                 && upper
                 && similar(sa.area, sb.area)
@@ -595,12 +599,17 @@ fn find_eyes(all: &[Shape], inner: &[usize], f: &Frame, face: &Shape) -> Option<
         .copied()
 }
 
-/// Control points at the eye's extremes; the upper lid closes onto the
-/// lower one.
+/// The lower lid a straight line along the eye's bottom, its corners just
+/// beyond the eye's sides, the upper lid's point at the top of its middle:
+/// the upper lid then squashes the drawn eye down onto the bottom line
+/// (a blink as a cartoonist draws one), and at its lowest the eye is gone.
 fn rig_eye(d: &mut Design, e: &Shape, feature: Feature) {
-    let (left, right) = (leftmost(&e.outline), rightmost(&e.outline));
+    let w = e.size().x;
+    let lo = e.min.y;
+    let left = Vec2::new(e.min.x - 0.01 * w, lo);
+    let right = Vec2::new(e.max.x + 0.01 * w, lo);
     let cx = (left.x + right.x) * 0.5;
-    let (lo, hi) = span_at(&e.outline, cx).unwrap_or((e.min.y, e.max.y));
+    let hi = span_at(&e.outline, cx).map_or(e.max.y, |s| s.1);
     let h = (hi - lo).max(1e-3);
     let (inner, outer, upper, lower) = match feature {
         Feature::EyeRight => (P::ErIn, P::ErOut, Motor::Eru, Motor::Erl),
@@ -621,7 +630,8 @@ fn rig_eye(d: &mut Design, e: &Shape, feature: Feature) {
 }
 
 /// Corners at the mouth's left and right extremes, top and bottom where its
-/// middle is; `Mb` opens it by up to 40 % of its width, within the chin.
+/// middle is; `Mb` opens it by up to 40 % of its width, short of the chin;
+/// the corners move 12 % of the width each way.
 fn rig_mouth(d: &mut Design, m: &Shape, face: &Shape) {
     let (left, right) = (leftmost(&m.outline), rightmost(&m.outline));
     let w = right.x - left.x;
@@ -632,33 +642,33 @@ fn rig_mouth(d: &mut Design, m: &Shape, face: &Shape) {
     d.points[P::Mt.index()] = Vec2::new(cx, hi);
     d.points[P::Mb.index()] = Vec2::new(cx, lo);
     let chin = span_at(&face.outline, cx).map_or(face.min.y, |s| s.0);
-    let open = (lo - 0.4 * w).max(chin + 0.3 * (lo - chin));
+    // Never past the chin: the face is not drawn under an open mouth.
+    let open = (lo - 0.4 * w).max(chin + 0.1 * (lo - chin));
     d.motors[Motor::Mb.index()] = limits(open.min(lo - 1e-3 * w), hi.max(lo + 1e-3 * w));
     d.motors[Motor::Mrh.index()] = limits(left.x - 0.12 * w, left.x + 0.12 * w);
     d.motors[Motor::Mlh.index()] = limits(right.x - 0.12 * w, right.x + 0.12 * w);
-    d.motors[Motor::Mrv.index()] = limits(left.y - 0.25 * w, left.y + 0.25 * w);
-    d.motors[Motor::Mlv.index()] = limits(right.y - 0.25 * w, right.y + 0.25 * w);
+    d.motors[Motor::Mrv.index()] = limits(left.y - 0.12 * w, left.y + 0.12 * w);
+    d.motors[Motor::Mlv.index()] = limits(right.y - 0.12 * w, right.y + 0.12 * w);
 }
 
 /// Medial, central and lateral points along the brow's middle line.
-fn rig_brow(d: &mut Design, b: &Shape, feature: Feature, axis: f32, eye_h: f32) {
-    let w = b.size().x;
-    let inset = 0.08 * w;
-    let (near, far) = if (b.min.x - axis).abs() < (b.max.x - axis).abs() {
-        (b.min.x + inset, b.max.x - inset)
+/// The ends at the brow's tips (so no vertex lies beyond its lines and
+/// swings with their slope), the middle point halfway along.
+fn rig_brow(d: &mut Design, b: &Shape, feature: Feature, axis: f32, face_h: f32) {
+    let (left, right) = (leftmost(&b.outline), rightmost(&b.outline));
+    let (near, far) = if (left.x - axis).abs() < (right.x - axis).abs() {
+        (left, right)
     } else {
-        (b.max.x - inset, b.min.x + inset)
+        (right, left)
     };
-    let at = [near, (near + far) * 0.5, far].map(|x| {
-        let y = span_at(&b.outline, x).map_or(b.centre().y, |(lo, hi)| (lo + hi) * 0.5);
-        Vec2::new(x, y)
-    });
-    place_brow(d, feature, at, eye_h);
+    let x = (near.x + far.x) * 0.5;
+    let y = span_at(&b.outline, x).map_or(b.centre().y, |(lo, hi)| (lo + hi) * 0.5);
+    place_brow(d, feature, [near, Vec2::new(x, y), far], face_h);
 }
 
 /// A brow's medial, central and lateral points, each free to move down by
-/// 30 % and up by 50 % of the eye's height.
-fn place_brow(d: &mut Design, feature: Feature, at: [Vec2; 3], eye_h: f32) {
+/// 6 % and up by 8 % of the face's height (the default face's proportions).
+fn place_brow(d: &mut Design, feature: Feature, at: [Vec2; 3], face_h: f32) {
     let points = match feature {
         Feature::BrowRight => [P::Brm, P::Brc, P::Brl],
         _ => [P::Blm, P::Blc, P::Bll],
@@ -666,7 +676,7 @@ fn place_brow(d: &mut Design, feature: Feature, at: [Vec2; 3], eye_h: f32) {
     for (p, v) in points.into_iter().zip(at) {
         d.points[p.index()] = v;
         if let Some(m) = p.motor(crate::face::Direction::Vertical) {
-            d.motors[m.index()] = limits(v.y - 0.3 * eye_h, v.y + 0.5 * eye_h);
+            d.motors[m.index()] = limits(v.y - 0.06 * face_h, v.y + 0.08 * face_h);
         }
     }
 }
