@@ -90,6 +90,13 @@ pub enum Follow {
     /// line, even slightly outside them, so when the lines meet the polygon
     /// collapses to zero area. For the insides of eyes and mouths.
     Opening,
+    /// Every vertex keeps its relative height within the polygon itself
+    /// (between its own bottom and top edge where the vertex is), and moves
+    /// by that blend of the two lines' movements: the top edge goes with
+    /// the upper line, the bottom edge with the lower one. For drawn mouths
+    /// (a curved stroke of a smile opens as a lens), where the lines can
+    /// only roughly follow the shape.
+    Span,
 }
 
 impl Follow {
@@ -97,11 +104,12 @@ impl Follow {
         match self {
             Follow::Lines => "lines",
             Follow::Opening => "opening",
+            Follow::Span => "span",
         }
     }
 
     pub fn from_name(name: &str) -> Option<Follow> {
-        [Follow::Lines, Follow::Opening]
+        [Follow::Lines, Follow::Opening, Follow::Span]
             .into_iter()
             .find(|f| f.name() == name)
     }

@@ -230,6 +230,24 @@ impl Rig {
     }
 
     fn bind_all(&self, f: Feature, follow: Follow, vertices: &[Vec2]) -> Vec<Binding> {
+        if follow == Follow::Span && self.chains[f.index()].chains.len() == 2 {
+            return vertices
+                .iter()
+                .map(|v| {
+                    let (lo, hi) = span_at(vertices, *v);
+                    let t = if hi - lo > MIN_GAP {
+                        ((v.y - lo) / (hi - lo)).clamp(0.0, 1.0)
+                    } else {
+                        0.5
+                    };
+                    Binding::Between {
+                        low: self.on_line(f, 1, *v),
+                        up: self.on_line(f, 0, *v),
+                        t,
+                    }
+                })
+                .collect();
+        }
         let mut binds: Vec<Binding> = vertices.iter().map(|v| self.bind(f, follow, *v)).collect();
         self.split_closed(f, vertices, &mut binds);
         binds
@@ -364,6 +382,22 @@ impl Rig {
     }
 }
 
+/// The lowest and highest points of the outline on the vertical through
+/// `v` (a vertex of it).
+fn span_at(outline: &[Vec2], v: Vec2) -> (f32, f32) {
+    let n = outline.len();
+    let (mut lo, mut hi) = (v.y, v.y);
+    for i in 0..n {
+        let (a, b) = (outline[i], outline[(i + 1) % n]);
+        if (a.x > v.x) != (b.x > v.x) {
+            let y = a.y + (v.x - a.x) * (b.y - a.y) / (b.x - a.x);
+            lo = lo.min(y);
+            hi = hi.max(y);
+        }
+    }
+    (lo, hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -379,6 +413,48 @@ mod tests {
         }
         assert_eq!(l.vrl(20.0), 0.5);
         assert_eq!(l.vrl(40.0), 1.5);
+    }
+
+    #[test]
+    fn span_moves_the_top_edge_with_the_upper_line_and_the_bottom_with_the_lower() {
+        use crate::face::{Face, Motor, PolygonKind};
+        let mut d = Face::default_face().design().clone();
+        let at = d
+            .holes
+            .iter()
+            .position(|h| h.feature == Some(Feature::Mouth))
+            .expect("a mouth");
+        d.holes[at].follow = Follow::Span;
+        let rest = d.holes[at].polygon.vertices.clone();
+        let drop = d.point(ControlPoint::Mb).y - d.limits(Motor::Mb).min;
+        let face = Face::new(d);
+        let mut m = face.rest();
+        m.set(Motor::Mb, 0.0);
+        let scene = face.pose(&m, crate::geometry::View::default());
+        let p = scene
+            .polygons
+            .iter()
+            .find(|p| p.kind == PolygonKind::Hole && p.index == at)
+            .expect("the mouth in the scene");
+        let now = scene.face(p);
+        let (top, bottom) = (8, 24);
+        assert_eq!(
+            (rest[top].x, rest[bottom].x),
+            (0.0, 0.0),
+            "both on the axis"
+        );
+        assert!((now[top] - rest[top]).length() < 1e-3, "the top edge stays");
+        assert!(
+            (now[bottom].y - (rest[bottom].y - drop)).abs() < 1e-3,
+            "the bottom edge drops with Mb: {} -> {}",
+            rest[bottom].y,
+            now[bottom].y
+        );
+        // A corner vertex (as high as it is low) goes halfway.
+        assert!(
+            (now[0] - rest[0]).length() < 1e-3,
+            "corners stay (Mr, Ml do)"
+        );
     }
 
     #[test]

@@ -18,6 +18,9 @@ pub enum Rule {
 pub struct Region {
     /// The outline, positive (clockwise with y down), holes bridged in.
     pub outline: Vec<Vec2>,
+    /// The outer ring alone, and the holes' rings.
+    pub outer: Vec<Vec2>,
+    pub holes: Vec<Vec<Vec2>>,
     /// The filled area, holes subtracted.
     pub area: f32,
 }
@@ -127,7 +130,9 @@ pub fn regions(rings: Vec<Vec<Vec2>>, rule: Rule) -> Vec<Region> {
             let hole_rings: Vec<Vec<Vec2>> = holes[i].iter().map(|&h| oriented(h, false)).collect();
             let area = areas[i].abs() - holes[i].iter().map(|&h| areas[h].abs()).sum::<f32>();
             Region {
-                outline: bridge(oriented(i, true), hole_rings),
+                outline: bridge(oriented(i, true), hole_rings.clone()),
+                outer: oriented(i, true),
+                holes: hole_rings,
                 area,
             }
         })

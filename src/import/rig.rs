@@ -31,6 +31,9 @@ struct Shape {
     name: String,
     color: Color,
     outline: Vec<Vec2>,
+    /// The outer ring alone (what "inside" means) and the holes' rings.
+    outer: Vec<Vec2>,
+    holes: Vec<Vec<Vec2>>,
     area: f32,
     min: Vec2,
     max: Vec2,
@@ -63,11 +66,15 @@ impl Shape {
         let eps = 1e-3 * self.size().max_element();
         other.min.cmpge(self.min - eps).all()
             && other.max.cmple(self.max + eps).all()
-            && inside(&self.outline, other.centre())
+            && inside(&self.outer, other.centre())
     }
     /// Every vertex of `other` inside this shape (a hole must be).
     fn holds(&self, other: &Shape) -> bool {
         other.outline.iter().all(|v| inside(&self.outline, *v))
+    }
+    /// Whether `p` is within the outer ring (holes count as inside).
+    fn covers(&self, p: Vec2) -> bool {
+        inside(&self.outer, p)
     }
 }
 
@@ -119,6 +126,12 @@ fn shapes(drawing: &Drawing) -> Vec<Shape> {
         .enumerate()
         .map(|(i, p)| {
             let outline: Vec<Vec2> = p.outline.iter().map(|v| to_face(*v)).collect();
+            let outer: Vec<Vec2> = p.outer.iter().map(|v| to_face(*v)).collect();
+            let holes = p
+                .holes
+                .iter()
+                .map(|h| h.iter().map(|v| to_face(*v)).collect())
+                .collect();
             let (min, max) = bounds(&outline);
             let base = if p.id.is_empty() {
                 format!("shape {}", i + 1)
@@ -135,6 +148,8 @@ fn shapes(drawing: &Drawing) -> Vec<Shape> {
                 name,
                 color: p.color,
                 outline,
+                outer,
+                holes,
                 area: p.area,
                 min,
                 max,
@@ -282,18 +297,23 @@ pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), Strin
                 .enumerate()
             {
                 rig_eye(&mut d, &all[eye], feature);
+                let e = &all[eye];
                 let within: Vec<usize> = (eye + 1..all.len())
                     .filter(|&j| {
+                        let c = all[j].centre();
                         role[j].is_none()
                             && inner.contains(&j)
-                            && j != eye
-                            && all[j].area < 0.9 * all[eye].area
-                            && inside(&all[eye].outline, all[j].centre())
+                            && c.cmpge(e.min).all()
+                            && c.cmple(e.max).all()
+                            && e.covers(c)
                     })
                     .collect();
+                // The pupil lies wholly within the eye; an eye's outline
+                // stroke, larger than it, is a detail.
                 let pupil = within
                     .iter()
                     .copied()
+                    .filter(|&j| all[j].area < 0.9 * e.area && e.encloses(&all[j]))
                     .max_by(|a, b| all[*a].area.total_cmp(&all[*b].area));
                 let pupil_feature = [Feature::PupilRight, Feature::PupilLeft][k];
                 match pupil {
@@ -370,7 +390,8 @@ pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), Strin
             let (lo, hi) = (all[m].min, all[m].max);
             for j in m + 1..all.len() {
                 let c = all[j].centre();
-                if role[j].is_none() && c.cmpge(lo).all() && c.cmple(hi).all() {
+                if role[j].is_none() && c.cmpge(lo).all() && c.cmple(hi).all() && inner.contains(&j)
+                {
                     role[j] = Some(Role::MouthInside);
                 }
             }
@@ -453,17 +474,38 @@ pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), Strin
         match r {
             Role::Face | Role::Pupil(_) => {}
             Role::Hidden => {}
-            Role::Eye(feature) => d.holes.push(Hole {
-                polygon: poly(),
-                feature: Some(feature),
-                follow: Follow::Opening,
-            }),
-            // Lines, not Opening: a curved mouth has vertices above its
-            // upper line, which Opening would move up as the lower lip drops.
+            // A ring-shaped eye (an outlined one) is its outer ring in its
+            // colour with the face showing through its middle: a hole of
+            // face colour over it, so a pupil in the middle is in a hole.
+            Role::Eye(feature) => {
+                d.holes.push(Hole {
+                    polygon: Polygon {
+                        vertices: s.outer.clone(),
+                        ..poly()
+                    },
+                    feature: Some(feature),
+                    follow: Follow::Opening,
+                });
+                for (k, ring) in s.holes.iter().enumerate() {
+                    d.holes.push(Hole {
+                        polygon: Polygon {
+                            name: format!("{} inside {}", s.name, k + 1),
+                            color: face.color,
+                            vertices: ring.clone(),
+                        },
+                        feature: Some(feature),
+                        follow: Follow::Opening,
+                    });
+                }
+            }
+            // Span, not Opening: a curved mouth has vertices above its
+            // upper line, which Opening would move up as the lower lip drops;
+            // with span its top edge stays with the upper lip and its bottom
+            // edge goes with the lower one.
             Role::Mouth => d.holes.push(Hole {
                 polygon: poly(),
                 feature: Some(Feature::Mouth),
-                follow: Follow::Lines,
+                follow: Follow::Span,
             }),
             Role::EyeDetail(feature) => d.feature_attached.push(FeaturePolygon {
                 polygon: poly(),
@@ -630,7 +672,7 @@ fn rig_eye(d: &mut Design, e: &Shape, feature: Feature) {
 }
 
 /// Corners at the mouth's left and right extremes, top and bottom where its
-/// middle is; `Mb` opens it by up to 40 % of its width, short of the chin;
+/// middle is; `Mb` opens it by up to half its width, short of the chin;
 /// the corners move 12 % of the width each way.
 fn rig_mouth(d: &mut Design, m: &Shape, face: &Shape) {
     let (left, right) = (leftmost(&m.outline), rightmost(&m.outline));
@@ -643,7 +685,7 @@ fn rig_mouth(d: &mut Design, m: &Shape, face: &Shape) {
     d.points[P::Mb.index()] = Vec2::new(cx, lo);
     let chin = span_at(&face.outline, cx).map_or(face.min.y, |s| s.0);
     // Never past the chin: the face is not drawn under an open mouth.
-    let open = (lo - 0.4 * w).max(chin + 0.1 * (lo - chin));
+    let open = (lo - 0.5 * w).max(chin + 0.1 * (lo - chin));
     d.motors[Motor::Mb.index()] = limits(open.min(lo - 1e-3 * w), hi.max(lo + 1e-3 * w));
     d.motors[Motor::Mrh.index()] = limits(left.x - 0.12 * w, left.x + 0.12 * w);
     d.motors[Motor::Mlh.index()] = limits(right.x - 0.12 * w, right.x + 0.12 * w);

@@ -24,6 +24,9 @@ pub struct Piece {
     pub id: String,
     pub color: Color,
     pub outline: Vec<Vec2>,
+    /// The outline's outer ring alone, and its holes' rings.
+    pub outer: Vec<Vec2>,
+    pub holes: Vec<Vec<Vec2>>,
     /// The filled area (holes subtracted), in square user units.
     pub area: f32,
     /// Axis-aligned bounds: min and max corners.
@@ -266,6 +269,8 @@ impl Reader {
                 id: id.to_string(),
                 color,
                 outline: region.outline,
+                outer: region.outer,
+                holes: region.holes,
                 area: region.area,
                 min,
                 max,

@@ -124,8 +124,9 @@ impl Check {
             self.problem(
                 span(s),
                 format!(
-                    "follow must be \"lines\" (keep the distance to the nearer line) or \
-                     \"opening\" (keep the relative height between the lines), not {:?}",
+                    "follow must be \"lines\" (keep the distance to the nearer line), \
+                     \"opening\" (keep the relative height between the lines) or \"span\" \
+                     (keep the relative height within the polygon), not {:?}",
                     s.get_ref()
                 ),
             );
