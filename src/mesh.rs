@@ -153,14 +153,35 @@ impl Mesh {
         }
         // The holes' edges are where the stencil cuts the face: hard. A
         // fringe of face color along each hole, drawn over both, smooths them.
+        // Where a hole's edge lies on an earlier hole (a cheek under an eye)
+        // the fringe takes that hole's colour; where a later hole covers it,
+        // there is no fringe.
         if let (Edges::Fringe, Some(color)) = (edges, face_color) {
             let start = self.indices.len();
-            for p in scene
+            let holes: Vec<(&[Vec2], Color)> = scene
                 .polygons
                 .iter()
                 .filter(|p| p.kind == PolygonKind::Hole)
-            {
-                self.fringe(scene.image(p), color);
+                .map(|p| (scene.image(p), p.color))
+                .collect();
+            for (k, (outline, _)) in holes.iter().enumerate() {
+                if holes.len() == 1 {
+                    self.fringe(outline, color);
+                    continue;
+                }
+                let under = |mid: Vec2| -> Option<Color> {
+                    let covering = |j: usize| j != k && winding(holes[j].0, mid) != 0;
+                    if (k + 1..holes.len()).any(covering) {
+                        return None;
+                    }
+                    Some(
+                        (0..k)
+                            .rev()
+                            .find(|&j| covering(j))
+                            .map_or(color, |j| holes[j].1),
+                    )
+                };
+                self.fringe_edges(outline, under);
             }
             // Just after the face, before anything drawn over it.
             let at = self
@@ -297,6 +318,59 @@ impl Mesh {
         }
     }
 
+    /// Like [`Mesh::fringe`] (the strip's geometry is the same), with each
+    /// edge's colour chosen by `color_at` from its midpoint, or the edge left
+    /// out. The alpha is scaled by the polygon's own coverage.
+    fn fringe_edges(&mut self, outline: &[Vec2], mut color_at: impl FnMut(Vec2) -> Option<Color>) {
+        let n = outline.len();
+        if n < 3 {
+            return;
+        }
+        let (area, perimeter) = area_perimeter(outline);
+        if perimeter <= 0.0 {
+            return;
+        }
+        let coverage = (2.0 * area.abs() / perimeter).min(1.0);
+        if coverage < 1.0 / 255.0 {
+            return;
+        }
+        let side = if area >= 0.0 { 1.0 } else { -1.0 };
+        let offset = |i: usize| {
+            let prev = outline[(i + n - 1) % n];
+            let here = outline[i];
+            let next = outline[(i + 1) % n];
+            let n0 = edge_normal(prev, here, side);
+            let n1 = edge_normal(here, next, side);
+            let miter = (n0 + n1).normalize_or(n1);
+            let scale = 1.0 / miter.dot(n1).max(miter.dot(n0)).max(0.25);
+            miter * (0.5 * scale)
+        };
+        for i in 0..n {
+            let j = (i + 1) % n;
+            let (a, b) = (outline[i], outline[j]);
+            let Some(c) = color_at((a + b) * 0.5) else {
+                continue;
+            };
+            let inner_alpha = (c.a as f32 * coverage).round() as u8;
+            let [r, g, bl, _] = rgba(c);
+            let base = self.vertices.len() as u32;
+            let (oa, ob) = (offset(i), offset(j));
+            for (p, o) in [(a, oa), (b, ob)] {
+                self.vertices.push(Vertex {
+                    pos: (p - o).to_array(),
+                    color: [r, g, bl, inner_alpha],
+                });
+                self.vertices.push(Vertex {
+                    pos: (p + o).to_array(),
+                    color: [r, g, bl, 0],
+                });
+            }
+            let (a_in, a_out, b_in, b_out) = (base, base + 1, base + 2, base + 3);
+            self.indices
+                .extend_from_slice(&[a_in, a_out, b_out, a_in, b_out, b_in]);
+        }
+    }
+
     /// Number of triangles.
     pub fn triangles(&self) -> usize {
         self.indices.len() / 3
@@ -310,6 +384,22 @@ fn area_perimeter(outline: &[Vec2]) -> (f32, f32) {
         .map(|i| outline[i].distance(outline[(i + 1) % n]))
         .sum();
     (signed_area(outline), perimeter)
+}
+
+/// Nonzero winding number of `outline` around `p`.
+fn winding(outline: &[Vec2], p: Vec2) -> i32 {
+    let n = outline.len();
+    let mut w = 0;
+    for i in 0..n {
+        let (a, b) = (outline[i], outline[(i + 1) % n]);
+        let side = (b - a).perp_dot(p - a);
+        if a.y <= p.y && b.y > p.y && side > 0.0 {
+            w += 1;
+        } else if a.y > p.y && b.y <= p.y && side < 0.0 {
+            w -= 1;
+        }
+    }
+    w
 }
 
 /// The unit normal of edge a→b on the outward side; zero for a zero edge.
@@ -353,6 +443,75 @@ mod tests {
                 assert_eq!(pair[1].color[3], 0);
             }
         }
+    }
+
+    #[test]
+    fn a_hole_over_an_earlier_hole_is_smoothed_in_that_holes_colour() {
+        use crate::face::{Follow, Hole, Polygon};
+        let mut d = Face::default_face().design().clone();
+        let cheek = Color::rgb(255, 110, 140);
+        // Under the right eye's lower part (the eye spans y 46 to 106).
+        d.holes.insert(
+            0,
+            Hole {
+                polygon: Polygon {
+                    name: "cheek".into(),
+                    color: cheek,
+                    vertices: (0..64)
+                        .map(|k| {
+                            let a = std::f32::consts::TAU * k as f32 / 64.0;
+                            Vec2::new(-110.0, 35.0) + 25.0 * Vec2::new(a.cos(), a.sin())
+                        })
+                        .collect(),
+                },
+                feature: None,
+                follow: Follow::Opening,
+            },
+        );
+        let face = Face::new(d);
+        let scene = face.pose(&face.rest(), View::default());
+        let mut m = Mesh::default();
+        m.build(&scene, Edges::Fringe);
+        let eye = scene
+            .polygons
+            .iter()
+            .find(|p| p.kind == PolygonKind::Hole && p.index == 1)
+            .expect("the right eye");
+        let eye_px: Vec<Vec2> = scene.image(eye).to_vec();
+        let cheek_px: Vec<Vec2> = scene
+            .image(
+                scene
+                    .polygons
+                    .iter()
+                    .find(|p| p.kind == PolygonKind::Hole)
+                    .unwrap(),
+            )
+            .to_vec();
+        let skin = face.design().face.color;
+        let is = |v: &Vertex, c: Color| v.color[..3] == [c.r, c.g, c.b] && v.color[3] > 0;
+        // The eye's edge where it lies on the cheek: cheek-coloured fringe.
+        let on_cheek = m
+            .vertices
+            .iter()
+            .filter(|v| is(v, cheek) && winding(&cheek_px, Vec2::from(v.pos)) != 0)
+            .count();
+        assert!(on_cheek >= 4, "{on_cheek} cheek-coloured fringe vertices");
+        // The cheek's edge inside the eye is covered by it: no skin fringe
+        // over the cheek in the eye, but for the one edge (two triangles)
+        // at each of the two places the outlines cross, which takes the
+        // colour of its midpoint's side.
+        let skin_inside = m.indices.chunks(3).filter(|t| {
+            let vs = [t[0], t[1], t[2]].map(|i| m.vertices[i as usize]);
+            let centroid = vs.iter().map(|v| Vec2::from(v.pos)).sum::<Vec2>() / 3.0;
+            vs.iter().all(|v| v.color[..3] == [skin.r, skin.g, skin.b])
+                && winding(&eye_px, centroid) != 0
+                && winding(&cheek_px, centroid) != 0
+        });
+        let n = skin_inside.count();
+        assert!(
+            n <= 4,
+            "{n} face-coloured fringe triangles over the cheek in the eye"
+        );
     }
 
     #[test]

@@ -60,7 +60,8 @@ fn import_and_render(svg: &Path, rig: &str, set: &[&str]) -> Image {
         text(&o.stderr)
     );
     let png = dir.join(format!("{}-{rig}{}.png", stem(svg), set.join("")));
-    let size = format!("{SIZE}x{SIZE}");
+    let (w, h) = size_of(svg);
+    let size = format!("{w}x{h}");
     let mut args = vec![
         "render",
         tfo.to_str().expect("utf8"),
@@ -86,6 +87,12 @@ fn import_and_render(svg: &Path, rig: &str, set: &[&str]) -> Image {
 
 /// resvg's rendering of the drawing at the same size, over white.
 fn reference(svg: &Path) -> Image {
+    let (w, h) = size_of(svg);
+    reference_at(svg, w, h)
+}
+
+/// The image size for a drawing: 256 on its longer side.
+fn size_of(svg: &Path) -> (u32, u32) {
     let data = std::fs::read(svg).expect("svg");
     let tree = resvg::usvg::Tree::from_data(
         &data,
@@ -93,7 +100,22 @@ fn reference(svg: &Path) -> Image {
         &resvg::usvg::Resolvers::default(),
     )
     .expect("resvg parses it");
-    let mut pixmap = resvg::tiny_skia::Pixmap::new(SIZE, SIZE).expect("pixmap");
+    let s = SIZE as f32 / tree.size().width().max(tree.size().height());
+    (
+        (tree.size().width() * s).round() as u32,
+        (tree.size().height() * s).round() as u32,
+    )
+}
+
+fn reference_at(svg: &Path, w: u32, h: u32) -> Image {
+    let data = std::fs::read(svg).expect("svg");
+    let tree = resvg::usvg::Tree::from_data(
+        &data,
+        &resvg::usvg::Options::default(),
+        &resvg::usvg::Resolvers::default(),
+    )
+    .expect("resvg parses it");
+    let mut pixmap = resvg::tiny_skia::Pixmap::new(w, h).expect("pixmap");
     pixmap.fill(resvg::tiny_skia::Color::WHITE);
     let s = SIZE as f32 / tree.size().width().max(tree.size().height());
     resvg::render(
@@ -103,8 +125,8 @@ fn reference(svg: &Path) -> Image {
     );
     // Opaque everywhere (over white), so premultiplied is straight.
     Image {
-        width: SIZE,
-        height: SIZE,
+        width: w,
+        height: h,
         rgba: pixmap.data().to_vec(),
     }
 }
@@ -153,11 +175,16 @@ fn differ_beyond_aa(a: &Image, b: &Image) -> (f64, Image) {
     (count as f64 / (w * h) as f64, diff)
 }
 
+/// Drawn for the tests: strokes, ring eyes (even-odd), translucency.
+fn made() -> PathBuf {
+    common::root().join("tests/svg/made/strokes-and-holes.svg")
+}
+
 #[test]
 fn imports_render_like_resvg_pixel_for_pixel() {
     let mut rows = Vec::new();
     let mut worst: f64 = 0.0;
-    for svg in smileys() {
+    for svg in smileys().into_iter().chain([made()]) {
         let expected = reference(&svg);
         for rig in ["auto", "none"] {
             let actual = import_and_render(&svg, rig, &[]);
@@ -314,4 +341,119 @@ fn auto_rig_finds_eyes_and_a_mouth_that_blink_and_open() {
         "at least 8 of 10 rigged; failed:\n{}",
         failed.join("\n")
     );
+}
+
+#[test]
+fn a_drawing_with_strokes_ring_eyes_and_brows_is_rigged_whole() {
+    let (face, report) = load(&made()).expect("imports");
+    let r = &report.recognized;
+    let names = |pick: fn(Role) -> bool| r.named(pick).len();
+    assert_eq!(names(|x| matches!(x, Role::Eye(_))), 2, "{report}");
+    assert_eq!(names(|x| matches!(x, Role::Pupil(_))), 2, "{report}");
+    assert_eq!(names(|x| matches!(x, Role::Brow(_))), 2, "{report}");
+    assert_eq!(names(|x| x == Role::Mouth), 1, "{report}");
+    // The outlined head and the cheeks stay free.
+    assert_eq!(names(|x| x == Role::Free), 3, "{report}");
+    // Ring eyes: the ring in its colour, its middle in the face's.
+    let d = face.design();
+    assert_eq!(d.holes.len(), 5, "two rings, their middles, the mouth");
+    assert!(
+        d.holes
+            .iter()
+            .filter(|h| h.polygon.color == d.face.color)
+            .count()
+            == 2
+    );
+    let printed = report.to_string();
+    assert!(printed.contains("translucent group"), "{printed}");
+}
+
+/// Runs `edit --import` expecting a failure; nothing may be written.
+fn refused(svg_text: &[u8], name: &str, extra: &[&str]) -> String {
+    let dir = out_dir().join("refused");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let svg = dir.join(name);
+    std::fs::write(&svg, svg_text).expect("write");
+    let out = dir.join(format!("{name}.tfo"));
+    let face = dir.join(format!("{name}.face"));
+    let _ = std::fs::remove_file(&out);
+    let _ = std::fs::remove_file(&face);
+    let mut args = vec![
+        "edit",
+        "--import",
+        svg.to_str().expect("utf8"),
+        "--export",
+        out.to_str().expect("utf8"),
+        "--save",
+        face.to_str().expect("utf8"),
+    ];
+    args.extend(extra);
+    let o = run(&args);
+    let err = text(&o.stderr);
+    assert!(
+        !o.status.success(),
+        "{name} was imported: {}",
+        text(&o.stdout)
+    );
+    assert!(
+        !out.exists() && !face.exists(),
+        "{name}: an output file was written"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+#[test]
+fn bad_drawings_are_clear_errors_and_write_nothing() {
+    let err = refused(b"GIF89a not a drawing", "picture.svg", &[]);
+    assert!(err.contains("not an SVG drawing"), "{err}");
+    let err = refused(b"<html><body>hello</body></html>", "page.svg", &[]);
+    assert!(err.contains("not an SVG drawing"), "{err}");
+    let empty = br##"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10">
+        <path d="M1 1 L9 9" fill="none" stroke="none"/><rect width="4" height="4" fill="#f00" opacity="0"/></svg>"##;
+    let err = refused(empty, "empty.svg", &[]);
+    assert!(err.contains("no filled shape"), "{err}");
+    // Two shapes side by side: neither encloses the other.
+    let apart = br##"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 40 20">
+        <circle cx="10" cy="10" r="8" fill="#fc0"/><circle cx="30" cy="10" r="8" fill="#0cf"/></svg>"##;
+    let err = refused(apart, "apart.svg", &[]);
+    assert!(
+        err.contains("no shape encloses the others") && err.contains("--rig none"),
+        "{err}"
+    );
+    // ... which --rig none imports as they are.
+    let dir = out_dir().join("refused");
+    let svg = dir.join("apart.svg");
+    let out = dir.join("apart-none.tfo");
+    let o = run(&[
+        "edit",
+        "--import",
+        svg.to_str().expect("utf8"),
+        "--rig",
+        "none",
+        "--export",
+        out.to_str().expect("utf8"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("free shapes: \"shape 1\", \"shape 2\""),
+        "{}",
+        text(&o.stdout)
+    );
+    toonface::face::tfo::load(&out).expect("the export loads");
+    // Too many shapes.
+    let mut many =
+        String::from(r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 1000 1000">"#);
+    for i in 0..2001 {
+        many.push_str(&format!(
+            r##"<rect x="{}" y="{}" width="10" height="10" fill="#123"/>"##,
+            (i % 50) * 20,
+            (i / 50) * 20
+        ));
+    }
+    many.push_str("</svg>");
+    let err = refused(many.as_bytes(), "many.svg", &[]);
+    assert!(err.contains("more than 2000 polygons"), "{err}");
+    let err = refused(b"", "missing.svg", &[]);
+    assert!(err.contains("not an SVG drawing"), "{err}");
 }
