@@ -40,6 +40,7 @@ const SCRIPT: &[&str] = &[
     "sketch-opacity 0.4",
     "remove-sketch",
     "rename Robot",
+    "import-svg tests/svg/twemoji/1f600.svg",
     "undo",
     "redo",
 ];
@@ -77,7 +78,8 @@ fn every_action_applies_and_undoes_to_exactly_what_was_there() {
 #[test]
 fn what_the_actions_did() {
     let mut s = Session::new(Doc::default_face());
-    for line in &SCRIPT[..SCRIPT.len() - 2] {
+    // All but the import (which replaces the face) and the history.
+    for line in &SCRIPT[..SCRIPT.len() - 3] {
         run(&mut s, line).unwrap_or_else(|e| panic!("{line}: {e}"));
     }
     let d = &s.doc.design;
@@ -121,6 +123,23 @@ fn what_the_actions_did() {
     assert_eq!(d.visemes[&'D'], [(Motor::Mb, -55.0), (Motor::Mrv, 5.0)]);
     assert_eq!(d.name, "Robot");
     assert!(s.doc.sketch.is_none() && !s.doc.mirror_pupils && s.doc.mirrors.is_empty());
+    // The import replaces the design with the drawing's, rigged, and says so.
+    let line = SCRIPT[SCRIPT.len() - 3];
+    run(&mut s, line).unwrap_or_else(|e| panic!("{line}: {e}"));
+    let d = &s.doc.design;
+    assert_eq!(
+        (d.name.as_str(), d.canvas),
+        ("1f600", glam::Vec2::new(36.0, 36.0))
+    );
+    let features: Vec<_> = d.holes.iter().filter_map(|h| h.feature).collect();
+    assert_eq!(features.len(), 3, "two eyes and a mouth");
+    assert!(
+        s.message.contains("eyes 2") && s.message.contains("mouth 1"),
+        "{}",
+        s.message
+    );
+    let err = run(&mut s, "import-svg tests/svg/nowhere.svg").expect_err("no such file");
+    assert!(err.contains("tests/svg/nowhere.svg"), "{err}");
 }
 
 #[test]

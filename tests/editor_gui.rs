@@ -40,9 +40,14 @@ fn on_screen(face: &Face, p: glam::Vec2) -> (i32, i32) {
 /// before its window shows (the new X server refused its first connection)
 /// is started again, twice at most.
 fn open_editor(x: &Xvfb, file: &std::path::Path, log: &std::path::Path) -> std::process::Child {
+    open_editor_with(x, &["edit", file.to_str().expect("utf8")], log)
+}
+
+/// Like [`open_editor`], with the command line's arguments given.
+fn open_editor_with(x: &Xvfb, args: &[&str], log: &std::path::Path) -> std::process::Child {
     for attempt in 1..=3 {
         let mut child = common::bin::toonface()
-            .args(["edit", file.to_str().expect("utf8")])
+            .args(args)
             .env("DISPLAY", &x.display)
             .env_remove("WAYLAND_DISPLAY")
             .env("RUST_LOG", "info")
@@ -312,6 +317,138 @@ fn a_broken_file_opens_the_window_with_its_errors_and_is_left_alone() {
         std::fs::read_to_string(&broken).expect("still there"),
         text,
         "nothing lost"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn headless_ctrl_i_imports_a_drawing_rigged_and_ctrl_z_gives_the_face_back() {
+    let mut ed = Editor::new(
+        Session::new(Doc::default_face()),
+        std::env::temp_dir().join("never-saved.face"),
+    );
+    frame(&mut ed, vec![]);
+    let key = |key, modifiers| egui::Event::Key {
+        key,
+        physical_key: None,
+        pressed: true,
+        repeat: false,
+        modifiers,
+    };
+    frame(&mut ed, vec![key(egui::Key::I, egui::Modifiers::COMMAND)]);
+    assert!(ed.import_dialog.is_some(), "Ctrl+I opens the dialog");
+    // The path field has the focus: type into it, then Enter.
+    frame(&mut ed, vec![]);
+    let svg = common::root().join("tests/svg/twemoji/1f600.svg");
+    let svg = svg.to_str().expect("utf8").to_string();
+    frame(&mut ed, vec![egui::Event::Text("nowhere.svg".into())]);
+    frame(&mut ed, vec![key(egui::Key::Enter, egui::Modifiers::NONE)]);
+    let dialog = ed
+        .import_dialog
+        .clone()
+        .expect("a failed import keeps the dialog open");
+    assert!(
+        dialog
+            .error
+            .as_deref()
+            .is_some_and(|e| e.contains("nowhere.svg")),
+        "{dialog:?}"
+    );
+    assert_eq!(ed.session.doc, Doc::default_face(), "nothing changed");
+    // Clear the field and type the real path.
+    frame(&mut ed, vec![]);
+    ed.import_dialog.as_mut().expect("open").path.clear();
+    frame(&mut ed, vec![]);
+    frame(&mut ed, vec![egui::Event::Text(svg.clone())]);
+    frame(&mut ed, vec![key(egui::Key::Enter, egui::Modifiers::NONE)]);
+    assert!(
+        ed.import_dialog.is_none(),
+        "the dialog closes: {:?}",
+        ed.import_dialog
+    );
+    let import = ed.session.doc.import.clone().expect("imported");
+    assert!(
+        import.report.recognized.has_eyes_and_mouth(),
+        "{}",
+        import.report
+    );
+    assert_eq!(ed.session.doc.design.canvas, glam::Vec2::new(36.0, 36.0));
+    assert!(
+        ed.session.message.contains("eyes 2"),
+        "{}",
+        ed.session.message
+    );
+    // The report panel is drawn from the document (a frame runs with it).
+    frame(&mut ed, vec![]);
+    frame(&mut ed, vec![key(egui::Key::Z, egui::Modifiers::COMMAND)]);
+    assert_eq!(
+        ed.session.doc,
+        Doc::default_face(),
+        "Ctrl+Z gives the face back"
+    );
+}
+
+#[test]
+fn in_a_real_window_edit_import_shows_the_drawing_rigged_and_ctrl_s_saves_it() {
+    let dir = std::env::temp_dir().join(format!("toonface-import-gui-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let svg = dir.join("flushed.svg");
+    std::fs::copy(common::root().join("tests/svg/twemoji/1f633.svg"), &svg).expect("copy");
+    let log = dir.join("editor.log");
+    let x = Xvfb::start(W, H);
+    let mut child = open_editor_with(&x, &["edit", "--import", svg.to_str().expect("utf8")], &log);
+    // The drawing fills the viewport: its yellow, its white eyes, its pink
+    // cheeks are on the screen.
+    let mut shot = x.screenshot();
+    let count = |im: &toonface::render::Image, rgb: [u8; 3]| {
+        im.rgba
+            .chunks(4)
+            .filter(|p| (0..3).all(|c| (p[c] as i32 - rgb[c] as i32).abs() <= 6))
+            .count()
+    };
+    let t = Instant::now();
+    while count(&shot, [0xff, 0xcc, 0x4d]) < 50_000 && t.elapsed() < Duration::from_secs(20) {
+        std::thread::sleep(Duration::from_millis(200));
+        shot = x.screenshot();
+    }
+    std::fs::write(dir.join("window.png"), shot.to_png().expect("png")).expect("write");
+    assert!(
+        count(&shot, [0xff, 0xcc, 0x4d]) >= 50_000,
+        "the yellow face is drawn"
+    );
+    assert!(
+        count(&shot, [0xf5, 0xf8, 0xfa]) >= 2_000,
+        "the white eyes are drawn"
+    );
+    assert!(
+        count(&shot, [0xff, 0x78, 0x92]) >= 2_000,
+        "the pink cheeks are drawn"
+    );
+    // Ctrl+S saves flushed.face beside the drawing.
+    let id = x.window_id();
+    x.xdotool(&["windowfocus", "--sync", &id]);
+    x.xdotool(&["key", "ctrl+s"]);
+    let saved = dir.join("flushed.face");
+    wait_for("the saved .face", Duration::from_secs(10), || {
+        saved.exists()
+    });
+    let doc = file::load(&saved).expect("the saved face opens");
+    assert_eq!(doc.design.name, "flushed");
+    assert_eq!(
+        doc.design
+            .holes
+            .iter()
+            .filter(|h| h.feature.is_some())
+            .count(),
+        3
+    );
+    x.xdotool(&["key", "ctrl+shift+q"]);
+    let status = wait_exit(&mut child);
+    let log = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(status.success(), "{log}");
+    assert!(
+        !log.contains("vulkan validation:"),
+        "validation layer messages: {log}"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -112,8 +112,8 @@ pub struct Report {
     pub notes: Vec<String>,
 }
 
-/// Picks the roles one line of the report lists.
-type Pick = fn(Role) -> bool;
+/// Picks the roles one line of a report lists.
+pub type Pick = fn(Role) -> bool;
 
 impl fmt::Display for Report {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

@@ -30,6 +30,8 @@ use crate::face::{
 struct Shape {
     name: String,
     color: Color,
+    /// The SVG element's id ("" when it has none).
+    id: String,
     outline: Vec<Vec2>,
     /// The outer ring alone (what "inside" means) and the holes' rings.
     outer: Vec<Vec2>,
@@ -146,6 +148,7 @@ fn shapes(drawing: &Drawing) -> Vec<Shape> {
             }
             Shape {
                 name,
+                id: p.id.clone(),
                 color: p.color,
                 outline,
                 outer,
@@ -249,7 +252,7 @@ pub fn none(drawing: &Drawing, name: &str) -> (Design, Recognized) {
 
 /// Automatic rigging. `Err` when no shape encloses the others.
 pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), String> {
-    let all = shapes(drawing);
+    let mut all = shapes(drawing);
     let face_at = find_face(&all).ok_or_else(|| {
         "no shape encloses the others, so there is no face shape to rig \
          (--rig none imports the shapes as free polygons)"
@@ -266,7 +269,6 @@ pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), Strin
         vertices: face.outline.clone(),
     };
     let mut rec = Recognized::default();
-    rec.roles.push((Role::Face, face.name.clone()));
     let mut role: Vec<Option<Role>> = vec![None; all.len()];
     role[face_at] = Some(Role::Face);
     // What lies wholly under the face never showed.
@@ -463,6 +465,7 @@ pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), Strin
             role[i] = Some(Role::Under);
         }
     }
+    name_by_role(&mut all, &role, &mut d);
     // Everything into the design, in drawing order within each kind.
     for (i, s) in all.iter().enumerate() {
         let r = role[i].unwrap_or(Role::Free);
@@ -530,9 +533,7 @@ pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), Strin
             }),
             Role::Free => d.free.push(poly()),
         }
-        if r != Role::Face {
-            rec.roles.push((r, s.name.clone()));
-        }
+        rec.roles.push((r, s.name.clone()));
         if r == Role::Free && i < face_at {
             rec.notes.push(format!(
                 "{:?} is drawn under the face in the drawing and over it here \
@@ -555,6 +556,43 @@ fn settle_rests(d: &mut Design) {
         };
         let l = &mut d.motors[m.index()];
         l.rest = ((at - l.min) / (l.max - l.min) * 100.0).clamp(0.0, 100.0);
+    }
+}
+
+/// Names for people: the drawing's own ids where it has them, else what
+/// each shape became ("eye right", "mouth", ...); unrecognized shapes keep
+/// "shape N", their place in the drawing.
+fn name_by_role(all: &mut [Shape], role: &[Option<Role>], d: &mut Design) {
+    let side = |f: Feature| match f {
+        Feature::EyeRight | Feature::PupilRight | Feature::BrowRight => "right",
+        _ => "left",
+    };
+    let mut taken = std::collections::HashSet::new();
+    for (i, s) in all.iter_mut().enumerate() {
+        let base = match role[i] {
+            _ if !s.id.is_empty() => s.id.clone(),
+            Some(Role::Face) => "face".into(),
+            Some(Role::Eye(f)) => format!("eye {}", side(f)),
+            Some(Role::Pupil(f)) => format!("pupil {}", side(f)),
+            Some(Role::EyeDetail(f)) => format!("eye {} detail", side(f)),
+            Some(Role::Mouth) => "mouth".into(),
+            Some(Role::MouthInside) => "in the mouth".into(),
+            Some(Role::Brow(f)) => format!("brow {}", side(f)),
+            _ => format!("shape {}", i + 1),
+        };
+        let mut name = base.clone();
+        let mut k = 2;
+        while !taken.insert(name.clone()) {
+            name = format!("{base} {k}");
+            k += 1;
+        }
+        if let Some(Role::Pupil(f)) = role[i] {
+            d.pupils[if f == Feature::PupilRight { 0 } else { 1 }].name = name.clone();
+        }
+        if role[i] == Some(Role::Face) {
+            d.face.name = name.clone();
+        }
+        s.name = name;
     }
 }
 

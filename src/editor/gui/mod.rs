@@ -129,6 +129,28 @@ pub struct Editor {
     pub load_errors: Option<String>,
     /// The sketch's image as loaded: its path and texture.
     sketch: Option<(String, egui::TextureHandle)>,
+    /// The Import SVG dialog while it is open.
+    pub import_dialog: Option<ImportDialog>,
+}
+
+/// The Import SVG dialog's fields.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImportDialog {
+    pub path: String,
+    /// Rig the drawing (else every shape a free polygon).
+    pub rig: bool,
+    /// Why the last try failed.
+    pub error: Option<String>,
+}
+
+impl Default for ImportDialog {
+    fn default() -> ImportDialog {
+        ImportDialog {
+            path: String::new(),
+            rig: true,
+            error: None,
+        }
+    }
 }
 
 impl std::fmt::Debug for Editor {
@@ -173,6 +195,7 @@ impl Editor {
             title: String::new(),
             sketch: None,
             load_errors: None,
+            import_dialog: None,
         }
     }
 

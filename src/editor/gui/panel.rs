@@ -80,6 +80,7 @@ pub fn show(ed: &mut Editor, ui: &mut Ui) {
     });
     quit_dialog(ed, ui);
     load_errors(ed, ui);
+    import_dialog(ed, ui);
 }
 
 /// The file asked for could not be opened: every error, with its place.
@@ -121,6 +122,9 @@ fn shortcuts(ed: &mut Editor, ui: &mut Ui) {
     if pressed(ui, Modifiers::COMMAND, Key::E) {
         ed.export();
     }
+    if pressed(ui, Modifiers::COMMAND, Key::I) && ed.import_dialog.is_none() {
+        ed.import_dialog = Some(Default::default());
+    }
 }
 
 fn header(ed: &mut Editor, ui: &mut Ui) {
@@ -143,6 +147,20 @@ fn header(ed: &mut Editor, ui: &mut Ui) {
         {
             ed.act(Action::Redo);
         }
+        ui.menu_button("File", |ui| {
+            if ui.button("Save (Ctrl+S)").clicked() {
+                ed.save();
+                ui.close();
+            }
+            if ui.button("Export .tfo (Ctrl+E)").clicked() {
+                ed.export();
+                ui.close();
+            }
+            if ui.button("Import SVG... (Ctrl+I)").clicked() {
+                ed.import_dialog = Some(Default::default());
+                ui.close();
+            }
+        });
         if ui.button("Save").clicked() {
             ed.save();
         }
@@ -150,6 +168,111 @@ fn header(ed: &mut Editor, ui: &mut Ui) {
             ed.export();
         }
     });
+    imported(ed, ui);
+}
+
+/// What the last SVG import recognized, for correction: each name selects
+/// its polygon; what was not found and what was approximated in colour.
+fn imported(ed: &mut Editor, ui: &mut Ui) {
+    use crate::import::Role;
+    let Some(import) = ed.session.doc.import.clone() else {
+        return;
+    };
+    let r = &import.report.recognized;
+    egui::CollapsingHeader::new(format!("Imported from {}", import.path))
+        .default_open(true)
+        .show(ui, |ui| {
+            let rows: [(&str, crate::import::Pick); 8] = [
+                ("face", |x| x == Role::Face),
+                ("eyes", |x| matches!(x, Role::Eye(_))),
+                ("pupils", |x| matches!(x, Role::Pupil(_))),
+                ("eye details", |x| matches!(x, Role::EyeDetail(_))),
+                ("mouth", |x| x == Role::Mouth),
+                ("in the mouth", |x| x == Role::MouthInside),
+                ("brows", |x| matches!(x, Role::Brow(_))),
+                ("free", |x| matches!(x, Role::Free | Role::Under)),
+            ];
+            for (label, pick) in rows {
+                let names = r.named(pick);
+                ui.horizontal_wrapped(|ui| {
+                    ui.label(format!("{label}:"));
+                    if names.is_empty() {
+                        ui.weak("none");
+                    }
+                    for name in names {
+                        let target = crate::editor::apply::find(&ed.session.doc, name).ok();
+                        let selected = target.is_some() && target == ed.session.selected;
+                        if ui.selectable_label(selected, name).clicked() && target.is_some() {
+                            ed.session.selected = target;
+                        }
+                    }
+                });
+            }
+            let warn = Color32::from_rgb(255, 210, 120);
+            for line in &r.missing {
+                ui.colored_label(warn, format!("not found: {line}"));
+            }
+            for line in r.notes.iter().chain(&import.report.notes) {
+                ui.colored_label(warn, format!("note: {line}"));
+            }
+        });
+}
+
+/// The Import SVG dialog (File menu, Ctrl+I): a path, whether to rig, and
+/// the import as one undoable action.
+fn import_dialog(ed: &mut Editor, ui: &mut Ui) {
+    let Some(mut d) = ed.import_dialog.clone() else {
+        return;
+    };
+    let mut close = false;
+    egui::Window::new("Import SVG")
+        .collapsible(false)
+        .show(ui.ctx(), |ui| {
+            ui.label(
+                "A drawing to make into this face (it replaces the face; Undo brings it back).",
+            );
+            let field = ui.add(
+                egui::TextEdit::singleline(&mut d.path)
+                    .desired_width(260.0)
+                    .hint_text("drawing.svg"),
+            );
+            if !field.has_focus() && d.path.is_empty() {
+                field.request_focus();
+            }
+            ui.checkbox(
+                &mut d.rig,
+                "Rig it (find the face, eyes, pupils, mouth, brows)",
+            );
+            let enter = field.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
+            ui.horizontal(|ui| {
+                if (ui.button("Import").clicked() || enter) && !d.path.trim().is_empty() {
+                    let rigging = if d.rig {
+                        crate::import::Rigging::Auto
+                    } else {
+                        crate::import::Rigging::None
+                    };
+                    let action = Action::ImportSvg {
+                        path: d.path.trim().to_string(),
+                        rigging,
+                    };
+                    // On failure the dialog stays open with the reason below.
+                    match ed.session.run(&action) {
+                        Ok(()) => {
+                            ed.session.selected = None;
+                            close = true;
+                        }
+                        Err(e) => d.error = Some(e),
+                    }
+                }
+                if ui.button("Cancel").clicked() {
+                    close = true;
+                }
+            });
+            if let Some(e) = &d.error {
+                ui.colored_label(Color32::from_rgb(255, 210, 120), e);
+            }
+        });
+    ed.import_dialog = (!close).then_some(d);
 }
 
 fn modes(ed: &mut Editor, ui: &mut Ui) {
