@@ -73,6 +73,16 @@ pub enum Role {
     Hidden,
 }
 
+impl Role {
+    /// Whether a shape in this role changes shape as its feature moves.
+    pub fn bends(self) -> bool {
+        matches!(
+            self,
+            Role::Eye(_) | Role::EyeDetail(_) | Role::Mouth | Role::MouthInside | Role::Brow(_)
+        )
+    }
+}
+
 /// What the rigging found, by polygon name in drawing order.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Recognized {

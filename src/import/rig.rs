@@ -466,6 +466,16 @@ pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), Strin
         }
     }
     name_by_role(&mut all, &role, &mut d);
+    // What bends with a feature needs vertices along its long straight
+    // edges (a capsule mouth has none between its caps).
+    for (i, s) in all.iter_mut().enumerate() {
+        if matches!(role[i], Some(r) if r.bends()) {
+            let step = s.size().x.max(s.size().y) / 16.0;
+            s.outline = subdivide(&s.outline, step);
+            s.outer = subdivide(&s.outer, step);
+            s.holes = s.holes.iter().map(|h| subdivide(h, step)).collect();
+        }
+    }
     // Everything into the design, in drawing order within each kind.
     for (i, s) in all.iter().enumerate() {
         let r = role[i].unwrap_or(Role::Free);
@@ -594,6 +604,21 @@ fn name_by_role(all: &mut [Shape], role: &[Option<Role>], d: &mut Design) {
         }
         s.name = name;
     }
+}
+
+/// `vs` with points added so no edge is longer than `step`.
+fn subdivide(vs: &[Vec2], step: f32) -> Vec<Vec2> {
+    if !(step > 0.0) {
+        return vs.to_vec();
+    }
+    let n = vs.len();
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let (a, b) = (vs[i], vs[(i + 1) % n]);
+        let parts = ((a.distance(b) / step).ceil() as usize).clamp(1, 64);
+        out.extend((0..parts).map(|k| a.lerp(b, k as f32 / parts as f32)));
+    }
+    out
 }
 
 fn rec_pupils(role: &[Option<Role>]) -> usize {
