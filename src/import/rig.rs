@@ -468,12 +468,20 @@ pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), Strin
     name_by_role(&mut all, &role, &mut d);
     // What bends with a feature needs vertices along its long straight
     // edges (a capsule mouth has none between its caps).
+    // A hole must stay inside the face: on a concave face a new point on
+    // an edge could fall outside it, and then the shape keeps its points.
     for (i, s) in all.iter_mut().enumerate() {
         if matches!(role[i], Some(r) if r.bends()) {
             let step = s.size().x.max(s.size().y) / 16.0;
-            s.outline = subdivide(&s.outline, step);
-            s.outer = subdivide(&s.outer, step);
-            s.holes = s.holes.iter().map(|h| subdivide(h, step)).collect();
+            let finer = Shape {
+                outline: subdivide(&s.outline, step),
+                outer: subdivide(&s.outer, step),
+                holes: s.holes.iter().map(|h| subdivide(h, step)).collect(),
+                ..s.clone()
+            };
+            if face.holds(&finer) {
+                *s = finer;
+            }
         }
     }
     // Everything into the design, in drawing order within each kind.
