@@ -21,7 +21,7 @@ use lyon_tessellation::{
 
 use crate::face::Color;
 use crate::face::PolygonKind;
-use crate::geometry::{Scene, signed_area};
+use crate::geometry::{Scene, signed_area, winding};
 
 /// One vertex: a position in image pixels and a straight-alpha color.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -268,36 +268,15 @@ impl Mesh {
     /// inside, none half a pixel outside.
     fn fringe(&mut self, outline: &[Vec2], color: Color) {
         let n = outline.len();
-        if n < 3 {
+        let Some((coverage, side)) = fringe_shape(outline) else {
             return;
-        }
-        let (area, perimeter) = area_perimeter(outline);
-        if perimeter <= 0.0 {
-            return;
-        }
-        // A polygon thinner than a pixel covers less than its fringe would
-        // suggest: scale the fringe by its mean width (2·area/perimeter), so a
-        // collapsed polygon (a closed eye) leaves no trace.
-        let coverage = (2.0 * area.abs() / perimeter).min(1.0);
-        if coverage < 1.0 / 255.0 {
-            return;
-        }
+        };
         let inner_alpha = (color.a as f32 * coverage).round() as u8;
-        // Outward is to the left of each edge for clockwise-on-screen
-        // polygons; flip for the other orientation.
-        let side = if area >= 0.0 { 1.0 } else { -1.0 };
         let base = self.vertices.len() as u32;
         let mut emitted = 0u32;
         for i in 0..n {
-            let prev = outline[(i + n - 1) % n];
             let here = outline[i];
-            let next = outline[(i + 1) % n];
-            let n0 = edge_normal(prev, here, side);
-            let n1 = edge_normal(here, next, side);
-            let miter = (n0 + n1).normalize_or(n1);
-            // Keep the strip one pixel wide at corners, within a miter limit.
-            let scale = 1.0 / miter.dot(n1).max(miter.dot(n0)).max(0.25);
-            let offset = miter * (0.5 * scale);
+            let offset = fringe_offset(outline, i, side);
             let [r, g, b, _] = rgba(color);
             self.vertices.push(Vertex {
                 pos: (here - offset).to_array(),
@@ -323,28 +302,10 @@ impl Mesh {
     /// out. The alpha is scaled by the polygon's own coverage.
     fn fringe_edges(&mut self, outline: &[Vec2], mut color_at: impl FnMut(Vec2) -> Option<Color>) {
         let n = outline.len();
-        if n < 3 {
+        let Some((coverage, side)) = fringe_shape(outline) else {
             return;
-        }
-        let (area, perimeter) = area_perimeter(outline);
-        if perimeter <= 0.0 {
-            return;
-        }
-        let coverage = (2.0 * area.abs() / perimeter).min(1.0);
-        if coverage < 1.0 / 255.0 {
-            return;
-        }
-        let side = if area >= 0.0 { 1.0 } else { -1.0 };
-        let offset = |i: usize| {
-            let prev = outline[(i + n - 1) % n];
-            let here = outline[i];
-            let next = outline[(i + 1) % n];
-            let n0 = edge_normal(prev, here, side);
-            let n1 = edge_normal(here, next, side);
-            let miter = (n0 + n1).normalize_or(n1);
-            let scale = 1.0 / miter.dot(n1).max(miter.dot(n0)).max(0.25);
-            miter * (0.5 * scale)
         };
+        let offset = |i: usize| fringe_offset(outline, i, side);
         for i in 0..n {
             let j = (i + 1) % n;
             let (a, b) = (outline[i], outline[j]);
@@ -386,20 +347,35 @@ fn area_perimeter(outline: &[Vec2]) -> (f32, f32) {
     (signed_area(outline), perimeter)
 }
 
-/// Nonzero winding number of `outline` around `p`.
-fn winding(outline: &[Vec2], p: Vec2) -> i32 {
-    let n = outline.len();
-    let mut w = 0;
-    for i in 0..n {
-        let (a, b) = (outline[i], outline[(i + 1) % n]);
-        let side = (b - a).perp_dot(p - a);
-        if a.y <= p.y && b.y > p.y && side > 0.0 {
-            w += 1;
-        } else if a.y > p.y && b.y <= p.y && side < 0.0 {
-            w -= 1;
-        }
+/// How much a fringe along `outline` shows, and which side is out; `None`
+/// when it would show nothing. A polygon thinner than a pixel covers less
+/// than its fringe would suggest: the fringe is scaled by its mean width
+/// (2·area/perimeter), so a collapsed polygon (a closed eye) leaves no
+/// trace. Outward is to the left of each edge for clockwise-on-screen
+/// polygons, the right for the other orientation.
+fn fringe_shape(outline: &[Vec2]) -> Option<(f32, f32)> {
+    if outline.len() < 3 {
+        return None;
     }
-    w
+    let (area, perimeter) = area_perimeter(outline);
+    if perimeter <= 0.0 {
+        return None;
+    }
+    let coverage = (2.0 * area.abs() / perimeter).min(1.0);
+    let side = if area >= 0.0 { 1.0 } else { -1.0 };
+    (coverage >= 1.0 / 255.0).then_some((coverage, side))
+}
+
+/// Half a pixel outward from vertex `i` along its miter, longer at corners
+/// so the strip stays one pixel wide (within a miter limit).
+fn fringe_offset(outline: &[Vec2], i: usize, side: f32) -> Vec2 {
+    let n = outline.len();
+    let (prev, here, next) = (outline[(i + n - 1) % n], outline[i], outline[(i + 1) % n]);
+    let n0 = edge_normal(prev, here, side);
+    let n1 = edge_normal(here, next, side);
+    let miter = (n0 + n1).normalize_or(n1);
+    let scale = 1.0 / miter.dot(n1).max(miter.dot(n0)).max(0.25);
+    miter * (0.5 * scale)
 }
 
 /// The unit normal of edge a→b on the outward side; zero for a zero edge.

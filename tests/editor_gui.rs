@@ -83,6 +83,19 @@ fn open_editor_with(x: &Xvfb, args: &[&str], log: &std::path::Path) -> std::proc
     );
 }
 
+/// Ctrl+Shift+Q (the face saved), then the Editor must exit at once,
+/// cleanly, and its log hold no validation message.
+fn quit_cleanly(x: &Xvfb, child: &mut std::process::Child, log: &std::path::Path) {
+    x.xdotool(&["key", "ctrl+shift+q"]);
+    let status = wait_exit(child);
+    let log = std::fs::read_to_string(log).unwrap_or_default();
+    assert!(status.success(), "{log}");
+    assert!(
+        !log.contains("vulkan validation:"),
+        "validation layer messages: {log}"
+    );
+}
+
 /// Waits (at most 10 s) for the Editor to exit.
 fn wait_exit(child: &mut std::process::Child) -> std::process::ExitStatus {
     let t = Instant::now();
@@ -206,14 +219,7 @@ fn in_a_real_window_make_a_polygon_drag_a_control_point_and_save() {
     );
     assert!((moved.x - mb.x).abs() < 3.0 * per_pixel);
     // Saved, so Ctrl+Shift+Q quits at once, cleanly.
-    x.xdotool(&["key", "ctrl+shift+q"]);
-    let status = wait_exit(&mut child);
-    let log = std::fs::read_to_string(&log).unwrap_or_default();
-    assert!(status.success(), "{log}");
-    assert!(
-        !log.contains("vulkan validation:"),
-        "validation layer messages: {log}"
-    );
+    quit_cleanly(&x, &mut child, &log);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -442,13 +448,6 @@ fn in_a_real_window_edit_import_shows_the_drawing_rigged_and_ctrl_s_saves_it() {
             .count(),
         3
     );
-    x.xdotool(&["key", "ctrl+shift+q"]);
-    let status = wait_exit(&mut child);
-    let log = std::fs::read_to_string(&log).unwrap_or_default();
-    assert!(status.success(), "{log}");
-    assert!(
-        !log.contains("vulkan validation:"),
-        "validation layer messages: {log}"
-    );
+    quit_cleanly(&x, &mut child, &log);
     let _ = std::fs::remove_dir_all(&dir);
 }

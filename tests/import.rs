@@ -60,7 +60,7 @@ fn import_and_render(svg: &Path, rig: &str, set: &[&str]) -> Image {
         text(&o.stderr)
     );
     let png = dir.join(format!("{}-{rig}{}.png", stem(svg), set.join("")));
-    let (w, h) = size_of(svg);
+    let (w, h, _) = size_of(&tree(svg));
     let size = format!("{w}x{h}");
     let mut args = vec![
         "render",
@@ -85,39 +85,31 @@ fn import_and_render(svg: &Path, rig: &str, set: &[&str]) -> Image {
     Image::from_png(&std::fs::read(&png).expect("png")).expect("decodes")
 }
 
-/// resvg's rendering of the drawing at the same size, over white.
+/// The drawing as resvg reads it.
+fn tree(svg: &Path) -> resvg::usvg::Tree {
+    let data = std::fs::read(svg).expect("svg");
+    resvg::usvg::Tree::from_data(
+        &data,
+        &resvg::usvg::Options::default(),
+        &resvg::usvg::Resolvers::default(),
+    )
+    .expect("resvg parses it")
+}
+
+/// The image size for a drawing, 256 on its longer side, and its scale.
+fn size_of(tree: &resvg::usvg::Tree) -> (u32, u32, f32) {
+    let size = tree.size();
+    let s = SIZE as f32 / size.width().max(size.height());
+    let (w, h) = (size.width() * s, size.height() * s);
+    (w.round() as u32, h.round() as u32, s)
+}
+
+/// resvg's rendering of the drawing at that size, over white.
 fn reference(svg: &Path) -> Image {
-    let (w, h) = size_of(svg);
-    reference_at(svg, w, h)
-}
-
-/// The image size for a drawing: 256 on its longer side.
-fn size_of(svg: &Path) -> (u32, u32) {
-    let data = std::fs::read(svg).expect("svg");
-    let tree = resvg::usvg::Tree::from_data(
-        &data,
-        &resvg::usvg::Options::default(),
-        &resvg::usvg::Resolvers::default(),
-    )
-    .expect("resvg parses it");
-    let s = SIZE as f32 / tree.size().width().max(tree.size().height());
-    (
-        (tree.size().width() * s).round() as u32,
-        (tree.size().height() * s).round() as u32,
-    )
-}
-
-fn reference_at(svg: &Path, w: u32, h: u32) -> Image {
-    let data = std::fs::read(svg).expect("svg");
-    let tree = resvg::usvg::Tree::from_data(
-        &data,
-        &resvg::usvg::Options::default(),
-        &resvg::usvg::Resolvers::default(),
-    )
-    .expect("resvg parses it");
+    let tree = tree(svg);
+    let (w, h, s) = size_of(&tree);
     let mut pixmap = resvg::tiny_skia::Pixmap::new(w, h).expect("pixmap");
     pixmap.fill(resvg::tiny_skia::Color::WHITE);
-    let s = SIZE as f32 / tree.size().width().max(tree.size().height());
     resvg::render(
         &tree,
         resvg::tiny_skia::Transform::from_scale(s, s),

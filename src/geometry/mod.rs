@@ -92,6 +92,23 @@ pub fn signed_area(outline: &[Vec2]) -> f32 {
         / 2.0
 }
 
+/// The nonzero winding number of a closed outline around `p`: not 0 where
+/// the outline fills (as the mesh fills it), either orientation.
+pub fn winding(outline: &[Vec2], p: Vec2) -> i32 {
+    let n = outline.len();
+    let mut w = 0;
+    for i in 0..n {
+        let (a, b) = (outline[i], outline[(i + 1) % n]);
+        let side = (b - a).perp_dot(p - a);
+        if a.y <= p.y && b.y > p.y && side > 0.0 {
+            w += 1;
+        } else if a.y > p.y && b.y <= p.y && side < 0.0 {
+            w -= 1;
+        }
+    }
+    w
+}
+
 /// Vertices for a circle of `radius_px` pixels: enough that the chord
 /// deviates from the arc by at most a tenth of a pixel.
 pub fn circle_segments(radius_px: f32) -> usize {

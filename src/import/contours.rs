@@ -6,6 +6,8 @@
 
 use glam::Vec2;
 
+use crate::geometry::winding;
+
 /// How overlapping rings fill, as SVG's `fill-rule`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Rule {
@@ -40,20 +42,9 @@ pub fn clean(mut ring: Vec<Vec2>) -> Vec<Vec2> {
     ring
 }
 
-/// Whether `p` is inside `ring` (crossings, so either orientation).
+/// Whether `p` is inside `ring` as it fills (nonzero, either orientation).
 pub fn inside(ring: &[Vec2], p: Vec2) -> bool {
-    let n = ring.len();
-    let mut odd = false;
-    for i in 0..n {
-        let (a, b) = (ring[i], ring[(i + 1) % n]);
-        if (a.y > p.y) != (b.y > p.y) {
-            let x = a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y);
-            if x > p.x {
-                odd = !odd;
-            }
-        }
-    }
-    odd
+    winding(ring, p) != 0
 }
 
 /// Whether ring `inner` lies inside ring `outer`: most of a few of its
@@ -189,22 +180,6 @@ mod tests {
             Vec2::new(x + s, y + s),
             Vec2::new(x, y + s),
         ]
-    }
-
-    /// Nonzero winding of the polygon at `p`.
-    fn winding(vs: &[Vec2], p: Vec2) -> i32 {
-        let n = vs.len();
-        let mut w = 0;
-        for i in 0..n {
-            let (a, b) = (vs[i], vs[(i + 1) % n]);
-            let side = (b - a).perp_dot(p - a);
-            if a.y <= p.y && b.y > p.y && side > 0.0 {
-                w += 1;
-            } else if a.y > p.y && b.y <= p.y && side < 0.0 {
-                w -= 1;
-            }
-        }
-        w
     }
 
     #[test]

@@ -125,6 +125,21 @@ pub struct Report {
 /// Picks the roles one line of a report lists.
 pub type Pick = fn(Role) -> bool;
 
+/// The lines of a report (and of the Editor's list), in order: a label and
+/// the roles it lists.
+pub const REPORT_ROWS: [(&str, Pick); 10] = [
+    ("face", |x| x == Role::Face),
+    ("eyes (holes)", |x| matches!(x, Role::Eye(_))),
+    ("pupils", |x| matches!(x, Role::Pupil(_))),
+    ("eye details", |x| matches!(x, Role::EyeDetail(_))),
+    ("mouth (hole)", |x| x == Role::Mouth),
+    ("inside the mouth", |x| x == Role::MouthInside),
+    ("brows", |x| matches!(x, Role::Brow(_))),
+    ("under the features (holes)", |x| x == Role::Under),
+    ("left out (under the face)", |x| x == Role::Hidden),
+    ("free shapes", |x| x == Role::Free),
+];
+
 impl fmt::Display for Report {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let r = &self.recognized;
@@ -147,23 +162,11 @@ impl fmt::Display for Report {
                     .join(", ")
             }
         };
-        if self.rigging == Rigging::Auto {
-            let rows: [(&str, Pick); 9] = [
-                ("face", |x| x == Role::Face),
-                ("eyes (holes)", |x| matches!(x, Role::Eye(_))),
-                ("pupils", |x| matches!(x, Role::Pupil(_))),
-                ("eye details", |x| matches!(x, Role::EyeDetail(_))),
-                ("mouth (hole)", |x| x == Role::Mouth),
-                ("inside the mouth", |x| x == Role::MouthInside),
-                ("brows", |x| matches!(x, Role::Brow(_))),
-                ("under the features (holes)", |x| x == Role::Under),
-                ("left out (under the face)", |x| x == Role::Hidden),
-            ];
-            for (label, pick) in rows {
+        for (label, pick) in REPORT_ROWS {
+            if self.rigging == Rigging::Auto || label == "free shapes" {
                 writeln!(f, "{label}: {}", list(r.named(pick)))?;
             }
         }
-        writeln!(f, "free shapes: {}", list(r.named(|x| x == Role::Free)))?;
         for m in &r.missing {
             writeln!(f, "not found: {m}")?;
         }

@@ -252,167 +252,220 @@ pub fn none(drawing: &Drawing, name: &str) -> (Design, Recognized) {
 
 /// Automatic rigging. `Err` when no shape encloses the others.
 pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), String> {
-    let mut all = shapes(drawing);
-    let face_at = find_face(&all).ok_or_else(|| {
-        "no shape encloses the others, so there is no face shape to rig \
-         (--rig none imports the shapes as free polygons)"
-            .to_string()
-    })?;
-    let face = all[face_at].clone();
-    let mut d = fitted_default(face.min, face.max);
-    d.name = name.into();
-    d.canvas = drawing.size;
-    d.camera = 3.0 * drawing.size.max_element();
-    d.face = Polygon {
-        name: face.name.clone(),
-        color: face.color,
-        vertices: face.outline.clone(),
-    };
-    let mut rec = Recognized::default();
-    let mut role: Vec<Option<Role>> = vec![None; all.len()];
-    role[face_at] = Some(Role::Face);
-    // What lies wholly under the face never showed.
-    for (i, s) in all.iter().enumerate().take(face_at) {
-        if face.holds(s) {
-            role[i] = Some(Role::Hidden);
-        }
-    }
-    let inner: Vec<usize> = (face_at + 1..all.len())
-        .filter(|&i| face.encloses(&all[i]))
-        .collect();
-    let f = Frame {
-        axis: face.centre().x,
-        centre: face.centre(),
-        size: face.size(),
-    };
-    let eyes = find_eyes(&all, &inner, &f, &face);
-    let mut eye_box: Option<(Vec2, Vec2)> = None;
-    match eyes {
-        Some([r, l]) => {
-            role[r] = Some(Role::Eye(Feature::EyeRight));
-            role[l] = Some(Role::Eye(Feature::EyeLeft));
-            let (lo, _) = bounds(&[all[r].min, all[l].min]);
-            let (_, hi) = bounds(&[all[r].max, all[l].max]);
-            eye_box = Some((lo, hi));
-            for (k, (eye, feature)) in [(r, Feature::EyeRight), (l, Feature::EyeLeft)]
-                .into_iter()
-                .enumerate()
-            {
-                rig_eye(&mut d, &all[eye], feature);
-                let e = &all[eye];
-                let within: Vec<usize> = (eye + 1..all.len())
-                    .filter(|&j| {
-                        let c = all[j].centre();
-                        role[j].is_none()
-                            && inner.contains(&j)
-                            && c.cmpge(e.min).all()
-                            && c.cmple(e.max).all()
-                            && e.covers(c)
-                    })
-                    .collect();
-                // The pupil lies wholly within the eye; an eye's outline
-                // stroke, larger than it, is a detail.
-                let pupil = within
-                    .iter()
-                    .copied()
-                    .filter(|&j| all[j].area < 0.9 * e.area && e.encloses(&all[j]))
-                    .max_by(|a, b| all[*a].area.total_cmp(&all[*b].area));
-                let pupil_feature = [Feature::PupilRight, Feature::PupilLeft][k];
-                match pupil {
-                    Some(p) => {
-                        role[p] = Some(Role::Pupil(pupil_feature));
-                        let s = &all[p];
-                        let point = [P::Pr, P::Pl][k];
-                        d.points[point.index()] = s.centre();
-                        d.pupils[k] = Pupil {
-                            name: s.name.clone(),
-                            color: s.color,
-                            shape: PupilShape::Polygon(s.outline.clone()),
-                            eyeball: all[eye].size().x * 0.5,
-                        };
-                    }
-                    None => {
-                        let e = &all[eye];
-                        d.points[[P::Pr, P::Pl][k].index()] = e.centre();
-                        d.pupils[k] = invisible_pupil(
-                            ["pupil right", "pupil left"][k],
-                            e.color,
-                            e.size().min_element() * 0.25,
-                            e.size().x * 0.5,
-                        );
-                    }
-                }
-                for j in within.into_iter().filter(|j| Some(*j) != pupil) {
-                    role[j] = Some(Role::EyeDetail(feature));
-                }
+    let mut r = Rigger::new(drawing, name)?;
+    let eyes = r.eyes();
+    r.mouth(eyes);
+    r.brows(eyes);
+    r.under_features();
+    name_by_role(&mut r.all, &r.role, &mut r.d);
+    r.refine();
+    Ok(r.finish())
+}
+
+/// The rigging under way: the shapes, what each has become so far, and the
+/// design being filled in.
+struct Rigger {
+    all: Vec<Shape>,
+    role: Vec<Option<Role>>,
+    face_at: usize,
+    face: Shape,
+    /// The shapes drawn after the face and enclosed by it.
+    inner: Vec<usize>,
+    f: Frame,
+    d: Design,
+    rec: Recognized,
+}
+
+impl Rigger {
+    /// Finds the face; what lies wholly under it never showed.
+    fn new(drawing: &Drawing, name: &str) -> Result<Rigger, String> {
+        let all = shapes(drawing);
+        let face_at = find_face(&all).ok_or_else(|| {
+            "no shape encloses the others, so there is no face shape to rig \
+             (--rig none imports the shapes as free polygons)"
+                .to_string()
+        })?;
+        let face = all[face_at].clone();
+        let mut d = fitted_default(face.min, face.max);
+        d.name = name.into();
+        d.canvas = drawing.size;
+        d.camera = 3.0 * drawing.size.max_element();
+        d.face = Polygon {
+            name: face.name.clone(),
+            color: face.color,
+            vertices: face.outline.clone(),
+        };
+        let mut role: Vec<Option<Role>> = vec![None; all.len()];
+        role[face_at] = Some(Role::Face);
+        for (i, s) in all.iter().enumerate().take(face_at) {
+            if face.holds(s) {
+                role[i] = Some(Role::Hidden);
             }
         }
-        None => {
-            for p in d.pupils.iter_mut() {
+        let inner = (face_at + 1..all.len())
+            .filter(|&i| face.encloses(&all[i]))
+            .collect();
+        let f = Frame {
+            axis: face.centre().x,
+            centre: face.centre(),
+            size: face.size(),
+        };
+        Ok(Rigger {
+            all,
+            role,
+            face_at,
+            face,
+            inner,
+            f,
+            d,
+            rec: Recognized::default(),
+        })
+    }
+
+    /// The eyes and their pupils: the right eye (viewer's left), the left.
+    fn eyes(&mut self) -> Option<[usize; 2]> {
+        let Some([r, l]) = find_eyes(&self.all, &self.inner, &self.f, &self.face) else {
+            for p in self.d.pupils.iter_mut() {
                 p.color.a = 0;
             }
-            rec.missing.push(
+            self.rec.missing.push(
                 "eyes: no pair of similar shapes mirrored across the face's axis in its upper half"
                     .into(),
-            )
+            );
+            return None;
+        };
+        let eyes = [(r, Feature::EyeRight), (l, Feature::EyeLeft)];
+        for (eye, feature) in eyes {
+            self.role[eye] = Some(Role::Eye(feature));
         }
+        for (k, (eye, feature)) in eyes.into_iter().enumerate() {
+            rig_eye(&mut self.d, &self.all[eye], feature);
+            self.pupil(eye, k, feature);
+        }
+        if !self.role.iter().any(|r| matches!(r, Some(Role::Pupil(_)))) {
+            self.rec
+                .missing
+                .push("pupils: the eyes have no smaller shapes inside; gaze moves nothing".into());
+        }
+        Some([r, l])
     }
-    if eyes.is_some() && rec_pupils(&role) == 0 {
-        rec.missing
-            .push("pupils: the eyes have no smaller shapes inside; gaze moves nothing".into());
-    }
-    // The mouth.
-    let below = eye_box.map(|(lo, _)| lo.y).unwrap_or(f.centre.y);
-    let candidates: Vec<usize> = inner
-        .iter()
-        .copied()
-        .filter(|&i| {
-            let s = &all[i];
-            role[i].is_none()
-                && s.centre().y < below
-                && (s.centre().x - f.axis).abs() <= 0.12 * f.size.x
-                && s.size().x > 0.0
-                && face.holds(s)
-        })
-        .collect();
-    // The largest, unless one drawn before it is nearly as large and under
-    // it: a tongue over a mouth is bigger than the mouth's opening.
-    let largest = candidates
-        .iter()
-        .map(|&i| all[i].area)
-        .fold(0.0f32, f32::max);
-    let mouth = candidates
-        .iter()
-        .copied()
-        .find(|&i| all[i].area >= 0.5 * largest);
-    match mouth {
-        Some(m) => {
-            role[m] = Some(Role::Mouth);
-            rig_mouth(&mut d, &all[m], &face);
-            let (lo, hi) = (all[m].min, all[m].max);
-            for j in m + 1..all.len() {
+
+    /// The largest shape drawn after the eye wholly inside it is its pupil
+    /// (an eye's outline stroke, larger than it, is not); the other shapes
+    /// within it are its details.
+    fn pupil(&mut self, eye: usize, k: usize, feature: Feature) {
+        let all = &self.all;
+        let e = &all[eye];
+        let within: Vec<usize> = (eye + 1..all.len())
+            .filter(|&j| {
                 let c = all[j].centre();
-                if role[j].is_none() && c.cmpge(lo).all() && c.cmple(hi).all() && inner.contains(&j)
-                {
-                    role[j] = Some(Role::MouthInside);
-                }
+                self.role[j].is_none()
+                    && self.inner.contains(&j)
+                    && c.cmpge(e.min).all()
+                    && c.cmple(e.max).all()
+                    && e.covers(c)
+            })
+            .collect();
+        let pupil = within
+            .iter()
+            .copied()
+            .filter(|&j| all[j].area < 0.9 * e.area && e.encloses(&all[j]))
+            .max_by(|a, b| all[*a].area.total_cmp(&all[*b].area));
+        let point = [P::Pr, P::Pl][k];
+        match pupil {
+            Some(p) => {
+                self.role[p] = Some(Role::Pupil([Feature::PupilRight, Feature::PupilLeft][k]));
+                let s = &all[p];
+                self.d.points[point.index()] = s.centre();
+                self.d.pupils[k] = Pupil {
+                    name: s.name.clone(),
+                    color: s.color,
+                    shape: PupilShape::Polygon(s.outline.clone()),
+                    eyeball: e.size().x * 0.5,
+                };
+            }
+            None => {
+                self.d.points[point.index()] = e.centre();
+                self.d.pupils[k] = invisible_pupil(
+                    ["pupil right", "pupil left"][k],
+                    e.color,
+                    e.size().min_element() * 0.25,
+                    e.size().x * 0.5,
+                );
             }
         }
-        None => rec
-            .missing
-            .push("mouth: no shape on the face's axis below the eyes".into()),
+        for j in within.into_iter().filter(|j| Some(*j) != pupil) {
+            self.role[j] = Some(Role::EyeDetail(feature));
+        }
     }
-    // Brows.
-    if let Some([r, l]) = eyes {
+
+    /// The first large shape on the axis below the eyes (a tongue drawn over
+    /// a mouth is bigger than the mouth's opening), and what is drawn after
+    /// it within its bounds.
+    fn mouth(&mut self, eyes: Option<[usize; 2]>) {
+        let (all, f) = (&self.all, &self.f);
+        let below = eyes.map_or(f.centre.y, |[r, l]| all[r].min.y.min(all[l].min.y));
+        let candidates: Vec<usize> = self
+            .inner
+            .iter()
+            .copied()
+            .filter(|&i| {
+                let s = &all[i];
+                self.role[i].is_none()
+                    && s.centre().y < below
+                    && (s.centre().x - f.axis).abs() <= 0.12 * f.size.x
+                    && s.size().x > 0.0
+                    && self.face.holds(s)
+            })
+            .collect();
+        let largest = candidates
+            .iter()
+            .map(|&i| all[i].area)
+            .fold(0.0f32, f32::max);
+        let Some(m) = candidates
+            .into_iter()
+            .find(|&i| all[i].area >= 0.5 * largest)
+        else {
+            self.rec
+                .missing
+                .push("mouth: no shape on the face's axis below the eyes".into());
+            return;
+        };
+        self.role[m] = Some(Role::Mouth);
+        rig_mouth(&mut self.d, &all[m], &self.face);
+        let (lo, hi) = (all[m].min, all[m].max);
+        for (j, s) in all.iter().enumerate().skip(m + 1) {
+            let c = s.centre();
+            if self.role[j].is_none()
+                && c.cmpge(lo).all()
+                && c.cmple(hi).all()
+                && self.inner.contains(&j)
+            {
+                self.role[j] = Some(Role::MouthInside);
+            }
+        }
+    }
+
+    /// The nearest elongated shape above each eye; where there is none,
+    /// brow points where brows would be, so the motors have something to
+    /// move.
+    fn brows(&mut self, eyes: Option<[usize; 2]>) {
+        let Some([r, l]) = eyes else {
+            self.rec
+                .missing
+                .push("brows: not looked for without eyes".into());
+            return;
+        };
         for (eye, feature) in [(r, Feature::BrowRight), (l, Feature::BrowLeft)] {
-            let e = &all[eye];
-            let brow = inner
+            let (all, e) = (&self.all, &self.all[eye]);
+            let brow = self
+                .inner
                 .iter()
                 .copied()
                 .filter(|&i| {
                     let s = &all[i];
                     let c = s.centre();
-                    role[i].is_none()
+                    self.role[i].is_none()
                         && s.elongation() >= 2.0
                         && s.min.y >= e.centre().y
                         && c.y > e.max.y - 0.25 * e.size().y
@@ -421,147 +474,147 @@ pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), Strin
                         && c.x < e.max.x + 0.6 * e.size().x
                 })
                 .min_by(|a, b| all[*a].centre().y.total_cmp(&all[*b].centre().y));
-            match brow {
-                Some(b) => {
-                    role[b] = Some(Role::Brow(feature));
-                    rig_brow(&mut d, &all[b], feature, f.axis, f.size.y);
-                }
-                None => {
-                    // Where brows would be, so the motors have something to move.
-                    let h = e.size().y;
-                    let (near, far) = if feature == Feature::BrowRight {
-                        (e.max.x, e.min.x)
-                    } else {
-                        (e.min.x, e.max.x)
-                    };
-                    let top = e.max.y + 0.45 * h;
-                    let at = [(near, top), ((near + far) * 0.5, top + 0.1 * h), (far, top)];
-                    place_brow(&mut d, feature, at.map(|(x, y)| Vec2::new(x, y)), f.size.y);
-                    rec.missing.push(format!(
-                        "{}: no elongated shape above the eye",
-                        feature.name().replace('_', " ")
-                    ));
-                }
+            if let Some(b) = brow {
+                self.role[b] = Some(Role::Brow(feature));
+                rig_brow(&mut self.d, &all[b], feature, self.f.axis, self.f.size.y);
+                continue;
             }
-        }
-    } else {
-        rec.missing
-            .push("brows: not looked for without eyes".into());
-    }
-    // A free shape on the face drawn before an eye or the mouth it
-    // overlaps (a cheek under an eye) is drawn under it as a hole of its
-    // own, so the eye covers it as in the drawing, and shows it on a blink.
-    let features: Vec<usize> = (0..all.len())
-        .filter(|&j| matches!(role[j], Some(Role::Eye(_) | Role::Mouth)))
-        .collect();
-    for i in face_at + 1..all.len() {
-        let s = &all[i];
-        if role[i].is_none()
-            && face.holds(s)
-            && features
-                .iter()
-                .any(|&j| j > i && s.min.cmple(all[j].max).all() && s.max.cmpge(all[j].min).all())
-        {
-            role[i] = Some(Role::Under);
-        }
-    }
-    name_by_role(&mut all, &role, &mut d);
-    // What bends with a feature needs vertices along its long straight
-    // edges (a capsule mouth has none between its caps).
-    // A hole must stay inside the face: on a concave face a new point on
-    // an edge could fall outside it, and then the shape keeps its points.
-    for (i, s) in all.iter_mut().enumerate() {
-        if matches!(role[i], Some(r) if r.bends()) {
-            let step = s.size().x.max(s.size().y) / 16.0;
-            let finer = Shape {
-                outline: subdivide(&s.outline, step),
-                outer: subdivide(&s.outer, step),
-                holes: s.holes.iter().map(|h| subdivide(h, step)).collect(),
-                ..s.clone()
+            let h = e.size().y;
+            let (near, far) = if feature == Feature::BrowRight {
+                (e.max.x, e.min.x)
+            } else {
+                (e.min.x, e.max.x)
             };
-            if face.holds(&finer) {
-                *s = finer;
-            }
-        }
-    }
-    // Everything into the design, in drawing order within each kind.
-    for (i, s) in all.iter().enumerate() {
-        let r = role[i].unwrap_or(Role::Free);
-        let poly = || Polygon {
-            name: s.name.clone(),
-            color: s.color,
-            vertices: s.outline.clone(),
-        };
-        match r {
-            Role::Face | Role::Pupil(_) => {}
-            Role::Hidden => {}
-            // A ring-shaped eye (an outlined one) is its outer ring in its
-            // colour with the face showing through its middle: a hole of
-            // face colour over it, so a pupil in the middle is in a hole.
-            Role::Eye(feature) => {
-                d.holes.push(Hole {
-                    polygon: Polygon {
-                        vertices: s.outer.clone(),
-                        ..poly()
-                    },
-                    feature: Some(feature),
-                    follow: Follow::Opening,
-                });
-                for (k, ring) in s.holes.iter().enumerate() {
-                    d.holes.push(Hole {
-                        polygon: Polygon {
-                            name: format!("{} inside {}", s.name, k + 1),
-                            color: face.color,
-                            vertices: ring.clone(),
-                        },
-                        feature: Some(feature),
-                        follow: Follow::Opening,
-                    });
-                }
-            }
-            // Span, not Opening: a curved mouth has vertices above its
-            // upper line, which Opening would move up as the lower lip drops;
-            // with span its top edge stays with the upper lip and its bottom
-            // edge goes with the lower one.
-            Role::Mouth => d.holes.push(Hole {
-                polygon: poly(),
-                feature: Some(Feature::Mouth),
-                follow: Follow::Span,
-            }),
-            Role::EyeDetail(feature) => d.feature_attached.push(FeaturePolygon {
-                polygon: poly(),
+            let top = e.max.y + 0.45 * h;
+            let at = [(near, top), ((near + far) * 0.5, top + 0.1 * h), (far, top)];
+            place_brow(
+                &mut self.d,
                 feature,
-                follow: Follow::Opening,
-            }),
-            // Teeth stay with the upper lip, a tongue with the lower.
-            Role::MouthInside => d.feature_attached.push(FeaturePolygon {
-                polygon: poly(),
-                feature: Feature::Mouth,
-                follow: Follow::Lines,
-            }),
-            Role::Brow(feature) => d.feature_attached.push(FeaturePolygon {
-                polygon: poly(),
-                feature,
-                follow: Follow::Lines,
-            }),
-            Role::Under => d.holes.push(Hole {
-                polygon: poly(),
-                feature: None,
-                follow: Follow::Opening,
-            }),
-            Role::Free => d.free.push(poly()),
-        }
-        rec.roles.push((r, s.name.clone()));
-        if r == Role::Free && i < face_at {
-            rec.notes.push(format!(
-                "{:?} is drawn under the face in the drawing and over it here \
-                 (a free polygon is drawn after the face)",
-                s.name
+                at.map(|(x, y)| Vec2::new(x, y)),
+                self.f.size.y,
+            );
+            self.rec.missing.push(format!(
+                "{}: no elongated shape above the eye",
+                feature.name().replace('_', " ")
             ));
         }
     }
-    settle_rests(&mut d);
-    Ok((d, rec))
+
+    /// A free shape on the face drawn before an eye or the mouth it
+    /// overlaps (a cheek under an eye) is drawn under it as a hole of its
+    /// own, so the eye covers it as in the drawing, and shows it on a blink.
+    fn under_features(&mut self) {
+        let all = &self.all;
+        let features: Vec<usize> = (0..all.len())
+            .filter(|&j| matches!(self.role[j], Some(Role::Eye(_) | Role::Mouth)))
+            .collect();
+        for i in self.face_at + 1..all.len() {
+            let s = &all[i];
+            let overlaps =
+                |j: usize| s.min.cmple(all[j].max).all() && s.max.cmpge(all[j].min).all();
+            if self.role[i].is_none()
+                && self.face.holds(s)
+                && features.iter().any(|&j| j > i && overlaps(j))
+            {
+                self.role[i] = Some(Role::Under);
+            }
+        }
+    }
+
+    /// What bends with a feature needs points along its long straight edges
+    /// (a capsule mouth has none between its caps). A hole must stay inside
+    /// the face: where a new point would fall outside a concave face, the
+    /// shape keeps its own.
+    fn refine(&mut self) {
+        for (i, s) in self.all.iter_mut().enumerate() {
+            if matches!(self.role[i], Some(r) if r.bends()) {
+                let step = s.size().x.max(s.size().y) / 16.0;
+                let finer = Shape {
+                    outline: subdivide(&s.outline, step),
+                    outer: subdivide(&s.outer, step),
+                    holes: s.holes.iter().map(|h| subdivide(h, step)).collect(),
+                    ..s.clone()
+                };
+                if self.face.holds(&finer) {
+                    *s = finer;
+                }
+            }
+        }
+    }
+
+    /// Everything into the design, in drawing order within each kind.
+    fn finish(mut self) -> (Design, Recognized) {
+        for (i, s) in self.all.iter().enumerate() {
+            let r = self.role[i].unwrap_or(Role::Free);
+            place(&mut self.d, s, r, self.face.color);
+            self.rec.roles.push((r, s.name.clone()));
+            if r == Role::Free && i < self.face_at {
+                self.rec.notes.push(format!(
+                    "{:?} is drawn under the face in the drawing and over it here \
+                     (a free polygon is drawn after the face)",
+                    s.name
+                ));
+            }
+        }
+        settle_rests(&mut self.d);
+        (self.d, self.rec)
+    }
+}
+
+/// Puts shape `s` into the design as what it became.
+fn place(d: &mut Design, s: &Shape, r: Role, face_color: Color) {
+    let poly = || Polygon {
+        name: s.name.clone(),
+        color: s.color,
+        vertices: s.outline.clone(),
+    };
+    let hole = |polygon, feature, follow| Hole {
+        polygon,
+        feature,
+        follow,
+    };
+    let attached = |feature, follow| FeaturePolygon {
+        polygon: poly(),
+        feature,
+        follow,
+    };
+    match r {
+        // The face is the design's own; a pupil went in with its eye.
+        Role::Face | Role::Pupil(_) | Role::Hidden => {}
+        // A ring-shaped eye (an outlined one) is its outer ring in its
+        // colour with the face showing through its middle: a hole of face
+        // colour over it, so a pupil in the middle is in a hole.
+        Role::Eye(feature) => {
+            let outer = Polygon {
+                vertices: s.outer.clone(),
+                ..poly()
+            };
+            d.holes.push(hole(outer, Some(feature), Follow::Opening));
+            for (k, ring) in s.holes.iter().enumerate() {
+                let middle = Polygon {
+                    name: format!("{} inside {}", s.name, k + 1),
+                    color: face_color,
+                    vertices: ring.clone(),
+                };
+                d.holes.push(hole(middle, Some(feature), Follow::Opening));
+            }
+        }
+        // Span, not Opening: a curved mouth has vertices above its upper
+        // line, which Opening would move up as the lower lip drops; with
+        // span its top edge stays with the upper lip and its bottom edge
+        // goes with the lower one.
+        Role::Mouth => d
+            .holes
+            .push(hole(poly(), Some(Feature::Mouth), Follow::Span)),
+        Role::EyeDetail(feature) => d.feature_attached.push(attached(feature, Follow::Opening)),
+        // Teeth stay with the upper lip, a tongue with the lower.
+        Role::MouthInside => d
+            .feature_attached
+            .push(attached(Feature::Mouth, Follow::Lines)),
+        Role::Brow(feature) => d.feature_attached.push(attached(feature, Follow::Lines)),
+        Role::Under => d.holes.push(hole(poly(), None, Follow::Opening)),
+        Role::Free => d.free.push(poly()),
+    }
 }
 
 /// Each percent motor rests where its control point is drawn.
@@ -616,7 +669,7 @@ fn name_by_role(all: &mut [Shape], role: &[Option<Role>], d: &mut Design) {
 
 /// `vs` with points added so no edge is longer than `step`.
 fn subdivide(vs: &[Vec2], step: f32) -> Vec<Vec2> {
-    if !(step > 0.0) {
+    if step.is_nan() || step <= 0.0 {
         return vs.to_vec();
     }
     let n = vs.len();
@@ -627,12 +680,6 @@ fn subdivide(vs: &[Vec2], step: f32) -> Vec<Vec2> {
         out.extend((0..parts).map(|k| a.lerp(b, k as f32 / parts as f32)));
     }
     out
-}
-
-fn rec_pupils(role: &[Option<Role>]) -> usize {
-    role.iter()
-        .filter(|r| matches!(r, Some(Role::Pupil(_))))
-        .count()
 }
 
 /// The face's axis, centre and size.

@@ -174,7 +174,6 @@ fn header(ed: &mut Editor, ui: &mut Ui) {
 /// What the last SVG import recognized, for correction: each name selects
 /// its polygon; what was not found and what was approximated in colour.
 fn imported(ed: &mut Editor, ui: &mut Ui) {
-    use crate::import::Role;
     let Some(import) = ed.session.doc.import.clone() else {
         return;
     };
@@ -182,17 +181,7 @@ fn imported(ed: &mut Editor, ui: &mut Ui) {
     egui::CollapsingHeader::new(format!("Imported from {}", import.path))
         .default_open(true)
         .show(ui, |ui| {
-            let rows: [(&str, crate::import::Pick); 8] = [
-                ("face", |x| x == Role::Face),
-                ("eyes", |x| matches!(x, Role::Eye(_))),
-                ("pupils", |x| matches!(x, Role::Pupil(_))),
-                ("eye details", |x| matches!(x, Role::EyeDetail(_))),
-                ("mouth", |x| x == Role::Mouth),
-                ("in the mouth", |x| x == Role::MouthInside),
-                ("brows", |x| matches!(x, Role::Brow(_))),
-                ("free", |x| matches!(x, Role::Free | Role::Under)),
-            ];
-            for (label, pick) in rows {
+            for (label, pick) in crate::import::REPORT_ROWS {
                 let names = r.named(pick);
                 ui.horizontal_wrapped(|ui| {
                     ui.label(format!("{label}:"));
