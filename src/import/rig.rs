@@ -7,13 +7,18 @@
 //! - the face: the largest shape that encloses at least half the shapes
 //!   drawn after it;
 //! - eyes: a pair of similar shapes mirrored across the face's vertical
-//!   axis in its upper half, not inside another shape (that would make them
-//!   pupils), and not an elongated pair above another pair (brows);
-//! - a pupil: the largest shape drawn after an eye with its centre inside
-//!   it; other such shapes are the eye's details and close with it;
-//! - the mouth: the largest shape on the axis below the eyes; shapes drawn
-//!   after it with their centre inside (teeth, tongue) open and close with it;
-//! - brows: elongated shapes above each eye, the nearest one a side.
+//!   axis above its middle (cheeks sit on it or below), not inside another
+//!   shape (that would make them pupils), and not an elongated pair above
+//!   another pair (brows);
+//! - a pupil: the largest shape drawn after an eye and wholly inside it;
+//!   other shapes drawn after it with their centre in it are the eye's
+//!   details and close with it;
+//! - the mouth: the first large shape on the axis below the eyes (a tongue
+//!   drawn over a mouth is larger than the mouth's opening); shapes drawn
+//!   after it with their centre in its bounds (teeth, tongue) move with it;
+//! - brows: elongated shapes above each eye, the nearest one a side;
+//! - a shape drawn before an eye or the mouth it overlaps (a cheek) is a
+//!   hole under it, so the drawing's order holds and a blink shows it.
 
 use glam::Vec2;
 
@@ -98,15 +103,13 @@ fn span_at(outline: &[Vec2], x: f32) -> Option<(f32, f32)> {
 }
 
 fn leftmost(vs: &[Vec2]) -> Vec2 {
-    vs.iter()
-        .copied()
-        .fold(vs[0], |a, v| if v.x < a.x { v } else { a })
+    let pick = |a: Vec2, v: Vec2| if v.x < a.x { v } else { a };
+    vs.iter().copied().reduce(pick).unwrap_or_default()
 }
 
 fn rightmost(vs: &[Vec2]) -> Vec2 {
-    vs.iter()
-        .copied()
-        .fold(vs[0], |a, v| if v.x > a.x { v } else { a })
+    let pick = |a: Vec2, v: Vec2| if v.x > a.x { v } else { a };
+    vs.iter().copied().reduce(pick).unwrap_or_default()
 }
 
 fn limits(min: f32, max: f32) -> MotorLimits {

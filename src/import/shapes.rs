@@ -70,11 +70,19 @@ pub fn read(data: &[u8], tolerance: f32, max_pieces: usize) -> Result<Drawing, S
     };
     let tree = usvg::Tree::from_data(data, &options, &resolvers).map_err(|e| e.to_string())?;
     let size = Vec2::new(tree.size().width(), tree.size().height());
+    let mut notes = Vec::new();
+    let view_box = skipped_elements(data, &mut notes);
+    // The tolerance is a share of the canvas the face will have (the
+    // viewBox), in the units usvg gives.
+    let canvas = view_box.map_or(size.max_element(), |vb| {
+        vb.max_element() * (size.x / vb.x).min(size.y / vb.y)
+    });
     let mut reader = Reader {
-        tolerance: tolerance * size.max_element(),
+        tolerance: tolerance * canvas,
         max_pieces,
         drawing: Drawing {
             size,
+            notes,
             ..Drawing::default()
         },
         gradients: 0,
@@ -82,8 +90,10 @@ pub fn read(data: &[u8], tolerance: f32, max_pieces: usize) -> Result<Drawing, S
         group_opacity: 0,
         clipped: 0,
     };
-    skipped_elements(data, &mut reader.drawing.notes);
     reader.group(tree.root(), 1.0);
+    if let Some(vb) = view_box {
+        in_view_box(&mut reader.drawing, vb);
+    }
     let mut notes = Vec::new();
     let counted = [
         (
@@ -113,20 +123,39 @@ pub fn read(data: &[u8], tolerance: f32, max_pieces: usize) -> Result<Drawing, S
     Ok(reader.drawing)
 }
 
-/// Elements usvg drops without a word (text without fonts, images): said.
-fn skipped_elements(data: &[u8], notes: &mut Vec<String>) {
-    let Ok(text) = std::str::from_utf8(data) else {
+/// The drawing in its viewBox's units (usvg gives it in its width and
+/// height's): the viewBox is centred in that size at a uniform scale (the
+/// default `xMidYMid`), so the canvas becomes the viewBox's size.
+fn in_view_box(d: &mut Drawing, vb: Vec2) {
+    let s = (d.size.x / vb.x).min(d.size.y / vb.y);
+    if !(s.is_finite() && s > 0.0) || (s - 1.0).abs() < 1e-6 && d.size == vb {
         return;
-    };
-    let Ok(doc) = usvg::roxmltree::Document::parse_with_options(
+    }
+    let (from, to) = (d.size * 0.5, vb * 0.5);
+    let map = |v: &mut Vec2| *v = (*v - from) / s + to;
+    for p in d.pieces.iter_mut() {
+        p.outline.iter_mut().for_each(map);
+        p.outer.iter_mut().for_each(map);
+        p.holes.iter_mut().flatten().for_each(map);
+        map(&mut p.min);
+        map(&mut p.max);
+        p.area /= s * s;
+    }
+    d.size = vb;
+}
+
+/// Elements usvg drops without a word (text without fonts, images): said.
+/// Returns the root's viewBox size, if it has a valid one.
+fn skipped_elements(data: &[u8], notes: &mut Vec<String>) -> Option<Vec2> {
+    let text = std::str::from_utf8(data).ok()?;
+    let doc = usvg::roxmltree::Document::parse_with_options(
         text,
         usvg::roxmltree::ParsingOptions {
             allow_dtd: true,
             ..Default::default()
         },
-    ) else {
-        return;
-    };
+    )
+    .ok()?;
     for name in ["text", "image", "foreignObject"] {
         let n = doc
             .descendants()
@@ -135,6 +164,19 @@ fn skipped_elements(data: &[u8], notes: &mut Vec<String>) {
         if n > 0 {
             notes.push(format!("{n} <{name}> element(s) left out (not shapes)"));
         }
+    }
+    let numbers: Vec<f32> = doc
+        .root_element()
+        .attribute("viewBox")?
+        .split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|w| !w.is_empty())
+        .map(|w| w.parse().ok())
+        .collect::<Option<_>>()?;
+    match numbers[..] {
+        [_, _, w, h] if w > 0.0 && h > 0.0 && w.is_finite() && h.is_finite() => {
+            Some(Vec2::new(w, h))
+        }
+        _ => None,
     }
 }
 
@@ -427,6 +469,26 @@ mod tests {
         let d = read(svg.as_bytes(), 1.0 / 4000.0, 100).unwrap();
         assert_eq!(d.pieces[0].color.a, 64);
         assert!(d.notes[0].contains("translucent group"));
+    }
+
+    #[test]
+    fn the_canvas_is_the_view_box_whatever_the_width_and_height() {
+        let sized = SMILEY.replace("viewBox=", r#"width="72" height="144" viewBox="#);
+        let d = read(sized.as_bytes(), 1.0 / 4000.0, 100).unwrap();
+        assert_eq!(d.size, Vec2::new(36.0, 36.0));
+        // The same shapes as without the width and height, at the same
+        // flattening tolerance.
+        let plain = read(SMILEY.as_bytes(), 1.0 / 4000.0, 100).unwrap();
+        assert_eq!(d.pieces.len(), plain.pieces.len());
+        for (a, b) in d.pieces.iter().zip(&plain.pieces) {
+            assert!((a.centre() - b.centre()).length() < 1e-3, "{}", a.centre());
+            assert!(
+                (a.area - b.area).abs() / b.area < 1e-3,
+                "{} {}",
+                a.area,
+                b.area
+            );
+        }
     }
 
     #[test]
