@@ -327,7 +327,10 @@ fn auto_rig_finds_eyes_and_a_mouth_that_blink_and_open() {
         );
         rigged += 1;
     }
-    println!("rigged {rigged} of 10; failed: {failed:?}");
+    // The record of what failed and why, beside the images.
+    let record = format!("rigged {rigged} of 10\n{}\n", failed.join("\n"));
+    std::fs::write(out_dir().join("rig.txt"), &record).expect("write");
+    println!("{record}");
     assert!(
         rigged >= 8,
         "at least 8 of 10 rigged; failed:\n{}",

@@ -307,4 +307,47 @@ mod tests {
         let sagitta = 100.0 * (1.0 - (std::f32::consts::PI / n).cos());
         assert!(sagitta <= 0.1 + 1e-4, "{sagitta}");
     }
+
+    /// The rig's `span` rule, as a pose shows it.
+    #[test]
+    fn span_moves_the_top_edge_with_the_upper_line_and_the_bottom_with_the_lower() {
+        use crate::face::{ControlPoint, Face, Feature, Follow, Motor, PolygonKind};
+        let mut d = Face::default_face().design().clone();
+        let at = d
+            .holes
+            .iter()
+            .position(|h| h.feature == Some(Feature::Mouth))
+            .expect("a mouth");
+        d.holes[at].follow = Follow::Span;
+        let rest = d.holes[at].polygon.vertices.clone();
+        let drop = d.point(ControlPoint::Mb).y - d.limits(Motor::Mb).min;
+        let face = Face::new(d);
+        let mut m = face.rest();
+        m.set(Motor::Mb, 0.0);
+        let scene = face.pose(&m, View::default());
+        let p = scene
+            .polygons
+            .iter()
+            .find(|p| p.kind == PolygonKind::Hole && p.index == at)
+            .expect("the mouth in the scene");
+        let now = scene.face(p);
+        let (top, bottom) = (8, 24);
+        assert_eq!(
+            (rest[top].x, rest[bottom].x),
+            (0.0, 0.0),
+            "both on the axis"
+        );
+        assert!((now[top] - rest[top]).length() < 1e-3, "the top edge stays");
+        assert!(
+            (now[bottom].y - (rest[bottom].y - drop)).abs() < 1e-3,
+            "the bottom edge drops with Mb: {} -> {}",
+            rest[bottom].y,
+            now[bottom].y
+        );
+        // A corner vertex (as high as it is low) goes halfway.
+        assert!(
+            (now[0] - rest[0]).length() < 1e-3,
+            "corners stay (Mr, Ml do)"
+        );
+    }
 }
