@@ -384,6 +384,11 @@ fn headless_ctrl_i_imports_a_drawing_rigged_and_ctrl_z_gives_the_face_back() {
         "{}",
         ed.session.message
     );
+    assert!(
+        ed.path.ends_with("tests/svg/twemoji/1f600.face"),
+        "Ctrl+S saves beside the drawing: {}",
+        ed.path.display()
+    );
     // The report panel is drawn from the document (a frame runs with it).
     frame(&mut ed, vec![]);
     frame(&mut ed, vec![key(egui::Key::Z, egui::Modifiers::COMMAND)]);

@@ -246,8 +246,11 @@ fn import_dialog(ed: &mut Editor, ui: &mut Ui) {
                     };
                     // On failure the dialog stays open with the reason below.
                     match ed.session.run(&action) {
+                        // Ctrl+S now saves the drawing's .face beside it,
+                        // not over the face that was open.
                         Ok(()) => {
                             ed.session.selected = None;
+                            ed.path = std::path::Path::new(d.path.trim()).with_extension("face");
                             close = true;
                         }
                         Err(e) => d.error = Some(e),
