@@ -18,6 +18,16 @@ pub enum PupilKind {
     Polygon,
 }
 
+impl PupilKind {
+    /// The word for it in actions.
+    pub fn name(self) -> &'static str {
+        match self {
+            PupilKind::Circle => "circle",
+            PupilKind::Polygon => "polygon",
+        }
+    }
+}
+
 /// A pupil, by the face's own side.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Side {
@@ -359,16 +369,10 @@ impl Action {
             Action::SetViseme { viseme, offsets } => std::iter::once(viseme.to_string())
                 .chain(offsets.iter().map(|(m, v)| format!("{m}={v}")))
                 .collect(),
-            Action::Pupils(kind, side) => {
-                let kind = match kind {
-                    PupilKind::Circle => "circle",
-                    PupilKind::Polygon => "polygon",
-                };
-                std::iter::once(kind)
-                    .chain(side.map(Side::name))
-                    .map(String::from)
-                    .collect()
-            }
+            Action::Pupils(kind, side) => std::iter::once(kind.name())
+                .chain(side.map(Side::name))
+                .map(String::from)
+                .collect(),
             Action::PupilSize(f, side) => std::iter::once(f.to_string())
                 .chain(side.map(|s| s.name().to_string()))
                 .collect(),
@@ -378,10 +382,10 @@ impl Action {
             Action::MoveSketch { by } => vec![p(by)],
             Action::SketchOpacity { opacity } => vec![opacity.to_string()],
             Action::Rename { name } => vec![q(name)],
-            Action::ImportSvg { path, rigging } => match rigging {
-                Rigging::Auto => vec![q(path)],
-                Rigging::None => vec![q(path), "none".into()],
-            },
+            // `auto` is the default, so it is left out.
+            Action::ImportSvg { path, rigging } => std::iter::once(q(path))
+                .chain((*rigging == Rigging::None).then(|| rigging.name().into()))
+                .collect(),
             Action::RemoveSketch | Action::Undo | Action::Redo => vec![],
         }
     }

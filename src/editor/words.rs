@@ -6,6 +6,7 @@ use glam::Vec2;
 
 use super::action::{ACTIONS, Action, PupilKind, Side};
 use crate::face::{Color, ControlPoint, Feature, Motor};
+use crate::import::Rigging;
 
 /// Splits a line into words; `"..."` quotes a word with spaces (`\"` and
 /// `\\` inside).
@@ -100,6 +101,13 @@ pub(super) fn on_off(w: &str) -> Result<bool, String> {
         "off" => Ok(false),
         _ => Err(format!("expected on or off, found {w:?}")),
     }
+}
+
+pub(super) fn rigging(w: &str) -> Result<Rigging, String> {
+    [Rigging::Auto, Rigging::None]
+        .into_iter()
+        .find(|r| r.name() == w)
+        .ok_or_else(|| format!("expected auto or none, found {w:?}"))
 }
 
 pub(super) fn side(w: &str) -> Result<Side, String> {
@@ -303,11 +311,7 @@ impl Action {
             "rename" => Action::Rename { name: a[0].clone() },
             "import-svg" => Action::ImportSvg {
                 path: a[0].clone(),
-                rigging: match a.get(1).map(String::as_str) {
-                    None | Some("auto") => crate::import::Rigging::Auto,
-                    Some("none") => crate::import::Rigging::None,
-                    Some(other) => return Err(format!("expected auto or none, found {other:?}")),
-                },
+                rigging: a.get(1).map_or(Ok(Rigging::Auto), |w| rigging(w))?,
             },
             "undo" => Action::Undo,
             "redo" => Action::Redo,
