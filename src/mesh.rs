@@ -390,15 +390,7 @@ mod tests {
     use super::*;
     use crate::face::Face;
     use crate::geometry::View;
-
-    fn square(x: f32, y: f32, s: f32) -> Vec<Vec2> {
-        vec![
-            Vec2::new(x, y),
-            Vec2::new(x + s, y),
-            Vec2::new(x + s, y + s),
-            Vec2::new(x, y + s),
-        ]
-    }
+    use crate::geometry::square;
 
     #[test]
     fn fringe_points_outward_for_either_orientation() {

@@ -234,7 +234,9 @@ impl Rig {
             return vertices
                 .iter()
                 .map(|v| {
-                    let (lo, hi) = span_at(vertices, *v);
+                    // The polygon's extent on the vertical through v.
+                    let (lo, hi) = vertical_span(vertices, v.x)
+                        .map_or((v.y, v.y), |(lo, hi)| (lo.min(v.y), hi.max(v.y)));
                     let t = if hi - lo > MIN_GAP {
                         ((v.y - lo) / (hi - lo)).clamp(0.0, 1.0)
                     } else {
@@ -382,20 +384,19 @@ impl Rig {
     }
 }
 
-/// The lowest and highest points of the outline on the vertical through
-/// `v` (a vertex of it).
-fn span_at(outline: &[Vec2], v: Vec2) -> (f32, f32) {
+/// The lowest and highest crossings of `outline` with the vertical line
+/// at `x`; `None` where it does not reach `x`.
+pub fn vertical_span(outline: &[Vec2], x: f32) -> Option<(f32, f32)> {
     let n = outline.len();
-    let (mut lo, mut hi) = (v.y, v.y);
+    let mut out: Option<(f32, f32)> = None;
     for i in 0..n {
         let (a, b) = (outline[i], outline[(i + 1) % n]);
-        if (a.x > v.x) != (b.x > v.x) {
-            let y = a.y + (v.x - a.x) * (b.y - a.y) / (b.x - a.x);
-            lo = lo.min(y);
-            hi = hi.max(y);
+        if (a.x > x) != (b.x > x) {
+            let y = a.y + (x - a.x) * (b.y - a.y) / (b.x - a.x);
+            out = Some(out.map_or((y, y), |(lo, hi)| (lo.min(y), hi.max(y))));
         }
     }
-    (lo, hi)
+    out
 }
 
 #[cfg(test)]

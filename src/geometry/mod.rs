@@ -109,6 +109,17 @@ pub fn winding(outline: &[Vec2], p: Vec2) -> i32 {
     w
 }
 
+/// An axis-aligned square from `(x, y)` with side `s`, for tests.
+#[cfg(test)]
+pub(crate) fn square(x: f32, y: f32, s: f32) -> Vec<Vec2> {
+    vec![
+        Vec2::new(x, y),
+        Vec2::new(x + s, y),
+        Vec2::new(x + s, y + s),
+        Vec2::new(x, y + s),
+    ]
+}
+
 /// Vertices for a circle of `radius_px` pixels: enough that the chord
 /// deviates from the arc by at most a tenth of a pixel.
 pub fn circle_segments(radius_px: f32) -> usize {

@@ -172,15 +172,7 @@ pub fn bridge(mut outline: Vec<Vec2>, mut holes: Vec<Vec<Vec2>>) -> Vec<Vec2> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn square(x: f32, y: f32, s: f32) -> Vec<Vec2> {
-        vec![
-            Vec2::new(x, y),
-            Vec2::new(x + s, y),
-            Vec2::new(x + s, y + s),
-            Vec2::new(x, y + s),
-        ]
-    }
+    use crate::geometry::square;
 
     #[test]
     fn a_ring_with_a_hole_is_one_polygon_that_fills_only_the_ring() {

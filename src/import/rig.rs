@@ -25,6 +25,7 @@ use glam::Vec2;
 use super::contours::inside;
 use super::shapes::{Drawing, bounds};
 use super::{Recognized, Role};
+use crate::face::rig::vertical_span;
 use crate::face::{
     Color, ControlPoint as P, Design, Face, Feature, FeaturePolygon, Follow, Hole, Motor,
     MotorLimits, Polygon, Pupil, PupilShape, Unit,
@@ -83,23 +84,6 @@ impl Shape {
     fn covers(&self, p: Vec2) -> bool {
         inside(&self.outer, p)
     }
-}
-
-/// Lowest and highest crossing of the vertical line at `x`.
-fn span_at(outline: &[Vec2], x: f32) -> Option<(f32, f32)> {
-    let n = outline.len();
-    let mut out: Option<(f32, f32)> = None;
-    for i in 0..n {
-        let (a, b) = (outline[i], outline[(i + 1) % n]);
-        if (a.x > x) != (b.x > x) {
-            let y = a.y + (x - a.x) * (b.y - a.y) / (b.x - a.x);
-            out = Some(match out {
-                None => (y, y),
-                Some((lo, hi)) => (lo.min(y), hi.max(y)),
-            });
-        }
-    }
-    out
 }
 
 fn leftmost(vs: &[Vec2]) -> Vec2 {
@@ -772,7 +756,7 @@ fn rig_eye(d: &mut Design, e: &Shape, feature: Feature) {
     let left = Vec2::new(e.min.x - 0.01 * w, lo);
     let right = Vec2::new(e.max.x + 0.01 * w, lo);
     let cx = (left.x + right.x) * 0.5;
-    let hi = span_at(&e.outline, cx).map_or(e.max.y, |s| s.1);
+    let hi = vertical_span(&e.outline, cx).map_or(e.max.y, |s| s.1);
     let h = (hi - lo).max(1e-3);
     let (inner, outer, upper, lower) = match feature {
         Feature::EyeRight => (P::ErIn, P::ErOut, Motor::Eru, Motor::Erl),
@@ -799,12 +783,12 @@ fn rig_mouth(d: &mut Design, m: &Shape, face: &Shape) {
     let (left, right) = (leftmost(&m.outline), rightmost(&m.outline));
     let w = right.x - left.x;
     let cx = (left.x + right.x) * 0.5;
-    let (lo, hi) = span_at(&m.outline, cx).unwrap_or((m.min.y, m.max.y));
+    let (lo, hi) = vertical_span(&m.outline, cx).unwrap_or((m.min.y, m.max.y));
     d.points[P::Mr.index()] = left;
     d.points[P::Ml.index()] = right;
     d.points[P::Mt.index()] = Vec2::new(cx, hi);
     d.points[P::Mb.index()] = Vec2::new(cx, lo);
-    let chin = span_at(&face.outline, cx).map_or(face.min.y, |s| s.0);
+    let chin = vertical_span(&face.outline, cx).map_or(face.min.y, |s| s.0);
     // Never past the chin: the face is not drawn under an open mouth.
     let open = (lo - 0.5 * w).max(chin + 0.1 * (lo - chin));
     d.motors[Motor::Mb.index()] = limits(open.min(lo - 1e-3 * w), hi.max(lo + 1e-3 * w));
@@ -825,7 +809,7 @@ fn rig_brow(d: &mut Design, b: &Shape, feature: Feature, axis: f32, face_h: f32)
         (right, left)
     };
     let x = (near.x + far.x) * 0.5;
-    let y = span_at(&b.outline, x).map_or(b.centre().y, |(lo, hi)| (lo + hi) * 0.5);
+    let y = vertical_span(&b.outline, x).map_or(b.centre().y, |(lo, hi)| (lo + hi) * 0.5);
     place_brow(d, feature, [near, Vec2::new(x, y), far], face_h);
 }
 
