@@ -26,18 +26,24 @@ const SCRIPT: &[&str] = &[
     "move-polygon \"hat copy\" 0,-4",
     "set-color hat ff000080",
     "swap-order hat \"hat copy\"",
+    "move-points \"hat copy\" 0,-2 0 1",
+    "scale-polygon \"hat copy\" 1.2,0.9",
+    "rotate-polygon \"hat copy\" 10",
+    "rename-polygon \"hat copy\" brim",
+    "set-layer brim behind",
     "move-control-point Brl 0,5",
     "set-viseme D Mb=-55 Mrv=5",
     "set-range Hh -30 30",
     "pupils polygon",
     "pupil-size 1.25",
     "mirror-pupils off",
-    "mirror hat \"hat copy\"",
-    "unmirror \"hat copy\"",
+    "mirror hat brim",
+    "unmirror brim",
     "sketch reference.png",
     "move-sketch 10,-5",
     "scale-sketch 0.5",
     "sketch-opacity 0.4",
+    "sketch-under on",
     "remove-sketch",
     "rename Robot",
     "import-svg tests/svg/twemoji/1f600.svg",
@@ -84,8 +90,12 @@ fn what_the_actions_did() {
     }
     let d = &s.doc.design;
     let names: Vec<&str> = d.free.iter().map(|p| p.name.as_str()).collect();
-    // The copy was made above the hat, then the two swapped.
-    assert_eq!(&names[names.len() - 2..], ["hat copy", "hat"]);
+    // The copy was made above the hat, the two swapped, then the copy
+    // renamed and put behind the face: the first free polygon, the only
+    // one behind.
+    assert_eq!(names.last(), Some(&"hat"));
+    assert_eq!((names[0], d.behind), ("brim", 1));
+    assert_eq!(s.doc.mirrors, [], "unmirrored after the rename");
     let hat = d.free.iter().find(|p| p.name == "hat").expect("hat");
     assert_eq!(hat.vertices[2], glam::Vec2::new(0.0, 190.5));
     assert_eq!(hat.vertices.len(), 3);
@@ -380,4 +390,224 @@ fn the_readme_documents_every_action() {
         );
         assert!(readme.contains(&row), "README lacks {row}");
     }
+}
+
+/// The vertex of the brow nearest above or below its middle point (Brc).
+fn brow_middle(d: &toonface::face::Design) -> glam::Vec2 {
+    let brc = d.point(toonface::face::ControlPoint::Brc);
+    let brow = d
+        .feature_attached
+        .iter()
+        .find(|p| p.polygon.name == "brow right")
+        .expect("the brow");
+    *brow
+        .polygon
+        .vertices
+        .iter()
+        .min_by(|a, b| (a.x - brc.x).abs().total_cmp(&(b.x - brc.x).abs()))
+        .expect("vertices")
+}
+
+#[test]
+fn moving_brc_moves_the_brow_with_it_and_rig_alone_moves_only_the_point() {
+    let rest = Doc::default_face().design;
+    let mut s = Session::new(Doc::default_face());
+    run(&mut s, "move-control-point Brc 0,10").expect("moves");
+    let moved = brow_middle(&s.doc.design) - brow_middle(&rest);
+    // The vertex nearest Brc sits a hair off it, so it moves a hair less.
+    assert!(
+        (moved.y - 10.0).abs() < 0.05 && moved.x.abs() < 1e-3,
+        "the brow's middle moves the 10 units: {moved}"
+    );
+    // The brow's ends follow less (the paper's blend along its lines).
+    let left = Doc::default_face().design;
+    assert_eq!(
+        s.doc.design.feature_attached[1], left.feature_attached[1],
+        "the other brow stays"
+    );
+    run(&mut s, "undo").expect("undo");
+    run(&mut s, "move-control-point Brc 0,10 rig").expect("moves");
+    assert_eq!(
+        brow_middle(&s.doc.design),
+        brow_middle(&rest),
+        "rig: the drawing stays"
+    );
+    assert_eq!(
+        s.doc.design.point(toonface::face::ControlPoint::Brc),
+        rest.point(toonface::face::ControlPoint::Brc) + glam::Vec2::new(0.0, 10.0)
+    );
+    // Pulling the mouth corner out stretches the mouth's hole with it.
+    let mut s = Session::new(Doc::default_face());
+    run(&mut s, "move-control-point Mrh -15,0").expect("moves");
+    let span = |d: &toonface::face::Design| {
+        let mouth = d
+            .holes
+            .iter()
+            .find(|h| h.feature == Some(toonface::face::Feature::Mouth))
+            .expect("mouth");
+        let xs = mouth.polygon.vertices.iter().map(|v| v.x);
+        xs.clone().fold(f32::MAX, f32::min)
+    };
+    assert!(
+        (span(&s.doc.design) - (span(&rest) - 15.0)).abs() < 1e-3,
+        "the mouth's corner goes out 15: {} from {}",
+        span(&s.doc.design),
+        span(&rest)
+    );
+}
+
+#[test]
+fn layers_names_and_transforms() {
+    let mut s = Session::new(Doc::default_face());
+    run(
+        &mut s,
+        "new-free-polygon \"ear left\" 884422 100,200 200,300 220,180",
+    )
+    .expect("ear");
+    run(&mut s, "set-layer \"ear left\" behind").expect("behind");
+    run(&mut s, "new-free-polygon snout 442211 -10,0 10,0 0,-15").expect("nose");
+    assert_eq!(s.doc.design.behind, 1);
+    assert_eq!(s.doc.design.free[0].name, "ear left");
+    // Swapping across the layers is refused; set-layer is the way.
+    let e = run(&mut s, "swap-order \"ear left\" snout").expect_err("refused");
+    assert!(e.contains("different layers"), "{e}");
+    // The .tfo says so, and reads back; pose draws the ear before the holes.
+    let text = file::export_tfo(&s.doc);
+    assert!(text.contains("layer = \"behind\""), "{text}");
+    let back = tfo::parse_design(&text, "cat.tfo").expect("reads back");
+    assert_eq!(back, s.doc.design);
+    let face = toonface::face::Face::new(back);
+    let scene = face.pose(
+        &face.rest(),
+        toonface::geometry::View {
+            width: 400,
+            height: 400,
+            scale: 1.0,
+        },
+    );
+    let kinds: Vec<_> = scene.polygons.iter().map(|p| (p.kind, p.index)).collect();
+    use toonface::face::PolygonKind as K;
+    assert_eq!(kinds[0], (K::Free, 0), "the ear first: {kinds:?}");
+    let face_at = kinds.iter().position(|k| k.0 == K::Face).expect("face");
+    let nose_at = kinds.iter().position(|k| *k == (K::Free, 1)).expect("nose");
+    assert!(face_at < nose_at, "the nose over the face");
+    // A mirror link follows a rename.
+    run(&mut s, "duplicate-polygon \"ear left\" \"ear right\"").expect("copy");
+    run(&mut s, "mirror \"ear left\" \"ear right\"").expect("mirror");
+    run(&mut s, "rename-polygon \"ear left\" \"left ear\"").expect("rename");
+    assert_eq!(s.doc.mirror_of("left ear"), Some("ear right"));
+    let e = run(&mut s, "rename-polygon snout \"left ear\"").expect_err("taken");
+    assert!(e.contains("already called"), "{e}");
+    // Scale and turn about the middle of the vertices.
+    let snout = |s: &Session| {
+        let d = &s.doc.design;
+        d.free
+            .iter()
+            .find(|p| p.name == "snout")
+            .expect("snout")
+            .vertices
+            .clone()
+    };
+    let before = snout(&s);
+    run(&mut s, "scale-polygon snout 2").expect("scale");
+    run(&mut s, "rotate-polygon snout 90").expect("turn");
+    let mid = |vs: &[glam::Vec2]| vs.iter().copied().sum::<glam::Vec2>() / vs.len() as f32;
+    let after = snout(&s);
+    assert!(
+        mid(&after).distance(mid(&before)) < 1e-3,
+        "the middle stays"
+    );
+    let (b0, a0) = (before[0] - mid(&before), after[0] - mid(&after));
+    assert!(
+        (a0 - glam::Vec2::new(-b0.y, b0.x) * 2.0).length() < 1e-3,
+        "twice as far, a quarter turn on: {b0} -> {a0}"
+    );
+    // move-points moves just those.
+    run(&mut s, "move-points snout 0,5 0 2").expect("points");
+    let moved = snout(&s);
+    assert_eq!(moved[1], after[1]);
+    assert_eq!(moved[0], after[0] + glam::Vec2::new(0.0, 5.0));
+}
+
+#[test]
+fn unknown_actions_suggest_the_nearest_and_colour_is_an_alias() {
+    let e = Action::parse("set-colur face ffffff").expect_err("unknown");
+    assert!(e.contains("did you mean set-color?"), "{e}");
+    assert!(e.contains("toonface edit --help"), "{e}");
+    assert_eq!(
+        Action::parse("set-colour face ffffff"),
+        Action::parse("set-color face ffffff")
+    );
+    let e = Action::parse("xyzzy").expect_err("unknown");
+    assert!(!e.contains("did you mean"), "nothing near: {e}");
+}
+
+#[test]
+fn a_refused_range_is_told_in_the_motors_own_units() {
+    let mut s = Session::new(Doc::default_face());
+    let e = run(&mut s, "set-range Brc 150 140").expect_err("empty");
+    assert!(e.contains("0 % end") && !e.contains("150"), "{e}");
+    let l = s.doc.design.limits(Motor::Erl);
+    let e = run(
+        &mut s,
+        &format!("set-range Erl {} {}", l.min, l.max + 500.0),
+    )
+    .expect_err("lids");
+    assert!(e.contains("100 %") && e.contains("Eru"), "{e}");
+}
+
+#[test]
+fn edit_help_lists_every_action_and_a_new_file_starts_from_the_template() {
+    let out = common::bin::toonface()
+        .args(["edit", "--help"])
+        .output()
+        .expect("runs");
+    let help = String::from_utf8_lossy(&out.stdout);
+    for (name, args, _) in ACTIONS {
+        assert!(help.contains(&format!("{name} {args}")), "{name} in {help}");
+    }
+    let dir = std::env::temp_dir().join(format!("toonface-new-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let new = dir.join("cat.face");
+    let export = dir.join("cat.tfo");
+    let out = common::bin::toonface()
+        .args([
+            "edit",
+            new.to_str().expect("utf8"),
+            "--template",
+            "blank",
+            "--export",
+        ])
+        .arg(&export)
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let d = tfo::parse_design(
+        &std::fs::read_to_string(&export).expect("exported"),
+        "cat.tfo",
+    )
+    .expect("valid");
+    assert!(d.free.is_empty() && d.feature_attached.is_empty() && d.holes.len() >= 3);
+    // `edit default` is the embedded face, as `pose default` is.
+    let out = common::bin::toonface()
+        .args(["edit", "default", "--export"])
+        .arg(&export)
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let d = tfo::parse_design(
+        &std::fs::read_to_string(&export).expect("exported"),
+        "d.tfo",
+    )
+    .expect("valid");
+    assert_eq!(d, Doc::default_face().design);
+    let _ = std::fs::remove_dir_all(&dir);
 }

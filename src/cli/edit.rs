@@ -12,6 +12,40 @@ use crate::editor::action::Action;
 use crate::editor::{Doc, Session, file, script};
 use crate::import::Rigging;
 
+/// What a new file starts from (`--template`).
+fn template(name: &str) -> Result<Doc> {
+    match name {
+        "default" => Ok(Doc::default_face()),
+        "blank" => {
+            let mut doc = Doc::default_face();
+            let d = &mut doc.design;
+            d.name = "Blank".into();
+            d.free.clear();
+            d.behind = 0;
+            d.point_attached.clear();
+            d.feature_attached.clear();
+            Ok(doc)
+        }
+        path => {
+            let mut doc = file::load(std::path::Path::new(path))
+                .with_context(|| format!("the template {path}"))?;
+            doc.import = None;
+            Ok(doc)
+        }
+    }
+}
+
+/// The help's list of actions, from the table the parser reads.
+pub fn actions_help() -> String {
+    let mut out = String::from(
+        "Actions (--apply FILE: one a line, # comments; every change in the window is one):\n",
+    );
+    for (name, args, what) in crate::editor::action::ACTIONS {
+        out.push_str(&format!("  {name} {args}\n      {what}\n"));
+    }
+    out
+}
+
 /// How `--import` rigs the drawing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum Rig {
@@ -20,12 +54,17 @@ enum Rig {
 }
 
 /// The Editor: build faces point-and-click. With --apply, --save or
-/// --export it runs without a window (actions are listed in the README).
+/// --export it runs without a window; the actions are listed below.
 #[derive(Debug, Args)]
 pub struct Edit {
-    /// A .face or .tfo file; the embedded default face when left out.
-    #[arg(value_name = "FILE.face|FILE.tfo", conflicts_with = "import")]
+    /// A .face or .tfo file (a new one when it does not exist yet, saved
+    /// there by Ctrl+S); `default` or nothing: the embedded default face.
+    #[arg(value_name = "FILE.face|FILE.tfo|default", conflicts_with = "import")]
     file: Option<PathBuf>,
+    /// What a new file starts from: a face file, `default` (the embedded
+    /// face) or `blank` (its head, eyes, pupils and mouth only).
+    #[arg(long, value_name = "FILE|default|blank", default_value = "default")]
+    template: String,
     /// Start from an SVG drawing: its shapes as polygons, rigged
     /// automatically (see --rig); prints what was recognized.
     #[arg(long, value_name = "FILE.svg")]
@@ -54,15 +93,17 @@ pub struct Edit {
 impl Edit {
     pub fn run(self) -> Result<ExitCode> {
         let windowed = self.apply.is_none() && self.save.is_none() && self.export.is_none();
-        let (doc, errors) = match &self.file {
+        let file = self.file.as_ref().filter(|f| f.as_os_str() != "default");
+        let (doc, errors, new) = match file {
+            Some(path) if !path.exists() => (template(&self.template)?, None, true),
             Some(path) => match file::load(path) {
-                Ok(doc) => (doc, None),
+                Ok(doc) => (doc, None, false),
                 // The window opens anyway, listing every error, on the default
                 // face; the broken file is never written.
-                Err(e) if windowed => (Doc::default_face(), Some(e.to_string())),
+                Err(e) if windowed => (Doc::default_face(), Some(e.to_string()), false),
                 Err(e) => return Err(e.into()),
             },
-            None => (Doc::default_face(), None),
+            None => (Doc::default_face(), None, false),
         };
         let mut session = Session::new(doc);
         if let Some(svg) = &self.import {
@@ -84,16 +125,26 @@ impl Edit {
         if windowed {
             // Ctrl+S saves the .face beside what was opened (beside it, under
             // another name, when what was opened could not be read).
-            let path = match (&self.file, &errors) {
+            let path = match (file, &errors) {
                 _ if self.import.is_some() => self
                     .import
                     .as_ref()
                     .map(|f| f.with_extension("face"))
                     .unwrap_or_default(),
+                // A new file is saved where it was named.
+                (Some(f), None) if new => f.clone(),
                 (Some(f), None) => f.with_extension("face"),
                 (Some(f), Some(_)) => f.with_extension("recovered.face"),
+                (None, _) if self.file.is_some() => PathBuf::from("default.face"),
                 (None, _) => PathBuf::from("untitled.face"),
             };
+            if new {
+                log::info!(
+                    "{} does not exist yet: a new face from {}; Ctrl+S saves it there",
+                    path.display(),
+                    self.template
+                );
+            }
             if let Some(e) = &errors {
                 eprintln!("{e}");
             }

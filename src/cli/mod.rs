@@ -54,7 +54,12 @@ fn print_line(text: impl std::fmt::Display) {
 
 /// Runs the command line; the exit code is 0 on success, 1 on an error.
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    use clap::{CommandFactory, FromArgMatches};
+    let command = Cli::command().mut_subcommand("edit", |c| c.after_help(edit::actions_help()));
+    let cli = match Cli::from_arg_matches(&command.get_matches()) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
     let mut logger =
         env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info"));
     logger.format_timestamp_millis();

@@ -63,6 +63,9 @@ struct PolygonJson<'a> {
     feature: Option<&'static str>,
     #[serde(skip_serializing_if = "Option::is_none")]
     motor: Option<&'static str>,
+    /// `behind` for a free polygon drawn before the face polygon.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    layer: Option<&'static str>,
     color: String,
     face: Vec<[f32; 2]>,
     image: Vec<[f32; 2]>,
@@ -115,6 +118,7 @@ fn pose_json<'a>(face: &'a Face, motors: &MotorState, scene: &Scene, view: View)
                 name,
                 feature,
                 motor,
+                layer: (p.kind == PolygonKind::Free && p.index < d.behind).then_some("behind"),
                 color: p.color.to_hex(),
                 face: scene.face(p).iter().map(|v| v.to_array()).collect(),
                 image: scene.image(p).iter().map(|v| v.to_array()).collect(),

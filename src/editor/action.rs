@@ -108,9 +108,37 @@ pub enum Action {
         a: String,
         b: String,
     },
+    /// Moves a control point at rest and, unless `rig_only`, the drawing it
+    /// governs (its feature's polygons, as the interpolation moves them).
     MoveControlPoint {
         point: ControlPoint,
         by: Vec2,
+        rig_only: bool,
+    },
+    /// Moves some vertices of one polygon together.
+    MovePoints {
+        polygon: String,
+        by: Vec2,
+        indices: Vec<usize>,
+    },
+    /// Scales a polygon about the mean of its vertices.
+    ScalePolygon {
+        polygon: String,
+        factor: Vec2,
+    },
+    /// Turns a polygon about the mean of its vertices (counter-clockwise).
+    RotatePolygon {
+        polygon: String,
+        degrees: f32,
+    },
+    RenamePolygon {
+        polygon: String,
+        name: String,
+    },
+    /// A free polygon behind the face or over it.
+    SetLayer {
+        polygon: String,
+        behind: bool,
     },
     /// The face's own mouth shape for a viseme (letter `A`-`H` or `X`):
     /// offsets from rest of mouth motors; none: back to the default shape.
@@ -147,6 +175,8 @@ pub enum Action {
         opacity: f32,
     },
     RemoveSketch,
+    /// The sketch under the face (else over it, at its opacity).
+    SketchUnder(bool),
     Rename {
         name: String,
     },
@@ -222,9 +252,34 @@ pub const ACTIONS: &[(&str, &str, &str)] = &[
         "swap two free polygons in the drawing order",
     ),
     (
+        "move-points",
+        "POLYGON DX,DY INDEX ...",
+        "move some vertices of a polygon together",
+    ),
+    (
+        "scale-polygon",
+        "POLYGON FACTOR[,FACTOR_Y]",
+        "scale a polygon about its middle (the mean of its vertices)",
+    ),
+    (
+        "rotate-polygon",
+        "POLYGON DEGREES",
+        "turn a polygon about its middle, counter-clockwise",
+    ),
+    (
+        "rename-polygon",
+        "POLYGON NAME",
+        "give a polygon a new name (mirror links follow)",
+    ),
+    (
+        "set-layer",
+        "POLYGON behind|front",
+        "draw a free polygon behind the face (ears, hair) or over it",
+    ),
+    (
         "move-control-point",
-        "CODE DX,DY",
-        "move a control point at rest, with its motors' ranges (CODE: a motor such as Brl or Mb, or a point such as Mt)",
+        "CODE DX,DY [rig]",
+        "move a control point at rest with its motors' ranges, and the drawing it governs as the interpolation moves it (rig: the point alone); CODE: a motor such as Brl or Mb, or a point such as Mt",
     ),
     (
         "set-viseme",
@@ -260,11 +315,16 @@ pub const ACTIONS: &[(&str, &str, &str)] = &[
     (
         "sketch",
         "FILE",
-        "a reference image under the face (PNG or JPEG; saved with the .face, never exported)",
+        "a reference image over the face at half opacity, for tracing (PNG or JPEG; saved with the .face, never exported)",
     ),
     ("move-sketch", "DX,DY", "move the sketch"),
     ("scale-sketch", "FACTOR", "scale the sketch"),
     ("sketch-opacity", "ALPHA", "the sketch's opacity, 0 to 1"),
+    (
+        "sketch-under",
+        "on|off",
+        "draw the sketch under the face (off: over it, at its opacity)",
+    ),
     ("remove-sketch", "", "no sketch"),
     ("rename", "NAME", "the face's name"),
     (
@@ -293,6 +353,12 @@ impl Action {
             Action::SetColor { .. } => "set-color",
             Action::SwapOrder { .. } => "swap-order",
             Action::MoveControlPoint { .. } => "move-control-point",
+            Action::MovePoints { .. } => "move-points",
+            Action::ScalePolygon { .. } => "scale-polygon",
+            Action::RotatePolygon { .. } => "rotate-polygon",
+            Action::RenamePolygon { .. } => "rename-polygon",
+            Action::SetLayer { .. } => "set-layer",
+            Action::SketchUnder(_) => "sketch-under",
             Action::SetRange { .. } => "set-range",
             Action::SetViseme { .. } => "set-viseme",
             Action::Pupils(..) => "pupils",
@@ -362,7 +428,36 @@ impl Action {
             Action::MovePolygon { polygon, by } => vec![q(polygon), p(by)],
             Action::SetColor { polygon, color } => vec![q(polygon), c(color)],
             Action::SwapOrder { a, b } | Action::Mirror { a, b } => vec![q(a), q(b)],
-            Action::MoveControlPoint { point, by } => vec![point.code().into(), p(by)],
+            Action::MoveControlPoint {
+                point,
+                by,
+                rig_only,
+            } => std::iter::once(point.code().to_string())
+                .chain([p(by)])
+                .chain(rig_only.then(|| "rig".to_string()))
+                .collect(),
+            Action::MovePoints {
+                polygon,
+                by,
+                indices,
+            } => std::iter::once(q(polygon))
+                .chain([p(by)])
+                .chain(indices.iter().map(|i| i.to_string()))
+                .collect(),
+            Action::ScalePolygon { polygon, factor } => {
+                let f = if factor.x == factor.y {
+                    factor.x.to_string()
+                } else {
+                    p(factor)
+                };
+                vec![q(polygon), f]
+            }
+            Action::RotatePolygon { polygon, degrees } => vec![q(polygon), degrees.to_string()],
+            Action::RenamePolygon { polygon, name } => vec![q(polygon), q(name)],
+            Action::SetLayer { polygon, behind } => {
+                vec![q(polygon), if *behind { "behind" } else { "front" }.into()]
+            }
+            Action::SketchUnder(on) => vec![if *on { "on" } else { "off" }.into()],
             Action::SetRange { motor, min, max } => {
                 vec![motor.code().into(), min.to_string(), max.to_string()]
             }
@@ -419,7 +514,12 @@ mod tests {
         "move-polygon hat 0,-10",
         "set-color hat ff000080",
         "swap-order hat \"hat copy\"",
-        "move-control-point Brl 0,5",
+        "move-points hat 0,-2.5 0 2",
+        "scale-polygon hat 1.5",
+        "rotate-polygon hat -15",
+        "rename-polygon hat cap",
+        "set-layer cap behind",
+        "move-control-point Brl 0,5 rig",
         "set-viseme D Mb=-55 Mrv=5.5",
         "set-range Hh -30 30",
         "pupils circle",
@@ -431,6 +531,7 @@ mod tests {
         "move-sketch 10,-5",
         "scale-sketch 0.5",
         "sketch-opacity 0.4",
+        "sketch-under on",
         "remove-sketch",
         "rename Robot",
         "import-svg \"my face.svg\" none",

@@ -41,10 +41,17 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
             unique_name(doc, name)?;
             copy.name = name.clone();
             doc.design.free.insert(i + 1, copy);
+            // The copy is in its original's layer.
+            if i < doc.design.behind {
+                doc.design.behind += 1;
+            }
         }
         Action::MovePoint { .. }
         | Action::InsertPoint { .. }
         | Action::DeletePoint { .. }
+        | Action::MovePoints { .. }
+        | Action::ScalePolygon { .. }
+        | Action::RotatePolygon { .. }
         | Action::MovePolygon { .. } => points(doc, action)?,
         Action::SetColor { polygon, color } => {
             let t = find(doc, polygon)?;
@@ -58,9 +65,22 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
             let (Target::Free(i), Target::Free(j)) = (find(doc, a)?, find(doc, b)?) else {
                 return Err("only free polygons have an order of their own to swap".into());
             };
+            let behind = doc.design.behind;
+            if (i < behind) != (j < behind) {
+                return Err(format!(
+                    "{a:?} and {b:?} are in different layers (behind the face and over it); \
+                     set-layer moves a polygon between them"
+                ));
+            }
             doc.design.free.swap(i, j);
         }
-        Action::MoveControlPoint { point, by } => move_control_point(doc, *point, *by),
+        Action::MoveControlPoint {
+            point,
+            by,
+            rig_only,
+        } => move_control_point(doc, *point, *by, *rig_only),
+        Action::RenamePolygon { polygon, name } => rename_polygon(doc, polygon, name)?,
+        Action::SetLayer { polygon, behind } => set_layer(doc, polygon, *behind)?,
         Action::SetRange { motor, min, max } => set_range(doc, *motor, *min, *max),
         Action::SetViseme { viseme, offsets } => set_viseme(doc, *viseme, offsets)?,
         Action::Pupils(..) | Action::PupilSize(..) => pupils(doc, action)?,
@@ -79,8 +99,10 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
                 offset: Vec2::ZERO,
                 scale: 1.0,
                 opacity: 0.5,
+                under: false,
             });
         }
+        Action::SketchUnder(on) => sketch(doc)?.under = *on,
         Action::MoveSketch { by } => sketch(doc)?.offset += *by,
         Action::ScaleSketch { factor } => sketch(doc)?.scale *= factor,
         Action::SketchOpacity { opacity } => sketch(doc)?.opacity = *opacity,
@@ -149,6 +171,35 @@ fn points(doc: &mut Doc, action: &Action) -> Result<(), String> {
         })?,
         Action::MovePolygon { polygon, by } => edit_outline(doc, polygon, |vs| {
             vs.iter_mut().for_each(|v| *v += *by);
+            Ok(())
+        })?,
+        Action::MovePoints {
+            polygon,
+            by,
+            indices,
+        } => edit_outline(doc, polygon, |vs| {
+            let len = vs.len();
+            if let Some(i) = indices.iter().find(|i| **i >= len) {
+                return Err(no_vertex(*i, len));
+            }
+            let mut done = vec![false; len];
+            for &i in indices {
+                // A vertex named twice moves once.
+                if !std::mem::replace(&mut done[i], true) {
+                    vs[i] += *by;
+                }
+            }
+            Ok(())
+        })?,
+        Action::ScalePolygon { polygon, factor } => edit_outline(doc, polygon, |vs| {
+            let c = middle(vs);
+            vs.iter_mut().for_each(|v| *v = c + (*v - c) * *factor);
+            Ok(())
+        })?,
+        Action::RotatePolygon { polygon, degrees } => edit_outline(doc, polygon, |vs| {
+            let c = middle(vs);
+            let turn = Vec2::from_angle(degrees.to_radians());
+            vs.iter_mut().for_each(|v| *v = c + turn.rotate(*v - c));
             Ok(())
         })?,
         other => return Err(format!("{} does not edit points", other.name())),
@@ -340,7 +391,12 @@ fn delete(doc: &mut Doc, polygon: &str) -> Result<(), String> {
         Target::Face => return Err("the face polygon cannot be deleted".into()),
         Target::Pupil(_) => return Err("the pupils cannot be deleted (make them smaller)".into()),
         Target::Hole(i) => drop(d.holes.remove(i)),
-        Target::Free(i) => drop(d.free.remove(i)),
+        Target::Free(i) => {
+            d.free.remove(i);
+            if i < d.behind {
+                d.behind -= 1;
+            }
+        }
         Target::Point(i, _) => drop(d.point_attached.remove(i)),
         Target::Feature(i) => drop(d.feature_attached.remove(i)),
     }
@@ -469,7 +525,10 @@ fn pupil_sides(doc: &Doc, side: Option<Side>) -> Result<Vec<usize>, String> {
 /// Moves a control point at rest; its percent motors' ranges move with it
 /// (so it rests at the same percent), and a polygon pupil moves with its
 /// point (the other one too, mirrored, while the pupils are linked).
-fn move_control_point(doc: &mut Doc, point: ControlPoint, by: Vec2) {
+fn move_control_point(doc: &mut Doc, point: ControlPoint, by: Vec2, rig_only: bool) {
+    let rest_points = doc.design.points;
+    // Bound to the lines as they were drawn, before the move.
+    let rig = (!rig_only).then(|| crate::face::rig::Rig::new(&doc.design));
     let mut moves = vec![(point, by)];
     if doc.mirror_pupils && matches!(point, ControlPoint::Pr | ControlPoint::Pl) {
         let other = if point == ControlPoint::Pr {
@@ -479,7 +538,7 @@ fn move_control_point(doc: &mut Doc, point: ControlPoint, by: Vec2) {
         };
         moves.push((other, Vec2::new(-by.x, by.y)));
     }
-    for (p, by) in moves {
+    for &(p, by) in &moves {
         let d = &mut doc.design;
         d.points[p.index()] += by;
         for dir in [Direction::Horizontal, Direction::Vertical] {
@@ -497,6 +556,114 @@ fn move_control_point(doc: &mut Doc, point: ControlPoint, by: Vec2) {
             vs.iter_mut().for_each(|v| *v += by);
         }
     }
+    if let Some(rig) = rig {
+        follow_points(doc, &rig, &rest_points, &moves);
+    }
+}
+
+/// Moves the drawing the moved control points govern, from where it was
+/// drawn around `rest_points` to the points as they are now: each vertex
+/// of a hole or feature-attached polygon as the paper's interpolation
+/// moves it when the points move by that much, and a point-attached
+/// polygon whose motor moves a moved point along with it.
+fn follow_points(
+    doc: &mut Doc,
+    rig: &crate::face::rig::Rig,
+    rest_points: &[Vec2; ControlPoint::COUNT],
+    moves: &[(ControlPoint, Vec2)],
+) {
+    let now = doc.design.points;
+    let lines = rig.lines(&now);
+    let moved =
+        |f: crate::face::Feature, vs: &mut Vec<Vec2>, binds: &[crate::face::rig::Binding]| {
+            for (v, b) in vs.iter_mut().zip(binds) {
+                *v = rig.apply(b, *v, &lines, f, &now, rest_points);
+            }
+        };
+    let d = &mut doc.design;
+    for (h, binds) in d.holes.iter_mut().zip(&rig.holes) {
+        if let Some(f) = h.feature {
+            moved(f, &mut h.polygon.vertices, binds);
+        }
+    }
+    for (p, binds) in d.feature_attached.iter_mut().zip(&rig.feature_attached) {
+        moved(p.feature, &mut p.polygon.vertices, binds);
+    }
+    for p in &mut d.point_attached {
+        if let Some((_, by)) = moves.iter().find(|(cp, _)| *cp == p.motor.point()) {
+            p.min
+                .iter_mut()
+                .chain(p.max.iter_mut())
+                .for_each(|v| *v += *by);
+        }
+    }
+}
+
+/// The mean of a polygon's vertices: what it scales and turns about.
+pub fn middle(vs: &[Vec2]) -> Vec2 {
+    vs.iter().copied().sum::<Vec2>() / vs.len().max(1) as f32
+}
+
+/// Renames a polygon; its mirror link follows the new name.
+fn rename_polygon(doc: &mut Doc, polygon: &str, name: &str) -> Result<(), String> {
+    let t = find(doc, polygon)?;
+    let name = name.trim();
+    let old = name_of(doc, t).to_string();
+    if name == old {
+        return Ok(());
+    }
+    if name.is_empty() {
+        return Err("a polygon needs a name".into());
+    }
+    if name == "face" || name.contains(':') || name.contains('@') {
+        return Err(format!(
+            "{name:?} would read as a reference (face, kind:index, @min): choose another name"
+        ));
+    }
+    if find(doc, name).is_ok() {
+        return Err(format!("a polygon is already called {name:?}"));
+    }
+    let d = &mut doc.design;
+    let slot = match t {
+        Target::Face => &mut d.face.name,
+        Target::Hole(i) => &mut d.holes[i].polygon.name,
+        Target::Pupil(i) => &mut d.pupils[i].name,
+        Target::Free(i) => &mut d.free[i].name,
+        Target::Point(i, _) => &mut d.point_attached[i].name,
+        Target::Feature(i) => &mut d.feature_attached[i].polygon.name,
+    };
+    *slot = name.to_string();
+    for (a, b) in &mut doc.mirrors {
+        for n in [a, b] {
+            if *n == old {
+                *n = name.to_string();
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Moves a free polygon to the top of the layer behind the face, or to the
+/// bottom of the layer over it: next to where it was in the drawing order.
+fn set_layer(doc: &mut Doc, polygon: &str, behind: bool) -> Result<(), String> {
+    let Target::Free(i) = find(doc, polygon)? else {
+        return Err(format!(
+            "only free polygons have a layer; {polygon:?} is drawn where its kind is"
+        ));
+    };
+    let d = &mut doc.design;
+    if (i < d.behind) == behind {
+        return Ok(());
+    }
+    let p = d.free.remove(i);
+    if behind {
+        d.free.insert(d.behind, p);
+        d.behind += 1;
+    } else {
+        d.behind -= 1;
+        d.free.insert(d.behind, p);
+    }
+    Ok(())
 }
 
 fn sketch(doc: &mut Doc) -> Result<&mut Sketch, String> {

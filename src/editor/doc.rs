@@ -1,5 +1,5 @@
 //! The Editor's document: the face design, plus what only the Editor keeps
-//! (a sketch under the face, the last colour used, mirror links). Plain
+//! (a sketch to trace, the last colour used, mirror links). Plain
 //! data: `Clone + PartialEq`, so the history keeps snapshots of it.
 
 use glam::Vec2;
@@ -7,7 +7,8 @@ use glam::Vec2;
 use crate::face::{Color, Design, Feature, Motor, Polygon, tfo};
 use crate::geometry::signed_area;
 
-/// A reference image under the face, for tracing (never exported).
+/// A reference image over the face (or under it), for tracing (never
+/// exported).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sketch {
     /// The image file, as the designer named it.
@@ -18,6 +19,8 @@ pub struct Sketch {
     pub scale: f32,
     /// 0 (invisible) to 1.
     pub opacity: f32,
+    /// Drawn under the face (else over it, at its opacity, for tracing).
+    pub under: bool,
 }
 
 /// Everything the Editor saves in a `.face` file.
@@ -74,6 +77,13 @@ impl Doc {
     /// rules allow; the reason when not.
     pub fn validate(&self) -> Result<(), String> {
         let d = &self.design;
+        if d.behind > d.free.len() {
+            return Err(format!(
+                "{} free polygons are said to be behind the face, but there are {}",
+                d.behind,
+                d.free.len()
+            ));
+        }
         for (what, vs) in outlines(d) {
             if vs.len() < 3 {
                 return Err(format!("{what} needs at least 3 points, not {}", vs.len()));
@@ -97,16 +107,32 @@ impl Doc {
         for m in Motor::ALL {
             let l = d.limits(m);
             if l.min >= l.max || l.min.is_nan() || l.max.is_nan() {
-                return Err(format!("{m}'s range {} to {} is empty", l.min, l.max));
+                return Err(match m.unit() {
+                    crate::face::Unit::Percent => format!(
+                        "{m}'s range would be empty: its 0 % end would be at or past its 100 % end"
+                    ),
+                    crate::face::Unit::Degrees => {
+                        format!("{m}'s range {:.1}° to {:.1}° is empty", l.min, l.max)
+                    }
+                });
             }
         }
         for (upper, lower) in [(Motor::Eru, Motor::Erl), (Motor::Elu, Motor::Ell)] {
             let (u, l) = (d.limits(upper), d.limits(lower));
-            if u.min < l.min || l.max > u.max {
+            // Where the other lid's ends are, in this lid's percent.
+            let pct = |m: crate::face::MotorLimits, at: f32| (at - m.min) / (m.max - m.min) * 100.0;
+            if u.min < l.min {
                 return Err(format!(
-                    "the lids could pass each other: {upper} reaches down to {} and {lower} to {}; \
-                     {lower} up to {} and {upper} to {}",
-                    u.min, l.min, l.max, u.max
+                    "the lids could pass each other: {upper} at 0 % would be below {lower} at 0 % \
+                     ({:.0} % of {lower}'s range)",
+                    pct(l, u.min)
+                ));
+            }
+            if l.max > u.max {
+                return Err(format!(
+                    "the lids could pass each other: {lower} at 100 % would be above {upper} at \
+                     100 % ({:.0} % of {upper}'s range)",
+                    pct(u, l.max)
                 ));
             }
         }

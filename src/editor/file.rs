@@ -37,6 +37,8 @@ struct RawSketch {
     y: f32,
     scale: f32,
     opacity: f32,
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    under: bool,
 }
 
 #[derive(Serialize)]
@@ -91,6 +93,7 @@ pub fn parse(text: &str, file: &str) -> Result<Doc, FileError> {
             offset: Vec2::new(s.x, s.y),
             scale: s.scale,
             opacity: s.opacity,
+            under: s.under,
         });
     }
     doc.validate().map_err(|message| FileError::Invalid {
@@ -123,6 +126,7 @@ pub fn save_face(doc: &Doc) -> String {
             y: s.offset.y,
             scale: s.scale,
             opacity: s.opacity,
+            under: s.under,
         }),
     };
     // Plain strings, numbers and arrays always serialize.

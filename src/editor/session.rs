@@ -1,7 +1,9 @@
 //! A Session is the document being edited, its history and what is
 //! selected; [`Session::run`] is the one way to change it, from the GUI or
 //! from a script. Selection is not part of the document, so undo does not
-//! move it.
+//! move it; but whatever the history does, the selection is checked
+//! against the document after every change ([`Session::revalidate`]), so
+//! nothing the window holds can point past the end of a list.
 
 use super::action::Action;
 use super::apply::{Target, apply};
@@ -14,7 +16,12 @@ pub struct Session {
     pub history: History,
     /// The document as last saved (or loaded): the title shows a change.
     saved: Doc,
-    pub selected: Option<Target>,
+    selected: Option<Target>,
+    /// Selected vertices of the selected polygon, in ascending order.
+    points: Vec<usize>,
+    /// Actions run without a refusal since the session began (undo and
+    /// redo count): the autosave runs on every 20th.
+    pub changes: u64,
     /// The last refusal or result, for the help line.
     pub message: String,
 }
@@ -26,6 +33,8 @@ impl Session {
             doc,
             history: History::default(),
             selected: None,
+            points: Vec::new(),
+            changes: 0,
             message: String::new(),
         }
     }
@@ -62,7 +71,63 @@ impl Session {
             (Ok(m), _) => m.clone(),
             (Err(e), _) => e.clone(),
         };
+        self.revalidate();
+        if result.is_ok() {
+            self.changes += 1;
+        }
         result.map(|_| ())
+    }
+
+    /// The selected polygon (always one the document has).
+    pub fn selected(&self) -> Option<Target> {
+        self.selected
+    }
+
+    /// Selects a polygon (none when `doc` has no such polygon); the
+    /// selected points are cleared when the polygon changes.
+    pub fn select(&mut self, t: Option<Target>) {
+        let t = t.filter(|t| super::target::exists(&self.doc, *t));
+        let same = match (self.selected, t) {
+            (Some(Target::Point(a, _)), Some(Target::Point(b, _))) => a == b,
+            (a, b) => a == b,
+        };
+        if !same {
+            self.points.clear();
+        }
+        self.selected = t;
+    }
+
+    /// The selected vertices of the selected polygon.
+    pub fn selected_points(&self) -> &[usize] {
+        &self.points
+    }
+
+    /// Selects these vertices of the selected polygon (those it has).
+    pub fn select_points(&mut self, mut points: Vec<usize>) {
+        let n = self.vertex_count();
+        points.retain(|i| *i < n);
+        points.sort_unstable();
+        points.dedup();
+        self.points = points;
+    }
+
+    /// How many vertices the selected polygon has (0: none, or a circle).
+    pub fn vertex_count(&self) -> usize {
+        self.selected
+            .and_then(|t| super::target::outline(&self.doc, t))
+            .map_or(0, |vs| vs.len())
+    }
+
+    /// Checks the selection against the document: a polygon it no longer
+    /// has is deselected, vertices past its end are dropped.
+    pub fn revalidate(&mut self) {
+        if let Some(t) = self.selected
+            && !super::target::exists(&self.doc, t)
+        {
+            self.selected = None;
+        }
+        let points = std::mem::take(&mut self.points);
+        self.select_points(points);
     }
 
     /// One line on what the last import recognized.
@@ -97,6 +162,7 @@ impl Session {
     /// Ends the gesture and puts the document back (Esc).
     pub fn abort(&mut self) {
         self.history.abort(&mut self.doc);
+        self.revalidate();
     }
 
     /// Whether the document differs from what was last saved.

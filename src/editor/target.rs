@@ -85,17 +85,63 @@ pub fn find(doc: &Doc, reference: &str) -> Result<Target, String> {
     Ok(target)
 }
 
-/// The name of a polygon.
-pub fn name_of(doc: &Doc, t: Target) -> &str {
+/// Whether `t` names a polygon of `doc` (its index is in range).
+pub fn exists(doc: &Doc, t: Target) -> bool {
     let d = &doc.design;
     match t {
-        Target::Face => &d.face.name,
-        Target::Hole(i) => &d.holes[i].polygon.name,
-        Target::Pupil(i) => &d.pupils[i].name,
-        Target::Free(i) => &d.free[i].name,
-        Target::Point(i, _) => &d.point_attached[i].name,
-        Target::Feature(i) => &d.feature_attached[i].polygon.name,
+        Target::Face => true,
+        Target::Hole(i) => i < d.holes.len(),
+        Target::Pupil(i) => i < d.pupils.len(),
+        Target::Free(i) => i < d.free.len(),
+        Target::Point(i, _) => i < d.point_attached.len(),
+        Target::Feature(i) => i < d.feature_attached.len(),
     }
+}
+
+/// The name of a polygon ("" for a target `doc` does not have).
+pub fn name_of(doc: &Doc, t: Target) -> &str {
+    let d = &doc.design;
+    let name = match t {
+        Target::Face => Some(&d.face.name),
+        Target::Hole(i) => d.holes.get(i).map(|h| &h.polygon.name),
+        Target::Pupil(i) => d.pupils.get(i).map(|p| &p.name),
+        Target::Free(i) => d.free.get(i).map(|p| &p.name),
+        Target::Point(i, _) => d.point_attached.get(i).map(|p| &p.name),
+        Target::Feature(i) => d.feature_attached.get(i).map(|p| &p.polygon.name),
+    };
+    name.map_or("", |n| n.as_str())
+}
+
+/// What kind of polygon `t` is, as the list shows it.
+pub fn kind_of(doc: &Doc, t: Target) -> &'static str {
+    match t {
+        Target::Face => "face",
+        Target::Hole(_) => "hole",
+        Target::Pupil(_) => "pupil",
+        Target::Free(i) if i < doc.design.behind => "behind",
+        Target::Free(_) => "free",
+        Target::Point(..) => "point",
+        Target::Feature(_) => "feature",
+    }
+}
+
+/// The outline of `t` as drawn at rest (the min state of a point-attached
+/// polygon unless `@max` is named); none for a circle pupil or a target
+/// `doc` does not have.
+pub fn outline(doc: &Doc, t: Target) -> Option<&[Vec2]> {
+    let d = &doc.design;
+    Some(match t {
+        Target::Face => &d.face.vertices,
+        Target::Hole(i) => &d.holes.get(i)?.polygon.vertices,
+        Target::Pupil(i) => match &d.pupils.get(i)?.shape {
+            PupilShape::Polygon(vs) => vs,
+            PupilShape::Circle { .. } => return None,
+        },
+        Target::Free(i) => &d.free.get(i)?.vertices,
+        Target::Point(i, State::Max) => &d.point_attached.get(i)?.max,
+        Target::Point(i, _) => &d.point_attached.get(i)?.min,
+        Target::Feature(i) => &d.feature_attached.get(i)?.polygon.vertices,
+    })
 }
 
 /// The outlines an edit of `t` changes (both states of a point-attached

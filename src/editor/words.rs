@@ -132,6 +132,46 @@ pub(super) fn control_point(w: &str) -> Result<ControlPoint, String> {
     })
 }
 
+/// The action name nearest to `name` by edit distance, if any is close
+/// (at most a third of its letters differ).
+fn nearest(name: &str) -> Option<&'static str> {
+    let (best, d) = ACTIONS
+        .iter()
+        .map(|a| (a.0, edit_distance(a.0, name)))
+        .min_by_key(|(_, d)| *d)?;
+    (d <= name.chars().count().max(3) / 3 + 1).then_some(best)
+}
+
+/// Levenshtein distance: insertions, deletions and substitutions.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diag = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let next = (diag + usize::from(ca != *cb))
+                .min(row[j] + 1)
+                .min(row[j + 1] + 1);
+            diag = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
+/// A scale factor: one number, or two as X,Y; each above 0.
+fn factor(w: &str) -> Result<Vec2, String> {
+    let f = match w.split_once(',') {
+        Some(_) => xy(w)?,
+        None => Vec2::splat(number(w, "FACTOR")?),
+    };
+    if f.min_element() <= 0.0 {
+        return Err(format!("a factor must be above 0, not {w}"));
+    }
+    Ok(f)
+}
+
 impl Action {
     /// Reads one action line.
     pub fn parse(line: &str) -> Result<Action, String> {
@@ -139,9 +179,15 @@ impl Action {
         let Some((name, args)) = w.split_first() else {
             return Err("an empty line is no action".into());
         };
+        // British spellings are the same actions (set-colour, ...).
+        let spelled = name.replace("colour", "color");
+        let name = &spelled;
         let Some(&(_, usage, _)) = ACTIONS.iter().find(|a| a.0 == name) else {
+            let hint = nearest(name)
+                .map(|n| format!("did you mean {n}? "))
+                .unwrap_or_default();
             return Err(format!(
-                "unknown action {name:?}; the actions are listed in the README"
+                "unknown action {name:?}; {hint}toonface edit --help lists them all"
             ));
         };
         let fixed = usage
@@ -245,7 +291,42 @@ impl Action {
             "move-control-point" => Action::MoveControlPoint {
                 point: control_point(&a[0])?,
                 by: xy(&a[1])?,
+                rig_only: match a.get(2).map(String::as_str) {
+                    None => false,
+                    Some("rig") => true,
+                    Some(other) => {
+                        return Err(format!(
+                            "expected rig (the point alone) or nothing, found {other:?}"
+                        ));
+                    }
+                },
             },
+            "move-points" => Action::MovePoints {
+                polygon: a[0].clone(),
+                by: xy(&a[1])?,
+                indices: a[2..].iter().map(|w| index(w)).collect::<Result<_, _>>()?,
+            },
+            "scale-polygon" => Action::ScalePolygon {
+                polygon: a[0].clone(),
+                factor: factor(&a[1])?,
+            },
+            "rotate-polygon" => Action::RotatePolygon {
+                polygon: a[0].clone(),
+                degrees: number(&a[1], "DEGREES")?,
+            },
+            "rename-polygon" => Action::RenamePolygon {
+                polygon: a[0].clone(),
+                name: a[1].clone(),
+            },
+            "set-layer" => Action::SetLayer {
+                polygon: a[0].clone(),
+                behind: match a[1].as_str() {
+                    "behind" => true,
+                    "front" => false,
+                    other => return Err(format!("expected behind or front, found {other:?}")),
+                },
+            },
+            "sketch-under" => Action::SketchUnder(on_off(&a[0])?),
             "set-viseme" => {
                 let offsets = a[1..]
                     .iter()

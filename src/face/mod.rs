@@ -184,7 +184,12 @@ pub struct Design {
     pub holes: Vec<Hole>,
     /// Right then left.
     pub pupils: [Pupil; 2],
+    /// Free polygons in drawing order; the first [`Design::behind`] of them
+    /// are drawn behind the face (before the holes, so the holes still cut
+    /// through), the rest over it.
     pub free: Vec<Polygon>,
+    /// How many of the free polygons, from the first, are behind the face.
+    pub behind: usize,
     pub point_attached: Vec<PointPolygon>,
     pub feature_attached: Vec<FeaturePolygon>,
     /// Action units and expressions: the scheme's defaults with what the

@@ -50,6 +50,14 @@ impl Unit {
             Unit::Degrees => "degrees",
         }
     }
+
+    /// How a value in this unit is written after its number.
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Unit::Percent => " %",
+            Unit::Degrees => "°",
+        }
+    }
 }
 
 /// Every control point of a face: the paper's numbered points 1 to 17 and the

@@ -204,6 +204,13 @@ impl Face {
             }
         };
 
+        // 0. Free polygons behind the face (ears, hair): before the holes,
+        // which are then drawn over them and cut through them too.
+        for (i, p) in d.free.iter().enumerate().take(d.behind) {
+            scene.begin(PolygonKind::Free, i, p.color);
+            scene.face_vertices.extend_from_slice(&p.vertices);
+            scene.end();
+        }
         // 1. Holes.
         for (i, (hole, binds)) in d.holes.iter().zip(&rig.holes).enumerate() {
             scene.begin(PolygonKind::Hole, i, hole.polygon.color);
@@ -221,8 +228,8 @@ impl Face {
         scene.begin(PolygonKind::Face, 0, d.face.color);
         scene.face_vertices.extend_from_slice(&d.face.vertices);
         scene.end();
-        // 4. Free polygons.
-        for (i, p) in d.free.iter().enumerate() {
+        // 4. Free polygons over the face.
+        for (i, p) in d.free.iter().enumerate().skip(d.behind) {
             scene.begin(PolygonKind::Free, i, p.color);
             scene.face_vertices.extend_from_slice(&p.vertices);
             scene.end();

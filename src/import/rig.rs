@@ -180,6 +180,7 @@ fn fitted_default(min: Vec2, max: Vec2) -> Design {
     }
     d.holes.clear();
     d.free.clear();
+    d.behind = 0;
     d.point_attached.clear();
     d.feature_attached.clear();
     d.visemes.clear();
@@ -535,12 +536,10 @@ impl Rigger {
             let r = self.role[i].unwrap_or(Role::Free);
             place(&mut self.d, s, r, self.face.color);
             self.rec.roles.push((r, s.name.clone()));
+            // Free shapes come in drawing order, so those drawn before the
+            // face are the first free polygons: behind it, as drawn.
             if r == Role::Free && i < self.face_at {
-                self.rec.notes.push(format!(
-                    "{:?} is drawn under the face in the drawing and over it here \
-                     (a free polygon is drawn after the face)",
-                    s.name
-                ));
+                self.d.behind += 1;
             }
         }
         settle_rests(&mut self.d);

@@ -6,7 +6,10 @@
 //! [`Editor::run_ui`] takes egui's raw input and returns its output, with
 //! no window, so the tests drive the real panel with synthetic input.
 
+pub mod files;
+mod handles;
 mod panel;
+pub mod pen;
 mod preview;
 pub mod sketch;
 mod viewport;
@@ -19,9 +22,8 @@ use winit::window::Window;
 
 use super::action::Action;
 use super::apply::Target;
-use super::file;
 use super::session::Session;
-use crate::face::{Face, Motor, MotorState};
+use crate::face::{Face, MotorState};
 use crate::geometry::{Projection, Scene, View};
 use crate::render::RenderOptions;
 use crate::render::vulkan::overlay::UiFrame;
@@ -30,8 +32,10 @@ use crate::window::{self, FrameSource, WindowError, WindowOptions};
 /// What the mouse does in the viewport.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
-    /// Select polygons, drag, add (click an edge) and delete their points.
+    /// Select polygons and points; move, scale and turn them.
     Shape,
+    /// Click points to draw a new polygon.
+    Pen,
     /// Select and drag control points (arrow keys nudge; Fast = 5x).
     ControlPoints,
     /// Each motor's range drawn full length; drag its ends.
@@ -43,8 +47,9 @@ pub enum Mode {
 }
 
 impl Mode {
-    pub const ALL: [Mode; 5] = [
+    pub const ALL: [Mode; 6] = [
         Mode::Shape,
+        Mode::Pen,
         Mode::ControlPoints,
         Mode::Ranges,
         Mode::Colours,
@@ -54,6 +59,7 @@ impl Mode {
     pub fn name(self) -> &'static str {
         match self {
             Mode::Shape => "Shape",
+            Mode::Pen => "Pen",
             Mode::ControlPoints => "Control points",
             Mode::Ranges => "Ranges",
             Mode::Colours => "Colours",
@@ -62,17 +68,21 @@ impl Mode {
     }
 
     /// One line: what the mouse and keys do (the paper printed this to a
-    /// Listener window).
+    /// Listener window). `tests/editor_gui.rs` checks each against what the
+    /// mode does.
     pub fn help(self) -> &'static str {
         match self {
             Mode::Shape => {
-                "Click a polygon to select it; drag a point to move it; click an edge to add a point; right-click a point to delete it."
+                "Click selects a polygon; drag it, or its corner, side and turn handles; drag a point (Shift-click or a box adds points, dragged together); double-click an edge adds a point; right-click or Delete removes points; arrows move, Esc clears."
+            }
+            Mode::Pen => {
+                "Click to place points; click the first point or press Enter to close the polygon; Backspace removes the last point; Esc cancels."
             }
             Mode::ControlPoints => {
-                "Drag a control point (its motors' ranges move with it); arrow keys nudge the selected one, with Fast 5x."
+                "Drag a control point: its drawing and its motors' ranges move with it (Alt-drag, or Point alone: the point only); arrows nudge the selected one, Fast 5x; Esc cancels a drag."
             }
             Mode::Ranges => {
-                "Drag the ends of a motor's range line; degree motors (pupils, head) are set in the panel."
+                "Drag the ends of a motor's range line; degree motors (pupils, head) are set in the panel; Esc cancels a drag."
             }
             Mode::Colours => "Click a polygon to give it the colour in the panel.",
             Mode::Preview => {
@@ -107,6 +117,20 @@ pub struct Editor {
     pub paint: crate::face::Color,
     /// Which state of a point-attached polygon Shape mode edits.
     pub point_max: bool,
+    /// Control points mode moves the point alone (as Alt-drag does).
+    pub alone: bool,
+    /// The pen: the kind of polygon it draws and the points placed.
+    pub pen: pen::Pen,
+    /// Files: the file dialog, autosave, what waits on unsaved changes.
+    pub files: files::Files,
+    /// What the viewport shows where no polygon is (a new shape's colour
+    /// stands out from it).
+    pub background: crate::face::Color,
+    /// Where the panel's named buttons were last drawn (screen points), so
+    /// tests can find them: label to rectangle.
+    pub widgets: std::collections::BTreeMap<String, egui::Rect>,
+    widgets_file: Option<PathBuf>,
+    widgets_dumped: String,
     pub quit_asked: bool,
     pub quit: bool,
     /// The control point Control points mode moves with the arrow keys.
@@ -180,6 +204,13 @@ impl Editor {
             fast: false,
             paint,
             point_max: false,
+            alone: false,
+            pen: pen::Pen::default(),
+            files: files::Files::default(),
+            widgets: Default::default(),
+            widgets_file: std::env::var_os("TOONFACE_EDITOR_WIDGETS").map(PathBuf::from),
+            widgets_dumped: String::new(),
+            background: RenderOptions::default().background,
             quit_asked: false,
             quit: false,
             selected_point: None,
@@ -224,7 +255,7 @@ impl Editor {
             },
             _ => {
                 let mut m = rest;
-                if let Some(Target::Point(i, _)) = self.session.selected
+                if let Some(Target::Point(i, _)) = self.session.selected()
                     && let Some(p) = self.session.doc.design.point_attached.get(i)
                 {
                     let (lo, hi) = self.face.design().command_range(p.motor);
@@ -235,37 +266,55 @@ impl Editor {
         }
     }
 
-    /// Saves the working `.face` (Ctrl+S).
-    pub fn save(&mut self) {
-        let text = file::save_face(&self.session.doc);
-        self.session.message = match file::write_atomic(&self.path, text.as_bytes()) {
-            Ok(()) => {
-                self.session.mark_saved();
-                format!("saved {}", self.path.display())
-            }
-            Err(e) => e.to_string(),
-        };
-    }
-
-    /// Writes the `.tfo` beside the `.face`.
-    pub fn export(&mut self) {
-        let out = self.path.with_extension("tfo");
-        let text = file::export_tfo(&self.session.doc);
-        self.session.message = match file::write_atomic(&out, text.as_bytes()) {
-            Ok(()) => format!("exported {}", out.display()),
-            Err(e) => e.to_string(),
-        };
-    }
-
     /// One frame of the panels for `raw` input: what egui wants drawn.
     pub fn run_ui(&mut self, raw: egui::RawInput) -> egui::FullOutput {
         self.clock = self.started.elapsed().as_secs_f64();
         self.sync_sketch();
         let ctx = self.ctx.clone();
-        ctx.run_ui(raw, |ui| {
+        self.widgets.clear();
+        let out = ctx.run_ui(raw, |ui| {
             panel::show(self, ui);
             viewport::show(self, ui);
-        })
+        });
+        // Whatever the frame did, nothing the window holds points past
+        // what the document has.
+        self.session.revalidate();
+        self.files.autosave(&self.session, &self.path, self.clock);
+        self.dump_widgets();
+        out
+    }
+
+    /// With `TOONFACE_EDITOR_WIDGETS=FILE`, writes where each named control
+    /// is (`x y width height name`, screen points, a line each) whenever it
+    /// changes, for scripts that drive the window (xdotool).
+    fn dump_widgets(&mut self) {
+        let Some(path) = &self.widgets_file else {
+            return;
+        };
+        let text: String = self
+            .widgets
+            .iter()
+            .map(|(name, r)| {
+                format!(
+                    "{:.0} {:.0} {:.0} {:.0} {name}\n",
+                    r.min.x,
+                    r.min.y,
+                    r.width(),
+                    r.height()
+                )
+            })
+            .collect();
+        if text != self.widgets_dumped {
+            if let Err(e) = super::file::write_atomic(path, text.as_bytes()) {
+                log::warn!("{}: {e}", path.display());
+            }
+            self.widgets_dumped = text;
+        }
+    }
+
+    /// Records where a named control was drawn (for tests and scripts).
+    fn widget(&mut self, name: &str, r: &egui::Response) {
+        self.widgets.insert(name.to_string(), r.rect);
     }
 
     /// Loads the sketch's image when the document names a new one.
@@ -289,7 +338,8 @@ impl Editor {
         }
     }
 
-    /// The sketch as egui meshes in screen pixels, drawn under the face.
+    /// The sketch as egui meshes in screen pixels: drawn over the face at
+    /// its opacity, or under it.
     fn sketch_primitives(&mut self, ppp: f32) -> Vec<egui::ClippedPrimitive> {
         let (Some(s), Some((_, tex)), Some(projection)) =
             (&self.session.doc.sketch, &self.sketch, self.projection)
@@ -316,16 +366,22 @@ impl Editor {
         )
     }
 
+    /// The window's title: the file's name first, as editors show it.
     fn title_now(&self) -> String {
-        let dirty = if self.session.dirty() {
-            " (unsaved changes)"
-        } else {
-            ""
-        };
+        let dirty = if self.session.dirty() { "*" } else { "" };
+        let file = self.path.file_name().map_or_else(
+            || self.path.display().to_string(),
+            |f| f.to_string_lossy().into_owned(),
+        );
+        let dir = self
+            .path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .map(|p| format!(" ({})", p.display()))
+            .unwrap_or_default();
         format!(
-            "toonface edit: {} — {}{dirty}",
-            self.session.doc.design.name,
-            self.path.display()
+            "{dirty}{file}{dir} — {} — toonface edit",
+            self.session.doc.design.name
         )
     }
 }
@@ -373,8 +429,16 @@ impl FrameSource for Editor {
         if let Some(state) = self.state.as_mut() {
             state.handle_platform_output(window, out.platform_output);
         }
-        let primitives = self.ctx.tessellate(out.shapes, out.pixels_per_point);
-        let under = self.sketch_primitives(out.pixels_per_point);
+        let mut primitives = self.ctx.tessellate(out.shapes, out.pixels_per_point);
+        let sketch = self.sketch_primitives(out.pixels_per_point);
+        let under_face = self.session.doc.sketch.as_ref().is_some_and(|s| s.under);
+        let under = if under_face {
+            sketch
+        } else {
+            // Over the face, under the overlays and the panels.
+            primitives.splice(0..0, sketch);
+            Vec::new()
+        };
         Some(UiFrame {
             under,
             primitives,
@@ -411,6 +475,11 @@ pub fn run(
 ) -> Result<window::WindowStats, WindowError> {
     let mut editor = Editor::new(session, path);
     editor.load_errors = errors;
+    editor.background = render.background;
+    editor
+        .files
+        .offer_restore(&editor.path, &editor.session.doc);
+    let _recovery = files::Recovery::install(&editor.files);
     let options = WindowOptions {
         title: editor.title_now(),
         size: (1280, 800),
@@ -419,10 +488,9 @@ pub fn run(
         frames,
         redraw_always: false,
     };
-    window::run(&options, render, &mut editor)
-}
-
-/// A motor's value as the preview sliders show it.
-pub fn slider_range(face: &Face, m: Motor) -> (f32, f32) {
-    face.design().command_range(m)
+    let stats = window::run(&options, render, &mut editor);
+    // A clean exit leaves no autosave behind (whatever was not saved, the
+    // designer chose to drop).
+    editor.files.clear_autosave(&editor.path);
+    stats
 }

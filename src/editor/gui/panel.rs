@@ -5,6 +5,7 @@
 use egui::{Color32, Key, KeyboardShortcut, Modifiers, Ui};
 use glam::Vec2;
 
+use super::pen::PenKind;
 use super::{Editor, Mode};
 use crate::editor::action::{Action, PupilKind};
 use crate::editor::apply::{State, Target};
@@ -21,7 +22,8 @@ fn from_egui(c: Color32) -> Color {
     Color { r, g, b, a }
 }
 
-/// A new polygon of eight points, as the paper's Editor makes one.
+/// A new polygon of eight points around `centre`, as the paper's Editor
+/// makes one.
 fn octagon(centre: Vec2, radius: f32) -> Vec<Vec2> {
     (0..8)
         .map(|k| {
@@ -32,7 +34,7 @@ fn octagon(centre: Vec2, radius: f32) -> Vec<Vec2> {
 }
 
 /// A name not yet used: `base`, `base 2`, ...
-fn fresh_name(ed: &Editor, base: &str) -> String {
+pub fn fresh_name(ed: &Editor, base: &str) -> String {
     let taken = |n: &str| crate::editor::apply::find(&ed.session.doc, n).is_ok();
     if !taken(base) {
         return base.to_string();
@@ -41,6 +43,29 @@ fn fresh_name(ed: &Editor, base: &str) -> String {
         .map(|k| format!("{base} {k}"))
         .find(|n| !taken(n))
         .unwrap_or_default()
+}
+
+/// Every polygon in drawing order, with what the list shows for it
+/// (kind, then name).
+pub fn drawing_order(doc: &crate::editor::Doc) -> Vec<(Target, String)> {
+    let d = &doc.design;
+    let row = |t: Target| {
+        let name = crate::editor::apply::name_of(doc, t);
+        let name = if name.is_empty() { "(unnamed)" } else { name };
+        (
+            t,
+            format!("{}: {name}", crate::editor::target::kind_of(doc, t)),
+        )
+    };
+    let mut rows: Vec<(Target, String)> = Vec::new();
+    rows.extend((0..d.behind.min(d.free.len())).map(|i| row(Target::Free(i))));
+    rows.extend((0..d.holes.len()).map(|i| row(Target::Hole(i))));
+    rows.extend((0..d.pupils.len()).map(|i| row(Target::Pupil(i))));
+    rows.push(row(Target::Face));
+    rows.extend((d.behind.min(d.free.len())..d.free.len()).map(|i| row(Target::Free(i))));
+    rows.extend((0..d.point_attached.len()).map(|i| row(Target::Point(i, State::Min))));
+    rows.extend((0..d.feature_attached.len()).map(|i| row(Target::Feature(i))));
+    rows
 }
 
 pub fn show(ed: &mut Editor, ui: &mut Ui) {
@@ -57,10 +82,13 @@ pub fn show(ed: &mut Editor, ui: &mut Ui) {
                 match ed.mode {
                     Mode::Preview => super::preview::panel(ed, ui),
                     _ => {
-                        items(ed, ui);
+                        selection(ed, ui);
+                        ui.separator();
+                        new_shapes(ed, ui);
+                        ui.separator();
+                        list(ed, ui);
                         ui.separator();
                         colour(ed, ui);
-                        ui.separator();
                         pupils(ed, ui);
                         ui.separator();
                         super::sketch::panel(ed, ui);
@@ -73,14 +101,22 @@ pub fn show(ed: &mut Editor, ui: &mut Ui) {
             });
         });
     egui::Panel::bottom("help").show(ui, |ui| {
+        // Two rows always, so the viewport does not move with a message.
+        ui.set_min_height(36.0);
         ui.label(ed.mode.help());
-        if !ed.session.message.is_empty() {
-            ui.colored_label(Color32::from_rgb(255, 210, 120), &ed.session.message);
-        }
+        let message = if ed.session.message.is_empty() {
+            " "
+        } else {
+            ed.session.message.as_str()
+        };
+        ui.colored_label(Color32::from_rgb(255, 210, 120), message);
     });
     quit_dialog(ed, ui);
     load_errors(ed, ui);
     import_dialog(ed, ui);
+    pending_dialog(ed, ui);
+    restore_dialog(ed, ui);
+    ed.file_dialog(ui.ctx());
 }
 
 /// The file asked for could not be opened: every error, with its place.
@@ -97,13 +133,75 @@ fn load_errors(ed: &mut Editor, ui: &mut Ui) {
                     ui.monospace(&errors);
                 });
             ui.label(format!(
-                "Showing the default face. The file is left as it is; Ctrl+S saves to {}.",
+                "The file is left as it is. Editing {}; Ctrl+S saves to {}.",
+                ed.session.doc.design.name,
                 ed.path.display()
             ));
             if ui.button("OK").clicked() {
                 ed.load_errors = None;
             }
         });
+}
+
+/// New or Open with unsaved changes: save them first, drop them, or not.
+fn pending_dialog(ed: &mut Editor, ui: &mut Ui) {
+    if ed.files.pending.is_none() {
+        return;
+    }
+    let mut answer = None;
+    egui::Window::new("Save the changes first?")
+        .collapsible(false)
+        .resizable(false)
+        .show(ui.ctx(), |ui| {
+            ui.label(format!(
+                "{} has changes that are not saved.",
+                ed.session.doc.design.name
+            ));
+            ui.horizontal(|ui| {
+                if ui.button("Save").clicked() {
+                    answer = Some(Some(true));
+                }
+                if ui.button("Don't save").clicked() {
+                    answer = Some(Some(false));
+                }
+                if ui.button("Cancel").clicked() {
+                    answer = Some(None);
+                }
+            });
+        });
+    if let Some(a) = answer {
+        ed.answer_pending(a);
+    }
+}
+
+/// An autosave newer than the file was found: restore it or not.
+fn restore_dialog(ed: &mut Editor, ui: &mut Ui) {
+    let Some(r) = &ed.files.restore else {
+        return;
+    };
+    let from = r.from.display().to_string();
+    let mut answer = None;
+    egui::Window::new("Restore unsaved work?")
+        .collapsible(false)
+        .resizable(false)
+        .show(ui.ctx(), |ui| {
+            ui.label(format!(
+                "The Editor did not close cleanly last time. Work that was not saved is in {from}."
+            ));
+            ui.horizontal(|ui| {
+                let r = ui.button("Restore it");
+                ed.widget("Restore it", &r);
+                if r.clicked() {
+                    answer = Some(true);
+                }
+                if ui.button("Discard it").clicked() {
+                    answer = Some(false);
+                }
+            });
+        });
+    if let Some(a) = answer {
+        ed.answer_restore(a);
+    }
 }
 
 fn shortcuts(ed: &mut Editor, ui: &mut Ui) {
@@ -116,55 +214,116 @@ fn shortcuts(ed: &mut Editor, ui: &mut Ui) {
     } else if pressed(ui, Modifiers::COMMAND, Key::Z) {
         ed.act(Action::Undo);
     }
-    if pressed(ui, Modifiers::COMMAND, Key::S) {
+    if pressed(ui, shift, Key::S) {
+        ed.save_as();
+    } else if pressed(ui, Modifiers::COMMAND, Key::S) {
         ed.save();
     }
-    if pressed(ui, Modifiers::COMMAND, Key::E) {
+    if pressed(ui, shift, Key::E) {
+        ed.export_as();
+    } else if pressed(ui, Modifiers::COMMAND, Key::E) {
         ed.export();
+    }
+    if pressed(ui, Modifiers::COMMAND, Key::N) {
+        ed.new_file();
+    }
+    if pressed(ui, Modifiers::COMMAND, Key::O) {
+        ed.open_file();
     }
     if pressed(ui, Modifiers::COMMAND, Key::I) && ed.import_dialog.is_none() {
         ed.import_dialog = Some(Default::default());
     }
 }
 
+/// A text field that runs `act` with its text when Enter is pressed or it
+/// loses the focus changed; `key` keeps what is typed between frames, reset
+/// when `now` (what the field shows) changes.
+fn name_field(
+    ui: &mut Ui,
+    key: &str,
+    now: &str,
+    enabled: bool,
+    width: f32,
+) -> (egui::Response, Option<String>) {
+    let id = egui::Id::new(key);
+    let (mut shown, mut text): (String, String) = ui
+        .data_mut(|d| d.get_temp(id))
+        .unwrap_or_else(|| (now.to_string(), now.to_string()));
+    if shown != now {
+        (shown, text) = (now.to_string(), now.to_string());
+    }
+    let r = ui.add_enabled(
+        enabled,
+        egui::TextEdit::singleline(&mut text).desired_width(width),
+    );
+    let done = r.lost_focus() && text.trim() != now && !text.trim().is_empty();
+    let out = done.then(|| text.trim().to_string());
+    if r.lost_focus() && out.is_none() {
+        text = now.to_string();
+    }
+    ui.data_mut(|d| d.insert_temp(id, (shown, text)));
+    (r, out)
+}
+
 fn header(ed: &mut Editor, ui: &mut Ui) {
-    ui.heading(format!(
-        "{}{}",
-        ed.session.doc.design.name,
-        if ed.session.dirty() { " *" } else { "" }
-    ));
-    ui.label(ed.path.display().to_string());
     ui.horizontal(|ui| {
-        if ui
-            .add_enabled(ed.session.history.can_undo(), egui::Button::new("Undo"))
-            .clicked()
-        {
-            ed.act(Action::Undo);
+        ui.label("Face");
+        let name = ed.session.doc.design.name.clone();
+        let (r, renamed) = name_field(ui, "face name", &name, true, 170.0);
+        ed.widget("face name", &r);
+        if let Some(name) = renamed {
+            ed.act(Action::Rename { name });
         }
-        if ui
-            .add_enabled(ed.session.history.can_redo(), egui::Button::new("Redo"))
-            .clicked()
-        {
-            ed.act(Action::Redo);
+        if ed.session.dirty() {
+            ui.label("*").on_hover_text("unsaved changes");
         }
-        ui.menu_button("File", |ui| {
-            if ui.button("Save (Ctrl+S)").clicked() {
-                ed.save();
-                ui.close();
-            }
-            if ui.button("Export .tfo (Ctrl+E)").clicked() {
-                ed.export();
-                ui.close();
-            }
-            if ui.button("Import SVG... (Ctrl+I)").clicked() {
-                ed.import_dialog = Some(Default::default());
-                ui.close();
+    });
+    ui.label(
+        egui::RichText::new(ed.path.display().to_string())
+            .small()
+            .weak(),
+    );
+    ui.horizontal(|ui| {
+        let file = ui.menu_button("File", |ui| {
+            let items: [(&str, fn(&mut Editor)); 7] = [
+                ("New (Ctrl+N)", Editor::new_file),
+                ("Open... (Ctrl+O)", Editor::open_file),
+                ("Save (Ctrl+S)", Editor::save),
+                ("Save As... (Ctrl+Shift+S)", Editor::save_as),
+                ("Export .tfo (Ctrl+E)", Editor::export),
+                ("Export As... (Ctrl+Shift+E)", Editor::export_as),
+                ("Import SVG... (Ctrl+I)", |ed| {
+                    ed.import_dialog = Some(Default::default())
+                }),
+            ];
+            for (label, what) in items {
+                let r = ui.button(label);
+                ed.widget(label, &r);
+                if r.clicked() {
+                    what(ed);
+                    ui.close();
+                }
             }
         });
-        if ui.button("Save").clicked() {
+        ed.widget("File", &file.response);
+        let undo = ui.add_enabled(ed.session.history.can_undo(), egui::Button::new("Undo"));
+        ed.widget("Undo", &undo);
+        if undo.clicked() {
+            ed.act(Action::Undo);
+        }
+        let redo = ui.add_enabled(ed.session.history.can_redo(), egui::Button::new("Redo"));
+        ed.widget("Redo", &redo);
+        if redo.clicked() {
+            ed.act(Action::Redo);
+        }
+        let save = ui.button("Save");
+        ed.widget("Save", &save);
+        if save.clicked() {
             ed.save();
         }
-        if ui.button("Export .tfo").clicked() {
+        let export = ui.button("Export .tfo");
+        ed.widget("Export .tfo", &export);
+        if export.clicked() {
             ed.export();
         }
     });
@@ -190,9 +349,9 @@ fn imported(ed: &mut Editor, ui: &mut Ui) {
                     }
                     for name in names {
                         let target = crate::editor::apply::find(&ed.session.doc, name).ok();
-                        let selected = target.is_some() && target == ed.session.selected;
+                        let selected = target.is_some() && target == ed.session.selected();
                         if ui.selectable_label(selected, name).clicked() && target.is_some() {
-                            ed.session.selected = target;
+                            ed.session.select(target);
                         }
                     }
                 });
@@ -249,7 +408,7 @@ fn import_dialog(ed: &mut Editor, ui: &mut Ui) {
                         // Ctrl+S now saves the drawing's .face beside it,
                         // not over the face that was open.
                         Ok(()) => {
-                            ed.session.selected = None;
+                            ed.session.select(None);
                             ed.path = std::path::Path::new(d.path.trim()).with_extension("face");
                             close = true;
                         }
@@ -270,140 +429,245 @@ fn import_dialog(ed: &mut Editor, ui: &mut Ui) {
 fn modes(ed: &mut Editor, ui: &mut Ui) {
     ui.horizontal_wrapped(|ui| {
         for m in Mode::ALL {
-            if ui.selectable_label(ed.mode == m, m.name()).clicked() {
+            let r = ui.selectable_label(ed.mode == m, m.name());
+            ed.widget(&format!("mode {}", m.name()), &r);
+            if r.clicked() && ed.mode != m {
+                ed.drag_cancel();
                 ed.mode = m;
                 ed.motion = None;
             }
         }
     });
-    if ed.mode == Mode::ControlPoints {
-        ui.checkbox(&mut ed.fast, "Fast (5x)");
-    }
-}
-
-fn items(ed: &mut Editor, ui: &mut Ui) {
-    ui.label("Items");
-    new_items(ed, ui);
-    let selected = ed.session.selected;
+    // One row for every mode's options, so nothing below moves.
     ui.horizontal(|ui| {
-        if let Some(Target::Free(i)) = selected {
-            let polygon = format!("free:{i}");
-            if ui.button("Duplicate").clicked() {
-                let base = ed.session.doc.design.free[i].name.clone();
-                let name = fresh_name(ed, &format!("{base} copy"));
-                ed.act(Action::DuplicatePolygon {
-                    polygon: polygon.clone(),
-                    name,
+        ui.set_min_height(20.0);
+        match ed.mode {
+            Mode::ControlPoints => {
+                ui.checkbox(&mut ed.fast, "Fast (5x)");
+                let r = ui.checkbox(&mut ed.alone, "Point alone (Alt)");
+                r.on_hover_text("move the rig point only, not the drawing it governs");
+            }
+            Mode::Pen => {
+                ui.label(format!(
+                    "{} points placed; drawing: {}",
+                    ed.pen.points.len(),
+                    ed.pen.kind.name()
+                ));
+            }
+            Mode::Shape => {
+                let n = ed.session.selected_points().len();
+                ui.label(match n {
+                    0 => "no points selected".to_string(),
+                    1 => "1 point selected".to_string(),
+                    n => format!("{n} points selected"),
                 });
             }
-            let n = ed.session.doc.design.free.len();
-            if ui.add_enabled(i + 1 < n, egui::Button::new("Up")).clicked() {
-                ed.act(Action::SwapOrder {
-                    a: polygon.clone(),
-                    b: format!("free:{}", i + 1),
-                });
-                ed.session.selected = Some(Target::Free(i + 1));
-            }
-            if ui.add_enabled(i > 0, egui::Button::new("Down")).clicked() {
-                ed.act(Action::SwapOrder {
-                    a: polygon.clone(),
-                    b: format!("free:{}", i - 1),
-                });
-                ed.session.selected = Some(Target::Free(i - 1));
-            }
-        }
-        if let Some(t) = selected
-            && !matches!(t, Target::Face | Target::Pupil(_))
-            && ui.button("Delete").clicked()
-        {
-            let polygon = super::viewport::polygon_ref(t);
-            ed.act(Action::DeletePolygon { polygon });
-            ed.session.selected = None;
+            _ => {}
         }
     });
-    if let Some(t) = selected
-        && !matches!(t, Target::Face | Target::Pupil(_))
-    {
-        mirror(ed, ui, t);
-    }
-    if let Some(Target::Point(..)) = selected {
+}
+
+/// The selected polygon: its name, what can be done to it. Every row is
+/// always there, disabled when it does not apply, so the panel holds still.
+fn selection(ed: &mut Editor, ui: &mut Ui) {
+    let selected = ed.session.selected();
+    let doc = &ed.session.doc;
+    let name = selected.map_or(String::new(), |t| {
+        crate::editor::apply::name_of(doc, t).to_string()
+    });
+    let kind = selected.map_or("nothing selected", |t| {
+        crate::editor::target::kind_of(doc, t)
+    });
+    ui.horizontal(|ui| {
+        ui.label(format!("{kind:<8}"));
+        let (r, renamed) = name_field(ui, "polygon name", &name, selected.is_some(), 200.0);
+        ed.widget("polygon name", &r);
+        if let (Some(t), Some(name)) = (selected, renamed) {
+            let polygon = super::viewport::polygon_ref(t);
+            ed.act(Action::RenamePolygon { polygon, name });
+        }
+    });
+    let free = match selected {
+        Some(Target::Free(i)) => Some(i),
+        _ => None,
+    };
+    let d = &ed.session.doc.design;
+    let (behind, n) = (d.behind, d.free.len());
+    // Forward: drawn later (over more); back: drawn earlier. Each within
+    // its layer; the layer button moves between them.
+    let layer_end = |i: usize| if i < behind { behind } else { n };
+    let layer_start = |i: usize| if i < behind { 0 } else { behind };
+    ui.horizontal(|ui| {
+        let b = |ui: &mut Ui, on: bool, label: &str| ui.add_enabled(on, egui::Button::new(label));
+        let r = b(ui, free.is_some(), "Duplicate");
+        ed.widget("Duplicate", &r);
+        if let (true, Some(i)) = (r.clicked(), free) {
+            let base = ed.session.doc.design.free[i].name.clone();
+            let name = fresh_name(ed, &format!("{base} copy"));
+            ed.act(Action::DuplicatePolygon {
+                polygon: format!("free:{i}"),
+                name,
+            });
+        }
+        let r = b(ui, free.is_some_and(|i| i + 1 < layer_end(i)), "Forward");
+        ed.widget("Forward", &r);
+        if let (true, Some(i)) = (r.clicked(), free) {
+            swap(ed, i, i + 1);
+        }
+        let r = b(ui, free.is_some_and(|i| i > layer_start(i)), "Back");
+        ed.widget("Back", &r);
+        if let (true, Some(i)) = (r.clicked(), free) {
+            swap(ed, i, i - 1);
+        }
+        let is_behind = free.is_some_and(|i| i < behind);
+        let label = if is_behind { "To front" } else { "Behind face" };
+        let r = b(ui, free.is_some(), label);
+        ed.widget("layer", &r);
+        if let (true, Some(i)) = (r.clicked(), free) {
+            let name = ed.session.doc.design.free[i].name.clone();
+            ed.act(Action::SetLayer {
+                polygon: format!("free:{i}"),
+                behind: !is_behind,
+            });
+            ed.session
+                .select(crate::editor::apply::find(&ed.session.doc, &name).ok());
+        }
+        let deletable = selected.is_some_and(|t| !matches!(t, Target::Face | Target::Pupil(_)));
+        let r = b(ui, deletable, "Delete");
+        ed.widget("Delete", &r);
+        if let (true, Some(t)) = (r.clicked(), selected) {
+            let polygon = super::viewport::polygon_ref(t);
+            ed.act(Action::DeletePolygon { polygon });
+            ed.session.select(None);
+        }
+    });
+    mirror(ed, ui, selected);
+    ui.add_enabled_ui(matches!(selected, Some(Target::Point(..))), |ui| {
         ui.horizontal(|ui| {
             ui.label("Editing state:");
             ui.radio_value(&mut ed.point_max, false, "min");
             ui.radio_value(&mut ed.point_max, true, "max");
         });
-        if let Some(Target::Point(i, _)) = ed.session.selected {
-            let state = if ed.point_max { State::Max } else { State::Min };
-            ed.session.selected = Some(Target::Point(i, state));
-        }
+    });
+    if let Some(Target::Point(i, _)) = ed.session.selected() {
+        let state = if ed.point_max { State::Max } else { State::Min };
+        ed.session.select(Some(Target::Point(i, state)));
     }
-    list(ed, ui);
 }
 
-/// The buttons that make new polygons (eight points, as in the paper).
-fn new_items(ed: &mut Editor, ui: &mut Ui) {
+/// Swaps free polygons `i` and `j` in the drawing order; the selection
+/// goes with the one moved.
+fn swap(ed: &mut Editor, i: usize, j: usize) {
+    ed.act(Action::SwapOrder {
+        a: format!("free:{i}"),
+        b: format!("free:{j}"),
+    });
+    ed.session.select(Some(Target::Free(j)));
+}
+
+/// The kind a new shape has (the pen draws it too), and the button that
+/// makes one at the middle of the face.
+fn new_shapes(ed: &mut Editor, ui: &mut Ui) {
+    ui.label("New shapes (the Pen draws them point by point)");
     ui.horizontal_wrapped(|ui| {
-        let centre = Vec2::new(0.0, 0.0);
-        let color = ed.paint;
-        if ui.button("New free polygon").clicked() {
-            let name = fresh_name(ed, "polygon");
-            ed.act(Action::NewFreePolygon {
-                name,
-                color,
-                vertices: octagon(centre, 20.0),
-            });
-            ed.session.selected = Some(Target::Free(ed.session.doc.design.free.len() - 1));
+        for (k, label) in [
+            (PenKind::Free, "free"),
+            (PenKind::Behind, "behind"),
+            (PenKind::Hole, "hole"),
+            (PenKind::Feature, "feature"),
+            (PenKind::Point, "motor"),
+        ] {
+            let r = ui
+                .selectable_label(ed.pen.kind == k, label)
+                .on_hover_text(k.name());
+            ed.widget(&format!("kind {label}"), &r);
+            if r.clicked() {
+                ed.pen.kind = k;
+                ed.pen.settle();
+            }
         }
-        if ui.button("New hole").clicked() {
-            let name = fresh_name(ed, "hole");
-            let vertices = octagon(
-                ed.session.doc.design.point(crate::face::ControlPoint::Mb) + Vec2::new(0.0, 10.0),
-                8.0,
-            );
-            ed.act(Action::NewHole {
-                name,
-                feature: Feature::Mouth,
-                color: Color::rgb(0x30, 0x10, 0x10),
-                vertices,
-            });
-        }
-        if ui.button("New feature polygon").clicked() {
-            let name = fresh_name(ed, "feature polygon");
-            let at =
-                ed.session.doc.design.point(crate::face::ControlPoint::Brc) + Vec2::new(0.0, 10.0);
-            ed.act(Action::NewFeaturePolygon {
-                name,
-                feature: Feature::BrowRight,
-                color,
-                vertices: octagon(at, 8.0),
-            });
-        }
-        if ui.button("New point polygon").clicked() {
-            let name = fresh_name(ed, "point polygon");
-            let at =
-                ed.session.doc.design.point(crate::face::ControlPoint::Mb) - Vec2::new(0.0, 15.0);
-            ed.act(Action::NewPointPolygon {
-                name,
-                motor: Motor::Mb,
-                color,
-                vertices: octagon(at, 8.0),
-            });
+    });
+    ui.horizontal(|ui| {
+        let feature_kind = matches!(ed.pen.kind, PenKind::Hole | PenKind::Feature);
+        ui.add_enabled_ui(feature_kind, |ui| {
+            let features = ed.pen.features();
+            egui::ComboBox::from_id_salt("pen feature")
+                .width(95.0)
+                .selected_text(ed.pen.feature.name())
+                .show_ui(ui, |ui| {
+                    for f in features {
+                        let r = ui.selectable_value(&mut ed.pen.feature, *f, f.name());
+                        ed.widget(&format!("feature {}", f.name()), &r);
+                    }
+                });
+        });
+        ui.add_enabled_ui(ed.pen.kind == PenKind::Point, |ui| {
+            egui::ComboBox::from_id_salt("pen motor")
+                .width(50.0)
+                .selected_text(ed.pen.motor.code())
+                .show_ui(ui, |ui| {
+                    for m in Motor::ALL {
+                        let r = ui
+                            .selectable_value(&mut ed.pen.motor, m, m.code())
+                            .on_hover_text(m.description());
+                        ed.widget(&format!("motor {}", m.code()), &r);
+                    }
+                });
+        });
+        let r = ui.button("New shape");
+        ed.widget("New shape", &r);
+        if r.clicked() {
+            new_shape(ed);
         }
     });
 }
 
+/// A shape of the chosen kind where its kind makes sense (the face's
+/// middle, a feature's point, a motor's point), large enough to grab, in a
+/// colour that stands out.
+fn new_shape(ed: &mut Editor) {
+    use crate::face::ControlPoint as P;
+    let d = &ed.session.doc.design;
+    let size = d.canvas.min_element() * 0.06;
+    let at = match ed.pen.kind {
+        PenKind::Free | PenKind::Behind => Vec2::ZERO,
+        PenKind::Hole | PenKind::Feature => match ed.pen.feature {
+            Feature::BrowRight => d.point(P::Brc),
+            Feature::BrowLeft => d.point(P::Blc),
+            Feature::EyeRight | Feature::PupilRight => (d.point(P::Eru) + d.point(P::Erl)) / 2.0,
+            Feature::EyeLeft | Feature::PupilLeft => (d.point(P::Elu) + d.point(P::Ell)) / 2.0,
+            Feature::Mouth => (d.point(P::Mt) + d.point(P::Mb)) / 2.0,
+        },
+        PenKind::Point => d.point(ed.pen.motor.point()),
+    };
+    let mut pen = ed.pen.clone();
+    pen.points = octagon(at, size);
+    std::mem::swap(&mut ed.pen, &mut pen);
+    super::viewport::close_pen(ed);
+    // The pen's own points (if it was drawing) come back.
+    ed.pen.points = pen.points;
+}
+
 /// Links the selected polygon to another as its mirror image, or unlinks it.
-fn mirror(ed: &mut Editor, ui: &mut Ui, t: Target) {
-    let name = crate::editor::apply::name_of(&ed.session.doc, t).to_string();
-    ui.horizontal(
-        |ui| match ed.session.doc.mirror_of(&name).map(String::from) {
+fn mirror(ed: &mut Editor, ui: &mut Ui, t: Option<Target>) {
+    let linkable = t.is_some_and(|t| !matches!(t, Target::Face | Target::Pupil(_)));
+    let name = t.map_or(String::new(), |t| {
+        crate::editor::apply::name_of(&ed.session.doc, t).to_string()
+    });
+    let other = linkable
+        .then(|| ed.session.doc.mirror_of(&name).map(String::from))
+        .flatten();
+    ui.add_enabled_ui(linkable, |ui| {
+        ui.horizontal(|ui| match other {
             Some(other) => {
-                ui.label(format!("Mirrored with {other:?}"));
-                if ui.button("Unmirror").clicked() {
+                let r = ui.button("Unmirror");
+                ed.widget("Unmirror", &r);
+                if r.clicked() {
                     ed.act(Action::Unmirror {
                         polygon: name.clone(),
                     });
                 }
+                ui.label(format!("mirrored with {other:?}"));
             }
             None => {
                 let d = &ed.session.doc.design;
@@ -416,11 +680,21 @@ fn mirror(ed: &mut Editor, ui: &mut Ui, t: Target) {
                     .chain(d.point_attached.iter().map(|p| p.name.clone()))
                     .filter(|n| !n.is_empty() && *n != name)
                     .collect();
-                egui::ComboBox::from_id_salt("mirror with")
-                    .selected_text("Mirror with...")
+                let free = matches!(t, Some(Target::Free(_)));
+                let combo = egui::ComboBox::from_id_salt("mirror with")
+                    .selected_text("Mirror onto...")
                     .show_ui(ui, |ui| {
+                        if free {
+                            let r = ui.selectable_label(false, "a new copy");
+                            ed.widget("mirror onto a new copy", &r);
+                            if r.clicked() {
+                                mirrored_copy(ed, &name);
+                            }
+                        }
                         for other in names {
-                            if ui.selectable_label(false, &other).clicked() {
+                            let r = ui.selectable_label(false, &other);
+                            ed.widget(&format!("mirror onto {other}"), &r);
+                            if r.clicked() {
                                 ed.act(Action::Mirror {
                                     a: name.clone(),
                                     b: other,
@@ -428,56 +702,67 @@ fn mirror(ed: &mut Editor, ui: &mut Ui, t: Target) {
                             }
                         }
                     });
+                ed.widget("Mirror onto", &combo.response);
+                ui.weak("(it takes this shape, mirrored)");
             }
-        },
-    );
+        });
+    });
 }
 
-/// Every polygon in drawing order; free polygons' order is theirs to swap.
+/// A copy of free polygon `name`, linked to it as its mirror image: one
+/// step. A name that ends in left or right gets the other side's.
+fn mirrored_copy(ed: &mut Editor, name: &str) {
+    let swapped = [("left", "right"), ("right", "left")]
+        .iter()
+        .find_map(|(a, b)| name.strip_suffix(a).map(|s| format!("{s}{b}")));
+    let copy = fresh_name(ed, &swapped.unwrap_or_else(|| format!("{name} mirrored")));
+    ed.session.begin(&format!("mirror {name} onto a copy"));
+    let ok = ed
+        .session
+        .run(&Action::DuplicatePolygon {
+            polygon: name.to_string(),
+            name: copy.clone(),
+        })
+        .is_ok()
+        && ed
+            .session
+            .run(&Action::Mirror {
+                a: name.to_string(),
+                b: copy.clone(),
+            })
+            .is_ok();
+    if ok {
+        ed.session.commit();
+        ed.session
+            .select(crate::editor::apply::find(&ed.session.doc, &copy).ok());
+    } else {
+        let why = ed.session.message.clone();
+        ed.session.abort();
+        ed.session.message = why;
+    }
+}
+
+/// Every polygon in drawing order, as kind and name; a click selects. The
+/// list scrolls in a space of its own, so the rows under it hold still.
 fn list(ed: &mut Editor, ui: &mut Ui) {
-    let d = &ed.session.doc.design;
-    let mut rows: Vec<(Target, String)> = Vec::new();
-    rows.extend(
-        d.holes
-            .iter()
-            .enumerate()
-            .map(|(i, h)| (Target::Hole(i), format!("hole: {}", h.polygon.name))),
-    );
-    rows.extend(
-        d.pupils
-            .iter()
-            .enumerate()
-            .map(|(i, p)| (Target::Pupil(i), format!("pupil: {}", p.name))),
-    );
-    rows.push((Target::Face, format!("face: {}", d.face.name)));
-    rows.extend(
-        d.free
-            .iter()
-            .enumerate()
-            .map(|(i, p)| (Target::Free(i), format!("free {i}: {}", p.name))),
-    );
-    rows.extend(d.point_attached.iter().enumerate().map(|(i, p)| {
-        (
-            Target::Point(i, State::Min),
-            format!("point-attached: {}", p.name),
-        )
-    }));
-    rows.extend(d.feature_attached.iter().enumerate().map(|(i, p)| {
-        (
-            Target::Feature(i),
-            format!("feature-attached: {}", p.polygon.name),
-        )
-    }));
-    egui::CollapsingHeader::new("Drawing order")
-        .default_open(true)
+    ui.label("Drawing order (first drawn at the top)");
+    let rows = drawing_order(&ed.session.doc);
+    egui::ScrollArea::vertical()
+        .id_salt("drawing order")
+        .min_scrolled_height(150.0)
+        .max_height(150.0)
         .show(ui, |ui| {
+            ui.set_min_height(150.0);
+            ui.set_width(PANEL_WIDTH - 24.0);
             for (t, label) in rows {
-                let same = match (ed.session.selected, t) {
+                let same = match (ed.session.selected(), t) {
                     (Some(Target::Point(a, _)), Target::Point(b, _)) => a == b,
                     (s, t) => s == Some(t),
                 };
-                if ui.selectable_label(same, label).clicked() {
-                    ed.session.selected = Some(t);
+                let r = ui.selectable_label(same, &label);
+                ed.widget(&format!("row {label}"), &r);
+                if r.clicked() {
+                    ed.session.select(Some(t));
                 }
             }
         });
@@ -501,7 +786,7 @@ fn colour(ed: &mut Editor, ui: &mut Ui) {
         {
             ed.paint = last;
         }
-        if let Some(t) = ed.session.selected
+        if let Some(t) = ed.session.selected()
             && ui.button("Apply").clicked()
         {
             let polygon = super::viewport::polygon_ref(t);

@@ -33,10 +33,19 @@ pub fn panel(ed: &mut Editor, ui: &mut Ui) {
     for m in Motor::ALL {
         let (lo, hi) = face.design().command_range(m);
         let mut v = ed.preview.get(m);
-        if ui
-            .add(egui::Slider::new(&mut v, lo..=hi).text(format!("{m} {}", m.description())))
-            .changed()
-        {
+        // The code by the slider, the whole name on hover: the panel is
+        // too narrow for both in a row.
+        let changed = ui
+            .horizontal(|ui| {
+                ui.add_sized([36.0, 18.0], egui::Label::new(m.code()))
+                    .on_hover_text(m.description());
+                ui.spacing_mut().slider_width = 170.0;
+                ui.add(egui::Slider::new(&mut v, lo..=hi).suffix(m.unit().suffix()))
+                    .on_hover_text(m.description())
+                    .changed()
+            })
+            .inner;
+        if changed {
             ed.preview.set(m, v);
             ed.motion = None;
         }

@@ -1,6 +1,7 @@
-//! The sketch: a reference image (PNG or JPEG) drawn under the face for
-//! tracing, and its part of the panel. It is loaded into an egui texture and drawn before the face in
-//! the same render pass, so the face covers it as the Animator's would.
+//! The sketch: a reference image (PNG or JPEG) drawn over the face at its
+//! opacity for tracing (or under it, by a toggle), and its part of the
+//! panel. It is loaded into an egui texture and drawn in the same render
+//! pass as the face: just after it, or before it when under.
 
 use std::path::Path;
 
@@ -85,41 +86,48 @@ pub fn panel(ed: &mut Editor, ui: &mut Ui) {
         }
     });
     ui.data_mut(|d| d.insert_temp(id, path));
-    let Some(s) = ed.session.doc.sketch.clone() else {
-        return;
-    };
-    ui.horizontal(|ui| {
-        for (label, by) in [
-            ("Left", Vec2::new(-10.0, 0.0)),
-            ("Right", Vec2::new(10.0, 0.0)),
-            ("Up", Vec2::new(0.0, 10.0)),
-            ("Down", Vec2::new(0.0, -10.0)),
-        ] {
-            if ui.button(label).clicked() {
-                ed.act(Action::MoveSketch { by });
+    // The rows stay where they are with no sketch, disabled.
+    let s = ed.session.doc.sketch.clone();
+    ui.add_enabled_ui(s.is_some(), |ui| {
+        ui.horizontal(|ui| {
+            for (label, by) in [
+                ("Left", Vec2::new(-10.0, 0.0)),
+                ("Right", Vec2::new(10.0, 0.0)),
+                ("Up", Vec2::new(0.0, 10.0)),
+                ("Down", Vec2::new(0.0, -10.0)),
+            ] {
+                if ui.button(label).clicked() {
+                    ed.act(Action::MoveSketch { by });
+                }
             }
+            if ui.button("Bigger").clicked() {
+                ed.act(Action::ScaleSketch { factor: 1.1 });
+            }
+            if ui.button("Smaller").clicked() {
+                ed.act(Action::ScaleSketch { factor: 1.0 / 1.1 });
+            }
+        });
+        ui.horizontal(|ui| {
+            let mut under = s.as_ref().is_some_and(|s| s.under);
+            if ui.checkbox(&mut under, "Under the face").changed() {
+                ed.act(Action::SketchUnder(under));
+            }
+            if ui.button("Remove").clicked() {
+                ed.act(Action::RemoveSketch);
+            }
+        });
+        let mut opacity = s.as_ref().map_or(0.5, |s| s.opacity);
+        let r = ui.add(egui::Slider::new(&mut opacity, 0.0..=1.0).text("opacity"));
+        if r.drag_started() {
+            ed.session.begin("fade the sketch");
         }
-        if ui.button("Bigger").clicked() {
-            ed.act(Action::ScaleSketch { factor: 1.1 });
+        if r.changed() {
+            ed.act(Action::SketchOpacity { opacity });
         }
-        if ui.button("Smaller").clicked() {
-            ed.act(Action::ScaleSketch { factor: 1.0 / 1.1 });
-        }
-        if ui.button("Remove").clicked() {
-            ed.act(Action::RemoveSketch);
+        if r.drag_stopped() {
+            ed.session.commit();
         }
     });
-    let mut opacity = s.opacity;
-    let r = ui.add(egui::Slider::new(&mut opacity, 0.0..=1.0).text("fade"));
-    if r.drag_started() {
-        ed.session.begin("fade the sketch");
-    }
-    if r.changed() {
-        ed.act(Action::SketchOpacity { opacity });
-    }
-    if r.drag_stopped() {
-        ed.session.commit();
-    }
 }
 
 #[cfg(test)]

@@ -118,6 +118,24 @@ impl Check {
         f
     }
 
+    /// Whether a free polygon's `layer` puts it behind the face.
+    fn behind(&mut self, s: &Option<S<String>>) -> bool {
+        match s.as_ref().map(|s| (s, s.get_ref().as_str())) {
+            None | Some((_, "front")) => false,
+            Some((_, "behind")) => true,
+            Some((s, other)) => {
+                self.problem(
+                    span(s),
+                    format!(
+                        "layer must be \"behind\" (drawn before the face polygon) or \"front\" \
+                         (over it, the default), not {other:?}"
+                    ),
+                );
+                false
+            }
+        }
+    }
+
     fn follow(&mut self, s: &Option<S<String>>, default: Follow) -> Follow {
         let Some(s) = s else { return default };
         Follow::from_name(s.get_ref()).unwrap_or_else(|| {
@@ -278,12 +296,20 @@ impl Check {
             self.pupil(&raw.pupils.get_ref().right, "the right pupil"),
             self.pupil(&raw.pupils.get_ref().left, "the left pupil"),
         ];
-        let free = raw.free.iter().enumerate().map(|(i, p)| {
+        // Behind the face first, each layer in the file's order.
+        let (mut behind, mut front) = (Vec::new(), Vec::new());
+        for (i, p) in raw.free.iter().enumerate() {
             let p = p.get_ref();
             let what = format!("free polygon {}", i + 1);
-            self.polygon(&p.name, &p.color, &p.vertices, &what)
-        });
-        let free = free.collect();
+            let polygon = self.polygon(&p.name, &p.color, &p.vertices, &what);
+            if self.behind(&p.layer) {
+                behind.push(polygon);
+            } else {
+                front.push(polygon);
+            }
+        }
+        let n_behind = behind.len();
+        let free = behind.into_iter().chain(front).collect();
         let point_attached = raw.point_attached.iter().enumerate();
         let point_attached: Vec<_> = point_attached
             .map(|(i, p)| self.point_polygon(p.get_ref(), i))
@@ -302,6 +328,7 @@ impl Check {
             holes,
             pupils,
             free,
+            behind: n_behind,
             point_attached: point_attached.into_iter().collect::<Option<Vec<_>>>()?,
             feature_attached: feature_attached.into_iter().collect::<Option<Vec<_>>>()?,
             facs: self.facs(raw),

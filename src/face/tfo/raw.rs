@@ -28,7 +28,7 @@ pub(super) struct RawFile {
     pub(super) hole: Vec<S<RawHole>>,
     pub(super) pupils: S<RawPupils>,
     #[serde(default)]
-    pub(super) free: Vec<S<RawPolygon>>,
+    pub(super) free: Vec<S<RawFree>>,
     #[serde(default)]
     pub(super) point_attached: Vec<S<RawPointPolygon>>,
     #[serde(default)]
@@ -60,6 +60,18 @@ pub(super) struct RawPolygon {
     #[serde(default)]
     pub(super) name: String,
     pub(super) color: S<String>,
+    pub(super) vertices: RawVertices,
+}
+
+/// A free polygon: a polygon and, optionally, `layer = "behind"` (drawn
+/// before the face polygon) or `"front"` (the default).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawFree {
+    #[serde(default)]
+    pub(super) name: String,
+    pub(super) color: S<String>,
+    pub(super) layer: Option<S<String>>,
     pub(super) vertices: RawVertices,
 }
 

@@ -141,9 +141,12 @@ fn holes_and_pupils(o: &mut String, d: &Design) {
 
 /// Free, point-attached and feature-attached polygons, in that order.
 fn polygons(o: &mut String, d: &Design) {
-    for p in &d.free {
+    for (i, p) in d.free.iter().enumerate() {
         let _ = writeln!(o, "\n[[free]]");
         polygon_fields(o, &p.name, p.color);
+        if i < d.behind {
+            let _ = writeln!(o, "layer = \"behind\"");
+        }
         vertices(o, "vertices", &p.vertices);
     }
     for p in &d.point_attached {

@@ -1,0 +1,211 @@
+//! The pen: click points on the canvas to draw a new polygon of the kind
+//! picked before drawing (free over the face or behind it, a hole, a
+//! feature-attached polygon with its feature, a point-attached one with its
+//! motor). Closing it makes the polygon as action lines, in a colour that
+//! stands out from what is under it.
+
+use glam::Vec2;
+
+use crate::editor::action::Action;
+use crate::face::{Color, Feature, Motor};
+
+/// What the pen draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PenKind {
+    Free,
+    Behind,
+    Hole,
+    Feature,
+    Point,
+}
+
+impl PenKind {
+    pub const ALL: [PenKind; 5] = [
+        PenKind::Free,
+        PenKind::Behind,
+        PenKind::Hole,
+        PenKind::Feature,
+        PenKind::Point,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            PenKind::Free => "free, over the face",
+            PenKind::Behind => "free, behind the face",
+            PenKind::Hole => "hole (cut out of the face)",
+            PenKind::Feature => "attached to a feature",
+            PenKind::Point => "attached to a motor",
+        }
+    }
+
+    /// The name a new polygon of this kind starts from.
+    pub fn base_name(self) -> &'static str {
+        match self {
+            PenKind::Free => "shape",
+            PenKind::Behind => "shape behind",
+            PenKind::Hole => "hole",
+            PenKind::Feature => "feature shape",
+            PenKind::Point => "motor shape",
+        }
+    }
+}
+
+/// The pen's settings and the points placed so far (face units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pen {
+    pub kind: PenKind,
+    /// For holes and feature-attached polygons.
+    pub feature: Feature,
+    /// For point-attached polygons.
+    pub motor: Motor,
+    pub points: Vec<Vec2>,
+}
+
+impl Default for Pen {
+    fn default() -> Pen {
+        Pen {
+            kind: PenKind::Free,
+            feature: Feature::Mouth,
+            motor: Motor::Mb,
+            points: Vec::new(),
+        }
+    }
+}
+
+impl Pen {
+    pub fn cancel(&mut self) {
+        self.points.clear();
+    }
+
+    /// The features a polygon of this kind may follow.
+    pub fn features(&self) -> &'static [Feature] {
+        match self.kind {
+            PenKind::Hole => &[Feature::EyeRight, Feature::EyeLeft, Feature::Mouth],
+            _ => &Feature::ALL,
+        }
+    }
+
+    /// Keeps the feature one the kind allows (a hole follows an eye or
+    /// the mouth).
+    pub fn settle(&mut self) {
+        if !self.features().contains(&self.feature) {
+            self.feature = Feature::Mouth;
+        }
+    }
+
+    /// The actions that make the polygon drawn, called `name` in `color`:
+    /// one, or two for a polygon behind the face (made, then put behind).
+    pub fn actions(&self, name: String, color: Color) -> Vec<Action> {
+        let vertices = self.points.clone();
+        match self.kind {
+            PenKind::Free => vec![Action::NewFreePolygon {
+                name,
+                color,
+                vertices,
+            }],
+            PenKind::Behind => vec![
+                Action::NewFreePolygon {
+                    name: name.clone(),
+                    color,
+                    vertices,
+                },
+                Action::SetLayer {
+                    polygon: name,
+                    behind: true,
+                },
+            ],
+            PenKind::Hole => vec![Action::NewHole {
+                name,
+                feature: self.feature,
+                color,
+                vertices,
+            }],
+            PenKind::Feature => vec![Action::NewFeaturePolygon {
+                name,
+                feature: self.feature,
+                color,
+                vertices,
+            }],
+            PenKind::Point => vec![Action::NewPointPolygon {
+                name,
+                motor: self.motor,
+                color,
+                vertices,
+            }],
+        }
+    }
+}
+
+/// `paint` if it stands out from `under`, else the colour of a small
+/// palette that stands out most (a new polygon in the face's own colour
+/// would be invisible).
+pub fn stand_out(paint: Color, under: Color) -> Color {
+    let distance = |a: Color, b: Color| {
+        (a.r as i32 - b.r as i32).abs()
+            + (a.g as i32 - b.g as i32).abs()
+            + (a.b as i32 - b.b as i32).abs()
+    };
+    if distance(paint, under) >= 150 {
+        return paint;
+    }
+    [
+        Color::rgb(0xd6, 0x3f, 0x6e),
+        Color::rgb(0x2f, 0x6f, 0xd6),
+        Color::rgb(0x26, 0x26, 0x2e),
+        Color::rgb(0xf2, 0xc1, 0x4e),
+        Color::rgb(0xf4, 0xf4, 0xf4),
+    ]
+    .into_iter()
+    .max_by_key(|c| distance(*c, under))
+    .unwrap_or(paint)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_colour_like_what_is_under_it_is_replaced_by_one_that_stands_out() {
+        let skin = Color::rgb(0xf0, 0xc8, 0xa0);
+        let near = Color::rgb(0xe8, 0xc0, 0x98);
+        let picked = stand_out(near, skin);
+        assert_ne!(picked, near);
+        let d = |a: Color, b: Color| {
+            (a.r as i32 - b.r as i32).abs()
+                + (a.g as i32 - b.g as i32).abs()
+                + (a.b as i32 - b.b as i32).abs()
+        };
+        assert!(d(picked, skin) >= 150, "{picked:?}");
+        let dark = Color::rgb(0x20, 0x20, 0x20);
+        assert_eq!(
+            stand_out(dark, skin),
+            dark,
+            "a colour that stands out stays"
+        );
+    }
+
+    #[test]
+    fn behind_is_two_lines_and_a_hole_only_follows_an_eye_or_the_mouth() {
+        let mut pen = Pen {
+            kind: PenKind::Behind,
+            points: vec![Vec2::ZERO, Vec2::X, Vec2::Y],
+            ..Pen::default()
+        };
+        let lines: Vec<String> = pen
+            .actions("ear".into(), Color::rgb(1, 2, 3))
+            .iter()
+            .map(|a| a.to_string())
+            .collect();
+        assert_eq!(
+            lines,
+            [
+                "new-free-polygon ear 010203 0,0 1,0 0,1",
+                "set-layer ear behind"
+            ]
+        );
+        pen.kind = PenKind::Hole;
+        pen.feature = Feature::BrowLeft;
+        pen.settle();
+        assert_eq!(pen.feature, Feature::Mouth);
+    }
+}
