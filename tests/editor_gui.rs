@@ -48,6 +48,7 @@ fn open_editor_with(x: &Xvfb, args: &[&str], log: &std::path::Path) -> std::proc
     for attempt in 1..=3 {
         let mut child = common::bin::toonface()
             .args(args)
+            .env("TOONFACE_EDITOR_WIDGETS", log.with_extension("widgets"))
             .env("DISPLAY", &x.display)
             .env_remove("WAYLAND_DISPLAY")
             .env("RUST_LOG", "info")
@@ -81,6 +82,30 @@ fn open_editor_with(x: &Xvfb, args: &[&str], log: &std::path::Path) -> std::proc
         "no editor window after three tries: {}",
         std::fs::read_to_string(log).unwrap_or_default()
     );
+}
+
+/// Where the Editor (started with `log`) drew the control `name`: its
+/// middle, in screen pixels; waits for it to be drawn.
+fn control(log: &std::path::Path, name: &str) -> (i32, i32) {
+    let file = log.with_extension("widgets");
+    let t = Instant::now();
+    loop {
+        let text = std::fs::read_to_string(&file).unwrap_or_default();
+        let found = text.lines().find_map(|l| {
+            let mut w = l.splitn(5, ' ');
+            let mut n = || w.next().and_then(|v| v.parse::<f32>().ok());
+            let (x, y, wd, ht) = (n()?, n()?, n()?, n()?);
+            (w.next()? == name).then(|| ((x + wd / 2.0) as i32, (y + ht / 2.0) as i32))
+        });
+        if let Some(at) = found {
+            return at;
+        }
+        assert!(
+            t.elapsed() < Duration::from_secs(20),
+            "no control {name:?} drawn: {text}"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
 }
 
 /// Ctrl+Shift+Q (the face saved), then the Editor must exit at once,
@@ -143,8 +168,9 @@ fn in_a_real_window_make_a_polygon_drag_a_control_point_and_save() {
         let img = x.screenshot();
         img.pixel(150, 700) != img.pixel(1200, 700)
     });
-    // "New free polygon": an octagon of the panel's colour at the centre.
-    click(63, 152);
+    // "New shape" (free): an octagon of the panel's colour at the centre.
+    let (nx, ny) = control(&log, "New shape");
+    click(nx, ny);
     let brown = |img: &toonface::render::Image| {
         let [r, g, b, _] = img.pixel(W / 2, H / 2);
         (r as i32 - 0x99).abs() < 8 && (g as i32 - 0x66).abs() < 8 && (b as i32 - 0x33).abs() < 8
@@ -167,7 +193,8 @@ fn in_a_real_window_make_a_polygon_drag_a_control_point_and_save() {
         "the panel covers the left"
     );
     // "Control points", then drag Mb down by 30 pixels.
-    click(104, 83);
+    let (cx, cy) = control(&log, "mode Control points");
+    click(cx, cy);
     let face = Face::default_face();
     let mb = face.design().point(ControlPoint::Mb);
     let (mx, my) = on_screen(&face, mb);
@@ -198,7 +225,7 @@ fn in_a_real_window_make_a_polygon_drag_a_control_point_and_save() {
     assert_eq!(doc.design.free.len(), rest.free.len() + 1);
     assert_eq!(
         doc.design.free.last().map(|p| p.name.as_str()),
-        Some("polygon")
+        Some("shape")
     );
     let moved = doc.design.point(ControlPoint::Mb);
     let per_pixel = 1.0
@@ -455,4 +482,365 @@ fn in_a_real_window_edit_import_shows_the_drawing_rigged_and_ctrl_s_saves_it() {
     );
     quit_cleanly(&x, &mut child, &log);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Where the panel drew a named control, as the window would click it.
+fn widget(ed: &Editor, name: &str) -> egui::Pos2 {
+    ed.widgets
+        .get(name)
+        .unwrap_or_else(|| panic!("no {name:?} in {:?}", ed.widgets.keys()))
+        .center()
+}
+
+fn click_at(ed: &mut Editor, at: egui::Pos2) {
+    let button = |pressed| egui::Event::PointerButton {
+        pos: at,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::default(),
+    };
+    frame(ed, vec![egui::Event::PointerMoved(at)]);
+    frame(ed, vec![button(true)]);
+    frame(ed, vec![button(false)]);
+    frame(ed, vec![]);
+}
+
+fn key(key: egui::Key, modifiers: egui::Modifiers) -> egui::Event {
+    egui::Event::Key {
+        key,
+        physical_key: None,
+        pressed: true,
+        repeat: false,
+        modifiers,
+    }
+}
+
+/// Issue 23's crash: a new polygon is selected, Ctrl+Z takes it away, and
+/// the panel used to index the list with the selection it still held.
+#[test]
+fn headless_undo_of_a_new_selected_polygon_deselects_it_and_nothing_panics() {
+    let mut ed = Editor::new(
+        Session::new(Doc::default_face()),
+        std::env::temp_dir().join("never-saved.face"),
+    );
+    frame(&mut ed, vec![]);
+    let n = ed.session.doc.design.free.len();
+    let new = widget(&ed, "New shape");
+    click_at(&mut ed, new);
+    assert_eq!(ed.session.doc.design.free.len(), n + 1, "a new shape");
+    assert!(
+        matches!(ed.session.selected(), Some(toonface::editor::apply::Target::Free(i)) if i == n),
+        "and it is selected: {:?}",
+        ed.session.selected()
+    );
+    frame(&mut ed, vec![key(egui::Key::Z, egui::Modifiers::COMMAND)]);
+    frame(&mut ed, vec![]);
+    assert_eq!(ed.session.doc.design.free.len(), n);
+    assert_eq!(ed.session.selected(), None, "the selection went with it");
+    // Redo brings it back; the list's last row selects it; undo again.
+    frame(&mut ed, vec![key(egui::Key::Y, egui::Modifiers::COMMAND)]);
+    frame(&mut ed, vec![]);
+    // Select it on the canvas (it is at the middle of the face): its row
+    // is brought into view, and a click on the row selects it too.
+    click_at(&mut ed, egui::pos2(W as f32 / 2.0 + 150.0, H as f32 / 2.0));
+    click_at(&mut ed, egui::pos2(1100.0, 80.0));
+    let row = ed
+        .widgets
+        .keys()
+        .find(|k| k.starts_with("row free: shape"))
+        .cloned();
+    let face = Face::default_face();
+    let (cx, cy) = on_screen(&face, glam::Vec2::ZERO);
+    click_at(&mut ed, egui::pos2(cx as f32, cy as f32));
+    assert!(
+        matches!(ed.session.selected(), Some(toonface::editor::apply::Target::Free(i)) if i == n),
+        "a click on the canvas selects it: {:?}",
+        ed.session.selected()
+    );
+    frame(&mut ed, vec![]);
+    frame(&mut ed, vec![]);
+    let row = row
+        .or_else(|| {
+            ed.widgets
+                .keys()
+                .find(|k| k.starts_with("row free: shape"))
+                .cloned()
+        })
+        .unwrap_or_else(|| {
+            panic!(
+                "its row, in view: {:?} selected {:?}",
+                ed.widgets
+                    .iter()
+                    .filter(|k| k.0.starts_with("row"))
+                    .collect::<Vec<_>>(),
+                ed.session.selected()
+            )
+        });
+    click_at(&mut ed, egui::pos2(1100.0, 80.0));
+    let at = widget(&ed, &row);
+    click_at(&mut ed, at);
+    assert!(ed.session.selected().is_some(), "the row selects it");
+    frame(&mut ed, vec![key(egui::Key::Z, egui::Modifiers::COMMAND)]);
+    frame(&mut ed, vec![]);
+    assert_eq!(ed.session.selected(), None);
+}
+
+/// The rows under the list hold still whatever is selected: the panel's
+/// controls are where they were with nothing selected, a free polygon, a
+/// point-attached one, or a sketch.
+#[test]
+fn headless_the_panel_holds_still_whatever_is_selected() {
+    use toonface::editor::apply::{State, Target};
+    let mut ed = Editor::new(
+        Session::new(Doc::default_face()),
+        std::env::temp_dir().join("never-saved.face"),
+    );
+    frame(&mut ed, vec![]);
+    let names = [
+        "New shape",
+        "Delete",
+        "Forward",
+        "Back",
+        "layer",
+        "Mirror onto",
+    ];
+    let at = |ed: &Editor| -> Vec<egui::Rect> { names.iter().map(|n| ed.widgets[*n]).collect() };
+    let first = at(&ed);
+    let d = &ed.session.doc.design;
+    let targets = [
+        Some(Target::Free(0)),
+        Some(Target::Face),
+        Some(Target::Pupil(1)),
+        (!d.point_attached.is_empty()).then_some(Target::Point(0, State::Min)),
+        Some(Target::Hole(0)),
+        None,
+    ];
+    for t in targets {
+        ed.session.select(t);
+        frame(&mut ed, vec![]);
+        frame(&mut ed, vec![]);
+        assert_eq!(at(&ed), first, "with {t:?} selected");
+    }
+}
+
+/// Every help line says what its mode does: the gestures it names are the
+/// ones the viewport handles in that mode.
+#[test]
+fn headless_each_help_line_matches_its_mode() {
+    let says = |m: Mode, what: &str| m.help().contains(what);
+    // Shape: a click selects, double-click adds, right-click removes.
+    assert!(says(Mode::Shape, "double-click an edge adds a point"));
+    assert!(!says(Mode::Shape, "click an edge to add"));
+    assert!(says(Mode::Pen, "Enter") && says(Mode::Pen, "Esc cancels"));
+    assert!(says(Mode::ControlPoints, "Esc cancels a drag"));
+    let mut ed = Editor::new(
+        Session::new(Doc::default_face()),
+        std::env::temp_dir().join("never-saved.face"),
+    );
+    frame(&mut ed, vec![]);
+    let face = Face::default_face();
+    let at = |p: glam::Vec2| {
+        let (x, y) = on_screen(&face, p);
+        egui::pos2(x as f32, y as f32)
+    };
+    // Shape: a click selects a polygon; a double-click on its edge adds a
+    // point there.
+    ed.act(
+        toonface::editor::Action::parse("new-free-polygon sail 224488 -150,-150 150,-150 0,150")
+            .expect("parses"),
+    );
+    let sail = ed.session.doc.design.free.len() - 1;
+    frame(&mut ed, vec![]);
+    let vs = ed.session.doc.design.free[sail].vertices.clone();
+    let mid = vs.iter().copied().sum::<glam::Vec2>() / vs.len() as f32;
+    click_at(&mut ed, at(mid));
+    assert_eq!(
+        ed.session.selected(),
+        Some(toonface::editor::apply::Target::Free(sail)),
+        "a click selects"
+    );
+    // On the bottom edge, two pixels inside (the screen rounds).
+    let edge = at((vs[0] + vs[1]) / 2.0) + egui::vec2(20.0, -2.0);
+    let b = |pressed| egui::Event::PointerButton {
+        pos: edge,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::default(),
+    };
+    frame(&mut ed, vec![egui::Event::PointerMoved(edge)]);
+    frame(&mut ed, vec![b(true)]);
+    frame(&mut ed, vec![b(false)]);
+    frame(&mut ed, vec![b(true)]);
+    frame(&mut ed, vec![b(false)]);
+    frame(&mut ed, vec![]);
+    assert_eq!(
+        ed.session.doc.design.free[sail].vertices.len(),
+        4,
+        "a double-click on an edge adds a point: {}",
+        ed.session.message
+    );
+    // Pen: three clicks, Enter: a polygon; three clicks, Esc: none.
+    let pen = widget(&ed, "mode Pen");
+    click_at(&mut ed, pen);
+    let n = ed.session.doc.design.free.len();
+    for p in [(600.0, 150.0), (700.0, 150.0), (650.0, 100.0)] {
+        click_at(&mut ed, egui::pos2(p.0, p.1));
+    }
+    frame(&mut ed, vec![key(egui::Key::Enter, egui::Modifiers::NONE)]);
+    assert_eq!(ed.session.doc.design.free.len(), n + 1, "Enter closes");
+    for p in [(600.0, 650.0), (700.0, 650.0), (650.0, 600.0)] {
+        click_at(&mut ed, egui::pos2(p.0, p.1));
+    }
+    frame(&mut ed, vec![key(egui::Key::Escape, egui::Modifiers::NONE)]);
+    frame(&mut ed, vec![key(egui::Key::Enter, egui::Modifiers::NONE)]);
+    assert_eq!(ed.session.doc.design.free.len(), n + 1, "Esc cancels");
+    // Control points: Esc during a drag puts the point back.
+    let cp = widget(&ed, "mode Control points");
+    click_at(&mut ed, cp);
+    let brc = face.design().point(ControlPoint::Brc);
+    let start = at(brc);
+    let press = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::default(),
+    };
+    frame(&mut ed, vec![egui::Event::PointerMoved(start)]);
+    frame(&mut ed, vec![press(start, true)]);
+    for k in 1..=5 {
+        frame(
+            &mut ed,
+            vec![egui::Event::PointerMoved(
+                start + egui::vec2(0.0, -4.0 * k as f32),
+            )],
+        );
+    }
+    assert_ne!(
+        ed.session.doc.design.point(ControlPoint::Brc),
+        brc,
+        "dragging"
+    );
+    frame(&mut ed, vec![key(egui::Key::Escape, egui::Modifiers::NONE)]);
+    frame(&mut ed, vec![press(start + egui::vec2(0.0, -20.0), false)]);
+    assert_eq!(
+        ed.session.doc.design.point(ControlPoint::Brc),
+        brc,
+        "Esc cancels"
+    );
+}
+
+/// Random input against the real panel and viewport: clicks (on the
+/// panel's controls and anywhere), drags, double-clicks, right-clicks,
+/// keys with undo, redo, delete and escape among them, and typing. No
+/// panic, and the document always validates.
+fn monkey(seed: u64, events: usize) {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(seed);
+    let dir = std::env::temp_dir().join(format!("toonface-monkey-{}-{seed}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let mut ed = Editor::new(Session::new(Doc::default_face()), dir.join("monkey.face"));
+    frame(&mut ed, vec![]);
+    let mut pos = egui::pos2(640.0, 400.0);
+    let mut log: Vec<String> = Vec::new();
+    let keys = [
+        (egui::Key::Z, egui::Modifiers::COMMAND),
+        (egui::Key::Z, egui::Modifiers::COMMAND),
+        (egui::Key::Y, egui::Modifiers::COMMAND),
+        (
+            egui::Key::Z,
+            egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        ),
+        (egui::Key::Delete, egui::Modifiers::NONE),
+        (egui::Key::Backspace, egui::Modifiers::NONE),
+        (egui::Key::Escape, egui::Modifiers::NONE),
+        (egui::Key::Enter, egui::Modifiers::NONE),
+        (egui::Key::Tab, egui::Modifiers::NONE),
+        (egui::Key::ArrowUp, egui::Modifiers::NONE),
+        (egui::Key::ArrowLeft, egui::Modifiers::SHIFT),
+        (egui::Key::OpenBracket, egui::Modifiers::NONE),
+        (egui::Key::Plus, egui::Modifiers::NONE),
+        (egui::Key::Minus, egui::Modifiers::NONE),
+        (egui::Key::N, egui::Modifiers::COMMAND),
+        (egui::Key::O, egui::Modifiers::COMMAND),
+        (egui::Key::S, egui::Modifiers::COMMAND),
+        (egui::Key::E, egui::Modifiers::COMMAND),
+        (egui::Key::I, egui::Modifiers::COMMAND),
+    ];
+    for k in 0..events {
+        let mut events = Vec::new();
+        let modifiers = if rng.random_bool(0.15) {
+            egui::Modifiers::SHIFT
+        } else if rng.random_bool(0.1) {
+            egui::Modifiers::ALT
+        } else {
+            egui::Modifiers::NONE
+        };
+        match rng.random_range(0..10) {
+            // Somewhere on a control the panel drew, or anywhere.
+            0..=2 => {
+                let names: Vec<&egui::Rect> = ed.widgets.values().collect();
+                pos = if !names.is_empty() && rng.random_bool(0.6) {
+                    names[rng.random_range(0..names.len())].center()
+                } else {
+                    egui::pos2(
+                        rng.random_range(0.0..W as f32),
+                        rng.random_range(0.0..H as f32),
+                    )
+                };
+                events.push(egui::Event::PointerMoved(pos));
+            }
+            // A small move (drags).
+            3 => {
+                pos += egui::vec2(rng.random_range(-30.0..30.0), rng.random_range(-30.0..30.0));
+                events.push(egui::Event::PointerMoved(pos));
+            }
+            4..=6 => {
+                let button = if rng.random_bool(0.85) {
+                    egui::PointerButton::Primary
+                } else {
+                    egui::PointerButton::Secondary
+                };
+                events.push(egui::Event::PointerButton {
+                    pos,
+                    button,
+                    pressed: rng.random_bool(0.5),
+                    modifiers,
+                });
+            }
+            7..=8 => {
+                let (key, m) = keys[rng.random_range(0..keys.len())];
+                events.push(egui::Event::Key {
+                    key,
+                    physical_key: None,
+                    pressed: true,
+                    repeat: false,
+                    modifiers: m,
+                });
+            }
+            _ => {
+                let words = ["ear", "a b", "x", "\"q\"", "face", "hole:0", "7"];
+                events.push(egui::Event::Text(
+                    words[rng.random_range(0..words.len())].into(),
+                ));
+            }
+        }
+        log.push(format!("{k}: {events:?} mode {:?}", ed.mode));
+        let run = std::panic::AssertUnwindSafe(|| frame(&mut ed, events));
+        if std::panic::catch_unwind(run).is_err() {
+            let tail = log[log.len().saturating_sub(12)..].join("\n");
+            panic!("seed {seed}: a panic at event {k}; the last events:\n{tail}");
+        }
+        if let Err(e) = ed.session.doc.validate() {
+            panic!("seed {seed}: after event {k} the document does not validate: {e}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Five seeds, 2,000 random events each.
+#[test]
+fn headless_monkey_random_input_never_panics_and_the_face_stays_valid() {
+    for seed in 1..=5 {
+        monkey(seed, 2_000);
+    }
 }

@@ -87,6 +87,23 @@ pub enum Handle {
     Turn,
 }
 
+/// The smallest frame drawn around a polygon (screen points).
+const MIN_FRAME: f32 = 44.0;
+
+/// The names scripts know the frame's handles by, in [`frame_handles`]'s
+/// order.
+pub const HANDLE_NAMES: [&str; 9] = [
+    "frame top left",
+    "frame top right",
+    "frame bottom left",
+    "frame bottom right",
+    "frame left",
+    "frame right",
+    "frame top",
+    "frame bottom",
+    "frame turn",
+];
+
 /// How far above the frame the turn handle is.
 const TURN_ABOVE: f32 = 22.0;
 
@@ -99,6 +116,9 @@ pub fn frame_handles(outline: &[Pos2]) -> Option<(Rect, Vec<(Handle, Pos2)>)> {
             r.union(Rect::from_min_max(*p, *p))
         })
         .expand(6.0);
+    // A small polygon (a pupil) gets a frame large enough that its
+    // handles do not sit on each other.
+    let r = Rect::from_center_size(r.center(), r.size().max(Vec2::splat(MIN_FRAME)));
     let c = r.center();
     let handles = vec![
         (Handle::Corner, r.left_top()),

@@ -313,8 +313,12 @@ impl Editor {
     }
 
     /// Records where a named control was drawn (for tests and scripts).
+    /// Only what can be clicked: a row scrolled out of view is left out.
     fn widget(&mut self, name: &str, r: &egui::Response) {
-        self.widgets.insert(name.to_string(), r.rect);
+        let shown = r.interact_rect;
+        if shown.is_positive() && shown.area() >= 0.5 * r.rect.area() {
+            self.widgets.insert(name.to_string(), shown);
+        }
     }
 
     /// Loads the sketch's image when the document names a new one.

@@ -499,8 +499,8 @@ fn selection(ed: &mut Editor, ui: &mut Ui) {
     let layer_start = |i: usize| if i < behind { 0 } else { behind };
     ui.horizontal(|ui| {
         let b = |ui: &mut Ui, on: bool, label: &str| ui.add_enabled(on, egui::Button::new(label));
-        let r = b(ui, free.is_some(), "Duplicate");
-        ed.widget("Duplicate", &r);
+        let r = b(ui, free.is_some(), "Copy").on_hover_text("a copy, drawn just over it");
+        ed.widget("Copy", &r);
         if let (true, Some(i)) = (r.clicked(), free) {
             let base = ed.session.doc.design.free[i].name.clone();
             let name = fresh_name(ed, &format!("{base} copy"));
@@ -520,8 +520,8 @@ fn selection(ed: &mut Editor, ui: &mut Ui) {
             swap(ed, i, i - 1);
         }
         let is_behind = free.is_some_and(|i| i < behind);
-        let label = if is_behind { "To front" } else { "Behind face" };
-        let r = b(ui, free.is_some(), label);
+        let label = if is_behind { "To front" } else { "Behind" };
+        let r = b(ui, free.is_some(), label).on_hover_text("draw it behind the face, or over it");
         ed.widget("layer", &r);
         if let (true, Some(i)) = (r.clicked(), free) {
             let name = ed.session.doc.design.free[i].name.clone();
@@ -747,6 +747,9 @@ fn mirrored_copy(ed: &mut Editor, name: &str) {
 fn list(ed: &mut Editor, ui: &mut Ui) {
     ui.label("Drawing order (first drawn at the top)");
     let rows = drawing_order(&ed.session.doc);
+    let list_id = egui::Id::new("drawing order shown");
+    let shown: Option<String> = ui.data(|d| d.get_temp(list_id)).flatten();
+    let mut now: Option<String> = None;
     egui::ScrollArea::vertical()
         .id_salt("drawing order")
         .min_scrolled_height(150.0)
@@ -760,14 +763,25 @@ fn list(ed: &mut Editor, ui: &mut Ui) {
                     (s, t) => s == Some(t),
                 };
                 let r = ui.selectable_label(same, &label);
+                // The selected row is brought into view when it becomes
+                // the selection, however it was chosen.
+                if same {
+                    if shown.as_deref() != Some(label.as_str()) {
+                        r.scroll_to_me_animation(None, egui::style::ScrollAnimation::none());
+                    }
+                    now = Some(label.clone());
+                }
                 ed.widget(&format!("row {label}"), &r);
                 if r.clicked() {
                     ed.session.select(Some(t));
                 }
             }
         });
+    ui.data_mut(|d| d.insert_temp(list_id, now));
 }
 
+/// The paint colour: a picker, its hex code to type, the last colour used,
+/// and Apply (on the selected polygon). Every control is always there.
 fn colour(ed: &mut Editor, ui: &mut Ui) {
     ui.horizontal(|ui| {
         ui.label("Colour");
@@ -781,14 +795,27 @@ fn colour(ed: &mut Editor, ui: &mut Ui) {
         {
             ed.paint = from_egui(c);
         }
-        if let Some(last) = ed.session.doc.last_color
-            && ui.button("Use last colour").clicked()
-        {
+        let hex = ed.paint.to_hex().trim_start_matches('#').to_string();
+        let (r, typed) = name_field(ui, "paint hex", &hex, true, 64.0);
+        ed.widget("colour hex", &r);
+        if let Some(typed) = typed {
+            match Color::parse(&typed) {
+                Some(c) => ed.paint = c,
+                None => {
+                    ed.session.message =
+                        format!("{typed:?} is not a colour: RRGGBB or RRGGBBAA in hex")
+                }
+            }
+        }
+        let last = ed.session.doc.last_color;
+        let r = ui.add_enabled(last.is_some(), egui::Button::new("Last"));
+        if let (true, Some(last)) = (r.clicked(), last) {
             ed.paint = last;
         }
-        if let Some(t) = ed.session.selected()
-            && ui.button("Apply").clicked()
-        {
+        let selected = ed.session.selected();
+        let r = ui.add_enabled(selected.is_some(), egui::Button::new("Apply"));
+        ed.widget("Apply colour", &r);
+        if let (true, Some(t)) = (r.clicked(), selected) {
             let polygon = super::viewport::polygon_ref(t);
             ed.act(Action::SetColor {
                 polygon,
@@ -805,10 +832,14 @@ fn pupils(ed: &mut Editor, ui: &mut Ui) {
     );
     ui.horizontal(|ui| {
         ui.label("Pupils");
-        if ui.selectable_label(circle, "circle").clicked() && !circle {
+        let r = ui.selectable_label(circle, "circle");
+        ed.widget("pupils circle", &r);
+        if r.clicked() && !circle {
             ed.act(Action::Pupils(PupilKind::Circle, None));
         }
-        if ui.selectable_label(!circle, "polygon").clicked() && circle {
+        let r = ui.selectable_label(!circle, "polygon");
+        ed.widget("pupils polygon", &r);
+        if r.clicked() && circle {
             ed.act(Action::Pupils(PupilKind::Polygon, None));
         }
         if ui.button("Bigger").clicked() {
@@ -858,12 +889,16 @@ fn quit_dialog(ed: &mut Editor, ui: &mut Ui) {
         .show(ui.ctx(), |ui| {
             ui.label("The face has changes that are not saved.");
             ui.horizontal(|ui| {
-                if ui.button("Save and quit").clicked() {
+                let r = ui.button("Save and quit");
+                ed.widget("Save and quit", &r);
+                if r.clicked() {
                     ed.save();
                     ed.quit = !ed.session.dirty();
                     ed.quit_asked = false;
                 }
-                if ui.button("Quit without saving").clicked() {
+                let r = ui.button("Quit without saving");
+                ed.widget("Quit without saving", &r);
+                if r.clicked() {
                     ed.quit = true;
                     ed.quit_asked = false;
                 }

@@ -18,7 +18,9 @@ pub fn panel(ed: &mut Editor, ui: &mut Ui) {
             (Motion::TurnAndNod, "Turn and nod"),
             (Motion::Say, "Say a sentence"),
         ] {
-            if ui.button(label).clicked() {
+            let r = ui.button(label);
+            ed.widget(label, &r);
+            if r.clicked() {
                 ed.motion = Some((m, ed.clock));
             }
         }
@@ -40,9 +42,13 @@ pub fn panel(ed: &mut Editor, ui: &mut Ui) {
                 ui.add_sized([36.0, 18.0], egui::Label::new(m.code()))
                     .on_hover_text(m.description());
                 ui.spacing_mut().slider_width = 170.0;
-                ui.add(egui::Slider::new(&mut v, lo..=hi).suffix(m.unit().suffix()))
-                    .on_hover_text(m.description())
-                    .changed()
+                ui.add(
+                    egui::Slider::new(&mut v, lo..=hi)
+                        .suffix(m.unit().suffix())
+                        .max_decimals(1),
+                )
+                .on_hover_text(m.description())
+                .changed()
             })
             .inner;
         if changed {

@@ -120,13 +120,24 @@ impl Editor {
         })
     }
 
-    /// The topmost polygon under `at` (screen points).
+    /// The topmost polygon under `at` (screen points). The face polygon is
+    /// not under a point in one of its holes (it is cut out there): a click
+    /// on a pupil or an eye finds the pupil or the eye.
     pub fn polygon_at(&self, m: &Mapping, at: Pos2) -> Option<Target> {
         let s = &self.scene;
-        s.polygons.iter().rev().find_map(|p| {
+        let point = Vec2::new(at.x, at.y);
+        let hit = |p: &crate::geometry::ScenePolygon| {
             let outline: Vec<Vec2> = s.image(p).iter().map(|v| *v / m.ppp).collect();
-            crate::editor::doc::contains(&outline, Vec2::new(at.x, at.y))
-                .then(|| target_of(p.kind, p.index, self.point_max))
+            crate::editor::doc::contains(&outline, point)
+        };
+        let in_hole = || {
+            s.polygons
+                .iter()
+                .any(|p| p.kind == PolygonKind::Hole && hit(p))
+        };
+        s.polygons.iter().rev().find_map(|p| {
+            let cut = p.kind == PolygonKind::Face && in_hole();
+            (hit(p) && !cut).then(|| target_of(p.kind, p.index, self.point_max))
         })
     }
 
@@ -240,14 +251,31 @@ pub fn show(ed: &mut Editor, ui: &mut Ui) {
         let Some(m) = ed.mapping(ui) else { return };
         pointer(ed, ui, &m, &response);
         // Keys go to a text field that has them, not to the viewport.
-        if !ui.ctx().egui_wants_keyboard_input() {
+        if !ui.ctx().text_edit_focused() {
             keys(ed, ui, &m);
         }
         paint(ed, ui, &m);
+        // Where the frame's handles are, for scripts (as the panel's
+        // controls are).
+        if ed.mode == Mode::Shape
+            && let Some((_, hs)) = ed
+                .selected_outline(&m)
+                .and_then(|o| handles::frame_handles(&o))
+        {
+            for ((_, at), name) in hs.iter().zip(handles::HANDLE_NAMES) {
+                let r = egui::Rect::from_center_size(*at, egui::vec2(8.0, 8.0));
+                ed.widgets.insert(name.to_string(), r);
+            }
+        }
     });
 }
 
 fn pointer(ed: &mut Editor, ui: &Ui, m: &Mapping, r: &egui::Response) {
+    // Esc ends egui's drag too (it reports it stopped): cancel ours first,
+    // so it is not committed.
+    if ui.input(|i| i.key_pressed(egui::Key::Escape)) {
+        ed.drag_cancel();
+    }
     let at = r.interact_pointer_pos();
     let mods = ui.input(|i| i.modifiers);
     // A drag is recognised once the pointer has moved a little: it starts
@@ -271,7 +299,8 @@ fn pointer(ed: &mut Editor, ui: &Ui, m: &Mapping, r: &egui::Response) {
             _ => ed.session.commit(),
         }
     }
-    if r.double_clicked()
+    // A double-click soon after another click counts as a third: the same.
+    if (r.double_clicked() || r.triple_clicked())
         && let Some(at) = at
     {
         double_click(ed, m, at);
