@@ -13,6 +13,9 @@ use crate::face::{Color, Feature, Motor, PupilShape};
 
 const PANEL_WIDTH: f32 = 300.0;
 
+/// What a File menu item does.
+type FileCommand = fn(&mut Editor);
+
 fn to_egui(c: Color) -> Color32 {
     Color32::from_rgba_unmultiplied(c.r, c.g, c.b, c.a)
 }
@@ -285,7 +288,7 @@ fn header(ed: &mut Editor, ui: &mut Ui) {
     );
     ui.horizontal(|ui| {
         let file = ui.menu_button("File", |ui| {
-            let items: [(&str, fn(&mut Editor)); 7] = [
+            let items: [(&str, FileCommand); 7] = [
                 ("New (Ctrl+N)", Editor::new_file),
                 ("Open... (Ctrl+O)", Editor::open_file),
                 ("Save (Ctrl+S)", Editor::save),
