@@ -452,3 +452,50 @@ fn bad_drawings_are_clear_errors_and_write_nothing() {
     let err = refused(b"", "missing.svg", &[]);
     assert!(err.contains("not an SVG drawing"), "{err}");
 }
+
+/// Shapes drawn before the face (hair behind a head) come in behind it, in
+/// the drawing's order, and are drawn first.
+#[test]
+fn shapes_drawn_under_the_face_stay_behind_it() {
+    let svg = br##"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100">
+  <path id="hair" fill="#4a2e1e" d="M10 45 Q50 -5 90 45 L90 70 L10 70 Z"/>
+  <circle id="head" cx="50" cy="52" r="36" fill="#f2c9a0"/>
+  <ellipse id="eye-r" cx="37" cy="45" rx="6" ry="4" fill="#ffffff"/>
+  <ellipse id="eye-l" cx="63" cy="45" rx="6" ry="4" fill="#ffffff"/>
+  <circle cx="37" cy="45" r="2" fill="#222222"/>
+  <circle cx="63" cy="45" r="2" fill="#222222"/>
+  <ellipse id="mouth" cx="50" cy="68" rx="12" ry="4" fill="#7a2030"/>
+  <circle id="mole" cx="70" cy="60" r="1.5" fill="#7a5030"/>
+</svg>"##;
+    let imported = import::svg(svg, "haired", Rigging::Auto).expect("imports");
+    let d = &imported.design;
+    assert!(
+        imported.report.recognized.has_eyes_and_mouth(),
+        "{}",
+        imported.report
+    );
+    let free: Vec<&str> = d.free.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(d.behind, 1, "the hair behind: {free:?}");
+    assert_eq!(free[0], "hair");
+    assert!(
+        free[1..].contains(&"mole"),
+        "the mole over the face: {free:?}"
+    );
+    let face = Face::new(d.clone());
+    let scene = face.pose(
+        &face.rest(),
+        toonface::geometry::View {
+            width: 200,
+            height: 200,
+            scale: 1.0,
+        },
+    );
+    use toonface::face::PolygonKind;
+    assert_eq!(
+        (scene.polygons[0].kind, scene.polygons[0].index),
+        (PolygonKind::Free, 0),
+        "the hair is drawn first"
+    );
+    let printed = imported.report.to_string();
+    assert!(!printed.contains("over it here"), "{printed}");
+}

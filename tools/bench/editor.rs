@@ -3,6 +3,8 @@
 //! against `toonface show` (the face alone, no panel) in the same run.
 //!
 //! `cargo bench --bench editor`. Target: at least 60 fps with the panel.
+//! `TOONFACE_BENCH_BASELINE=/path/to/an/older/toonface` also runs that
+//! build's Editor in the same run, for a before and after.
 
 #[path = "xvfb.rs"]
 mod xvfb;
@@ -28,6 +30,22 @@ fn main() {
             "show", "--size", &size, "--redraw", "always", "--frames", FRAMES,
         ],
     );
+    if let Ok(baseline) = std::env::var("TOONFACE_BENCH_BASELINE") {
+        let before = xvfb::presented_by(
+            &baseline,
+            700 + std::process::id() % 100,
+            W,
+            H,
+            &["edit", "--frames", FRAMES],
+        );
+        match (&before, &editor) {
+            (Some((b, bt)), Some((e, _))) => {
+                println!("  baseline editor ({baseline}): {bt}");
+                println!("  ratio editor/baseline: {:.2}", e / b);
+            }
+            _ => println!("  baseline {baseline} could not run: {before:?}"),
+        }
+    }
     match (&editor, &show) {
         (Some((e, et)), Some((s, st))) => {
             println!("  editor, panel open: {et}");

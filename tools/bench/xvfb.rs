@@ -58,8 +58,20 @@ impl Drop for Screen {
 /// Runs the binary with `args` on a fresh `width`×`height` screen `:n`;
 /// the frame rate it reports and its "presented ..." line.
 pub fn presented(n: u32, width: u32, height: u32, args: &[&str]) -> Option<(f64, String)> {
+    presented_by(env!("CARGO_BIN_EXE_toonface"), n, width, height, args)
+}
+
+/// [`presented`], with another build of toonface (a baseline to compare).
+#[allow(dead_code)]
+pub fn presented_by(
+    bin: &str,
+    n: u32,
+    width: u32,
+    height: u32,
+    args: &[&str],
+) -> Option<(f64, String)> {
     let screen = Screen::start(n, width, height)?;
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_toonface"))
+    let out = std::process::Command::new(bin)
         .args(args)
         .env("DISPLAY", &screen.display)
         .env_remove("WAYLAND_DISPLAY")
