@@ -568,46 +568,28 @@ fn edit_help_lists_every_action_and_a_new_file_starts_from_the_template() {
     }
     let dir = std::env::temp_dir().join(format!("toonface-new-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
+    let export = dir.join("out.tfo");
+    let exported = |args: &[&str]| {
+        let out = common::bin::toonface()
+            .arg("edit")
+            .args(args)
+            .arg("--export")
+            .arg(&export)
+            .output()
+            .expect("runs");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = std::fs::read_to_string(&export).expect("exported");
+        tfo::parse_design(&text, "out.tfo").expect("valid")
+    };
     let new = dir.join("cat.face");
-    let export = dir.join("cat.tfo");
-    let out = common::bin::toonface()
-        .args([
-            "edit",
-            new.to_str().expect("utf8"),
-            "--template",
-            "blank",
-            "--export",
-        ])
-        .arg(&export)
-        .output()
-        .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let d = tfo::parse_design(
-        &std::fs::read_to_string(&export).expect("exported"),
-        "cat.tfo",
-    )
-    .expect("valid");
+    let d = exported(&[new.to_str().expect("utf8"), "--template", "blank"]);
     assert!(d.free.is_empty() && d.feature_attached.is_empty() && d.holes.len() >= 3);
+    assert!(!new.exists(), "--export writes only the export");
     // `edit default` is the embedded face, as `pose default` is.
-    let out = common::bin::toonface()
-        .args(["edit", "default", "--export"])
-        .arg(&export)
-        .output()
-        .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let d = tfo::parse_design(
-        &std::fs::read_to_string(&export).expect("exported"),
-        "d.tfo",
-    )
-    .expect("valid");
-    assert_eq!(d, Doc::default_face().design);
+    assert_eq!(exported(&["default"]), Doc::default_face().design);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -84,28 +84,9 @@ fn open_editor_with(x: &Xvfb, args: &[&str], log: &std::path::Path) -> std::proc
     );
 }
 
-/// Where the Editor (started with `log`) drew the control `name`: its
-/// middle, in screen pixels; waits for it to be drawn.
+/// Where the Editor (started with `log`) drew the control `name`.
 fn control(log: &std::path::Path, name: &str) -> (i32, i32) {
-    let file = log.with_extension("widgets");
-    let t = Instant::now();
-    loop {
-        let text = std::fs::read_to_string(&file).unwrap_or_default();
-        let found = text.lines().find_map(|l| {
-            let mut w = l.splitn(5, ' ');
-            let mut n = || w.next().and_then(|v| v.parse::<f32>().ok());
-            let (x, y, wd, ht) = (n()?, n()?, n()?, n()?);
-            (w.next()? == name).then(|| ((x + wd / 2.0) as i32, (y + ht / 2.0) as i32))
-        });
-        if let Some(at) = found {
-            return at;
-        }
-        assert!(
-            t.elapsed() < Duration::from_secs(20),
-            "no control {name:?} drawn: {text}"
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    common::editor_control(&log.with_extension("widgets"), name)
 }
 
 /// Ctrl+Shift+Q (the face saved), then the Editor must exit at once,
@@ -1049,4 +1030,117 @@ fn headless_save_as_new_and_open() {
     ed.open_path(&second);
     assert_eq!(ed.session.doc.design.name, "Changed");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The rest of what the help lines promise: Shape drags a polygon whole
+/// and Delete removes its selected points, Esc clears them; the pen's
+/// Backspace takes a point back; Ranges drags a range's end; Colours
+/// paints what is clicked.
+#[test]
+fn headless_the_other_gestures_the_help_lines_name() {
+    use toonface::editor::apply::Target;
+    use toonface::face::Motor;
+    let mut ed = Editor::new(
+        Session::new(Doc::default_face()),
+        std::env::temp_dir().join("never-saved.face"),
+    );
+    frame(&mut ed, vec![]);
+    let face = Face::default_face();
+    let at = |x: f32, y: f32| {
+        let (x, y) = on_screen(&face, glam::Vec2::new(x, y));
+        egui::pos2(x as f32, y as f32)
+    };
+    let drag = |ed: &mut Editor, from: egui::Pos2, to: egui::Pos2| {
+        let press = |pos, pressed| egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        };
+        frame(ed, vec![egui::Event::PointerMoved(from)]);
+        frame(ed, vec![press(from, true)]);
+        for k in 1..=6 {
+            let p = from + (to - from) * (k as f32 / 6.0);
+            frame(ed, vec![egui::Event::PointerMoved(p)]);
+        }
+        frame(ed, vec![press(to, false)]);
+        for _ in 0..30 {
+            frame(ed, vec![]);
+        }
+    };
+    let line = "new-free-polygon box 224488 -150,-150 -50,-150 -50,-50 -150,-50";
+    ed.act(toonface::editor::Action::parse(line).expect("parses"));
+    let i = ed.session.doc.design.free.len() - 1;
+    ed.session.select(Some(Target::Free(i)));
+    frame(&mut ed, vec![]);
+    let before = ed.session.doc.design.free[i].vertices.clone();
+    drag(
+        &mut ed,
+        at(-100.0, -100.0),
+        at(-100.0, -100.0) + egui::vec2(30.0, 0.0),
+    );
+    let after = ed.session.doc.design.free[i].vertices.clone();
+    assert!(
+        after
+            .iter()
+            .zip(&before)
+            .all(|(a, b)| a.x > b.x && a.y == b.y),
+        "dragged whole: {before:?} -> {after:?}"
+    );
+    ed.session.select_points(vec![0]);
+    frame(&mut ed, vec![key(egui::Key::Escape, egui::Modifiers::NONE)]);
+    assert!(
+        ed.session.selected_points().is_empty(),
+        "Esc clears the points"
+    );
+    ed.session.select_points(vec![1]);
+    frame(&mut ed, vec![key(egui::Key::Delete, egui::Modifiers::NONE)]);
+    assert_eq!(
+        ed.session.doc.design.free[i].vertices.len(),
+        3,
+        "Delete removes"
+    );
+    // The pen's Backspace.
+    ed.mode = Mode::Pen;
+    for p in [(600.0, 150.0), (700.0, 150.0)] {
+        click_at(&mut ed, egui::pos2(p.0, p.1));
+    }
+    frame(
+        &mut ed,
+        vec![key(egui::Key::Backspace, egui::Modifiers::NONE)],
+    );
+    assert_eq!(
+        ed.pen.points.len(),
+        1,
+        "Backspace takes the last point back"
+    );
+    frame(&mut ed, vec![key(egui::Key::Escape, egui::Modifiers::NONE)]);
+    // Ranges: Brl's top end dragged up 10 px.
+    ed.mode = Mode::Ranges;
+    frame(&mut ed, vec![]);
+    let d = ed.session.doc.design.clone();
+    let l = d.limits(Motor::Brl);
+    let p = d.point(Motor::Brl.point());
+    let end = at(p.x, l.max);
+    drag(&mut ed, end, end + egui::vec2(0.0, -10.0));
+    assert!(
+        ed.session.doc.design.limits(Motor::Brl).max > l.max,
+        "the range's end is dragged: {} -> {}",
+        l.max,
+        ed.session.doc.design.limits(Motor::Brl).max
+    );
+    // Colours: a click paints.
+    ed.mode = Mode::Colours;
+    ed.paint = toonface::face::Color::rgb(1, 2, 3);
+    let box_middle = ed.session.doc.design.free[i]
+        .vertices
+        .iter()
+        .copied()
+        .sum::<glam::Vec2>()
+        / 3.0;
+    click_at(&mut ed, at(box_middle.x, box_middle.y));
+    assert_eq!(
+        ed.session.doc.design.free[i].color,
+        toonface::face::Color::rgb(1, 2, 3)
+    );
 }

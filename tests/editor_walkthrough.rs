@@ -81,25 +81,7 @@ impl Window {
 
     /// The middle of the control the Editor drew as `name`.
     fn control(&self, name: &str) -> (i32, i32) {
-        let file = self.log.with_extension("widgets");
-        let t = Instant::now();
-        loop {
-            let text = std::fs::read_to_string(&file).unwrap_or_default();
-            let found = text.lines().find_map(|l| {
-                let mut w = l.splitn(5, ' ');
-                let mut n = || w.next().and_then(|v| v.parse::<f32>().ok());
-                let (x, y, wd, ht) = (n()?, n()?, n()?, n()?);
-                (w.next()? == name).then(|| ((x + wd / 2.0) as i32, (y + ht / 2.0) as i32))
-            });
-            if let Some(at) = found {
-                return at;
-            }
-            assert!(
-                t.elapsed() < Duration::from_secs(20),
-                "no control {name:?}: {text}"
-            );
-            std::thread::sleep(Duration::from_millis(100));
-        }
+        common::editor_control(&self.log.with_extension("widgets"), name)
     }
 
     fn move_to(&self, (x, y): (i32, i32)) {
@@ -194,6 +176,12 @@ impl Window {
     fn quit(mut self) {
         self.focus();
         self.x.xdotool(&["key", "ctrl+shift+q"]);
+        self.exits();
+    }
+
+    /// Waits (15 s at most) for a clean exit with no validation message
+    /// and no panic in the log.
+    fn exits(&mut self) {
         let t = Instant::now();
         let status = loop {
             if let Ok(Some(s)) = self.child.try_wait() {
@@ -517,19 +505,6 @@ impl Window {
         if self.child.try_wait().expect("waits").is_none() {
             self.press("Quit without saving");
         }
-        let t = Instant::now();
-        let status = loop {
-            if let Ok(Some(s)) = self.child.try_wait() {
-                break s;
-            }
-            assert!(t.elapsed() < Duration::from_secs(15), "the Editor quits");
-            std::thread::sleep(Duration::from_millis(50));
-        };
-        let log = std::fs::read_to_string(&self.log).unwrap_or_default();
-        assert!(status.success(), "{log}");
-        assert!(
-            !log.contains("vulkan validation:") && !log.contains("panicked"),
-            "{log}"
-        );
+        self.exits();
     }
 }

@@ -8,7 +8,7 @@ use glam::Vec2;
 use super::action::{Action, PupilKind, Side};
 use super::doc::{Doc, Sketch, mirrored};
 pub use super::target::{State, Target, find, name_of};
-use super::target::{color_mut, outlines_mut};
+use super::target::{color_mut, name_mut, outlines_mut};
 use crate::face::{
     Color, ControlPoint, Direction, FeaturePolygon, Follow, Hole, PointPolygon, Polygon,
     PupilShape, Unit,
@@ -623,15 +623,7 @@ fn rename_polygon(doc: &mut Doc, polygon: &str, name: &str) -> Result<(), String
     if find(doc, name).is_ok() {
         return Err(format!("a polygon is already called {name:?}"));
     }
-    let d = &mut doc.design;
-    let slot = match t {
-        Target::Face => &mut d.face.name,
-        Target::Hole(i) => &mut d.holes[i].polygon.name,
-        Target::Pupil(i) => &mut d.pupils[i].name,
-        Target::Free(i) => &mut d.free[i].name,
-        Target::Point(i, _) => &mut d.point_attached[i].name,
-        Target::Feature(i) => &mut d.feature_attached[i].polygon.name,
-    };
+    let slot = name_mut(doc, t);
     *slot = name.to_string();
     for (a, b) in &mut doc.mirrors {
         for n in [a, b] {

@@ -149,6 +149,22 @@ impl Session {
         )
     }
 
+    /// Runs `actions` as one step called `label`: all of them, or (on the
+    /// first refusal) none, with the refusal on the help line.
+    pub fn run_as_one(&mut self, label: &str, actions: &[Action]) -> Result<(), String> {
+        self.begin(label);
+        let result = actions.iter().try_for_each(|a| self.run(a));
+        match &result {
+            Ok(()) => self.commit(),
+            Err(why) => {
+                let why = why.clone();
+                self.abort();
+                self.message = why;
+            }
+        }
+        result
+    }
+
     /// Opens a gesture (a drag): the actions until [`Session::commit`] are
     /// one step.
     pub fn begin(&mut self, label: &str) {

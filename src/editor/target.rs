@@ -177,3 +177,16 @@ pub(super) fn color_mut(doc: &mut Doc, t: Target) -> &mut Color {
         Target::Feature(i) => &mut d.feature_attached[i].polygon.color,
     }
 }
+
+/// The name of `t`, to change (a target `find` gave).
+pub(super) fn name_mut(doc: &mut Doc, t: Target) -> &mut String {
+    let d = &mut doc.design;
+    match t {
+        Target::Face => &mut d.face.name,
+        Target::Hole(i) => &mut d.holes[i].polygon.name,
+        Target::Pupil(i) => &mut d.pupils[i].name,
+        Target::Free(i) => &mut d.free[i].name,
+        Target::Point(i, _) => &mut d.point_attached[i].name,
+        Target::Feature(i) => &mut d.feature_attached[i].polygon.name,
+    }
+}

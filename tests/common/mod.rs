@@ -238,3 +238,28 @@ pub fn image_from_pixmap(p: &tiny_skia::Pixmap) -> Image {
         rgba: rgba.collect(),
     }
 }
+
+/// Where an Editor started with `TOONFACE_EDITOR_WIDGETS=file` drew the
+/// control `name`: its middle, in screen pixels. Waits (20 s at most) for
+/// it to be drawn.
+#[allow(dead_code)]
+pub fn editor_control(file: &Path, name: &str) -> (i32, i32) {
+    let t = std::time::Instant::now();
+    loop {
+        let text = std::fs::read_to_string(file).unwrap_or_default();
+        let found = text.lines().find_map(|l| {
+            let mut w = l.splitn(5, ' ');
+            let mut n = || w.next().and_then(|v| v.parse::<f32>().ok());
+            let (x, y, wd, ht) = (n()?, n()?, n()?, n()?);
+            (w.next()? == name).then(|| ((x + wd / 2.0) as i32, (y + ht / 2.0) as i32))
+        });
+        if let Some(at) = found {
+            return at;
+        }
+        assert!(
+            t.elapsed() < std::time::Duration::from_secs(20),
+            "no control {name:?} drawn: {text}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+}

@@ -719,29 +719,20 @@ fn mirrored_copy(ed: &mut Editor, name: &str) {
         .iter()
         .find_map(|(a, b)| name.strip_suffix(a).map(|s| format!("{s}{b}")));
     let copy = fresh_name(ed, &swapped.unwrap_or_else(|| format!("{name} mirrored")));
-    ed.session.begin(&format!("mirror {name} onto a copy"));
-    let ok = ed
-        .session
-        .run(&Action::DuplicatePolygon {
+    let actions = [
+        Action::DuplicatePolygon {
             polygon: name.to_string(),
             name: copy.clone(),
-        })
-        .is_ok()
-        && ed
-            .session
-            .run(&Action::Mirror {
-                a: name.to_string(),
-                b: copy.clone(),
-            })
-            .is_ok();
-    if ok {
-        ed.session.commit();
+        },
+        Action::Mirror {
+            a: name.to_string(),
+            b: copy.clone(),
+        },
+    ];
+    let label = format!("mirror {name} onto a copy");
+    if ed.session.run_as_one(&label, &actions).is_ok() {
         ed.session
             .select(crate::editor::apply::find(&ed.session.doc, &copy).ok());
-    } else {
-        let why = ed.session.message.clone();
-        ed.session.abort();
-        ed.session.message = why;
     }
 }
 

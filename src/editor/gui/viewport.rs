@@ -403,27 +403,17 @@ pub fn close_pen(ed: &mut Editor) {
     let name = super::panel::fresh_name(ed, ed.pen.kind.base_name());
     let under = ed.colour_at(middle(&ed.pen.points));
     let color = super::pen::stand_out(ed.paint, under);
-    ed.session.begin(&format!("draw {name}"));
-    let mut ok = true;
-    for a in ed.pen.actions(name.clone(), color) {
-        ok = ok && ed.session.run(&a).is_ok();
-    }
-    if ok {
-        ed.session.commit();
-        let message = std::mem::take(&mut ed.session.message);
+    let actions = ed.pen.actions(name.clone(), color);
+    // On a refusal its reason stays on the help line, the points to fix.
+    if ed
+        .session
+        .run_as_one(&format!("draw {name}"), &actions)
+        .is_ok()
+    {
         ed.session
             .select(crate::editor::apply::find(&ed.session.doc, &name).ok());
-        ed.session.message = if message.is_empty() {
-            format!("drew {name}")
-        } else {
-            message
-        };
+        ed.session.message = format!("drew {name}");
         ed.pen.cancel();
-    } else {
-        // The reason stays on the help line; the points stay to fix.
-        let why = ed.session.message.clone();
-        ed.session.abort();
-        ed.session.message = why;
     }
 }
 
@@ -764,22 +754,17 @@ fn shape_keys(ed: &mut Editor, ui: &Ui) {
 /// Removes the selected points of a polygon as one step (highest first,
 /// so the indices hold), or none if the polygon would keep fewer than 3.
 fn delete_points(ed: &mut Editor, polygon: &str, points: &[usize]) {
-    ed.session.begin(&format!("delete points of {polygon}"));
-    let mut ok = true;
-    for &index in points.iter().rev() {
-        let a = Action::DeletePoint {
+    let actions: Vec<Action> = points
+        .iter()
+        .rev()
+        .map(|&index| Action::DeletePoint {
             polygon: polygon.to_string(),
             index,
-        };
-        ok = ok && ed.session.run(&a).is_ok();
-    }
-    if ok {
-        ed.session.commit();
+        })
+        .collect();
+    let label = format!("delete points of {polygon}");
+    if ed.session.run_as_one(&label, &actions).is_ok() {
         ed.session.select_points(Vec::new());
-    } else {
-        let why = ed.session.message.clone();
-        ed.session.abort();
-        ed.session.message = why;
     }
 }
 
