@@ -23,6 +23,7 @@ const SCRIPT: &[&str] = &[
     "move-point hat 2 0,190.5",
     "insert-point hat 3 30,160",
     "delete-point hat 3",
+    "delete-points nose 0 2",
     "move-polygon \"hat copy\" 0,-4",
     "set-color hat ff000080",
     "swap-order hat \"hat copy\"",

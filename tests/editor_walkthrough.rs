@@ -508,3 +508,55 @@ impl Window {
         self.exits();
     }
 }
+
+/// A sketch is drawn over the face at its opacity, for tracing; under it
+/// by the toggle (then the opaque face hides it).
+#[test]
+fn the_sketch_is_over_the_face_at_half_opacity_and_under_it_by_the_toggle() {
+    let dir = std::env::temp_dir().join(format!("toonface-sketch-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    // A red square, 200 face units wide, over the face's middle.
+    let red = Image {
+        width: 100,
+        height: 100,
+        rgba: [255, 0, 0, 255].repeat(100 * 100),
+    };
+    std::fs::write(dir.join("red.png"), red.to_png().expect("png")).expect("writes");
+    let mut doc = toonface::editor::Doc::default_face();
+    for line in ["sketch red.png", "scale-sketch 2"] {
+        let a = toonface::editor::Action::parse(line).expect("parses");
+        toonface::editor::apply::apply(&mut doc, &a).expect(line);
+    }
+    let face_file = dir.join("traced.face");
+    std::fs::write(&face_file, file::save_face(&doc)).expect("writes");
+    let w = Window::open(&["edit", "traced.face"], &dir);
+    let skin = doc.design.face.color;
+    // A point of the face under the sketch (below the nose, above the
+    // mouth), on the screen.
+    let (x, y) = w.at(60.0, -40.0);
+    let pixel = |img: &Image| img.pixel(x as u32, y as u32);
+    let t = Instant::now();
+    let mut over = pixel(&w.x.screenshot());
+    while over[1] as i32 > skin.g as i32 - 40 && t.elapsed() < Duration::from_secs(20) {
+        std::thread::sleep(Duration::from_millis(200));
+        over = pixel(&w.x.screenshot());
+    }
+    // Half red, half skin.
+    let half = |s: u8, r: u8| ((s as u32 + r as u32) / 2) as i32;
+    assert!(
+        (over[0] as i32 - half(skin.r, 255)).abs() <= 12
+            && (over[1] as i32 - half(skin.g, 0)).abs() <= 12,
+        "over the face at half opacity: {over:?} (skin {skin:?})"
+    );
+    w.press("Under the face");
+    std::thread::sleep(Duration::from_millis(600));
+    let under = pixel(&w.x.screenshot());
+    assert!(
+        (under[0] as i32 - skin.r as i32).abs() <= 6
+            && (under[1] as i32 - skin.g as i32).abs() <= 6,
+        "under the opaque face, hidden: {under:?}"
+    );
+    w.quit_without_saving();
+    let _ = std::fs::remove_dir_all(&dir);
+}

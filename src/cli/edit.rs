@@ -12,6 +12,26 @@ use crate::editor::action::Action;
 use crate::editor::{Doc, Session, file, script};
 use crate::import::Rigging;
 
+impl Edit {
+    /// Where Ctrl+S saves the .face: beside what was opened (under another
+    /// name when what was opened could not be read), beside a drawing
+    /// imported, or where a new file was named.
+    fn save_path(&self, file: Option<&PathBuf>, broken: bool, new: bool) -> PathBuf {
+        match (file, broken) {
+            _ if self.import.is_some() => self
+                .import
+                .as_ref()
+                .map(|f| f.with_extension("face"))
+                .unwrap_or_default(),
+            (Some(f), false) if new => f.clone(),
+            (Some(f), false) => f.with_extension("face"),
+            (Some(f), true) => f.with_extension("recovered.face"),
+            (None, _) if self.file.is_some() => PathBuf::from("default.face"),
+            (None, _) => PathBuf::from("untitled.face"),
+        }
+    }
+}
+
 /// What a new file starts from (`--template`).
 fn template(name: &str) -> Result<Doc> {
     match name {
@@ -123,21 +143,7 @@ impl Edit {
             }
         }
         if windowed {
-            // Ctrl+S saves the .face beside what was opened (beside it, under
-            // another name, when what was opened could not be read).
-            let path = match (file, &errors) {
-                _ if self.import.is_some() => self
-                    .import
-                    .as_ref()
-                    .map(|f| f.with_extension("face"))
-                    .unwrap_or_default(),
-                // A new file is saved where it was named.
-                (Some(f), None) if new => f.clone(),
-                (Some(f), None) => f.with_extension("face"),
-                (Some(f), Some(_)) => f.with_extension("recovered.face"),
-                (None, _) if self.file.is_some() => PathBuf::from("default.face"),
-                (None, _) => PathBuf::from("untitled.face"),
-            };
+            let path = self.save_path(file, errors.is_some(), new);
             if new {
                 log::info!(
                     "{} does not exist yet: a new face from {}; Ctrl+S saves it there",

@@ -96,6 +96,11 @@ pub enum Action {
         polygon: String,
         index: usize,
     },
+    /// Removes several vertices of one polygon at once.
+    DeletePoints {
+        polygon: String,
+        indices: Vec<usize>,
+    },
     MovePolygon {
         polygon: String,
         by: Vec2,
@@ -237,6 +242,11 @@ pub const ACTIONS: &[(&str, &str, &str)] = &[
         "remove one vertex (3 must remain)",
     ),
     (
+        "delete-points",
+        "POLYGON INDEX ...",
+        "remove several vertices at once (3 must remain)",
+    ),
+    (
         "move-polygon",
         "POLYGON DX,DY",
         "move every vertex of a polygon",
@@ -349,6 +359,7 @@ impl Action {
             Action::MovePoint { .. } => "move-point",
             Action::InsertPoint { .. } => "insert-point",
             Action::DeletePoint { .. } => "delete-point",
+            Action::DeletePoints { .. } => "delete-points",
             Action::MovePolygon { .. } => "move-polygon",
             Action::SetColor { .. } => "set-color",
             Action::SwapOrder { .. } => "swap-order",
@@ -425,9 +436,22 @@ impl Action {
                 vec![q(polygon), index.to_string(), p(v)]
             }
             Action::DeletePoint { polygon, index } => vec![q(polygon), index.to_string()],
+            Action::DeletePoints { polygon, indices } => std::iter::once(q(polygon))
+                .chain(indices.iter().map(|i| i.to_string()))
+                .collect(),
             Action::MovePolygon { polygon, by } => vec![q(polygon), p(by)],
             Action::SetColor { polygon, color } => vec![q(polygon), c(color)],
             Action::SwapOrder { a, b } | Action::Mirror { a, b } => vec![q(a), q(b)],
+            other => other.more_args(),
+        }
+    }
+
+    /// The arguments of the actions on control points, transforms, ranges,
+    /// pupils, the sketch and the name.
+    fn more_args(&self) -> Vec<String> {
+        let p = |v: &Vec2| format!("{},{}", v.x, v.y);
+        let q = |s: &str| quoted(s);
+        match self {
             Action::MoveControlPoint {
                 point,
                 by,
@@ -481,7 +505,7 @@ impl Action {
             Action::ImportSvg { path, rigging } => std::iter::once(q(path))
                 .chain((*rigging == Rigging::None).then(|| rigging.name().into()))
                 .collect(),
-            Action::RemoveSketch | Action::Undo | Action::Redo => vec![],
+            _ => vec![],
         }
     }
 }
@@ -511,6 +535,7 @@ mod tests {
         "move-point hat 2 0,170.5",
         "insert-point hat 3 10,150",
         "delete-point hat 0",
+        "delete-points hat 0 2",
         "move-polygon hat 0,-10",
         "set-color hat ff000080",
         "swap-order hat \"hat copy\"",

@@ -31,24 +31,11 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
         | Action::NewFeaturePolygon { .. }
         | Action::NewPointPolygon { .. } => new_item(doc, action)?,
         Action::DeletePolygon { polygon } => delete(doc, polygon)?,
-        Action::DuplicatePolygon { polygon, name } => {
-            let Target::Free(i) = find(doc, polygon)? else {
-                return Err(format!(
-                    "only free polygons can be duplicated; {polygon:?} is not one"
-                ));
-            };
-            let mut copy = doc.design.free[i].clone();
-            unique_name(doc, name)?;
-            copy.name = name.clone();
-            doc.design.free.insert(i + 1, copy);
-            // The copy is in its original's layer.
-            if i < doc.design.behind {
-                doc.design.behind += 1;
-            }
-        }
+        Action::DuplicatePolygon { polygon, name } => duplicate(doc, polygon, name)?,
         Action::MovePoint { .. }
         | Action::InsertPoint { .. }
         | Action::DeletePoint { .. }
+        | Action::DeletePoints { .. }
         | Action::MovePoints { .. }
         | Action::ScalePolygon { .. }
         | Action::RotatePolygon { .. }
@@ -61,19 +48,7 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
             }
             doc.last_color = Some(*color);
         }
-        Action::SwapOrder { a, b } => {
-            let (Target::Free(i), Target::Free(j)) = (find(doc, a)?, find(doc, b)?) else {
-                return Err("only free polygons have an order of their own to swap".into());
-            };
-            let behind = doc.design.behind;
-            if (i < behind) != (j < behind) {
-                return Err(format!(
-                    "{a:?} and {b:?} are in different layers (behind the face and over it); \
-                     set-layer moves a polygon between them"
-                ));
-            }
-            doc.design.free.swap(i, j);
-        }
+        Action::SwapOrder { a, b } => swap_order(doc, a, b)?,
         Action::MoveControlPoint {
             point,
             by,
@@ -93,22 +68,12 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
                 return Err(format!("{polygon:?} is not mirrored"));
             }
         }
-        Action::Sketch { path } => {
-            doc.sketch = Some(Sketch {
-                path: path.clone(),
-                offset: Vec2::ZERO,
-                scale: 1.0,
-                opacity: 0.5,
-                under: false,
-            });
-        }
-        Action::SketchUnder(on) => sketch(doc)?.under = *on,
-        Action::MoveSketch { by } => sketch(doc)?.offset += *by,
-        Action::ScaleSketch { factor } => sketch(doc)?.scale *= factor,
-        Action::SketchOpacity { opacity } => sketch(doc)?.opacity = *opacity,
-        Action::RemoveSketch => {
-            doc.sketch.take().ok_or("there is no sketch")?;
-        }
+        Action::Sketch { .. }
+        | Action::SketchUnder(_)
+        | Action::MoveSketch { .. }
+        | Action::ScaleSketch { .. }
+        | Action::SketchOpacity { .. }
+        | Action::RemoveSketch => sketch_action(doc, action)?,
         Action::Rename { name } => {
             if name.trim().is_empty() {
                 return Err("the face needs a name".into());
@@ -120,6 +85,40 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
             return Err("undo and redo are the history's, not a change".into());
         }
     }
+    Ok(())
+}
+
+/// A copy of a free polygon, drawn just over it, in its layer.
+fn duplicate(doc: &mut Doc, polygon: &str, name: &str) -> Result<(), String> {
+    let Target::Free(i) = find(doc, polygon)? else {
+        return Err(format!(
+            "only free polygons can be duplicated; {polygon:?} is not one"
+        ));
+    };
+    let mut copy = doc.design.free[i].clone();
+    unique_name(doc, name)?;
+    copy.name = name.to_string();
+    doc.design.free.insert(i + 1, copy);
+    // The copy is in its original's layer.
+    if i < doc.design.behind {
+        doc.design.behind += 1;
+    }
+    Ok(())
+}
+
+/// Swaps two free polygons of one layer in the drawing order.
+fn swap_order(doc: &mut Doc, a: &str, b: &str) -> Result<(), String> {
+    let (Target::Free(i), Target::Free(j)) = (find(doc, a)?, find(doc, b)?) else {
+        return Err("only free polygons have an order of their own to swap".into());
+    };
+    let behind = doc.design.behind;
+    if (i < behind) != (j < behind) {
+        return Err(format!(
+            "{a:?} and {b:?} are in different layers (behind the face and over it); \
+             set-layer moves a polygon between them"
+        ));
+    }
+    doc.design.free.swap(i, j);
     Ok(())
 }
 
@@ -169,10 +168,38 @@ fn points(doc: &mut Doc, action: &Action) -> Result<(), String> {
             vs.remove(*index);
             Ok(())
         })?,
+        Action::DeletePoints { polygon, indices } => edit_outline(doc, polygon, |vs| {
+            let len = vs.len();
+            if let Some(i) = indices.iter().find(|i| **i >= len) {
+                return Err(no_vertex(*i, len));
+            }
+            let mut gone = vec![false; len];
+            indices.iter().for_each(|i| gone[*i] = true);
+            let left = gone.iter().filter(|g| !**g).count();
+            if left < 3 {
+                return Err(format!(
+                    "a polygon keeps at least 3 points; this would leave {left}"
+                ));
+            }
+            let mut k = 0;
+            vs.retain(|_| {
+                k += 1;
+                !gone[k - 1]
+            });
+            Ok(())
+        })?,
         Action::MovePolygon { polygon, by } => edit_outline(doc, polygon, |vs| {
             vs.iter_mut().for_each(|v| *v += *by);
             Ok(())
         })?,
+        other => transform(doc, other)?,
+    }
+    Ok(())
+}
+
+/// The actions that move several points, scale or turn a polygon.
+fn transform(doc: &mut Doc, action: &Action) -> Result<(), String> {
+    match action {
         Action::MovePoints {
             polygon,
             by,
@@ -654,6 +681,30 @@ fn set_layer(doc: &mut Doc, polygon: &str, behind: bool) -> Result<(), String> {
     } else {
         d.behind -= 1;
         d.free.insert(d.behind, p);
+    }
+    Ok(())
+}
+
+/// The actions on the sketch.
+fn sketch_action(doc: &mut Doc, action: &Action) -> Result<(), String> {
+    match action {
+        Action::Sketch { path } => {
+            doc.sketch = Some(Sketch {
+                path: path.clone(),
+                offset: Vec2::ZERO,
+                scale: 1.0,
+                opacity: 0.5,
+                under: false,
+            });
+        }
+        Action::SketchUnder(on) => sketch(doc)?.under = *on,
+        Action::MoveSketch { by } => sketch(doc)?.offset += *by,
+        Action::ScaleSketch { factor } => sketch(doc)?.scale *= factor,
+        Action::SketchOpacity { opacity } => sketch(doc)?.opacity = *opacity,
+        Action::RemoveSketch => {
+            doc.sketch.take().ok_or("there is no sketch")?;
+        }
+        other => return Err(format!("{} is not a sketch action", other.name())),
     }
     Ok(())
 }

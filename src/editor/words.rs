@@ -268,6 +268,10 @@ impl Action {
                 polygon: a[0].clone(),
                 index: index(&a[1])?,
             },
+            "delete-points" => Action::DeletePoints {
+                polygon: a[0].clone(),
+                indices: a[1..].iter().map(|w| index(w)).collect::<Result<_, _>>()?,
+            },
             "move-polygon" => Action::MovePolygon {
                 polygon: a[0].clone(),
                 by: xy(&a[1])?,
@@ -301,32 +305,6 @@ impl Action {
                     }
                 },
             },
-            "move-points" => Action::MovePoints {
-                polygon: a[0].clone(),
-                by: xy(&a[1])?,
-                indices: a[2..].iter().map(|w| index(w)).collect::<Result<_, _>>()?,
-            },
-            "scale-polygon" => Action::ScalePolygon {
-                polygon: a[0].clone(),
-                factor: factor(&a[1])?,
-            },
-            "rotate-polygon" => Action::RotatePolygon {
-                polygon: a[0].clone(),
-                degrees: number(&a[1], "DEGREES")?,
-            },
-            "rename-polygon" => Action::RenamePolygon {
-                polygon: a[0].clone(),
-                name: a[1].clone(),
-            },
-            "set-layer" => Action::SetLayer {
-                polygon: a[0].clone(),
-                behind: match a[1].as_str() {
-                    "behind" => true,
-                    "front" => false,
-                    other => return Err(format!("expected behind or front, found {other:?}")),
-                },
-            },
-            "sketch-under" => Action::SketchUnder(on_off(&a[0])?),
             "set-viseme" => {
                 let offsets = a[1..]
                     .iter()
@@ -372,6 +350,21 @@ impl Action {
             "unmirror" => Action::Unmirror {
                 polygon: a[0].clone(),
             },
+            "rename" => Action::Rename { name: a[0].clone() },
+            "import-svg" => Action::ImportSvg {
+                path: a[0].clone(),
+                rigging: a.get(1).map_or(Ok(Rigging::Auto), |w| rigging(w))?,
+            },
+            "undo" => Action::Undo,
+            "redo" => Action::Redo,
+            other => return Action::shape_from_words(other, a),
+        })
+    }
+
+    /// The actions that move, scale, turn, name and layer a polygon, and
+    /// those on the sketch.
+    fn shape_from_words(name: &str, a: &[String]) -> Result<Action, String> {
+        Ok(match name {
             "sketch" => Action::Sketch { path: a[0].clone() },
             "move-sketch" => Action::MoveSketch { by: xy(&a[0])? },
             "scale-sketch" => {
@@ -389,13 +382,32 @@ impl Action {
                 Action::SketchOpacity { opacity: o }
             }
             "remove-sketch" => Action::RemoveSketch,
-            "rename" => Action::Rename { name: a[0].clone() },
-            "import-svg" => Action::ImportSvg {
-                path: a[0].clone(),
-                rigging: a.get(1).map_or(Ok(Rigging::Auto), |w| rigging(w))?,
+            "move-points" => Action::MovePoints {
+                polygon: a[0].clone(),
+                by: xy(&a[1])?,
+                indices: a[2..].iter().map(|w| index(w)).collect::<Result<_, _>>()?,
             },
-            "undo" => Action::Undo,
-            "redo" => Action::Redo,
+            "scale-polygon" => Action::ScalePolygon {
+                polygon: a[0].clone(),
+                factor: factor(&a[1])?,
+            },
+            "rotate-polygon" => Action::RotatePolygon {
+                polygon: a[0].clone(),
+                degrees: number(&a[1], "DEGREES")?,
+            },
+            "rename-polygon" => Action::RenamePolygon {
+                polygon: a[0].clone(),
+                name: a[1].clone(),
+            },
+            "set-layer" => Action::SetLayer {
+                polygon: a[0].clone(),
+                behind: match a[1].as_str() {
+                    "behind" => true,
+                    "front" => false,
+                    other => return Err(format!("expected behind or front, found {other:?}")),
+                },
+            },
+            "sketch-under" => Action::SketchUnder(on_off(&a[0])?),
             other => return Err(format!("unknown action {other:?}")),
         })
     }

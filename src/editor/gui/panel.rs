@@ -490,6 +490,24 @@ fn selection(ed: &mut Editor, ui: &mut Ui) {
             ed.act(Action::RenamePolygon { polygon, name });
         }
     });
+    selection_buttons(ed, ui, selected);
+    mirror(ed, ui, selected);
+    ui.add_enabled_ui(matches!(selected, Some(Target::Point(..))), |ui| {
+        ui.horizontal(|ui| {
+            ui.label("Editing state:");
+            ui.radio_value(&mut ed.point_max, false, "min");
+            ui.radio_value(&mut ed.point_max, true, "max");
+        });
+    });
+    if let Some(Target::Point(i, _)) = ed.session.selected() {
+        let state = if ed.point_max { State::Max } else { State::Min };
+        ed.session.select(Some(Target::Point(i, state)));
+    }
+}
+
+/// Copy, Forward, Back, the layer and Delete for the selected polygon;
+/// disabled where they do not apply.
+fn selection_buttons(ed: &mut Editor, ui: &mut Ui, selected: Option<Target>) {
     let free = match selected {
         Some(Target::Free(i)) => Some(i),
         _ => None,
@@ -544,18 +562,6 @@ fn selection(ed: &mut Editor, ui: &mut Ui) {
             ed.session.select(None);
         }
     });
-    mirror(ed, ui, selected);
-    ui.add_enabled_ui(matches!(selected, Some(Target::Point(..))), |ui| {
-        ui.horizontal(|ui| {
-            ui.label("Editing state:");
-            ui.radio_value(&mut ed.point_max, false, "min");
-            ui.radio_value(&mut ed.point_max, true, "max");
-        });
-    });
-    if let Some(Target::Point(i, _)) = ed.session.selected() {
-        let state = if ed.point_max { State::Max } else { State::Min };
-        ed.session.select(Some(Target::Point(i, state)));
-    }
 }
 
 /// Swaps free polygons `i` and `j` in the drawing order; the selection

@@ -546,24 +546,7 @@ fn continue_drag(ed: &mut Editor, m: &Mapping, at: Pos2, drag: Drag) {
             polygon,
             handle,
             last,
-        } => {
-            let Some(mid) = crate::editor::apply::find(&ed.session.doc, &polygon)
-                .ok()
-                .and_then(|t| crate::editor::target::outline(&ed.session.doc, t))
-                .map(middle)
-            else {
-                return;
-            };
-            if let Some(a) = frame_action(&polygon, handle, mid, last, to)
-                && ed.session.run(&a).is_ok()
-            {
-                ed.drag = Some(Drag::Frame {
-                    polygon,
-                    handle,
-                    last: to,
-                });
-            }
-        }
+        } => drag_frame(ed, polygon, handle, last, to),
         Drag::Control { point, last, alone } => {
             ed.act(Action::MoveControlPoint {
                 point,
@@ -586,6 +569,27 @@ fn continue_drag(ed: &mut Editor, m: &Mapping, at: Pos2, drag: Drag) {
             ed.act(Action::SetRange { motor, min, max });
         }
         Drag::Box { from, .. } => ed.drag = Some(Drag::Box { from, to: at }),
+    }
+}
+
+/// A frame handle dragged on from `last` to `to` (face units): the scale
+/// or turn it makes about the polygon's middle.
+fn drag_frame(ed: &mut Editor, polygon: String, handle: Handle, last: Vec2, to: Vec2) {
+    let Some(mid) = crate::editor::apply::find(&ed.session.doc, &polygon)
+        .ok()
+        .and_then(|t| crate::editor::target::outline(&ed.session.doc, t))
+        .map(middle)
+    else {
+        return;
+    };
+    if let Some(a) = frame_action(&polygon, handle, mid, last, to)
+        && ed.session.run(&a).is_ok()
+    {
+        ed.drag = Some(Drag::Frame {
+            polygon,
+            handle,
+            last: to,
+        });
     }
 }
 
@@ -751,19 +755,14 @@ fn shape_keys(ed: &mut Editor, ui: &Ui) {
     }
 }
 
-/// Removes the selected points of a polygon as one step (highest first,
-/// so the indices hold), or none if the polygon would keep fewer than 3.
+/// Removes the selected points of a polygon: one action, refused (with
+/// its reason on the help line) if fewer than 3 would remain.
 fn delete_points(ed: &mut Editor, polygon: &str, points: &[usize]) {
-    let actions: Vec<Action> = points
-        .iter()
-        .rev()
-        .map(|&index| Action::DeletePoint {
-            polygon: polygon.to_string(),
-            index,
-        })
-        .collect();
-    let label = format!("delete points of {polygon}");
-    if ed.session.run_as_one(&label, &actions).is_ok() {
+    let a = Action::DeletePoints {
+        polygon: polygon.to_string(),
+        indices: points.to_vec(),
+    };
+    if ed.session.run(&a).is_ok() {
         ed.session.select_points(Vec::new());
     }
 }
