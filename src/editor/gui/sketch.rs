@@ -109,7 +109,9 @@ pub fn panel(ed: &mut Editor, ui: &mut Ui) {
         });
         ui.horizontal(|ui| {
             let mut under = s.as_ref().is_some_and(|s| s.under);
-            if ui.checkbox(&mut under, "Under the face").changed() {
+            let r = ui.checkbox(&mut under, "Under the face");
+            ed.widget("Under the face", &r);
+            if r.changed() {
                 ed.act(Action::SketchUnder(under));
             }
             if ui.button("Remove").clicked() {
