@@ -393,6 +393,7 @@ fn a_monkey_in_the_real_window_cannot_break_it() {
         "a",
     ];
     let events = 300;
+    w.focus();
     for _ in 0..events {
         let at = (rng.random_range(0..W as i32), rng.random_range(0..H as i32));
         match rng.random_range(0..4) {
@@ -410,7 +411,9 @@ fn a_monkey_in_the_real_window_cannot_break_it() {
                 w.move_to(to);
                 w.x.xdotool(&["mouseup", "1"]);
             }
-            2 => w.key(keys[rng.random_range(0..keys.len())]),
+            2 => {
+                w.x.xdotool(&["key", keys[rng.random_range(0..keys.len())]]);
+            }
             _ => w.move_to(at),
         }
     }
