@@ -825,12 +825,31 @@ fn monkey(seed: u64, events: usize) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Five seeds, 1,500 random events each.
+// Five seeds, 1,500 random events each: a test each, so they run side by
+// side and a failing seed runs by name.
 #[test]
-fn headless_monkey_random_input_never_panics_and_the_face_stays_valid() {
-    for seed in 1..=5 {
-        monkey(seed, 1_500);
-    }
+fn headless_monkey_seed_1() {
+    monkey(1, 1_500);
+}
+
+#[test]
+fn headless_monkey_seed_2() {
+    monkey(2, 1_500);
+}
+
+#[test]
+fn headless_monkey_seed_3() {
+    monkey(3, 1_500);
+}
+
+#[test]
+fn headless_monkey_seed_4() {
+    monkey(4, 1_500);
+}
+
+#[test]
+fn headless_monkey_seed_5() {
+    monkey(5, 1_500);
 }
 
 /// Shape mode's points: Shift-click adds a point to the selection, a box
