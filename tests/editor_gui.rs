@@ -493,6 +493,27 @@ fn click_at(ed: &mut Editor, at: egui::Pos2) {
     frame(ed, vec![]);
 }
 
+/// A primary-button drag from `from` to `to` in six moves, then frames
+/// past egui's double-click time.
+fn drag(ed: &mut Editor, from: egui::Pos2, to: egui::Pos2) {
+    let press = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    frame(ed, vec![egui::Event::PointerMoved(from)]);
+    frame(ed, vec![press(from, true)]);
+    for k in 1..=6 {
+        let p = from + (to - from) * (k as f32 / 6.0);
+        frame(ed, vec![egui::Event::PointerMoved(p)]);
+    }
+    frame(ed, vec![press(to, false)]);
+    for _ in 0..30 {
+        frame(ed, vec![]);
+    }
+}
+
 fn key(key: egui::Key, modifiers: egui::Modifiers) -> egui::Event {
     egui::Event::Key {
         key,
@@ -896,18 +917,6 @@ fn headless_points_are_selected_by_shift_click_and_box_and_move_together() {
     shift_click(&mut ed, at(-50.0, -150.0));
     assert_eq!(ed.session.selected_points(), [0, 1], "Shift-click adds");
     // A box around the two upper points, from outside the kite.
-    let drag = |ed: &mut Editor, from: egui::Pos2, to: egui::Pos2| {
-        frame(ed, vec![egui::Event::PointerMoved(from)]);
-        frame(ed, vec![press(from, true, egui::Modifiers::NONE)]);
-        for k in 1..=6 {
-            let p = from + (to - from) * (k as f32 / 6.0);
-            frame(ed, vec![egui::Event::PointerMoved(p)]);
-        }
-        frame(ed, vec![press(to, false, egui::Modifiers::NONE)]);
-        for _ in 0..30 {
-            frame(ed, vec![]);
-        }
-    };
     drag(&mut ed, at(-170.0, -30.0), at(-30.0, -70.0));
     assert_eq!(ed.session.selected_points(), [2, 3], "the box selects");
     // Dragging one of them moves both, as one step.
@@ -1068,24 +1077,6 @@ fn headless_the_other_gestures_the_help_lines_name() {
     let at = |x: f32, y: f32| {
         let (x, y) = on_screen(&face, glam::Vec2::new(x, y));
         egui::pos2(x as f32, y as f32)
-    };
-    let drag = |ed: &mut Editor, from: egui::Pos2, to: egui::Pos2| {
-        let press = |pos, pressed| egui::Event::PointerButton {
-            pos,
-            button: egui::PointerButton::Primary,
-            pressed,
-            modifiers: egui::Modifiers::NONE,
-        };
-        frame(ed, vec![egui::Event::PointerMoved(from)]);
-        frame(ed, vec![press(from, true)]);
-        for k in 1..=6 {
-            let p = from + (to - from) * (k as f32 / 6.0);
-            frame(ed, vec![egui::Event::PointerMoved(p)]);
-        }
-        frame(ed, vec![press(to, false)]);
-        for _ in 0..30 {
-            frame(ed, vec![]);
-        }
     };
     let line = "new-free-polygon box 224488 -150,-150 -50,-150 -50,-50 -150,-50";
     ed.act(toonface::editor::Action::parse(line).expect("parses"));
