@@ -231,6 +231,22 @@ fn in_a_real_window_make_a_polygon_drag_a_control_point_and_save() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Where face point (x, y) is on the screen at rest, as egui sees it.
+fn screen_point(face: &Face, x: f32, y: f32) -> egui::Pos2 {
+    let (x, y) = on_screen(face, glam::Vec2::new(x, y));
+    egui::pos2(x as f32, y as f32)
+}
+
+/// The Editor on the default face, with no window, one frame drawn.
+fn headless_editor() -> Editor {
+    let mut ed = Editor::new(
+        Session::new(Doc::default_face()),
+        std::env::temp_dir().join("never-saved.face"),
+    );
+    frame(&mut ed, vec![]);
+    ed
+}
+
 fn raw(events: Vec<egui::Event>) -> egui::RawInput {
     egui::RawInput {
         screen_rect: Some(egui::Rect::from_min_size(
@@ -258,11 +274,7 @@ fn frame_with(ed: &mut Editor, events: Vec<egui::Event>, modifiers: egui::Modifi
 
 #[test]
 fn headless_a_drag_is_one_step_and_ctrl_z_undoes_it() {
-    let mut ed = Editor::new(
-        Session::new(Doc::default_face()),
-        std::env::temp_dir().join("never-saved.face"),
-    );
-    frame(&mut ed, vec![]);
+    let mut ed = headless_editor();
     ed.mode = Mode::ControlPoints;
     let face = Face::default_face();
     let at = |p: glam::Vec2| {
@@ -344,11 +356,7 @@ fn a_broken_file_opens_the_window_with_its_errors_and_is_left_alone() {
 
 #[test]
 fn headless_ctrl_i_imports_a_drawing_rigged_and_ctrl_z_gives_the_face_back() {
-    let mut ed = Editor::new(
-        Session::new(Doc::default_face()),
-        std::env::temp_dir().join("never-saved.face"),
-    );
-    frame(&mut ed, vec![]);
+    let mut ed = headless_editor();
     let key = |key, modifiers| egui::Event::Key {
         key,
         physical_key: None,
@@ -528,11 +536,7 @@ fn key(key: egui::Key, modifiers: egui::Modifiers) -> egui::Event {
 /// the panel used to index the list with the selection it still held.
 #[test]
 fn headless_undo_of_a_new_selected_polygon_deselects_it_and_nothing_panics() {
-    let mut ed = Editor::new(
-        Session::new(Doc::default_face()),
-        std::env::temp_dir().join("never-saved.face"),
-    );
-    frame(&mut ed, vec![]);
+    let mut ed = headless_editor();
     let n = ed.session.doc.design.free.len();
     let new = widget(&ed, "New shape");
     click_at(&mut ed, new);
@@ -600,11 +604,7 @@ fn headless_undo_of_a_new_selected_polygon_deselects_it_and_nothing_panics() {
 #[test]
 fn headless_the_panel_holds_still_whatever_is_selected() {
     use toonface::editor::apply::{State, Target};
-    let mut ed = Editor::new(
-        Session::new(Doc::default_face()),
-        std::env::temp_dir().join("never-saved.face"),
-    );
-    frame(&mut ed, vec![]);
+    let mut ed = headless_editor();
     let names = [
         "New shape",
         "Delete",
@@ -642,11 +642,7 @@ fn headless_each_help_line_matches_its_mode() {
     assert!(!says(Mode::Shape, "click an edge to add"));
     assert!(says(Mode::Pen, "Enter") && says(Mode::Pen, "Esc cancels"));
     assert!(says(Mode::ControlPoints, "Esc cancels a drag"));
-    let mut ed = Editor::new(
-        Session::new(Doc::default_face()),
-        std::env::temp_dir().join("never-saved.face"),
-    );
-    frame(&mut ed, vec![]);
+    let mut ed = headless_editor();
     let face = Face::default_face();
     let at = |p: glam::Vec2| {
         let (x, y) = on_screen(&face, p);
@@ -879,11 +875,7 @@ fn headless_monkey_seed_5() {
 #[test]
 fn headless_points_are_selected_by_shift_click_and_box_and_move_together() {
     use toonface::editor::apply::Target;
-    let mut ed = Editor::new(
-        Session::new(Doc::default_face()),
-        std::env::temp_dir().join("never-saved.face"),
-    );
-    frame(&mut ed, vec![]);
+    let mut ed = headless_editor();
     ed.act(
         toonface::editor::Action::parse(
             "new-free-polygon kite 224488 -150,-150 -50,-150 -50,-50 -150,-50 -100,-100",
@@ -894,10 +886,7 @@ fn headless_points_are_selected_by_shift_click_and_box_and_move_together() {
     ed.session.select(Some(Target::Free(i)));
     frame(&mut ed, vec![]);
     let face = Face::default_face();
-    let at = |x: f32, y: f32| {
-        let (x, y) = on_screen(&face, glam::Vec2::new(x, y));
-        egui::pos2(x as f32, y as f32)
-    };
+    let at = |x: f32, y: f32| screen_point(&face, x, y);
     let press = |pos, pressed, modifiers| egui::Event::PointerButton {
         pos,
         button: egui::PointerButton::Primary,
@@ -1068,16 +1057,9 @@ fn headless_save_as_new_and_open() {
 fn headless_the_other_gestures_the_help_lines_name() {
     use toonface::editor::apply::Target;
     use toonface::face::Motor;
-    let mut ed = Editor::new(
-        Session::new(Doc::default_face()),
-        std::env::temp_dir().join("never-saved.face"),
-    );
-    frame(&mut ed, vec![]);
+    let mut ed = headless_editor();
     let face = Face::default_face();
-    let at = |x: f32, y: f32| {
-        let (x, y) = on_screen(&face, glam::Vec2::new(x, y));
-        egui::pos2(x as f32, y as f32)
-    };
+    let at = |x: f32, y: f32| screen_point(&face, x, y);
     let line = "new-free-polygon box 224488 -150,-150 -50,-150 -50,-50 -150,-50";
     ed.act(toonface::editor::Action::parse(line).expect("parses"));
     let i = ed.session.doc.design.free.len() - 1;
