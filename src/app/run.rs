@@ -15,7 +15,7 @@ use super::espeak::EspeakConfig;
 use super::serial::{SerialConfig, SynthLink};
 use super::server::{Inbox, Server, ServerError, ServerOptions};
 use super::snapshot::Snapshots;
-use crate::engine::Input;
+use crate::stage::Input;
 use crate::engine::idle::IdleOptions;
 use crate::face::Motor;
 use crate::geometry::{Scene, View};
@@ -144,25 +144,17 @@ impl Live<'_, '_> {
 
     /// One engine step now, with whatever arrived since the last one.
     fn tick(&mut self, view: View, scene: &mut Scene) {
-        self.network.take(&mut self.inputs);
-        for (k, p) in self.ports.iter().enumerate() {
-            let Some(p) = p else { continue };
-            if k == 0 {
-                self.inputs.extend(p.rx.try_iter().map(Input::Port));
-            } else {
-                for m in p.rx.try_iter() {
-                    self.engine.from_port(k, m);
-                }
+        // What the synthesizers said back comes first, then the clients.
+        for (face, p) in self.ports.iter().enumerate() {
+            if let Some(p) = p {
+                let heard = p.rx.try_iter().map(|message| Input::Port { face, message });
+                self.inputs.extend(heard);
             }
         }
+        self.network.take(&mut self.inputs);
         let inputs = self.inputs.drain(..);
-        let lead = self.engine.tick(Instant::now(), inputs, view, scene);
-        for (k, p) in self.ports.iter().enumerate() {
-            let said = if k == 0 {
-                lead.clone()
-            } else {
-                self.engine.take_said(k)
-            };
+        let said = self.engine.tick(Instant::now(), inputs, view, scene);
+        for (p, said) in self.ports.iter().zip(said) {
             if let Some(p) = p {
                 for m in said {
                     p.send(m);

@@ -176,7 +176,7 @@ fn record_writes_the_voice_beside_the_animation() {
 #[test]
 fn the_mouth_follows_espeaks_phonemes_within_a_loop() {
     use std::time::{Duration, Instant};
-    use toonface::engine::{Engine, Input};
+    use toonface::engine::{Engine, FaceInput};
     use toonface::protocol::Record;
     use toonface::speech::{FromPort, SpeechOptions, plan::Mouth, viseme};
     let face = toonface::Face::default_face();
@@ -192,7 +192,7 @@ fn the_mouth_follows_espeaks_phonemes_within_a_loop() {
     let mut e = Engine::new(&face, 10_000, options, t0);
     let mut scene = toonface::Scene::default();
     let view = toonface::View::default();
-    let say = Input::Records {
+    let say = FaceInput::Records {
         at: t0,
         records: vec![Record::Speech {
             text: text.into(),
@@ -207,7 +207,7 @@ fn the_mouth_follows_espeaks_phonemes_within_a_loop() {
     for k in 0..((s.duration_ms() + 500.0) / loop_ms) as u64 {
         let t = t0 + Duration::from_millis(k * 10);
         if k == 4 {
-            inputs.push(Input::Port(FromPort::Timeline {
+            inputs.push(FaceInput::Port(FromPort::Timeline {
                 phonemes: s.phonemes.clone(),
                 words: s.words.iter().map(|w| w.0).collect(),
                 duration_ms: s.duration_ms(),

@@ -21,7 +21,8 @@ use std::time::{Duration, Instant};
 use crate::engine::idle::IdleOptions;
 use std::sync::{Arc, Mutex};
 
-use crate::engine::{ClientId, Input, ReplySink};
+use crate::engine::ClientId;
+use crate::stage::{Input, ReplySink};
 
 use crate::geometry::{Scene, View};
 use crate::protocol::bml::{self, Feedback};
@@ -320,20 +321,20 @@ type FrameSink<'a> = Box<dyn FnMut(&Scene) -> Result<(), RecordingError> + 'a>;
 #[derive(Debug, Clone)]
 struct LineReplies {
     line: usize,
-    to: Arc<Mutex<Vec<(usize, String)>>>,
+    to: Arc<Mutex<Vec<(usize, Reply)>>>,
 }
 
 impl ReplySink for LineReplies {
-    fn send(&self, reply: String) {
+    fn send(&self, reply: &Reply) {
         if let Ok(mut to) = self.to.lock() {
-            to.push((self.line, reply));
+            to.push((self.line, reply.clone()));
         }
     }
 }
 
 /// The inputs of the script's `event`: its line connects, sends its
 /// records and leaves, in one loop.
-fn event_inputs(e: &Event, now: Instant, replies: &Arc<Mutex<Vec<(usize, String)>>>) -> Vec<Input> {
+fn event_inputs(e: &Event, now: Instant, replies: &Arc<Mutex<Vec<(usize, Reply)>>>) -> Vec<Input> {
     let id = e.line as ClientId;
     let mut inputs = vec![Input::Connected {
         id,
@@ -365,51 +366,45 @@ fn event_inputs(e: &Event, now: Instant, replies: &Arc<Mutex<Vec<(usize, String)
 /// the recording; `WARN`s are kept, each with its line.
 fn check_replies(
     script: &Script,
-    replies: &Arc<Mutex<Vec<(usize, String)>>>,
+    replies: &Arc<Mutex<Vec<(usize, Reply)>>>,
     warnings: &mut Vec<String>,
 ) -> Result<(), RecordingError> {
     let Ok(mut replies) = replies.lock() else {
         return Ok(());
     };
-    for (line, text) in replies.drain(..) {
+    for (line, reply) in replies.drain(..) {
         let at = format!("{}:{line}", script.file);
-        match Reply::parse(&text) {
-            Ok(Reply::Err { col, message }) => {
+        match reply {
+            Reply::Err { col, message } => {
                 let at = col.map_or(at.clone(), |c| format!("{at}:{c}"));
                 return Err(RecordingError::Refused { at, message });
             }
-            Ok(Reply::Warn(message)) => warnings.push(format!("{at}: warning: {message}")),
-            _ => {
-                if let Some(Feedback::Warning(w)) = Feedback::parse(&text) {
-                    let kind: &str = w.kind.into();
-                    warnings.push(format!("{at}: warning: BML {kind} {}: {}", w.id, w.text));
-                }
+            Reply::Warn(message) => warnings.push(format!("{at}: warning: {message}")),
+            Reply::Bml(Feedback::Warning(w)) => {
+                let kind: &str = w.kind.into();
+                warnings.push(format!("{at}: warning: BML {kind} {}: {}", w.id, w.text));
             }
+            _ => {}
         }
     }
     Ok(())
 }
 
-/// What each face said to its synthesizer this loop (the first face's is
-/// `lead`) goes into the sound track at `t` µs, and each utterance's
-/// timeline back to its face.
+/// What each face said to its synthesizer this loop (face `f`'s at
+/// `said[f]`) goes into the sound track at `t` µs; each utterance's
+/// timeline goes back to its face with the next loop's inputs.
 fn speak(
-    stage: &mut Stage,
     track: &mut Track,
-    lead: Vec<crate::speech::ToPort>,
+    said: Vec<Vec<crate::speech::ToPort>>,
     (t, now): (u64, Instant),
+    heard: &mut Vec<Input>,
 ) {
-    for f in 0..stage.actors().len() {
-        let said = if f == 0 {
-            lead.clone()
-        } else {
-            stage.take_said(f)
-        };
+    for (face, said) in said.into_iter().enumerate() {
         for m in said {
             if let crate::speech::ToPort::Say { text, .. } = m
-                && let Some(timeline) = track.say(f, &text, t, now)
+                && let Some(message) = track.say(face, &text, t, now)
             {
-                stage.from_port(f, timeline);
+                heard.push(Input::Port { face, message });
             }
         }
     }
@@ -453,6 +448,7 @@ fn play(
     let last_event = script.events.last().map_or(0, |e| e.at_us);
     let (mut next, mut frames) = (0, 0);
     let mut idle_since: Option<u64> = None;
+    let mut heard = Vec::new();
     for k in 0..max_loops {
         let t = k * loop_us;
         if script.end_us.is_some_and(|end| t >= end && k > 0) {
@@ -463,15 +459,16 @@ fn play(
             .iter()
             .take_while(|e| e.at_us <= t)
             .count();
-        let inputs: Vec<Input> = script.events[next..next + due]
-            .iter()
-            .flat_map(|e| event_inputs(e, now, &replies))
-            .collect();
+        // What the synthesizer said back last loop comes first, as it
+        // does in the live loop.
+        let mut inputs = std::mem::take(&mut heard);
+        let events = &script.events[next..next + due];
+        inputs.extend(events.iter().flat_map(|e| event_inputs(e, now, &replies)));
         next += due;
-        let lead = stage.tick(now, inputs, view, &mut scene);
+        let said = stage.tick(now, inputs, view, &mut scene);
         check_replies(script, &replies, &mut warnings)?;
         if let Some(track) = track.as_deref_mut() {
-            speak(&mut stage, track, lead, (t, now));
+            speak(track, said, (t, now), &mut heard);
         }
         frame(&scene)?;
         frames += 1;

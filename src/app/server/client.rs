@@ -9,7 +9,8 @@ use std::sync::mpsc::{Receiver, Sender, SyncSender, channel, sync_channel};
 use std::time::{Duration, Instant};
 
 use super::*;
-use crate::engine::{ClientId, Input, ReplySink};
+use crate::engine::ClientId;
+use crate::stage::{Input, ReplySink};
 use crate::protocol::bml::Collector;
 use crate::protocol::reply::{Done, Reply};
 use crate::protocol::{Line, LineReader, auth_secret, looks_like_http};
@@ -35,11 +36,11 @@ impl ClientOut {
     }
 }
 
-impl ReplySink for ClientOut {
+impl ClientOut {
     /// Queues one line (CR LF is added). A line that does not fit in the
     /// client's [`OUTGOING_BYTES`] is dropped and counted: the client is
     /// not reading.
-    fn send(&self, mut line: String) {
+    fn send_line(&self, mut line: String) {
         line.push_str("\r\n");
         let n = line.len();
         let fits = self
@@ -54,6 +55,14 @@ impl ReplySink for ClientOut {
             }
             self.dropped.fetch_add(1, Ordering::Relaxed);
         }
+    }
+
+}
+
+impl ReplySink for ClientOut {
+    /// Queues the reply's line: where a typed reply becomes bytes.
+    fn send(&self, reply: &Reply) {
+        self.send_line(reply.to_string());
     }
 
     fn dropped(&self) -> u64 {
@@ -196,7 +205,7 @@ impl Reader {
                     "no `! auth SECRET` line within {} s; closing",
                     HANDSHAKE.as_secs()
                 );
-                self.out.send(Reply::error(late).to_string());
+                self.out.send(&Reply::error(late));
                 self.close();
                 return;
             }
@@ -204,7 +213,7 @@ impl Reader {
                 && opened.elapsed() >= CONSOLE_CLAIM
                 && let Some(refusal) = self.gate.operator.take()
             {
-                self.out.send(refusal);
+                self.out.send_line(refusal);
                 self.close();
                 return;
             }
@@ -244,7 +253,7 @@ impl Reader {
             // the face).
             log::warn!("client {}: an HTTP request, refused", self.id);
             self.out
-                .send(Reply::error("this is not an HTTP server; closing").to_string());
+                .send(&Reply::error("this is not an HTTP server; closing"));
             return Next::Close;
         }
         if let Some(secret) = text.and_then(auth_secret) {
@@ -253,13 +262,13 @@ impl Reader {
         if self.gate.token.is_some() {
             log::warn!("client {}: no `! auth` line first, closed", self.id);
             let needed = "this animator needs `! auth SECRET` as the first line; closing";
-            self.out.send(Reply::error(needed).to_string());
+            self.out.send(&Reply::error(needed));
             return Next::Close;
         }
         if let Some(refusal) = self.gate.operator.take() {
             let console = text.is_some_and(|t| t.split_whitespace().eq(["!", "console"]));
             if !console {
-                self.out.send(refusal);
+                self.out.send_line(refusal);
                 return Next::Close;
             }
             log::info!("client {}: the operator's console", self.id);
@@ -273,8 +282,7 @@ impl Reader {
     fn auth(&mut self, secret: &str) -> Next {
         match self.gate.token.take() {
             Some(token) if token.matches(secret) => {
-                self.out
-                    .send(Reply::Ok(Done::Auth { needed: true }).to_string());
+                self.out.send(&Reply::Ok(Done::Auth { needed: true }));
                 if self.gate.operator.is_none() && !self.connected {
                     self.connect();
                 }
@@ -283,12 +291,11 @@ impl Reader {
             Some(_) => {
                 log::warn!("client {} ({}): wrong secret, closed", self.id, self.peer);
                 self.out
-                    .send(Reply::error("auth: wrong secret; closing").to_string());
+                    .send(&Reply::error("auth: wrong secret; closing"));
                 Next::Close
             }
             None => {
-                self.out
-                    .send(Reply::Ok(Done::Auth { needed: false }).to_string());
+                self.out.send(&Reply::Ok(Done::Auth { needed: false }));
                 Next::Go
             }
         }
@@ -318,7 +325,7 @@ mod tests {
         let (out, rx) = ClientOut::new();
         let line = "x".repeat(1000);
         for _ in 0..2000 {
-            out.send(line.clone());
+            out.send_line(line.clone());
         }
         let kept = rx.try_iter().count();
         assert_eq!(kept, OUTGOING_BYTES / 1002);

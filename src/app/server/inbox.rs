@@ -4,7 +4,7 @@
 use std::sync::mpsc::{Receiver, TryRecvError};
 
 use super::*;
-use crate::engine::Input;
+use crate::stage::Input;
 
 /// The main loop's side of the clients: each one's queue of records, taken
 /// within budgets.

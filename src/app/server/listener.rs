@@ -11,7 +11,8 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::*;
-use crate::engine::{ClientId, Input};
+use crate::engine::ClientId;
+use crate::stage::Input;
 use crate::protocol::reply::Reply;
 
 /// A running server; dropping it (or [`Server::shutdown`]) closes every

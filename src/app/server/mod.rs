@@ -17,8 +17,8 @@
 //! - refused connections are told why and closed by the acceptor, at most
 //!   [`REFUSING`] at a time.
 //!
-//! The engine sees only [`Input`](crate::engine::Input)s and answers through [`ClientOut`] (its
-//! [`ReplySink`](crate::engine::ReplySink)); it never touches a socket.
+//! The stage sees only [`Input`](crate::stage::Input)s and answers through [`ClientOut`] (its
+//! [`ReplySink`](crate::stage::ReplySink)); it never touches a socket.
 
 mod auth;
 mod client;

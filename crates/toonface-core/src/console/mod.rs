@@ -290,8 +290,8 @@ impl App {
 
     /// One line from the animator, received at `at`.
     pub fn on_line(&mut self, line: &str, at: Instant) {
-        let json = match Reply::parse(line) {
-            Ok(Reply::Json(json)) => json,
+        let answer = match Reply::parse(line) {
+            Ok(Reply::Json(answer)) => *answer,
             Ok(Reply::Frame {
                 width,
                 height,
@@ -311,17 +311,18 @@ impl App {
                 }
                 return self.push_log(reply.to_string());
             }
+            // JSON that is no answer of ours.
+            Err(_) if line.starts_with(['{', '[']) => {
+                return self.push_log(format!("(unreadable) {line}"));
+            }
             // Not one of ours: shown as it came (made printable).
             Err(_) => return self.push_log(line),
         };
-        let answer = Answer::parse(&json);
-        if let Some(a) = &answer
-            && self.answers_typed(a)
-        {
-            self.log_answer(&json);
+        if self.answers_typed(&answer) {
+            self.log_answer(line);
         }
         match answer {
-            Some(Answer::Motors(m)) => {
+            Answer::Motors(m) => {
                 self.face = printable(&m.face, NAME_WIDTH);
                 self.motors = m.motors;
                 for m in &mut self.motors {
@@ -330,23 +331,22 @@ impl App {
                 }
             }
             // `? stats`: who is connected.
-            Some(Answer::Stats(s)) => self.peers = s.clients,
-            Some(Answer::Expressions(e)) => {
+            Answer::Stats(s) => self.peers = s.clients,
+            Answer::Expressions(e) => {
                 self.expressions = e
                     .expressions
                     .into_iter()
                     .map(|x| printable(&x.name, NAME_WIDTH))
                     .collect();
             }
-            Some(Answer::State(s)) => self.on_state(s, at),
-            Some(Answer::Faces(f)) => {
+            Answer::State(s) => self.on_state(s, at),
+            Answer::Faces(f) => {
                 self.addressed = f.iter().position(|x| x.addressed).unwrap_or(0);
                 self.faces = f
                     .into_iter()
                     .map(|x| printable(&x.name, NAME_WIDTH))
                     .collect();
             }
-            None => self.push_log(format!("(unreadable) {line}")),
         }
     }
 

@@ -3,10 +3,9 @@
 
 use std::time::Instant;
 
-use super::{ClientId, Engine};
+use super::{ClientId, Engine, To};
 use crate::bml::{Act, Voice, World};
 use crate::face::Motor;
-use crate::protocol::FeedbackScope;
 use crate::protocol::bml::Document;
 use crate::protocol::reply::Reply;
 use crate::scheduler::Ease;
@@ -100,21 +99,11 @@ impl Engine<'_> {
         self.bml_offsets = self.realizer.offsets(&below);
     }
 
-    /// Feedback to the block's owner (unless it turned feedback off) and
-    /// to every client that asked for all of it.
+    /// The realizer's feedback, for the block's owner and whoever asked
+    /// for all of it.
     fn send_feedback(&mut self) {
         for (owner, f) in self.realizer.take_feedback() {
-            let line = Reply::Bml(f).to_string();
-            for (id, c) in &self.clients {
-                let wants = match c.feedback {
-                    FeedbackScope::All => true,
-                    FeedbackScope::Own => owner == Some(*id),
-                    FeedbackScope::Off => false,
-                };
-                if wants {
-                    c.out.send(line.clone());
-                }
-            }
+            self.reply(Some(To::Feedback(owner)), Reply::Bml(f));
         }
     }
 }

@@ -1,27 +1,20 @@
-//! What a step takes in: [`Input`], and the one way a client's line
-//! becomes records.
+//! What one face takes in: [`FaceInput`].
 
 use std::time::Instant;
 
-use super::{ClientId, ReplySink};
-use crate::protocol::bml as protocol_bml;
+use super::ClientId;
+use crate::protocol::Record;
 use crate::protocol::reply::Reply;
-use crate::protocol::{Line, Record, Setting, parse_records};
 use crate::speech::FromPort;
 
-/// What a step takes in.
+/// What a face's engine takes in a loop.
 #[derive(Debug)]
-pub enum Input {
-    Connected {
-        id: ClientId,
-        peer: String,
-        out: Box<dyn ReplySink>,
-    },
+pub enum FaceInput {
     /// One record of a client's line (or why it is not one), and when the
-    /// line arrived: what the server sends, having parsed the line on the
-    /// client's own thread so it can hand records over within a budget.
+    /// line arrived.
     Record {
-        id: ClientId,
+        /// The client it comes from (None: no one to reply to).
+        from: Option<ClientId>,
         at: Instant,
         /// The 1-based column the record starts at on its line (where the
         /// engine's own refusals point).
@@ -29,31 +22,10 @@ pub enum Input {
         /// The record, or the `ERR` reply that refuses it.
         record: Result<Record, Reply>,
     },
-    Disconnected {
-        id: ClientId,
-    },
-    /// Records from a script (`record`): no one to reply to.
-    Records {
-        at: Instant,
-        records: Vec<Record>,
-    },
-    /// A message from the synthesizer.
+    /// Records from a script: no one to reply to.
+    Records { at: Instant, records: Vec<Record> },
+    /// A message from the face's synthesizer.
     Port(FromPort),
-    /// A reply a stage made to a record of client `id` it answered itself
-    /// (`! face`, `? faces`), handed to the engine so that it goes out in
-    /// order with the replies to the client's other records.
-    Reply {
-        id: ClientId,
-        reply: Reply,
-    },
-    /// A setting of client `id`'s that a stage applies on every face
-    /// (`! ack`, `! notify`, `! feedback`, `! viewer`, `! watch all`,
-    /// `! watch off`): applied here with no reply, which the face the
-    /// client addresses gives.
-    Quiet {
-        id: ClientId,
-        setting: Setting,
-    },
 }
 
 /// `ERR col N: message`: the engine refuses the record at column `col`.
@@ -61,59 +33,5 @@ pub(super) fn refusal(col: usize, message: String) -> Reply {
     Reply::Err {
         col: Some(col),
         message,
-    }
-}
-
-impl Input {
-    /// The inputs of one line client `id` sent (arriving `at`): a record
-    /// each, good or refused, in order; the line goes through the
-    /// client's `documents` first, so a BML document that spans lines
-    /// becomes one record where it ends. The one way a line becomes
-    /// records.
-    pub fn from_line(
-        documents: &mut protocol_bml::Collector,
-        id: ClientId,
-        at: Instant,
-        line: Line,
-    ) -> Vec<Input> {
-        let record = |col, record| Input::Record {
-            id,
-            at,
-            col,
-            record,
-        };
-        let text = match line {
-            Line::Invalid(why) => {
-                let dropped = documents.abandon();
-                let why = match dropped {
-                    true => format!("{why}; the BML document it was in is dropped"),
-                    false => why,
-                };
-                return vec![record(1, Err(Reply::error(why)))];
-            }
-            Line::Text(text) => text,
-        };
-        let mut out = Vec::new();
-        for piece in documents.feed(&text) {
-            match piece {
-                protocol_bml::Piece::Records(text) => out.extend(
-                    parse_records(&text)
-                        .into_iter()
-                        .map(|(col, r)| record(col, r.map_err(|e| Reply::refused(&e)))),
-                ),
-                protocol_bml::Piece::Document(doc) => {
-                    let doc = Record::Bml(Box::new(protocol_bml::parse(&doc)));
-                    out.push(record(1, Ok(doc)));
-                }
-                protocol_bml::Piece::TooLong(n) => {
-                    let why = format!(
-                        "BML document of {n} bytes or more is past the limit of {} bytes; dropped, reading on from the next line",
-                        protocol_bml::MAX_DOCUMENT
-                    );
-                    out.push(record(1, Err(Reply::error(why))));
-                }
-            }
-        }
-        out
     }
 }

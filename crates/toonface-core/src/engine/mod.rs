@@ -1,14 +1,14 @@
-//! The engine: one step of the Animator's main loop (section 3.4), and the
-//! state between steps: the scheduler, speech, the clients and what they
-//! asked for, the loop clock and the statistics.
+//! The engine: one face's step of the Animator's main loop (section 3.4),
+//! and the face's state between steps: the scheduler, the layers, speech,
+//! BML, the loop clock and the statistics.
 //!
-//! [`Engine::tick`] is the only place where records are applied, slices
-//! executed, speech advanced and the scene posed. Every loop drives it with
-//! the time passed in: the live loop (headless or windowed, `app::run`) on
-//! the wall clock, `record` on a virtual one, the tests on made-up instants.
-//! Pure: no sockets, threads, terminal, window or GPU. Replies leave
-//! through a [`ReplySink`] per client; messages for the synthesizer are
-//! returned from each tick.
+//! [`Engine::tick`] (or its parts, as a stage calls them) is the only
+//! place where records are applied, slices executed, speech advanced and
+//! the scene posed; the time is passed in. It knows no clients: it returns
+//! typed replies, each [`Addressed`] to a client or to whoever asked for
+//! that kind, and what goes to the synthesizer. Pure: no sockets, threads,
+//! terminal, window or GPU. The data flow is drawn in
+//! `docs/ARCHITECTURE.md`.
 
 mod bml;
 pub mod clock;
@@ -18,25 +18,25 @@ mod input;
 mod replies;
 pub mod stats;
 
-use std::collections::{HashMap, VecDeque};
+use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
 use crate::bml::Realizer;
 use crate::face::{Face, Motor, MotorState};
 use crate::geometry::{Scene, View};
-use crate::protocol::json;
+use crate::protocol::json::Answer;
 use crate::protocol::reply::{Done, Notice, Reply};
-use crate::protocol::{ExpressionRef, FeedbackScope, Query, Record, Setting};
+use crate::protocol::{ExpressionRef, Query, Record, Setting};
 use crate::scheduler::{Ease, Scheduler};
 use crate::speech::{Move, Speaker, SpeechEvent, SpeechOptions, ToPort};
 use clock::LoopClock;
 use expression::Expressions;
 use idle::{Idle, IdleOptions};
-pub use input::Input;
+pub use input::FaceInput;
 use input::refusal;
 use stats::Samples;
 
-/// A client of the engine, as the server numbers them.
+/// A client, as the server numbers them.
 pub type ClientId = u64;
 
 /// A `? frame` waiting to be rendered by the loop that drives the engine
@@ -51,25 +51,37 @@ pub struct FrameRequest {
 /// How many `? frame` requests may wait at once; more get `ERR`.
 pub const MAX_FRAME_REQUESTS: usize = 16;
 
-/// Where replies to one client go. The server's implementation queues them
-/// for the client's socket; tests collect them.
-pub trait ReplySink: std::fmt::Debug + Send {
-    /// Sends one line (without its end-of-line).
-    fn send(&self, line: String);
-    /// Lines dropped because the client did not read them.
-    fn dropped(&self) -> u64 {
-        0
-    }
+/// Whom a reply of the engine's is for. The engine knows no clients: the
+/// stage's table of them delivers each reply by its client's settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum To {
+    /// The client whose record it answers.
+    Client(ClientId),
+    /// The client whose record it answers, if it asked for
+    /// acknowledgements (`! ack on`).
+    Ack(ClientId),
+    /// Every client that asked for speech notices (`! notify on`).
+    Notified,
+    /// BML feedback on a block of `owner`'s (None: a script's): for the
+    /// owner, unless it turned feedback off, and for every client that
+    /// asked for all of it.
+    Feedback(Option<ClientId>),
 }
 
-#[derive(Debug)]
-struct Client {
-    peer: String,
-    out: Box<dyn ReplySink>,
-    ack: bool,
-    watch: bool,
-    notify: bool,
-    feedback: FeedbackScope,
+/// A reply and whom it is for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Addressed {
+    pub to: To,
+    pub reply: Reply,
+}
+
+/// What one [`Engine::tick`] produced.
+#[derive(Debug, Default)]
+pub struct Tick {
+    /// Replies, in the order they were made.
+    pub replies: Vec<Addressed>,
+    /// What goes to the face's synthesizer.
+    pub said: Vec<ToPort>,
 }
 
 /// The Animator's state between loops; see the module docs.
@@ -93,7 +105,8 @@ pub struct Engine<'f> {
     /// Mouth moves held for the next loop, so a syllable's opening shows.
     deferred: Vec<Move>,
     speaker: Speaker,
-    clients: HashMap<ClientId, Client>,
+    /// Replies made and not yet taken (see [`Engine::replies`]).
+    outbox: Vec<Addressed>,
     clock: LoopClock,
     started: Instant,
     /// The `now` of the latest tick.
@@ -133,7 +146,7 @@ impl<'f> Engine<'f> {
                     ..speech
                 },
             ),
-            clients: HashMap::new(),
+            outbox: Vec::new(),
             clock: LoopClock::new(Duration::from_micros(loop_us), start),
             started: start,
             now: start,
@@ -195,10 +208,6 @@ impl<'f> Engine<'f> {
     /// Loops that overran their deadline.
     pub fn late(&self) -> u64 {
         self.clock.late()
-    }
-
-    pub fn clients(&self) -> usize {
-        self.clients.len()
     }
 
     /// The motors as drawn: the layers added (base, expression, idle,
@@ -273,19 +282,64 @@ impl<'f> Engine<'f> {
     /// One loop at `now`: takes `inputs`, lets speech issue the mouth moves
     /// that are due, executes one slice per motor (the paper's
     /// EXECUTE-ONE-SLICE) and poses the face for `view` into `scene`.
-    /// Returns what to send to the synthesizer.
+    /// Returns the replies it made and what to send to the synthesizer.
+    /// The same as [`Engine::begin`], [`Engine::take`] for each input,
+    /// [`Engine::step`] and [`Engine::replies`], which a stage calls one
+    /// by one so that a client's replies across faces keep its order.
     pub fn tick(
         &mut self,
         now: Instant,
-        inputs: impl IntoIterator<Item = Input>,
+        inputs: impl IntoIterator<Item = FaceInput>,
         view: View,
         scene: &mut Scene,
-    ) -> Vec<ToPort> {
+    ) -> Tick {
+        self.begin(now);
+        for input in inputs {
+            self.take(input);
+        }
+        let said = self.step(view, scene);
+        Tick {
+            replies: self.outbox.drain(..).collect(),
+            said,
+        }
+    }
+
+    /// Starts the loop at `now`: records taken from here on are applied
+    /// at `now`.
+    pub fn begin(&mut self, now: Instant) {
         self.now = now;
         self.clock.begin(now);
-        for input in inputs {
-            self.handle(input);
+    }
+
+    /// Takes one input in the loop [`Engine::begin`] started.
+    pub fn take(&mut self, input: FaceInput) {
+        match input {
+            FaceInput::Record {
+                from,
+                at,
+                col,
+                record,
+            } => match record {
+                Ok(r) => self.apply(from, at, col, r),
+                Err(refusal) => {
+                    self.errors += 1;
+                    self.reply(from.map(To::Client), refusal);
+                }
+            },
+            FaceInput::Records { at, records } => {
+                for r in records {
+                    self.apply(None, at, 1, r);
+                }
+            }
+            FaceInput::Port(m) => self.speaker.from_port(m),
         }
+    }
+
+    /// The rest of the loop: speech, BML, one slice per motor, idle life
+    /// and the pose for `view` into `scene`. Returns what to send to the
+    /// synthesizer.
+    pub fn step(&mut self, view: View, scene: &mut Scene) -> Vec<ToPort> {
+        let now = self.now;
         let told = self.speech(now);
         self.bml_step(&told);
         self.scheduler.step();
@@ -302,6 +356,11 @@ impl<'f> Engine<'f> {
         self.speaker.take_port_messages()
     }
 
+    /// The replies made since they were last taken, oldest first.
+    pub fn replies(&mut self) -> std::vec::Drain<'_, Addressed> {
+        self.outbox.drain(..)
+    }
+
     /// The oldest `? frame` request not yet answered (see
     /// [`Engine::answer`]).
     pub fn take_frame_request(&mut self) -> Option<FrameRequest> {
@@ -314,11 +373,6 @@ impl<'f> Engine<'f> {
         self.face.pose_into(&self.motors(), view, scene);
     }
 
-    /// Sends `reply` to `client`, if it is still connected.
-    pub fn answer(&self, client: ClientId, reply: Reply) {
-        self.reply(Some(client), reply);
-    }
-
     /// The frame of the latest tick was finished (drawn, presented or
     /// skipped) at `now`, after `render_ms` of drawing. Ends the loop.
     pub fn frame_done(&mut self, now: Instant, render_ms: Option<f64>) {
@@ -329,80 +383,31 @@ impl<'f> Engine<'f> {
         if let Some(ms) = render_ms {
             self.render_ms.push(ms);
         }
-        if self.clients.values().any(|c| c.watch) {
-            let state = json::to_line(&self.state());
-            for c in self.clients.values().filter(|c| c.watch) {
-                c.out.send(state.clone());
-            }
-        }
         self.clock.end(now);
-    }
-
-    fn handle(&mut self, input: Input) {
-        match input {
-            Input::Connected { id, peer, out } => {
-                let client = Client {
-                    peer,
-                    out,
-                    ack: false,
-                    watch: false,
-                    notify: false,
-                    feedback: FeedbackScope::Own,
-                };
-                self.clients.insert(id, client);
-            }
-            Input::Disconnected { id } => {
-                self.clients.remove(&id);
-            }
-            Input::Record {
-                id,
-                at,
-                col,
-                record,
-            } => match record {
-                Ok(r) => self.apply(Some(id), at, col, r),
-                Err(refusal) => {
-                    self.errors += 1;
-                    self.reply(Some(id), refusal);
-                }
-            },
-            Input::Records { at, records } => {
-                for r in records {
-                    self.apply(None, at, 1, r);
-                }
-            }
-            Input::Port(m) => self.speaker.from_port(m),
-            Input::Reply { id, reply } => self.reply(Some(id), reply),
-            Input::Quiet { id, setting } => self.take_setting(Some(id), &setting),
-        }
     }
 
     /// Applies one record from client `id` (None: a script).
     /// (`col`: where the record starts on its line, for refusals.)
     fn apply(&mut self, id: Option<ClientId>, at: Instant, col: usize, record: Record) {
         self.records += 1;
-        let ack = id
-            .and_then(|id| self.clients.get(&id))
-            .is_some_and(|c| c.ack);
         match record {
             Record::Motor {
                 motor,
                 position,
                 duration_ms,
                 ease,
-            } => self.motor(id, at, ack, motor, position, duration_ms, ease),
+            } => self.motor(id, at, motor, position, duration_ms, ease),
             Record::Expression {
                 what,
                 intensity,
                 duration_ms,
                 ease,
-            } => self.expression((id, col), ack, what, intensity, (duration_ms, ease)),
+            } => self.expression((id, col), what, intensity, (duration_ms, ease)),
             Record::Speech { text, queue } => match self.speaker.say(&text, queue, at) {
-                Ok(()) if ack => self.reply(id, Reply::Ok(Done::Speech)),
-                Ok(()) => {}
+                Ok(()) => self.ack(id, Done::Speech),
                 Err(e) => {
                     self.errors += 1;
-                    self.reply(id, refusal(col, e.to_string()));
+                    self.tell(id, refusal(col, e.to_string()));
                 }
             },
             Record::Query(Query::Frame { size }) => match id {
@@ -413,7 +418,7 @@ impl<'f> Engine<'f> {
                     self.errors += 1;
                     let busy =
                         format!("busy: {MAX_FRAME_REQUESTS} frames wait to be rendered; ask again");
-                    self.reply(id, refusal(col, busy));
+                    self.tell(id, refusal(col, busy));
                 }
                 None => {}
             },
@@ -423,28 +428,26 @@ impl<'f> Engine<'f> {
                     Query::Frame { .. } | Query::Faces => return,
                     Query::Help => {
                         for line in crate::protocol::help() {
-                            self.reply(id, Reply::Help(line.into()));
+                            self.tell(id, Reply::Help(line.into()));
                         }
                         return;
                     }
-                    Query::State => json::to_line(&self.state()),
-                    Query::Motors => json::to_line(&self.motors_reply()),
-                    Query::Stats => json::to_line(&self.stats()),
-                    Query::Expressions => json::to_line(&self.expressions_reply()),
+                    Query::State => Answer::State(self.state()),
+                    Query::Motors => Answer::Motors(self.motors_reply()),
+                    Query::Stats => Answer::Stats(self.stats()),
+                    Query::Expressions => Answer::Expressions(self.expressions_reply()),
                 };
-                self.reply(id, Reply::Json(answer));
+                self.tell(id, Reply::Json(Box::new(answer)));
             }
             Record::Set(s) => self.set(id, s),
             Record::Bml(doc) => self.bml(id, *doc),
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn motor(
         &mut self,
         id: Option<ClientId>,
         at: Instant,
-        ack: bool,
         motor: Motor,
         position: f32,
         duration_ms: f64,
@@ -461,16 +464,14 @@ impl<'f> Engine<'f> {
                 "{motor}: {asked} is outside its range {lo} to {hi}; moving to {}",
                 s.target
             ));
-            self.reply(id, warning);
+            self.tell(id, warning);
         }
-        if ack {
-            let done = Done::Motor {
-                motor,
-                target: s.target,
-                slices: s.slices,
-            };
-            self.reply(id, Reply::Ok(done));
-        }
+        let done = Done::Motor {
+            motor,
+            target: s.target,
+            slices: s.slices,
+        };
+        self.ack(id, done);
     }
 
     /// An `@` record: the expression's (or units') offsets, blended in.
@@ -479,7 +480,6 @@ impl<'f> Engine<'f> {
     fn expression(
         &mut self,
         from: (Option<ClientId>, usize),
-        ack: bool,
         what: ExpressionRef,
         intensity: f32,
         timing: (f64, Ease),
@@ -510,44 +510,33 @@ impl<'f> Engine<'f> {
                 let n = self
                     .expressions
                     .set(&key, offsets, intensity / 100.0, duration_ms, ease);
-                if ack {
-                    let done = Done::Expression {
-                        name: key,
-                        intensity,
-                        slices: n,
-                    };
-                    self.reply(id, Reply::Ok(done));
-                }
+                let done = Done::Expression {
+                    name: key,
+                    intensity,
+                    slices: n,
+                };
+                self.ack(id, done);
             }
             Err(e) => {
                 self.errors += 1;
-                self.reply(id, refusal(col, e));
+                self.tell(id, refusal(col, e));
             }
         }
     }
 
     fn set(&mut self, id: Option<ClientId>, s: Setting) {
-        self.take_setting(id, &s);
-        self.reply(id, Reply::Ok(Done::Set(s)));
+        self.take_setting(&s);
+        self.tell(id, Reply::Ok(Done::Set(s)));
     }
 
-    /// Applies a setting of client `id`'s (None: a script's), with no
-    /// reply.
-    fn take_setting(&mut self, id: Option<ClientId>, s: &Setting) {
-        if let Some(c) = id.and_then(|id| self.clients.get_mut(&id)) {
-            match *s {
-                Setting::Ack(on) => c.ack = on,
-                Setting::Watch(on) => c.watch = on,
-                Setting::WatchAll => c.watch = true,
-                Setting::Notify(on) => c.notify = on,
-                Setting::Feedback(scope) => c.feedback = scope,
-                _ => {}
-            }
-        }
+    /// Applies a setting to this face. A client's own settings (`! ack`,
+    /// `! watch`, `! notify`, `! feedback`) are the stage's: the face only
+    /// answers them.
+    fn take_setting(&mut self, s: &Setting) {
         match *s {
             Setting::Idle(on) => self.idle.set_on(on),
             Setting::Liveliness(l) => self.idle.set_liveliness(l),
-            Setting::Viewer(v) => self.idle.set_viewer(v),
+            Setting::Viewer(v) => self.set_viewer(v),
             Setting::Target(ref name, at) => self.realizer.set_target(name, at),
             // A face's own attention (the stage picks whom).
             Setting::Attend(_) | Setting::Face(_) => {}
@@ -558,6 +547,11 @@ impl<'f> Engine<'f> {
             | Setting::Feedback(_)
             | Setting::Console => {}
         }
+    }
+
+    /// Where the viewer is, for idle life's gaze (`! viewer`).
+    pub fn set_viewer(&mut self, at: Option<(f32, f32)>) {
+        self.idle.set_viewer(at);
     }
 
     /// Whether this face is speaking.
@@ -576,9 +570,19 @@ impl<'f> Engine<'f> {
         self.realizer.set_target(name, at);
     }
 
-    fn reply(&self, id: Option<ClientId>, reply: Reply) {
-        if let Some(c) = id.and_then(|id| self.clients.get(&id)) {
-            c.out.send(reply.to_string());
+    /// Replies to a record of client `id`'s (None: a script's: no one).
+    fn tell(&mut self, id: Option<ClientId>, reply: Reply) {
+        self.reply(id.map(To::Client), reply);
+    }
+
+    /// Acknowledges a record of client `id`'s, for a client that asked.
+    fn ack(&mut self, id: Option<ClientId>, done: Done) {
+        self.reply(id.map(To::Ack), Reply::Ok(done));
+    }
+
+    fn reply(&mut self, to: Option<To>, reply: Reply) {
+        if let Some(to) = to {
+            self.outbox.push(Addressed { to, reply });
         }
     }
 
@@ -592,15 +596,12 @@ impl<'f> Engine<'f> {
         }
         let told = self.speaker.take_events();
         for e in &told {
-            let line = Reply::Speech(match e.event.clone() {
+            let notice = Reply::Speech(match e.event.clone() {
                 SpeechEvent::Started(t) => Notice::Start(t),
                 SpeechEvent::Word(n, w) => Notice::Word(n, w),
                 SpeechEvent::Ended(t) => Notice::End(t),
-            })
-            .to_string();
-            for c in self.clients.values().filter(|c| c.notify) {
-                c.out.send(line.clone());
-            }
+            });
+            self.reply(Some(To::Notified), notice);
         }
         told
     }

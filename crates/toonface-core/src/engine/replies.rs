@@ -9,7 +9,7 @@ use crate::protocol::json::{
 };
 
 impl Engine<'_> {
-    /// `? state`.
+    /// `? state`, but for its `clients`, which the stage fills in.
     pub fn state(&self) -> State {
         let drawn = self.motors();
         let motors = Motor::ALL
@@ -37,7 +37,7 @@ impl Engine<'_> {
             target: short(e.target),
         });
         State {
-            clients: self.clients.len(),
+            clients: 0,
             expressions: expressions.collect(),
             face: self.name.clone(),
             frame: self.frame,
@@ -116,12 +116,13 @@ impl Engine<'_> {
         }
     }
 
-    /// `? stats`.
+    /// `? stats`, but for its `clients` and `dropped_replies`, which the
+    /// stage fills in.
     pub fn stats(&self) -> Stats {
         let uptime = self.now.saturating_duration_since(self.started);
         Stats {
-            clients: self.clients.values().map(|c| c.peer.clone()).collect(),
-            dropped_replies: self.clients.values().map(|c| c.out.dropped()).sum(),
+            clients: Vec::new(),
+            dropped_replies: 0,
             errors: self.errors,
             frame: self.frame,
             jitter_ms: self.clock.jitter_ms().percentiles(),

@@ -1,78 +1,4 @@
-use std::sync::{Arc, Mutex};
-
 use super::*;
-use crate::protocol::Line;
-use crate::protocol::json::Answer;
-
-/// Collects replies (the stage's tests use it too).
-#[derive(Debug, Clone, Default)]
-pub(crate) struct Outbox(Arc<Mutex<Vec<String>>>);
-
-impl ReplySink for Outbox {
-    fn send(&self, line: String) {
-        self.0.lock().expect("not poisoned").push(line);
-    }
-}
-
-impl Outbox {
-    pub(crate) fn take(&self) -> Vec<String> {
-        std::mem::take(&mut *self.0.lock().expect("not poisoned"))
-    }
-}
-
-fn line(id: ClientId, at: Instant, text: &str) -> Vec<Input> {
-    Input::from_line(
-        &mut crate::protocol::bml::Collector::new(),
-        id,
-        at,
-        Line::Text(text.into()),
-    )
-}
-
-#[test]
-fn a_tick_applies_records_steps_and_poses() {
-    let face = Face::default_face();
-    let t0 = Instant::now();
-    let loop_ = Duration::from_millis(10);
-    let mut e = Engine::new(&face, 10_000, SpeechOptions::default(), t0);
-    let out = Outbox::default();
-    let mut scene = Scene::default();
-    let view = View::default();
-    let hello = [Input::Connected {
-        id: 1,
-        peer: "127.0.0.1:9".into(),
-        out: Box::new(out.clone()),
-    }]
-    .into_iter()
-    .chain(line(1, t0, "! ack on"))
-    .chain(line(1, t0, "# Brl 100 30 # 99 1 0 0"));
-    e.tick(t0, hello, view, &mut scene);
-    assert_eq!(
-        out.take(),
-        [
-            "OK ack on",
-            "OK Brl 100 in 3 slices",
-            "ERR col 16: unknown control point 99; control points are 1 to 17"
-        ]
-    );
-    assert!(!scene.polygons.is_empty());
-    e.frame_done(t0 + Duration::from_millis(4), Some(4.0));
-    for k in 1..3 {
-        let t = t0 + loop_ * k;
-        assert_eq!(e.deadline(), t);
-        e.tick(t, [], view, &mut scene);
-        e.frame_done(t, None);
-    }
-    assert_eq!(e.motors().get(Motor::Brl), 100.0);
-    assert!(!e.busy());
-    e.tick(t0 + loop_ * 3, line(1, t0, "? stats"), view, &mut scene);
-    let Some(Answer::Stats(s)) = Answer::parse(&out.take()[0]) else {
-        panic!("a stats line");
-    };
-    assert_eq!((s.frame, s.records, s.errors, s.late), (3, 3, 1, 0));
-    assert_eq!(s.latency_ms.p50, Some(4.0));
-    assert_eq!(s.clients, ["127.0.0.1:9"]);
-}
 
 #[test]
 fn a_loop_that_overruns_is_counted_late() {
@@ -92,7 +18,7 @@ fn speech_moves_the_mouth_through_the_scheduler() {
     let t0 = Instant::now();
     let mut e = Engine::new(&face, 10_000, SpeechOptions::default(), t0);
     let mut scene = Scene::default();
-    let say = Input::Records {
+    let say = FaceInput::Records {
         at: t0,
         records: vec![Record::Speech {
             text: "hello".into(),
@@ -103,9 +29,9 @@ fn speech_moves_the_mouth_through_the_scheduler() {
     let mut inputs = vec![say];
     for k in 0..100 {
         let t = t0 + Duration::from_millis(10 * k);
-        let to_port = e.tick(t, inputs.drain(..), View::default(), &mut scene);
+        let tick = e.tick(t, inputs.drain(..), View::default(), &mut scene);
         // No synthesizer: nothing for a port.
-        assert!(to_port.is_empty());
+        assert!(tick.said.is_empty());
         // Toward the face's open end of Mb (0 on this face), past rest.
         let mouth = crate::speech::plan::Mouth::of(&face);
         let toward_open =
@@ -117,8 +43,8 @@ fn speech_moves_the_mouth_through_the_scheduler() {
     assert!(!e.busy(), "and speech ended within a second");
 }
 
-fn say(at: Instant, text: &str) -> Input {
-    Input::Records {
+fn say(at: Instant, text: &str) -> FaceInput {
+    FaceInput::Records {
         at,
         records: vec![Record::Speech {
             text: text.into(),
@@ -127,8 +53,8 @@ fn say(at: Instant, text: &str) -> Input {
     }
 }
 
-fn motor(at: Instant, motor: Motor, position: f32) -> Input {
-    Input::Records {
+fn motor(at: Instant, motor: Motor, position: f32) -> FaceInput {
+    FaceInput::Records {
         at,
         records: vec![Record::Motor {
             motor,
@@ -245,28 +171,3 @@ fn every_syllable_shows_at_the_papers_loop_time_and_fast_speech() {
     }
 }
 
-#[test]
-fn the_speech_queue_holds_sixteen() {
-    let face = Face::default_face();
-    let t0 = Instant::now();
-    let mut e = Engine::new(&face, 10_000, SpeechOptions::default(), t0);
-    let out = Outbox::default();
-    let mut scene = Scene::default();
-    let mut inputs = vec![Input::Connected {
-        id: 1,
-        peer: "x".into(),
-        out: Box::new(out.clone()),
-    }];
-    inputs.extend(line(1, t0, "$ a long first sentence to say"));
-    for k in 0..17 {
-        inputs.extend(line(1, t0, &format!("$+ and then {k}")));
-    }
-    e.tick(t0, inputs, View::default(), &mut scene);
-    let replies = out.take();
-    assert_eq!(replies.len(), 1, "only the 17th is refused: {replies:?}");
-    assert!(
-        replies[0].starts_with("ERR col 1: speech queue full"),
-        "{replies:?}"
-    );
-    assert_eq!(e.state().speech.queued, crate::speech::QUEUE);
-}

@@ -41,8 +41,8 @@ pub enum Reply {
         height: u32,
         png_base64: String,
     },
-    /// A JSON answer or watch state, as sent.
-    Json(String),
+    /// A JSON answer or a `! watch` state.
+    Json(Box<super::json::Answer>),
     /// A line of `? help`.
     Help(String),
     /// BML feedback: a line of XML.
@@ -112,9 +112,9 @@ impl Reply {
         let (head, rest) = line.split_once(' ').unwrap_or((line, ""));
         let bad = || format!("not a reply line: {line:?}");
         match head {
-            _ if line.starts_with('{') || line.starts_with('[') => {
-                Ok(Reply::Json(line.to_string()))
-            }
+            _ if line.starts_with('{') || line.starts_with('[') => super::json::Answer::parse(line)
+                .map(|a| Reply::Json(Box::new(a)))
+                .ok_or_else(bad),
             _ if line.starts_with('<') => super::bml::Feedback::parse(line)
                 .map(Reply::Bml)
                 .ok_or_else(bad),
@@ -213,7 +213,7 @@ impl fmt::Display for Reply {
                 height,
                 png_base64,
             } => write!(f, "FRAME {width}x{height} {png_base64}"),
-            Reply::Json(text) => f.write_str(text),
+            Reply::Json(answer) => f.write_str(&super::json::to_line(answer)),
             Reply::Help(text) => write!(f, "HELP {text}"),
             Reply::Bml(feedback) => write!(f, "{feedback}"),
         }
@@ -300,7 +300,17 @@ mod tests {
                 height: 3,
                 png_base64: "iVBORw0K".into(),
             },
-            Reply::Json("{\"frame\":3}".into()),
+            Reply::Json(Box::new(crate::protocol::json::Answer::Faces(vec![
+                crate::protocol::json::FaceInfo {
+                    name: "kit".into(),
+                    face: "Kit".into(),
+                    place: [0.0, 0.0, 0.5, 1.0],
+                    speaking: false,
+                    attend: "auto".into(),
+                    attending: None,
+                    addressed: true,
+                },
+            ]))),
             Reply::Help("? help: these lines".into()),
         ];
         for r in replies {

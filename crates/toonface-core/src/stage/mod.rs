@@ -7,23 +7,26 @@
 //! one [`Scene`], and turns the faces that listen toward the one that
 //! speaks. With one face it is the engine as it always was.
 
+mod clients;
 pub mod file;
+mod input;
 mod layout;
 mod route;
 
-use std::collections::{BTreeMap, HashMap, VecDeque};
-use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use crate::engine::idle::IdleOptions;
-use crate::engine::{ClientId, Engine, FrameRequest, Input, ReplySink};
+use crate::engine::{ClientId, Engine, FrameRequest};
 use crate::face::Face;
 use crate::geometry::{Scene, View};
 use crate::protocol::Setting;
-use crate::protocol::json::FaceInfo;
+use crate::protocol::json::{Answer, FaceInfo};
 use crate::protocol::reply::Reply;
 use crate::protocol::setting::Attend;
 use crate::speech::{SpeechOptions, ToPort};
+use clients::Clients;
+pub use clients::ReplySink;
+pub use input::Input;
 pub use layout::{Place, direction, side_by_side};
 
 /// One face on the stage.
@@ -73,35 +76,11 @@ impl Member {
     }
 }
 
-/// A client's sink, shared by every face's engine.
-#[derive(Debug, Clone)]
-struct Shared(Arc<Mutex<Box<dyn ReplySink>>>);
-
-impl ReplySink for Shared {
-    fn send(&self, line: String) {
-        if let Ok(out) = self.0.lock() {
-            out.send(line);
-        }
-    }
-
-    fn dropped(&self) -> u64 {
-        self.0.lock().map_or(0, |out| out.dropped())
-    }
-}
-
 /// The faces, who addresses which, and the frame they make together.
 #[derive(Debug)]
 pub struct Stage<'f> {
     actors: Vec<Actor<'f>>,
-    /// What each face's synthesizer said back, for its next tick.
-    ports: Vec<Vec<Input>>,
-    /// What each face's last tick said to its synthesizer.
-    said: Vec<Vec<ToPort>>,
-    clients: HashMap<ClientId, Shared>,
-    /// The face each client addresses.
-    selected: HashMap<ClientId, usize>,
-    /// Each client's inputs that wait for the next tick (see `route`).
-    waiting: BTreeMap<ClientId, VecDeque<Input>>,
+    clients: Clients,
     scratch: Scene,
 }
 
@@ -131,18 +110,13 @@ impl<'f> Stage<'f> {
                 return Err(StageError::Overlap(b.name.clone(), a.name.clone()));
             }
         }
-        let n = actors.len();
         let mut actors = actors;
         for a in &mut actors {
             a.engine.set_name(&a.name);
         }
         let mut stage = Stage {
-            ports: (0..n).map(|_| Vec::new()).collect(),
-            said: (0..n).map(|_| Vec::new()).collect(),
             actors,
-            clients: HashMap::new(),
-            selected: HashMap::new(),
-            waiting: BTreeMap::new(),
+            clients: Clients::default(),
             scratch: Scene::default(),
         };
         stage.name_targets();
@@ -200,12 +174,8 @@ impl<'f> Stage<'f> {
             attend: Attend::Auto,
         };
         Stage {
-            ports: vec![Vec::new()],
-            said: vec![Vec::new()],
             actors: vec![actor],
-            clients: HashMap::new(),
-            selected: HashMap::new(),
-            waiting: BTreeMap::new(),
+            clients: Clients::default(),
             scratch: Scene::default(),
         }
     }
@@ -251,47 +221,46 @@ impl<'f> Stage<'f> {
         }
     }
 
-    /// One loop at `now` for every face: the inputs routed, each face
-    /// ticked and posed in its place into `scene`, attention turned.
-    /// Returns what the first face says to the synthesizer.
+    /// One loop at `now` for every face: the inputs taken in the order
+    /// they came, attention turned, each face stepped and posed in its
+    /// place into `scene`. Returns what each face says to its synthesizer
+    /// (face `k`'s at `k`).
     pub fn tick(
         &mut self,
         now: Instant,
         inputs: impl IntoIterator<Item = Input>,
         view: View,
         scene: &mut Scene,
-    ) -> Vec<ToPort> {
-        let mut routed: Vec<Vec<Input>> = self.ports.iter_mut().map(std::mem::take).collect();
-        self.route(inputs, &mut routed);
-        self.attention();
-        if self.actors.len() == 1 {
-            let inputs = routed.pop().unwrap_or_default();
-            let said = self.actors[0].engine.tick(now, inputs, view, scene);
-            return said;
+    ) -> Vec<Vec<ToPort>> {
+        // Listeners turn to whoever spoke as the loop began.
+        let speaking: Vec<bool> = self.actors.iter().map(|a| a.engine.speaking()).collect();
+        for a in &mut self.actors {
+            a.engine.begin(now);
         }
-        scene.clear();
-        for (k, inputs) in routed.into_iter().enumerate() {
-            let (cell, offset) = self.actors[k].place.cell(view);
-            let a = &mut self.actors[k];
-            self.said[k] = a.engine.tick(now, inputs, cell, &mut self.scratch);
-            scene.append_placed(&self.scratch, offset);
+        for input in inputs {
+            self.take(input);
         }
-        scene.projection.width = view.width;
-        scene.projection.height = view.height;
-        std::mem::take(&mut self.said[0])
-    }
-
-    /// What face `k` (after the first, whose messages [`Stage::tick`]
-    /// returns) said to its synthesizer in the last tick.
-    pub fn take_said(&mut self, k: usize) -> Vec<ToPort> {
-        self.said.get_mut(k).map(std::mem::take).unwrap_or_default()
-    }
-
-    /// A message from face `k`'s synthesizer, for its next tick.
-    pub fn from_port(&mut self, k: usize, m: crate::speech::FromPort) {
-        if let Some(p) = self.ports.get_mut(k) {
-            p.push(Input::Port(m));
+        self.attention(&speaking);
+        let said = if self.actors.len() == 1 {
+            vec![self.actors[0].engine.step(view, scene)]
+        } else {
+            scene.clear();
+            let mut said = Vec::with_capacity(self.actors.len());
+            for a in &mut self.actors {
+                let (cell, offset) = a.place.cell(view);
+                said.push(a.engine.step(cell, &mut self.scratch));
+                scene.append_placed(&self.scratch, offset);
+            }
+            scene.projection.width = view.width;
+            scene.projection.height = view.height;
+            said
+        };
+        for a in &mut self.actors {
+            for reply in a.engine.replies() {
+                self.clients.deliver(reply);
+            }
         }
+        said
     }
 
     /// Poses every face as it is now for `view` (a frame at another size
@@ -310,14 +279,9 @@ impl<'f> Stage<'f> {
         scene.projection.height = view.height;
     }
 
-    fn send(&self, id: ClientId, reply: Reply) {
-        if let Some(c) = self.clients.get(&id) {
-            c.send(reply.to_string());
-        }
-    }
-
     /// `? faces`.
     fn faces(&self, selected: usize) -> Vec<FaceInfo> {
+        let speaking: Vec<bool> = self.actors.iter().map(|a| a.engine.speaking()).collect();
         self.actors
             .iter()
             .enumerate()
@@ -328,33 +292,32 @@ impl<'f> Stage<'f> {
                 speaking: a.engine.speaking(),
                 attend: Setting::Attend(a.attend.clone()).to_string()["attend ".len()..]
                     .to_string(),
-                attending: self.attended(k).map(|j| self.actors[j].name.clone()),
+                attending: self.attended(k, &speaking).map(|j| self.actors[j].name.clone()),
                 addressed: k == selected,
             })
             .collect()
     }
 
-    /// The face face `k` looks at now, if any.
-    fn attended(&self, k: usize) -> Option<usize> {
+    /// The face face `k` looks at, if any, when the faces that speak are
+    /// those `speaking` says.
+    fn attended(&self, k: usize, speaking: &[bool]) -> Option<usize> {
         match &self.actors[k].attend {
             Attend::Off => None,
             Attend::Face(name) => self.index(name).filter(|&j| j != k),
-            Attend::Auto if self.actors[k].engine.speaking() => None,
-            Attend::Auto => {
-                (0..self.actors.len()).find(|&j| j != k && self.actors[j].engine.speaking())
-            }
+            Attend::Auto if speaking[k] => None,
+            Attend::Auto => (0..self.actors.len()).find(|&j| j != k && speaking[j]),
         }
     }
 
     /// Turns each face toward the face it attends to (or back to the
     /// viewer).
-    fn attention(&mut self) {
+    fn attention(&mut self, speaking: &[bool]) {
         if self.actors.len() < 2 {
             return;
         }
         let at: Vec<Option<(f32, f32)>> = (0..self.actors.len())
             .map(|k| {
-                let j = self.attended(k)?;
+                let j = self.attended(k, speaking)?;
                 Some(direction(
                     self.actors[k].place,
                     self.actors[j].place,
@@ -388,13 +351,25 @@ impl<'f> Stage<'f> {
     }
 
     pub fn busy(&self) -> bool {
-        self.waiting() || self.actors.iter().any(|a| a.engine.busy())
+        self.actors.iter().any(|a| a.engine.busy())
     }
 
+    /// Ends the loop: every face's frame was finished at `now`; each
+    /// watched face's state goes to its watchers.
     pub fn frame_done(&mut self, now: Instant, render_ms: Option<f64>) {
-        for a in &mut self.actors {
+        for (k, a) in self.actors.iter_mut().enumerate() {
+            if self.clients.watched(k) {
+                let mut state = Answer::State(a.engine.state());
+                self.clients.complete(&mut state);
+                self.clients.send_watched(k, &Reply::Json(Box::new(state)));
+            }
             a.engine.frame_done(now, render_ms);
         }
+    }
+
+    /// How many clients are connected.
+    pub fn clients(&self) -> usize {
+        self.clients.len()
     }
 
     /// The oldest `? frame` request of any face.
@@ -404,8 +379,10 @@ impl<'f> Stage<'f> {
             .find_map(|a| a.engine.take_frame_request())
     }
 
+    /// Sends `reply` to `client`, if it is still connected (a rendered
+    /// `? frame`).
     pub fn answer(&self, client: ClientId, reply: Reply) {
-        self.send(client, reply);
+        self.clients.send(client, &reply);
     }
 }
 

@@ -1,141 +1,100 @@
-//! Where each client's inputs go: to the face the client addresses, with
-//! the stage's own records (`! face`, `! attend`, `! watch all`,
-//! `? faces`) answered in line with the rest.
+//! Where each input goes: a client's coming and going to the clients'
+//! table, its records to the face it addresses, with the stage's own
+//! records (`! face`, `! attend`, `! watch all`, `? faces`) answered here.
 //!
-//! A client's replies come back in the order of its records. Each face's
-//! engine answers its inputs in order as it ticks, so in one tick a
-//! client's records go to one face only: a record for another face (after
-//! a `! face`) waits, with everything the client sent after it, for the
-//! next tick. The stage's own answers are handed to that face's engine as
-//! [`Input::Reply`], to go out between its other replies.
+//! Inputs are taken one by one, in the order they came, and each face's
+//! replies to a record go out before the next record is taken, so a
+//! client's replies keep the order of its records whichever faces they
+//! went to.
+
+use std::time::Instant;
 
 use super::Stage;
-use crate::engine::{ClientId, Input};
+use super::input::Input;
+use crate::engine::{ClientId, FaceInput};
 use crate::protocol::bml::{Feedback, Warning, WarningType};
+use crate::protocol::json::Answer;
 use crate::protocol::reply::{Done, Reply};
 use crate::protocol::setting::Attend;
-use crate::protocol::{Query, Record, Setting, json};
+use crate::protocol::{Query, Record, Setting};
+
+/// What the stage made of a record.
+enum Taken {
+    /// A record of the stage's, answered.
+    Answered(Reply),
+    /// A record of the stage's, refused (the face addressed counts it).
+    Refused(Reply),
+    /// A face's record.
+    Face(Record),
+}
 
 impl Stage<'_> {
-    /// Sends the inputs that waited, then `inputs`, each where it belongs
-    /// (`routed[k]`: face `k`'s inputs for this tick).
-    pub(super) fn route(
-        &mut self,
-        inputs: impl IntoIterator<Item = Input>,
-        routed: &mut [Vec<Input>],
-    ) {
-        let mut face = std::collections::HashMap::new();
-        let waiting = std::mem::take(&mut self.waiting);
-        for (id, queue) in waiting {
-            for input in queue {
-                self.route_client(id, input, face.entry(id).or_default(), routed);
+    /// Takes one input, in the loop [`Stage::tick`] started.
+    pub(super) fn take(&mut self, input: Input) {
+        match input {
+            Input::Connected { id, peer, out } => {
+                self.clients.connect(id, peer, out, self.actors.len())
             }
-        }
-        for input in inputs {
-            match client_of(&input) {
-                Some(id) => self.route_client(id, input, face.entry(id).or_default(), routed),
-                None => routed[0].push(input),
-            }
-        }
-    }
-
-    /// Whether inputs wait for the next tick.
-    pub(super) fn waiting(&self) -> bool {
-        !self.waiting.is_empty()
-    }
-
-    /// Routes one input of client `id`, whose inputs have gone to face
-    /// `face` this tick (None: none yet); or queues it for the next tick.
-    fn route_client(
-        &mut self,
-        id: ClientId,
-        input: Input,
-        face: &mut Option<usize>,
-        routed: &mut [Vec<Input>],
-    ) {
-        if let Some(queue) = self.waiting.get_mut(&id) {
-            return queue.push_back(input);
-        }
-        let input = match input {
-            Input::Connected { id, peer, out } => return self.connect(id, peer, out, routed),
-            Input::Disconnected { id } => {
-                // Its sink goes too: the server frees the slot when the
-                // last one does.
-                self.clients.remove(&id);
-                self.selected.remove(&id);
-                return routed
-                    .iter_mut()
-                    .for_each(|r| r.push(Input::Disconnected { id }));
+            Input::Disconnected { id } => self.clients.disconnect(id),
+            Input::Port { face, message } => {
+                if let Some(a) = self.actors.get_mut(face) {
+                    a.engine.take(FaceInput::Port(message));
+                }
             }
             Input::Record {
                 id,
-                col,
-                record: Ok(r),
                 at,
-            } => match self.take(id, (at, col), r, routed) {
-                Ok(reply) => {
-                    let k = face.unwrap_or(self.selected(id));
-                    *face = Some(k);
-                    return routed[k].push(reply);
+                col,
+                record,
+            } => {
+                let taken = match record {
+                    Ok(r) => self.own(id, col, r),
+                    Err(refusal) => Taken::Refused(refusal),
+                };
+                match taken {
+                    Taken::Answered(reply) => self.clients.send(id, &reply),
+                    Taken::Refused(refusal) => {
+                        let k = self.clients.face(id);
+                        self.hand(k, id, (at, col), Err(refusal));
+                    }
+                    Taken::Face(r) => {
+                        let (k, warning) = self.addressed(id, &r);
+                        if let Some(w) = warning {
+                            self.clients.send(id, &Reply::Bml(Feedback::Warning(w)));
+                        }
+                        self.hand(k, id, (at, col), Ok(r));
+                    }
                 }
-                Err(r) => Input::Record {
-                    id,
-                    at,
-                    col,
-                    record: Ok(r),
-                },
-            },
-            input => input,
-        };
-        let (k, warning) = self.addressed(&input);
-        if face.is_some_and(|f| f != k) {
-            self.waiting.entry(id).or_default().push_back(input);
-            return;
+            }
         }
-        *face = Some(k);
-        if let Some(w) = warning {
-            routed[k].push(Input::Reply {
-                id,
-                reply: Reply::Bml(Feedback::Warning(w)),
-            });
-        }
-        routed[k].push(input);
     }
 
-    fn connect(
+    /// Hands a record of client `id`'s to face `k`, and sends its replies.
+    fn hand(
         &mut self,
+        k: usize,
         id: ClientId,
-        peer: String,
-        out: Box<dyn crate::engine::ReplySink>,
-        routed: &mut [Vec<Input>],
+        (at, col): (Instant, usize),
+        record: Result<Record, Reply>,
     ) {
-        let shared = super::Shared(std::sync::Arc::new(std::sync::Mutex::new(out)));
-        for r in routed.iter_mut() {
-            r.push(Input::Connected {
-                id,
-                peer: peer.clone(),
-                out: Box::new(shared.clone()),
-            });
+        let engine = &mut self.actors[k].engine;
+        engine.take(FaceInput::Record {
+            from: Some(id),
+            at,
+            col,
+            record,
+        });
+        for reply in engine.replies() {
+            self.clients.deliver(reply);
         }
-        self.clients.insert(id, shared);
-        self.selected.insert(id, 0);
-    }
-
-    fn selected(&self, id: ClientId) -> usize {
-        self.selected.get(&id).copied().unwrap_or(0)
     }
 
     /// The face a client's record goes to: the one a BML block's
     /// `characterId` names, or else the one the client addresses; with the
     /// warning for a `characterId` that is no face on the stage.
-    fn addressed(&self, input: &Input) -> (usize, Option<Warning>) {
-        let id = client_of(input).unwrap_or(0);
-        let to = self.selected(id);
-        let Input::Record {
-            record: Ok(Record::Bml(doc)),
-            ..
-        } = input
-        else {
+    fn addressed(&self, id: ClientId, record: &Record) -> (usize, Option<Warning>) {
+        let to = self.clients.face(id);
+        let Record::Bml(doc) = record else {
             return (to, None);
         };
         let Some(block) = doc.block.as_ref() else {
@@ -161,84 +120,60 @@ impl Stage<'_> {
         }
     }
 
-    /// The stage's own records, answered here (as the input that carries
-    /// the answer, `OK` or the `ERR` that refuses it); the rest handed
-    /// back. (`at`, `col`: when the record came, where it starts.)
-    fn take(
-        &mut self,
-        id: ClientId,
-        (at, col): (std::time::Instant, usize),
-        r: Record,
-        routed: &mut [Vec<Input>],
-    ) -> Result<Input, Record> {
-        let selected = self.selected(id);
-        let refuse = |message: String| Input::Record {
-            id,
-            at,
-            col,
-            record: Err(Reply::Err {
+    /// The stage's own records, answered here; the rest are the faces'.
+    /// A client's own settings and where the viewer is are taken note of
+    /// on the way (they hold for every face), and the face addressed
+    /// answers them.
+    fn own(&mut self, id: ClientId, col: usize, r: Record) -> Taken {
+        let selected = self.clients.face(id);
+        let refuse = |message: String| {
+            Taken::Refused(Reply::Err {
                 col: Some(col),
                 message,
-            }),
+            })
         };
-        let ok = |reply: Reply| Input::Reply { id, reply };
-        let every_face = |routed: &mut [Vec<Input>], setting: &Setting| {
-            for r in routed.iter_mut() {
-                r.push(Input::Quiet {
-                    id,
-                    setting: setting.clone(),
-                });
-            }
-        };
-        Ok(match r {
-            Record::Set(Setting::Face(ref name)) => match self.index(name) {
+        let ok = |s: Setting| Taken::Answered(Reply::Ok(Done::Set(s)));
+        match r {
+            Record::Set(Setting::Face(name)) => match self.index(&name) {
                 Some(k) => {
-                    self.selected.insert(id, k);
-                    ok(Reply::Ok(Done::Set(Setting::Face(name.clone()))))
+                    self.clients.address(id, k);
+                    ok(Setting::Face(name))
                 }
                 None => refuse(format!("no face {name:?}; the faces are {}", self.names())),
             },
-            Record::Set(Setting::Attend(ref a)) => {
-                if let Attend::Face(name) = a
-                    && self.index(name).is_none()
-                {
+            Record::Set(Setting::Attend(a)) => match &a {
+                Attend::Face(name) if self.index(name).is_none() => {
                     refuse(format!("no face {name:?}; the faces are {}", self.names()))
-                } else {
-                    self.actors[selected].attend = a.clone();
-                    ok(Reply::Ok(Done::Set(Setting::Attend(a.clone()))))
                 }
-            }
+                _ => {
+                    self.actors[selected].attend = a.clone();
+                    ok(Setting::Attend(a))
+                }
+            },
             Record::Set(Setting::WatchAll) => {
-                every_face(routed, &Setting::WatchAll);
-                ok(Reply::Ok(Done::Set(Setting::WatchAll)))
+                self.clients.set(id, &Setting::WatchAll);
+                ok(Setting::WatchAll)
             }
-            Record::Query(Query::Faces) => ok(Reply::Json(json::to_line(&self.faces(selected)))),
-            // The connection's own settings, and where the viewer is, hold
-            // for every face; the face addressed answers them.
+            Record::Query(Query::Faces) => {
+                let faces = Answer::Faces(self.faces(selected));
+                Taken::Answered(Reply::Json(Box::new(faces)))
+            }
             Record::Set(
-                s @ (Setting::Ack(_)
+                ref s @ (Setting::Ack(_)
                 | Setting::Notify(_)
                 | Setting::Feedback(_)
-                | Setting::Viewer(_)
-                | Setting::Watch(false)),
-            ) if self.actors.len() > 1 => {
-                every_face(routed, &s);
-                return Err(Record::Set(s));
+                | Setting::Watch(_)),
+            ) => {
+                self.clients.set(id, s);
+                Taken::Face(r)
             }
-            r => return Err(r),
-        })
-    }
-}
-
-/// The client an input comes from (None: a script's records, the
-/// synthesizer).
-fn client_of(input: &Input) -> Option<ClientId> {
-    match input {
-        Input::Connected { id, .. }
-        | Input::Disconnected { id }
-        | Input::Record { id, .. }
-        | Input::Reply { id, .. }
-        | Input::Quiet { id, .. } => Some(*id),
-        Input::Records { .. } | Input::Port(_) => None,
+            Record::Set(Setting::Viewer(v)) => {
+                for a in &mut self.actors {
+                    a.engine.set_viewer(v);
+                }
+                Taken::Face(r)
+            }
+            r => Taken::Face(r),
+        }
     }
 }

@@ -1,8 +1,8 @@
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use super::*;
 use crate::engine::idle::IdleOptions;
-use crate::engine::tests::Outbox;
 use crate::face::{Face, Motor};
 use crate::protocol::Line;
 use crate::protocol::bml::Collector;
@@ -32,6 +32,38 @@ fn stage<'f>(faces: &'f [Face], t0: Instant) -> Stage<'f> {
     Stage::new(actors).expect("a stage")
 }
 
+/// Collects replies, as lines.
+#[derive(Debug, Clone, Default)]
+struct Outbox(Arc<Mutex<Vec<String>>>);
+
+impl ReplySink for Outbox {
+    fn send(&self, reply: &Reply) {
+        self.0.lock().expect("not poisoned").push(reply.to_string());
+    }
+}
+
+impl Outbox {
+    fn take(&self) -> Vec<String> {
+        std::mem::take(&mut *self.0.lock().expect("not poisoned"))
+    }
+}
+
+/// A stage of one face, with client `id` connected to `out`.
+fn one_face<'f>(engine: Engine<'f>, id: ClientId, peer: &str, out: &Outbox) -> Stage<'f> {
+    let mut s = Stage::single("face", engine);
+    let hello = Input::Connected {
+        id,
+        peer: peer.into(),
+        out: Box::new(out.clone()),
+    };
+    s.take(hello);
+    s
+}
+
+fn line_of(id: ClientId, at: Instant, text: &str) -> Vec<Input> {
+    Input::from_line(&mut Collector::new(), id, at, Line::Text(text.into()))
+}
+
 fn line(text: &str, t: Instant) -> Vec<Input> {
     Input::from_line(&mut Collector::new(), 1, t, Line::Text(text.into()))
 }
@@ -55,19 +87,18 @@ fn records_go_to_the_face_addressed_and_faces_are_listed() {
     }
     s.tick(t0, inputs, view, &mut scene);
     let motor = |s: &Stage, k: usize| s.actors()[k].engine.motors().get(Motor::Brl);
-    // What follows the switch waits for the next tick, so that its
-    // replies come after the first face's.
-    assert_eq!(out.take(), ["OK face f1"]);
-    assert!(s.busy());
-    let t1 = t0 + Duration::from_millis(10);
-    s.tick(t1, line("? faces", t1), view, &mut scene);
+    // What follows the switch goes to the other face in the same loop.
     assert_eq!((motor(&s, 0), motor(&s, 1)), (100.0, 30.0));
     let replies = out.take();
+    assert_eq!(replies[0], "OK face f1");
     assert!(
-        replies[0].starts_with("ERR col ") && replies[0].contains("the faces are f0, f1"),
+        replies[1].starts_with("ERR col ") && replies[1].contains("the faces are f0, f1"),
         "{replies:?}"
     );
-    let faces: Vec<FaceInfo> = serde_json::from_str(&replies[1]).expect("JSON");
+    let t1 = t0 + Duration::from_millis(10);
+    s.tick(t1, line("? faces", t1), view, &mut scene);
+    let replies = out.take();
+    let faces: Vec<FaceInfo> = serde_json::from_str(&replies[0]).expect("JSON");
     assert_eq!(faces.len(), 2);
     assert!(faces[1].addressed && !faces[0].addressed);
     assert_eq!(faces[1].place, [0.5, 0.0, 0.5, 1.0]);
@@ -250,10 +281,73 @@ fn replies_keep_the_order_of_the_records_across_faces() {
     );
     assert_eq!(replies.len(), 7, "{replies:?}");
     assert!(replies[6].starts_with("{\"face\"") && replies[6].contains("Brl"));
-    assert!(s.waiting.is_empty());
     // A client that leaves leaves nothing behind (its sink held, the
     // server would keep its slot).
     let t = t0 + Duration::from_millis(50);
     s.tick(t, [Input::Disconnected { id: 1 }], view, &mut scene);
-    assert!(s.clients.is_empty() && s.selected.is_empty());
+    assert_eq!(s.clients(), 0);
+}
+
+#[test]
+fn a_tick_applies_records_steps_and_poses() {
+    let face = Face::default_face();
+    let t0 = Instant::now();
+    let loop_ = Duration::from_millis(10);
+    let out = Outbox::default();
+    let engine = Engine::new(&face, 10_000, SpeechOptions::default(), t0);
+    let mut e = one_face(engine, 1, "127.0.0.1:9", &out);
+    let mut scene = Scene::default();
+    let view = View::default();
+    let hello = line_of(1, t0, "! ack on")
+        .into_iter()
+        .chain(line_of(1, t0, "# Brl 100 30 # 99 1 0 0"));
+    e.tick(t0, hello, view, &mut scene);
+    assert_eq!(
+        out.take(),
+        [
+            "OK ack on",
+            "OK Brl 100 in 3 slices",
+            "ERR col 16: unknown control point 99; control points are 1 to 17"
+        ]
+    );
+    assert!(!scene.polygons.is_empty());
+    e.frame_done(t0 + Duration::from_millis(4), Some(4.0));
+    for k in 1..3 {
+        let t = t0 + loop_ * k;
+        assert_eq!(e.deadline(), t);
+        e.tick(t, [], view, &mut scene);
+        e.frame_done(t, None);
+    }
+    assert_eq!(e.lead().motors().get(Motor::Brl), 100.0);
+    assert!(!e.busy());
+    e.tick(t0 + loop_ * 3, line_of(1, t0, "? stats"), view, &mut scene);
+    let Some(Answer::Stats(s)) = Answer::parse(&out.take()[0]) else {
+        panic!("a stats line");
+    };
+    assert_eq!((s.frame, s.records, s.errors, s.late), (3, 3, 1, 0));
+    assert_eq!(s.latency_ms.p50, Some(4.0));
+    assert_eq!(s.clients, ["127.0.0.1:9"]);
+}
+
+
+#[test]
+fn the_speech_queue_holds_sixteen() {
+    let face = Face::default_face();
+    let t0 = Instant::now();
+    let out = Outbox::default();
+    let engine = Engine::new(&face, 10_000, SpeechOptions::default(), t0);
+    let mut e = one_face(engine, 1, "x", &out);
+    let mut scene = Scene::default();
+    let mut inputs = line_of(1, t0, "$ a long first sentence to say");
+    for k in 0..17 {
+        inputs.extend(line_of(1, t0, &format!("$+ and then {k}")));
+    }
+    e.tick(t0, inputs, View::default(), &mut scene);
+    let replies = out.take();
+    assert_eq!(replies.len(), 1, "only the 17th is refused: {replies:?}");
+    assert!(
+        replies[0].starts_with("ERR col 1: speech queue full"),
+        "{replies:?}"
+    );
+    assert_eq!(e.lead().state().speech.queued, crate::speech::QUEUE);
 }
