@@ -351,3 +351,79 @@ fn the_speech_queue_holds_sixteen() {
     );
     assert_eq!(e.lead().state().speech.queued, crate::speech::QUEUE);
 }
+
+/// Random records from several clients over several faces: each client's
+/// replies come in the order of its records, each from the face it
+/// addressed when it sent the record.
+#[test]
+fn every_clients_replies_keep_its_order_over_random_records() {
+    use rand::rngs::SmallRng;
+    use rand::{Rng, SeedableRng};
+    let faces = [
+        Face::default_face(),
+        Face::default_face(),
+        Face::default_face(),
+    ];
+    for seed in 0..20 {
+        let mut rng = SmallRng::seed_from_u64(seed);
+        let t0 = Instant::now();
+        let mut s = stage(&faces, t0);
+        let (view, mut scene) = (View::default(), Scene::default());
+        let outs: Vec<Outbox> = (0..4).map(|_| Outbox::default()).collect();
+        // What each client should be told, in order, and the face it
+        // addresses as it sends.
+        let mut expected: Vec<Vec<String>> = vec![vec!["OK ack on".into()]; outs.len()];
+        let mut addressed = vec![0usize; outs.len()];
+        let mut inputs: Vec<Input> = Vec::new();
+        for (id, out) in outs.iter().enumerate() {
+            inputs.push(Input::Connected {
+                id: id as ClientId,
+                peer: format!("client {id}"),
+                out: Box::new(out.clone()),
+            });
+            inputs.extend(line_of(id as ClientId, t0, "! ack on"));
+        }
+        for k in 0..40u64 {
+            let t = t0 + Duration::from_millis(10 * k);
+            for _ in 0..rng.random_range(0..10) {
+                let c = rng.random_range(0..outs.len());
+                let (text, reply) = match rng.random_range(0..5) {
+                    0 => {
+                        let v = rng.random_range(0..=100);
+                        (format!("# Brl {v} 0"), format!("OK Brl {v} in 1 slice"))
+                    }
+                    1 => {
+                        let f = rng.random_range(0..faces.len());
+                        addressed[c] = f;
+                        (format!("! face f{f}"), format!("OK face f{f}"))
+                    }
+                    2 => ("! face nobody".into(), "ERR col 1: no face".into()),
+                    3 => ("? faces".into(), format!("addressed f{}", addressed[c])),
+                    _ => (
+                        "@ happy 50 0".into(),
+                        "OK @ happy 50 in 1 slice".into(),
+                    ),
+                };
+                inputs.extend(line_of(c as ClientId, t, &text));
+                expected[c].push(reply);
+            }
+            s.tick(t, std::mem::take(&mut inputs), view, &mut scene);
+            s.frame_done(t, None);
+        }
+        for (c, out) in outs.iter().enumerate() {
+            let got: Vec<String> = out
+                .take()
+                .into_iter()
+                .map(|r| match Answer::parse(&r) {
+                    Some(Answer::Faces(f)) => {
+                        let k = f.iter().position(|x| x.addressed).unwrap_or(9);
+                        format!("addressed f{k}")
+                    }
+                    _ if r.starts_with("ERR col 1: no face") => "ERR col 1: no face".into(),
+                    _ => r,
+                })
+                .collect();
+            assert_eq!(got, expected[c], "seed {seed}, client {c}");
+        }
+    }
+}
