@@ -177,7 +177,7 @@ fn record_writes_the_voice_beside_the_animation() {
 fn the_mouth_follows_espeaks_phonemes_within_a_loop() {
     use std::time::{Duration, Instant};
     use toonface::engine::{Engine, FaceInput};
-    use toonface::protocol::Record;
+    use toonface::protocol::{Record, SpeechRecord};
     use toonface::speech::{FromPort, SpeechOptions, plan::Mouth, viseme};
     let face = toonface::Face::default_face();
     let text = "Good morning everybody, my name is Toonface and I am very happy to be speaking with all of you.";
@@ -194,10 +194,10 @@ fn the_mouth_follows_espeaks_phonemes_within_a_loop() {
     let view = toonface::View::default();
     let say = FaceInput::Records {
         at: t0,
-        records: vec![Record::Speech {
+        records: vec![Record::Speech(SpeechRecord {
             text: text.into(),
             queue: false,
-        }],
+        })],
     };
     // The voice is ready (and starts) 37 ms after the record, mid-loop.
     let voice = t0 + Duration::from_millis(37);

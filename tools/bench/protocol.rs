@@ -12,7 +12,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use toonface::Face;
-use toonface::protocol::{Line, LineReader, Record, parse_line};
+use toonface::protocol::{Line, LineReader, MotorRecord, Record, parse_line};
 use toonface::scheduler::Scheduler;
 
 fn main() {
@@ -54,12 +54,12 @@ fn main() {
         for line in lines.drain(..) {
             if let Line::Text(text) = line {
                 for r in parse_line(&text) {
-                    if let Ok(Record::Motor {
+                    if let Ok(Record::Motor(MotorRecord {
                         motor,
                         position,
                         duration_ms,
                         ease,
-                    }) = r
+                    })) = r
                     {
                         black_box(sched.command_eased(motor, position, duration_ms, ease));
                     }

@@ -168,7 +168,7 @@ impl Track {
 /// Whether a record may speak.
 fn speaks(r: &Record) -> bool {
     match r {
-        Record::Speech { .. } => true,
+        Record::Speech(_) => true,
         Record::Bml(doc) => doc.block.as_ref().is_some_and(|b| {
             b.behaviours
                 .iter()

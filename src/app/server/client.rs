@@ -10,10 +10,10 @@ use std::time::{Duration, Instant};
 
 use super::*;
 use crate::engine::ClientId;
-use crate::stage::{Input, ReplySink};
 use crate::protocol::bml::Collector;
 use crate::protocol::reply::{Done, Reply};
 use crate::protocol::{Line, LineReader, auth_secret, looks_like_http};
+use crate::stage::{Input, ReplySink};
 
 /// Where replies to one client go: a queue bounded in bytes, drained by its
 /// writer.
@@ -56,7 +56,6 @@ impl ClientOut {
             self.dropped.fetch_add(1, Ordering::Relaxed);
         }
     }
-
 }
 
 impl ReplySink for ClientOut {
@@ -290,8 +289,7 @@ impl Reader {
             }
             Some(_) => {
                 log::warn!("client {} ({}): wrong secret, closed", self.id, self.peer);
-                self.out
-                    .send(&Reply::error("auth: wrong secret; closing"));
+                self.out.send(&Reply::error("auth: wrong secret; closing"));
                 Next::Close
             }
             None => {

@@ -12,8 +12,8 @@ use std::time::{Duration, Instant};
 
 use super::*;
 use crate::engine::ClientId;
-use crate::stage::Input;
 use crate::protocol::reply::Reply;
+use crate::stage::Input;
 
 /// A running server; dropping it (or [`Server::shutdown`]) closes every
 /// connection.

@@ -2,7 +2,7 @@
 //! command line (a one-line editor with history), and the log's paging.
 
 use super::*;
-use crate::protocol::parse_line;
+use crate::protocol::{ExpressionRecord, MotorRecord, parse_line};
 
 /// How many log lines PgUp and PgDn move.
 pub const LOG_PAGE: usize = 10;
@@ -150,23 +150,23 @@ impl App {
     }
 
     fn target_line(&self, code: Motor, target: f64) -> String {
-        Record::Motor {
+        Record::Motor(MotorRecord {
             motor: code,
             position: target as f32,
             duration_ms: f64::from(self.duration_ms),
             ease: Ease::Linear,
-        }
+        })
         .to_string()
     }
 
     /// `@ NAME INTENSITY DURATION`.
     fn expression_line(&self, name: String, intensity: f32) -> String {
-        Record::Expression {
+        Record::Expression(ExpressionRecord {
             what: ExpressionRef::Named(name),
             intensity,
             duration_ms: f64::from(self.duration_ms),
             ease: Ease::Linear,
-        }
+        })
         .to_string()
     }
 

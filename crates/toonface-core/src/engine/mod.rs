@@ -10,6 +10,7 @@
 //! terminal, window or GPU. The data flow is drawn in
 //! `docs/ARCHITECTURE.md`.
 
+mod apply;
 mod bml;
 pub mod clock;
 pub mod expression;
@@ -24,16 +25,15 @@ use std::time::{Duration, Instant};
 use crate::bml::Realizer;
 use crate::face::{Face, Motor, MotorState};
 use crate::geometry::{Scene, View};
-use crate::protocol::json::Answer;
+
 use crate::protocol::reply::{Done, Notice, Reply};
-use crate::protocol::{ExpressionRef, Query, Record, Setting};
-use crate::scheduler::{Ease, Scheduler};
+use crate::scheduler::Scheduler;
 use crate::speech::{Move, Speaker, SpeechEvent, SpeechOptions, ToPort};
+use apply::Origin;
 use clock::LoopClock;
 use expression::Expressions;
 use idle::{Idle, IdleOptions};
 pub use input::FaceInput;
-use input::refusal;
 use stats::Samples;
 
 /// A client, as the server numbers them.
@@ -320,7 +320,7 @@ impl<'f> Engine<'f> {
                 col,
                 record,
             } => match record {
-                Ok(r) => self.apply(from, at, col, r),
+                Ok(r) => self.apply(Origin { id: from, at, col }, r),
                 Err(refusal) => {
                     self.errors += 1;
                     self.reply(from.map(To::Client), refusal);
@@ -328,7 +328,14 @@ impl<'f> Engine<'f> {
             },
             FaceInput::Records { at, records } => {
                 for r in records {
-                    self.apply(None, at, 1, r);
+                    self.apply(
+                        Origin {
+                            id: None,
+                            at,
+                            col: 1,
+                        },
+                        r,
+                    );
                 }
             }
             FaceInput::Port(m) => self.speaker.from_port(m),
@@ -384,169 +391,6 @@ impl<'f> Engine<'f> {
             self.render_ms.push(ms);
         }
         self.clock.end(now);
-    }
-
-    /// Applies one record from client `id` (None: a script).
-    /// (`col`: where the record starts on its line, for refusals.)
-    fn apply(&mut self, id: Option<ClientId>, at: Instant, col: usize, record: Record) {
-        self.records += 1;
-        match record {
-            Record::Motor {
-                motor,
-                position,
-                duration_ms,
-                ease,
-            } => self.motor(id, at, motor, position, duration_ms, ease),
-            Record::Expression {
-                what,
-                intensity,
-                duration_ms,
-                ease,
-            } => self.expression((id, col), what, intensity, (duration_ms, ease)),
-            Record::Speech { text, queue } => match self.speaker.say(&text, queue, at) {
-                Ok(()) => self.ack(id, Done::Speech),
-                Err(e) => {
-                    self.errors += 1;
-                    self.tell(id, refusal(col, e.to_string()));
-                }
-            },
-            Record::Query(Query::Frame { size }) => match id {
-                Some(client) if self.frames_wanted.len() < MAX_FRAME_REQUESTS => {
-                    self.frames_wanted.push_back(FrameRequest { client, size });
-                }
-                Some(_) => {
-                    self.errors += 1;
-                    let busy =
-                        format!("busy: {MAX_FRAME_REQUESTS} frames wait to be rendered; ask again");
-                    self.tell(id, refusal(col, busy));
-                }
-                None => {}
-            },
-            Record::Query(q) => {
-                let answer = match q {
-                    // The stage's to answer.
-                    Query::Frame { .. } | Query::Faces => return,
-                    Query::Help => {
-                        for line in crate::protocol::help() {
-                            self.tell(id, Reply::Help(line.into()));
-                        }
-                        return;
-                    }
-                    Query::State => Answer::State(self.state()),
-                    Query::Motors => Answer::Motors(self.motors_reply()),
-                    Query::Stats => Answer::Stats(self.stats()),
-                    Query::Expressions => Answer::Expressions(self.expressions_reply()),
-                };
-                self.tell(id, Reply::Json(Box::new(answer)));
-            }
-            Record::Set(s) => self.set(id, s),
-            Record::Bml(doc) => self.bml(id, *doc),
-        }
-    }
-
-    fn motor(
-        &mut self,
-        id: Option<ClientId>,
-        at: Instant,
-        motor: Motor,
-        position: f32,
-        duration_ms: f64,
-        ease: Ease,
-    ) {
-        let s = self
-            .scheduler
-            .command_eased(motor, position, duration_ms, ease);
-        self.idle.commanded(motor, self.ms(self.now));
-        self.waiting.push(at);
-        if let Some(asked) = s.clamped_from {
-            let (lo, hi) = self.face.design().command_range(motor);
-            let warning = Reply::Warn(format!(
-                "{motor}: {asked} is outside its range {lo} to {hi}; moving to {}",
-                s.target
-            ));
-            self.tell(id, warning);
-        }
-        let done = Done::Motor {
-            motor,
-            target: s.target,
-            slices: s.slices,
-        };
-        self.ack(id, done);
-    }
-
-    /// An `@` record: the expression's (or units') offsets, blended in.
-    /// (`from`: the client and the record's column; `timing`: its
-    /// EXEC-TIME and easing.)
-    fn expression(
-        &mut self,
-        from: (Option<ClientId>, usize),
-        what: ExpressionRef,
-        intensity: f32,
-        timing: (f64, Ease),
-    ) {
-        let ((id, col), (duration_ms, ease)) = (from, timing);
-        let facs = &self.face.design().facs;
-        let found = match &what {
-            ExpressionRef::Named(name) => match facs.expression(name) {
-                Some((key, c)) => Ok((key.to_string(), c.clone())),
-                None => {
-                    let names: Vec<&str> = facs.expressions.keys().map(String::as_str).collect();
-                    Err(format!(
-                        "unknown expression {name:?}; this face has {}, or name action units as in @ 1+2+5 100 300",
-                        names.join(", ")
-                    ))
-                }
-            },
-            ExpressionRef::Units(c) => Ok((c.to_string(), c.clone())),
-        };
-        let offsets = found.and_then(|(key, c)| match facs.offsets(&c) {
-            Ok(o) => Ok((key, o)),
-            Err(au) => Err(format!(
-                "AU {au} is not in this face's FACS table; ? expressions lists its action units"
-            )),
-        });
-        match offsets {
-            Ok((key, offsets)) => {
-                let n = self
-                    .expressions
-                    .set(&key, offsets, intensity / 100.0, duration_ms, ease);
-                let done = Done::Expression {
-                    name: key,
-                    intensity,
-                    slices: n,
-                };
-                self.ack(id, done);
-            }
-            Err(e) => {
-                self.errors += 1;
-                self.tell(id, refusal(col, e));
-            }
-        }
-    }
-
-    fn set(&mut self, id: Option<ClientId>, s: Setting) {
-        self.take_setting(&s);
-        self.tell(id, Reply::Ok(Done::Set(s)));
-    }
-
-    /// Applies a setting to this face. A client's own settings (`! ack`,
-    /// `! watch`, `! notify`, `! feedback`) are the stage's: the face only
-    /// answers them.
-    fn take_setting(&mut self, s: &Setting) {
-        match *s {
-            Setting::Idle(on) => self.idle.set_on(on),
-            Setting::Liveliness(l) => self.idle.set_liveliness(l),
-            Setting::Viewer(v) => self.set_viewer(v),
-            Setting::Target(ref name, at) => self.realizer.set_target(name, at),
-            // A face's own attention (the stage picks whom).
-            Setting::Attend(_) | Setting::Face(_) => {}
-            Setting::Ack(_)
-            | Setting::Watch(_)
-            | Setting::WatchAll
-            | Setting::Notify(_)
-            | Setting::Feedback(_)
-            | Setting::Console => {}
-        }
     }
 
     /// Where the viewer is, for idle life's gaze (`! viewer`).

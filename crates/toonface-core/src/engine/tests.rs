@@ -1,4 +1,6 @@
 use super::*;
+use crate::protocol::{MotorRecord, Record, SpeechRecord};
+use crate::scheduler::Ease;
 
 #[test]
 fn a_loop_that_overruns_is_counted_late() {
@@ -20,10 +22,10 @@ fn speech_moves_the_mouth_through_the_scheduler() {
     let mut scene = Scene::default();
     let say = FaceInput::Records {
         at: t0,
-        records: vec![Record::Speech {
+        records: vec![Record::Speech(SpeechRecord {
             text: "hello".into(),
             queue: false,
-        }],
+        })],
     };
     let mut opened = false;
     let mut inputs = vec![say];
@@ -46,22 +48,22 @@ fn speech_moves_the_mouth_through_the_scheduler() {
 fn say(at: Instant, text: &str) -> FaceInput {
     FaceInput::Records {
         at,
-        records: vec![Record::Speech {
+        records: vec![Record::Speech(SpeechRecord {
             text: text.into(),
             queue: false,
-        }],
+        })],
     }
 }
 
 fn motor(at: Instant, motor: Motor, position: f32) -> FaceInput {
     FaceInput::Records {
         at,
-        records: vec![Record::Motor {
+        records: vec![Record::Motor(MotorRecord {
             motor,
             position,
             duration_ms: 0.0,
             ease: Ease::Linear,
-        }],
+        })],
     }
 }
 
@@ -170,4 +172,3 @@ fn every_syllable_shows_at_the_papers_loop_time_and_fast_speech() {
         );
     }
 }
-

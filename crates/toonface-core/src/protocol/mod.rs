@@ -35,13 +35,14 @@ pub mod speech;
 
 use std::fmt;
 
-pub use expression::ExpressionRef;
+pub use expression::{ExpressionRecord, ExpressionRef};
 pub use lines::{Line, LineReader};
+pub use motor::MotorRecord;
 pub use query::{MAX_FRAME_SIDE, Query};
 pub use reply::Reply;
 pub use setting::{FeedbackScope, Setting, auth_secret};
+pub use speech::SpeechRecord;
 
-use crate::face::Motor;
 use crate::scheduler::Ease;
 
 /// The longest EXEC-TIME accepted: an hour.
@@ -53,29 +54,12 @@ pub const MAX_LINE: usize = 4096;
 /// One thing a client asked for.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Record {
-    /// Move `motor` to `position` (its own units) in `duration_ms`.
-    Motor {
-        motor: Motor,
-        position: f32,
-        duration_ms: f64,
-        /// The curve of its slices (an optional last field).
-        ease: Ease,
-    },
-    /// `@ happy 80 400` or `@ 1+2+5 100 300`: blend the expression (or
-    /// the action units) to `intensity` percent over `duration_ms`; 0
-    /// removes it.
-    Expression {
-        what: ExpressionRef,
-        intensity: f32,
-        duration_ms: f64,
-        ease: Ease,
-    },
-    /// Speak `text`: at once, interrupting (`$`), or after what is being
-    /// said (`$+`, `queue`).
-    Speech {
-        text: String,
-        queue: bool,
-    },
+    /// `# Brl 100 300`: move a motor.
+    Motor(MotorRecord),
+    /// `@ happy 80 400`: blend an expression in.
+    Expression(ExpressionRecord),
+    /// `$ "Hello"`: speak.
+    Speech(SpeechRecord),
     Query(Query),
     Set(Setting),
     /// A BML document (read as far as it could be: its warnings go back
@@ -88,9 +72,9 @@ impl fmt::Display for Record {
     /// same record.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Record::Motor { .. } => motor::print(self, f),
-            Record::Expression { .. } => expression::print(self, f),
-            Record::Speech { .. } => speech::print(self, f),
+            Record::Motor(m) => write!(f, "{m}"),
+            Record::Expression(e) => write!(f, "{e}"),
+            Record::Speech(s) => write!(f, "{s}"),
             Record::Query(q) => write!(f, "? {q}"),
             Record::Set(s) => write!(f, "! {s}"),
             Record::Bml(d) => write!(f, "{d}"),
@@ -127,8 +111,8 @@ impl Record {
     /// syllable), a query 16 (its reply is built and serialized).
     pub fn cost(&self) -> u32 {
         match self {
-            Record::Motor { .. } | Record::Expression { .. } | Record::Set(_) => 1,
-            Record::Speech { .. } => 4,
+            Record::Motor(_) | Record::Expression(_) | Record::Set(_) => 1,
+            Record::Speech(_) => 4,
             // Scheduled as a whole (and its speech planned).
             Record::Bml(_) => 16,
             // A frame is rendered and encoded: a loop's whole budget.

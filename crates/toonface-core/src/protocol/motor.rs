@@ -78,66 +78,84 @@ fn point_motor(cp_word: &(usize, String), dir: &(usize, String)) -> Result<Motor
     })
 }
 
+/// A `#` record: move `motor` to `position` (its own units) in
+/// `duration_ms`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotorRecord {
+    pub motor: Motor,
+    pub position: f32,
+    pub duration_ms: f64,
+    /// The curve of its slices (an optional last field).
+    pub ease: Ease,
+}
+
 /// The body of a `#` record (after the `#`), starting at column `col0`.
 pub(super) fn parse(body: &[char], col0: usize) -> Result<Record, RecordError> {
-    let w = words(body, col0);
-    let hash = col0 - 1;
-    let Some(first) = w.first() else {
-        return Err(err(hash, format!("empty motor record; {FORMS}")));
-    };
-    let by_code = first
-        .1
-        .chars()
-        .next()
-        .is_some_and(|c| c.is_ascii_alphabetic());
-    let (motor, rest) = if by_code {
-        let motor = Motor::parse(&first.1).map_err(|e| err(first.0, e.to_string()))?;
-        (motor, &w[1..])
-    } else {
-        let Some(dir) = w.get(1) else {
-            return Err(err(
-                hash,
-                format!(
-                    "missing DIRECTION, ABS-POS and EXEC-TIME after the control point; {FORMS}"
-                ),
-            ));
+    MotorRecord::parse(body, col0).map(Record::Motor)
+}
+
+impl MotorRecord {
+    /// The body of a `#` record (after the `#`), starting at column `col0`.
+    pub fn parse(body: &[char], col0: usize) -> Result<MotorRecord, RecordError> {
+        let w = words(body, col0);
+        let hash = col0 - 1;
+        let Some(first) = w.first() else {
+            return Err(err(hash, format!("empty motor record; {FORMS}")));
         };
-        (point_motor(first, dir)?, &w[2..])
-    };
-    match rest {
-        [pos, time, tail @ ..] => {
-            let position = number(
-                pos,
-                "ABS-POS",
-                "ABS-POS is the motor's position in its own units (? motors lists each range)",
-            )?;
-            let duration_ms = exec_time(time)?;
-            // The easing first: `# Brl 50 100 extra junk` is about "extra".
-            let ease = ease_word(tail.first())?;
-            if let [_, extra, ..] = tail {
+        let by_code = first
+            .1
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_alphabetic());
+        let (motor, rest) = if by_code {
+            let motor = Motor::parse(&first.1).map_err(|e| err(first.0, e.to_string()))?;
+            (motor, &w[1..])
+        } else {
+            let Some(dir) = w.get(1) else {
                 return Err(err(
-                    extra.0,
+                    hash,
                     format!(
-                        "unexpected {:?} after the easing; a motor record ends with its easing",
-                        extra.1
+                        "missing DIRECTION, ABS-POS and EXEC-TIME after the control point; {FORMS}"
                     ),
                 ));
+            };
+            (point_motor(first, dir)?, &w[2..])
+        };
+        match rest {
+            [pos, time, tail @ ..] => {
+                let position = number(
+                    pos,
+                    "ABS-POS",
+                    "ABS-POS is the motor's position in its own units (? motors lists each range)",
+                )?;
+                let duration_ms = exec_time(time)?;
+                // The easing first: `# Brl 50 100 extra junk` is about "extra".
+                let ease = ease_word(tail.first())?;
+                if let [_, extra, ..] = tail {
+                    return Err(err(
+                        extra.0,
+                        format!(
+                            "unexpected {:?} after the easing; a motor record ends with its easing",
+                            extra.1
+                        ),
+                    ));
+                }
+                Ok(MotorRecord {
+                    motor,
+                    position: position as f32,
+                    duration_ms,
+                    ease,
+                })
             }
-            Ok(Record::Motor {
-                motor,
-                position: position as f32,
-                duration_ms,
-                ease,
-            })
+            [] => Err(err(
+                hash,
+                format!("# {motor}: missing ABS-POS and EXEC-TIME; {FORMS}"),
+            )),
+            [_] => Err(err(
+                hash,
+                format!("# {motor}: missing EXEC-TIME; {EXEC_TIME}"),
+            )),
         }
-        [] => Err(err(
-            hash,
-            format!("# {motor}: missing ABS-POS and EXEC-TIME; {FORMS}"),
-        )),
-        [_] => Err(err(
-            hash,
-            format!("# {motor}: missing EXEC-TIME; {EXEC_TIME}"),
-        )),
     }
 }
 
@@ -181,21 +199,20 @@ pub(super) fn ease_word(word: Option<&(usize, String)>) -> Result<Ease, RecordEr
     })
 }
 
-/// `# CODE ABS-POS EXEC-TIME [EASE]` (the code form: it names the motor
-/// outright, where the paper's pair needs the table).
-pub(super) fn print(record: &Record, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-    let Record::Motor {
-        motor,
-        position,
-        duration_ms,
-        ease,
-    } = record
-    else {
-        return Err(fmt::Error);
-    };
-    write!(
-        f,
-        "# {motor} {position} {duration_ms}{}",
-        super::ease_suffix(*ease)
-    )
+impl fmt::Display for MotorRecord {
+    /// `# CODE ABS-POS EXEC-TIME [EASE]` (the code form: it names the
+    /// motor outright, where the paper's pair needs the table).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let MotorRecord {
+            motor,
+            position,
+            duration_ms,
+            ease,
+        } = self;
+        write!(
+            f,
+            "# {motor} {position} {duration_ms}{}",
+            super::ease_suffix(*ease)
+        )
+    }
 }

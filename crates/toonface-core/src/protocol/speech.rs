@@ -29,7 +29,7 @@ pub(super) fn parse(chars: &[char], from: usize) -> (Result<Record, RecordError>
         i += 1;
     }
     if let Some((text, end)) = generic_form(chars, i) {
-        return (Ok(Record::Speech { text, queue }), end);
+        return (Ok(Record::Speech(SpeechRecord { text, queue })), end);
     }
     if chars.get(i) == Some(&'"') {
         return match quoted(chars, i) {
@@ -37,7 +37,7 @@ pub(super) fn parse(chars: &[char], from: usize) -> (Result<Record, RecordError>
                 let end = closing(chars, i);
                 (Err(err(i + 1, format!("empty speech text; {SPEECH}"))), end)
             }
-            Some((text, end)) => (Ok(Record::Speech { text, queue }), end),
+            Some((text, end)) => (Ok(Record::Speech(SpeechRecord { text, queue })), end),
             None => (
                 Err(err(
                     i + 1,
@@ -55,7 +55,7 @@ pub(super) fn parse(chars: &[char], from: usize) -> (Result<Record, RecordError>
             end,
         );
     }
-    (Ok(Record::Speech { text, queue }), end)
+    (Ok(Record::Speech(SpeechRecord { text, queue })), end)
 }
 
 /// Index of the next record code standing alone (`#`, `$` or `$+` with
@@ -98,11 +98,18 @@ fn generic_form(chars: &[char], i: usize) -> Option<(String, usize)> {
     Some((text, standalone_record(chars, after)))
 }
 
-/// `$ "text"` or `$+ "text"`, with `"` and `\` escaped.
-pub(super) fn print(record: &Record, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-    let Record::Speech { text, queue } = record else {
-        return Err(fmt::Error);
-    };
-    let escaped = text.replace('\\', "\\\\").replace('"', "\\\"");
-    write!(f, "${} \"{escaped}\"", if *queue { "+" } else { "" })
+/// A `$` record: speak `text`, at once, interrupting (`$`), or after
+/// what is being said (`$+`, `queue`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeechRecord {
+    pub text: String,
+    pub queue: bool,
+}
+
+impl fmt::Display for SpeechRecord {
+    /// `$ "text"` or `$+ "text"`, with `"` and `\` escaped.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let escaped = self.text.replace('\\', "\\\\").replace('"', "\\\"");
+        write!(f, "${} \"{escaped}\"", if self.queue { "+" } else { "" })
+    }
 }

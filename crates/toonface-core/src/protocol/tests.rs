@@ -1,4 +1,5 @@
 use super::*;
+use crate::face::Motor;
 use crate::face::facs::Combination;
 
 /// Random bytes from the protocol's alphabet and beyond (records,
@@ -41,12 +42,12 @@ fn random_input_never_panics() {
 }
 
 fn motor(m: Motor, p: f32, t: f64) -> Result<Record, RecordError> {
-    Ok(Record::Motor {
+    Ok(Record::Motor(MotorRecord {
         motor: m,
         position: p,
         duration_ms: t,
         ease: Ease::Linear,
-    })
+    }))
 }
 
 #[test]
@@ -76,17 +77,17 @@ fn the_papers_records() {
     );
     assert_eq!(
         parse_line("$ \"Hello world\""),
-        vec![Ok(Record::Speech {
+        vec![Ok(Record::Speech(SpeechRecord {
             text: "Hello world".into(),
             queue: false
-        })]
+        }))]
     );
     assert_eq!(
         parse_line("$ Hello world"),
-        vec![Ok(Record::Speech {
+        vec![Ok(Record::Speech(SpeechRecord {
             text: "Hello world".into(),
             queue: false
-        })]
+        }))]
     );
     assert_eq!(
         parse_line("# 7 1 0 500 # 8 1 0 500"),
@@ -103,10 +104,10 @@ fn the_papers_records() {
     assert_eq!(
         parse_line("$ \"call #3 now\" # 12 1 40 100"),
         vec![
-            Ok(Record::Speech {
+            Ok(Record::Speech(SpeechRecord {
                 text: "call #3 now".into(),
                 queue: false
-            }),
+            })),
             motor(Motor::Mb, 40.0, 100.0)
         ]
     );
@@ -136,10 +137,10 @@ fn extensions() {
     );
     assert_eq!(
         parse_line("$+ \"later\""),
-        vec![Ok(Record::Speech {
+        vec![Ok(Record::Speech(SpeechRecord {
             text: "later".into(),
             queue: true
-        })]
+        }))]
     );
 }
 
@@ -234,23 +235,24 @@ fn expressions_easing_idle_and_the_viewer() {
     let p = |l: &str| parse_line(l).remove(0).expect(l);
     assert_eq!(
         p("# 3 1 100 500 spring"),
-        Record::Motor {
+        Record::Motor(MotorRecord {
             motor: Motor::Brl,
             position: 100.0,
             duration_ms: 500.0,
             ease: Ease::Spring
-        }
+        })
     );
     assert_eq!(
         p("@ Happy 80 400"),
-        Record::Expression {
+        Record::Expression(ExpressionRecord {
             what: ExpressionRef::Named("happy".into()),
             intensity: 80.0,
             duration_ms: 400.0,
             ease: Ease::Linear
-        }
+        })
     );
-    let Record::Expression { what, ease, .. } = p("@ 1+2+R5C 100 300 in-out") else {
+    let Record::Expression(ExpressionRecord { what, ease, .. }) = p("@ 1+2+R5C 100 300 in-out")
+    else {
         panic!("an expression");
     };
     assert_eq!(
@@ -317,10 +319,10 @@ fn odd_input_gets_an_error_for_each_record_and_never_panics() {
 }
 
 fn speech(text: &str) -> Result<Record, RecordError> {
-    Ok(Record::Speech {
+    Ok(Record::Speech(SpeechRecord {
         text: text.into(),
         queue: false,
-    })
+    }))
 }
 
 #[test]
@@ -333,7 +335,10 @@ fn speech_text_escapes_and_record_codes_that_stand_alone() {
     assert_eq!(parse_line("$ room #5"), vec![speech("room #5")]);
     let two = parse_line("$ hello # 3 1 100 500");
     assert_eq!(two[0], speech("hello"));
-    assert!(matches!(two[1], Ok(Record::Motor { .. })), "{two:?}");
+    assert!(
+        matches!(two[1], Ok(Record::Motor(MotorRecord { .. }))),
+        "{two:?}"
+    );
     assert_eq!(parse_line("$ one $ two").len(), 2);
     // The paper's generic form: the text stands as ABS-POS.
     assert_eq!(parse_line(r#"$ 0 0 "Hello" 0"#), vec![speech("Hello")]);

@@ -35,7 +35,10 @@ pub enum Input {
         id: ClientId,
     },
     /// A message from face `face`'s synthesizer.
-    Port { face: usize, message: FromPort },
+    Port {
+        face: usize,
+        message: FromPort,
+    },
 }
 
 impl Input {

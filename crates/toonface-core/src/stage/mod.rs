@@ -292,7 +292,9 @@ impl<'f> Stage<'f> {
                 speaking: a.engine.speaking(),
                 attend: Setting::Attend(a.attend.clone()).to_string()["attend ".len()..]
                     .to_string(),
-                attending: self.attended(k, &speaking).map(|j| self.actors[j].name.clone()),
+                attending: self
+                    .attended(k, &speaking)
+                    .map(|j| self.actors[j].name.clone()),
                 addressed: k == selected,
             })
             .collect()

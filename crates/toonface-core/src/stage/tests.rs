@@ -298,9 +298,10 @@ fn a_tick_applies_records_steps_and_poses() {
     let mut e = one_face(engine, 1, "127.0.0.1:9", &out);
     let mut scene = Scene::default();
     let view = View::default();
-    let hello = line_of(1, t0, "! ack on")
-        .into_iter()
-        .chain(line_of(1, t0, "# Brl 100 30 # 99 1 0 0"));
+    let hello =
+        line_of(1, t0, "! ack on")
+            .into_iter()
+            .chain(line_of(1, t0, "# Brl 100 30 # 99 1 0 0"));
     e.tick(t0, hello, view, &mut scene);
     assert_eq!(
         out.take(),
@@ -328,7 +329,6 @@ fn a_tick_applies_records_steps_and_poses() {
     assert_eq!(s.latency_ms.p50, Some(4.0));
     assert_eq!(s.clients, ["127.0.0.1:9"]);
 }
-
 
 #[test]
 fn the_speech_queue_holds_sixteen() {
@@ -399,10 +399,7 @@ fn every_clients_replies_keep_its_order_over_random_records() {
                     }
                     2 => ("! face nobody".into(), "ERR col 1: no face".into()),
                     3 => ("? faces".into(), format!("addressed f{}", addressed[c])),
-                    _ => (
-                        "@ happy 50 0".into(),
-                        "OK @ happy 50 in 1 slice".into(),
-                    ),
+                    _ => ("@ happy 50 0".into(), "OK @ happy 50 in 1 slice".into()),
                 };
                 inputs.extend(line_of(c as ClientId, t, &text));
                 expected[c].push(reply);

@@ -152,39 +152,54 @@ pub enum Placement {
     HostLinear,
 }
 
+/// What an attachment's image is: its format, what it is used for, the
+/// aspects its view sees and its samples a pixel.
+#[derive(Debug, Clone, Copy)]
+pub struct Kind {
+    pub format: vk::Format,
+    pub usage: vk::ImageUsageFlags,
+    pub aspect: vk::ImageAspectFlags,
+    pub samples: vk::SampleCountFlags,
+}
+
+impl Kind {
+    /// A transient stencil (and depth, where the format has it)
+    /// attachment.
+    pub fn stencil(format: vk::Format, samples: vk::SampleCountFlags) -> Kind {
+        Kind {
+            format,
+            usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+                | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+            aspect: stencil_aspects(format),
+            samples,
+        }
+    }
+}
+
 impl Attachment {
+    /// An attachment of `kind` in device memory.
     pub fn new(
         gpu: &Gpu,
         extent: vk::Extent2D,
-        format: vk::Format,
-        usage: vk::ImageUsageFlags,
-        aspect: vk::ImageAspectFlags,
-        samples: vk::SampleCountFlags,
+        kind: Kind,
         name: &str,
     ) -> Result<Attachment, RenderError> {
-        Attachment::placed(
-            gpu,
-            extent,
+        Attachment::placed(gpu, extent, kind, Placement::Device, name)
+    }
+
+    pub fn placed(
+        gpu: &Gpu,
+        extent: vk::Extent2D,
+        kind: Kind,
+        placement: Placement,
+        name: &str,
+    ) -> Result<Attachment, RenderError> {
+        let Kind {
             format,
             usage,
             aspect,
             samples,
-            Placement::Device,
-            name,
-        )
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    pub fn placed(
-        gpu: &Gpu,
-        extent: vk::Extent2D,
-        format: vk::Format,
-        usage: vk::ImageUsageFlags,
-        aspect: vk::ImageAspectFlags,
-        samples: vk::SampleCountFlags,
-        placement: Placement,
-        name: &str,
-    ) -> Result<Attachment, RenderError> {
+        } = kind;
         let (tiling, location, linear) = match placement {
             Placement::Device => (vk::ImageTiling::OPTIMAL, MemoryLocation::GpuOnly, false),
             Placement::HostLinear => (vk::ImageTiling::LINEAR, MemoryLocation::GpuToCpu, true),

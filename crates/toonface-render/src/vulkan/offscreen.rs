@@ -12,7 +12,7 @@ use gpu_allocator::MemoryLocation;
 
 use super::frame::Frame;
 use super::gpu::Gpu;
-use super::memory::{Attachment, HostBuffer, Placement, stencil_aspects};
+use super::memory::{Attachment, HostBuffer, Kind, Placement};
 use super::pipeline::Pipelines;
 use crate::{Antialias, Image, RenderError, RenderOptions};
 use toonface_core::geometry::Scene;
@@ -72,37 +72,24 @@ impl Target {
             Readback::InPlace => Placement::HostLinear,
             Readback::Copy => Placement::Device,
         };
-        self.color = Attachment::placed(
-            gpu,
-            self.extent,
-            COLOR_FORMAT,
-            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-            vk::ImageAspectFlags::COLOR,
-            vk::SampleCountFlags::TYPE_1,
-            placement,
-            "color",
-        )?;
+        let color = Kind {
+            format: COLOR_FORMAT,
+            usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+            aspect: vk::ImageAspectFlags::COLOR,
+            samples: vk::SampleCountFlags::TYPE_1,
+        };
+        self.color = Attachment::placed(gpu, self.extent, color, placement, "color")?;
         if msaa {
-            self.msaa = Some(Attachment::new(
-                gpu,
-                self.extent,
-                COLOR_FORMAT,
-                vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
-                vk::ImageAspectFlags::COLOR,
+            let kind = Kind {
+                usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
+                    | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
                 samples,
-                "color msaa",
-            )?);
+                ..color
+            };
+            self.msaa = Some(Attachment::new(gpu, self.extent, kind, "color msaa")?);
         }
-        self.stencil = Attachment::new(
-            gpu,
-            self.extent,
-            gpu.stencil_format,
-            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-                | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
-            stencil_aspects(gpu.stencil_format),
-            samples,
-            "stencil",
-        )?;
+        let stencil = Kind::stencil(gpu.stencil_format, samples);
+        self.stencil = Attachment::new(gpu, self.extent, stencil, "stencil")?;
         let views = match &self.msaa {
             Some(m) => vec![m.view, self.stencil.view, self.color.view],
             None => vec![self.color.view, self.stencil.view],

@@ -16,7 +16,7 @@ use super::vk_err;
 
 use super::frame::{Frame, vk_rect};
 use super::gpu::{Gpu, WindowHandles};
-use super::memory::{Attachment, image_view, stencil_aspects};
+use super::memory::{Attachment, Kind, image_view};
 use super::offscreen::sample_count;
 use super::overlay::{Overlay, UiFrame};
 use super::pipeline::Pipelines;
@@ -445,26 +445,17 @@ impl WindowRenderer {
                 vk::ImageAspectFlags::COLOR,
             )?);
         }
-        sc.stencil = Attachment::new(
-            &self.gpu,
-            sc.extent,
-            self.gpu.stencil_format,
-            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-                | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
-            stencil_aspects(self.gpu.stencil_format),
-            self.samples,
-            "window stencil",
-        )?;
+        let stencil = Kind::stencil(self.gpu.stencil_format, self.samples);
+        sc.stencil = Attachment::new(&self.gpu, sc.extent, stencil, "window stencil")?;
         if self.samples != vk::SampleCountFlags::TYPE_1 {
-            sc.msaa = Some(Attachment::new(
-                &self.gpu,
-                sc.extent,
-                sc.format,
-                vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
-                vk::ImageAspectFlags::COLOR,
-                self.samples,
-                "window msaa",
-            )?);
+            let msaa = Kind {
+                format: sc.format,
+                usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
+                    | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+                aspect: vk::ImageAspectFlags::COLOR,
+                samples: self.samples,
+            };
+            sc.msaa = Some(Attachment::new(&self.gpu, sc.extent, msaa, "window msaa")?);
         }
         for view in &sc.views {
             let views = match &sc.msaa {

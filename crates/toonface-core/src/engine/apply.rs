@@ -1,0 +1,166 @@
+//! Each record applied to the face: a method per kind of record, taking
+//! the record's own value.
+
+use std::time::Instant;
+
+use super::input::refusal;
+use super::{ClientId, Engine, FrameRequest, MAX_FRAME_REQUESTS};
+use crate::protocol::json::Answer;
+use crate::protocol::reply::{Done, Reply};
+use crate::protocol::{
+    ExpressionRecord, ExpressionRef, MotorRecord, Query, Record, Setting, SpeechRecord,
+};
+
+/// Where a record came from: its client (None: a script, no one to reply
+/// to), when its line arrived, and the column it starts at (where a
+/// refusal points).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Origin {
+    pub id: Option<ClientId>,
+    pub at: Instant,
+    pub col: usize,
+}
+
+impl Engine<'_> {
+    /// Applies one record.
+    pub(super) fn apply(&mut self, from: Origin, record: Record) {
+        self.records += 1;
+        match record {
+            Record::Motor(m) => self.motor(from, m),
+            Record::Expression(e) => self.expression(from, e),
+            Record::Speech(s) => self.say(from, s),
+            Record::Query(q) => self.query(from, q),
+            Record::Set(s) => {
+                self.take_setting(&s);
+                self.tell(from.id, Reply::Ok(Done::Set(s)));
+            }
+            Record::Bml(doc) => self.bml(from.id, *doc),
+        }
+    }
+
+    /// Refuses the record `from` names with `why`.
+    fn refuse(&mut self, from: Origin, why: String) {
+        self.errors += 1;
+        self.tell(from.id, refusal(from.col, why));
+    }
+
+    /// A `#` record: the motor's slices, from the next one on.
+    fn motor(&mut self, from: Origin, m: MotorRecord) {
+        let s = self
+            .scheduler
+            .command_eased(m.motor, m.position, m.duration_ms, m.ease);
+        self.idle.commanded(m.motor, self.ms(self.now));
+        self.waiting.push(from.at);
+        if let Some(asked) = s.clamped_from {
+            let (lo, hi) = self.face.design().command_range(m.motor);
+            let warning = Reply::Warn(format!(
+                "{}: {asked} is outside its range {lo} to {hi}; moving to {}",
+                m.motor, s.target
+            ));
+            self.tell(from.id, warning);
+        }
+        let done = Done::Motor {
+            motor: m.motor,
+            target: s.target,
+            slices: s.slices,
+        };
+        self.ack(from.id, done);
+    }
+
+    /// An `@` record: the expression's (or units') offsets, blended in.
+    fn expression(&mut self, from: Origin, e: ExpressionRecord) {
+        let facs = &self.face.design().facs;
+        let found = match &e.what {
+            ExpressionRef::Named(name) => match facs.expression(name) {
+                Some((key, c)) => Ok((key.to_string(), c.clone())),
+                None => {
+                    let names: Vec<&str> = facs.expressions.keys().map(String::as_str).collect();
+                    Err(format!(
+                        "unknown expression {name:?}; this face has {}, or name action units as in @ 1+2+5 100 300",
+                        names.join(", ")
+                    ))
+                }
+            },
+            ExpressionRef::Units(c) => Ok((c.to_string(), c.clone())),
+        };
+        let offsets = found.and_then(|(key, c)| match facs.offsets(&c) {
+            Ok(o) => Ok((key, o)),
+            Err(au) => Err(format!(
+                "AU {au} is not in this face's FACS table; ? expressions lists its action units"
+            )),
+        });
+        match offsets {
+            Ok((key, offsets)) => {
+                let n =
+                    self.expressions
+                        .set(&key, offsets, e.intensity / 100.0, e.duration_ms, e.ease);
+                let done = Done::Expression {
+                    name: key,
+                    intensity: e.intensity,
+                    slices: n,
+                };
+                self.ack(from.id, done);
+            }
+            Err(why) => self.refuse(from, why),
+        }
+    }
+
+    /// A `$` record: to the speaker.
+    fn say(&mut self, from: Origin, s: SpeechRecord) {
+        match self.speaker.say(&s.text, s.queue, from.at) {
+            Ok(()) => self.ack(from.id, Done::Speech),
+            Err(e) => self.refuse(from, e.to_string()),
+        }
+    }
+
+    /// A `?` record: answered now, or (`? frame`) queued for the loop
+    /// that renders.
+    fn query(&mut self, from: Origin, q: Query) {
+        let answer = match q {
+            Query::Frame { size } => {
+                let Some(client) = from.id else { return };
+                if self.frames_wanted.len() < MAX_FRAME_REQUESTS {
+                    self.frames_wanted.push_back(FrameRequest { client, size });
+                } else {
+                    let busy =
+                        format!("busy: {MAX_FRAME_REQUESTS} frames wait to be rendered; ask again");
+                    self.refuse(from, busy);
+                }
+                return;
+            }
+            // The stage's to answer.
+            Query::Faces => return,
+            Query::Help => {
+                for line in crate::protocol::help() {
+                    self.tell(from.id, Reply::Help(line.into()));
+                }
+                return;
+            }
+            Query::State => Answer::State(self.state()),
+            Query::Motors => Answer::Motors(self.motors_reply()),
+            Query::Stats => Answer::Stats(self.stats()),
+            Query::Expressions => Answer::Expressions(self.expressions_reply()),
+        };
+        self.tell(from.id, Reply::Json(Box::new(answer)));
+    }
+
+    /// Applies a setting to this face. A client's own settings (`! ack`,
+    /// `! watch`, `! notify`, `! feedback`) are the stage's: the face only
+    /// answers them.
+    fn take_setting(&mut self, s: &Setting) {
+        match *s {
+            Setting::Idle(on) => self.idle.set_on(on),
+            Setting::Liveliness(l) => self.idle.set_liveliness(l),
+            Setting::Viewer(v) => self.set_viewer(v),
+            Setting::Target(ref name, at) => self.realizer.set_target(name, at),
+            // A face's own attention (the stage picks whom).
+            Setting::Attend(_) | Setting::Face(_) => {}
+            Setting::Ack(_)
+            | Setting::Watch(_)
+            | Setting::WatchAll
+            | Setting::Notify(_)
+            | Setting::Feedback(_)
+            | Setting::Console => {}
+        }
+    }
+}
