@@ -4,7 +4,8 @@
 //! | module | owns |
 //! | --- | --- |
 //! | [`server`] | TCP: a thread per client, bounded reply queues |
-//! | [`serial`] | the synthesizer's serial port, on its own thread |
+//! | [`synth`] | the face's voices (a DECtalk on a serial port, espeak-ng), each on its own thread |
+//! | [`audio`] | the ALSA sound device |
 //! | [`run`] | the live loop on the wall clock: window, fullscreen or headless |
 //! | [`record`] | scripts played on a virtual clock into an APNG |
 //! | [`snapshot`] | `? frame`: the face rendered on demand into a PNG line |
@@ -12,9 +13,8 @@
 //! Every loop here drives the same [`crate::engine::Engine::tick`].
 
 pub mod audio;
-pub mod espeak;
 pub mod record;
 pub mod run;
-pub mod serial;
 pub mod server;
 pub mod snapshot;
+pub mod synth;

@@ -11,10 +11,11 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use super::espeak::EspeakConfig;
-use super::serial::{SerialConfig, SynthLink};
 use super::server::{Inbox, Server, ServerError, ServerOptions};
 use super::snapshot::Snapshots;
+use super::synth::SynthLink;
+use super::synth::dectalk::{self, SerialConfig};
+use super::synth::espeak::EspeakConfig;
 use crate::engine::idle::IdleOptions;
 use crate::face::Motor;
 use crate::geometry::{Scene, View};
@@ -188,7 +189,7 @@ fn voices(
                 phonemes: false,
                 ..base.clone()
             };
-            (o, Some(SynthLink::serial(c, init)))
+            (o, Some(dectalk::link(c, init)))
         };
         let (o, port) =
             match (&m.dectalk, &options.voice) {
@@ -210,7 +211,7 @@ fn voices(
                         synthesizer: Some(format!("espeak-ng {}", c.voice)),
                         ..base.clone()
                     };
-                    (o, Some(super::espeak::link(c)))
+                    (o, Some(super::synth::espeak::link(c)))
                 }
                 (None, Synthesizer::Dectalk(c)) if k == 0 => dectalk(c.clone()),
                 _ => (Stage::lead_speaks(&base)[1].clone(), None),

@@ -150,7 +150,7 @@ impl Record {
                 self.speech
             ),
         };
-        match crate::app::espeak::available() {
+        match crate::app::synth::espeak::available() {
             Ok(()) => Ok(Some(voice.to_string())),
             Err(e) => {
                 log::warn!("record: {e}; no sound track, the mouth follows the estimate");
@@ -216,7 +216,7 @@ impl Record {
         log::info!("wrote {}", out.display());
         if let Some((rate, samples)) = &recording.wav {
             let wav = out.with_extension("wav");
-            crate::app::espeak::write_wav(&wav, *rate, samples)
+            crate::app::synth::espeak::write_wav(&wav, *rate, samples)
                 .with_context(|| format!("writing {}", wav.display()))?;
             log::info!("wrote {}", wav.display());
         }

@@ -9,8 +9,8 @@ use clap::Args;
 
 use super::args::{CastArgs, FaceArg, IdleArgs, PoseArgs, RenderArgs, WindowArgs, parse_loop_ms};
 use crate::app::run::{Mode, RunOptions};
-use crate::app::serial::SerialConfig;
 use crate::app::server::{Auth, ServerOptions, Token};
+use crate::app::synth::dectalk::SerialConfig;
 use crate::speech::SpeechOptions;
 
 /// The Animator: load a face, take motor and speech commands over TCP in
@@ -185,8 +185,8 @@ impl SpeechArgs {
     /// espeak-ng with `voice`: it must load, or the run stops with what to
     /// install.
     fn espeak(&self, voice: &str) -> Result<Voice> {
-        crate::app::espeak::available()?;
-        Ok(Voice::Espeak(crate::app::espeak::EspeakConfig {
+        crate::app::synth::espeak::available()?;
+        Ok(Voice::Espeak(crate::app::synth::espeak::EspeakConfig {
             voice: voice.to_string(),
             rate_wpm: self.rate.clamp(80, 450),
             pitch: 50,

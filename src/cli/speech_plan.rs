@@ -45,9 +45,9 @@ impl SpeechPlan {
         let report = match self.espeak_voice()? {
             None => Report::estimate(&plan, &mouth, self.frame_ms),
             Some(voice) => {
-                let s = crate::app::espeak::synthesize(&text, &voice, self.rate, 50)?;
+                let s = crate::app::synth::espeak::synthesize(&text, &voice, self.rate, 50)?;
                 if let Some(path) = &self.audio_out {
-                    crate::app::espeak::write_wav(path, s.sample_rate, &s.samples)
+                    crate::app::synth::espeak::write_wav(path, s.sample_rate, &s.samples)
                         .with_context(|| format!("writing {}", path.display()))?;
                 }
                 let starts: Vec<f64> = s.words.iter().map(|w| w.0).collect();

@@ -131,7 +131,7 @@ impl Track {
         let voice = self.voices.get(k)?;
         let rate = self.rates.get(k).copied().unwrap_or(180);
         let pitch = self.pitches.get(k).copied().unwrap_or(50);
-        let s = match super::espeak::synthesize(text, voice, rate, pitch) {
+        let s = match super::synth::espeak::synthesize(text, voice, rate, pitch) {
             Ok(s) => s,
             Err(e) => {
                 log::warn!("record: {e}");

@@ -168,7 +168,7 @@ pub fn record_video(
     let tmp = temp_beside(out);
     let wav_path = tmp.with_extension("wav");
     if let Some((rate, samples)) = &wav {
-        crate::app::espeak::write_wav(&wav_path, *rate, samples)
+        crate::app::synth::espeak::write_wav(&wav_path, *rate, samples)
             .map_err(|e| fail(format!("writing the voice for ffmpeg: {e}")))?;
     }
     let result = encode(

@@ -8,14 +8,14 @@
 //! for [`STALL`] has what waits for it dropped and reported.
 
 use std::io::ErrorKind;
-use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
-use std::thread::JoinHandle;
+use std::sync::mpsc::{Receiver, Sender};
 use std::time::{Duration, Instant};
 
 use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits};
 
+use super::{SynthLink, waiting};
 use crate::speech::dectalk::{CTRL_C, CTRL_K, Reply, ReplyReader};
-use crate::speech::{FromPort, ToPort, from_newest_interrupt};
+use crate::speech::{FromPort, ToPort};
 
 /// How to open the port.
 #[derive(Debug, Clone, PartialEq)]
@@ -100,56 +100,12 @@ pub const STOP_WAIT: Duration = Duration::from_millis(500);
 /// How often to try a missing port again.
 pub const RETRY: Duration = Duration::from_secs(2);
 
-/// A synthesizer's thread (the serial port's, or espeak-ng's): commands
-/// in, its messages out. Dropping it closes the command channel, which
-/// ends the thread within one of its waits, and joins it.
-#[derive(Debug)]
-pub struct SynthLink {
-    tx: Option<Sender<ToPort>>,
-    pub rx: Receiver<FromPort>,
-    thread: Option<JoinHandle<()>>,
-}
-
-impl SynthLink {
-    /// Starts `worker` on a thread called `name`.
-    pub fn spawn(
-        name: &str,
-        worker: impl FnOnce(Receiver<ToPort>, Sender<FromPort>) + Send + 'static,
-    ) -> SynthLink {
-        let (tx, worker_rx) = channel();
-        let (worker_tx, rx) = channel();
-        let thread = std::thread::Builder::new()
-            .name(name.into())
-            .spawn(move || worker(worker_rx, worker_tx))
-            .ok();
-        SynthLink {
-            tx: Some(tx),
-            rx,
-            thread,
-        }
-    }
-
-    /// The serial port's thread; `init` is sent each time the port opens.
-    pub fn serial(config: SerialConfig, init: Vec<u8>) -> SynthLink {
-        SynthLink::spawn("toonface-serial", move |rx, tx| {
-            worker(config, init, rx, tx)
-        })
-    }
-
-    pub fn send(&self, m: ToPort) {
-        if let Some(tx) = &self.tx {
-            let _ = tx.send(m);
-        }
-    }
-}
-
-impl Drop for SynthLink {
-    fn drop(&mut self) {
-        self.tx = None;
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
-    }
+/// The serial port's thread, speaking to a DECtalk on `config`'s port;
+/// `init` is sent each time the port opens.
+pub fn link(config: SerialConfig, init: Vec<u8>) -> SynthLink {
+    SynthLink::spawn("toonface-serial", move |rx, tx| {
+        worker(config, init, rx, tx)
+    })
 }
 
 fn open(c: &SerialConfig) -> Result<Box<dyn SerialPort>, serialport::Error> {
@@ -339,24 +295,6 @@ impl Output {
         }
         Ok(())
     }
-}
-
-/// The commands waiting on `rx` (waiting for one first when `wait`), from
-/// the newest that interrupts on ([`from_newest_interrupt`]); None when
-/// the engine has gone.
-pub(super) fn waiting(rx: &Receiver<ToPort>, wait: bool) -> Option<Vec<ToPort>> {
-    let mut cmds = Vec::new();
-    if wait {
-        cmds.push(rx.recv().ok()?);
-    }
-    loop {
-        match rx.try_recv() {
-            Ok(cmd) => cmds.push(cmd),
-            Err(TryRecvError::Empty) => break,
-            Err(TryRecvError::Disconnected) => return None,
-        }
-    }
-    Some(from_newest_interrupt(cmds))
 }
 
 /// Opens the port and sets the unit up; logs a failure once per kind.

@@ -340,8 +340,8 @@ pub struct EspeakConfig {
 /// espeak-ng's thread: it takes `ToPort::Say` (the newest that interrupts
 /// wins, as with a DECtalk), synthesizes, plays the voice (or writes it to
 /// `audio_out`), and answers with the voice's timeline and the audio clock.
-pub fn link(config: EspeakConfig) -> super::serial::SynthLink {
-    super::serial::SynthLink::spawn("toonface-espeak", move |rx, tx| {
+pub fn link(config: EspeakConfig) -> super::SynthLink {
+    super::SynthLink::spawn("toonface-espeak", move |rx, tx| {
         espeak_worker(config, rx, tx)
     })
 }
@@ -401,11 +401,11 @@ fn espeak_worker(
 
 /// The sound device, unless the voice goes to a file; None (said once)
 /// when there is none.
-fn open_device(config: &EspeakConfig, rate: u32) -> Option<super::audio::Pcm> {
+fn open_device(config: &EspeakConfig, rate: u32) -> Option<crate::app::audio::Pcm> {
     if config.audio_out.is_some() {
         return None;
     }
-    match super::audio::Pcm::open(&config.device, rate) {
+    match crate::app::audio::Pcm::open(&config.device, rate) {
         Ok(p) => {
             log::info!("speech: espeak-ng plays on {:?}", config.device);
             Some(p)
@@ -453,10 +453,10 @@ fn say(
 /// Writes the next 20 ms (so the audio clock is reported as often) and
 /// reports what the device has played; false once all of it has.
 fn play_chunk(
-    p: &mut super::audio::Pcm,
+    p: &mut crate::app::audio::Pcm,
     play: &mut Playing,
     tx: &std::sync::mpsc::Sender<crate::speech::FromPort>,
-) -> Result<bool, super::audio::AudioError> {
+) -> Result<bool, crate::app::audio::AudioError> {
     let rate = p.rate();
     let chunk = (rate / 50).max(1) as usize;
     let end = (play.written + chunk).min(play.samples.len());
@@ -485,7 +485,7 @@ fn commands(
     wait: bool,
 ) -> Option<Vec<Option<String>>> {
     use crate::speech::ToPort;
-    let cmds = super::serial::waiting(rx, wait)?;
+    let cmds = super::waiting(rx, wait)?;
     Some(
         cmds.into_iter()
             .filter_map(|c| match c {
