@@ -177,7 +177,7 @@ fn voices(
     let mut speech = Vec::new();
     let mut ports = Vec::new();
     for (k, m) in cast.iter().enumerate() {
-        let rate = m.rate.unwrap_or(options.speech.rate_wpm);
+        let rate = m.voice.rate_or(options.speech.rate_wpm);
         let base = SpeechOptions {
             rate_wpm: rate,
             ..options.speech.clone()
@@ -192,15 +192,13 @@ fn voices(
             (o, Some(dectalk::link(c, init)))
         };
         let (o, port) =
-            match (&m.dectalk, &options.voice) {
+            match (&m.voice.dectalk, &options.voice) {
                 (Some(spec), _) => dectalk(SerialConfig::parse(spec).map_err(|e| {
                     RunError::Voice(format!("face {}: dectalk {spec:?}: {e}", m.name))
                 })?),
                 (None, Synthesizer::Espeak(c)) => {
                     let mut c = c.clone();
-                    c.voice = m.voice.clone().unwrap_or(c.voice);
-                    c.rate_wpm = rate;
-                    c.pitch = m.pitch.unwrap_or(c.pitch);
+                    c.voice = c.voice.for_face(&m.voice);
                     if k > 0 {
                         c.audio_out = c.audio_out.map(|p| {
                             let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned());
@@ -208,7 +206,7 @@ fn voices(
                         });
                     }
                     let o = SpeechOptions {
-                        synthesizer: Some(format!("espeak-ng {}", c.voice)),
+                        synthesizer: Some(format!("espeak-ng {}", c.voice.name)),
                         ..base.clone()
                     };
                     (o, Some(super::synth::espeak::link(c)))

@@ -96,9 +96,6 @@ impl CastArgs {
                 face,
                 place: e.place,
                 voice: e.voice,
-                rate: e.rate,
-                pitch: e.pitch,
-                dectalk: e.dectalk,
                 attend: e.attend,
             });
         }

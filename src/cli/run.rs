@@ -11,6 +11,7 @@ use super::args::{CastArgs, FaceArg, IdleArgs, PoseArgs, RenderArgs, WindowArgs,
 use crate::app::run::{Mode, RunOptions};
 use crate::app::server::{Auth, ServerOptions, Token};
 use crate::app::synth::dectalk::SerialConfig;
+use crate::app::synth::espeak::EspeakVoice;
 use crate::speech::SpeechOptions;
 
 /// The Animator: load a face, take motor and speech commands over TCP in
@@ -168,7 +169,7 @@ impl SpeechArgs {
         let synthesizer = match &out {
             Voice::None => None,
             Voice::Dectalk(c) => Some(format!("dectalk {}", c.path)),
-            Voice::Espeak(e) => Some(format!("espeak-ng {}", e.voice)),
+            Voice::Espeak(e) => Some(format!("espeak-ng {}", e.voice.name)),
         };
         let options = SpeechOptions {
             synthesizer,
@@ -187,9 +188,7 @@ impl SpeechArgs {
     fn espeak(&self, voice: &str) -> Result<Voice> {
         crate::app::synth::espeak::available()?;
         Ok(Voice::Espeak(crate::app::synth::espeak::EspeakConfig {
-            voice: voice.to_string(),
-            rate_wpm: self.rate.clamp(80, 450),
-            pitch: 50,
+            voice: EspeakVoice::new(voice, self.rate.clamp(80, 450)),
             audio_out: self.audio_out.clone(),
             device: self.audio_device.clone(),
         }))

@@ -45,7 +45,8 @@ impl SpeechPlan {
         let report = match self.espeak_voice()? {
             None => Report::estimate(&plan, &mouth, self.frame_ms),
             Some(voice) => {
-                let s = crate::app::synth::espeak::synthesize(&text, &voice, self.rate, 50)?;
+                let spoken = crate::app::synth::espeak::EspeakVoice::new(&voice, self.rate);
+                let s = crate::app::synth::espeak::synthesize(&text, &spoken)?;
                 if let Some(path) = &self.audio_out {
                     crate::app::synth::espeak::write_wav(path, s.sample_rate, &s.samples)
                         .with_context(|| format!("writing {}", path.display()))?;

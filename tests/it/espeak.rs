@@ -181,8 +181,8 @@ fn the_mouth_follows_espeaks_phonemes_within_a_loop() {
     use toonface::speech::{FromPort, SpeechOptions, plan::Mouth, viseme};
     let face = toonface::Face::default_face();
     let text = "Good morning everybody, my name is Toonface and I am very happy to be speaking with all of you.";
-    let s =
-        toonface::app::synth::espeak::synthesize(text, "en", 180, 50).expect("espeak-ng speaks");
+    let en = toonface::app::synth::espeak::EspeakVoice::new("en", 180);
+    let s = toonface::app::synth::espeak::synthesize(text, &en).expect("espeak-ng speaks");
     let loop_ms = 10.0;
     let options = SpeechOptions {
         synthesizer: Some("espeak-ng en".into()),
@@ -360,13 +360,12 @@ fn run_speaks_with_espeak_with_and_without_a_sound_device() {
 #[test]
 fn a_higher_pitch_sounds_higher() {
     let f0 = |pitch| {
-        let s = toonface::app::synth::espeak::synthesize(
-            "Hello there, how are you today?",
-            "en",
-            180,
+        let voice = toonface::app::synth::espeak::EspeakVoice {
             pitch,
-        )
-        .expect("espeak-ng speaks");
+            ..toonface::app::synth::espeak::EspeakVoice::new("en", 180)
+        };
+        let s = toonface::app::synth::espeak::synthesize("Hello there, how are you today?", &voice)
+            .expect("espeak-ng speaks");
         let rate = s.sample_rate as usize;
         let x: Vec<f64> = s.samples.iter().map(|&v| v as f64).collect();
         let n = rate / 25;

@@ -16,24 +16,23 @@
 //! Times are seconds (`s`) or milliseconds (`ms`). Without `end`, the
 //! animation lasts until the last command has finished, plus half a second.
 
-use std::time::{Duration, Instant};
-
-use crate::engine::idle::IdleOptions;
-use std::sync::{Arc, Mutex};
-
-use crate::engine::ClientId;
-use crate::stage::{Input, ReplySink};
-
-use crate::geometry::{Scene, View};
-use crate::protocol::bml::{self, Feedback};
-use crate::protocol::{Record, Reply};
-
 mod pipeline;
 mod script;
 mod video;
 mod yuv;
+
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use crate::app::synth::espeak::EspeakVoice;
+use crate::engine::ClientId;
+use crate::engine::idle::IdleOptions;
+use crate::geometry::{Scene, View};
+use crate::protocol::bml::{self, Feedback};
+use crate::protocol::{Record, Reply};
 use crate::render::{Image, RenderError, RenderOptions, Renderer};
-use crate::stage::{Member, Stage};
+use crate::speech::SpeechOptions;
+use crate::stage::{Input, Member, ReplySink, Stage};
 pub use script::{Event, MAX_SECONDS, Script, parse_script};
 pub use video::{Format, PRESETS, VideoOptions, ffmpeg_available, record_video};
 
@@ -94,26 +93,19 @@ pub struct Recording {
 /// track at the end.
 #[derive(Debug, Clone)]
 struct Track {
-    /// Each face's espeak-ng voice, rate (words a minute) and pitch.
-    voices: Vec<String>,
-    rates: Vec<u32>,
-    pitches: Vec<u32>,
+    /// Each face's espeak-ng voice.
+    voices: Vec<EspeakVoice>,
     sample_rate: u32,
     /// One per face.
     faces: Vec<Vec<i16>>,
 }
 
 impl Track {
-    /// A track for `cast`, each face in its own voice (or `voice`).
+    /// A track for `cast`, each face in its own voice over `voice`.
     fn new(voice: &str, cast: &[Member]) -> Track {
-        let voices = cast
-            .iter()
-            .map(|m| m.voice.clone().unwrap_or_else(|| voice.to_string()))
-            .collect();
+        let run = EspeakVoice::new(voice, SpeechOptions::default().rate_wpm);
         Track {
-            voices,
-            rates: cast.iter().map(|m| m.rate.unwrap_or(180)).collect(),
-            pitches: cast.iter().map(|m| m.pitch.unwrap_or(50)).collect(),
+            voices: cast.iter().map(|m| run.for_face(&m.voice)).collect(),
             sample_rate: 22_050,
             faces: vec![Vec::new(); cast.len().max(1)],
         }
@@ -128,10 +120,7 @@ impl Track {
         t_us: u64,
         at: Instant,
     ) -> Option<crate::speech::FromPort> {
-        let voice = self.voices.get(k)?;
-        let rate = self.rates.get(k).copied().unwrap_or(180);
-        let pitch = self.pitches.get(k).copied().unwrap_or(50);
-        let s = match super::synth::espeak::synthesize(text, voice, rate, pitch) {
+        let s = match super::synth::espeak::synthesize(text, self.voices.get(k)?) {
             Ok(s) => s,
             Err(e) => {
                 log::warn!("record: {e}");
@@ -428,16 +417,17 @@ fn play(
     // timeline when the voice is recorded, else by the estimate. Every
     // face speaks in the recording.
     let speech = crate::speech::SpeechOptions {
-        synthesizer: track
-            .as_ref()
-            .map(|t| format!("espeak-ng {}", t.voices.join(", "))),
+        synthesizer: track.as_ref().map(|t| {
+            let names: Vec<&str> = t.voices.iter().map(|v| v.name.as_str()).collect();
+            format!("espeak-ng {}", names.join(", "))
+        }),
         phonemes: track.is_some(),
         ..crate::speech::SpeechOptions::default()
     };
     let speech: Vec<_> = cast
         .iter()
         .map(|m| crate::speech::SpeechOptions {
-            rate_wpm: m.rate.unwrap_or(speech.rate_wpm),
+            rate_wpm: m.voice.rate_or(speech.rate_wpm),
             ..speech.clone()
         })
         .collect();

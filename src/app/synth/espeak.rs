@@ -19,6 +19,7 @@ use std::cell::RefCell;
 use std::ffi::{CString, c_char, c_int, c_short, c_uint, c_void};
 use std::sync::{Mutex, OnceLock};
 
+use crate::speech::Voice;
 use crate::speech::viseme::Phoneme;
 
 /// The library's names, newest first.
@@ -241,15 +242,45 @@ pub fn available() -> Result<(), EspeakError> {
     }
 }
 
-/// Speaks `text` with `voice` (espeak's voice names: `en`, `en-us`,
-/// `en+f3`...) at `rate_wpm` (80 to 450) and `pitch` (0 to 100, 50 the
-/// voice's own), into samples and phonemes.
-pub fn synthesize(
-    text: &str,
-    voice: &str,
-    rate_wpm: u32,
-    pitch: u32,
-) -> Result<Synthesis, EspeakError> {
+/// An espeak-ng voice as it speaks.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EspeakVoice {
+    /// espeak's voice name: `en`, `en-us`, `en+f3`...
+    pub name: String,
+    /// Words a minute, 80 to 450.
+    pub rate_wpm: u32,
+    /// 0 to 100, 50 the voice's own.
+    pub pitch: u32,
+}
+
+impl EspeakVoice {
+    /// `name` at `rate_wpm`, at the voice's own pitch.
+    pub fn new(name: &str, rate_wpm: u32) -> EspeakVoice {
+        EspeakVoice {
+            name: name.to_string(),
+            rate_wpm,
+            pitch: crate::speech::voice::PITCH,
+        }
+    }
+
+    /// This voice (the run's) as a face's own `voice` changes it.
+    pub fn for_face(&self, voice: &Voice) -> EspeakVoice {
+        EspeakVoice {
+            name: voice.name_or(&self.name).to_string(),
+            rate_wpm: voice.rate_or(self.rate_wpm),
+            pitch: voice.pitch.unwrap_or(self.pitch),
+        }
+    }
+}
+
+/// Speaks `text` with `voice`, into samples and phonemes.
+pub fn synthesize(text: &str, voice: &EspeakVoice) -> Result<Synthesis, EspeakError> {
+    let EspeakVoice {
+        name: voice,
+        rate_wpm,
+        pitch,
+    } = voice;
+    let (rate_wpm, pitch) = (*rate_wpm, *pitch);
     let lib = match ESPEAK.get_or_init(|| load().map(Mutex::new)) {
         Ok(l) => l,
         Err(e) => return Err(e.clone()),
@@ -257,7 +288,7 @@ pub fn synthesize(
     let lib = lib
         .lock()
         .map_err(|_| EspeakError::Failed("an earlier synthesis panicked".into()))?;
-    let voice_c = CString::new(voice)
+    let voice_c = CString::new(voice.as_str())
         .map_err(|_| EspeakError::Failed(format!("voice {voice:?} holds a zero byte")))?;
     // SAFETY: a zero-terminated name; the library is initialised.
     if unsafe { (lib.set_voice)(voice_c.as_ptr()) } != 0 {
@@ -326,10 +357,7 @@ pub fn write_wav(path: &std::path::Path, sample_rate: u32, samples: &[i16]) -> s
 /// How `run` speaks with espeak-ng.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EspeakConfig {
-    pub voice: String,
-    pub rate_wpm: u32,
-    /// 0 to 100; 50 is the voice's own.
-    pub pitch: u32,
+    pub voice: EspeakVoice,
     /// Where each utterance's voice is written (the latest replaces the one
     /// before) instead of the sound device.
     pub audio_out: Option<std::path::PathBuf>,
@@ -426,7 +454,7 @@ fn say(
     text: &str,
     tx: &std::sync::mpsc::Sender<crate::speech::FromPort>,
 ) -> Option<Playing> {
-    let s = match synthesize(text, &config.voice, config.rate_wpm, config.pitch) {
+    let s = match synthesize(text, &config.voice) {
         Ok(s) => s,
         Err(e) => {
             log::warn!("speech: {e}");

@@ -28,6 +28,7 @@ pub mod syllables;
 pub mod unit;
 mod utterance;
 pub mod viseme;
+pub mod voice;
 
 use std::collections::VecDeque;
 use std::time::Instant;
@@ -37,6 +38,7 @@ use crate::protocol::json::{self, SpeechStatus};
 use dectalk::Reply;
 use plan::Mouth;
 use utterance::Utterance;
+pub use voice::Voice;
 
 /// How speech is produced.
 #[derive(Debug, Clone, PartialEq)]

@@ -21,6 +21,7 @@ use toml::Spanned;
 use super::layout::{Place, side_by_side};
 use crate::face::tfo::diagnostic;
 use crate::protocol::setting::Attend;
+use crate::speech::Voice;
 
 /// One face of a scene file, as read.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,13 +30,7 @@ pub struct Entry {
     /// As written (the caller resolves it against the scene's folder).
     pub file: String,
     pub place: Place,
-    pub voice: Option<String>,
-    /// Words a minute.
-    pub rate: Option<u32>,
-    /// espeak-ng's pitch, 0 to 100.
-    pub pitch: Option<u32>,
-    /// Its own DECtalk's serial port (`PATH[@BAUD]`).
-    pub dectalk: Option<String>,
+    pub voice: Voice,
     pub attend: Attend,
 }
 
@@ -95,15 +90,24 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<Entry>, Vec<String>> {
             );
             problems.push(at(span, why));
         }
-        check_voice(f, &at, &mut problems);
+        let voice = Voice {
+            name: f.voice.clone(),
+            rate_wpm: f.rate.as_ref().map(|r| *r.get_ref()),
+            pitch: f.pitch.as_ref().map(|p| *p.get_ref()),
+            dectalk: f.dectalk.clone(),
+        };
+        for (setting, why) in voice.problems() {
+            let span = match setting {
+                "rate" => f.rate.as_ref().map(|r| r.span().start),
+                _ => f.pitch.as_ref().map(|p| p.span().start),
+            };
+            problems.push(at(span.unwrap_or(start), why));
+        }
         out.push(Entry {
             name: f.name.as_ref().map(|n| n.get_ref().clone()),
             file: f.file.clone(),
             place,
-            voice: f.voice.clone(),
-            rate: f.rate.as_ref().map(|r| *r.get_ref()),
-            pitch: f.pitch.as_ref().map(|p| *p.get_ref()),
-            dectalk: f.dectalk.clone(),
+            voice,
             attend,
         });
     }
@@ -129,25 +133,6 @@ fn place(f: &RawFace, auto: Place, at: At, problems: &mut Vec<String>) -> Place 
         y,
         width,
         height,
-    }
-}
-
-/// A face's rate and pitch within what the synthesizers take.
-fn check_voice(f: &RawFace, at: At, problems: &mut Vec<String>) {
-    if let Some(r) = &f.rate
-        && !(80..=450).contains(r.get_ref())
-    {
-        let why = format!("rate {} is not words a minute from 80 to 450", r.get_ref());
-        problems.push(at(r.span().start, why));
-    }
-    if let Some(p) = &f.pitch
-        && *p.get_ref() > 100
-    {
-        let why = format!(
-            "pitch {} is past 100; espeak-ng's pitch is 0 to 100 (50: the voice's own)",
-            p.get_ref()
-        );
-        problems.push(at(p.span().start, why));
     }
 }
 
@@ -192,7 +177,7 @@ mod tests {
         assert_eq!(e[1].place, side_by_side(2)[1]);
         assert_eq!(e[1].attend, Attend::Face("a".into()));
         assert_eq!(
-            (e[0].rate, e[0].dectalk.as_deref()),
+            (e[0].voice.rate_wpm, e[0].voice.dectalk.as_deref()),
             (Some(200), Some("/dev/ttyS1"))
         );
         let p = parse("[[face]]\nfile = \"k\"\nrate = 9\n", "s.toml").expect_err("slow");

@@ -23,7 +23,7 @@ use crate::protocol::Setting;
 use crate::protocol::json::{Answer, FaceInfo};
 use crate::protocol::reply::Reply;
 use crate::protocol::setting::Attend;
-use crate::speech::{SpeechOptions, ToPort};
+use crate::speech::{SpeechOptions, ToPort, Voice};
 use clients::Clients;
 pub use clients::ReplySink;
 pub use input::Input;
@@ -39,20 +39,13 @@ pub struct Actor<'f> {
 }
 
 /// A face as a stage is made of it: its name, its face, its place, its
-/// voice (an espeak-ng voice, where the faces speak with their own) and
-/// whom it attends to.
+/// own voice and whom it attends to.
 #[derive(Debug, Clone)]
 pub struct Member {
     pub name: String,
     pub face: Face,
     pub place: Place,
-    pub voice: Option<String>,
-    /// Words a minute (None: the run's).
-    pub rate: Option<u32>,
-    /// espeak-ng's pitch, 0 to 100 (None: 50, the voice's own).
-    pub pitch: Option<u32>,
-    /// Its own DECtalk's port, `PATH[@BAUD]`.
-    pub dectalk: Option<String>,
+    pub voice: Voice,
     pub attend: Attend,
 }
 
@@ -66,10 +59,7 @@ impl Member {
                 name,
                 face,
                 place,
-                voice: None,
-                rate: None,
-                pitch: None,
-                dectalk: None,
+                voice: Voice::default(),
                 attend: Attend::Auto,
             })
             .collect()
@@ -241,20 +231,7 @@ impl<'f> Stage<'f> {
             self.take(input);
         }
         self.attention(&speaking);
-        let said = if self.actors.len() == 1 {
-            vec![self.actors[0].engine.step(view, scene)]
-        } else {
-            scene.clear();
-            let mut said = Vec::with_capacity(self.actors.len());
-            for a in &mut self.actors {
-                let (cell, offset) = a.place.cell(view);
-                said.push(a.engine.step(cell, &mut self.scratch));
-                scene.append_placed(&self.scratch, offset);
-            }
-            scene.projection.width = view.width;
-            scene.projection.height = view.height;
-            said
-        };
+        let said = self.place_faces(view, scene, |engine, cell, scene| engine.step(cell, scene));
         for a in &mut self.actors {
             for reply in a.engine.replies() {
                 self.clients.deliver(reply);
@@ -266,17 +243,32 @@ impl<'f> Stage<'f> {
     /// Poses every face as it is now for `view` (a frame at another size
     /// than the loop's).
     pub fn pose(&mut self, view: View, scene: &mut Scene) {
-        if self.actors.len() == 1 {
-            return self.actors[0].engine.pose(view, scene);
+        self.place_faces(view, scene, |engine, cell, scene| engine.pose(cell, scene));
+    }
+
+    /// Poses each face into `scene` in its place with `pose` (given the
+    /// face's engine, its cell of `view` and a scene to pose it into);
+    /// returns what `pose` returned for each face. One face fills the
+    /// frame and is posed straight into `scene`.
+    fn place_faces<T>(
+        &mut self,
+        view: View,
+        scene: &mut Scene,
+        mut pose: impl FnMut(&mut Engine<'f>, View, &mut Scene) -> T,
+    ) -> Vec<T> {
+        if let [only] = self.actors.as_mut_slice() {
+            return vec![pose(&mut only.engine, view, scene)];
         }
         scene.clear();
-        for k in 0..self.actors.len() {
-            let (cell, offset) = self.actors[k].place.cell(view);
-            self.actors[k].engine.pose(cell, &mut self.scratch);
+        let mut out = Vec::with_capacity(self.actors.len());
+        for a in &mut self.actors {
+            let (cell, offset) = a.place.cell(view);
+            out.push(pose(&mut a.engine, cell, &mut self.scratch));
             scene.append_placed(&self.scratch, offset);
         }
         scene.projection.width = view.width;
         scene.projection.height = view.height;
+        out
     }
 
     /// `? faces`.
