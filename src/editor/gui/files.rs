@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 
 use egui_file_dialog::FileDialog;
 
-use super::Editor;
+use super::Shared;
 use crate::editor::{Doc, Session, file};
 
 /// The autosave runs this often (seconds on the Editor's clock) while
@@ -192,7 +192,7 @@ pub fn write_recovery(shared: &Mutex<Option<(PathBuf, Doc)>>) -> Option<PathBuf>
     Some(at)
 }
 
-impl Editor {
+impl Shared {
     /// The copy of the document the panic hook would write.
     pub fn recovery_copy(&self) -> Arc<Mutex<Option<(PathBuf, Doc)>>> {
         self.files.shared.clone()
@@ -298,7 +298,7 @@ impl Editor {
         self.session = session;
         self.path = path;
         self.pen.cancel();
-        self.drag_cancel();
+        self.end_gesture();
         self.files.autosaved_at = (self.clock, 0);
     }
 

@@ -11,6 +11,7 @@ mod handles;
 mod panel;
 pub mod pen;
 mod preview;
+mod shared;
 pub mod sketch;
 mod viewport;
 
@@ -24,10 +25,11 @@ use super::action::Action;
 use super::apply::Target;
 use super::session::Session;
 use crate::face::{Face, MotorState};
-use crate::geometry::{Projection, Scene, View};
+use crate::geometry::{Scene, View};
 use crate::render::RenderOptions;
 use crate::render::vulkan::overlay::UiFrame;
 use crate::window::{self, FrameSource, WindowError, WindowOptions};
+pub use shared::{Drawn, Shared};
 
 /// What the mouse does in the viewport.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -103,58 +105,23 @@ pub enum Motion {
     Say,
 }
 
-/// The Editor: a session and what its window shows.
+/// The Editor: the shared session, each part of the window with its own
+/// state, and the window's egui.
 pub struct Editor {
-    pub session: Session,
-    /// Where Ctrl+S saves the `.face`.
-    pub path: PathBuf,
-    pub mode: Mode,
-    /// Preview motor values (own units).
-    pub preview: MotorState,
-    pub motion: Option<(Motion, f64)>,
-    pub fast: bool,
-    /// The colour Colours mode paints with.
-    pub paint: crate::face::Color,
-    /// Which state of a point-attached polygon Shape mode edits.
-    pub point_max: bool,
-    /// Control points mode moves the point alone (as Alt-drag does).
-    pub alone: bool,
-    /// The pen: the kind of polygon it draws and the points placed.
-    pub pen: pen::Pen,
-    /// Files: the file dialog, autosave, what waits on unsaved changes.
-    pub files: files::Files,
-    /// What the viewport shows where no polygon is (a new shape's colour
-    /// stands out from it).
-    pub background: crate::face::Color,
-    /// Where the panel's named buttons were last drawn (screen points), so
-    /// tests can find them: label to rectangle.
-    pub widgets: std::collections::BTreeMap<String, egui::Rect>,
-    widgets_file: Option<PathBuf>,
-    widgets_dumped: String,
-    pub quit_asked: bool,
-    pub quit: bool,
-    /// The control point Control points mode moves with the arrow keys.
-    pub selected_point: Option<crate::face::ControlPoint>,
-    /// The viseme the preview shows and edits.
-    pub viseme: Option<crate::speech::viseme::Viseme>,
+    pub shared: Shared,
+    pub panel: panel::Panel,
+    viewport: viewport::Viewport,
+    pub preview: preview::Preview,
     ctx: egui::Context,
     state: Option<egui_winit::State>,
-    face: Face,
-    /// The projection of the last frame posed, for the viewport.
-    projection: Option<Projection>,
-    scene: Scene,
-    drag: Option<viewport::Drag>,
+    /// With `TOONFACE_EDITOR_WIDGETS=FILE`: where the named controls are
+    /// written, and what was written last.
+    widgets_file: Option<(PathBuf, String)>,
     started: Instant,
-    /// Seconds on the editor's clock (test motions run on it).
-    pub clock: f64,
     scale: f32,
     title: String,
-    /// Why the file asked for could not be opened (shown until dismissed).
-    pub load_errors: Option<String>,
     /// The sketch's image as loaded: its path and texture.
     sketch: Option<(String, egui::TextureHandle)>,
-    /// The Import SVG dialog while it is open.
-    pub import_dialog: Option<ImportDialog>,
 }
 
 /// The Import SVG dialog's fields.
@@ -180,86 +147,52 @@ impl Default for ImportDialog {
 impl std::fmt::Debug for Editor {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Editor")
-            .field("path", &self.path)
-            .field("mode", &self.mode)
+            .field("shared", &self.shared)
             .finish_non_exhaustive()
     }
 }
 
 impl Editor {
     pub fn new(session: Session, path: PathBuf) -> Editor {
-        let face = Face::new(session.doc.design.clone());
-        let preview = face.rest();
-        let paint = session
-            .doc
-            .last_color
-            .unwrap_or(crate::face::Color::rgb(0x99, 0x66, 0x33));
+        let shared = Shared::new(session, path, RenderOptions::default().background);
+        let preview = preview::Preview::new(&Face::new(shared.session.doc.design.clone()));
         Editor {
-            session,
-            path,
-            mode: Mode::Shape,
+            shared,
+            panel: panel::Panel::default(),
+            viewport: viewport::Viewport::default(),
             preview,
-            motion: None,
-            viseme: None,
-            fast: false,
-            paint,
-            point_max: false,
-            alone: false,
-            pen: pen::Pen::default(),
-            files: files::Files::default(),
-            widgets: Default::default(),
-            widgets_file: std::env::var_os("TOONFACE_EDITOR_WIDGETS").map(PathBuf::from),
-            widgets_dumped: String::new(),
-            background: RenderOptions::default().background,
-            quit_asked: false,
-            quit: false,
-            selected_point: None,
             ctx: egui::Context::default(),
             state: None,
-            face,
-            projection: None,
-            scene: Scene::default(),
-            drag: None,
+            widgets_file: std::env::var_os("TOONFACE_EDITOR_WIDGETS")
+                .map(|p| (PathBuf::from(p), String::new())),
             started: Instant::now(),
-            clock: 0.0,
             scale: 0.85,
             title: String::new(),
             sketch: None,
-            load_errors: None,
-            import_dialog: None,
         }
     }
 
     /// Runs one action, as every part of the window does.
     pub fn act(&mut self, action: Action) {
-        let _ = self.session.run(&action);
-    }
-
-    /// The face as it is now (rebuilt when the design changed).
-    fn current_face(&mut self) -> &Face {
-        if *self.face.design() != self.session.doc.design {
-            self.face = Face::new(self.session.doc.design.clone());
-        }
-        &self.face
+        self.shared.act(action);
     }
 
     /// The motor values the face is drawn with: the preview's in Preview
     /// mode, else rest (with a point-attached polygon being edited shown
     /// in the state being edited).
     pub fn motors(&mut self) -> MotorState {
-        let rest = self.current_face().rest();
-        match self.mode {
-            Mode::Preview => match self.motion {
-                Some((m, since)) => preview::motion_at(&self.face, m, self.clock - since, rest),
-                None => self.preview,
-            },
+        let ed = &mut self.shared;
+        let face = ed.current_face().clone();
+        let rest = face.rest();
+        match ed.mode {
+            Mode::Preview => self.preview.motors(&face, ed.clock),
             _ => {
                 let mut m = rest;
-                if let Some(Target::Point(i, _)) = self.session.selected()
-                    && let Some(p) = self.session.doc.design.point_attached.get(i)
+                if let Some(Target::Point(i, _)) = ed.session.selected()
+                    && let Some(p) = ed.session.doc.design.point_attached.get(i)
                 {
-                    let (lo, hi) = self.face.design().command_range(p.motor);
-                    m.set(p.motor, if self.point_max { hi } else { lo });
+                    let (lo, hi) = face.design().command_range(p.motor);
+                    m.set(p.motor, if ed.point_max { hi } else { lo });
                 }
                 m
             }
@@ -268,18 +201,22 @@ impl Editor {
 
     /// One frame of the panels for `raw` input: what egui wants drawn.
     pub fn run_ui(&mut self, raw: egui::RawInput) -> egui::FullOutput {
-        self.clock = self.started.elapsed().as_secs_f64();
+        self.shared.clock = self.started.elapsed().as_secs_f64();
         self.sync_sketch();
         let ctx = self.ctx.clone();
-        self.widgets.clear();
+        self.shared.widgets.clear();
         let out = ctx.run_ui(raw, |ui| {
-            panel::show(self, ui);
-            viewport::show(self, ui);
+            self.panel.show(&mut self.shared, &mut self.preview, ui);
+            self.viewport.show(&mut self.shared, ui);
         });
+        let ed = &mut self.shared;
+        if ed.mode != Mode::Preview {
+            self.preview.stop();
+        }
         // Whatever the frame did, nothing the window holds points past
         // what the document has.
-        self.session.revalidate();
-        self.files.autosave(&self.session, &self.path, self.clock);
+        ed.session.revalidate();
+        ed.files.autosave(&ed.session, &ed.path, ed.clock);
         self.dump_widgets();
         out
     }
@@ -288,10 +225,11 @@ impl Editor {
     /// is (`x y width height name`, screen points, a line each) whenever it
     /// changes, for scripts that drive the window (xdotool).
     fn dump_widgets(&mut self) {
-        let Some(path) = &self.widgets_file else {
+        let Some((path, dumped)) = &mut self.widgets_file else {
             return;
         };
         let text: String = self
+            .shared
             .widgets
             .iter()
             .map(|(name, r)| {
@@ -304,33 +242,25 @@ impl Editor {
                 )
             })
             .collect();
-        if text != self.widgets_dumped {
+        if text != *dumped {
             if let Err(e) = super::file::write_atomic(path, text.as_bytes()) {
                 log::warn!("{}: {e}", path.display());
             }
-            self.widgets_dumped = text;
-        }
-    }
-
-    /// Records where a named control was drawn (for tests and scripts).
-    /// Only what can be clicked: a row scrolled out of view is left out.
-    fn widget(&mut self, name: &str, r: &egui::Response) {
-        let shown = r.interact_rect;
-        if shown.is_positive() && shown.area() >= 0.5 * r.rect.area() {
-            self.widgets.insert(name.to_string(), shown);
+            *dumped = text;
         }
     }
 
     /// Loads the sketch's image when the document names a new one.
     fn sync_sketch(&mut self) {
-        let wanted = self.session.doc.sketch.as_ref().map(|s| s.path.clone());
+        let ed = &mut self.shared;
+        let wanted = ed.session.doc.sketch.as_ref().map(|s| s.path.clone());
         if wanted == self.sketch.as_ref().map(|s| s.0.clone()) {
             return;
         }
         self.sketch = None;
         let Some(path) = wanted else { return };
         // A relative path is beside the .face file.
-        let base = self.path.parent().unwrap_or(std::path::Path::new("."));
+        let base = ed.path.parent().unwrap_or(std::path::Path::new("."));
         match sketch::load(&base.join(&path)) {
             Ok(image) => {
                 let tex = self
@@ -338,16 +268,18 @@ impl Editor {
                     .load_texture("sketch", image, egui::TextureOptions::LINEAR);
                 self.sketch = Some((path, tex));
             }
-            Err(e) => self.session.message = e,
+            Err(e) => ed.session.message = e,
         }
     }
 
     /// The sketch as egui meshes in screen pixels: drawn over the face at
     /// its opacity, or under it.
     fn sketch_primitives(&mut self, ppp: f32) -> Vec<egui::ClippedPrimitive> {
-        let (Some(s), Some((_, tex)), Some(projection)) =
-            (&self.session.doc.sketch, &self.sketch, self.projection)
-        else {
+        let (Some(s), Some((_, tex)), Some(projection)) = (
+            &self.shared.session.doc.sketch,
+            &self.sketch,
+            self.shared.drawn.projection,
+        ) else {
             return Vec::new();
         };
         let size = tex.size_vec2() * s.scale;
@@ -372,12 +304,13 @@ impl Editor {
 
     /// The window's title: the file's name first, as editors show it.
     fn title_now(&self) -> String {
-        let dirty = if self.session.dirty() { "*" } else { "" };
-        let file = self.path.file_name().map_or_else(
-            || self.path.display().to_string(),
+        let ed = &self.shared;
+        let dirty = if ed.session.dirty() { "*" } else { "" };
+        let file = ed.path.file_name().map_or_else(
+            || ed.path.display().to_string(),
             |f| f.to_string_lossy().into_owned(),
         );
-        let dir = self
+        let dir = ed
             .path
             .parent()
             .filter(|p| !p.as_os_str().is_empty())
@@ -385,14 +318,14 @@ impl Editor {
             .unwrap_or_default();
         format!(
             "{dirty}{file}{dir} — {} — toonface edit",
-            self.session.doc.design.name
+            ed.session.doc.design.name
         )
     }
 }
 
 impl FrameSource for Editor {
     fn wait(&mut self) -> bool {
-        !self.quit
+        !self.shared.quit
     }
 
     fn frame(&mut self, width: u32, height: u32, scene: &mut Scene) {
@@ -402,10 +335,9 @@ impl FrameSource for Editor {
             scale: self.scale,
         };
         let motors = self.motors();
-        let face = self.current_face().clone();
-        face.pose_into(&motors, view, scene);
-        self.projection = Some(scene.projection);
-        self.scene.clone_from(scene);
+        self.shared.current_face().pose_into(&motors, view, scene);
+        self.shared.drawn.projection = Some(scene.projection);
+        self.shared.drawn.scene.clone_from(scene);
     }
 
     fn event(&mut self, window: &Window, event: &WindowEvent) -> bool {
@@ -435,7 +367,7 @@ impl FrameSource for Editor {
         }
         let mut primitives = self.ctx.tessellate(out.shapes, out.pixels_per_point);
         let sketch = self.sketch_primitives(out.pixels_per_point);
-        let under_face = self.session.doc.sketch.as_ref().is_some_and(|s| s.under);
+        let under_face = (self.shared.session.doc.sketch.as_ref()).is_some_and(|s| s.under);
         let under = if under_face {
             sketch
         } else {
@@ -452,8 +384,8 @@ impl FrameSource for Editor {
     }
 
     fn close_requested(&mut self) -> bool {
-        if self.session.dirty() && !self.quit {
-            self.quit_asked = true;
+        if self.shared.session.dirty() && !self.shared.quit {
+            self.panel.quit_asked = true;
             return false;
         }
         true
@@ -478,12 +410,11 @@ pub fn run(
     frames: Option<u64>,
 ) -> Result<window::WindowStats, WindowError> {
     let mut editor = Editor::new(session, path);
-    editor.load_errors = errors;
-    editor.background = render.background;
-    editor
-        .files
-        .offer_restore(&editor.path, &editor.session.doc);
-    let _recovery = files::Recovery::install(&editor.files);
+    let ed = &mut editor.shared;
+    ed.load_errors = errors;
+    ed.background = render.background;
+    ed.files.offer_restore(&ed.path, &ed.session.doc);
+    let _recovery = files::Recovery::install(&ed.files);
     let options = WindowOptions {
         title: editor.title_now(),
         size: (1280, 800),
@@ -497,6 +428,7 @@ pub fn run(
     let stats = window::run(&options, render, &mut editor);
     // A clean exit leaves no autosave behind (whatever was not saved, the
     // designer chose to drop).
-    editor.files.clear_autosave(&editor.path);
+    let ed = &mut editor.shared;
+    ed.files.clear_autosave(&ed.path);
     stats
 }

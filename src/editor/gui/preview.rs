@@ -4,56 +4,93 @@
 
 use egui::Ui;
 
-use super::{Editor, Motion};
+use super::{Motion, Shared};
 use crate::face::{Face, Motor, MotorState};
+use crate::speech::viseme::Viseme;
 
-/// The preview's panel: test motions and a slider per motor.
-pub fn panel(ed: &mut Editor, ui: &mut Ui) {
-    ui.label("Test motions");
-    ui.horizontal_wrapped(|ui| {
-        for (m, label) in [
-            (Motion::Blink, "Blink"),
-            (Motion::LookAround, "Look around"),
-            (Motion::Smile, "Smile"),
-            (Motion::TurnAndNod, "Turn and nod"),
-            (Motion::Say, "Say a sentence"),
-        ] {
-            let r = ui.button(label);
-            ed.widget(label, &r);
-            if r.clicked() {
-                ed.motion = Some((m, ed.clock));
+/// What the preview shows: the motors as its sliders set them, a test
+/// motion and when it started, or a viseme.
+#[derive(Debug, Clone)]
+pub struct Preview {
+    /// Motor values (own units).
+    pub motors: MotorState,
+    pub motion: Option<(Motion, f64)>,
+    /// The viseme shown and edited.
+    pub viseme: Option<Viseme>,
+}
+
+impl Preview {
+    /// At `face`'s rest.
+    pub fn new(face: &Face) -> Preview {
+        Preview {
+            motors: face.rest(),
+            motion: None,
+            viseme: None,
+        }
+    }
+
+    /// The motors shown at `clock` seconds.
+    pub fn motors(&self, face: &Face, clock: f64) -> MotorState {
+        match self.motion {
+            Some((m, since)) => motion_at(face, m, clock - since, face.rest()),
+            None => self.motors,
+        }
+    }
+
+    /// Stops a test motion.
+    pub fn stop(&mut self) {
+        self.motion = None;
+    }
+
+    /// The preview's panel: test motions and a slider per motor.
+    pub fn panel(&mut self, ed: &mut Shared, ui: &mut Ui) {
+        let pv = self;
+        ui.label("Test motions");
+        ui.horizontal_wrapped(|ui| {
+            for (m, label) in [
+                (Motion::Blink, "Blink"),
+                (Motion::LookAround, "Look around"),
+                (Motion::Smile, "Smile"),
+                (Motion::TurnAndNod, "Turn and nod"),
+                (Motion::Say, "Say a sentence"),
+            ] {
+                let r = ui.button(label);
+                ed.widget(label, &r);
+                if r.clicked() {
+                    pv.motion = Some((m, ed.clock));
+                }
             }
-        }
-        if ui.button("Rest").clicked() {
-            ed.motion = None;
-            ed.preview = ed.current_face().rest();
-        }
-    });
-    visemes(ed, ui);
-    ui.label("Motors");
-    let face = ed.current_face().clone();
-    for m in Motor::ALL {
-        let (lo, hi) = face.design().command_range(m);
-        let mut v = ed.preview.get(m);
-        // The code by the slider, the whole name on hover: the panel is
-        // too narrow for both in a row.
-        let changed = ui
-            .horizontal(|ui| {
-                ui.add_sized([36.0, 18.0], egui::Label::new(m.code()))
-                    .on_hover_text(m.description());
-                ui.spacing_mut().slider_width = 170.0;
-                ui.add(
-                    egui::Slider::new(&mut v, lo..=hi)
-                        .suffix(m.unit().suffix())
-                        .max_decimals(1),
-                )
-                .on_hover_text(m.description())
-                .changed()
-            })
-            .inner;
-        if changed {
-            ed.preview.set(m, v);
-            ed.motion = None;
+            if ui.button("Rest").clicked() {
+                pv.motion = None;
+                pv.motors = ed.current_face().rest();
+            }
+        });
+        visemes(pv, ed, ui);
+        ui.label("Motors");
+        let face = ed.current_face().clone();
+        for m in Motor::ALL {
+            let (lo, hi) = face.design().command_range(m);
+            let mut v = pv.motors.get(m);
+            // The code by the slider, the whole name on hover: the panel is
+            // too narrow for both in a row.
+            let changed = ui
+                .horizontal(|ui| {
+                    ui.add_sized([36.0, 18.0], egui::Label::new(m.code()))
+                        .on_hover_text(m.description());
+                    ui.spacing_mut().slider_width = 170.0;
+                    ui.add(
+                        egui::Slider::new(&mut v, lo..=hi)
+                            .suffix(m.unit().suffix())
+                            .max_decimals(1),
+                    )
+                    .on_hover_text(m.description())
+                    .changed()
+                })
+                .inner;
+            if changed {
+                pv.motors.set(m, v);
+                pv.motion = None;
+            }
         }
     }
 }
@@ -61,23 +98,22 @@ pub fn panel(ed: &mut Editor, ui: &mut Ui) {
 /// The mouth shapes of speech: a button per viseme shows it on the preview,
 /// and sliders edit the face's own shape for the one shown (as
 /// `set-viseme` actions, so undo and scripts know them).
-fn visemes(ed: &mut Editor, ui: &mut Ui) {
-    use crate::speech::viseme::Viseme;
+fn visemes(pv: &mut Preview, ed: &mut Shared, ui: &mut Ui) {
     ui.label("Visemes (speech mouth shapes)");
     ui.horizontal_wrapped(|ui| {
         for v in Viseme::ALL {
-            let on = ed.viseme == Some(v);
+            let on = pv.viseme == Some(v);
             if ui.selectable_label(on, v.letter().to_string()).clicked() {
-                ed.viseme = if on { None } else { Some(v) };
-                ed.motion = None;
+                pv.viseme = if on { None } else { Some(v) };
+                pv.motion = None;
             }
         }
     });
-    let Some(v) = ed.viseme else { return };
+    let Some(v) = pv.viseme else { return };
     let face = ed.current_face().clone();
     let mouth = crate::speech::plan::Mouth::of(&face);
     let targets = v.targets(&mouth);
-    ed.preview = v.pose(&face);
+    pv.motors = v.pose(&face);
     let own = face.design().visemes.get(&v.letter()).cloned();
     ui.label(match own {
         Some(_) => format!("{}: the face's own shape", v.letter()),

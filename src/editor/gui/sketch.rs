@@ -12,7 +12,7 @@ use zune_jpeg::JpegDecoder;
 use zune_jpeg::zune_core::colorspace::ColorSpace;
 use zune_jpeg::zune_core::options::DecoderOptions;
 
-use super::Editor;
+use super::Shared;
 use crate::editor::action::Action;
 
 /// Reads a PNG or JPEG (by its first bytes) as RGBA pixels.
@@ -69,7 +69,7 @@ fn jpeg_rgba(bytes: &[u8]) -> Result<egui::ColorImage, String> {
 }
 
 /// The sketch under the face: load, move, scale, fade.
-pub fn panel(ed: &mut Editor, ui: &mut Ui) {
+pub fn panel(ed: &mut Shared, ui: &mut Ui) {
     let id = egui::Id::new("sketch path");
     let mut path: String = ui.data_mut(|d| d.get_temp(id)).unwrap_or_default();
     ui.horizontal(|ui| {

@@ -17,8 +17,8 @@ pub(super) fn headless_points_are_selected_by_shift_click_and_box_and_move_toget
         )
         .expect("parses"),
     );
-    let i = ed.session.doc.design.free.len() - 1;
-    ed.session.select(Some(Target::Free(i)));
+    let i = ed.shared.session.doc.design.free.len() - 1;
+    ed.shared.session.select(Some(Target::Free(i)));
     frame(&mut ed, vec![]);
     let face = Face::default_face();
     let at = |x: f32, y: f32| screen_point(&face, x, y);
@@ -39,18 +39,26 @@ pub(super) fn headless_points_are_selected_by_shift_click_and_box_and_move_toget
     };
     shift_click(&mut ed, at(-150.0, -150.0));
     shift_click(&mut ed, at(-50.0, -150.0));
-    assert_eq!(ed.session.selected_points(), [0, 1], "Shift-click adds");
+    assert_eq!(
+        ed.shared.session.selected_points(),
+        [0, 1],
+        "Shift-click adds"
+    );
     // A box around the two upper points, from outside the kite.
     drag(&mut ed, at(-170.0, -30.0), at(-30.0, -70.0));
-    assert_eq!(ed.session.selected_points(), [2, 3], "the box selects");
+    assert_eq!(
+        ed.shared.session.selected_points(),
+        [2, 3],
+        "the box selects"
+    );
     // Dragging one of them moves both, as one step.
-    let steps = ed.session.history.steps().count();
+    let steps = ed.shared.session.history.steps().count();
     drag(
         &mut ed,
         at(-50.0, -50.0),
         at(-50.0, -50.0) + egui::vec2(0.0, -20.0),
     );
-    let vs = ed.session.doc.design.free[i].vertices.clone();
+    let vs = ed.shared.session.doc.design.free[i].vertices.clone();
     let per_px = 1.0
         / face
             .pose(
@@ -71,7 +79,11 @@ pub(super) fn headless_points_are_selected_by_shift_click_and_box_and_move_toget
         );
     }
     assert_eq!(vs[0], glam::Vec2::new(-150.0, -150.0), "the others stay");
-    assert_eq!(ed.session.history.steps().count(), steps + 1, "one step");
+    assert_eq!(
+        ed.shared.session.history.steps().count(),
+        steps + 1,
+        "one step"
+    );
     // Right-click on a point removes it.
     let right = |pressed| egui::Event::PointerButton {
         pos: at(-100.0, -100.0),
@@ -83,15 +95,16 @@ pub(super) fn headless_points_are_selected_by_shift_click_and_box_and_move_toget
     frame(&mut ed, vec![right(true)]);
     frame(&mut ed, vec![right(false)]);
     assert_eq!(
-        ed.session.doc.design.free[i].vertices.len(),
+        ed.shared.session.doc.design.free[i].vertices.len(),
         4,
         "right-click removes"
     );
     // Control points: Alt-drag moves Brc alone; a plain drag takes the brow.
-    ed.mode = Mode::ControlPoints;
+    ed.shared.mode = Mode::ControlPoints;
     frame(&mut ed, vec![]);
     let brow = |ed: &Editor| {
-        ed.session
+        ed.shared
+            .session
             .doc
             .design
             .feature_attached
@@ -103,7 +116,7 @@ pub(super) fn headless_points_are_selected_by_shift_click_and_box_and_move_toget
             .clone()
     };
     let before = brow(&ed);
-    let brc = ed.session.doc.design.point(ControlPoint::Brc);
+    let brc = ed.shared.session.doc.design.point(ControlPoint::Brc);
     let from = at(brc.x, brc.y);
     let alt = egui::Modifiers::ALT;
     frame_with(&mut ed, vec![egui::Event::PointerMoved(from)], alt);
@@ -115,7 +128,7 @@ pub(super) fn headless_points_are_selected_by_shift_click_and_box_and_move_toget
     let up = from + egui::vec2(0.0, -15.0);
     frame_with(&mut ed, vec![press(up, false, alt)], alt);
     assert!(
-        ed.session.doc.design.point(ControlPoint::Brc).y > brc.y,
+        ed.shared.session.doc.design.point(ControlPoint::Brc).y > brc.y,
         "Brc moved"
     );
     assert_eq!(brow(&ed), before, "Alt: the point alone");
@@ -135,7 +148,7 @@ pub(super) fn headless_save_as_new_and_open() {
     let shift = egui::Modifiers::COMMAND | egui::Modifiers::SHIFT;
     frame(&mut ed, vec![key(egui::Key::S, shift)]);
     assert_eq!(
-        ed.files.dialog(),
+        ed.shared.files.dialog(),
         Some(toonface::editor::gui::files::Purpose::SaveAs),
         "Ctrl+Shift+S opens the dialog"
     );
@@ -154,33 +167,41 @@ pub(super) fn headless_save_as_new_and_open() {
         second.exists(),
         "saved as {}: {}",
         second.display(),
-        ed.session.message
+        ed.shared.session.message
     );
-    assert!(ed.path.ends_with("second.face"));
-    assert!(!ed.session.dirty());
+    assert!(ed.shared.path.ends_with("second.face"));
+    assert!(!ed.shared.session.dirty());
     // New with unsaved changes asks; "Don't save" gives the default face.
     ed.act(toonface::editor::Action::parse("rename Again").expect("parses"));
     frame(&mut ed, vec![key(egui::Key::N, egui::Modifiers::COMMAND)]);
-    assert!(ed.files.pending.is_some(), "it asks first");
-    assert_eq!(ed.session.doc.design.name, "Again", "nothing lost yet");
-    ed.answer_pending(Some(false));
-    assert_eq!(ed.session.doc, Doc::default_face());
-    assert!(ed.path.ends_with("untitled.face"), "{}", ed.path.display());
+    assert!(ed.shared.files.pending.is_some(), "it asks first");
+    assert_eq!(
+        ed.shared.session.doc.design.name, "Again",
+        "nothing lost yet"
+    );
+    ed.shared.answer_pending(Some(false));
+    assert_eq!(ed.shared.session.doc, Doc::default_face());
+    assert!(
+        ed.shared.path.ends_with("untitled.face"),
+        "{}",
+        ed.shared.path.display()
+    );
     // Open a broken file: its errors shown, the face kept.
     let broken = dir.join("broken.face");
     std::fs::write(&broken, "format = 1\n").expect("writes");
     ed.act(toonface::editor::Action::parse("rename Kept").expect("parses"));
-    ed.open_path(&broken);
+    ed.shared.open_path(&broken);
     assert!(
-        ed.load_errors
+        ed.shared
+            .load_errors
             .as_deref()
             .is_some_and(|e| e.contains("broken.face")),
         "{:?}",
-        ed.load_errors
+        ed.shared.load_errors
     );
-    assert_eq!(ed.session.doc.design.name, "Kept");
-    ed.open_path(&second);
-    assert_eq!(ed.session.doc.design.name, "Changed");
+    assert_eq!(ed.shared.session.doc.design.name, "Kept");
+    ed.shared.open_path(&second);
+    assert_eq!(ed.shared.session.doc.design.name, "Changed");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -197,16 +218,16 @@ pub(super) fn headless_the_other_gestures_the_help_lines_name() {
     let at = |x: f32, y: f32| screen_point(&face, x, y);
     let line = "new-free-polygon box 224488 -150,-150 -50,-150 -50,-50 -150,-50";
     ed.act(toonface::editor::Action::parse(line).expect("parses"));
-    let i = ed.session.doc.design.free.len() - 1;
-    ed.session.select(Some(Target::Free(i)));
+    let i = ed.shared.session.doc.design.free.len() - 1;
+    ed.shared.session.select(Some(Target::Free(i)));
     frame(&mut ed, vec![]);
-    let before = ed.session.doc.design.free[i].vertices.clone();
+    let before = ed.shared.session.doc.design.free[i].vertices.clone();
     drag(
         &mut ed,
         at(-100.0, -100.0),
         at(-100.0, -100.0) + egui::vec2(30.0, 0.0),
     );
-    let after = ed.session.doc.design.free[i].vertices.clone();
+    let after = ed.shared.session.doc.design.free[i].vertices.clone();
     assert!(
         after
             .iter()
@@ -214,21 +235,21 @@ pub(super) fn headless_the_other_gestures_the_help_lines_name() {
             .all(|(a, b)| a.x > b.x && a.y == b.y),
         "dragged whole: {before:?} -> {after:?}"
     );
-    ed.session.select_points(vec![0]);
+    ed.shared.session.select_points(vec![0]);
     frame(&mut ed, vec![key(egui::Key::Escape, egui::Modifiers::NONE)]);
     assert!(
-        ed.session.selected_points().is_empty(),
+        ed.shared.session.selected_points().is_empty(),
         "Esc clears the points"
     );
-    ed.session.select_points(vec![1]);
+    ed.shared.session.select_points(vec![1]);
     frame(&mut ed, vec![key(egui::Key::Delete, egui::Modifiers::NONE)]);
     assert_eq!(
-        ed.session.doc.design.free[i].vertices.len(),
+        ed.shared.session.doc.design.free[i].vertices.len(),
         3,
         "Delete removes"
     );
     // The pen's Backspace.
-    ed.mode = Mode::Pen;
+    ed.shared.mode = Mode::Pen;
     for p in [(600.0, 150.0), (700.0, 150.0)] {
         click_at(&mut ed, egui::pos2(p.0, p.1));
     }
@@ -237,29 +258,29 @@ pub(super) fn headless_the_other_gestures_the_help_lines_name() {
         vec![key(egui::Key::Backspace, egui::Modifiers::NONE)],
     );
     assert_eq!(
-        ed.pen.points.len(),
+        ed.shared.pen.points.len(),
         1,
         "Backspace takes the last point back"
     );
     frame(&mut ed, vec![key(egui::Key::Escape, egui::Modifiers::NONE)]);
     // Ranges: Brl's top end dragged up 10 px.
-    ed.mode = Mode::Ranges;
+    ed.shared.mode = Mode::Ranges;
     frame(&mut ed, vec![]);
-    let d = ed.session.doc.design.clone();
+    let d = ed.shared.session.doc.design.clone();
     let l = d.limits(Motor::Brl);
     let p = d.point(Motor::Brl.point());
     let end = at(p.x, l.max);
     drag(&mut ed, end, end + egui::vec2(0.0, -10.0));
     assert!(
-        ed.session.doc.design.limits(Motor::Brl).max > l.max,
+        ed.shared.session.doc.design.limits(Motor::Brl).max > l.max,
         "the range's end is dragged: {} -> {}",
         l.max,
-        ed.session.doc.design.limits(Motor::Brl).max
+        ed.shared.session.doc.design.limits(Motor::Brl).max
     );
     // Colours: a click paints.
-    ed.mode = Mode::Colours;
-    ed.paint = toonface::face::Color::rgb(1, 2, 3);
-    let box_middle = ed.session.doc.design.free[i]
+    ed.shared.mode = Mode::Colours;
+    ed.shared.paint = toonface::face::Color::rgb(1, 2, 3);
+    let box_middle = ed.shared.session.doc.design.free[i]
         .vertices
         .iter()
         .copied()
@@ -267,7 +288,7 @@ pub(super) fn headless_the_other_gestures_the_help_lines_name() {
         / 3.0;
     click_at(&mut ed, at(box_middle.x, box_middle.y));
     assert_eq!(
-        ed.session.doc.design.free[i].color,
+        ed.shared.session.doc.design.free[i].color,
         toonface::face::Color::rgb(1, 2, 3)
     );
 }

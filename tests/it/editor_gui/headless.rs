@@ -46,9 +46,10 @@ pub(super) fn frame_with(ed: &mut Editor, events: Vec<egui::Event>, modifiers: e
 
 /// Where the panel drew a named control, as the window would click it.
 pub(super) fn widget(ed: &Editor, name: &str) -> egui::Pos2 {
-    ed.widgets
+    ed.shared
+        .widgets
         .get(name)
-        .unwrap_or_else(|| panic!("no {name:?} in {:?}", ed.widgets.keys()))
+        .unwrap_or_else(|| panic!("no {name:?} in {:?}", ed.shared.widgets.keys()))
         .center()
 }
 
@@ -99,7 +100,7 @@ pub(super) fn key(key: egui::Key, modifiers: egui::Modifiers) -> egui::Event {
 #[test]
 pub(super) fn headless_a_drag_is_one_step_and_ctrl_z_undoes_it() {
     let mut ed = headless_editor();
-    ed.mode = Mode::ControlPoints;
+    ed.shared.mode = Mode::ControlPoints;
     let face = Face::default_face();
     let at = |p: glam::Vec2| {
         let (x, y) = on_screen(&face, p);
@@ -123,12 +124,16 @@ pub(super) fn headless_a_drag_is_one_step_and_ctrl_z_undoes_it() {
         );
     }
     frame(&mut ed, vec![button(start + egui::vec2(0.0, -20.0), false)]);
-    let moved = ed.session.doc.design.point(ControlPoint::Brc);
+    let moved = ed.shared.session.doc.design.point(ControlPoint::Brc);
     assert!(
         moved.y > face.design().point(ControlPoint::Brc).y,
         "Brc moved up: {moved}"
     );
-    assert_eq!(ed.session.history.steps().count(), 1, "one drag, one step");
+    assert_eq!(
+        ed.shared.session.history.steps().count(),
+        1,
+        "one drag, one step"
+    );
     let ctrl_z = egui::Event::Key {
         key: egui::Key::Z,
         physical_key: None,
@@ -138,7 +143,7 @@ pub(super) fn headless_a_drag_is_one_step_and_ctrl_z_undoes_it() {
     };
     frame(&mut ed, vec![ctrl_z]);
     assert_eq!(
-        &ed.session.doc.design,
+        &ed.shared.session.doc.design,
         face.design(),
         "Ctrl+Z gives back the face"
     );
@@ -155,7 +160,7 @@ pub(super) fn headless_ctrl_i_imports_a_drawing_rigged_and_ctrl_z_gives_the_face
         modifiers,
     };
     frame(&mut ed, vec![key(egui::Key::I, egui::Modifiers::COMMAND)]);
-    assert!(ed.import_dialog.is_some(), "Ctrl+I opens the dialog");
+    assert!(ed.panel.import_dialog.is_some(), "Ctrl+I opens the dialog");
     // The path field has the focus: type into it, then Enter.
     frame(&mut ed, vec![]);
     let svg = common::root().join("tests/svg/twemoji/1f600.svg");
@@ -163,6 +168,7 @@ pub(super) fn headless_ctrl_i_imports_a_drawing_rigged_and_ctrl_z_gives_the_face
     frame(&mut ed, vec![egui::Event::Text("nowhere.svg".into())]);
     frame(&mut ed, vec![key(egui::Key::Enter, egui::Modifiers::NONE)]);
     let dialog = ed
+        .panel
         .import_dialog
         .clone()
         .expect("a failed import keeps the dialog open");
@@ -173,40 +179,47 @@ pub(super) fn headless_ctrl_i_imports_a_drawing_rigged_and_ctrl_z_gives_the_face
             .is_some_and(|e| e.contains("nowhere.svg")),
         "{dialog:?}"
     );
-    assert_eq!(ed.session.doc, Doc::default_face(), "nothing changed");
+    assert_eq!(
+        ed.shared.session.doc,
+        Doc::default_face(),
+        "nothing changed"
+    );
     // Clear the field and type the real path.
     frame(&mut ed, vec![]);
-    ed.import_dialog.as_mut().expect("open").path.clear();
+    ed.panel.import_dialog.as_mut().expect("open").path.clear();
     frame(&mut ed, vec![]);
     frame(&mut ed, vec![egui::Event::Text(svg.clone())]);
     frame(&mut ed, vec![key(egui::Key::Enter, egui::Modifiers::NONE)]);
     assert!(
-        ed.import_dialog.is_none(),
+        ed.panel.import_dialog.is_none(),
         "the dialog closes: {:?}",
-        ed.import_dialog
+        ed.panel.import_dialog
     );
-    let import = ed.session.doc.import.clone().expect("imported");
+    let import = ed.shared.session.doc.import.clone().expect("imported");
     assert!(
         import.report.recognized.has_eyes_and_mouth(),
         "{}",
         import.report
     );
-    assert_eq!(ed.session.doc.design.canvas, glam::Vec2::new(36.0, 36.0));
-    assert!(
-        ed.session.message.contains("eyes 2"),
-        "{}",
-        ed.session.message
+    assert_eq!(
+        ed.shared.session.doc.design.canvas,
+        glam::Vec2::new(36.0, 36.0)
     );
     assert!(
-        ed.path.ends_with("tests/svg/twemoji/1f600.face"),
+        ed.shared.session.message.contains("eyes 2"),
+        "{}",
+        ed.shared.session.message
+    );
+    assert!(
+        ed.shared.path.ends_with("tests/svg/twemoji/1f600.face"),
         "Ctrl+S saves beside the drawing: {}",
-        ed.path.display()
+        ed.shared.path.display()
     );
     // The report panel is drawn from the document (a frame runs with it).
     frame(&mut ed, vec![]);
     frame(&mut ed, vec![key(egui::Key::Z, egui::Modifiers::COMMAND)]);
     assert_eq!(
-        ed.session.doc,
+        ed.shared.session.doc,
         Doc::default_face(),
         "Ctrl+Z gives the face back"
     );
@@ -217,19 +230,27 @@ pub(super) fn headless_ctrl_i_imports_a_drawing_rigged_and_ctrl_z_gives_the_face
 #[test]
 pub(super) fn headless_undo_of_a_new_selected_polygon_deselects_it_and_nothing_panics() {
     let mut ed = headless_editor();
-    let n = ed.session.doc.design.free.len();
+    let n = ed.shared.session.doc.design.free.len();
     let new = widget(&ed, "New shape");
     click_at(&mut ed, new);
-    assert_eq!(ed.session.doc.design.free.len(), n + 1, "a new shape");
+    assert_eq!(
+        ed.shared.session.doc.design.free.len(),
+        n + 1,
+        "a new shape"
+    );
     assert!(
-        matches!(ed.session.selected(), Some(toonface::editor::apply::Target::Free(i)) if i == n),
+        matches!(ed.shared.session.selected(), Some(toonface::editor::apply::Target::Free(i)) if i == n),
         "and it is selected: {:?}",
-        ed.session.selected()
+        ed.shared.session.selected()
     );
     frame(&mut ed, vec![key(egui::Key::Z, egui::Modifiers::COMMAND)]);
     frame(&mut ed, vec![]);
-    assert_eq!(ed.session.doc.design.free.len(), n);
-    assert_eq!(ed.session.selected(), None, "the selection went with it");
+    assert_eq!(ed.shared.session.doc.design.free.len(), n);
+    assert_eq!(
+        ed.shared.session.selected(),
+        None,
+        "the selection went with it"
+    );
     // Redo brings it back; the list's last row selects it; undo again.
     frame(&mut ed, vec![key(egui::Key::Y, egui::Modifiers::COMMAND)]);
     frame(&mut ed, vec![]);
@@ -238,6 +259,7 @@ pub(super) fn headless_undo_of_a_new_selected_polygon_deselects_it_and_nothing_p
     click_at(&mut ed, egui::pos2(W as f32 / 2.0 + 150.0, H as f32 / 2.0));
     click_at(&mut ed, egui::pos2(1100.0, 80.0));
     let row = ed
+        .shared
         .widgets
         .keys()
         .find(|k| k.starts_with("row free: shape"))
@@ -246,15 +268,16 @@ pub(super) fn headless_undo_of_a_new_selected_polygon_deselects_it_and_nothing_p
     let (cx, cy) = on_screen(&face, glam::Vec2::ZERO);
     click_at(&mut ed, egui::pos2(cx as f32, cy as f32));
     assert!(
-        matches!(ed.session.selected(), Some(toonface::editor::apply::Target::Free(i)) if i == n),
+        matches!(ed.shared.session.selected(), Some(toonface::editor::apply::Target::Free(i)) if i == n),
         "a click on the canvas selects it: {:?}",
-        ed.session.selected()
+        ed.shared.session.selected()
     );
     frame(&mut ed, vec![]);
     frame(&mut ed, vec![]);
     let row = row
         .or_else(|| {
-            ed.widgets
+            ed.shared
+                .widgets
                 .keys()
                 .find(|k| k.starts_with("row free: shape"))
                 .cloned()
@@ -262,20 +285,21 @@ pub(super) fn headless_undo_of_a_new_selected_polygon_deselects_it_and_nothing_p
         .unwrap_or_else(|| {
             panic!(
                 "its row, in view: {:?} selected {:?}",
-                ed.widgets
+                ed.shared
+                    .widgets
                     .iter()
                     .filter(|k| k.0.starts_with("row"))
                     .collect::<Vec<_>>(),
-                ed.session.selected()
+                ed.shared.session.selected()
             )
         });
     click_at(&mut ed, egui::pos2(1100.0, 80.0));
     let at = widget(&ed, &row);
     click_at(&mut ed, at);
-    assert!(ed.session.selected().is_some(), "the row selects it");
+    assert!(ed.shared.session.selected().is_some(), "the row selects it");
     frame(&mut ed, vec![key(egui::Key::Z, egui::Modifiers::COMMAND)]);
     frame(&mut ed, vec![]);
-    assert_eq!(ed.session.selected(), None);
+    assert_eq!(ed.shared.session.selected(), None);
 }
 
 /// The rows under the list hold still whatever is selected: the panel's
@@ -285,7 +309,7 @@ pub(super) fn headless_undo_of_a_new_selected_polygon_deselects_it_and_nothing_p
 pub(super) fn headless_the_curved_lines_buttons_set_both_sides_in_one_step() {
     use toonface::face::{Feature, Lines};
     let mut ed = headless_editor();
-    let lines = |ed: &Editor, f: Feature| ed.session.doc.design.style(f).lines;
+    let lines = |ed: &Editor, f: Feature| ed.shared.session.doc.design.style(f).lines;
     // The default face's mouth is curved, its brows straight.
     assert_eq!(lines(&ed, Feature::Mouth), Lines::Curve);
     let brows = widget(&ed, "curve brows");
@@ -316,9 +340,10 @@ pub(super) fn headless_the_panel_holds_still_whatever_is_selected() {
         "layer",
         "Mirror onto",
     ];
-    let at = |ed: &Editor| -> Vec<egui::Rect> { names.iter().map(|n| ed.widgets[*n]).collect() };
+    let at =
+        |ed: &Editor| -> Vec<egui::Rect> { names.iter().map(|n| ed.shared.widgets[*n]).collect() };
     let first = at(&ed);
-    let d = &ed.session.doc.design;
+    let d = &ed.shared.session.doc.design;
     let targets = [
         Some(Target::Free(0)),
         Some(Target::Face),
@@ -328,7 +353,7 @@ pub(super) fn headless_the_panel_holds_still_whatever_is_selected() {
         None,
     ];
     for t in targets {
-        ed.session.select(t);
+        ed.shared.session.select(t);
         frame(&mut ed, vec![]);
         frame(&mut ed, vec![]);
         assert_eq!(at(&ed), first, "with {t:?} selected");
@@ -357,13 +382,13 @@ pub(super) fn headless_each_help_line_matches_its_mode() {
         toonface::editor::Action::parse("new-free-polygon sail 224488 -150,-150 150,-150 0,150")
             .expect("parses"),
     );
-    let sail = ed.session.doc.design.free.len() - 1;
+    let sail = ed.shared.session.doc.design.free.len() - 1;
     frame(&mut ed, vec![]);
-    let vs = ed.session.doc.design.free[sail].vertices.clone();
+    let vs = ed.shared.session.doc.design.free[sail].vertices.clone();
     let mid = vs.iter().copied().sum::<glam::Vec2>() / vs.len() as f32;
     click_at(&mut ed, at(mid));
     assert_eq!(
-        ed.session.selected(),
+        ed.shared.session.selected(),
         Some(toonface::editor::apply::Target::Free(sail)),
         "a click selects"
     );
@@ -382,26 +407,34 @@ pub(super) fn headless_each_help_line_matches_its_mode() {
     frame(&mut ed, vec![b(false)]);
     frame(&mut ed, vec![]);
     assert_eq!(
-        ed.session.doc.design.free[sail].vertices.len(),
+        ed.shared.session.doc.design.free[sail].vertices.len(),
         4,
         "a double-click on an edge adds a point: {}",
-        ed.session.message
+        ed.shared.session.message
     );
     // Pen: three clicks, Enter: a polygon; three clicks, Esc: none.
     let pen = widget(&ed, "mode Pen");
     click_at(&mut ed, pen);
-    let n = ed.session.doc.design.free.len();
+    let n = ed.shared.session.doc.design.free.len();
     for p in [(600.0, 150.0), (700.0, 150.0), (650.0, 100.0)] {
         click_at(&mut ed, egui::pos2(p.0, p.1));
     }
     frame(&mut ed, vec![key(egui::Key::Enter, egui::Modifiers::NONE)]);
-    assert_eq!(ed.session.doc.design.free.len(), n + 1, "Enter closes");
+    assert_eq!(
+        ed.shared.session.doc.design.free.len(),
+        n + 1,
+        "Enter closes"
+    );
     for p in [(600.0, 650.0), (700.0, 650.0), (650.0, 600.0)] {
         click_at(&mut ed, egui::pos2(p.0, p.1));
     }
     frame(&mut ed, vec![key(egui::Key::Escape, egui::Modifiers::NONE)]);
     frame(&mut ed, vec![key(egui::Key::Enter, egui::Modifiers::NONE)]);
-    assert_eq!(ed.session.doc.design.free.len(), n + 1, "Esc cancels");
+    assert_eq!(
+        ed.shared.session.doc.design.free.len(),
+        n + 1,
+        "Esc cancels"
+    );
     // Control points: Esc during a drag puts the point back.
     let cp = widget(&ed, "mode Control points");
     click_at(&mut ed, cp);
@@ -424,14 +457,14 @@ pub(super) fn headless_each_help_line_matches_its_mode() {
         );
     }
     assert_ne!(
-        ed.session.doc.design.point(ControlPoint::Brc),
+        ed.shared.session.doc.design.point(ControlPoint::Brc),
         brc,
         "dragging"
     );
     frame(&mut ed, vec![key(egui::Key::Escape, egui::Modifiers::NONE)]);
     frame(&mut ed, vec![press(start + egui::vec2(0.0, -20.0), false)]);
     assert_eq!(
-        ed.session.doc.design.point(ControlPoint::Brc),
+        ed.shared.session.doc.design.point(ControlPoint::Brc),
         brc,
         "Esc cancels"
     );

@@ -53,7 +53,7 @@ pub(super) fn monkey(seed: u64, events: usize) {
         match rng.random_range(0..10) {
             // Somewhere on a control the panel drew, or anywhere.
             0..=2 => {
-                let names: Vec<&egui::Rect> = ed.widgets.values().collect();
+                let names: Vec<&egui::Rect> = ed.shared.widgets.values().collect();
                 pos = if !names.is_empty() && rng.random_bool(0.6) {
                     names[rng.random_range(0..names.len())].center()
                 } else {
@@ -99,13 +99,16 @@ pub(super) fn monkey(seed: u64, events: usize) {
                 ));
             }
         }
-        log.push(format!("{k}: {events:?} {modifiers:?} mode {:?}", ed.mode));
+        log.push(format!(
+            "{k}: {events:?} {modifiers:?} mode {:?}",
+            ed.shared.mode
+        ));
         let run = std::panic::AssertUnwindSafe(|| frame_with(&mut ed, events, modifiers));
         if std::panic::catch_unwind(run).is_err() {
             let tail = log[log.len().saturating_sub(12)..].join("\n");
             panic!("seed {seed}: a panic at event {k}; the last events:\n{tail}");
         }
-        if let Err(e) = ed.session.doc.validate() {
+        if let Err(e) = ed.shared.session.doc.validate() {
             panic!("seed {seed}: after event {k} the document does not validate: {e}");
         }
     }

@@ -25,6 +25,64 @@ pub enum Target {
     Feature(usize),
 }
 
+impl Target {
+    /// How actions refer to this polygon by kind and index, as [`find`]
+    /// reads it (`hole:0`, `pupil:right`, `point:0@max`).
+    pub fn reference(self) -> String {
+        match self {
+            Target::Face => "face".into(),
+            Target::Hole(i) => format!("hole:{i}"),
+            Target::Pupil(0) => "pupil:right".into(),
+            Target::Pupil(_) => "pupil:left".into(),
+            Target::Free(i) => format!("free:{i}"),
+            Target::Point(i, State::Max) => format!("point:{i}@max"),
+            Target::Point(i, _) => format!("point:{i}@min"),
+            Target::Feature(i) => format!("feature:{i}"),
+        }
+    }
+
+    /// The reference for the whole polygon: both states of a
+    /// point-attached one.
+    pub fn polygon_reference(self) -> String {
+        match self {
+            Target::Point(i, _) => format!("point:{i}"),
+            other => other.reference(),
+        }
+    }
+}
+
+/// A polygon name the document does not use yet: `base`, `base 2`, ...
+pub fn fresh_name(doc: &Doc, base: &str) -> String {
+    let taken = |n: &str| find(doc, n).is_ok();
+    if !taken(base) {
+        return base.to_string();
+    }
+    (2..)
+        .map(|k| format!("{base} {k}"))
+        .find(|n| !taken(n))
+        .unwrap_or_default()
+}
+
+/// Every polygon in drawing order, with what a list shows for it (kind,
+/// then name).
+pub fn drawing_order(doc: &Doc) -> Vec<(Target, String)> {
+    let d = &doc.design;
+    let row = |t: Target| {
+        let name = name_of(doc, t);
+        let name = if name.is_empty() { "(unnamed)" } else { name };
+        (t, format!("{}: {name}", kind_of(doc, t)))
+    };
+    let mut rows: Vec<(Target, String)> = Vec::new();
+    rows.extend((0..d.behind.min(d.free.len())).map(|i| row(Target::Free(i))));
+    rows.extend((0..d.holes.len()).map(|i| row(Target::Hole(i))));
+    rows.extend((0..d.pupils.len()).map(|i| row(Target::Pupil(i))));
+    rows.push(row(Target::Face));
+    rows.extend((d.behind.min(d.free.len())..d.free.len()).map(|i| row(Target::Free(i))));
+    rows.extend((0..d.point_attached.len()).map(|i| row(Target::Point(i, State::Min))));
+    rows.extend((0..d.feature_attached.len()).map(|i| row(Target::Feature(i))));
+    rows
+}
+
 /// Finds a polygon: by name (`ear`, or `tongue@min` for one state of a
 /// point-attached polygon), or by kind and index as `pose` numbers them
 /// (`face`, `hole:0`, `pupil:right`, `free:2`, `point:0@max`, `feature:1`).

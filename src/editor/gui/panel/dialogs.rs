@@ -1,10 +1,13 @@
 //! The panel's dialogs: load errors, a pending question, the restore
 //! offer after a crash, the SVG import, quitting with unsaved work.
 
-use super::*;
+use egui::{Color32, Key, Ui};
+
+use crate::editor::action::Action;
+use crate::editor::gui::{ImportDialog, Shared};
 
 /// The file asked for could not be opened: every error, with its place.
-pub(super) fn load_errors(ed: &mut Editor, ui: &mut Ui) {
+pub(super) fn load_errors(ed: &mut Shared, ui: &mut Ui) {
     let Some(errors) = ed.load_errors.clone() else {
         return;
     };
@@ -28,7 +31,7 @@ pub(super) fn load_errors(ed: &mut Editor, ui: &mut Ui) {
 }
 
 /// New or Open with unsaved changes: save them first, drop them, or not.
-pub(super) fn pending_dialog(ed: &mut Editor, ui: &mut Ui) {
+pub(super) fn pending_dialog(ed: &mut Shared, ui: &mut Ui) {
     if ed.files.pending.is_none() {
         return;
     }
@@ -59,7 +62,7 @@ pub(super) fn pending_dialog(ed: &mut Editor, ui: &mut Ui) {
 }
 
 /// An autosave newer than the file was found: restore it or not.
-pub(super) fn restore_dialog(ed: &mut Editor, ui: &mut Ui) {
+pub(super) fn restore_dialog(ed: &mut Shared, ui: &mut Ui) {
     let Some(r) = &ed.files.restore else {
         return;
     };
@@ -90,8 +93,8 @@ pub(super) fn restore_dialog(ed: &mut Editor, ui: &mut Ui) {
 
 /// The Import SVG dialog (File menu, Ctrl+I): a path, whether to rig, and
 /// the import as one undoable action.
-pub(super) fn import_dialog(ed: &mut Editor, ui: &mut Ui) {
-    let Some(mut d) = ed.import_dialog.clone() else {
+pub(super) fn import_dialog(open: &mut Option<ImportDialog>, ed: &mut Shared, ui: &mut Ui) {
+    let Some(mut d) = open.clone() else {
         return;
     };
     let mut close = false;
@@ -145,11 +148,11 @@ pub(super) fn import_dialog(ed: &mut Editor, ui: &mut Ui) {
                 ui.colored_label(Color32::from_rgb(255, 210, 120), e);
             }
         });
-    ed.import_dialog = (!close).then_some(d);
+    *open = (!close).then_some(d);
 }
 
-pub(super) fn quit_dialog(ed: &mut Editor, ui: &mut Ui) {
-    if !ed.quit_asked {
+pub(super) fn quit_dialog(asked: &mut bool, ed: &mut Shared, ui: &mut Ui) {
+    if !*asked {
         return;
     }
     egui::Window::new("Unsaved changes")
@@ -163,16 +166,16 @@ pub(super) fn quit_dialog(ed: &mut Editor, ui: &mut Ui) {
                 if r.clicked() {
                     ed.save();
                     ed.quit = !ed.session.dirty();
-                    ed.quit_asked = false;
+                    *asked = false;
                 }
                 let r = ui.button("Quit without saving");
                 ed.widget("Quit without saving", &r);
                 if r.clicked() {
                     ed.quit = true;
-                    ed.quit_asked = false;
+                    *asked = false;
                 }
                 if ui.button("Cancel").clicked() {
-                    ed.quit_asked = false;
+                    *asked = false;
                 }
             });
         });

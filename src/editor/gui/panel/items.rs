@@ -1,11 +1,19 @@
 //! The panel's item rows: the selection and its buttons, new shapes,
 //! mirror links, the drawing-order list.
 
-use super::*;
+use egui::Ui;
+
+use super::{PANEL_WIDTH, name_field, octagon};
+use crate::editor::action::Action;
+use crate::editor::apply::{State, Target};
+use crate::editor::gui::Shared;
+use crate::editor::gui::pen::PenKind;
+use crate::face::{Feature, Motor};
+use glam::Vec2;
 
 /// The selected polygon: its name, what can be done to it. Every row is
 /// always there, disabled when it does not apply, so the panel holds still.
-pub(super) fn selection(ed: &mut Editor, ui: &mut Ui) {
+pub(super) fn selection(ed: &mut Shared, ui: &mut Ui) {
     let selected = ed.session.selected();
     let doc = &ed.session.doc;
     let name = selected.map_or(String::new(), |t| {
@@ -19,7 +27,7 @@ pub(super) fn selection(ed: &mut Editor, ui: &mut Ui) {
         let (r, renamed) = name_field(ui, "polygon name", &name, selected.is_some(), 200.0);
         ed.widget("polygon name", &r);
         if let (Some(t), Some(name)) = (selected, renamed) {
-            let polygon = crate::editor::gui::viewport::polygon_ref(t);
+            let polygon = t.polygon_reference();
             ed.act(Action::RenamePolygon { polygon, name });
         }
     });
@@ -40,7 +48,7 @@ pub(super) fn selection(ed: &mut Editor, ui: &mut Ui) {
 
 /// Copy, Forward, Back, the layer and Delete for the selected polygon;
 /// disabled where they do not apply.
-pub(super) fn selection_buttons(ed: &mut Editor, ui: &mut Ui, selected: Option<Target>) {
+pub(super) fn selection_buttons(ed: &mut Shared, ui: &mut Ui, selected: Option<Target>) {
     let free = match selected {
         Some(Target::Free(i)) => Some(i),
         _ => None,
@@ -57,7 +65,7 @@ pub(super) fn selection_buttons(ed: &mut Editor, ui: &mut Ui, selected: Option<T
         ed.widget("Copy", &r);
         if let (true, Some(i)) = (r.clicked(), free) {
             let base = ed.session.doc.design.free[i].name.clone();
-            let name = fresh_name(ed, &format!("{base} copy"));
+            let name = crate::editor::target::fresh_name(&ed.session.doc, &format!("{base} copy"));
             ed.act(Action::DuplicatePolygon {
                 polygon: format!("free:{i}"),
                 name,
@@ -90,7 +98,7 @@ pub(super) fn selection_buttons(ed: &mut Editor, ui: &mut Ui, selected: Option<T
         let r = b(ui, deletable, "Delete");
         ed.widget("Delete", &r);
         if let (true, Some(t)) = (r.clicked(), selected) {
-            let polygon = crate::editor::gui::viewport::polygon_ref(t);
+            let polygon = t.polygon_reference();
             ed.act(Action::DeletePolygon { polygon });
             ed.session.select(None);
         }
@@ -99,7 +107,7 @@ pub(super) fn selection_buttons(ed: &mut Editor, ui: &mut Ui, selected: Option<T
 
 /// Swaps free polygons `i` and `j` in the drawing order; the selection
 /// goes with the one moved.
-pub(super) fn swap(ed: &mut Editor, i: usize, j: usize) {
+pub(super) fn swap(ed: &mut Shared, i: usize, j: usize) {
     ed.act(Action::SwapOrder {
         a: format!("free:{i}"),
         b: format!("free:{j}"),
@@ -109,7 +117,7 @@ pub(super) fn swap(ed: &mut Editor, i: usize, j: usize) {
 
 /// The kind a new shape has (the pen draws it too), and the button that
 /// makes one at the middle of the face.
-pub(super) fn new_shapes(ed: &mut Editor, ui: &mut Ui) {
+pub(super) fn new_shapes(ed: &mut Shared, ui: &mut Ui) {
     ui.label("New shapes (the Pen draws them point by point)");
     ui.horizontal_wrapped(|ui| {
         for (k, label) in [
@@ -167,7 +175,7 @@ pub(super) fn new_shapes(ed: &mut Editor, ui: &mut Ui) {
 /// A shape of the chosen kind where its kind makes sense (the face's
 /// middle, a feature's point, a motor's point), large enough to grab, in a
 /// colour that stands out.
-pub(super) fn new_shape(ed: &mut Editor) {
+pub(super) fn new_shape(ed: &mut Shared) {
     use crate::face::ControlPoint as P;
     let d = &ed.session.doc.design;
     let size = d.canvas.min_element() * 0.06;
@@ -185,13 +193,13 @@ pub(super) fn new_shape(ed: &mut Editor) {
     let mut pen = ed.pen.clone();
     pen.points = octagon(at, size);
     std::mem::swap(&mut ed.pen, &mut pen);
-    crate::editor::gui::viewport::close_pen(ed);
+    ed.close_pen();
     // The pen's own points (if it was drawing) come back.
     ed.pen.points = pen.points;
 }
 
 /// Links the selected polygon to another as its mirror image, or unlinks it.
-pub(super) fn mirror(ed: &mut Editor, ui: &mut Ui, t: Option<Target>) {
+pub(super) fn mirror(ed: &mut Shared, ui: &mut Ui, t: Option<Target>) {
     let linkable = t.is_some_and(|t| !matches!(t, Target::Face | Target::Pupil(_)));
     let name = t.map_or(String::new(), |t| {
         crate::editor::apply::name_of(&ed.session.doc, t).to_string()
@@ -253,11 +261,14 @@ pub(super) fn mirror(ed: &mut Editor, ui: &mut Ui, t: Option<Target>) {
 
 /// A copy of free polygon `name`, linked to it as its mirror image: one
 /// step. A name that ends in left or right gets the other side's.
-pub(super) fn mirrored_copy(ed: &mut Editor, name: &str) {
+pub(super) fn mirrored_copy(ed: &mut Shared, name: &str) {
     let swapped = [("left", "right"), ("right", "left")]
         .iter()
         .find_map(|(a, b)| name.strip_suffix(a).map(|s| format!("{s}{b}")));
-    let copy = fresh_name(ed, &swapped.unwrap_or_else(|| format!("{name} mirrored")));
+    let copy = crate::editor::target::fresh_name(
+        &ed.session.doc,
+        &swapped.unwrap_or_else(|| format!("{name} mirrored")),
+    );
     let actions = [
         Action::DuplicatePolygon {
             polygon: name.to_string(),
@@ -277,9 +288,9 @@ pub(super) fn mirrored_copy(ed: &mut Editor, name: &str) {
 
 /// Every polygon in drawing order, as kind and name; a click selects. The
 /// list scrolls in a space of its own, so the rows under it hold still.
-pub(super) fn list(ed: &mut Editor, ui: &mut Ui) {
+pub(super) fn list(ed: &mut Shared, ui: &mut Ui) {
     ui.label("Drawing order (first drawn at the top)");
-    let rows = drawing_order(&ed.session.doc);
+    let rows = crate::editor::target::drawing_order(&ed.session.doc);
     let list_id = egui::Id::new("drawing order shown");
     let shown: Option<String> = ui.data(|d| d.get_temp(list_id)).flatten();
     let mut now: Option<String> = None;

@@ -8,20 +8,18 @@ mod items;
 use egui::{Color32, Key, KeyboardShortcut, Modifiers, Ui};
 use glam::Vec2;
 
-// The panel's sections, by what they show.
-use dialogs::*;
-use items::*;
+use dialogs::{import_dialog, load_errors, pending_dialog, quit_dialog, restore_dialog};
+use items::{list, new_shapes, selection};
 
-use super::pen::PenKind;
-use super::{Editor, Mode};
+use super::preview::Preview;
+use super::{ImportDialog, Mode, Shared, sketch};
 use crate::editor::action::{Action, PupilKind};
-use crate::editor::apply::{State, Target};
-use crate::face::{Color, Feature, Motor, PupilShape};
+use crate::face::{Color, Motor, PupilShape};
 
 const PANEL_WIDTH: f32 = 300.0;
 
 /// What a File menu item does.
-type FileCommand = fn(&mut Editor);
+type FileCommand = fn(&mut Shared);
 
 fn to_egui(c: Color) -> Color32 {
     Color32::from_rgba_unmultiplied(c.r, c.g, c.b, c.a)
@@ -43,94 +41,75 @@ fn octagon(centre: Vec2, radius: f32) -> Vec<Vec2> {
         .collect()
 }
 
-/// A name not yet used: `base`, `base 2`, ...
-pub fn fresh_name(ed: &Editor, base: &str) -> String {
-    let taken = |n: &str| crate::editor::apply::find(&ed.session.doc, n).is_ok();
-    if !taken(base) {
-        return base.to_string();
-    }
-    (2..)
-        .map(|k| format!("{base} {k}"))
-        .find(|n| !taken(n))
-        .unwrap_or_default()
+/// The panel's own state: its dialogs.
+#[derive(Debug, Default)]
+pub struct Panel {
+    /// The Import SVG dialog while it is open.
+    pub import_dialog: Option<ImportDialog>,
+    /// The window was asked to close with unsaved changes.
+    pub quit_asked: bool,
 }
 
-/// Every polygon in drawing order, with what the list shows for it
-/// (kind, then name).
-pub fn drawing_order(doc: &crate::editor::Doc) -> Vec<(Target, String)> {
-    let d = &doc.design;
-    let row = |t: Target| {
-        let name = crate::editor::apply::name_of(doc, t);
-        let name = if name.is_empty() { "(unnamed)" } else { name };
-        (
-            t,
-            format!("{}: {name}", crate::editor::target::kind_of(doc, t)),
-        )
-    };
-    let mut rows: Vec<(Target, String)> = Vec::new();
-    rows.extend((0..d.behind.min(d.free.len())).map(|i| row(Target::Free(i))));
-    rows.extend((0..d.holes.len()).map(|i| row(Target::Hole(i))));
-    rows.extend((0..d.pupils.len()).map(|i| row(Target::Pupil(i))));
-    rows.push(row(Target::Face));
-    rows.extend((d.behind.min(d.free.len())..d.free.len()).map(|i| row(Target::Free(i))));
-    rows.extend((0..d.point_attached.len()).map(|i| row(Target::Point(i, State::Min))));
-    rows.extend((0..d.feature_attached.len()).map(|i| row(Target::Feature(i))));
-    rows
-}
-
-pub fn show(ed: &mut Editor, ui: &mut Ui) {
-    shortcuts(ed, ui);
-    egui::Panel::left("controls")
-        .resizable(false)
-        .exact_size(PANEL_WIDTH)
-        .show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| {
-                header(ed, ui);
-                ui.separator();
-                modes(ed, ui);
-                ui.separator();
-                match ed.mode {
-                    Mode::Preview => super::preview::panel(ed, ui),
-                    _ => {
-                        selection(ed, ui);
-                        ui.separator();
-                        new_shapes(ed, ui);
-                        ui.separator();
-                        list(ed, ui);
-                        ui.separator();
-                        colour(ed, ui);
-                        pupils(ed, ui);
-                        curves(ed, ui);
-                        ui.separator();
-                        super::sketch::panel(ed, ui);
-                        if ed.mode == Mode::Ranges {
-                            ui.separator();
-                            degree_ranges(ed, ui);
-                        }
+impl Panel {
+    /// The panel and the help line, with `preview`'s controls in Preview
+    /// mode.
+    pub fn show(&mut self, ed: &mut Shared, preview: &mut Preview, ui: &mut Ui) {
+        shortcuts(self, ed, ui);
+        egui::Panel::left("controls")
+            .resizable(false)
+            .exact_size(PANEL_WIDTH)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    header(self, ed, ui);
+                    ui.separator();
+                    modes(ed, ui);
+                    ui.separator();
+                    match ed.mode {
+                        Mode::Preview => preview.panel(ed, ui),
+                        _ => sections(ed, ui),
                     }
-                }
+                });
             });
+        egui::Panel::bottom("help").show(ui, |ui| {
+            // Two rows always, so the viewport does not move with a message.
+            ui.set_min_height(36.0);
+            ui.label(ed.mode.help());
+            let message = if ed.session.message.is_empty() {
+                " "
+            } else {
+                ed.session.message.as_str()
+            };
+            ui.colored_label(Color32::from_rgb(255, 210, 120), message);
         });
-    egui::Panel::bottom("help").show(ui, |ui| {
-        // Two rows always, so the viewport does not move with a message.
-        ui.set_min_height(36.0);
-        ui.label(ed.mode.help());
-        let message = if ed.session.message.is_empty() {
-            " "
-        } else {
-            ed.session.message.as_str()
-        };
-        ui.colored_label(Color32::from_rgb(255, 210, 120), message);
-    });
-    quit_dialog(ed, ui);
-    load_errors(ed, ui);
-    import_dialog(ed, ui);
-    pending_dialog(ed, ui);
-    restore_dialog(ed, ui);
-    ed.file_dialog(ui.ctx());
+        quit_dialog(&mut self.quit_asked, ed, ui);
+        load_errors(ed, ui);
+        import_dialog(&mut self.import_dialog, ed, ui);
+        pending_dialog(ed, ui);
+        restore_dialog(ed, ui);
+        ed.file_dialog(ui.ctx());
+    }
 }
 
-fn shortcuts(ed: &mut Editor, ui: &mut Ui) {
+/// The sections of every mode but Preview.
+fn sections(ed: &mut Shared, ui: &mut Ui) {
+    selection(ed, ui);
+    ui.separator();
+    new_shapes(ed, ui);
+    ui.separator();
+    list(ed, ui);
+    ui.separator();
+    colour(ed, ui);
+    pupils(ed, ui);
+    curves(ed, ui);
+    ui.separator();
+    sketch::panel(ed, ui);
+    if ed.mode == Mode::Ranges {
+        ui.separator();
+        degree_ranges(ed, ui);
+    }
+}
+
+fn shortcuts(panel: &mut Panel, ed: &mut Shared, ui: &mut Ui) {
     let pressed = |ui: &mut Ui, m: Modifiers, k: Key| {
         ui.input_mut(|i| i.consume_shortcut(&KeyboardShortcut::new(m, k)))
     };
@@ -156,8 +135,8 @@ fn shortcuts(ed: &mut Editor, ui: &mut Ui) {
     if pressed(ui, Modifiers::COMMAND, Key::O) {
         ed.open_file();
     }
-    if pressed(ui, Modifiers::COMMAND, Key::I) && ed.import_dialog.is_none() {
-        ed.import_dialog = Some(Default::default());
+    if pressed(ui, Modifiers::COMMAND, Key::I) && panel.import_dialog.is_none() {
+        panel.import_dialog = Some(Default::default());
     }
 }
 
@@ -191,7 +170,7 @@ fn name_field(
     (r, out)
 }
 
-fn header(ed: &mut Editor, ui: &mut Ui) {
+fn header(panel: &mut Panel, ed: &mut Shared, ui: &mut Ui) {
     ui.horizontal(|ui| {
         ui.label("Face");
         let name = ed.session.doc.design.name.clone();
@@ -211,16 +190,13 @@ fn header(ed: &mut Editor, ui: &mut Ui) {
     );
     ui.horizontal(|ui| {
         let file = ui.menu_button("File", |ui| {
-            let items: [(&str, FileCommand); 7] = [
-                ("New (Ctrl+N)", Editor::new_file),
-                ("Open... (Ctrl+O)", Editor::open_file),
-                ("Save (Ctrl+S)", Editor::save),
-                ("Save As... (Ctrl+Shift+S)", Editor::save_as),
-                ("Export .tfo (Ctrl+E)", Editor::export),
-                ("Export As... (Ctrl+Shift+E)", Editor::export_as),
-                ("Import SVG... (Ctrl+I)", |ed| {
-                    ed.import_dialog = Some(Default::default())
-                }),
+            let items: [(&str, FileCommand); 6] = [
+                ("New (Ctrl+N)", Shared::new_file),
+                ("Open... (Ctrl+O)", Shared::open_file),
+                ("Save (Ctrl+S)", Shared::save),
+                ("Save As... (Ctrl+Shift+S)", Shared::save_as),
+                ("Export .tfo (Ctrl+E)", Shared::export),
+                ("Export As... (Ctrl+Shift+E)", Shared::export_as),
             ];
             for (label, what) in items {
                 let r = ui.button(label);
@@ -229,6 +205,13 @@ fn header(ed: &mut Editor, ui: &mut Ui) {
                     what(ed);
                     ui.close();
                 }
+            }
+            let label = "Import SVG... (Ctrl+I)";
+            let r = ui.button(label);
+            ed.widget(label, &r);
+            if r.clicked() {
+                panel.import_dialog = Some(Default::default());
+                ui.close();
             }
         });
         ed.widget("File", &file.response);
@@ -258,7 +241,7 @@ fn header(ed: &mut Editor, ui: &mut Ui) {
 
 /// What the last SVG import recognized, for correction: each name selects
 /// its polygon; what was not found and what was approximated in colour.
-fn imported(ed: &mut Editor, ui: &mut Ui) {
+fn imported(ed: &mut Shared, ui: &mut Ui) {
     let Some(import) = ed.session.doc.import.clone() else {
         return;
     };
@@ -292,15 +275,14 @@ fn imported(ed: &mut Editor, ui: &mut Ui) {
         });
 }
 
-fn modes(ed: &mut Editor, ui: &mut Ui) {
+fn modes(ed: &mut Shared, ui: &mut Ui) {
     ui.horizontal_wrapped(|ui| {
         for m in Mode::ALL {
             let r = ui.selectable_label(ed.mode == m, m.name());
             ed.widget(&format!("mode {}", m.name()), &r);
             if r.clicked() && ed.mode != m {
-                ed.drag_cancel();
+                ed.end_gesture();
                 ed.mode = m;
-                ed.motion = None;
             }
         }
     });
@@ -335,7 +317,7 @@ fn modes(ed: &mut Editor, ui: &mut Ui) {
 
 /// The paint colour: a picker, its hex code to type, the last colour used,
 /// and Apply (on the selected polygon). Every control is always there.
-fn colour(ed: &mut Editor, ui: &mut Ui) {
+fn colour(ed: &mut Shared, ui: &mut Ui) {
     ui.horizontal(|ui| {
         ui.label("Colour");
         let mut c = to_egui(ed.paint);
@@ -369,7 +351,7 @@ fn colour(ed: &mut Editor, ui: &mut Ui) {
         let r = ui.add_enabled(selected.is_some(), egui::Button::new("Apply"));
         ed.widget("Apply colour", &r);
         if let (true, Some(t)) = (r.clicked(), selected) {
-            let polygon = super::viewport::polygon_ref(t);
+            let polygon = t.polygon_reference();
             ed.act(Action::SetColor {
                 polygon,
                 color: ed.paint,
@@ -378,7 +360,7 @@ fn colour(ed: &mut Editor, ui: &mut Ui) {
     });
 }
 
-fn pupils(ed: &mut Editor, ui: &mut Ui) {
+fn pupils(ed: &mut Shared, ui: &mut Ui) {
     let circle = matches!(
         ed.session.doc.design.pupils[0].shape,
         PupilShape::Circle { .. }
@@ -410,7 +392,7 @@ fn pupils(ed: &mut Editor, ui: &mut Ui) {
 
 /// Which features follow a smooth curve through their points rather than
 /// straight lines: the mouth, the eyes (both) and the brows (both).
-fn curves(ed: &mut Editor, ui: &mut Ui) {
+fn curves(ed: &mut Shared, ui: &mut Ui) {
     use crate::face::{Feature as F, Lines};
     ui.horizontal(|ui| {
         ui.label("Curved lines");
@@ -441,7 +423,7 @@ fn curves(ed: &mut Editor, ui: &mut Ui) {
 }
 
 /// Degree motors (pupils, head) have no line to drag: their ranges here.
-fn degree_ranges(ed: &mut Editor, ui: &mut Ui) {
+fn degree_ranges(ed: &mut Shared, ui: &mut Ui) {
     ui.label("Degree ranges");
     for m in Motor::ALL
         .into_iter()

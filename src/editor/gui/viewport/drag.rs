@@ -1,60 +1,71 @@
 //! Dragging in the viewport: points, shapes and their frames' handles,
 //! control points, and the selection box.
 
-use super::*;
+use egui::Pos2;
+use glam::Vec2;
 
-pub(super) fn start_drag(ed: &mut Editor, m: &Mapping, at: Pos2, mods: egui::Modifiers) {
+use super::{Drag, Mapping, control_handles, near, range_handles, selected_outline};
+use crate::editor::action::Action;
+use crate::editor::apply::middle;
+use crate::editor::gui::handles::{self, Handle};
+use crate::editor::gui::{Mode, Shared};
+use crate::face::Direction;
+
+/// The drag a button pressed at `at` starts, if any.
+pub(super) fn start_drag(
+    ed: &mut Shared,
+    m: &Mapping,
+    at: Pos2,
+    mods: egui::Modifiers,
+) -> Option<Drag> {
     let to = m.to_face(at);
     match ed.mode {
-        Mode::Shape => start_shape_drag(ed, m, at, mods.shift),
+        Mode::Shape => Some(start_shape_drag(ed, m, at, mods.shift)),
         Mode::ControlPoints => {
-            let hit = ed
-                .control_handles(m)
+            let hit = control_handles(ed, m)
                 .into_iter()
                 .find(|(_, _, shown)| near(*shown, at, 8.0));
-            if let Some((point, _, _)) = hit {
-                ed.selected_point = Some(point);
-                ed.session
-                    .begin(&format!("drag control point {}", point.code()));
-                ed.drag = Some(Drag::Control {
-                    point,
-                    last: to,
-                    alone: ed.alone || mods.alt,
-                });
-            }
+            let (point, _, _) = hit?;
+            ed.selected_point = Some(point);
+            ed.session
+                .begin(&format!("drag control point {}", point.code()));
+            Some(Drag::Control {
+                point,
+                last: to,
+                alone: ed.alone || mods.alt,
+            })
         }
         Mode::Ranges => {
-            let hit = ed
-                .range_handles(m)
+            let hit = range_handles(ed, m)
                 .into_iter()
                 .find(|(_, _, _, shown)| near(*shown, at, 7.0));
-            if let Some((motor, max, _, _)) = hit {
-                ed.session.begin(&format!("drag {motor}'s range"));
-                ed.drag = Some(Drag::RangeEnd { motor, max });
-            }
+            let (motor, max, _, _) = hit?;
+            ed.session.begin(&format!("drag {motor}'s range"));
+            Some(Drag::RangeEnd { motor, max })
         }
-        Mode::Pen | Mode::Colours | Mode::Preview => {}
+        Mode::Pen | Mode::Colours | Mode::Preview => None,
     }
 }
 
-pub(super) fn start_shape_drag(ed: &mut Editor, m: &Mapping, at: Pos2, shift: bool) {
+/// The drag a button pressed at `at` in Shape mode starts: of a handle,
+/// points, the selected polygon, or else a selection box.
+fn start_shape_drag(ed: &mut Shared, m: &Mapping, at: Pos2, shift: bool) -> Drag {
     let to = m.to_face(at);
     let selected = ed.session.selected();
-    let outline = ed.selected_outline(m);
+    let outline = selected_outline(ed, m);
     if let (Some(t), Some(outline)) = (selected, outline) {
-        let polygon = reference(t);
+        let polygon = t.reference();
         let frame = handles::frame_handles(&outline);
         let handle = frame
             .as_ref()
             .and_then(|(_, hs)| hs.iter().find(|(_, p)| near(*p, at, 6.0)).map(|h| h.0));
         if let Some(handle) = handle {
             ed.session.begin(&format!("transform {polygon}"));
-            ed.drag = Some(Drag::Frame {
+            return Drag::Frame {
                 polygon,
                 handle,
                 last: to,
-            });
-            return;
+            };
         }
         if let Some(index) = outline.iter().position(|v| near(*v, at, 8.0)) {
             let chosen = ed.session.selected_points();
@@ -65,12 +76,11 @@ pub(super) fn start_shape_drag(ed: &mut Editor, m: &Mapping, at: Pos2, shift: bo
             };
             ed.session.select_points(indices.clone());
             ed.session.begin(&format!("drag points of {polygon}"));
-            ed.drag = Some(Drag::Points {
+            return Drag::Points {
                 polygon,
                 indices,
                 last: to,
-            });
-            return;
+            };
         }
         let inside = crate::editor::doc::contains(
             &outline
@@ -81,15 +91,16 @@ pub(super) fn start_shape_drag(ed: &mut Editor, m: &Mapping, at: Pos2, shift: bo
         );
         if inside && !shift {
             ed.session.begin(&format!("move {polygon}"));
-            ed.drag = Some(Drag::Body { polygon, last: to });
-            return;
+            return Drag::Body { polygon, last: to };
         }
     }
     // Elsewhere: a box that selects points of the selected polygon.
-    ed.drag = Some(Drag::Box { from: at, to: at });
+    Drag::Box { from: at, to: at }
 }
 
-pub(super) fn continue_drag(ed: &mut Editor, m: &Mapping, at: Pos2, drag: Drag) {
+/// The pointer moved to `at` during `drag`: its change, and the drag from
+/// here on (as it was where the change is refused).
+pub(super) fn continue_drag(ed: &mut Shared, m: &Mapping, at: Pos2, drag: Drag) -> Drag {
     let to = m.to_face(at);
     match drag {
         Drag::Points {
@@ -111,12 +122,15 @@ pub(super) fn continue_drag(ed: &mut Editor, m: &Mapping, at: Pos2, drag: Drag) 
                 },
             };
             // A refused move (a hole leaving the face) waits where it was.
-            if ed.session.run(&action).is_ok() {
-                ed.drag = Some(Drag::Points {
-                    polygon,
-                    indices,
-                    last: to,
-                });
+            let last = if ed.session.run(&action).is_ok() {
+                to
+            } else {
+                last
+            };
+            Drag::Points {
+                polygon,
+                indices,
+                last,
             }
         }
         Drag::Body { polygon, last } => {
@@ -124,9 +138,8 @@ pub(super) fn continue_drag(ed: &mut Editor, m: &Mapping, at: Pos2, drag: Drag) 
                 polygon: polygon.clone(),
                 by: to - last,
             };
-            if ed.session.run(&a).is_ok() {
-                ed.drag = Some(Drag::Body { polygon, last: to });
-            }
+            let last = if ed.session.run(&a).is_ok() { to } else { last };
+            Drag::Body { polygon, last }
         }
         Drag::Frame {
             polygon,
@@ -139,11 +152,11 @@ pub(super) fn continue_drag(ed: &mut Editor, m: &Mapping, at: Pos2, drag: Drag) 
                 by: to - last,
                 rig_only: alone,
             });
-            ed.drag = Some(Drag::Control {
+            Drag::Control {
                 point,
                 last: to,
                 alone,
-            });
+            }
         }
         Drag::RangeEnd { motor, max } => {
             let l = ed.session.doc.design.limits(motor);
@@ -151,36 +164,37 @@ pub(super) fn continue_drag(ed: &mut Editor, m: &Mapping, at: Pos2, drag: Drag) 
                 Direction::Horizontal => to.x,
                 Direction::Vertical => to.y,
             };
-            let (min, max) = if max { (l.min, v) } else { (v, l.max) };
-            ed.act(Action::SetRange { motor, min, max });
+            let (min, hi) = if max { (l.min, v) } else { (v, l.max) };
+            ed.act(Action::SetRange {
+                motor,
+                min,
+                max: hi,
+            });
+            Drag::RangeEnd { motor, max }
         }
-        Drag::Box { from, .. } => ed.drag = Some(Drag::Box { from, to: at }),
+        Drag::Box { from, .. } => Drag::Box { from, to: at },
     }
 }
 
 /// A frame handle dragged on from `last` to `to` (face units): the scale
-/// or turn it makes about the polygon's middle.
-pub(super) fn drag_box(ed: &mut Editor, polygon: String, handle: Handle, last: Vec2, to: Vec2) {
-    let Some(mid) = crate::editor::apply::find(&ed.session.doc, &polygon)
+/// or turn it makes about the polygon's middle; the drag from here on.
+fn drag_box(ed: &mut Shared, polygon: String, handle: Handle, last: Vec2, to: Vec2) -> Drag {
+    let mid = crate::editor::apply::find(&ed.session.doc, &polygon)
         .ok()
         .and_then(|t| crate::editor::target::outline(&ed.session.doc, t))
-        .map(middle)
-    else {
-        return;
-    };
-    if let Some(a) = box_action(&polygon, handle, mid, last, to)
-        && ed.session.run(&a).is_ok()
-    {
-        ed.drag = Some(Drag::Frame {
-            polygon,
-            handle,
-            last: to,
-        });
+        .map(middle);
+    let moved = mid
+        .and_then(|mid| box_action(&polygon, handle, mid, last, to))
+        .is_some_and(|a| ed.session.run(&a).is_ok());
+    Drag::Frame {
+        polygon,
+        handle,
+        last: if moved { to } else { last },
     }
 }
 
 /// A vertex of a polygon as it is now.
-pub(super) fn current_vertex(ed: &Editor, polygon: &str, index: usize) -> Option<Vec2> {
+fn current_vertex(ed: &Shared, polygon: &str, index: usize) -> Option<Vec2> {
     let t = crate::editor::apply::find(&ed.session.doc, polygon).ok()?;
     crate::editor::target::outline(&ed.session.doc, t)?
         .get(index)
@@ -189,13 +203,7 @@ pub(super) fn current_vertex(ed: &Editor, polygon: &str, index: usize) -> Option
 
 /// The scale or turn a frame handle makes when dragged from `last` to
 /// `to` (face units) about `mid`.
-pub(super) fn box_action(
-    polygon: &str,
-    handle: Handle,
-    mid: Vec2,
-    last: Vec2,
-    to: Vec2,
-) -> Option<Action> {
+fn box_action(polygon: &str, handle: Handle, mid: Vec2, last: Vec2, to: Vec2) -> Option<Action> {
     let (a, b) = (last - mid, to - mid);
     let ratio = |x: f32, y: f32| (x.abs() > 0.5).then(|| (y.abs() / x.abs()).clamp(0.2, 5.0));
     let polygon = polygon.to_string();
@@ -214,9 +222,9 @@ pub(super) fn box_action(
     Some(Action::ScalePolygon { polygon, factor })
 }
 
-pub(super) fn select_in_box(ed: &mut Editor, m: &Mapping, from: Pos2, to: Pos2, add: bool) {
+pub(super) fn select_in_box(ed: &mut Shared, m: &Mapping, from: Pos2, to: Pos2, add: bool) {
     let rect = egui::Rect::from_two_pos(from, to);
-    let Some(outline) = ed.selected_outline(m) else {
+    let Some(outline) = selected_outline(ed, m) else {
         return;
     };
     let mut points: Vec<usize> = if add {

@@ -1,14 +1,17 @@
 //! The viewport's keys: nudging and deleting points and shapes, moving
 //! control points.
 
-use super::*;
+use egui::Ui;
+use glam::Vec2;
 
-pub(super) fn keys(ed: &mut Editor, ui: &Ui, m: &Mapping) {
+use crate::editor::action::Action;
+use crate::editor::gui::{Mode, Shared};
+
+/// What the keys do in `ed`'s mode (a drag's Esc is the pointer's).
+pub(super) fn keys(ed: &mut Shared, ui: &Ui) {
     let pressed = |k: egui::Key| ui.input(|i| i.key_pressed(k));
     if pressed(egui::Key::Escape) {
-        if ed.drag.is_some() {
-            ed.drag_cancel();
-        } else if !ed.pen.points.is_empty() {
+        if !ed.pen.points.is_empty() {
             ed.pen.cancel();
         } else if !ed.session.selected_points().is_empty() {
             ed.session.select_points(Vec::new());
@@ -20,7 +23,7 @@ pub(super) fn keys(ed: &mut Editor, ui: &Ui, m: &Mapping) {
         Mode::Shape => shape_keys(ed, ui),
         Mode::Pen => {
             if pressed(egui::Key::Enter) {
-                close_pen(ed);
+                ed.close_pen();
             }
             if pressed(egui::Key::Backspace) {
                 ed.pen.points.pop();
@@ -29,16 +32,15 @@ pub(super) fn keys(ed: &mut Editor, ui: &Ui, m: &Mapping) {
         Mode::ControlPoints => control_keys(ed, ui),
         _ => {}
     }
-    let _ = m;
 }
 
 /// Arrows move the selected points or polygon (Shift: 10 units), `[` and
 /// `]` turn it, `+` and `-` scale it, Delete removes the selected points,
 /// Tab selects the next polygon in the drawing order.
-pub(super) fn shape_keys(ed: &mut Editor, ui: &Ui) {
+fn shape_keys(ed: &mut Shared, ui: &Ui) {
     let pressed = |k: egui::Key| ui.input(|i| i.key_pressed(k));
     if pressed(egui::Key::Tab) {
-        let order = crate::editor::gui::panel::drawing_order(&ed.session.doc);
+        let order = crate::editor::target::drawing_order(&ed.session.doc);
         let now = order
             .iter()
             .position(|(t, _)| Some(*t) == ed.session.selected());
@@ -60,7 +62,7 @@ pub(super) fn shape_keys(ed: &mut Editor, ui: &Ui) {
         1.0
     };
     let points = ed.session.selected_points().to_vec();
-    let polygon = reference(t);
+    let polygon = t.reference();
     for (key, by) in [
         (egui::Key::ArrowUp, Vec2::new(0.0, step)),
         (egui::Key::ArrowDown, Vec2::new(0.0, -step)),
@@ -70,7 +72,7 @@ pub(super) fn shape_keys(ed: &mut Editor, ui: &Ui) {
         if pressed(key) {
             let a = if points.is_empty() {
                 Action::MovePolygon {
-                    polygon: polygon_ref(t),
+                    polygon: t.polygon_reference(),
                     by,
                 }
             } else {
@@ -83,7 +85,7 @@ pub(super) fn shape_keys(ed: &mut Editor, ui: &Ui) {
             let _ = ed.session.run_keyed(&a, Some(&format!("nudge {polygon}")));
         }
     }
-    let whole = polygon_ref(t);
+    let whole = t.polygon_reference();
     let turn = [
         (egui::Key::OpenBracket, 5.0),
         (egui::Key::CloseBracket, -5.0),
@@ -118,7 +120,7 @@ pub(super) fn shape_keys(ed: &mut Editor, ui: &Ui) {
 
 /// Removes the selected points of a polygon: one action, refused (with
 /// its reason on the help line) if fewer than 3 would remain.
-pub(super) fn delete_points(ed: &mut Editor, polygon: &str, points: &[usize]) {
+fn delete_points(ed: &mut Shared, polygon: &str, points: &[usize]) {
     let a = Action::DeletePoints {
         polygon: polygon.to_string(),
         indices: points.to_vec(),
@@ -128,7 +130,7 @@ pub(super) fn delete_points(ed: &mut Editor, polygon: &str, points: &[usize]) {
     }
 }
 
-pub(super) fn control_keys(ed: &mut Editor, ui: &Ui) {
+fn control_keys(ed: &mut Shared, ui: &Ui) {
     let Some(point) = ed.selected_point else {
         return;
     };

@@ -7,18 +7,17 @@ mod drag;
 mod keys;
 mod paint;
 
-use egui::{Color32, Id, Pos2, Sense, Stroke, Ui};
+use egui::{Id, Pos2, Sense, Ui};
 use glam::Vec2;
 
-// The viewport's parts, by what they do.
-use drag::*;
-use keys::*;
-use paint::*;
+use drag::{continue_drag, select_in_box, start_drag};
+use keys::keys;
+use paint::paint;
 
-use super::handles::{self, Handle, fan_out, outlined_text};
-use super::{Editor, Mode};
+use super::handles::{self, Handle, fan_out};
+use super::{Mode, Shared};
 use crate::editor::action::Action;
-use crate::editor::apply::{State, Target, middle};
+use crate::editor::apply::{State, Target};
 use crate::face::{ControlPoint, Direction, Motor, PolygonKind, Unit};
 use crate::geometry::Projection;
 
@@ -86,28 +85,6 @@ impl Mapping {
     }
 }
 
-/// The reference actions use for a target.
-pub fn reference(t: Target) -> String {
-    match t {
-        Target::Face => "face".into(),
-        Target::Hole(i) => format!("hole:{i}"),
-        Target::Pupil(0) => "pupil:right".into(),
-        Target::Pupil(_) => "pupil:left".into(),
-        Target::Free(i) => format!("free:{i}"),
-        Target::Point(i, State::Max) => format!("point:{i}@max"),
-        Target::Point(i, _) => format!("point:{i}@min"),
-        Target::Feature(i) => format!("feature:{i}"),
-    }
-}
-
-/// The reference for a whole polygon (both states of a point-attached one).
-pub fn polygon_ref(t: Target) -> String {
-    match t {
-        Target::Point(i, _) => format!("point:{i}"),
-        other => reference(other),
-    }
-}
-
 fn target_of(kind: PolygonKind, index: usize, point_max: bool) -> Target {
     match kind {
         // A shut mouth's line is the mouth.
@@ -122,119 +99,101 @@ fn target_of(kind: PolygonKind, index: usize, point_max: bool) -> Target {
     }
 }
 
-impl Editor {
-    fn mapping(&self, ui: &Ui) -> Option<Mapping> {
-        Some(Mapping {
-            projection: self.projection?,
-            ppp: ui.ctx().pixels_per_point(),
-        })
-    }
+fn mapping(ed: &Shared, ui: &Ui) -> Option<Mapping> {
+    Some(Mapping {
+        projection: ed.drawn.projection?,
+        ppp: ui.ctx().pixels_per_point(),
+    })
+}
 
-    /// The topmost polygon under `at` (screen points). The face polygon is
-    /// not under a point in one of its holes (it is cut out there): a click
-    /// on a pupil or an eye finds the pupil or the eye.
-    pub fn polygon_at(&self, m: &Mapping, at: Pos2) -> Option<Target> {
-        let s = &self.scene;
-        let point = Vec2::new(at.x, at.y);
-        let hit = |p: &crate::geometry::ScenePolygon| {
-            let outline: Vec<Vec2> = s.image(p).iter().map(|v| *v / m.ppp).collect();
-            crate::editor::doc::contains(&outline, point)
-        };
-        let in_hole = || {
-            s.polygons
-                .iter()
-                .any(|p| p.kind == PolygonKind::Hole && hit(p))
-        };
-        s.polygons.iter().rev().find_map(|p| {
-            let cut = p.kind == PolygonKind::Face && in_hole();
-            (hit(p) && !cut).then(|| target_of(p.kind, p.index, self.point_max))
-        })
-    }
-
-    /// The colour of the topmost polygon drawn at `at` (face units), or
-    /// the background.
-    pub fn colour_at(&self, at: Vec2) -> crate::face::Color {
-        let s = &self.scene;
+/// The topmost polygon under `at` (screen points). The face polygon is
+/// not under a point in one of its holes (it is cut out there): a click
+/// on a pupil or an eye finds the pupil or the eye.
+pub(super) fn polygon_at(ed: &Shared, m: &Mapping, at: Pos2) -> Option<Target> {
+    let s = &ed.drawn.scene;
+    let point = Vec2::new(at.x, at.y);
+    let hit = |p: &crate::geometry::ScenePolygon| {
+        let outline: Vec<Vec2> = s.image(p).iter().map(|v| *v / m.ppp).collect();
+        crate::editor::doc::contains(&outline, point)
+    };
+    let in_hole = || {
         s.polygons
             .iter()
-            .rev()
-            .find(|p| p.color.a > 0 && crate::editor::doc::contains(s.face(p), at))
-            .map_or(self.background, |p| p.color)
-    }
+            .any(|p| p.kind == PolygonKind::Hole && hit(p))
+    };
+    s.polygons.iter().rev().find_map(|p| {
+        let cut = p.kind == PolygonKind::Face && in_hole();
+        (hit(p) && !cut).then(|| target_of(p.kind, p.index, ed.point_max))
+    })
+}
 
-    /// The selected polygon's outline as drawn, in screen points.
-    fn selected_outline(&self, m: &Mapping) -> Option<Vec<Pos2>> {
-        let t = self.session.selected()?;
-        let p = self
+/// The selected polygon's outline as drawn, in screen points.
+fn selected_outline(ed: &Shared, m: &Mapping) -> Option<Vec<Pos2>> {
+    let t = ed.session.selected()?;
+    let p = ed
+        .drawn
+        .scene
+        .polygons
+        .iter()
+        .find(|p| target_of(p.kind, p.index, ed.point_max) == t)?;
+    Some(
+        ed.drawn
             .scene
-            .polygons
+            .image(p)
             .iter()
-            .find(|p| target_of(p.kind, p.index, self.point_max) == t)?;
-        Some(
-            self.scene
-                .image(p)
-                .iter()
-                .map(|v| Pos2::new(v.x / m.ppp, v.y / m.ppp))
-                .collect(),
-        )
-    }
+            .map(|v| Pos2::new(v.x / m.ppp, v.y / m.ppp))
+            .collect(),
+    )
+}
 
-    /// Where each percent motor's range line runs, in face units.
-    fn range_line(&self, m: Motor) -> Option<(Vec2, Vec2)> {
-        if m.unit() != Unit::Percent {
-            return None;
-        }
-        let d = &self.session.doc.design;
-        let p = d.point(m.point());
-        let l = d.limits(m);
-        Some(match m.direction() {
-            Direction::Horizontal => (Vec2::new(l.min, p.y), Vec2::new(l.max, p.y)),
-            Direction::Vertical => (Vec2::new(p.x, l.min), Vec2::new(p.x, l.max)),
+/// Where each percent motor's range line runs, in face units.
+fn range_line(ed: &Shared, m: Motor) -> Option<(Vec2, Vec2)> {
+    if m.unit() != Unit::Percent {
+        return None;
+    }
+    let d = &ed.session.doc.design;
+    let p = d.point(m.point());
+    let l = d.limits(m);
+    Some(match m.direction() {
+        Direction::Horizontal => (Vec2::new(l.min, p.y), Vec2::new(l.max, p.y)),
+        Direction::Vertical => (Vec2::new(p.x, l.min), Vec2::new(p.x, l.max)),
+    })
+}
+
+/// Every control point and where its handle is drawn (fanned out where
+/// points sit on each other).
+fn control_handles(ed: &Shared, m: &Mapping) -> Vec<(ControlPoint, Pos2, Pos2)> {
+    let d = &ed.session.doc.design;
+    let at: Vec<Pos2> = ControlPoint::ALL
+        .iter()
+        .map(|p| m.to_screen(d.point(*p)))
+        .collect();
+    let shown = fan_out(&at);
+    ControlPoint::ALL
+        .into_iter()
+        .zip(at)
+        .zip(shown)
+        .map(|((p, a), s)| (p, a, s))
+        .collect()
+}
+
+/// Every range end (motor, which end, where it is, where it is drawn).
+fn range_handles(ed: &Shared, m: &Mapping) -> Vec<(Motor, bool, Pos2, Pos2)> {
+    let ends: Vec<(Motor, bool, Pos2)> = Motor::ALL
+        .into_iter()
+        .filter_map(|motor| range_line(ed, motor).map(|l| (motor, l)))
+        .flat_map(|(motor, (lo, hi))| {
+            [
+                (motor, false, m.to_screen(lo)),
+                (motor, true, m.to_screen(hi)),
+            ]
         })
-    }
-
-    /// Every control point and where its handle is drawn (fanned out where
-    /// points sit on each other).
-    fn control_handles(&self, m: &Mapping) -> Vec<(ControlPoint, Pos2, Pos2)> {
-        let d = &self.session.doc.design;
-        let at: Vec<Pos2> = ControlPoint::ALL
-            .iter()
-            .map(|p| m.to_screen(d.point(*p)))
-            .collect();
-        let shown = fan_out(&at);
-        ControlPoint::ALL
-            .into_iter()
-            .zip(at)
-            .zip(shown)
-            .map(|((p, a), s)| (p, a, s))
-            .collect()
-    }
-
-    /// Every range end (motor, which end, where it is, where it is drawn).
-    fn range_handles(&self, m: &Mapping) -> Vec<(Motor, bool, Pos2, Pos2)> {
-        let ends: Vec<(Motor, bool, Pos2)> = Motor::ALL
-            .into_iter()
-            .filter_map(|motor| self.range_line(motor).map(|l| (motor, l)))
-            .flat_map(|(motor, (lo, hi))| {
-                [
-                    (motor, false, m.to_screen(lo)),
-                    (motor, true, m.to_screen(hi)),
-                ]
-            })
-            .collect();
-        let at: Vec<Pos2> = ends.iter().map(|e| e.2).collect();
-        ends.into_iter()
-            .zip(fan_out(&at))
-            .map(|((motor, max, a), s)| (motor, max, a, s))
-            .collect()
-    }
-
-    /// Ends whatever drag is open, putting the document back.
-    pub fn drag_cancel(&mut self) {
-        if self.drag.take().is_some() {
-            self.session.abort();
-        }
-    }
+        .collect();
+    let at: Vec<Pos2> = ends.iter().map(|e| e.2).collect();
+    ends.into_iter()
+        .zip(fan_out(&at))
+        .map(|((motor, max, a), s)| (motor, max, a, s))
+        .collect()
 }
 
 fn near(a: Pos2, b: Pos2, r: f32) -> bool {
@@ -254,93 +213,110 @@ fn edge_near(outline: &[Pos2], at: Pos2, r: f32) -> Option<usize> {
         .map(|i| i + 1)
 }
 
-pub fn show(ed: &mut Editor, ui: &mut Ui) {
-    egui::CentralPanel::no_frame().show(ui, |ui| {
-        let rect = ui.max_rect();
-        let response = ui.interact(rect, Id::new("viewport"), Sense::click_and_drag());
-        let Some(m) = ed.mapping(ui) else { return };
-        pointer(ed, ui, &m, &response);
-        // Keys go to a text field that has them, not to the viewport.
-        if !ui.ctx().text_edit_focused() {
-            keys(ed, ui, &m);
-        }
-        paint(ed, ui, &m);
-        // Where the frame's handles are, for scripts (as the panel's
-        // controls are).
-        if ed.mode == Mode::Shape
-            && let Some((_, hs)) = ed
-                .selected_outline(&m)
-                .and_then(|o| handles::frame_handles(&o))
-        {
-            for ((_, at), name) in hs.iter().zip(handles::HANDLE_NAMES) {
-                let r = egui::Rect::from_center_size(*at, egui::vec2(8.0, 8.0));
-                ed.widgets.insert(name.to_string(), r);
-            }
-        }
-    });
+/// The viewport's own state: the gesture in progress.
+#[derive(Debug, Default)]
+pub struct Viewport {
+    drag: Option<Drag>,
 }
 
-fn pointer(ed: &mut Editor, ui: &Ui, m: &Mapping, r: &egui::Response) {
-    // Esc ends egui's drag too (it reports it stopped): cancel ours first,
-    // so it is not committed.
-    if ui.input(|i| i.key_pressed(egui::Key::Escape)) {
-        ed.drag_cancel();
-    }
-    let at = r.interact_pointer_pos();
-    let mods = ui.input(|i| i.modifiers);
-    // A drag is recognised once the pointer has moved a little: it starts
-    // where the button went down.
-    let origin = ui.input(|i| i.pointer.press_origin()).or(at);
-    if r.drag_started_by(egui::PointerButton::Primary)
-        && let Some(origin) = origin
-    {
-        start_drag(ed, m, origin, mods);
-    }
-    if r.dragged_by(egui::PointerButton::Primary)
-        && let (Some(at), Some(drag)) = (at, ed.drag.clone())
-    {
-        continue_drag(ed, m, at, drag);
-    }
-    if r.drag_stopped()
-        && let Some(drag) = ed.drag.take()
-    {
-        match drag {
-            Drag::Box { from, to } => select_in_box(ed, m, from, to, mods.shift),
-            _ => ed.session.commit(),
+impl Viewport {
+    pub fn show(&mut self, ed: &mut Shared, ui: &mut Ui) {
+        if ed.take_ended_gesture() {
+            self.drag = None;
         }
-    }
-    // A double-click soon after another click counts as a third: the same.
-    if (r.double_clicked() || r.triple_clicked())
-        && let Some(at) = at
-    {
-        double_click(ed, m, at);
-    } else if r.clicked()
-        && let Some(at) = at
-    {
-        click(ed, m, at, mods.shift);
-    }
-    if r.secondary_clicked()
-        && matches!(ed.mode, Mode::Shape)
-        && let (Some(at), Some(t), Some(outline)) =
-            (at, ed.session.selected(), ed.selected_outline(m))
-        && let Some(index) = outline.iter().position(|v| near(*v, at, 8.0))
-    {
-        ed.act(Action::DeletePoint {
-            polygon: reference(t),
-            index,
+        egui::CentralPanel::no_frame().show(ui, |ui| {
+            let rect = ui.max_rect();
+            let response = ui.interact(rect, Id::new("viewport"), Sense::click_and_drag());
+            let Some(m) = mapping(ed, ui) else { return };
+            self.pointer(ed, ui, &m, &response);
+            // Keys go to a text field that has them, not to the viewport.
+            if !ui.ctx().text_edit_focused() {
+                keys(ed, ui);
+            }
+            paint(ed, self.drag.as_ref(), ui, &m);
+            // Where the frame's handles are, for scripts (as the panel's
+            // controls are).
+            if ed.mode == Mode::Shape
+                && let Some((_, hs)) =
+                    selected_outline(ed, &m).and_then(|o| handles::frame_handles(&o))
+            {
+                for ((_, at), name) in hs.iter().zip(handles::HANDLE_NAMES) {
+                    let r = egui::Rect::from_center_size(*at, egui::vec2(8.0, 8.0));
+                    ed.widgets.insert(name.to_string(), r);
+                }
+            }
         });
     }
+
+    /// Ends whatever drag is open, putting the document back.
+    fn cancel(&mut self, ed: &mut Shared) {
+        if self.drag.take().is_some() {
+            ed.session.abort();
+        }
+    }
+
+    fn pointer(&mut self, ed: &mut Shared, ui: &Ui, m: &Mapping, r: &egui::Response) {
+        // Esc ends egui's drag too (it reports it stopped): cancel ours
+        // first, so it is not committed.
+        if ui.input(|i| i.key_pressed(egui::Key::Escape)) {
+            self.cancel(ed);
+        }
+        let at = r.interact_pointer_pos();
+        let mods = ui.input(|i| i.modifiers);
+        // A drag is recognised once the pointer has moved a little: it
+        // starts where the button went down.
+        let origin = ui.input(|i| i.pointer.press_origin()).or(at);
+        if r.drag_started_by(egui::PointerButton::Primary)
+            && let Some(origin) = origin
+        {
+            self.drag = start_drag(ed, m, origin, mods);
+        }
+        if r.dragged_by(egui::PointerButton::Primary)
+            && let (Some(at), Some(drag)) = (at, self.drag.take())
+        {
+            self.drag = Some(continue_drag(ed, m, at, drag));
+        }
+        if r.drag_stopped()
+            && let Some(drag) = self.drag.take()
+        {
+            match drag {
+                Drag::Box { from, to } => select_in_box(ed, m, from, to, mods.shift),
+                _ => ed.session.commit(),
+            }
+        }
+        // A double-click soon after another click counts as a third: the
+        // same.
+        if (r.double_clicked() || r.triple_clicked())
+            && let Some(at) = at
+        {
+            double_click(ed, m, at);
+        } else if r.clicked()
+            && let Some(at) = at
+        {
+            click(ed, m, at, mods.shift);
+        }
+        if r.secondary_clicked()
+            && matches!(ed.mode, Mode::Shape)
+            && let (Some(at), Some(t), Some(outline)) =
+                (at, ed.session.selected(), selected_outline(ed, m))
+            && let Some(index) = outline.iter().position(|v| near(*v, at, 8.0))
+        {
+            ed.act(Action::DeletePoint {
+                polygon: t.reference(),
+                index,
+            });
+        }
+    }
 }
 
-fn click(ed: &mut Editor, m: &Mapping, at: Pos2, shift: bool) {
-    let hit = ed.polygon_at(m, at);
+fn click(ed: &mut Shared, m: &Mapping, at: Pos2, shift: bool) {
+    let hit = polygon_at(ed, m, at);
     match ed.mode {
         Mode::Shape => {
             // A point of the selected polygon: select it (Shift: add it or
             // take it away); elsewhere, the polygon there.
-            let vertex = ed
-                .selected_outline(m)
-                .and_then(|o| o.iter().position(|v| near(*v, at, 8.0)));
+            let vertex =
+                selected_outline(ed, m).and_then(|o| o.iter().position(|v| near(*v, at, 8.0)));
             match (vertex, shift) {
                 (Some(i), true) => {
                     let mut points = ed.session.selected_points().to_vec();
@@ -358,7 +334,7 @@ fn click(ed: &mut Editor, m: &Mapping, at: Pos2, shift: bool) {
         Mode::Colours => {
             if let Some(t) = hit {
                 ed.session.select(Some(t));
-                let polygon = polygon_ref(t);
+                let polygon = t.polygon_reference();
                 ed.act(Action::SetColor {
                     polygon,
                     color: ed.paint,
@@ -370,11 +346,11 @@ fn click(ed: &mut Editor, m: &Mapping, at: Pos2, shift: bool) {
 }
 
 /// Double-clicking an edge of the selected polygon adds a point there.
-fn double_click(ed: &mut Editor, m: &Mapping, at: Pos2) {
+fn double_click(ed: &mut Shared, m: &Mapping, at: Pos2) {
     if ed.mode != Mode::Shape {
         return;
     }
-    let (Some(t), Some(outline)) = (ed.session.selected(), ed.selected_outline(m)) else {
+    let (Some(t), Some(outline)) = (ed.session.selected(), selected_outline(ed, m)) else {
         return;
     };
     if outline.iter().any(|v| near(*v, at, 8.0)) {
@@ -382,7 +358,7 @@ fn double_click(ed: &mut Editor, m: &Mapping, at: Pos2) {
     }
     if let Some(index) = edge_near(&outline, at, 6.0) {
         ed.act(Action::InsertPoint {
-            polygon: reference(t),
+            polygon: t.reference(),
             index,
             at: m.to_face(at),
         });
@@ -390,7 +366,7 @@ fn double_click(ed: &mut Editor, m: &Mapping, at: Pos2) {
     }
 }
 
-fn pen_click(ed: &mut Editor, m: &Mapping, at: Pos2) {
+fn pen_click(ed: &mut Shared, m: &Mapping, at: Pos2) {
     let closes = ed.pen.points.len() >= 3
         && ed
             .pen
@@ -398,31 +374,8 @@ fn pen_click(ed: &mut Editor, m: &Mapping, at: Pos2) {
             .first()
             .is_some_and(|p| near(m.to_screen(*p), at, 8.0));
     if closes {
-        close_pen(ed);
+        ed.close_pen();
     } else {
         ed.pen.points.push(m.to_face(at));
-    }
-}
-
-/// Makes the polygon the pen drew: one step, selected afterwards.
-pub fn close_pen(ed: &mut Editor) {
-    if ed.pen.points.len() < 3 {
-        ed.session.message = "a polygon needs at least 3 points".into();
-        return;
-    }
-    let name = super::panel::fresh_name(ed, ed.pen.kind.base_name());
-    let under = ed.colour_at(middle(&ed.pen.points));
-    let color = super::pen::stand_out(ed.paint, under);
-    let actions = ed.pen.actions(name.clone(), color);
-    // On a refusal its reason stays on the help line, the points to fix.
-    if ed
-        .session
-        .run_as_one(&format!("draw {name}"), &actions)
-        .is_ok()
-    {
-        ed.session
-            .select(crate::editor::apply::find(&ed.session.doc, &name).ok());
-        ed.session.message = format!("drew {name}");
-        ed.pen.cancel();
     }
 }

@@ -1,12 +1,17 @@
 //! What the viewport draws over the face: feature lines, outlines and
 //! handles, the selection, the pen's path.
 
-use super::*;
+use egui::{Color32, Pos2, Stroke, Ui};
+
+use super::{Drag, Mapping, control_handles, range_handles, range_line, selected_outline};
+use crate::editor::gui::handles::{self, outlined_text};
+use crate::editor::gui::{Mode, Shared};
+use crate::face::Motor;
 
 /// The lines (or curves) joining each feature's control points at rest,
 /// as the rig follows them.
-pub(super) fn paint_feature_lines(ed: &Editor, painter: &egui::Painter, m: &Mapping) {
-    let face = &ed.face;
+fn paint_feature_lines(ed: &Shared, painter: &egui::Painter, m: &Mapping) {
+    let face = ed.face();
     let rig = face.rig();
     let lines = rig.lines(&face.design().points);
     let stroke = Stroke::new(1.0, Color32::from_rgba_unmultiplied(255, 255, 255, 150));
@@ -20,15 +25,16 @@ pub(super) fn paint_feature_lines(ed: &Editor, painter: &egui::Painter, m: &Mapp
     }
 }
 
-pub(super) fn paint(ed: &Editor, ui: &Ui, m: &Mapping) {
+/// Draws the overlays of `ed`'s mode (with the selection box of `drag`).
+pub(super) fn paint(ed: &Shared, drag: Option<&Drag>, ui: &Ui, m: &Mapping) {
     let painter = ui.painter();
     let accent = Color32::from_rgb(255, 200, 0);
     match ed.mode {
-        Mode::Shape | Mode::Colours => paint_selection(ed, painter, m, accent),
+        Mode::Shape | Mode::Colours => paint_selection(ed, drag, painter, m, accent),
         Mode::Pen => paint_pen(ed, ui, painter, m, accent),
         Mode::ControlPoints => {
             paint_feature_lines(ed, painter, m);
-            for (p, at, shown) in ed.control_handles(m) {
+            for (p, at, shown) in control_handles(ed, m) {
                 if shown != at {
                     painter.line_segment([at, shown], Stroke::new(1.0, Color32::WHITE));
                     painter.circle_filled(at, 2.0, Color32::WHITE);
@@ -51,13 +57,13 @@ pub(super) fn paint(ed: &Editor, ui: &Ui, m: &Mapping) {
         }
         Mode::Ranges => {
             for motor in Motor::ALL {
-                let Some((lo, hi)) = ed.range_line(motor) else {
+                let Some((lo, hi)) = range_line(ed, motor) else {
                     continue;
                 };
                 let (a, b) = (m.to_screen(lo), m.to_screen(hi));
                 painter.line_segment([a, b], Stroke::new(1.5, accent));
             }
-            for (motor, max, at, shown) in ed.range_handles(m) {
+            for (motor, max, at, shown) in range_handles(ed, m) {
                 if shown != at {
                     painter.line_segment([at, shown], Stroke::new(1.0, Color32::WHITE));
                 }
@@ -76,8 +82,14 @@ pub(super) fn paint(ed: &Editor, ui: &Ui, m: &Mapping) {
     }
 }
 
-pub(super) fn paint_selection(ed: &Editor, painter: &egui::Painter, m: &Mapping, accent: Color32) {
-    let Some(outline) = ed.selected_outline(m) else {
+fn paint_selection(
+    ed: &Shared,
+    drag: Option<&Drag>,
+    painter: &egui::Painter,
+    m: &Mapping,
+    accent: Color32,
+) {
+    let Some(outline) = selected_outline(ed, m) else {
         return;
     };
     let mut closed = outline.clone();
@@ -98,7 +110,7 @@ pub(super) fn paint_selection(ed: &Editor, painter: &egui::Painter, m: &Mapping,
         };
         painter.circle(*v, 3.5, fill, Stroke::new(1.0, Color32::BLACK));
     }
-    if let Some(Drag::Box { from, to }) = &ed.drag {
+    if let Some(Drag::Box { from, to }) = drag {
         let r = egui::Rect::from_two_pos(*from, *to);
         painter.rect_stroke(
             r,
@@ -109,13 +121,7 @@ pub(super) fn paint_selection(ed: &Editor, painter: &egui::Painter, m: &Mapping,
     }
 }
 
-pub(super) fn paint_pen(
-    ed: &Editor,
-    ui: &Ui,
-    painter: &egui::Painter,
-    m: &Mapping,
-    accent: Color32,
-) {
+fn paint_pen(ed: &Shared, ui: &Ui, painter: &egui::Painter, m: &Mapping, accent: Color32) {
     let mut line: Vec<Pos2> = ed.pen.points.iter().map(|p| m.to_screen(*p)).collect();
     if let Some(hover) = ui.input(|i| i.pointer.hover_pos()) {
         line.push(hover);
