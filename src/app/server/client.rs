@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, Sender, SyncSender, channel, sync_channel};
 use std::time::{Duration, Instant};
 
-use super::*;
+use super::{CONSOLE_CLAIM, Gate, HANDSHAKE, INCOMING_RECORDS, OUTGOING_BYTES, Shared};
 use crate::engine::ClientId;
 use crate::protocol::bml::Collector;
 use crate::protocol::reply::{Done, Reply};

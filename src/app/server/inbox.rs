@@ -3,7 +3,7 @@
 
 use std::sync::mpsc::{Receiver, TryRecvError};
 
-use super::*;
+use super::{CLIENT_BUDGET, LOOP_BUDGET};
 use crate::stage::Input;
 
 /// The main loop's side of the clients: each one's queue of records, taken
@@ -98,6 +98,7 @@ mod tests {
     use std::time::Instant;
 
     use super::*;
+    use crate::app::server::INCOMING_RECORDS;
     use crate::engine::ClientId;
     use crate::protocol::{Query, Record};
 

@@ -10,7 +10,10 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use super::*;
+use super::{
+    Auth, Gate, Inbox, KEEPALIVE_IDLE, KEEPALIVE_INTERVAL, KEEPALIVE_PROBES, REFUSAL_LINGER,
+    REFUSING, ServerError, ServerOptions, Token, spawn_client,
+};
 use crate::engine::ClientId;
 use crate::protocol::reply::Reply;
 use crate::stage::Input;

@@ -1,7 +1,7 @@
 //! What keys do: the motor list's keys, the expression keys, the
 //! command line (a one-line editor with history), and the log's paging.
 
-use super::*;
+use super::{App, Ease, ExpressionRef, Focus, Motor, Query, Record, display_order};
 use crate::protocol::{ExpressionRecord, MotorRecord, parse_line};
 
 /// How many log lines PgUp and PgDn move.

@@ -8,9 +8,12 @@ mod rig;
 
 use glam::Vec2;
 
-// The actions' helpers live in the two sub-modules, by what they change.
-use polygons::*;
-use rig::*;
+// The actions' helpers, by what they change.
+use polygons::{
+    delete, duplicate, edit_outline, mirror, new_polygon, no_vertex, partners, rename_polygon,
+    set_layer, swap_order,
+};
+use rig::{move_control_point, pupils, set_range, set_viseme};
 
 pub use rig::middle;
 

@@ -1,7 +1,9 @@
 //! Polygon actions: new, duplicate, delete, rename, reorder, layer, mirror
 //! links and outline edits.
 
-use super::*;
+use glam::Vec2;
+
+use super::{Color, Doc, Polygon, Target, find, mirrored, name_mut, name_of, outlines_mut};
 
 /// A copy of a free polygon, drawn just over it, in its layer.
 pub(super) fn duplicate(doc: &mut Doc, polygon: &str, name: &str) -> Result<(), String> {

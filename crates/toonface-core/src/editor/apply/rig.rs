@@ -1,7 +1,9 @@
 //! Rig actions: control points (and what follows them), pupils, motor
 //! ranges, visemes.
 
-use super::*;
+use glam::Vec2;
+
+use super::{Action, ControlPoint, Direction, Doc, PupilKind, PupilShape, Side, Unit};
 
 /// Moves a control point at rest; its percent motors' ranges move with it
 /// (so it rests at the same percent), and a polygon pupil moves with its

@@ -25,7 +25,10 @@ mod place;
 use glam::Vec2;
 
 // Placing is the second half of rigging: its helpers are used here.
-use place::*;
+use place::{
+    invisible_pupil, name_by_role, place, place_brow, rig_brow, rig_eye, rig_mouth, settle_rests,
+    subdivide,
+};
 
 use super::contours::inside;
 use super::shapes::{Drawing, bounds};

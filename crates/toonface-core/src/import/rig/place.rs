@@ -2,7 +2,12 @@
 //! eyes with their closed lines, control points and motor ranges of the
 //! eyes, mouth and brows, and the rests they start at.
 
-use super::*;
+use glam::Vec2;
+
+use super::{
+    Clip, Color, Design, Feature, FeaturePolygon, Follow, Hole, Lines, Motor, MotorLimits, P,
+    Polygon, Pupil, PupilShape, Role, Shape, Unit, inside, leftmost, rightmost, vertical_span,
+};
 
 /// Puts shape `s` into the design as what it became.
 pub(super) fn place(d: &mut Design, s: &Shape, r: Role, face_color: Color) {

@@ -2,7 +2,6 @@
 //! collecting all the problems found, each with its byte offset and words
 //! a face designer understands.
 
-use std::collections::BTreeMap;
 use std::ops::Range;
 
 mod motors;

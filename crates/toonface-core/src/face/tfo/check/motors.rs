@@ -1,7 +1,13 @@
 //! Checking the motors: control points, ranges and rests (percent or
 //! degrees), the chain order of a feature's points, FACS and visemes.
 
-use super::*;
+use glam::Vec2;
+use std::collections::BTreeMap;
+
+use super::{
+    ActionUnit, Check, Combination, ControlPoint, Direction, Facs, Feature, MAX_DEGREES, Motor,
+    MotorLimits, RawFile, RawMotor, RawXy, S, Unit, span,
+};
 
 impl Check {
     /// The scheme's FACS table with the file's `[facs]` and
