@@ -60,8 +60,8 @@ pub fn actions_help() -> String {
     let mut out = String::from(
         "Actions (--apply FILE: one a line, # comments; every change in the window is one):\n",
     );
-    for (name, args, what) in crate::editor::action::ACTIONS {
-        out.push_str(&format!("  {name} {args}\n      {what}\n"));
+    for a in crate::editor::table::ACTIONS {
+        out.push_str(&format!("  {} {}\n      {}\n", a.name, a.args, a.help));
     }
     out
 }

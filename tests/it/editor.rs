@@ -3,7 +3,8 @@
 
 use crate::common;
 
-use toonface::editor::action::{ACTIONS, Action};
+use toonface::editor::action::Action;
+use toonface::editor::table::ACTIONS;
 use toonface::editor::{Doc, Refused, Session, file, script};
 use toonface::face::{Color, Motor, PupilShape, tfo};
 
@@ -63,7 +64,7 @@ fn every_action_applies_and_undoes_to_exactly_what_was_there() {
     assert_eq!(SCRIPT.len(), ACTIONS.len());
     let mut s = Session::new(Doc::default_face());
     let mut states = vec![s.doc.clone()];
-    for (line, (name, _, _)) in SCRIPT.iter().zip(ACTIONS) {
+    for (line, name) in SCRIPT.iter().zip(ACTIONS.iter().map(|a| &a.name)) {
         assert!(line.starts_with(name), "{line} is the example of {name}");
         run(&mut s, line).unwrap_or_else(|e| panic!("{line}: {e}"));
         assert_eq!(s.doc.validate(), Ok(()), "after {line}");
@@ -383,7 +384,7 @@ fn the_robot_is_its_actions_applied_to_the_default_face() {
 #[test]
 fn the_readme_documents_every_action() {
     let readme = std::fs::read_to_string(common::root().join("README.md")).expect("README");
-    for (name, args, _) in ACTIONS {
+    for &toonface::editor::table::Spec { name, args, .. } in ACTIONS {
         let row = format!(
             "| `{name}{}{args}` |",
             if args.is_empty() { "" } else { " " }
@@ -563,7 +564,7 @@ fn edit_help_lists_every_action_and_a_new_file_starts_from_the_template() {
         .output()
         .expect("runs");
     let help = String::from_utf8_lossy(&out.stdout);
-    for (name, args, _) in ACTIONS {
+    for &toonface::editor::table::Spec { name, args, .. } in ACTIONS {
         assert!(help.contains(&format!("{name} {args}")), "{name} in {help}");
     }
     let dir = std::env::temp_dir().join(format!("toonface-new-{}", std::process::id()));

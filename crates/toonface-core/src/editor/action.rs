@@ -1,7 +1,8 @@
 //! Every change the Editor makes is an [`Action`]: a name and arguments,
 //! one line of text. [`Action::parse`] reads a line and `Display` writes the
 //! same line back, so the GUI, `--apply` scripts and the undo history speak
-//! the same language. [`ACTIONS`] is the table the README and the help show.
+//! the same language. [`ACTIONS`](super::table::ACTIONS), declared once in
+//! `table`, names each, with its arguments, its help and its reader.
 
 use std::fmt;
 
@@ -196,207 +197,7 @@ pub enum Action {
     Redo,
 }
 
-/// Every action: its name, its arguments and what it does.
-pub const ACTIONS: &[(&str, &str, &str)] = &[
-    (
-        "new-free-polygon",
-        "NAME RRGGBB X,Y X,Y X,Y ...",
-        "a free polygon in face units, drawn above the existing free polygons",
-    ),
-    (
-        "new-hole",
-        "NAME FEATURE RRGGBB X,Y X,Y X,Y ...",
-        "a hole that follows eye_right, eye_left or mouth (or none)",
-    ),
-    (
-        "new-feature-polygon",
-        "NAME FEATURE RRGGBB X,Y X,Y X,Y ...",
-        "a polygon reshaped by a feature's lines",
-    ),
-    (
-        "new-point-polygon",
-        "NAME MOTOR RRGGBB X,Y X,Y X,Y ...",
-        "a polygon with two states (both these points to start) that MOTOR interpolates",
-    ),
-    (
-        "delete-polygon",
-        "POLYGON",
-        "remove a free, hole, point- or feature-attached polygon",
-    ),
-    (
-        "duplicate-polygon",
-        "POLYGON NAME",
-        "a copy of a free polygon, drawn above it",
-    ),
-    (
-        "move-point",
-        "POLYGON INDEX X,Y",
-        "move one vertex of a polygon",
-    ),
-    (
-        "insert-point",
-        "POLYGON INDEX X,Y",
-        "a new vertex before vertex INDEX (INDEX = count: at the end)",
-    ),
-    (
-        "delete-point",
-        "POLYGON INDEX",
-        "remove one vertex (3 must remain)",
-    ),
-    (
-        "delete-points",
-        "POLYGON INDEX ...",
-        "remove several vertices at once (3 must remain)",
-    ),
-    (
-        "move-polygon",
-        "POLYGON DX,DY",
-        "move every vertex of a polygon",
-    ),
-    (
-        "set-color",
-        "POLYGON RRGGBB[AA]",
-        "recolour a polygon (AA: translucency)",
-    ),
-    (
-        "swap-order",
-        "A B",
-        "swap two free polygons in the drawing order",
-    ),
-    (
-        "move-points",
-        "POLYGON DX,DY INDEX ...",
-        "move some vertices of a polygon together",
-    ),
-    (
-        "scale-polygon",
-        "POLYGON FACTOR[,FACTOR_Y]",
-        "scale a polygon about its middle (the mean of its vertices)",
-    ),
-    (
-        "rotate-polygon",
-        "POLYGON DEGREES",
-        "turn a polygon about its middle, counter-clockwise",
-    ),
-    (
-        "rename-polygon",
-        "POLYGON NAME",
-        "give a polygon a new name (mirror links follow)",
-    ),
-    (
-        "set-layer",
-        "POLYGON behind|front",
-        "draw a free polygon behind the face (ears, hair) or over it",
-    ),
-    (
-        "set-lines",
-        "FEATURE straight|curve",
-        "join a feature's control points by the paper's straight lines or a smooth curve through them (a round open mouth, an arched brow); FEATURE: mouth, eye_right, eye_left, brow_right, brow_left",
-    ),
-    (
-        "move-control-point",
-        "CODE DX,DY [rig]",
-        "move a control point at rest with its motors' ranges, and the drawing it governs as the interpolation moves it (rig: the point alone); CODE: a motor such as Brl or Mb, or a point such as Mt",
-    ),
-    (
-        "set-viseme",
-        "VISEME [MOTOR=OFFSET] ...",
-        "the face's own mouth shape for a viseme of speech (A-H, X): offsets from rest of Mb, Mrh, Mrv, Mlh, Mlv in percent; none: back to the default",
-    ),
-    (
-        "set-range",
-        "MOTOR MIN MAX",
-        "a motor's range in its own units: positions on its axis in face units for percent motors, degrees for pupils and head",
-    ),
-    (
-        "pupils",
-        "circle|polygon [right|left]",
-        "the pupils' shape (both while mirrored; else the side named)",
-    ),
-    (
-        "pupil-size",
-        "FACTOR [right|left]",
-        "scale the pupils (both while mirrored; else the side named)",
-    ),
-    (
-        "mirror-pupils",
-        "on|off",
-        "link the pupils: what is done to one is done to the other",
-    ),
-    (
-        "mirror",
-        "A B",
-        "link B to A as its mirror image across the vertical axis (B takes A's mirrored shape)",
-    ),
-    ("unmirror", "POLYGON", "end a mirror link"),
-    (
-        "sketch",
-        "FILE",
-        "a reference image over the face at half opacity, for tracing (PNG or JPEG; saved with the .face, never exported)",
-    ),
-    ("move-sketch", "DX,DY", "move the sketch"),
-    ("scale-sketch", "FACTOR", "scale the sketch"),
-    ("sketch-opacity", "ALPHA", "the sketch's opacity, 0 to 1"),
-    (
-        "sketch-under",
-        "on|off",
-        "draw the sketch under the face (off: over it, at its opacity)",
-    ),
-    ("remove-sketch", "", "no sketch"),
-    ("rename", "NAME", "the face's name"),
-    (
-        "import-svg",
-        "FILE [auto|none]",
-        "replace the face with an SVG drawing, rigged automatically (none: every shape a free polygon); what was recognized is shown",
-    ),
-    ("undo", "", "undo the last change"),
-    ("redo", "", "redo what was undone"),
-];
-
 impl Action {
-    /// The action's name, as in [`ACTIONS`].
-    pub fn name(&self) -> &'static str {
-        match self {
-            Action::NewFreePolygon { .. } => "new-free-polygon",
-            Action::NewHole { .. } => "new-hole",
-            Action::NewFeaturePolygon { .. } => "new-feature-polygon",
-            Action::NewPointPolygon { .. } => "new-point-polygon",
-            Action::DeletePolygon { .. } => "delete-polygon",
-            Action::DuplicatePolygon { .. } => "duplicate-polygon",
-            Action::MovePoint { .. } => "move-point",
-            Action::InsertPoint { .. } => "insert-point",
-            Action::DeletePoint { .. } => "delete-point",
-            Action::DeletePoints { .. } => "delete-points",
-            Action::MovePolygon { .. } => "move-polygon",
-            Action::SetColor { .. } => "set-color",
-            Action::SwapOrder { .. } => "swap-order",
-            Action::MoveControlPoint { .. } => "move-control-point",
-            Action::MovePoints { .. } => "move-points",
-            Action::ScalePolygon { .. } => "scale-polygon",
-            Action::RotatePolygon { .. } => "rotate-polygon",
-            Action::RenamePolygon { .. } => "rename-polygon",
-            Action::SetLayer { .. } => "set-layer",
-            Action::SetLines { .. } => "set-lines",
-            Action::SketchUnder(_) => "sketch-under",
-            Action::SetRange { .. } => "set-range",
-            Action::SetViseme { .. } => "set-viseme",
-            Action::Pupils(..) => "pupils",
-            Action::PupilSize(..) => "pupil-size",
-            Action::MirrorPupils(_) => "mirror-pupils",
-            Action::Mirror { .. } => "mirror",
-            Action::Unmirror { .. } => "unmirror",
-            Action::Sketch { .. } => "sketch",
-            Action::MoveSketch { .. } => "move-sketch",
-            Action::ScaleSketch { .. } => "scale-sketch",
-            Action::SketchOpacity { .. } => "sketch-opacity",
-            Action::RemoveSketch => "remove-sketch",
-            Action::Rename { .. } => "rename",
-            Action::ImportSvg { .. } => "import-svg",
-            Action::Undo => "undo",
-            Action::Redo => "redo",
-        }
-    }
-
     fn args(&self) -> Vec<String> {
         let p = |v: &Vec2| format!("{},{}", v.x, v.y);
         let c = |c: &Color| c.to_hex().trim_start_matches('#').to_string();
@@ -548,6 +349,7 @@ pub(super) fn quoted(w: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::editor::table::ACTIONS;
 
     /// One example line per action in the table.
     pub const EXAMPLES: &[&str] = &[
@@ -593,7 +395,7 @@ mod tests {
     #[test]
     fn every_action_in_the_table_parses_and_prints_back() {
         assert_eq!(EXAMPLES.len(), ACTIONS.len());
-        for (line, (name, _, _)) in EXAMPLES.iter().zip(ACTIONS) {
+        for (line, name) in EXAMPLES.iter().zip(ACTIONS.iter().map(|a| &a.name)) {
             let a = Action::parse(line).unwrap_or_else(|e| panic!("{line}: {e}"));
             assert_eq!(a.name(), *name);
             let printed = a.to_string();

@@ -21,6 +21,7 @@ pub mod file;
 pub mod history;
 pub mod script;
 pub mod session;
+pub mod table;
 pub mod target;
 mod words;
 
