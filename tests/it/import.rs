@@ -1,4 +1,4 @@
-//! SVG import (issue 17) as a designer uses it: `toonface edit --import`
+//! SVG import as a designer uses it: `toonface edit --import`
 //! on real emoji drawings (Twemoji, vendored under `tests/svg/twemoji`),
 //! `toonface render` of the export on lavapipe with the validation layer
 //! on, compared with resvg, the reference SVG renderer; and the automatic

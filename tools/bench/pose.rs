@@ -4,7 +4,7 @@
 //! allocations per call once warm (counted by a wrapping global allocator),
 //! against a reference measured in the same run: copying the face's rest
 //! vertices into a warm buffer, the least any pose could do.
-//! Target (issue 2): under 20 µs and no allocation per warm call.
+//! Target: under 20 µs and no allocation per warm call.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;

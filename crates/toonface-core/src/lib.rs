@@ -24,23 +24,12 @@
 //! | [`protocol`] | the wire format: bytes to lines to records (section 4.2), the reply lines, the JSON answers |
 //! | [`speech`] | syllables, visemes, mouth plans, DECtalk bytes, the speech timeline |
 //! | [`bml`] | the BML 1.0 realizer: blocks scheduled against the clock and speech marks, their motion, their feedback |
-//! | [`engine`] | one step of the main loop, [`engine::Engine::tick`]: records, slices, speech, pose; loop timing, statistics |
-//! | [`stage`] | several faces on one clock: records routed to the face addressed, one scene of every face in its place, listeners turned toward the speaker |
-//! | [`editor`] | the Editor's document, actions, undo history and scripts (section 4.1) |
+//! | [`engine`] | one face's step of the main loop, [`engine::Engine::tick`]: records, slices, speech, pose; loop timing, statistics; typed replies addressed to clients |
+//! | [`stage`] | the faces on one clock and their clients: each client's sink and settings, records routed to the face addressed, replies delivered, one scene of every face in its place, listeners turned toward the speaker |
+//! | [`editor`] | the Editor's document, actions (one table), undo history and scripts (section 4.1) |
 //! | [`console`] | the terminal console's state and keys (drawn by the `toonface` crate) |
 //!
-//! Data flows one way:
-//!
-//! ```text
-//! faces/*.tfo --tfo::load--> Face
-//! drawing.svg --import::svg--> Design (+ report) --editor--> .face / .tfo
-//! TCP (server) / script (record) --lines--> Stage::tick --each face--> Engine::tick
-//!   Engine::tick: protocol::parse_line --> Record --> Scheduler (slices per motor)
-//!                 Record($ speech) --> Speaker --plan, index marks--> due mouth moves --> Scheduler
-//!                 Record(<bml>) --> bml::Realizer --acts--> Expressions, Speaker; BML layer (gaze, head)
-//!                 Scheduler --one slice--> MotorState --Face::pose--> Scene (polygons in drawing order)
-//! Scene --mesh--> Mesh --toonface-render--> window | offscreen image --> PNG / APNG
-//! ```
+//! The data flow through these modules is drawn in `docs/ARCHITECTURE.md`.
 
 #![deny(unsafe_code)]
 #![warn(missing_debug_implementations)]

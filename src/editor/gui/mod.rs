@@ -70,7 +70,7 @@ impl Mode {
     }
 
     /// One line: what the mouse and keys do (the paper printed this to a
-    /// Listener window). `tests/editor_gui.rs` checks each against what the
+    /// Listener window). `tests/it/editor_gui/` checks each against what the
     /// mode does.
     pub fn help(self) -> &'static str {
         match self {

@@ -63,7 +63,7 @@ pub(super) fn rss_mib(pid: u32) -> f64 {
     kb / 1024.0
 }
 
-/// The flood: one client sends `?stats` as fast as the socket takes
+/// A flood: one client sends `?stats` as fast as the socket takes
 /// it, for 3 s, and never reads. The engine's own counters show the loop
 /// kept its frames, another client's records reached their frames within
 /// a loop plus 50 ms, and its queries were answered as fast.

@@ -259,7 +259,7 @@ fn sigterm_closes_clients_and_exits_0() {
     assert_eq!(n, 0, "the server closed the connection");
 }
 
-/// The case: 20,000 random lines over 8 connections (records,
+/// Hostile clients: 20,000 random lines over 8 connections (records,
 /// quotes, control and telnet bytes, invalid UTF-8), then a full house:
 /// the animator still answers at once, and the 65th connection is told
 /// why it is refused within a second.

@@ -225,8 +225,8 @@ pub(super) fn headless_ctrl_i_imports_a_drawing_rigged_and_ctrl_z_gives_the_face
     );
 }
 
-/// Issue 23's crash: a new polygon is selected, Ctrl+Z takes it away, and
-/// the panel used to index the list with the selection it still held.
+/// A new polygon is selected and Ctrl+Z takes it away: the panel must not
+/// index the list with a selection the document no longer has.
 #[test]
 pub(super) fn headless_undo_of_a_new_selected_polygon_deselects_it_and_nothing_panics() {
     let mut ed = headless_editor();

@@ -1,4 +1,4 @@
-//! The look book (issue 24): every sample face and every vendored Twemoji
+//! The look book: every sample face and every vendored Twemoji
 //! face as a viewer sees it while it talks and blinks, one contact sheet a
 //! face, and the figures that say a shut mouth shows, an open one is round,
 //! what is in the mouth stays in the face, shut eyes show a lid, and the

@@ -368,8 +368,8 @@ impl<'f> Engine<'f> {
         self.outbox.drain(..)
     }
 
-    /// The oldest `? frame` request not yet answered (see
-    /// [`Engine::answer`]).
+    /// The oldest `? frame` request not yet answered (the loop renders
+    /// it and answers through the stage's `answer`).
     pub fn take_frame_request(&mut self) -> Option<FrameRequest> {
         self.frames_wanted.pop_front()
     }

@@ -523,7 +523,8 @@ mod tests {
         // Section 4.2's example: control point 3, vertical, is Brl.
         assert_eq!(Motor::from_point_direction(3, 1), Some(Motor::Brl));
         assert_eq!(Motor::from_point_direction(3, 0), None);
-        // The correction of the paper's typo: 15 left, 16 right.
+        // The paper's table has 15 and 16 the wrong way round: 15 is the
+        // left pupil, 16 the right.
         assert_eq!(Motor::from_point_direction(15, 0), Some(Motor::Plh));
         assert_eq!(Motor::from_point_direction(16, 1), Some(Motor::Prv));
         assert_eq!(Motor::from_point_direction(17, 0), Some(Motor::Hh));

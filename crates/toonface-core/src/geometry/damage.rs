@@ -1,6 +1,6 @@
 //! Damage: which pixels differ between two posed scenes, so a renderer can
-//! redraw only those (issue 15: an idle face costs nothing, a blink costs a
-//! small share of a frame).
+//! redraw only those (an idle face costs nothing, a blink costs a small
+//! share of a frame).
 //!
 //! A polygon has changed when its colour changed or any of its vertices
 //! moved by more than a tolerance (in pixels) in the image; the damage is
@@ -19,8 +19,8 @@ pub const EDGE_PAD_PX: f32 = 2.0;
 /// Moves smaller than this (pixels) are not drawn. An edge that moves by a
 /// sixty-fourth of a pixel changes its fringe by about 4 levels in 255;
 /// only a fringe along a nearly collapsed edge (a shut lid) can turn
-/// further, on a few pixels (`tests/damage.rs` bounds it by the golden
-/// images' tolerance).
+/// further, on a few pixels (`tests/it/damage.rs` bounds it by the
+/// golden images' tolerance).
 pub const DEFAULT_TOLERANCE_PX: f32 = 1.0 / 64.0;
 
 /// A rectangle of pixels: `x..x + width`, `y..y + height`.

@@ -1,5 +1,5 @@
-//! SVG drawings to face designs (issue 17): shapes become polygons, and the
-//! shapes a face is made of become its rig.
+//! SVG drawings to face designs: shapes become polygons, and the shapes a
+//! face is made of become its rig.
 //!
 //! [`svg`] reads a drawing ([`shapes`]: usvg, lyon's flattening, stroke
 //! outlines; [`contours`]: fill rules and holes), then either rigs it

@@ -18,7 +18,7 @@
 //! [`FromPort`]. When the unit reports reaching the index mark before a
 //! word, the rest of the plan shifts to where the unit really is. With no
 //! replies (or no unit: `--speech none`) the estimate stands. The port
-//! itself is `app::serial`.
+//! itself is `app::synth::dectalk`.
 
 pub mod dectalk;
 pub mod mouth;

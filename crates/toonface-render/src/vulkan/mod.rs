@@ -1,5 +1,5 @@
 //! Raw Vulkan through `ash`: the renderer's only module where `unsafe` is
-//! allowed (the binary's `app::espeak` and `app::audio` are the others).
+//! allowed (the binary's `app::synth::espeak` and `app::audio` are the others).
 //! Every unsafe block carries a `// SAFETY:` line saying why it holds.
 //!
 //! One file per concept: [`gpu`] (instance, validation, device, allocator),
