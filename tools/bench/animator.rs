@@ -7,7 +7,7 @@
 //!
 //! `-- stage` runs S alone, `-- kiosk` S and K, `-- windowed` the windowed
 //! latency of 1 alone. `TOONFACE_BENCH_BASELINE=PATH[:PATH]` names older
-//! `toonface` builds to run K and the windowed latency with too, in two
+//! `toonface` builds to run S, K and the windowed latency with too, in two
 //! rounds taken in turn.
 //!
 //! S. A stage of one, two and four faces: a whole frame's draw and
@@ -237,11 +237,12 @@ fn cast(n: usize) -> Vec<String> {
         .collect()
 }
 
-/// A stage of one, two and four faces at 1920x1080: the frame time of a
-/// whole frame (fullscreen on Xvfb, redrawing every loop), idle CPU with
-/// idle life on (headless), and the record latency of one face's client
-/// while another face speaks, each against one face in the same run.
-fn stage() {
+/// A stage of one, two and four faces at 1920x1080 on `bin`: the frame
+/// time of a whole frame (fullscreen on Xvfb, redrawing every loop), idle
+/// CPU with idle life on (headless), and the record latency of one face's
+/// client while another face speaks, each against one face in the same
+/// run.
+fn stage(bin: &str) {
     const SECS: f64 = 5.0;
     let screen = xvfb::Screen::start(1920, 1080).ok();
     let mut reference: Option<(f64, f64, f64)> = None;
@@ -250,13 +251,13 @@ fn stage() {
         let faces = cast(n);
         let mut args: Vec<&str> = faces.iter().map(String::as_str).collect();
         args.extend(["--headless"]);
-        let a = Animator::with(&args, None);
+        let a = Animator::of(bin, &args, None);
         std::thread::sleep(Duration::from_secs(2));
         let cpu = cpu_percent(&[a.child.id()], SECS, || {});
         drop(a);
         let mut args: Vec<&str> = faces.iter().map(String::as_str).collect();
         args.extend(["--headless", "--idle", "off"]);
-        let a = Animator::with(&args, None);
+        let a = Animator::of(bin, &args, None);
         let mut c = Client::new(&a.addr);
         let mut talker = Client::new(&a.addr);
         if n > 1 {
@@ -286,7 +287,7 @@ fn stage() {
         let frame_ms = screen.as_ref().map_or(f64::NAN, |s| {
             let mut args: Vec<&str> = faces.iter().map(String::as_str).collect();
             args.extend(["--fullscreen", "--redraw", "always", "--idle", "on"]);
-            let a = Animator::with(&args, Some(s.display.as_str()));
+            let a = Animator::of(bin, &args, Some(s.display.as_str()));
             let mut c = Client::new(&a.addr);
             std::thread::sleep(Duration::from_secs(3));
             c.ask("? stats")["render_ms"]["p50"]
@@ -298,7 +299,7 @@ fn stage() {
         let windowed = screen.as_ref().map_or(f64::NAN, |s| {
             let mut args: Vec<&str> = faces.iter().map(String::as_str).collect();
             args.extend(["--fullscreen", "--idle", "on"]);
-            let a = Animator::with(&args, Some(s.display.as_str()));
+            let a = Animator::of(bin, &args, Some(s.display.as_str()));
             std::thread::sleep(Duration::from_secs(2));
             cpu_percent(&[a.child.id(), s.pid()], SECS, || {})
         });
@@ -325,7 +326,15 @@ fn main() {
         return windowed_latency();
     }
     println!("stage (several faces on one clock), 1920x1080:");
-    stage();
+    let (bins, rounds) = builds();
+    for _ in 0..rounds {
+        for bin in &bins {
+            if bins.len() > 1 {
+                println!(" {bin}:");
+            }
+            stage(bin);
+        }
+    }
     // `cargo bench --bench animator -- stage`: the stage alone.
     if std::env::args().any(|a| a == "stage") {
         return;
