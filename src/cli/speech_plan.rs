@@ -31,8 +31,13 @@ pub struct SpeechPlan {
     /// The frame (loop) time visemes must last at least.
     #[arg(long, value_name = "MS", default_value_t = 1000.0 / 60.0)]
     frame_ms: f64,
-    /// The text.
-    #[arg(required = true, value_name = "TEXT")]
+    /// A recorded voice (WAV): the visemes and the mouth heard from its
+    /// audio; TEXT (optional) is its transcript, whose words are spread
+    /// over the voiced span by their estimated times.
+    #[arg(long, value_name = "FILE.wav", conflicts_with_all = ["speech", "audio_out"])]
+    audio: Option<std::path::PathBuf>,
+    /// The text (what a recorded voice says, with --audio).
+    #[arg(required_unless_present = "audio", value_name = "TEXT")]
     text: Vec<String>,
 }
 
@@ -42,6 +47,9 @@ impl SpeechPlan {
         let mouth = crate::speech::plan::Mouth::of(&face);
         let text = self.text.join(" ");
         let plan = crate::speech::plan::plan(&text, self.rate, &mouth);
+        if let Some(path) = &self.audio {
+            return self.heard(path, &plan, &mouth);
+        }
         let report = match self.espeak_voice()? {
             None => Report::estimate(&plan, &mouth, self.frame_ms),
             Some(voice) => {
@@ -68,6 +76,28 @@ impl SpeechPlan {
                 r
             }
         };
+        let json = serde_json::to_string_pretty(&report).context("writing JSON")?;
+        super::print_line(format_args!("{json}"));
+        Ok(ExitCode::SUCCESS)
+    }
+
+    /// A recorded voice's plan, heard from its audio.
+    fn heard(
+        &self,
+        path: &std::path::Path,
+        plan: &crate::speech::plan::Plan,
+        mouth: &crate::speech::plan::Mouth,
+    ) -> Result<ExitCode> {
+        use crate::speech::listen::{self, Listener};
+        let clip = crate::app::synth::clip::load(path)?;
+        let mut listener = Listener::new(clip.rate);
+        let mut heard = listener.push(&clip.samples);
+        heard.extend(listener.finish());
+        let duration = clip.duration_ms();
+        let cues = listen::cues(&heard, duration, self.frame_ms);
+        let synthesizer = format!("audio {}", path.display());
+        let mut report = Report::heard(plan, &synthesizer, &cues, duration, mouth);
+        report.sample_rate = Some(clip.rate);
         let json = serde_json::to_string_pretty(&report).context("writing JSON")?;
         super::print_line(format_args!("{json}"));
         Ok(ExitCode::SUCCESS)

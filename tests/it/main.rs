@@ -19,6 +19,7 @@ mod editor_gui;
 mod editor_walkthrough;
 mod espeak;
 mod import;
+mod listen;
 mod pose;
 mod render;
 mod render_cli;

@@ -4,9 +4,11 @@
 //!
 //! | module | voice |
 //! | --- | --- |
+//! | [`clip`] | a recorded voice decoded from a WAV file, its mouth heard by `speech::listen` (`speech-plan --audio`; not yet played live) |
 //! | [`dectalk`] | a DECtalk on a serial port: index marks say where it is |
 //! | [`espeak`] | espeak-ng, loaded at run time: its phoneme times, played on ALSA (`app::audio`) |
 
+pub mod clip;
 pub mod dectalk;
 pub mod espeak;
 

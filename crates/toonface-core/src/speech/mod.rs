@@ -21,6 +21,7 @@
 //! itself is `app::synth::dectalk`.
 
 pub mod dectalk;
+pub mod listen;
 pub mod mouth;
 pub mod plan;
 pub mod report;

@@ -127,6 +127,50 @@ impl Report {
         )
     }
 
+    /// A voice's plan heard from its audio (`speech::listen`): the cues
+    /// the listener gave over `duration_ms` and the mouth moves they
+    /// make. `plan` (of a transcript; empty for none) gives the words,
+    /// spread over the span from the first cue to the last that is not
+    /// silence in proportion to their estimated times: an estimate, not
+    /// an alignment to the audio.
+    pub fn heard(
+        plan: &Plan,
+        synthesizer: &str,
+        cues: &[Cue],
+        duration_ms: f64,
+        mouth: &Mouth,
+    ) -> Report {
+        let mut sounding = cues.iter().filter(|c| c.viseme != Viseme::X);
+        let first = sounding.next().map(|c| c.at_ms);
+        let span = first.zip(sounding.next_back().map(|c| c.end_ms));
+        let mut plan = plan.clone();
+        if let Some((from, to)) = span {
+            let k = (to - from) / plan.total_ms.max(1e-6);
+            for w in &mut plan.words {
+                w.start_ms = from + w.start_ms * k;
+                w.end_ms = from + w.end_ms * k;
+            }
+        }
+        let words = plan.words.clone();
+        let word_of = |at: f64| {
+            words
+                .iter()
+                .rev()
+                .find(|w| w.start_ms <= at && at < w.end_ms)
+                .map_or(0, |w| w.index)
+        };
+        let moves = viseme::mouth_moves(cues, mouth, word_of);
+        Report::new(
+            &plan,
+            synthesizer,
+            duration_ms,
+            Vec::new(),
+            cues,
+            moves,
+            mouth,
+        )
+    }
+
     fn new(
         plan: &Plan,
         synthesizer: &str,

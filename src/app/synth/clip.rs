@@ -1,0 +1,128 @@
+//! A clip: a recorded voice in a sound file, decoded to mono samples for
+//! the listener (`speech::listen`) and the sound device. WAV: PCM of 8,
+//! 16, 24 or 32 bits, or 32-bit float, at any rate, any number of
+//! channels (mixed to one). hound reads the format; nothing here parses
+//! bytes.
+
+use std::path::Path;
+
+/// A decoded clip.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clip {
+    /// Samples a second.
+    pub rate: u32,
+    /// Mono, -1 to 1.
+    pub samples: Vec<f32>,
+}
+
+impl Clip {
+    /// Its length in milliseconds.
+    pub fn duration_ms(&self) -> f64 {
+        self.samples.len() as f64 * 1000.0 / self.rate.max(1) as f64
+    }
+}
+
+/// Why a clip cannot be played, in words for the operator or the client.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct ClipError(pub String);
+
+/// Reads the WAV file at `path`.
+pub fn load(path: &Path) -> Result<Clip, ClipError> {
+    let name = path.display();
+    let mut reader = hound::WavReader::open(path).map_err(|e| match e {
+        hound::Error::IoError(e) => ClipError(format!("{name}: cannot be read ({e})")),
+        e => ClipError(format!(
+            "{name}: not a WAV file this can read ({e}); WAV with PCM of 8, 16, 24 or 32 bits or 32-bit float is"
+        )),
+    })?;
+    let spec = reader.spec();
+    if spec.sample_rate == 0 || spec.channels == 0 {
+        return Err(ClipError(format!(
+            "{name}: a rate of {} Hz with {} channels is no sound",
+            spec.sample_rate, spec.channels
+        )));
+    }
+    let raw: Result<Vec<f32>, hound::Error> = match spec.sample_format {
+        hound::SampleFormat::Float => reader.samples::<f32>().collect(),
+        hound::SampleFormat::Int => {
+            let full = (1i64 << (spec.bits_per_sample.clamp(1, 32) - 1)) as f32;
+            reader
+                .samples::<i32>()
+                .map(|s| s.map(|v| v as f32 / full))
+                .collect()
+        }
+    };
+    let raw = raw.map_err(|e| ClipError(format!("{name}: the samples stop short ({e})")))?;
+    let channels = spec.channels as usize;
+    let samples = raw
+        .chunks(channels)
+        .map(|frame| frame.iter().sum::<f32>() / channels as f32)
+        .collect();
+    Ok(Clip {
+        rate: spec.sample_rate,
+        samples,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(path: &Path, spec: hound::WavSpec, samples: &[f32]) {
+        let mut w = hound::WavWriter::create(path, spec).expect("creates");
+        for &s in samples {
+            match spec.sample_format {
+                hound::SampleFormat::Float => w.write_sample(s).expect("writes"),
+                hound::SampleFormat::Int => {
+                    let full = (1i64 << (spec.bits_per_sample - 1)) as f32 - 1.0;
+                    w.write_sample((s * full) as i32).expect("writes")
+                }
+            }
+        }
+        w.finalize().expect("finishes");
+    }
+
+    #[test]
+    fn every_format_reads_as_the_same_mono_samples() {
+        let dir = std::env::temp_dir().join(format!("toonface-clip-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("a folder");
+        let tone: Vec<f32> = (0..480).map(|i| 0.5 * (i as f32 / 20.0).sin()).collect();
+        for (bits, format) in [
+            (8, hound::SampleFormat::Int),
+            (16, hound::SampleFormat::Int),
+            (24, hound::SampleFormat::Int),
+            (32, hound::SampleFormat::Float),
+        ] {
+            let path = dir.join(format!("tone-{bits}.wav"));
+            let stereo: Vec<f32> = tone.iter().flat_map(|&s| [s, s]).collect();
+            let spec = hound::WavSpec {
+                channels: 2,
+                sample_rate: 48_000,
+                bits_per_sample: bits,
+                sample_format: format,
+            };
+            write(&path, spec, &stereo);
+            let clip = load(&path).expect("reads");
+            assert_eq!((clip.rate, clip.samples.len()), (48_000, 480));
+            let worst = clip
+                .samples
+                .iter()
+                .zip(&tone)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
+            assert!(worst < 0.02, "{bits} bits: off by {worst}");
+            assert!((clip.duration_ms() - 10.0).abs() < 1e-9);
+        }
+        let text = dir.join("not.wav");
+        std::fs::write(&text, "hello").expect("writes");
+        let e = load(&text).expect_err("refused");
+        assert!(e.0.contains("not a WAV file"), "{e}");
+        let cut = dir.join("cut.wav");
+        let whole = std::fs::read(dir.join("tone-16.wav")).expect("reads");
+        std::fs::write(&cut, &whole[..whole.len() - 101]).expect("writes");
+        let e = load(&cut).expect_err("refused");
+        assert!(e.0.contains("stop short"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
