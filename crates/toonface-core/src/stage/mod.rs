@@ -1,11 +1,14 @@
-//! A stage: several faces on one clock, one protocol and one frame.
+//! A stage: the faces on one clock, their clients, one protocol and one
+//! frame.
 //!
 //! Each face is an [`Engine`] of its own (its layers, idle life with its
-//! own seed, speech, BML); the stage routes each client's records to the
-//! face it addresses (`! face NAME`, the first at first; a BML block's
-//! `characterId`), answers `? faces`, poses every face in its place into
-//! one [`Scene`], and turns the faces that listen toward the one that
-//! speaks. With one face it is the engine as it always was.
+//! own seed, speech, BML). The stage owns the clients (`clients`: each
+//! one's sink, settings and the face it addresses), routes each client's
+//! records to the face it addresses (`! face NAME`, the first at first; a
+//! BML block's `characterId`), delivers the faces' replies, answers
+//! `? faces`, poses every face in its place into one [`Scene`], and turns
+//! the faces that listen toward the one that speaks. One face fills the
+//! frame.
 
 mod clients;
 pub mod file;
