@@ -36,6 +36,11 @@ pub struct SpeechPlan {
     /// over the voiced span by their estimated times.
     #[arg(long, value_name = "FILE.wav", conflicts_with_all = ["speech", "audio_out"])]
     audio: Option<std::path::PathBuf>,
+    /// With --audio: the voice's own timings, Amazon Polly's speech marks
+    /// (JSON lines of visemes and words), which give the shapes and the
+    /// words' times in place of what is heard.
+    #[arg(long, value_name = "MARKS.json", requires = "audio")]
+    timings: Option<std::path::PathBuf>,
     /// The text (what a recorded voice says, with --audio).
     #[arg(required_unless_present = "audio", value_name = "TEXT")]
     text: Vec<String>,
@@ -90,13 +95,33 @@ impl SpeechPlan {
     ) -> Result<ExitCode> {
         use crate::speech::listen::{self, Listener};
         let clip = crate::app::synth::clip::load(path)?;
-        let mut listener = Listener::new(clip.rate);
-        let mut heard = listener.push(&clip.samples);
-        heard.extend(listener.finish());
         let duration = clip.duration_ms();
-        let cues = listen::cues(&heard, duration, self.frame_ms);
         let synthesizer = format!("audio {}", path.display());
-        let mut report = Report::heard(plan, &synthesizer, &cues, duration, mouth);
+        let mut report = match &self.timings {
+            None => {
+                let mut listener = Listener::new(clip.rate);
+                let mut heard = listener.push(&clip.samples);
+                heard.extend(listener.finish());
+                let cues = listen::cues(&heard, duration, self.frame_ms);
+                Report::heard(plan, &synthesizer, &cues, duration, mouth)
+            }
+            Some(file) => {
+                let text = std::fs::read_to_string(file)
+                    .with_context(|| format!("reading {}", file.display()))?;
+                let marks = crate::speech::marks::Marks::parse(&text)
+                    .map_err(|e| anyhow::anyhow!("{}:{e}", file.display()))?;
+                // The words are the marks' own where they give them.
+                let words: Vec<&str> = marks.words.iter().map(|w| w.1.as_str()).collect();
+                let plan = match words.is_empty() {
+                    true => plan.clone(),
+                    false => crate::speech::plan::plan(&words.join(" "), self.rate, mouth),
+                };
+                let starts: Vec<f64> = marks.words.iter().map(|w| w.0).collect();
+                let cues = marks.cues(duration, self.frame_ms);
+                let synthesizer = format!("{synthesizer} with {}", file.display());
+                Report::marked(&plan, &synthesizer, &cues, &starts, duration, mouth)
+            }
+        };
         report.sample_rate = Some(clip.rate);
         let json = serde_json::to_string_pretty(&report).context("writing JSON")?;
         super::print_line(format_args!("{json}"));

@@ -141,3 +141,90 @@ fn speech_plan_hears_a_recorded_voice() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `speech-plan --audio --timings`: a voice with its service's own speech
+/// marks (Amazon Polly's format) moves the mouth by them, not by what is
+/// heard, and its words start at the marks; a broken marks file is an
+/// error that names the file and the line.
+#[test]
+fn speech_plan_takes_a_voices_own_timings() {
+    let dir = std::env::temp_dir().join(format!("toonface-marks-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a folder");
+    let wav = dir.join("voice.wav");
+    // Half a second of a quiet tone: what is heard does not matter here.
+    let samples: Vec<i16> = (0..11_025)
+        .map(|i| ((i as f32 / 10.0).sin() * 3000.0) as i16)
+        .collect();
+    toonface::app::synth::espeak::write_wav(&wav, 22_050, &samples).expect("writes");
+    let marks = dir.join("marks.json");
+    std::fs::write(
+        &marks,
+        concat!(
+            "{\"time\":20,\"type\":\"word\",\"start\":0,\"end\":5,\"value\":\"Hello\"}\n",
+            "{\"time\":20,\"type\":\"viseme\",\"value\":\"k\"}\n",
+            "{\"time\":90,\"type\":\"viseme\",\"value\":\"E\"}\n",
+            "{\"time\":180,\"type\":\"viseme\",\"value\":\"o\"}\n",
+            "{\"time\":260,\"type\":\"word\",\"start\":6,\"end\":11,\"value\":\"world\"}\n",
+            "{\"time\":260,\"type\":\"viseme\",\"value\":\"u\"}\n",
+            "{\"time\":400,\"type\":\"viseme\",\"value\":\"sil\"}\n",
+        ),
+    )
+    .expect("writes");
+    let (wav_s, marks_s) = (wav.to_str().expect("utf8"), marks.to_str().expect("utf8"));
+    let out = crate::common::bin::run(&["speech-plan", "--audio", wav_s, "--timings", marks_s]);
+    assert!(
+        out.status.success(),
+        "{}",
+        crate::common::bin::text(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let shown: Vec<(f64, String)> = v["visemes"]
+        .as_array()
+        .expect("visemes")
+        .iter()
+        .map(|c| {
+            (
+                c["at_ms"].as_f64().unwrap_or(-1.0),
+                c["viseme"].as_str().unwrap_or("").to_string(),
+            )
+        })
+        .collect();
+    let expected: Vec<(f64, String)> = [
+        (20.0, "B"),
+        (90.0, "C"),
+        (180.0, "E"),
+        (260.0, "F"),
+        (400.0, "X"),
+    ]
+    .iter()
+    .map(|(t, s)| (*t, s.to_string()))
+    .collect();
+    assert_eq!(shown, expected);
+    let words: Vec<(String, f64)> = v["words"]
+        .as_array()
+        .expect("words")
+        .iter()
+        .map(|w| {
+            (
+                w["text"].as_str().unwrap_or("").to_string(),
+                w["start_ms"].as_f64().unwrap_or(-1.0),
+            )
+        })
+        .collect();
+    assert_eq!(
+        words,
+        [("Hello".to_string(), 20.0), ("world".to_string(), 260.0)]
+    );
+    std::fs::write(
+        &marks,
+        "{\"time\":0,\"type\":\"viseme\",\"value\":\"p\"}\n{\"time\":\n",
+    )
+    .expect("writes");
+    let bad = crate::common::bin::run(&["speech-plan", "--audio", wav_s, "--timings", marks_s]);
+    let err = crate::common::bin::text(&bad.stderr);
+    assert!(
+        !bad.status.success() && err.contains("marks.json:2:"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

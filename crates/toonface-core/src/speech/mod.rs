@@ -22,6 +22,7 @@
 
 pub mod dectalk;
 pub mod listen;
+pub mod marks;
 pub mod mouth;
 pub mod plan;
 pub mod report;

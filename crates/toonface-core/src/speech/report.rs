@@ -65,6 +65,21 @@ pub struct Shown {
     pub targets: BTreeMap<String, f64>,
 }
 
+/// `plan` with its words starting at `starts` (ms), each ending where
+/// the next starts, the last at `duration_ms`.
+fn words_at(plan: &Plan, starts: &[f64], duration_ms: f64) -> Plan {
+    let mut plan = plan.clone();
+    for (w, start) in plan.words.iter_mut().zip(starts) {
+        w.start_ms = *start;
+    }
+    let n = plan.words.len();
+    for i in 0..n {
+        let end = plan.words.get(i + 1).map_or(duration_ms, |w| w.start_ms);
+        plan.words[i].end_ms = end.max(plan.words[i].start_ms);
+    }
+    plan
+}
+
 /// `x` to 0.1 ms.
 fn tenth(x: f64) -> f64 {
     (x * 10.0).round() / 10.0
@@ -97,34 +112,9 @@ impl Report {
         mouth: &Mouth,
         frame_ms: f64,
     ) -> Report {
-        let mut plan = plan.clone();
-        for (w, start) in plan.words.iter_mut().zip(word_starts) {
-            w.start_ms = *start;
-        }
-        let n = plan.words.len();
-        for i in 0..n {
-            let end = plan.words.get(i + 1).map_or(duration_ms, |w| w.start_ms);
-            plan.words[i].end_ms = end.max(plan.words[i].start_ms);
-        }
+        let plan = words_at(plan, word_starts, duration_ms);
         let cues = viseme::cues(&phonemes, duration_ms, viseme::espeak, frame_ms);
-        let words = plan.words.clone();
-        let word_of = |at: f64| {
-            words
-                .iter()
-                .rev()
-                .find(|w| w.start_ms <= at && at < w.end_ms)
-                .map_or(0, |w| w.index)
-        };
-        let moves = viseme::mouth_moves(&cues, mouth, word_of);
-        Report::new(
-            &plan,
-            synthesizer,
-            duration_ms,
-            phonemes,
-            &cues,
-            moves,
-            mouth,
-        )
+        Report::cued(&plan, synthesizer, phonemes, &cues, duration_ms, mouth)
     }
 
     /// A voice's plan heard from its audio (`speech::listen`): the cues
@@ -151,6 +141,33 @@ impl Report {
                 w.end_ms = from + w.end_ms * k;
             }
         }
+        Report::cued(&plan, synthesizer, Vec::new(), cues, duration_ms, mouth)
+    }
+
+    /// A voice whose service gave its own timings (`speech::marks`): the
+    /// cues it gave, and its words starting at `word_starts`.
+    pub fn marked(
+        plan: &Plan,
+        synthesizer: &str,
+        cues: &[Cue],
+        word_starts: &[f64],
+        duration_ms: f64,
+        mouth: &Mouth,
+    ) -> Report {
+        let plan = words_at(plan, word_starts, duration_ms);
+        Report::cued(&plan, synthesizer, Vec::new(), cues, duration_ms, mouth)
+    }
+
+    /// The report of `plan`'s words as timed, and the mouth moves `cues`
+    /// make.
+    fn cued(
+        plan: &Plan,
+        synthesizer: &str,
+        phonemes: Vec<Phoneme>,
+        cues: &[Cue],
+        duration_ms: f64,
+        mouth: &Mouth,
+    ) -> Report {
         let words = plan.words.clone();
         let word_of = |at: f64| {
             words
@@ -160,15 +177,7 @@ impl Report {
                 .map_or(0, |w| w.index)
         };
         let moves = viseme::mouth_moves(cues, mouth, word_of);
-        Report::new(
-            &plan,
-            synthesizer,
-            duration_ms,
-            Vec::new(),
-            cues,
-            moves,
-            mouth,
-        )
+        Report::new(plan, synthesizer, duration_ms, phonemes, cues, moves, mouth)
     }
 
     fn new(
