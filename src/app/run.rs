@@ -13,9 +13,10 @@ use std::time::Instant;
 
 use super::server::{Inbox, Server, ServerError, ServerOptions};
 use super::snapshot::Snapshots;
-use super::synth::SynthLink;
+use super::synth::Voices;
 use super::synth::dectalk::{self, SerialConfig};
 use super::synth::espeak::EspeakConfig;
+use super::synth::sound::SoundConfig;
 use crate::engine::idle::IdleOptions;
 use crate::face::Motor;
 use crate::geometry::{Scene, View};
@@ -62,6 +63,8 @@ pub struct RunOptions {
     pub speech: SpeechOptions,
     /// The synthesizer.
     pub voice: Synthesizer,
+    /// The audio voice (clips and streams).
+    pub sound: SoundConfig,
     /// Blinks, breathing and gaze.
     pub idle: IdleOptions,
 }
@@ -110,8 +113,8 @@ struct Live<'a, 'f> {
     network: Inbox,
     /// This loop's inputs (kept to reuse their memory).
     inputs: Vec<Input>,
-    /// Each face's synthesizer, if it has one.
-    ports: Vec<Option<SynthLink>>,
+    /// Each face's voices.
+    voices: Vec<Voices>,
     quit: &'a AtomicBool,
     loops: Option<u64>,
 }
@@ -146,34 +149,31 @@ impl Live<'_, '_> {
     /// One engine step now, with whatever arrived since the last one.
     fn tick(&mut self, view: View, scene: &mut Scene) {
         // What the synthesizers said back comes first, then the clients.
-        for (face, p) in self.ports.iter().enumerate() {
-            if let Some(p) = p {
-                let heard = p.rx.try_iter().map(|message| Input::Port { face, message });
-                self.inputs.extend(heard);
-            }
+        for (face, v) in self.voices.iter().enumerate() {
+            let heard = v.heard().map(|message| Input::Port { face, message });
+            self.inputs.extend(heard);
         }
         self.network.take(&mut self.inputs);
         let inputs = self.inputs.drain(..);
         let said = self.engine.tick(Instant::now(), inputs, view, scene);
-        for (p, said) in self.ports.iter().zip(said) {
-            if let Some(p) = p {
-                for m in said {
-                    p.send(m);
-                }
+        for (v, said) in self.voices.iter().zip(said) {
+            for m in said {
+                v.send(m);
             }
         }
     }
 }
 
-/// Each face's synthesizer and speech options: a face with a DECtalk of
-/// its own (a scene file's `dectalk`) speaks on it; with espeak-ng every
-/// face has its own thread, in its own voice (the sound server mixes
-/// faces that speak at once); the run's DECtalk speaks for the first face,
-/// and the others' mouths follow the estimate.
+/// Each face's voices and speech options: a face with a DECtalk of its
+/// own (a scene file's `dectalk`) speaks on it; with espeak-ng every face
+/// has its own thread, in its own voice (the sound server mixes faces that
+/// speak at once); the run's DECtalk speaks for the first face, and the
+/// others' mouths follow the estimate. Every face has an audio voice of
+/// its own for clips and streams.
 fn voices(
     cast: &[Member],
     options: &RunOptions,
-) -> Result<(Vec<SpeechOptions>, Vec<Option<SynthLink>>), RunError> {
+) -> Result<(Vec<SpeechOptions>, Vec<Voices>), RunError> {
     let mut speech = Vec::new();
     let mut ports = Vec::new();
     for (k, m) in cast.iter().enumerate() {
@@ -200,10 +200,7 @@ fn voices(
                     let mut c = c.clone();
                     c.voice = c.voice.for_face(&m.voice);
                     if k > 0 {
-                        c.audio_out = c.audio_out.map(|p| {
-                            let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned());
-                            p.with_file_name(format!("{}-{}.wav", stem.unwrap_or_default(), m.name))
-                        });
+                        c.audio_out = c.audio_out.map(|p| face_file(&p, &m.name));
                     }
                     let o = SpeechOptions {
                         synthesizer: Some(format!("espeak-ng {}", c.voice.name)),
@@ -215,9 +212,23 @@ fn voices(
                 _ => (Stage::lead_speaks(&base)[1].clone(), None),
             };
         speech.push(o);
-        ports.push(port);
+        let mut sound = options.sound.clone();
+        if k > 0 {
+            sound.audio_out = sound.audio_out.map(|p| face_file(&p, &m.name));
+        }
+        ports.push(Voices {
+            synth: port,
+            sound: Some(super::synth::sound::link(sound)),
+        });
     }
     Ok((speech, ports))
+}
+
+/// `path` (`voice.wav`) for face `name` (`voice-NAME.wav`): where a
+/// stage's other faces write their voices.
+fn face_file(path: &std::path::Path, name: &str) -> std::path::PathBuf {
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+    path.with_file_name(format!("{}-{name}.wav", stem.unwrap_or_default()))
 }
 
 /// Runs the Animator on a stage of `cast` (names and faces; the first is
@@ -237,7 +248,7 @@ pub fn run(
             .map_err(RunError::Signal)?;
         signal_hook::flag::register(signal, Arc::clone(&quit)).map_err(RunError::Signal)?;
     }
-    let (speech, ports) = voices(cast, options)?;
+    let (speech, voices) = voices(cast, options)?;
     let mut engine = Stage::cast(
         cast,
         options.loop_us,
@@ -256,7 +267,7 @@ pub fn run(
         engine,
         network: inbox,
         inputs: Vec::new(),
-        ports,
+        voices,
         quit: &quit,
         loops: options.loops,
     };

@@ -53,6 +53,10 @@ pub struct Record {
     /// mouth follows it; `none`: the mouth follows the estimate, silently.
     #[arg(long, value_name = "SPEC", default_value = "espeak")]
     speech: String,
+    /// The folder the script's `& NAME` records play clips from, into the
+    /// sound track (the mouth heard from them, or from their speech marks).
+    #[arg(long, value_name = "DIR")]
+    clips: Option<std::path::PathBuf>,
 }
 
 /// How far `record` is, on stderr: an indicatif bar (frames, fps, ETA)
@@ -178,6 +182,7 @@ impl Record {
             render: self.render.options(),
             idle: self.idle.options(),
             voice: self.voice()?,
+            clips: self.clips.clone(),
         };
         if format != crate::app::record::Format::Apng {
             let video = crate::app::record::VideoOptions {

@@ -96,11 +96,16 @@ pub struct SpeechArgs {
     /// run time; voices as `espeak-ng --voices` lists them).
     #[arg(long, value_name = "SPEC", default_value = "none")]
     pub speech: String,
-    /// With espeak: write each utterance's voice to this WAV file instead
-    /// of playing it.
+    /// With espeak, clips and streams: write each utterance's voice to
+    /// this WAV file instead of playing it.
     #[arg(long, value_name = "FILE.wav")]
     pub audio_out: Option<std::path::PathBuf>,
-    /// With espeak: the ALSA device to play on.
+    /// The folder clients' `& NAME` records play clips from (WAV files;
+    /// `NAME.marks` beside one holds its speech marks). Nothing outside
+    /// it can be named.
+    #[arg(long, value_name = "DIR")]
+    pub clips: Option<std::path::PathBuf>,
+    /// With espeak, clips and streams: the ALSA device to play on.
     #[arg(long, value_name = "NAME", default_value = "default")]
     pub audio_device: String,
     /// The voice: for a DECtalk paul (its default), harry, frank, dennis,
@@ -128,6 +133,7 @@ pub struct SpeechArgs {
 }
 
 use crate::app::run::Synthesizer as Voice;
+use crate::app::synth::sound::SoundConfig;
 
 impl SpeechArgs {
     /// The speech options and the synthesizer.
@@ -178,9 +184,26 @@ impl SpeechArgs {
             allow_inline: self.allow_inline_commands,
             phonemes: matches!(out, Voice::Espeak(_)),
             lead_ms: self.speech_lead,
+            clips: self.clips.is_some(),
             ..SpeechOptions::default()
         };
         Ok((options, out))
+    }
+
+    /// The audio voice: clips from `--clips`, streams, played as espeak-ng
+    /// is.
+    pub fn sound(&self, frame_ms: f64) -> Result<SoundConfig> {
+        if let Some(dir) = &self.clips
+            && !dir.is_dir()
+        {
+            anyhow::bail!("--clips {}: not a folder", dir.display());
+        }
+        Ok(SoundConfig {
+            clips: self.clips.clone(),
+            device: self.audio_device.clone(),
+            audio_out: self.audio_out.clone(),
+            frame_ms,
+        })
     }
 
     /// espeak-ng with `voice`: it must load, or the run stops with what to
@@ -240,6 +263,7 @@ impl Run {
             loops: run.loops,
             headless_render: !run.no_render,
             initial: self.pose.set.clone(),
+            sound: run.speech.sound(run.loop_ms)?,
             speech,
             voice,
             idle: run.idle.options(),

@@ -29,4 +29,5 @@ mod stage;
 mod syllables;
 mod tfo_files;
 mod video;
+mod voices;
 mod window;

@@ -328,6 +328,7 @@ fn progress_counts_the_frames_encoded() {
         render: common::options(common::BACKGROUND),
         idle: Default::default(),
         voice: None,
+        clips: None,
     };
     let mut told = Vec::new();
     record(&cast, &script, &options, &mut |done, total| {

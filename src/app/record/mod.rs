@@ -67,6 +67,8 @@ pub struct RecordOptions {
     /// Speak `$` records with espeak-ng in this voice, into the recording's
     /// sound track (None: the mouth follows the estimate, silently).
     pub voice: Option<String>,
+    /// The folder `&` records play clips from, into the sound track.
+    pub clips: Option<std::path::PathBuf>,
 }
 
 impl RecordOptions {
@@ -93,19 +95,26 @@ pub struct Recording {
 /// track at the end.
 #[derive(Debug, Clone)]
 struct Track {
-    /// Each face's espeak-ng voice.
-    voices: Vec<EspeakVoice>,
+    /// Each face's espeak-ng voice (None: `$` records are not voiced).
+    voices: Option<Vec<EspeakVoice>>,
+    /// Where clips come from.
+    clips: Option<std::path::PathBuf>,
     sample_rate: u32,
     /// One per face.
     faces: Vec<Vec<i16>>,
 }
 
 impl Track {
-    /// A track for `cast`, each face in its own voice over `voice`.
-    fn new(voice: &str, cast: &[Member]) -> Track {
-        let run = EspeakVoice::new(voice, SpeechOptions::default().rate_wpm);
+    /// A track for `cast`, each face in its own voice over `voice`, and
+    /// clips from `clips`.
+    fn new(voice: Option<&str>, clips: Option<std::path::PathBuf>, cast: &[Member]) -> Track {
+        let voices = voice.map(|voice| {
+            let run = EspeakVoice::new(voice, SpeechOptions::default().rate_wpm);
+            cast.iter().map(|m| run.for_face(&m.voice)).collect()
+        });
         Track {
-            voices: cast.iter().map(|m| run.for_face(&m.voice)).collect(),
+            voices,
+            clips,
             sample_rate: 22_050,
             faces: vec![Vec::new(); cast.len().max(1)],
         }
@@ -120,7 +129,8 @@ impl Track {
         t_us: u64,
         at: Instant,
     ) -> Option<crate::speech::FromPort> {
-        let s = match super::synth::espeak::synthesize(text, self.voices.get(k)?) {
+        let voice = self.voices.as_ref()?.get(k)?;
+        let s = match super::synth::espeak::synthesize(text, voice) {
             Ok(s) => s,
             Err(e) => {
                 log::warn!("record: {e}");
@@ -140,6 +150,72 @@ impl Track {
         })
     }
 
+    /// Face `k` plays clip `name` from `t_us` on (brought to the track's
+    /// rate); returns what the audio voice would tell the engine: the cues
+    /// heard (or its speech marks') and where it ends.
+    fn play(
+        &mut self,
+        k: usize,
+        name: &str,
+        t_us: u64,
+        at: Instant,
+    ) -> Vec<crate::speech::FromPort> {
+        use crate::speech::FromPort;
+        let not_said = |why: String| {
+            vec![FromPort::AudioEnded {
+                end_ms: 0.0,
+                cut: Some(why),
+            }]
+        };
+        let Some(dir) = &self.clips else {
+            return not_said("no clips folder (record --clips DIR names one)".into());
+        };
+        let path = dir.join(name);
+        let clip = match super::synth::clip::load(&path) {
+            Ok(c) => c,
+            Err(e) => return not_said(e.0.replace(&dir.display().to_string(), "clips")),
+        };
+        let end_ms = clip.duration_ms();
+        let frame_ms = 1000.0 / 60.0;
+        let (cues, words) = match super::synth::sound::read_marks(&path) {
+            Some(Ok(m)) => (m.cues(end_ms, frame_ms), m.words),
+            _ => {
+                let mut l = crate::speech::listen::Listener::new(clip.rate);
+                let mut heard = l.push(&clip.samples);
+                heard.extend(l.finish());
+                (
+                    crate::speech::listen::cues(&heard, end_ms, frame_ms),
+                    Vec::new(),
+                )
+            }
+        };
+        let rate = self.sample_rate;
+        let step = clip.rate as f64 / rate as f64;
+        let n = (clip.samples.len() as f64 / step) as usize;
+        let resampled = (0..n).map(|i| {
+            let x = i as f64 * step;
+            let j = x as usize;
+            let t = (x - j as f64) as f32;
+            let a = clip.samples[j];
+            let b = *clip.samples.get(j + 1).unwrap_or(&a);
+            ((a * (1.0 - t) + b * t).clamp(-1.0, 1.0) * 32_767.0) as i16
+        });
+        let start = (t_us as u128 * rate as u128 / 1_000_000) as usize;
+        let Some(samples) = self.faces.get_mut(k) else {
+            return Vec::new();
+        };
+        samples.resize(start, 0);
+        samples.extend(resampled);
+        vec![
+            FromPort::Heard {
+                cues,
+                words,
+                start: Some(at),
+            },
+            FromPort::AudioEnded { end_ms, cut: None },
+        ]
+    }
+
     /// Every face's sound added up, `len` samples long.
     fn mix(self, len: usize) -> Vec<i16> {
         let mut out = vec![0i32; len];
@@ -157,7 +233,7 @@ impl Track {
 /// Whether a record may speak.
 fn speaks(r: &Record) -> bool {
     match r {
-        Record::Speech(_) => true,
+        Record::Speech(_) | Record::Audio(crate::protocol::AudioRecord::Play { .. }) => true,
         Record::Bml(doc) => doc.block.as_ref().is_some_and(|b| {
             b.behaviours
                 .iter()
@@ -184,11 +260,8 @@ fn track(cast: &[Member], script: &Script, options: &RecordOptions) -> Option<Tr
         .events
         .iter()
         .any(|e| e.records.iter().any(|(_, r)| speaks(r)));
-    options
-        .voice
-        .clone()
-        .filter(|_| speaks)
-        .map(|voice| Track::new(&voice, cast))
+    (speaks && (options.voice.is_some() || options.clips.is_some()))
+        .then(|| Track::new(options.voice.as_deref(), options.clips.clone(), cast))
 }
 
 /// Plays the script without drawing (the first pass): its length, its
@@ -390,11 +463,21 @@ fn speak(
 ) {
     for (face, said) in said.into_iter().enumerate() {
         for m in said {
-            if let crate::speech::ToPort::Say { text, .. } = m
-                && let Some(message) = track.say(face, &text, t, now)
-            {
-                heard.push(Input::Port { face, message });
-            }
+            let messages = match m {
+                crate::speech::ToPort::Say { text, .. } => {
+                    track.say(face, &text, t, now).into_iter().collect()
+                }
+                crate::speech::ToPort::Play {
+                    source: crate::speech::audio::Source::Clip(name),
+                    ..
+                } => track.play(face, &name, t, now),
+                _ => Vec::new(),
+            };
+            heard.extend(
+                messages
+                    .into_iter()
+                    .map(|message| Input::Port { face, message }),
+            );
         }
     }
 }
@@ -417,11 +500,12 @@ fn play(
     // timeline when the voice is recorded, else by the estimate. Every
     // face speaks in the recording.
     let speech = crate::speech::SpeechOptions {
-        synthesizer: track.as_ref().map(|t| {
-            let names: Vec<&str> = t.voices.iter().map(|v| v.name.as_str()).collect();
+        synthesizer: track.as_ref().and_then(|t| t.voices.as_ref()).map(|v| {
+            let names: Vec<&str> = v.iter().map(|v| v.name.as_str()).collect();
             format!("espeak-ng {}", names.join(", "))
         }),
-        phonemes: track.is_some(),
+        phonemes: track.as_ref().is_some_and(|t| t.voices.is_some()),
+        clips: options.clips.is_some(),
         ..crate::speech::SpeechOptions::default()
     };
     let speech: Vec<_> = cast

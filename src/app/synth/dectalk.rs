@@ -204,6 +204,8 @@ impl Output {
             ToPort::Speak { bytes, interrupt } => (bytes, interrupt),
             // Plain text (for a phoneme synthesizer): the unit says it.
             ToPort::Say { text, interrupt } => (text.into_bytes(), interrupt),
+            // The audio voice's (the run sends a stop here when one cuts in).
+            ToPort::Play { .. } | ToPort::Chunk(_) | ToPort::Mark(_) | ToPort::StreamEnd => return,
         };
         if interrupt {
             // What has not gone out yet would be cut off at once.

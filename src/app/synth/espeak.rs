@@ -519,7 +519,11 @@ fn commands(
             .filter_map(|c| match c {
                 ToPort::Say { text, .. } => Some(Some(text)),
                 ToPort::Stop => Some(None),
-                ToPort::Speak { .. } => None,
+                ToPort::Speak { .. }
+                | ToPort::Play { .. }
+                | ToPort::Chunk(_)
+                | ToPort::Mark(_)
+                | ToPort::StreamEnd => None,
             })
             .collect(),
     )

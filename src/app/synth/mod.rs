@@ -4,13 +4,15 @@
 //!
 //! | module | voice |
 //! | --- | --- |
-//! | [`clip`] | a recorded voice decoded from a WAV file, its mouth heard by `speech::listen` (`speech-plan --audio`; not yet played live) |
+//! | [`clip`] | a recorded voice decoded from a WAV file |
+//! | [`sound`] | the audio voice: clips and clients' streams played on ALSA, the mouth heard by `speech::listen` or given by speech marks |
 //! | [`dectalk`] | a DECtalk on a serial port: index marks say where it is |
 //! | [`espeak`] | espeak-ng, loaded at run time: its phoneme times, played on ALSA (`app::audio`) |
 
 pub mod clip;
 pub mod dectalk;
 pub mod espeak;
+pub mod sound;
 
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::thread::JoinHandle;
@@ -59,6 +61,42 @@ impl Drop for SynthLink {
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
+    }
+}
+
+/// A face's voices: its synthesizer (a DECtalk or espeak-ng), if it has
+/// one, and its audio voice (clips and streams), each on its own thread.
+#[derive(Debug, Default)]
+pub struct Voices {
+    pub synth: Option<SynthLink>,
+    pub sound: Option<SynthLink>,
+}
+
+impl Voices {
+    /// Sends `m` to the voice it is for. One voice cutting in stops the
+    /// other (a stop is the synthesizer's, so it reaches both): the face
+    /// has one voice at a time.
+    pub fn send(&self, m: ToPort) {
+        let (to, other) = if m.is_audio() {
+            (&self.sound, &self.synth)
+        } else {
+            (&self.synth, &self.sound)
+        };
+        if m.interrupts()
+            && let Some(other) = other
+        {
+            other.send(ToPort::Stop);
+        }
+        if let Some(to) = to {
+            to.send(m);
+        }
+    }
+
+    /// What the voices said back since the last look.
+    pub fn heard(&self) -> impl Iterator<Item = FromPort> + '_ {
+        let synth = self.synth.iter().flat_map(|l| l.rx.try_iter());
+        let sound = self.sound.iter().flat_map(|l| l.rx.try_iter());
+        synth.chain(sound)
     }
 }
 

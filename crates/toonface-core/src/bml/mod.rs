@@ -491,6 +491,13 @@ impl Realizer {
                         }
                     }
                 }
+                // A speech cut short reached only the points it told.
+                // A speech cut short reached only the points it told, and
+                // its end now.
+                SpeechEvent::Cut(_) => {
+                    r.marks.entry((i, last)).or_insert(at);
+                    r.utterances.remove(&utterance);
+                }
                 SpeechEvent::Ended(_) => {
                     for p in 1..=last {
                         r.marks.entry((i, p)).or_insert(at);

@@ -8,8 +8,10 @@ use super::{ClientId, Engine, FrameRequest, MAX_FRAME_REQUESTS};
 use crate::protocol::json::Answer;
 use crate::protocol::reply::{Done, Reply};
 use crate::protocol::{
-    ExpressionRecord, ExpressionRef, MotorRecord, Query, Record, Setting, SpeechRecord,
+    AudioRecord, ExpressionRecord, ExpressionRef, MotorRecord, Query, Record, Setting, SpeechRecord,
 };
+use crate::speech::ToPort;
+use crate::speech::audio::Source;
 
 /// Where a record came from: its client (None: a script, no one to reply
 /// to), when its line arrived, and the column it starts at (where a
@@ -29,6 +31,7 @@ impl Engine<'_> {
             Record::Motor(m) => self.motor(from, m),
             Record::Expression(e) => self.expression(from, e),
             Record::Speech(s) => self.say(from, s),
+            Record::Audio(a) => self.audio(from, a),
             Record::Query(q) => self.query(from, q),
             Record::Set(s) => {
                 self.take_setting(&s);
@@ -113,6 +116,73 @@ impl Engine<'_> {
         }
     }
 
+    /// An `&` record: a clip to play, or a stream's header, samples,
+    /// marks and end (taken only from the client that opened it).
+    fn audio(&mut self, from: Origin, a: AudioRecord) {
+        let now = from.at;
+        match a {
+            AudioRecord::Play { clip, text, queue } => {
+                if !self.speaker.clips() {
+                    let why = "this animator has no clips folder; start it with --clips DIR to play clips (or stream the audio with &<)";
+                    return self.refuse(from, why.into());
+                }
+                match self.speaker.play(Source::Clip(clip), text, queue, now) {
+                    Ok(()) => {
+                        self.audio_from = from.id;
+                        self.ack(from.id, Done::Speech);
+                    }
+                    Err(e) => self.refuse(from, e.to_string()),
+                }
+            }
+            AudioRecord::Open { format, text } => {
+                if self.speaker.stream().is_some() && self.audio_from != from.id {
+                    let why = "another client's stream is being said; wait for its end (! notify on tells it) or stop it with ! stop";
+                    return self.refuse(from, why.into());
+                }
+                match self.speaker.play(Source::Stream(format), text, false, now) {
+                    Ok(()) => {
+                        self.audio_from = from.id;
+                        self.ack(from.id, Done::Speech);
+                    }
+                    Err(e) => self.refuse(from, e.to_string()),
+                }
+            }
+            AudioRecord::Chunk(_) | AudioRecord::Mark(_) | AudioRecord::End => {
+                let Some(format) = self.speaker.stream().filter(|_| self.audio_from == from.id)
+                else {
+                    let why = "no stream is open from this connection; &< RATE CHANNELS s16|f32 opens one";
+                    return self.refuse(from, why.into());
+                };
+                let message = match a {
+                    AudioRecord::Chunk(bytes) => {
+                        if !bytes.len().is_multiple_of(format.frame_bytes()) {
+                            let why = format!(
+                                "{} bytes are not whole frames of a {format} stream ({} bytes a frame); the chunk was dropped",
+                                bytes.len(),
+                                format.frame_bytes()
+                            );
+                            return self.refuse(from, why);
+                        }
+                        ToPort::Chunk(bytes)
+                    }
+                    AudioRecord::Mark(json) => {
+                        if let Err(e) = crate::speech::marks::Marks::parse(&json) {
+                            let why = format!(
+                                "the mark is not one: {}",
+                                e.split_once(": ").map_or(e.as_str(), |p| p.1)
+                            );
+                            return self.refuse(from, why);
+                        }
+                        ToPort::Mark(json)
+                    }
+                    _ => ToPort::StreamEnd,
+                };
+                self.speaker.send(message);
+                self.ack(from.id, Done::Speech);
+            }
+        }
+    }
+
     /// A `?` record: answered now, or (`? frame`) queued for the loop
     /// that renders.
     fn query(&mut self, from: Origin, q: Query) {
@@ -150,6 +220,7 @@ impl Engine<'_> {
     fn take_setting(&mut self, s: &Setting) {
         match *s {
             Setting::Idle(on) => self.idle.set_on(on),
+            Setting::Stop => self.speaker.stop(),
             Setting::Liveliness(l) => self.idle.set_liveliness(l),
             Setting::Viewer(v) => self.set_viewer(v),
             Setting::Target(ref name, at) => self.realizer.set_target(name, at),

@@ -105,6 +105,9 @@ pub struct Engine<'f> {
     /// Mouth moves held for the next loop, so a syllable's opening shows.
     deferred: Vec<Move>,
     speaker: Speaker,
+    /// Who sent the audio being said (a clip's or a stream's client): its
+    /// stream's records are taken from it alone, and its warnings go to it.
+    audio_from: Option<ClientId>,
     /// Replies made and not yet taken (see [`Engine::replies`]).
     outbox: Vec<Addressed>,
     clock: LoopClock,
@@ -139,6 +142,7 @@ impl<'f> Engine<'f> {
             realizer: Realizer::new(loop_us),
             bml_offsets: [0.0; Motor::COUNT],
             deferred: Vec::new(),
+            audio_from: None,
             speaker: Speaker::new(
                 face,
                 SpeechOptions {
@@ -338,6 +342,9 @@ impl<'f> Engine<'f> {
                     );
                 }
             }
+            FaceInput::Port(crate::speech::FromPort::AudioWarn(why)) => {
+                self.tell(self.audio_from, Reply::Warn(why));
+            }
             FaceInput::Port(m) => self.speaker.from_port(m),
         }
     }
@@ -440,7 +447,14 @@ impl<'f> Engine<'f> {
         }
         let told = self.speaker.take_events();
         for e in &told {
+            if let SpeechEvent::Cut(why) = &e.event {
+                // To whoever sent the audio (a script: whoever listens).
+                let to = self.audio_from.map_or(To::Notified, To::Client);
+                self.reply(Some(to), Reply::Warn(format!("speech {why}")));
+                continue;
+            }
             let notice = Reply::Speech(match e.event.clone() {
+                SpeechEvent::Cut(_) => continue,
                 SpeechEvent::Started(t) => Notice::Start(t),
                 SpeechEvent::Word(n, w) => Notice::Word(n, w),
                 SpeechEvent::Ended(t) => Notice::End(t),

@@ -59,6 +59,10 @@ pub struct SpeechStatus {
     /// The word (1-based) whose mouth motion the face is on.
     #[serde(default)]
     pub mouth_word: Option<u32>,
+    /// The audio voice being heard (`clip hello.wav`, `stream 22050 1
+    /// s16`), when one is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub audio: Option<String>,
 }
 
 /// `? state`, and each line of `! watch on`.

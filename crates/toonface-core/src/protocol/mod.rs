@@ -8,6 +8,7 @@
 //! | `lex` | words with their columns, numbers, quoted text (shared by the parsers) |
 //! | [`motor`] | `#` records: `# 3 1 100 500` (the paper's form) or `# Elu 0 500 [EASE]` |
 //! | [`speech`] | `$` records: `$ "text"`, `$+ "text"` (queued), `$ 0 0 "text" 0` |
+//! | [`audio`] | `&` records: a clip (`& hello.wav`), a stream (`&<`, `&=`, `&~`, `&.`) |
 //! | [`expression`] | `@` records: `@ happy 80 400`, `@ 1+2+5 100 300` |
 //! | [`query`] | `?` records: `? state`, `? motors`, `? stats`, `? expressions`, `? frame [WxH]` |
 //! | [`setting`] | `!` records: `! ack`, `! watch`, `! notify`, `! idle`, `! viewer`, `! console`; `! auth` (the server's) |
@@ -16,12 +17,13 @@
 //! | [`json`] | the JSON answers (`? state`, `? motors`, `? stats`, `? expressions`) as serde structs |
 //!
 //! [`parse_line`] turns a line into its records; several may share a line
-//! (`# 7 1 0 500 # 8 1 0 500`; a `#` inside quoted speech is text), `?`
-//! and `!` records take a line each. A bad record is an error naming its
+//! (`# 7 1 0 500 # 8 1 0 500`; a `#` inside quoted speech is text), `?`,
+//! `!` and `&` records take a line each. A bad record is an error naming its
 //! column; the good records on the same line still count. Each family
 //! prints its records too ([`Record`]'s `Display`), so that what the
 //! console, `record` and the tests send is what the parser reads.
 
+pub mod audio;
 pub mod bml;
 pub mod expression;
 pub mod json;
@@ -35,6 +37,7 @@ pub mod speech;
 
 use std::fmt;
 
+pub use audio::AudioRecord;
 pub use expression::{ExpressionRecord, ExpressionRef};
 pub use lines::{Line, LineReader};
 pub use motor::MotorRecord;
@@ -60,6 +63,8 @@ pub enum Record {
     Expression(ExpressionRecord),
     /// `$ "Hello"`: speak.
     Speech(SpeechRecord),
+    /// `& hello.wav`, `&< 22050 1 s16`...: speak with audio from elsewhere.
+    Audio(AudioRecord),
     Query(Query),
     Set(Setting),
     /// A BML document (read as far as it could be: its warnings go back
@@ -75,6 +80,7 @@ impl fmt::Display for Record {
             Record::Motor(m) => write!(f, "{m}"),
             Record::Expression(e) => write!(f, "{e}"),
             Record::Speech(s) => write!(f, "{s}"),
+            Record::Audio(a) => write!(f, "{a}"),
             Record::Query(q) => write!(f, "? {q}"),
             Record::Set(s) => write!(f, "! {s}"),
             Record::Bml(d) => write!(f, "{d}"),
@@ -95,6 +101,7 @@ pub fn help() -> impl Iterator<Item = &'static str> {
     [
         motor::HELP,
         speech::HELP,
+        audio::HELP,
         expression::HELP,
         query::HELP,
         setting::HELP,
@@ -113,6 +120,8 @@ impl Record {
         match self {
             Record::Motor(_) | Record::Expression(_) | Record::Set(_) => 1,
             Record::Speech(_) => 4,
+            // A chunk is decoded and heard on the voice's thread.
+            Record::Audio(_) => 1,
             // Scheduled as a whole (and its speech planned).
             Record::Bml(_) => 16,
             // A frame is rendered and encoded: a loop's whole budget.
@@ -163,6 +172,7 @@ pub fn parse_records(line: &str) -> Vec<(usize, Result<Record, RecordError>)> {
     match chars.get(start) {
         Some('?') => return vec![(start + 1, query::parse(&chars[start + 1..], start + 2))],
         Some('!') => return vec![(start + 1, setting::parse(&chars[start + 1..], start + 2))],
+        Some('&') => return vec![(start + 1, audio::parse(&chars[start + 1..], start + 2))],
         _ => {}
     }
     let mut out = Vec::new();
@@ -203,7 +213,7 @@ pub fn parse_records(line: &str) -> Vec<(usize, Result<Record, RecordError>)> {
 }
 
 /// What a record starts with, as errors say it.
-pub const RECORD_KINDS: &str = "a record starts with # (motor), $ (speech), @ (expression), ? (query) or ! (setting), and a line starting with < is a BML document";
+pub const RECORD_KINDS: &str = "a record starts with # (motor), $ (speech), & (audio), @ (expression), ? (query) or ! (setting), and a line starting with < is a BML document";
 
 #[cfg(test)]
 mod tests;

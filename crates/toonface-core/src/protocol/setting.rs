@@ -12,6 +12,7 @@ pub const HELP: &[&str] = &[
     "! ack on|off: answer every record with OK (off at first); ! watch on|off: a line of state every loop; ! notify on|off: SPEECH lines",
     "! idle on|off|0..100: idle life (blinks, breathing, glances) and how lively; ! viewer X Y|off: where the viewer is, in degrees",
     "! face NAME: address that face of the stage (the first at first); ! watch all: state lines for every face; ! attend auto|off|NAME: whom the face looks at while idle",
+    "! stop: stop what the face says (text, a clip or a stream) and what waits to be said",
     "! auth SECRET: the first line where the animator has a token; ! console: the operator's console",
 ];
 
@@ -43,6 +44,9 @@ pub enum Setting {
     /// `! attend auto|off|NAME`: whom the addressed face looks at while
     /// idle (auto: whoever speaks).
     Attend(Attend),
+    /// `! stop`: the addressed face stops what it is saying (any voice:
+    /// a synthesizer's, a clip, a stream) and its queue.
+    Stop,
 }
 
 /// What a face on a stage attends to.
@@ -96,6 +100,7 @@ pub(super) fn parse(rest: &[char], col0: usize) -> Result<Record, RecordError> {
         ["attend", name] if target_name(name) => Setting::Attend(Attend::Face(name.to_string())),
         ["notify", v] if on(v).is_some() => Setting::Notify(on(v) == Some(true)),
         ["console"] => Setting::Console,
+        ["stop"] => Setting::Stop,
         ["idle", v] if on(v).is_some() => Setting::Idle(on(v) == Some(true)),
         ["idle", v] => match v.parse::<f32>() {
             Ok(x) if (0.0..=100.0).contains(&x) => Setting::Liveliness(x),
@@ -147,7 +152,7 @@ fn angle(w: &[(usize, String)], i: usize, what: &str) -> Result<f32, RecordError
 }
 
 /// The settings, as errors list them.
-const SETTINGS: &str = "the settings are ! ack on|off, ! watch on|off|all, ! notify on|off, ! idle on|off|0..100, ! viewer X Y|off, ! feedback own|all|off, ! target NAME X Y|off, ! face NAME, ! attend auto|off|NAME, ! console and ! auth SECRET";
+const SETTINGS: &str = "the settings are ! ack on|off, ! watch on|off|all, ! notify on|off, ! idle on|off|0..100, ! viewer X Y|off, ! feedback own|all|off, ! target NAME X Y|off, ! face NAME, ! attend auto|off|NAME, ! stop, ! console and ! auth SECRET";
 
 /// Why a setting's words are not one: a known name with the wrong value
 /// (naming the value and what the setting takes), or an unknown name.
@@ -161,14 +166,18 @@ fn wrong_value(w: &[(usize, String)], name: &str, values: usize) -> RecordError 
         "face" => "the NAME of a face on the stage (? faces lists them)",
         "attend" => "auto, off or the NAME of a face",
         "target" => "a NAME (not viewer or camera) and X Y (degrees, -90 to 90) or off",
-        "console" => "nothing",
+        "console" | "stop" => "nothing",
         _ => return err(w[0].0, format!("unknown setting {name:?}; {SETTINGS}")),
     };
     match w.get(1) {
-        Some((col, v)) if (values == 1 && name != "viewer") || name == "console" => err(
-            *col,
-            format!("! {name} {v:?} is not a value; ! {name} takes {takes}"),
-        ),
+        Some((col, v))
+            if (values == 1 && name != "viewer") || name == "console" || name == "stop" =>
+        {
+            err(
+                *col,
+                format!("! {name} {v:?} is not a value; ! {name} takes {takes}"),
+            )
+        }
         Some((col, _)) => {
             let n = if values == 1 {
                 "1 value"
@@ -193,6 +202,7 @@ impl fmt::Display for Setting {
             Setting::Watch(b) => write!(f, "watch {}", on(*b)),
             Setting::Notify(b) => write!(f, "notify {}", on(*b)),
             Setting::Console => f.write_str("console"),
+            Setting::Stop => f.write_str("stop"),
             Setting::Idle(b) => write!(f, "idle {}", on(*b)),
             Setting::Liveliness(l) => write!(f, "idle {l}"),
             Setting::Viewer(Some((x, y))) => write!(f, "viewer {x} {y}"),

@@ -191,7 +191,7 @@ fn errors_name_the_problem_and_the_column() {
         (
             "hello",
             1,
-            "\"hello\" is not a record; a record starts with # (motor), $ (speech), @ (expression), ? (query) or ! (setting)",
+            "\"hello\" is not a record; a record starts with # (motor), $ (speech), & (audio), @ (expression), ? (query) or ! (setting)",
         ),
         ("# Brl 50 100 extra junk", 14, "unknown easing \"extra\""),
         (

@@ -20,6 +20,7 @@
 //! replies (or no unit: `--speech none`) the estimate stands. The port
 //! itself is `app::synth::dectalk`.
 
+pub mod audio;
 pub mod dectalk;
 pub mod listen;
 pub mod marks;
@@ -61,6 +62,8 @@ pub struct SpeechOptions {
     /// How long before a DECtalk's voice is predicted to reach a word the
     /// mouth starts shaping it (ms).
     pub lead_ms: f64,
+    /// The operator named a clips folder: `&` records may play clips.
+    pub clips: bool,
 }
 
 impl Default for SpeechOptions {
@@ -73,6 +76,7 @@ impl Default for SpeechOptions {
             phonemes: false,
             frame_ms: 1000.0 / 60.0,
             lead_ms: 40.0,
+            clips: false,
         }
     }
 }
@@ -86,6 +90,19 @@ pub enum ToPort {
     Stop,
     /// Say this text (a synthesizer that reports its phonemes).
     Say { text: String, interrupt: bool },
+    /// An audio voice: play this clip or open this stream (the audio
+    /// voice's thread answers with [`FromPort::Heard`]).
+    Play {
+        source: audio::Source,
+        text: Option<String>,
+        interrupt: bool,
+    },
+    /// The open stream's next bytes (whole frames of its format).
+    Chunk(Vec<u8>),
+    /// One of the open stream's speech marks (JSON).
+    Mark(String),
+    /// The open stream is over.
+    StreamEnd,
 }
 
 impl ToPort {
@@ -102,6 +119,19 @@ impl ToPort {
                     interrupt: true,
                     ..
                 }
+                | ToPort::Play {
+                    interrupt: true,
+                    ..
+                }
+        )
+    }
+
+    /// Whether it is for the audio voice's thread (else the synthesizer's;
+    /// a stop is for both).
+    pub fn is_audio(&self) -> bool {
+        matches!(
+            self,
+            ToPort::Play { .. } | ToPort::Chunk(_) | ToPort::Mark(_) | ToPort::StreamEnd
         )
     }
 }
@@ -140,6 +170,24 @@ pub enum FromPort {
         at: Instant,
     },
     Reply(Reply, Instant),
+    /// An audio voice's mouth as far as it is known: cues (ms into its
+    /// audio), and words with their starts where its timings name them;
+    /// `start` (in the first message of an utterance) is when its first
+    /// sample plays.
+    Heard {
+        cues: Vec<viseme::Cue>,
+        words: Vec<(f64, String)>,
+        start: Option<Instant>,
+    },
+    /// The audio voice's utterance ends `end_ms` into its audio; `cut`
+    /// says why when that is before the end of what was to be said (a
+    /// stream that stopped mid-word, a clip that cannot be read).
+    AudioEnded {
+        end_ms: f64,
+        cut: Option<String>,
+    },
+    /// A warning for whoever sent the audio (a stream over its buffer).
+    AudioWarn(String),
     /// An utterance's Ctrl-K reached the unit at this time (a DECtalk's
     /// start latency counts from here).
     Sent(Instant),
@@ -162,6 +210,16 @@ pub enum SpeechEvent {
     Started(String),
     Word(u32, String),
     Ended(String),
+    /// The utterance stopped before its end, for this reason (its words
+    /// not reached are never told).
+    Cut(String),
+}
+
+/// What an utterance says: text for the synthesizer, or audio.
+#[derive(Debug, Clone, PartialEq)]
+enum Said {
+    Text(String),
+    Audio(audio::Source, Option<String>),
 }
 
 /// A [`SpeechEvent`], which utterance it belongs to (see
@@ -209,7 +267,7 @@ pub struct Speaker {
     /// The unit holds its input off (see [`FromPort::Stalled`]).
     stalled: bool,
     current: Option<Utterance>,
-    queue: VecDeque<String>,
+    queue: VecDeque<Said>,
     events: Vec<Told>,
     /// Utterances started so far (the current one's number).
     utterances: u64,
@@ -250,7 +308,7 @@ impl Speaker {
             if self.queue.len() >= QUEUE {
                 return Err(QueueFull);
             }
-            self.queue.push_back(text.to_string());
+            self.queue.push_back(Said::Text(text.to_string()));
             return Ok(());
         }
         // Ctrl-C only when something is being said: a fresh utterance goes
@@ -263,6 +321,162 @@ impl Speaker {
         self.queue.clear();
         self.start(text, now, speaking);
         Ok(())
+    }
+
+    /// Speaks with audio from `source` (a clip, or a stream), whose words
+    /// are `text` when it is known: at once, interrupting, or after what
+    /// is being said when `queue` is set.
+    pub fn play(
+        &mut self,
+        source: audio::Source,
+        text: Option<String>,
+        queue: bool,
+        now: Instant,
+    ) -> Result<(), QueueFull> {
+        if queue && self.current.is_some() {
+            if self.queue.len() >= QUEUE {
+                return Err(QueueFull);
+            }
+            self.queue.push_back(Said::Audio(source, text));
+            return Ok(());
+        }
+        let speaking = self.current.is_some();
+        self.now = Some(now);
+        if let Some(old) = self.current.take() {
+            self.tell(now, SpeechEvent::Ended(old.plan.text));
+        }
+        self.queue.clear();
+        self.start_audio(source, text, now, speaking);
+        Ok(())
+    }
+
+    /// Whether clips may be played (a clips folder was named).
+    pub fn clips(&self) -> bool {
+        self.options.clips
+    }
+
+    /// Sends a message of the utterance being said to its voice (a
+    /// stream's samples).
+    pub fn send(&mut self, m: ToPort) {
+        self.to_port.push(m);
+    }
+
+    /// The format of the stream being said, if one is.
+    pub fn stream(&self) -> Option<audio::Format> {
+        match self.current.as_ref()?.audio.as_ref()? {
+            audio::Source::Stream(f) => Some(*f),
+            audio::Source::Clip(_) => None,
+        }
+    }
+
+    fn start_said(&mut self, said: Said, now: Instant, interrupt: bool) {
+        match said {
+            Said::Text(t) => self.start(&t, now, interrupt),
+            Said::Audio(source, text) => self.start_audio(source, text, now, interrupt),
+        }
+    }
+
+    fn start_audio(
+        &mut self,
+        source: audio::Source,
+        text: Option<String>,
+        now: Instant,
+        interrupt: bool,
+    ) {
+        let shown = text.clone().unwrap_or_else(|| source.to_string());
+        let mut plan = match &text {
+            Some(t) => plan::plan(
+                &dectalk::sanitize(t, false),
+                self.options.rate_wpm,
+                &self.mouth,
+            ),
+            None => plan::plan("", self.options.rate_wpm, &self.mouth),
+        };
+        plan.text = shown.clone();
+        plan.mouth.clear();
+        // Words are told where the voice's timings put them, else at its
+        // end: nothing says when they were reached.
+        for w in &mut plan.words {
+            w.start_ms = f64::INFINITY;
+        }
+        plan.total_ms = f64::INFINITY;
+        self.to_port.push(ToPort::Play {
+            source: source.clone(),
+            text,
+            interrupt,
+        });
+        self.utterances += 1;
+        self.tell(now, SpeechEvent::Started(shown.clone()));
+        self.last_text = Some(shown);
+        // Nothing moves before the voice says its audio plays.
+        self.current = Some(Utterance {
+            audio: Some(source),
+            waiting: true,
+            phonemes: true,
+            ..Utterance::new(plan, now, interrupt)
+        });
+    }
+
+    /// An audio voice's mouth, as far as heard (see [`FromPort::Heard`]).
+    fn heard(&mut self, cues: &[viseme::Cue], words: Vec<(f64, String)>, start: Option<Instant>) {
+        let Some(u) = self.current.as_mut().filter(|u| u.audio.is_some()) else {
+            return;
+        };
+        if let Some(at) = start {
+            u.started = at;
+            u.shift_ms = 0.0;
+            u.waiting = false;
+        }
+        for c in cues {
+            u.plan.mouth.extend(viseme::cue_moves(c, &self.mouth, 0));
+        }
+        for (i, (at_ms, text)) in words.into_iter().enumerate() {
+            let index = u.timed_words + i as u32 + 1;
+            match u.plan.words.get_mut(index as usize - 1) {
+                Some(w) => w.start_ms = at_ms,
+                None => u
+                    .plan
+                    .words
+                    .push(plan::PlannedWord::heard(index, text, at_ms)),
+            }
+        }
+        u.timed_words = u
+            .plan
+            .words
+            .iter()
+            .filter(|w| w.start_ms.is_finite())
+            .count() as u32;
+    }
+
+    /// The audio voice's utterance ends `end_ms` into its audio.
+    fn audio_ended(&mut self, end_ms: f64, cut: Option<String>) {
+        let Some(u) = self.current.as_mut().filter(|u| u.audio.is_some()) else {
+            return;
+        };
+        let never_played = u.waiting;
+        let close = viseme::Cue {
+            at_ms: end_ms,
+            end_ms: end_ms + viseme::TRANSITION_MS,
+            viseme: viseme::Viseme::X,
+        };
+        u.plan
+            .mouth
+            .extend(viseme::cue_moves(&close, &self.mouth, 0));
+        u.plan.total_ms = end_ms;
+        if u.waiting && cut.is_some() {
+            // It never played: it ends now.
+            u.waiting = false;
+            u.shift_ms = self.now.map_or(0.0, |n| {
+                n.saturating_duration_since(u.started).as_secs_f64() * 1000.0
+            }) - end_ms;
+        }
+        u.cut = cut.map(|why| {
+            if never_played {
+                format!("not said: {why}")
+            } else {
+                format!("cut short: {why}")
+            }
+        });
     }
 
     fn start(&mut self, text: &str, now: Instant, interrupt: bool) {
@@ -306,21 +520,10 @@ impl Speaker {
         };
         self.current = Some(Utterance {
             by_marks,
-            marks: unit::Marks::default(),
             ending_mark,
-            ended: false,
-            interrupted: interrupt,
-            mouth_word: 0,
-            sent: false,
-            plan,
-            started: now,
-            shift_ms: 0.0,
-            next_move: 0,
-            word: 0,
-            replied: false,
-            last_mark: 0,
             waiting: self.options.phonemes,
             phonemes: false,
+            ..Utterance::new(plan, now, interrupt)
         });
     }
 
@@ -352,7 +555,8 @@ impl Speaker {
 
     /// Stops speaking (and the mouth returns to rest with the next move).
     pub fn stop(&mut self) {
-        if self.options.synthesizer.is_some() {
+        let audio = self.current.as_ref().is_some_and(|u| u.audio.is_some());
+        if self.options.synthesizer.is_some() || audio {
             self.to_port.push(ToPort::Stop);
         }
         if let Some(u) = self.current.take()
@@ -426,6 +630,9 @@ impl Speaker {
                 duration_ms,
                 at,
             } => self.timeline(&phonemes, &words, duration_ms, at),
+            FromPort::Heard { cues, words, start } => self.heard(&cues, words, start),
+            FromPort::AudioEnded { end_ms, cut } => self.audio_ended(end_ms, cut),
+            FromPort::AudioWarn(_) => {}
             FromPort::Played { ms, at } => {
                 if let Some(u) = self.current.as_mut().filter(|u| u.phonemes) {
                     let since = at.saturating_duration_since(u.started).as_secs_f64() * 1000.0;
@@ -518,6 +725,16 @@ impl Speaker {
             }
             return;
         }
+        if u.waiting && u.audio.is_some() {
+            if since < audio::IDLE_STREAM_MS + TIMELINE_WAIT_MS {
+                return;
+            }
+            // The audio voice never answered (there is none): over.
+            u.waiting = false;
+            u.shift_ms = since;
+            u.plan.total_ms = 0.0;
+            u.cut = Some("not said: no audio voice answered".into());
+        }
         if u.waiting {
             if since < TIMELINE_WAIT_MS {
                 return;
@@ -553,9 +770,14 @@ impl Speaker {
         let Some(mut u) = self.current.take() else {
             return;
         };
-        // Said to its end: every word is told, the last one too.
-        let told = u.remaining_words();
-        self.tell_words(now, told);
+        if let Some(why) = u.cut.take() {
+            // Cut short: the words it did not reach were never said.
+            self.tell(now, SpeechEvent::Cut(why));
+        } else {
+            // Said to its end: every word is told, the last one too.
+            let told = u.remaining_words();
+            self.tell_words(now, told);
+        }
         if u.by_marks
             && let Some(scale) = u.marks.scale()
         {
@@ -579,7 +801,7 @@ impl Speaker {
         }
         self.tell(now, SpeechEvent::Ended(u.plan.text));
         if let Some(next) = self.queue.pop_front() {
-            self.start(&next, now, false);
+            self.start_said(next, now, false);
         }
     }
 
@@ -631,7 +853,13 @@ impl Speaker {
                 .syllables_per_second(plan::syllables_per_second(self.options.rate_wpm))
                 .map(|v| (v * 100.0).round() / 100.0),
             mouth_word: self.current.as_ref().map(|u| u.mouth_word),
+            audio: self
+                .current
+                .as_ref()
+                .and_then(|u| u.audio.as_ref())
+                .map(|a| a.to_string()),
             timing: match &self.current {
+                Some(u) if u.audio.is_some() => "audio",
                 Some(u) if u.phonemes => "phonemes",
                 Some(u) if u.replied => "index marks",
                 Some(_) => "estimate",

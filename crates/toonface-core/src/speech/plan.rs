@@ -44,6 +44,23 @@ pub struct PlannedWord {
     pub end_ms: f64,
 }
 
+impl PlannedWord {
+    /// Word `index`, as a voice's own timings name it, starting at
+    /// `start_ms`.
+    pub fn heard(index: u32, text: String, start_ms: f64) -> PlannedWord {
+        PlannedWord {
+            index,
+            text,
+            at: 0,
+            syllables: 1,
+            vowels: Vec::new(),
+            source: "timings",
+            start_ms,
+            end_ms: start_ms,
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Plan {
     pub text: String,

@@ -37,9 +37,40 @@ pub(super) struct Utterance {
     pub(super) mouth_word: u32,
     /// Its Ctrl-K is known to have reached the unit ([`FromPort::Sent`]).
     pub(super) sent: bool,
+    /// An audio voice's utterance: where its sound comes from.
+    pub(super) audio: Option<super::audio::Source>,
+    /// The words whose starts the voice's timings gave so far.
+    pub(super) timed_words: u32,
+    /// Why it stopped before its end, once it has.
+    pub(super) cut: Option<String>,
 }
 
 impl Utterance {
+    /// `plan`, started at `now`, timed by the estimate until told better.
+    pub(super) fn new(plan: Plan, now: Instant, interrupted: bool) -> Utterance {
+        Utterance {
+            plan,
+            started: now,
+            shift_ms: 0.0,
+            next_move: 0,
+            word: 0,
+            replied: false,
+            last_mark: 0,
+            waiting: false,
+            phonemes: false,
+            by_marks: false,
+            marks: unit::Marks::default(),
+            ending_mark: 0,
+            ended: false,
+            interrupted,
+            mouth_word: 0,
+            sent: false,
+            audio: None,
+            timed_words: 0,
+            cut: None,
+        }
+    }
+
     /// The move `i` as [`unit::due_ms`] sees it.
     pub(super) fn planned(&self, i: usize) -> Option<unit::Planned> {
         let m = self.plan.mouth.get(i)?;

@@ -341,19 +341,27 @@ pub fn mouth_moves(cues: &[Cue], mouth: &Mouth, word_of: impl Fn(f64) -> u32) ->
         viseme: Viseme::X,
     };
     for c in cues.iter().chain(std::iter::once(&last)) {
-        let duration_ms = TRANSITION_MS.min((c.end_ms - c.at_ms) / 2.0).max(0.0);
-        for (motor, target) in c.viseme.targets(mouth) {
-            out.push(MouthMove {
-                at_ms: c.at_ms,
-                motor,
-                target,
-                duration_ms,
-                word: word_of(c.at_ms),
-                opens: true,
-            });
-        }
+        out.extend(cue_moves(c, mouth, word_of(c.at_ms)));
     }
     out
+}
+
+/// The mouth moves of one cue (of word `word`): toward its shape, in at
+/// most [`TRANSITION_MS`] and half the cue.
+pub fn cue_moves(c: &Cue, mouth: &Mouth, word: u32) -> impl Iterator<Item = MouthMove> {
+    let duration_ms = TRANSITION_MS.min((c.end_ms - c.at_ms) / 2.0).max(0.0);
+    let at_ms = c.at_ms;
+    c.viseme
+        .targets(mouth)
+        .into_iter()
+        .map(move |(motor, target)| MouthMove {
+            at_ms,
+            motor,
+            target,
+            duration_ms,
+            word,
+            opens: true,
+        })
 }
 
 /// The viseme on show at `t_ms` (X outside the cues).

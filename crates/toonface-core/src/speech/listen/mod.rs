@@ -245,6 +245,55 @@ pub fn cues(heard: &[Heard], end_ms: f64, min_ms: f64) -> Vec<Cue> {
     out
 }
 
+/// Cues from frames as a live voice is heard: a run of one viseme
+/// becomes a cue once it has lasted `min_ms` (a run shorter than that
+/// never shows: the cue before it goes on), so a cue is known `min_ms`
+/// after it starts, with the listener's look-ahead before that.
+#[derive(Debug, Clone)]
+pub struct LiveCues {
+    min_ms: f64,
+    /// The run being heard: its start, its viseme, its end so far.
+    run: Option<(f64, Viseme, f64)>,
+    /// The viseme of the last cue given.
+    shown: Option<Viseme>,
+}
+
+impl LiveCues {
+    pub fn new(min_ms: f64) -> LiveCues {
+        LiveCues {
+            min_ms: min_ms.max(2.0 * HOP as f64 * 1000.0 / RATE as f64),
+            run: None,
+            shown: None,
+        }
+    }
+
+    /// Takes the next frame; returns the cue it completes, if any (its end
+    /// is a guess: the next cue's start replaces it).
+    pub fn push(&mut self, h: Heard) -> Option<Cue> {
+        let frame_ms = HOP as f64 * 1000.0 / RATE as f64;
+        let run = match self.run {
+            Some((at, v, _)) if v == h.viseme => (at, v, h.at_ms + frame_ms),
+            _ => (h.at_ms, h.viseme, h.at_ms + frame_ms),
+        };
+        self.run = Some(run);
+        let (at, viseme, end) = run;
+        if end - at + 1e-9 < self.min_ms || self.shown == Some(viseme) {
+            return None;
+        }
+        self.shown = Some(viseme);
+        Some(Cue {
+            at_ms: at,
+            end_ms: at + 2.0 * super::viseme::TRANSITION_MS,
+            viseme,
+        })
+    }
+
+    /// The viseme of the last cue given (X before any).
+    pub fn showing(&self) -> Viseme {
+        self.shown.unwrap_or(Viseme::X)
+    }
+}
+
 /// Every frame of a whole recording's features, with [`CONTEXT`] as the
 /// live listener has it: for training and for tests.
 pub fn features(samples: &[f32], rate: u32) -> Vec<[f32; DIM]> {
@@ -542,6 +591,37 @@ mod tests {
                 (70.0, 100.0, Viseme::A)
             ]
         );
+    }
+
+    #[test]
+    fn live_cues_show_the_runs_the_whole_recording_shows() {
+        let h = |k: usize, viseme| Heard {
+            at_ms: k as f64 * 10.0,
+            viseme,
+        };
+        let heard = [
+            h(0, Viseme::X),
+            h(1, Viseme::X),
+            h(2, Viseme::C),
+            h(3, Viseme::C),
+            h(4, Viseme::C),
+            h(5, Viseme::B),
+            h(6, Viseme::C),
+            h(7, Viseme::A),
+            h(8, Viseme::A),
+        ];
+        let mut live = LiveCues::new(16.7);
+        let got: Vec<(f64, Viseme)> = heard
+            .iter()
+            .filter_map(|&f| live.push(f))
+            .map(|c| (c.at_ms, c.viseme))
+            .collect();
+        let whole: Vec<(f64, Viseme)> = cues(&heard, 100.0, 16.7)
+            .iter()
+            .map(|c| (c.at_ms, c.viseme))
+            .collect();
+        assert_eq!(got, whole);
+        assert_eq!(live.showing(), Viseme::A);
     }
 
     #[test]

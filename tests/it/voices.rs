@@ -1,0 +1,454 @@
+//! Audio voices, live: clips from the `--clips` folder and clients'
+//! streams over real sockets, the audio voice's own thread (with its
+//! clock where this machine has no sound device) against the engine on
+//! the wall clock, and what bad audio input gets. `--nocapture` prints
+//! the figures.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use base64::Engine as _;
+
+use super::common;
+use toonface::app::synth::espeak::{EspeakVoice, synthesize, write_wav};
+
+const LINE: &str = "Hello there, I am a recorded voice, speaking from a clip.";
+
+/// A clips folder: `hello.wav` (espeak-ng saying [`LINE`]), a WAV cut
+/// short, a text file called `.wav`; returns it and hello's samples.
+fn clips(name: &str) -> (PathBuf, u32, Vec<i16>) {
+    let dir = std::env::temp_dir().join(format!("toonface-voices-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("a folder");
+    let s = synthesize(LINE, &EspeakVoice::new("en-us", 170)).expect("espeak-ng speaks");
+    write_wav(&dir.join("hello.wav"), s.sample_rate, &s.samples).expect("writes");
+    let whole = std::fs::read(dir.join("hello.wav")).expect("reads");
+    std::fs::write(dir.join("cut.wav"), &whole[..whole.len() / 2 + 1]).expect("writes");
+    std::fs::write(dir.join("notes.wav"), "not a sound").expect("writes");
+    (dir, s.sample_rate, s.samples)
+}
+
+/// Reads lines until one starts with `prefix` (within 10 s), keeping
+/// every line read.
+fn until(c: &mut common::net::Client, prefix: &str, seen: &mut Vec<String>) -> String {
+    let t = Instant::now();
+    loop {
+        let l = c.line();
+        seen.push(l.clone());
+        if l.starts_with(prefix) {
+            return l;
+        }
+        assert!(
+            t.elapsed() < Duration::from_secs(10),
+            "no {prefix}: {seen:?}"
+        );
+    }
+}
+
+#[test]
+fn a_clip_plays_from_the_clips_folder_and_nothing_else_does() {
+    let (dir, rate, samples) = clips("clip");
+    let out = dir.join("played.wav");
+    let a = common::net::Animator::start(&[
+        "--no-render",
+        "--clips",
+        dir.to_str().unwrap(),
+        "--audio-out",
+        out.to_str().unwrap(),
+    ]);
+    let mut c = a.connect();
+    let mut seen = Vec::new();
+    c.send(format!("! notify on\r\n& hello.wav \"{LINE}\"\r\n").as_bytes());
+    let start = until(&mut c, "SPEECH start", &mut seen);
+    let t0 = Instant::now();
+    assert_eq!(start, format!("SPEECH start \"{LINE}\""));
+    let state = c.ask("? state");
+    assert_eq!(state["speech"]["audio"], "clip hello.wav", "{state}");
+    assert_eq!(state["speech"]["timing"], "audio");
+    // Another client goes on meanwhile.
+    let mut other = a.connect();
+    assert_eq!(other.ask("? state")["speech"]["speaking"], true);
+    until(&mut c, "SPEECH end", &mut seen);
+    let took = t0.elapsed().as_secs_f64() * 1000.0;
+    let length = samples.len() as f64 * 1000.0 / rate as f64;
+    eprintln!("clip of {length:.0} ms said in {took:.0} ms");
+    assert!(
+        (took - length).abs() < 400.0,
+        "{took} ms for {length} ms of audio"
+    );
+    // A transcript without timings: its words are told when they are
+    // known to have been said, at the end.
+    let words = seen.iter().filter(|l| l.starts_with("SPEECH word")).count();
+    assert_eq!(words, LINE.split_whitespace().count(), "{seen:?}");
+    let played = hound::WavReader::open(&out).expect("the voice was written");
+    assert_eq!(played.duration() as usize, samples.len());
+
+    // Bad input: each gets its answer, and the connection carries on.
+    for (line, answer) in [
+        (
+            "& ../hello.wav",
+            "ERR col 3: clip \"../hello.wav\" is a path",
+        ),
+        (
+            "& ..hello.wav",
+            "ERR col 3: clip \"..hello.wav\" is a name with ..",
+        ),
+        ("& /etc/passwd", "ERR col 3: clip \"/etc/passwd\" is a path"),
+        (
+            "& nosuch.wav",
+            "WARN speech not said: no clip \"nosuch.wav\" in the clips folder (it holds cut.wav, hello.wav, notes.wav",
+        ),
+        (
+            "& notes.wav",
+            "WARN speech not said: clips/notes.wav: not a WAV file",
+        ),
+        (
+            "& cut.wav",
+            "WARN speech not said: clips/cut.wav: the samples stop short",
+        ),
+        ("&< 0 1 s16", "ERR col 4: rate \"0\" is not one taken"),
+        (
+            "&= AAAA",
+            "ERR col 1: no stream is open from this connection",
+        ),
+    ] {
+        c.send(format!("{line}\r\n").as_bytes());
+        let got = until(&mut c, &answer[..4], &mut seen);
+        assert!(got.starts_with(answer), "{line}: {got}");
+    }
+    assert_eq!(c.ask("? state")["speech"]["speaking"], false);
+    let (code, log) = a.terminate();
+    assert_eq!(code, Some(0), "{log}");
+    assert!(!log.contains("panicked"), "{log}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// The value of `code` in a state line.
+fn motor(state: &serde_json::Value, code: &str) -> f64 {
+    common::net::Client::motor(state, code)["value"]
+        .as_f64()
+        .unwrap_or(f64::NAN)
+}
+
+#[test]
+fn a_stream_is_heard_as_it_comes_and_one_that_stops_closes_the_mouth() {
+    let (dir, rate, samples) = clips("stream");
+    let a = common::net::Animator::start(&["--no-render", "--loop-ms", "10"]);
+    let mut c = a.connect();
+    let rest = motor(&c.ask("? state"), "Mb");
+    let mut seen = Vec::new();
+    c.send(format!("! notify on\r\n! watch on\r\n&< {rate} 1 s16\r\n").as_bytes());
+    until(&mut c, "SPEECH start", &mut seen);
+    // The first 60 % of the sentence, in 20 ms chunks as a TTS would send
+    // them, then nothing: the audio stops mid-word.
+    let chunk = rate as usize / 50;
+    let sent = samples.len() * 6 / 10;
+    let lines: Vec<String> = samples[..sent]
+        .chunks(chunk)
+        .map(|piece| {
+            let bytes: Vec<u8> = piece.iter().flat_map(|s| s.to_le_bytes()).collect();
+            format!(
+                "&= {}\r\n",
+                base64::engine::general_purpose::STANDARD.encode(bytes)
+            )
+        })
+        .collect();
+    let mut writer = c.stream.try_clone().expect("a second handle");
+    let first = Instant::now();
+    let sender = std::thread::spawn(move || {
+        for (k, l) in lines.iter().enumerate() {
+            let due = first + Duration::from_millis(20 * k as u64);
+            std::thread::sleep(due.saturating_duration_since(Instant::now()));
+            writer.write_all(l.as_bytes()).expect("sends");
+        }
+    });
+    // The first sound in the audio (ms).
+    let peak = samples.iter().map(|s| s.unsigned_abs()).max().unwrap_or(1);
+    let sound_ms = samples
+        .iter()
+        .position(|s| s.unsigned_abs() > peak / 10)
+        .unwrap_or(0) as f64
+        * 1000.0
+        / rate as f64;
+    let mut moved = None;
+    let t = Instant::now();
+    let end = loop {
+        let l = c.line();
+        if l.starts_with('{') {
+            let state: serde_json::Value = serde_json::from_str(&l).expect("JSON");
+            if moved.is_none() && (motor(&state, "Mb") - rest).abs() > 1.0 {
+                moved = Some(first.elapsed().as_secs_f64() * 1000.0);
+            }
+        } else {
+            seen.push(l.clone());
+            if l.starts_with("SPEECH end") {
+                break l;
+            }
+        }
+        assert!(t.elapsed() < Duration::from_secs(15), "{seen:?}");
+    };
+    sender.join().expect("the sender");
+    let moved = moved.expect("the mouth moved while the stream played");
+    eprintln!(
+        "stream: first chunk to the mouth moving {moved:.0} ms ({:.0} ms after the voice's first sound in the audio)",
+        moved - sound_ms
+    );
+    assert!(moved - sound_ms < 400.0, "{moved} ms");
+    assert!(
+        seen.iter()
+            .any(|l| l.starts_with("WARN speech cut short: the stream stopped mid-word")),
+        "{seen:?}"
+    );
+    assert_eq!(end, "SPEECH end \"stream 22050 1 s16\"");
+    c.send(b"! watch off\r\n");
+    // The mouth closes (within its transition), and no word was claimed.
+    let t = Instant::now();
+    while (motor(&c.ask("? state"), "Mb") - rest).abs() > 0.01 {
+        assert!(
+            t.elapsed() < Duration::from_millis(500),
+            "the mouth stays open"
+        );
+    }
+    assert!(!seen.iter().any(|l| l.starts_with("SPEECH word")));
+
+    // A stream sent far faster than it plays: the part past the buffer is
+    // refused, the rest plays; another client's stream cannot cut in.
+    c.send(format!("&< {rate} 1 s16\r\n").as_bytes());
+    until(&mut c, "SPEECH start", &mut seen);
+    let mut other = a.connect();
+    other.send(format!("&< {rate} 1 s16\r\n").as_bytes());
+    assert!(
+        other
+            .line()
+            .starts_with("ERR col 1: another client's stream is being said"),
+    );
+    let second: Vec<u8> = samples[..chunk]
+        .iter()
+        .flat_map(|s| s.to_le_bytes())
+        .collect();
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&second);
+    let mut flood = String::new();
+    // 40 s of audio at once.
+    for _ in 0..2_000 {
+        flood.push_str(&format!("&= {b64}\r\n"));
+    }
+    c.send(flood.as_bytes());
+    let warn = until(&mut c, "WARN", &mut seen);
+    assert!(warn.contains("ahead of its sound"), "{warn}");
+    c.send(b"&= AAAA\r\n");
+    let odd = until(&mut c, "ERR", &mut seen);
+    assert!(odd.contains("not whole frames"), "{odd}");
+    c.send(b"! stop\r\n");
+    until(&mut c, "SPEECH end", &mut seen);
+    assert_eq!(c.ask("? state")["speech"]["speaking"], false);
+    let (code, log) = a.terminate();
+    assert_eq!(code, Some(0), "{log}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// The mouth's first opening against the voice's first sound, live: the
+/// audio voice's own thread plays a clip (to its clock: this machine has
+/// no sound device) while the engine runs on the wall clock at a 10 ms
+/// loop; ITU-R BT.1359 allows the picture 125 ms early to 45 ms late.
+#[test]
+fn the_mouth_opens_with_the_voice_of_a_clip_and_of_a_stream() {
+    use toonface::app::synth::sound::{SoundConfig, link};
+    use toonface::engine::{Engine, FaceInput};
+    use toonface::protocol::{AudioRecord, Record};
+    use toonface::speech::{FromPort, SpeechOptions};
+    let (dir, rate, samples) = clips("onset");
+    let face = toonface::Face::default_face();
+    let rest = face.rest().get(toonface::Motor::Mb);
+    let peak = samples.iter().map(|s| s.unsigned_abs()).max().unwrap_or(1);
+    let sound_ms = samples
+        .iter()
+        .position(|s| s.unsigned_abs() > peak / 10)
+        .unwrap_or(0) as f64
+        * 1000.0
+        / rate as f64;
+    let mut errors = Vec::new();
+    for stream in [false, true] {
+        let voice = link(SoundConfig {
+            clips: Some(dir.clone()),
+            device: "default".into(),
+            audio_out: Some(dir.join("out.wav")),
+            frame_ms: 10.0,
+        });
+        let options = SpeechOptions {
+            clips: true,
+            ..SpeechOptions::default()
+        };
+        let t0 = Instant::now();
+        let mut e = Engine::new(&face, 10_000, options, t0);
+        let (mut scene, view) = (toonface::Scene::default(), toonface::View::default());
+        let record = if stream {
+            AudioRecord::Open {
+                format: toonface::speech::audio::Format {
+                    rate,
+                    channels: 1,
+                    sample: toonface::speech::audio::Sample::S16,
+                },
+                text: None,
+            }
+        } else {
+            AudioRecord::Play {
+                clip: "hello.wav".into(),
+                text: None,
+                queue: false,
+            }
+        };
+        let mut inputs = vec![FaceInput::Records {
+            at: t0,
+            records: vec![Record::Audio(record)],
+        }];
+        let mut start = None;
+        let mut opened = None;
+        let chunk = rate as usize / 50;
+        let mut next_chunk = 0;
+        let mut k = 0u64;
+        while opened.is_none() && k < 300 {
+            let now = t0 + Duration::from_millis(k * 10);
+            std::thread::sleep(now.saturating_duration_since(Instant::now()));
+            let tick = e.tick(Instant::now(), inputs.drain(..), view, &mut scene);
+            e.frame_done(Instant::now(), None);
+            for m in tick.said {
+                voice.send(m);
+            }
+            if stream && k.is_multiple_of(2) && next_chunk < samples.len() {
+                let end = (next_chunk + chunk).min(samples.len());
+                let bytes: Vec<u8> = samples[next_chunk..end]
+                    .iter()
+                    .flat_map(|s| s.to_le_bytes())
+                    .collect();
+                inputs.push(FaceInput::Records {
+                    at: Instant::now(),
+                    records: vec![Record::Audio(AudioRecord::Chunk(bytes))],
+                });
+                next_chunk = end;
+            }
+            for m in voice.rx.try_iter() {
+                if let FromPort::Heard { start: Some(s), .. } = &m {
+                    start = Some(*s);
+                }
+                inputs.push(FaceInput::Port(m));
+            }
+            if let Some(s) = start
+                && (e.motors().get(toonface::Motor::Mb) - rest).abs() > 1.0
+            {
+                let ms = Instant::now().saturating_duration_since(s).as_secs_f64() * 1000.0;
+                opened = Some(ms - sound_ms);
+            }
+            k += 1;
+        }
+        let error = opened.expect("the mouth opened");
+        eprintln!(
+            "{}: the mouth opened {error:+.1} ms from the voice's first sound",
+            if stream { "stream" } else { "clip" }
+        );
+        errors.push(error);
+    }
+    for error in errors {
+        assert!((-125.0..=45.0).contains(&error), "{error} ms");
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// A clip's own speech marks (`hello.marks` beside `hello.wav`) drive
+/// the mouth, and its words are told when the marks put them.
+#[test]
+fn a_clips_speech_marks_tell_its_words_as_they_are_said() {
+    let (dir, _, _) = clips("marks");
+    let marks = r#"{"time":0,"type":"word","value":"Hello"}
+{"time":0,"type":"viseme","value":"k"}
+{"time":120,"type":"viseme","value":"E"}
+{"time":400,"type":"word","value":"there"}
+{"time":400,"type":"viseme","value":"T"}
+{"time":500,"type":"viseme","value":"e"}
+{"time":1500,"type":"word","value":"voice"}
+{"time":1500,"type":"viseme","value":"f"}
+{"time":1600,"type":"viseme","value":"O"}
+"#;
+    std::fs::write(dir.join("hello.marks"), marks).expect("writes");
+    let a = common::net::Animator::start(&[
+        "--no-render",
+        "--clips",
+        dir.to_str().unwrap(),
+        "--audio-out",
+        dir.join("out.wav").to_str().unwrap(),
+    ]);
+    let mut c = a.connect();
+    let mut seen = Vec::new();
+    c.send(b"! notify on\r\n& hello.wav\r\n");
+    until(&mut c, "SPEECH start", &mut seen);
+    let t0 = Instant::now();
+    let mut at = Vec::new();
+    loop {
+        let l = until(&mut c, "SPEECH", &mut seen);
+        if l.starts_with("SPEECH end") {
+            break;
+        }
+        at.push((l, t0.elapsed().as_secs_f64() * 1000.0));
+    }
+    let words: Vec<&str> = at.iter().map(|(l, _)| l.as_str()).collect();
+    assert_eq!(
+        words,
+        [
+            "SPEECH word 1 \"Hello\"",
+            "SPEECH word 2 \"there\"",
+            "SPEECH word 3 \"voice\""
+        ]
+    );
+    // Each near its mark (the voice starts within a loop or two of the
+    // start notice).
+    for ((_, ms), mark) in at.iter().zip([0.0, 400.0, 1500.0]) {
+        assert!((ms - mark).abs() < 150.0, "{at:?}");
+    }
+    drop(c);
+    let _ = a.terminate();
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// The README's Python client (`tools/clients/stream_wav.py`, 20 lines)
+/// streams a WAV in 20 ms chunks in real time; the face says all of it.
+#[test]
+fn the_python_stream_client_makes_the_face_talk() {
+    let (dir, rate, samples) = clips("python");
+    let a = common::net::Animator::start(&["--no-render"]);
+    let port = a.addr.rsplit(':').next().expect("a port").to_string();
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tools/clients/stream_wav.py");
+    let t = Instant::now();
+    let out = std::process::Command::new("python3")
+        .args([
+            script,
+            "127.0.0.1",
+            &port,
+            dir.join("hello.wav").to_str().unwrap(),
+        ])
+        .output()
+        .expect("python3 runs");
+    let took = t.elapsed().as_secs_f64() * 1000.0;
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(
+        lines,
+        [
+            "OK notify on",
+            &format!("SPEECH start \"stream {rate} 1 s16\""),
+            &format!("SPEECH end \"stream {rate} 1 s16\""),
+        ],
+        "{}",
+        a.log()
+    );
+    let length = samples.len() as f64 * 1000.0 / rate as f64;
+    assert!(
+        took > length,
+        "sent in real time: {took} ms for {length} ms"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
