@@ -452,3 +452,141 @@ fn the_python_stream_client_makes_the_face_talk() {
     );
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// Gray frames of a video, decoded by ffmpeg.
+fn gray_frames(file: &std::path::Path, (w, h): (usize, usize)) -> Vec<Vec<u8>> {
+    let out = std::process::Command::new("ffmpeg")
+        .args(["-v", "error", "-i"])
+        .arg(file)
+        .args(["-an", "-f", "rawvideo", "-pix_fmt", "gray", "-"])
+        .output()
+        .expect("ffmpeg runs");
+    out.stdout.chunks_exact(w * h).map(<[u8]>::to_vec).collect()
+}
+
+/// A stage in `record`: two faces play clips that overlap; the video's
+/// sound carries both, and each face's mouth moves while its own clip
+/// sounds, the other's while its own does.
+#[test]
+fn record_plays_each_faces_clip_on_a_stage_into_the_mix() {
+    let (dir, rate, samples) = clips("stage");
+    let length = samples.len() as f64 / rate as f64;
+    let script = dir.join("two.txt");
+    let second = 1.0 + length - 0.8;
+    std::fs::write(
+        &script,
+        format!(
+            "face kit\nat 1.0s & hello.wav\nface prof\nat {second:.2}s & hello.wav\nend {:.2}s\n",
+            second + length + 0.5
+        ),
+    )
+    .expect("writes");
+    let video = dir.join("two.mp4");
+    let out = common::bin::run(&[
+        "record",
+        "--face",
+        "kit=faces/kit.tfo",
+        "--face",
+        "prof=faces/professor.tfo",
+        "--clips",
+        dir.to_str().unwrap(),
+        "--speech",
+        "none",
+        "--script",
+        script.to_str().unwrap(),
+        "--out",
+        video.to_str().unwrap(),
+        "--size",
+        "320x160",
+        "--loop-ms",
+        "40",
+        "--idle",
+        "off",
+    ]);
+    assert!(out.status.success(), "{}", common::bin::text(&out.stderr));
+    // The sound: each voice where its face speaks, both where they overlap.
+    let pcm = std::process::Command::new("ffmpeg")
+        .args(["-v", "error", "-i"])
+        .arg(&video)
+        .args(["-vn", "-ac", "1", "-ar", "16000", "-f", "s16le", "-"])
+        .output()
+        .expect("ffmpeg runs")
+        .stdout;
+    let s: Vec<f64> = pcm
+        .chunks_exact(2)
+        .map(|b| i16::from_le_bytes([b[0], b[1]]) as f64)
+        .collect();
+    let energy = |a: f64, b: f64| {
+        let part = &s[(a * 16_000.0) as usize..((b * 16_000.0) as usize).min(s.len())];
+        part.iter().map(|v| v * v).sum::<f64>() / part.len().max(1) as f64
+    };
+    let quiet = energy(0.1, 0.9);
+    let first = energy(1.1, second - 0.05);
+    let last = energy(1.0 + length + 0.05, second + length - 0.1);
+    eprintln!("mix: silence {quiet:.0}, kit's clip {first:.0}, the professor's {last:.0}");
+    assert!(first > 100.0 * quiet.max(1.0) && last > 100.0 * quiet.max(1.0));
+    // The mouths: kit is the left half, the professor the right.
+    let frames = gray_frames(&video, (320, 160));
+    let moved = |k: usize, left: bool| {
+        let (a, b) = (&frames[0], &frames[k]);
+        (0..160)
+            .flat_map(|y| {
+                let x0 = if left { 0 } else { 160 };
+                (x0..x0 + 160).map(move |x| y * 320 + x)
+            })
+            .filter(|&i| a[i].abs_diff(b[i]) > 40)
+            .count()
+            > 20
+    };
+    let during = |from: f64, to: f64, left: bool| {
+        ((from / 0.04) as usize..(to / 0.04) as usize).any(|k| moved(k, left))
+    };
+    assert!(during(1.0, second, true), "kit's mouth moves with its clip");
+    assert!(!during(0.0, 0.95, true) && !during(0.0, second - 0.05, false));
+    assert!(
+        during(1.0 + length, second + length, false),
+        "the professor's mouth moves with its clip"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// Live, on a stage, each face plays its own clip at once.
+#[test]
+fn each_face_of_a_stage_speaks_its_own_audio_at_once() {
+    let (dir, _, _) = clips("live-stage");
+    let a = common::net::Animator::start(&[
+        "--no-render",
+        "--face",
+        "host=default",
+        "--face",
+        "kit=faces/kit.tfo",
+        "--clips",
+        dir.to_str().unwrap(),
+        "--audio-out",
+        dir.join("out.wav").to_str().unwrap(),
+    ]);
+    let mut host = a.connect();
+    let mut kit = a.connect();
+    kit.send(b"! face kit\r\n");
+    assert_eq!(kit.line(), "OK face kit");
+    let mut seen = Vec::new();
+    host.send(b"! notify on\r\n& hello.wav\r\n");
+    kit.send(b"! notify on\r\n& hello.wav\r\n");
+    until(&mut host, "SPEECH start", &mut seen);
+    until(&mut kit, "SPEECH start", &mut seen);
+    host.send(b"? faces\r\n");
+    let faces: serde_json::Value =
+        serde_json::from_str(&until(&mut host, "[", &mut seen)).expect("JSON");
+    let speaking: Vec<bool> = faces
+        .as_array()
+        .expect("faces")
+        .iter()
+        .map(|f| f["speaking"].as_bool().unwrap_or(false))
+        .collect();
+    assert_eq!(speaking, [true, true], "{faces}");
+    until(&mut host, "SPEECH end", &mut seen);
+    until(&mut kit, "SPEECH end", &mut seen);
+    assert!(dir.join("out.wav").exists() && dir.join("out-kit.wav").exists());
+    let _ = a.terminate();
+    let _ = std::fs::remove_dir_all(dir);
+}
