@@ -32,8 +32,9 @@ pub struct SpeechPlan {
     #[arg(long, value_name = "MS", default_value_t = 1000.0 / 60.0)]
     frame_ms: f64,
     /// A recorded voice (WAV): the visemes and the mouth heard from its
-    /// audio; TEXT (optional) is its transcript, whose words are spread
-    /// over the voiced span by their estimated times.
+    /// audio; TEXT (optional) is its transcript, whose phonemes (from
+    /// espeak-ng, when it is installed) are aligned to the audio and give
+    /// the shapes and the words' times.
     #[arg(long, value_name = "FILE.wav", conflicts_with_all = ["speech", "audio_out"])]
     audio: Option<std::path::PathBuf>,
     /// With --audio: the voice's own timings, Amazon Polly's speech marks
@@ -97,15 +98,38 @@ impl SpeechPlan {
         let clip = crate::app::synth::clip::load(path)?;
         let duration = clip.duration_ms();
         let synthesizer = format!("audio {}", path.display());
-        let mut report = match &self.timings {
-            None => {
+        let text = self.text.join(" ");
+        let aligned = match (&self.timings, text.trim().is_empty()) {
+            (None, false) => match crate::app::synth::clip::align(&clip, &text) {
+                Ok(a) => Some(a),
+                Err(e) => {
+                    log::warn!("{e}: the transcript is not aligned; the shapes are heard");
+                    None
+                }
+            },
+            _ => None,
+        };
+        let mut report = match (&self.timings, aligned) {
+            (None, Some(a)) => {
+                let starts: Vec<f64> = a.words.iter().map(|w| w.0).collect();
+                let synthesizer = format!("{synthesizer} aligned to its transcript");
+                Report::aligned(
+                    plan,
+                    &synthesizer,
+                    a.phonemes,
+                    &starts,
+                    (duration, self.frame_ms),
+                    mouth,
+                )
+            }
+            (None, None) => {
                 let mut listener = Listener::new(clip.rate);
                 let mut heard = listener.push(&clip.samples);
                 heard.extend(listener.finish());
                 let cues = listen::cues(&heard, duration, self.frame_ms);
                 Report::heard(plan, &synthesizer, &cues, duration, mouth)
             }
-            Some(file) => {
+            (Some(file), _) => {
                 let text = std::fs::read_to_string(file)
                     .with_context(|| format!("reading {}", file.display()))?;
                 let marks = crate::speech::marks::Marks::parse(&text)

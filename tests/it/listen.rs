@@ -82,6 +82,67 @@ fn the_mouth_heard_from_the_audio_matches_espeaks_phonemes() {
     assert!(open >= 0.90, "open or closed {:.1} %", 100.0 * open);
 }
 
+/// With the transcript: espeak-ng says it in its own `en` voice (the
+/// reference), and its phonemes are moved onto the voice by
+/// `listen::align`; the shape class of each frame against the voice's own
+/// phoneme times, in voices and at rates other than the reference's.
+#[test]
+fn the_mouth_with_a_transcript_matches_espeaks_phonemes() {
+    use toonface::speech::listen::align::align;
+    if toonface::app::synth::espeak::available().is_err() {
+        return eprintln!("espeak-ng is not installed: skipped");
+    }
+    let cases = [
+        ("en-us", 150),
+        ("en+f3", 220),
+        ("en-gb-x-rp", 190),
+        ("en-us+f2", 170),
+        ("en+m3", 130),
+    ];
+    let (mut class, mut open, mut n) = (0, 0, 0);
+    for (voice, rate) in cases {
+        let (mut c, mut o, mut k) = (0, 0, 0);
+        for text in HELD_OUT {
+            let Ok(s) = synthesize(text, &EspeakVoice::new(voice, rate)) else {
+                continue;
+            };
+            let r = synthesize(text, &EspeakVoice::new("en", 175)).expect("the reference");
+            let f = |v: &[i16]| v.iter().map(|&x| x as f32 / 32768.0).collect::<Vec<f32>>();
+            let (samples, reference) = (f(&s.samples), f(&r.samples));
+            let moved = align(
+                (&samples, s.sample_rate),
+                (&reference, r.sample_rate),
+                &r.phonemes,
+            );
+            let truth = viseme::cues(&s.phonemes, s.duration_ms(), viseme::espeak, 10.0);
+            let got = viseme::cues(&moved, s.duration_ms(), viseme::espeak, 10.0);
+            let mut t = 0.0;
+            while t < s.duration_ms() {
+                let (a, b) = (viseme::at(&got, t), viseme::at(&truth, t));
+                let closed = |v: Viseme| Class::of(v) == Class::Closed;
+                c += usize::from(Class::of(a) == Class::of(b));
+                o += usize::from(closed(a) == closed(b));
+                k += 1;
+                t += 10.0;
+            }
+        }
+        eprintln!(
+            "{voice} at {rate} wpm, with the transcript: shape class {:.1} %, open or closed {:.1} % of {k} frames",
+            100.0 * c as f64 / k.max(1) as f64,
+            100.0 * o as f64 / k.max(1) as f64
+        );
+        (class, open, n) = (class + c, open + o, n + k);
+    }
+    assert!(n > 1000, "{n} frames");
+    let (class, open) = (class as f64 / n as f64, open as f64 / n as f64);
+    eprintln!(
+        "all, with the transcript: shape class {:.1} %, open or closed {:.1} % of {n} frames",
+        100.0 * class,
+        100.0 * open
+    );
+    assert!(class >= 0.85, "shape class {:.1} %", 100.0 * class);
+}
+
 /// `speech-plan --audio` of a voice espeak-ng recorded: the plan heard
 /// from the audio alone has the recording's length and rate, opens the
 /// mouth where the voice sounds and shuts it in the silence after it, and
@@ -133,6 +194,17 @@ fn speech_plan_hears_a_recorded_voice() {
     let words = v["words"].as_array().expect("words");
     assert_eq!(words.len(), 9);
     assert!(words.iter().all(|w| w["end_ms"].as_f64() <= Some(total)));
+    // The transcript aligned to the audio: each word starts where the
+    // voice says it.
+    assert!(
+        v["synthesizer"]
+            .as_str()
+            .is_some_and(|s| s.ends_with("aligned to its transcript"))
+    );
+    for (w, (ms, _)) in words.iter().zip(&s.words) {
+        let start = w["start_ms"].as_f64().expect("a start");
+        assert!((start - ms).abs() < 60.0, "{w} against {ms} ms");
+    }
     let bad = crate::common::bin::run(&["speech-plan", "--audio", "Cargo.toml"]);
     let err = crate::common::bin::text(&bad.stderr);
     assert!(
@@ -227,4 +299,71 @@ fn speech_plan_takes_a_voices_own_timings() {
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Real human speech: five lines of a LibriVox reading of Sense and
+/// Sensibility (public domain) with their transcripts, from Debian's
+/// pocketsphinx-testdata (tools/test installs it). No hand-made phoneme
+/// times come with them, so the figure is how far the two ways agree:
+/// what the listener hears from the audio alone, against the transcript
+/// aligned to the audio; and the aligned words must start where the voice
+/// sounds.
+#[test]
+fn human_speech_heard_and_aligned_agree() {
+    let dir = std::path::Path::new("/usr/share/pocketsphinx/test/data/librivox");
+    let Ok(transcription) = std::fs::read_to_string(dir.join("transcription")) else {
+        return eprintln!("pocketsphinx-testdata is not installed: skipped");
+    };
+    if toonface::app::synth::espeak::available().is_err() {
+        return eprintln!("espeak-ng is not installed: skipped");
+    }
+    let (mut class, mut open, mut n) = (0, 0, 0);
+    for line in transcription.lines() {
+        let (text, id) = line.rsplit_once(" (").expect("TEXT (ID)");
+        let text = text
+            .trim_start_matches("<s>")
+            .trim_end_matches("</s>")
+            .trim();
+        let id = id.trim_end_matches(')');
+        let clip = toonface::app::synth::clip::load(&dir.join(format!("{id}.wav"))).expect("a WAV");
+        let mut l = Listener::new(clip.rate);
+        let mut heard = l.push(&clip.samples);
+        heard.extend(l.finish());
+        let aligned = toonface::app::synth::clip::align(&clip, text).expect("aligned");
+        let cues = viseme::cues(&aligned.phonemes, clip.duration_ms(), viseme::espeak, 10.0);
+        let (mut c, mut o) = (0, 0);
+        for h in &heard {
+            let a = viseme::at(&cues, h.at_ms + 12.5);
+            let closed = |v: Viseme| Class::of(v) == Class::Closed;
+            c += usize::from(Class::of(h.viseme) == Class::of(a));
+            o += usize::from(closed(h.viseme) == closed(a));
+        }
+        // The first word where the voice first sounds.
+        let first_sound = heard
+            .iter()
+            .find(|h| !matches!(h.viseme, Viseme::X))
+            .map_or(0.0, |h| h.at_ms);
+        let first_word = aligned.words.first().map_or(f64::NAN, |w| w.0);
+        eprintln!(
+            "{id}: {} words, the first at {first_word:.0} ms (the voice first sounds at {first_sound:.0} ms); heard and aligned agree on the shape class of {:.1} %, open or closed {:.1} % of {} frames",
+            aligned.words.len(),
+            100.0 * c as f64 / heard.len() as f64,
+            100.0 * o as f64 / heard.len() as f64,
+            heard.len()
+        );
+        assert_eq!(
+            aligned.words.len(),
+            text.split_whitespace().count(),
+            "{text}"
+        );
+        assert!((first_word - first_sound).abs() < 150.0);
+        assert!(aligned.words.windows(2).all(|w| w[0].0 <= w[1].0));
+        assert!(aligned.words.iter().all(|w| w.0 < clip.duration_ms()));
+        (class, open, n) = (class + c, open + o, n + heard.len());
+    }
+    eprintln!(
+        "LibriVox, 5 lines: heard and aligned agree on the shape class of {:.1} %, open or closed {:.1} % of {n} frames",
+        100.0 * class as f64 / n as f64,
+        100.0 * open as f64 / n as f64
+    );
 }

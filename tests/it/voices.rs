@@ -63,13 +63,27 @@ fn a_clip_plays_from_the_clips_folder_and_nothing_else_does() {
     let start = until(&mut c, "SPEECH start", &mut seen);
     let t0 = Instant::now();
     assert_eq!(start, format!("SPEECH start \"{LINE}\""));
-    let state = c.ask("? state");
+    c.send(b"? state\r\n");
+    let state: serde_json::Value =
+        serde_json::from_str(&until(&mut c, "{", &mut seen)).expect("JSON");
     assert_eq!(state["speech"]["audio"], "clip hello.wav", "{state}");
     assert_eq!(state["speech"]["timing"], "audio");
     // Another client goes on meanwhile.
     let mut other = a.connect();
     assert_eq!(other.ask("? state")["speech"]["speaking"], true);
-    until(&mut c, "SPEECH end", &mut seen);
+    // The transcript, aligned to the clip: each word told as it is said.
+    let mut words: Vec<f64> = seen
+        .iter()
+        .filter(|l| l.starts_with("SPEECH word"))
+        .map(|_| 0.0)
+        .collect();
+    loop {
+        let l = until(&mut c, "SPEECH", &mut seen);
+        if l.starts_with("SPEECH end") {
+            break;
+        }
+        words.push(t0.elapsed().as_secs_f64() * 1000.0);
+    }
     let took = t0.elapsed().as_secs_f64() * 1000.0;
     let length = samples.len() as f64 * 1000.0 / rate as f64;
     eprintln!("clip of {length:.0} ms said in {took:.0} ms");
@@ -77,10 +91,16 @@ fn a_clip_plays_from_the_clips_folder_and_nothing_else_does() {
         (took - length).abs() < 400.0,
         "{took} ms for {length} ms of audio"
     );
-    // A transcript without timings: its words are told when they are
-    // known to have been said, at the end.
-    let words = seen.iter().filter(|l| l.starts_with("SPEECH word")).count();
-    assert_eq!(words, LINE.split_whitespace().count(), "{seen:?}");
+    assert_eq!(words.len(), LINE.split_whitespace().count(), "{seen:?}");
+    eprintln!("words told at {words:.0?} ms");
+    // Spread over the clip (the last may wait for the end: espeak-ng may
+    // count the words differently from the transcript's plan).
+    let n = words.len();
+    assert!(
+        words[0] < length / 4.0 && words[n / 2] > length / 4.0 && words[n - 2] < took - 100.0,
+        "{words:?}"
+    );
+    assert!(words.windows(2).all(|w| w[0] <= w[1]));
     let played = hound::WavReader::open(&out).expect("the voice was written");
     assert_eq!(played.duration() as usize, samples.len());
 
@@ -139,7 +159,7 @@ fn a_stream_is_heard_as_it_comes_and_one_that_stops_closes_the_mouth() {
     let rest = motor(&c.ask("? state"), "Mb");
     let mut seen = Vec::new();
     c.send(format!("! notify on\r\n! watch on\r\n&< {rate} 1 s16\r\n").as_bytes());
-    until(&mut c, "SPEECH start", &mut seen);
+    until(&mut c, "OK notify", &mut seen);
     // The first 60 % of the sentence, in 20 ms chunks as a TTS would send
     // them, then nothing: the audio stops mid-word.
     let chunk = rate as usize / 50;
@@ -214,8 +234,11 @@ fn a_stream_is_heard_as_it_comes_and_one_that_stops_closes_the_mouth() {
 
     // A stream sent far faster than it plays: the part past the buffer is
     // refused, the rest plays; another client's stream cannot cut in.
-    c.send(format!("&< {rate} 1 s16\r\n").as_bytes());
-    until(&mut c, "SPEECH start", &mut seen);
+    // (Its start is told once its sound starts: the acknowledgement says
+    // it is open.)
+    c.send(format!("! ack on\r\n&< {rate} 1 s16\r\n").as_bytes());
+    until(&mut c, "OK speech", &mut seen);
+    c.send(b"! ack off\r\n");
     let mut other = a.connect();
     other.send(format!("&< {rate} 1 s16\r\n").as_bytes());
     assert!(
@@ -587,6 +610,147 @@ fn each_face_of_a_stage_speaks_its_own_audio_at_once() {
     until(&mut host, "SPEECH end", &mut seen);
     until(&mut kit, "SPEECH end", &mut seen);
     assert!(dir.join("out.wav").exists() && dir.join("out-kit.wav").exists());
+    let _ = a.terminate();
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// BML `<speech bmlt:audiofile="NAME">`: the clip says the speech, its
+/// text the transcript; a sync point in it is reached where the clip says
+/// the word after it (the transcript aligned to the audio), a nod on it
+/// follows; a clip name that is a path cannot be a behaviour.
+#[test]
+fn a_bml_speech_can_be_a_clip_with_its_sync_points_from_the_transcript() {
+    use toonface::protocol::bml::{BMLT, Feedback, NS, WarningType};
+    let (dir, rate, samples) = clips("bml");
+    let a = common::net::Animator::start(&[
+        "--no-render",
+        "--loop-ms",
+        "10",
+        "--clips",
+        dir.to_str().unwrap(),
+        "--audio-out",
+        dir.join("out.wav").to_str().unwrap(),
+    ]);
+    let mut c = a.connect();
+    let doc = format!(
+        "<bml xmlns=\"{NS}\" xmlns:bmlt=\"{BMLT}\" id=\"b\">\n<speech id=\"s\" bmlt:audiofile=\"hello.wav\"><text>Hello there, I am a recorded <sync id=\"w\"/>voice, speaking from a clip.</text></speech>\n<head id=\"nod\" lexeme=\"NOD\" start=\"s:w\"/>\n</bml>\r\n"
+    );
+    c.send(doc.as_bytes());
+    let t = Instant::now();
+    let mut feedback = Vec::new();
+    loop {
+        let l = c.line();
+        if let Some(f) = Feedback::parse(&l) {
+            let end = matches!(&f, Feedback::Block { id, .. } if id == "b:end");
+            feedback.push(f);
+            if end {
+                break;
+            }
+        }
+        assert!(t.elapsed() < Duration::from_secs(15), "{feedback:?}");
+    }
+    let at = |id: &str| {
+        feedback
+            .iter()
+            .find_map(|f| match f {
+                Feedback::Sync { id: i, global, .. } if i == id => Some(*global),
+                _ => None,
+            })
+            .unwrap_or_else(|| panic!("no {id}: {feedback:?}"))
+    };
+    let (start, mark, nod) = (at("b:s:start"), at("b:s:w"), at("b:nod:start"));
+    // Where espeak-ng's own voice said "voice" (the clip is its voice).
+    let s = synthesize(LINE, &EspeakVoice::new("en-us", 170)).expect("speaks");
+    let word = LINE.find("voice").expect("the word");
+    let said = s
+        .words
+        .iter()
+        .find(|w| w.1 == word)
+        .map(|w| w.0)
+        .expect("espeak-ng's word");
+    // s:start is told when the speech is started, its end when the clip
+    // has played: the clip started later by what the two are apart less
+    // its length (the transcript is aligned first).
+    let length = samples.len() as f64 / rate as f64;
+    let late = at("b:s:end") - start - length;
+    let reached = (mark - start - late) * 1000.0;
+    eprintln!(
+        "BML clip: s:w reached {reached:.0} ms into the clip (which started {:.0} ms after s:start); the clip says \"voice\" at {said:.0} ms",
+        late * 1000.0
+    );
+    assert!((0.0..0.5).contains(&late), "{late} s");
+    assert!((reached - said).abs() < 60.0);
+    assert!(nod >= mark && nod - mark < 0.03, "nod {nod}, mark {mark}");
+    // A clip that is a path.
+    let bad = format!(
+        "<bml xmlns=\"{NS}\" xmlns:bmlt=\"{BMLT}\" id=\"x\"><speech id=\"s\" bmlt:audiofile=\"../hello.wav\"><text>Hi.</text></speech></bml>\r\n"
+    );
+    c.send(bad.as_bytes());
+    let t = Instant::now();
+    loop {
+        let l = c.line();
+        if let Some(Feedback::Warning(w)) = Feedback::parse(&l) {
+            assert_eq!(w.kind, WarningType::CannotCreateBehavior, "{l}");
+            assert!(w.text.contains("a path"), "{l}");
+            break;
+        }
+        assert!(t.elapsed() < Duration::from_secs(5));
+    }
+    let _ = a.terminate();
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// A stream with its TTS's own speech marks (`&~`): its words are told
+/// where the marks put them, and a mark that is not one is refused.
+#[test]
+fn a_streams_own_marks_tell_its_words() {
+    let (dir, rate, samples) = clips("stream-marks");
+    let a = common::net::Animator::start(&["--no-render"]);
+    let mut c = a.connect();
+    let mut seen = Vec::new();
+    c.send(format!("! notify on\r\n&< {rate} 1 s16\r\n").as_bytes());
+    until(&mut c, "OK notify", &mut seen);
+    c.send(b"&~ {\"time\":0,\"type\":\"word\",\"value\":\"Hello\"}\r\n&~ {\"time\":0,\"type\":\"viseme\",\"value\":\"k\"}\r\n&~ {\"time\":800,\"type\":\"word\",\"value\":\"there\"}\r\n&~ {\"time\":800,\"type\":\"viseme\",\"value\":\"E\"}\r\n");
+    c.send(b"&~ {\"time\":900,\"type\":\"viseme\",\"value\":\"zz\"}\r\n");
+    let bad = until(&mut c, "ERR", &mut seen);
+    assert!(bad.contains("unknown viseme \"zz\""), "{bad}");
+    // 1.5 s of the voice, in real time, then its end.
+    let chunk = rate as usize / 50;
+    let voice: Vec<i16> = samples[..rate as usize * 3 / 2].to_vec();
+    let mut writer = c.stream.try_clone().expect("a second handle");
+    let t0 = Instant::now();
+    let sender = std::thread::spawn(move || {
+        for (k, piece) in voice.chunks(chunk).enumerate() {
+            let due = t0 + Duration::from_millis(20 * k as u64);
+            std::thread::sleep(due.saturating_duration_since(Instant::now()));
+            let bytes: Vec<u8> = piece.iter().flat_map(|s| s.to_le_bytes()).collect();
+            let line = format!(
+                "&= {}\r\n",
+                base64::engine::general_purpose::STANDARD.encode(bytes)
+            );
+            writer.write_all(line.as_bytes()).expect("sends");
+        }
+        writer.write_all(b"&.\r\n").expect("sends");
+    });
+    let mut told = Vec::new();
+    let mut start = None;
+    loop {
+        let l = until(&mut c, "SPEECH", &mut seen);
+        let ms = t0.elapsed().as_secs_f64() * 1000.0;
+        if l.starts_with("SPEECH start") {
+            start = Some(ms);
+        } else if l.starts_with("SPEECH word") {
+            told.push((l, ms - start.expect("the start first")));
+        } else if l.starts_with("SPEECH end") {
+            break;
+        }
+    }
+    sender.join().expect("the sender");
+    eprintln!("stream marks: words told {told:?}");
+    assert_eq!(told.len(), 2, "{seen:?}");
+    assert_eq!(told[0].0, "SPEECH word 1 \"Hello\"");
+    assert_eq!(told[1].0, "SPEECH word 2 \"there\"");
+    assert!((told[1].1 - 800.0).abs() < 100.0, "{told:?}");
     let _ = a.terminate();
     let _ = std::fs::remove_dir_all(dir);
 }

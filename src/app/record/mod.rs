@@ -156,7 +156,7 @@ impl Track {
     fn play(
         &mut self,
         k: usize,
-        name: &str,
+        (name, text): (&str, Option<&str>),
         t_us: u64,
         at: Instant,
     ) -> Vec<crate::speech::FromPort> {
@@ -177,8 +177,14 @@ impl Track {
         };
         let end_ms = clip.duration_ms();
         let frame_ms = 1000.0 / 60.0;
-        let (cues, words) = match super::synth::sound::read_marks(&path) {
-            Some(Ok(m)) => (m.cues(end_ms, frame_ms), m.words),
+        let aligned = text.and_then(|t| super::synth::clip::align(&clip, t).ok());
+        let (cues, words) = match (super::synth::sound::read_marks(&path), aligned) {
+            (Some(Ok(m)), _) => (m.cues(end_ms, frame_ms), m.words),
+            (_, Some(a)) => {
+                let espeak = crate::speech::viseme::espeak;
+                let cues = crate::speech::viseme::cues(&a.phonemes, end_ms, espeak, frame_ms);
+                (cues, a.words)
+            }
             _ => {
                 let mut l = crate::speech::listen::Listener::new(clip.rate);
                 let mut heard = l.push(&clip.samples);
@@ -469,8 +475,9 @@ fn speak(
                 }
                 crate::speech::ToPort::Play {
                     source: crate::speech::audio::Source::Clip(name),
+                    text,
                     ..
-                } => track.play(face, &name, t, now),
+                } => track.play(face, (&name, text.as_deref()), t, now),
                 _ => Vec::new(),
             };
             heard.extend(

@@ -65,6 +65,76 @@ pub fn load(path: &Path) -> Result<Clip, ClipError> {
     })
 }
 
+/// A transcript placed on a clip: its phonemes and words where the clip
+/// says them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Aligned {
+    pub phonemes: Vec<crate::speech::viseme::Phoneme>,
+    /// Each word's start (ms) and the word.
+    pub words: Vec<(f64, String)>,
+}
+
+/// The whitespace-separated words of `text`, each with the character it
+/// starts at.
+fn transcript_words(text: &str) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    let mut word: Option<(usize, String)> = None;
+    for (i, c) in text.chars().enumerate() {
+        match (&mut word, c.is_whitespace()) {
+            (Some(_), true) => out.extend(word.take()),
+            (Some((_, w)), false) => w.push(c),
+            (None, false) => word = Some((i, c.to_string())),
+            (None, true) => {}
+        }
+    }
+    out.extend(word);
+    out
+}
+
+/// `text`, the transcript of `clip`, spoken by espeak-ng (the reference
+/// voice, `en` at 175 wpm) and aligned to the clip by
+/// `speech::listen::align`.
+pub fn align(clip: &Clip, text: &str) -> Result<Aligned, super::espeak::EspeakError> {
+    use super::espeak::{EspeakVoice, synthesize};
+    let r = synthesize(text, &EspeakVoice::new("en", 175))?;
+    let reference: Vec<f32> = r.samples.iter().map(|&v| v as f32 / 32_768.0).collect();
+    let warp = crate::speech::listen::align::Warp::new(
+        (&clip.samples, clip.rate),
+        (&reference, r.sample_rate),
+    );
+    // Each of the transcript's words at espeak-ng's word event for it; one
+    // espeak-ng joins to the word before ("I am") falls between the events
+    // around it, by its place in the text.
+    // (Only events that go forward in the text: espeak-ng may end with one
+    // at its start.)
+    let mut events: Vec<(usize, f64)> = Vec::new();
+    for &(ms, at) in &r.words {
+        if events.last().is_none_or(|e| at > e.0) {
+            events.push((at, warp.at(ms)));
+        }
+    }
+    let words = transcript_words(text)
+        .into_iter()
+        .map(|(at, word)| {
+            let before = events.iter().rev().find(|e| e.0 <= at);
+            let after = events.iter().find(|e| e.0 >= at);
+            let ms = match (before, after) {
+                (Some(b), Some(a)) if a.0 > b.0 => {
+                    b.1 + (a.1 - b.1) * (at - b.0) as f64 / (a.0 - b.0) as f64
+                }
+                (Some(b), _) => b.1,
+                (None, Some(a)) => a.1,
+                (None, None) => 0.0,
+            };
+            (ms, word)
+        })
+        .collect();
+    Ok(Aligned {
+        phonemes: warp.phonemes(&r.phonemes),
+        words,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

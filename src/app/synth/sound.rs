@@ -237,8 +237,10 @@ impl Voice {
         }
     }
 
-    /// Loads clip `name` and hears it whole.
-    fn clip(&mut self, name: &str, _text: Option<&str>) {
+    /// Loads clip `name` and hears it whole: by its speech marks when it
+    /// has them, else by its transcript `text` aligned to it when one is
+    /// given (and espeak-ng is there to say it), else from the audio.
+    fn clip(&mut self, name: &str, text: Option<&str>) {
         let Some(dir) = self.config.clips.clone() else {
             return self.send(FromPort::AudioEnded {
                 end_ms: 0.0,
@@ -268,21 +270,33 @@ impl Voice {
         };
         let mut u = self.utterance(clip.rate, None);
         let end_ms = clip.duration_ms();
-        let (cues, words) = match read_marks(&path) {
-            Some(Ok(m)) => (m.cues(end_ms, self.config.frame_ms), m.words),
-            Some(Err(e)) => {
+        let frame_ms = self.config.frame_ms;
+        let heard =
+            |u: &mut Utterance| heard_cues(&mut u.listener, &clip.samples, end_ms, frame_ms);
+        let (cues, words) = match (read_marks(&path), text) {
+            (Some(Ok(m)), _) => (m.cues(end_ms, frame_ms), m.words),
+            (Some(Err(e)), _) => {
                 self.send(FromPort::AudioWarn(format!(
                     "the marks of clip {name:?}: {e}; its mouth is heard from the audio"
                 )));
-                (
-                    heard_cues(&mut u.listener, &clip.samples, end_ms, self.config.frame_ms),
-                    Vec::new(),
-                )
+                (heard(&mut u), Vec::new())
             }
-            None => (
-                heard_cues(&mut u.listener, &clip.samples, end_ms, self.config.frame_ms),
-                Vec::new(),
-            ),
+            (None, Some(text)) => match super::clip::align(&clip, text) {
+                Ok(a) => {
+                    let cues = crate::speech::viseme::cues(
+                        &a.phonemes,
+                        end_ms,
+                        crate::speech::viseme::espeak,
+                        frame_ms,
+                    );
+                    (cues, a.words)
+                }
+                Err(e) => {
+                    log::warn!("speech: {e}; the transcript of {name:?} is not aligned");
+                    (heard(&mut u), Vec::new())
+                }
+            },
+            (None, None) => (heard(&mut u), Vec::new()),
         };
         u.pending = clip.samples.iter().map(|&s| to_i16(s)).collect();
         u.received = u.pending.len();

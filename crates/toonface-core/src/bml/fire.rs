@@ -156,8 +156,9 @@ impl Realizer {
                 ms: f.gap(2, 3),
             }),
             (What::FaceShift { amount, .. }, "start") => self.face_shift(&f, *amount),
-            (What::Speech { text, .. }, "start") => self.acts.push(Act::Say {
+            (What::Speech { text, clip, .. }, "start") => self.acts.push(Act::Say {
                 text: text.clone(),
+                clip: clip.clone(),
                 block: f.serial,
                 behaviour: f.index,
             }),

@@ -54,6 +54,8 @@ pub enum Act {
     /// [`Realizer::said`] or [`Realizer::unsaid`].
     Say {
         text: String,
+        /// The clip that says it (the text is its transcript).
+        clip: Option<String>,
         block: u64,
         behaviour: usize,
     },

@@ -88,7 +88,7 @@ fn gaps(what: &What, voice: &dyn Voice) -> Vec<f64> {
             vec![0.4]
         }
         What::Wait => vec![1.0],
-        What::Speech { text, marks } => {
+        What::Speech { text, marks, .. } => {
             let (words, total) = voice.estimate(text);
             let mut at = Vec::new();
             for (_, before) in marks {

@@ -171,6 +171,7 @@ fn a_nod_on_a_speech_mark_waits_for_the_mark() {
             text,
             block,
             behaviour,
+            ..
         } => Some((text.clone(), *block, *behaviour)),
         _ => None,
     });

@@ -39,6 +39,26 @@ impl Engine<'_> {
         self.send_feedback();
     }
 
+    /// A BML speech: the text said by the face's voice, or its clip (the
+    /// text its transcript).
+    fn bml_say(&mut self, text: String, clip: Option<String>) -> Result<(), String> {
+        let Some(clip) = clip else {
+            return self
+                .speaker
+                .say(&text, false, self.now)
+                .map_err(|e| e.to_string());
+        };
+        if !self.speaker.clips() {
+            return Err(format!(
+                "clip {clip:?}: this animator has no clips folder (start it with --clips DIR)"
+            ));
+        }
+        let source = crate::speech::audio::Source::Clip(clip);
+        self.speaker
+            .play(source, Some(text), false, self.now)
+            .map_err(|e| e.to_string())
+    }
+
     /// Once per loop, after speech: tells the realizer what the
     /// synthesizer reached, fires what is due and applies it.
     pub(super) fn bml_step(&mut self, told: &[Told]) {
@@ -66,14 +86,15 @@ impl Engine<'_> {
                 }
                 Act::Say {
                     text,
+                    clip,
                     block,
                     behaviour,
-                } => match self.speaker.say(&text, false, self.now) {
+                } => match self.bml_say(text, clip) {
                     Ok(()) => {
                         let u = self.speaker.utterance();
                         self.realizer.said(block, behaviour, u);
                     }
-                    Err(e) => self.realizer.unsaid(block, behaviour, e.to_string()),
+                    Err(e) => self.realizer.unsaid(block, behaviour, e),
                 },
                 Act::Hush => self.speaker.stop(),
             }

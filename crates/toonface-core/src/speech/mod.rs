@@ -405,8 +405,8 @@ impl Speaker {
             text,
             interrupt,
         });
+        // Its start is told when its sound starts (or when it cannot).
         self.utterances += 1;
-        self.tell(now, SpeechEvent::Started(shown.clone()));
         self.last_text = Some(shown);
         // Nothing moves before the voice says its audio plays.
         self.current = Some(Utterance {
@@ -422,10 +422,14 @@ impl Speaker {
         let Some(u) = self.current.as_mut().filter(|u| u.audio.is_some()) else {
             return;
         };
-        if let Some(at) = start {
+        let mut started = None;
+        if let Some(at) = start
+            && u.waiting
+        {
             u.started = at;
             u.shift_ms = 0.0;
             u.waiting = false;
+            started = Some((at, u.plan.text.clone()));
         }
         for c in cues {
             u.plan.mouth.extend(viseme::cue_moves(c, &self.mouth, 0));
@@ -446,6 +450,9 @@ impl Speaker {
             .iter()
             .filter(|w| w.start_ms.is_finite())
             .count() as u32;
+        if let Some((at, text)) = started {
+            self.tell(at, SpeechEvent::Started(text));
+        }
     }
 
     /// The audio voice's utterance ends `end_ms` into its audio.
@@ -454,6 +461,7 @@ impl Speaker {
             return;
         };
         let never_played = u.waiting;
+        let text = u.plan.text.clone();
         let close = viseme::Cue {
             at_ms: end_ms,
             end_ms: end_ms + viseme::TRANSITION_MS,
@@ -470,6 +478,15 @@ impl Speaker {
                 n.saturating_duration_since(u.started).as_secs_f64() * 1000.0
             }) - end_ms;
         }
+        if never_played
+            && cut.is_some()
+            && let Some(now) = self.now
+        {
+            self.tell(now, SpeechEvent::Started(text));
+        }
+        let Some(u) = self.current.as_mut() else {
+            return;
+        };
         u.cut = cut.map(|why| {
             if never_played {
                 format!("not said: {why}")

@@ -158,6 +158,22 @@ impl Report {
         Report::cued(&plan, synthesizer, Vec::new(), cues, duration_ms, mouth)
     }
 
+    /// A recorded voice with its transcript: the transcript's phonemes as
+    /// aligned to the audio (`listen::align`), its words starting at
+    /// `word_starts`.
+    pub fn aligned(
+        plan: &Plan,
+        synthesizer: &str,
+        phonemes: Vec<Phoneme>,
+        word_starts: &[f64],
+        (duration_ms, frame_ms): (f64, f64),
+        mouth: &Mouth,
+    ) -> Report {
+        let plan = words_at(plan, word_starts, duration_ms);
+        let cues = viseme::cues(&phonemes, duration_ms, viseme::espeak, frame_ms);
+        Report::cued(&plan, synthesizer, phonemes, &cues, duration_ms, mouth)
+    }
+
     /// The report of `plan`'s words as timed, and the mouth moves `cues`
     /// make.
     fn cued(

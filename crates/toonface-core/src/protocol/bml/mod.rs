@@ -28,6 +28,9 @@ use crate::face::facs::Side;
 /// The BML 1.0 namespace.
 pub const NS: &str = "http://www.bml-initiative.org/bml/bml-1.0";
 /// The core extensions' namespace (`faceFacs`).
+/// The namespace of AsapRealizer's BML extensions (BMLT), whose
+/// `audiofile` attribute on `<speech>` names a clip.
+pub const BMLT: &str = "http://hmi.ewi.utwente.nl/bmlt";
 pub const CORE_EXTENSIONS: &str = "http://www.bml-initiative.org/bml/coreextensions-1.0";
 /// The longest document taken, in bytes.
 pub const MAX_DOCUMENT: usize = 64 * 1024;
@@ -120,10 +123,12 @@ pub enum What {
     /// `headDirectionShift`: turn the head toward a target, lastingly.
     HeadDirectionShift { target: String },
     /// `speech`: the text, with its `<sync id>` points as the number of
-    /// words before each.
+    /// words before each; `clip` when the voice is a clip of the clips
+    /// folder (`bmlt:audiofile="NAME"`), whose transcript the text is.
     Speech {
         text: String,
         marks: Vec<(String, String)>,
+        clip: Option<String>,
     },
     /// `wait`: a pause.
     Wait,

@@ -525,7 +525,14 @@ fn speech(e: &Element) -> Result<What, Refusal> {
         .into_iter()
         .map(|(id, before)| (id, before.split_whitespace().collect::<Vec<_>>().join(" ")))
         .collect();
-    Ok(What::Speech { text, marks })
+    let clip = match e.attr_in(super::BMLT, "audiofile") {
+        Some(name) => {
+            crate::protocol::audio::clip_name(name).map_err(cannot)?;
+            Some(name.to_string())
+        }
+        None => None,
+    };
+    Ok(What::Speech { text, marks, clip })
 }
 
 /// A sync attribute: seconds, or `[block:]behaviour:sync[+|-seconds]`.

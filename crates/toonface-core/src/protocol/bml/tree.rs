@@ -34,6 +34,14 @@ impl Element {
             .map(|(_, _, v)| v.as_str())
     }
 
+    /// An attribute in namespace `ns`.
+    pub fn attr_in(&self, ns: &str, name: &str) -> Option<&str> {
+        self.attrs
+            .iter()
+            .find(|(n, local, _)| n.as_deref() == Some(ns) && local == name)
+            .map(|(_, _, v)| v.as_str())
+    }
+
     pub fn elements(&self) -> impl Iterator<Item = &Element> {
         self.children.iter().filter_map(|n| match n {
             Node::Element(e) => Some(e),

@@ -20,6 +20,7 @@
 //! shapes that sound the same; voices far from espeak-ng's (children,
 //! whispering) fit it less well. Pure: no audio device, no thread.
 
+pub mod align;
 mod weights;
 
 use super::viseme::{Cue, Viseme};

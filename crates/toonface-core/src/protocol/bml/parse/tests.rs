@@ -48,9 +48,10 @@ fn every_core_behaviour_reads_with_its_syncs() {
     };
     assert!(g.with_head);
     assert_eq!(g.offset, (0.0, 10.0));
-    let What::Speech { text, marks } = &b.behaviours[8].what else {
+    let What::Speech { text, marks, clip } = &b.behaviours[8].what else {
         panic!("a speech")
     };
+    assert_eq!(clip, &None);
     assert_eq!(text, "one two three");
     assert_eq!(marks, &vec![("w2".to_string(), "one two".to_string())]);
     assert_eq!(
