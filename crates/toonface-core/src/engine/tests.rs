@@ -172,3 +172,138 @@ fn every_syllable_shows_at_the_papers_loop_time_and_fast_speech() {
         );
     }
 }
+
+/// Random audio-voice traffic from three clients (clips, streams and
+/// their samples, marks and ends, `! stop`, `$`) mixed with random
+/// messages from the audio voice (cues, words, starts, ends, cuts, the
+/// clock): the engine never panics, every refusal points into its record,
+/// and once everything is stopped the face falls quiet.
+#[test]
+fn random_audio_traffic_never_panics_and_ends_quiet() {
+    use crate::protocol::audio::{Format, Sample};
+    use crate::protocol::{AudioRecord, Setting};
+    use crate::speech::FromPort;
+    use crate::speech::viseme::{Cue, Viseme};
+    let face = Face::default_face();
+    let t0 = Instant::now();
+    let options = SpeechOptions {
+        clips: true,
+        ..SpeechOptions::default()
+    };
+    let mut e = Engine::new(&face, 10_000, options, t0);
+    let mut scene = Scene::default();
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move |n: u64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed % n.max(1)
+    };
+    let visemes = [
+        Viseme::A,
+        Viseme::B,
+        Viseme::C,
+        Viseme::D,
+        Viseme::E,
+        Viseme::F,
+        Viseme::X,
+    ];
+    let format = Format {
+        rate: 16_000,
+        channels: 1,
+        sample: Sample::S16,
+    };
+    let mut t = t0;
+    for _ in 0..5_000 {
+        t += Duration::from_millis(10);
+        let record = |r: Record, k: u64| FaceInput::Record {
+            from: Some(1 + k % 3),
+            at: t,
+            col: 1,
+            record: Ok(r),
+        };
+        let k = next(3);
+        let input = match next(12) {
+            0 => record(
+                Record::Audio(AudioRecord::Play {
+                    clip: "a.wav".into(),
+                    text: (next(2) == 0).then(|| "hello there".into()),
+                    queue: next(2) == 0,
+                }),
+                k,
+            ),
+            1 => record(Record::Audio(AudioRecord::Open { format, text: None }), k),
+            2 => {
+                let bytes = (0..next(64)).map(|_| next(256) as u8).collect();
+                record(Record::Audio(AudioRecord::Chunk(bytes)), k)
+            }
+            3 => {
+                let mark = [
+                    "{\"time\":5,\"type\":\"word\",\"value\":\"hi\"}",
+                    "{\"time\":-1}",
+                    "x",
+                ];
+                record(
+                    Record::Audio(AudioRecord::Mark(mark[next(3) as usize].into())),
+                    k,
+                )
+            }
+            4 => record(Record::Audio(AudioRecord::End), k),
+            5 => record(Record::Set(Setting::Stop), k),
+            6 => record(
+                Record::Speech(SpeechRecord {
+                    text: "one two".into(),
+                    queue: next(2) == 0,
+                }),
+                k,
+            ),
+            7 => {
+                let at = next(3000) as f64;
+                let cues = (0..next(4))
+                    .map(|i| Cue {
+                        at_ms: at + i as f64 * 30.0,
+                        end_ms: at + i as f64 * 30.0 + 30.0,
+                        viseme: visemes[next(visemes.len() as u64) as usize],
+                    })
+                    .collect();
+                let words = (0..next(3))
+                    .map(|i| (at + i as f64 * 100.0, "w".to_string()))
+                    .collect();
+                let start = (next(3) == 0).then_some(t);
+                FaceInput::Port(FromPort::Heard { cues, words, start })
+            }
+            8 => FaceInput::Port(FromPort::AudioEnded {
+                end_ms: next(4000) as f64,
+                cut: (next(2) == 0).then(|| "it stopped".into()),
+            }),
+            9 => FaceInput::Port(FromPort::Played {
+                ms: next(4000) as f64,
+                at: t,
+            }),
+            10 => FaceInput::Port(FromPort::AudioWarn("over".into())),
+            _ => FaceInput::Records {
+                at: t,
+                records: Vec::new(),
+            },
+        };
+        let tick = e.tick(t, [input], View::default(), &mut scene);
+        for r in &tick.replies {
+            if let Reply::Err { col, .. } = &r.reply {
+                assert_eq!(*col, Some(1), "{:?}", r.reply);
+            }
+        }
+        e.frame_done(t, None);
+    }
+    // Everything stops; what is left ends within the audio voice's wait.
+    let stop = FaceInput::Records {
+        at: t,
+        records: vec![Record::Set(Setting::Stop)],
+    };
+    e.tick(t, [stop], View::default(), &mut scene);
+    for _ in 0..10 {
+        t += Duration::from_millis(10);
+        e.tick(t, [], View::default(), &mut scene);
+        e.frame_done(t, None);
+    }
+    assert!(!e.speaking(), "quiet after ! stop");
+}

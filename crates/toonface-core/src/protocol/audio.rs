@@ -206,8 +206,10 @@ fn chunk(rest: &[char], col0: usize) -> Result<AudioRecord, RecordError> {
                 base64::DecodeError::InvalidLastSymbol(i, _) => i,
                 _ => 0,
             };
+            // The error counts bytes; a column counts characters.
+            let chars = b64.get(..at).map_or(0, |p| p.chars().count());
             err(
-                col0 + start + at,
+                col0 + start + chars,
                 format!(
                     "the samples are not base64 ({e}); &= BASE64 holds standard base64 with padding"
                 ),

@@ -8,7 +8,7 @@ use crate::face::facs::Combination;
 /// error names a column inside its line.
 #[test]
 fn random_input_never_panics() {
-    const ALPHABET: &[u8] = b"#$?!+\"\\ 0123456789.-eE abcdefghijklmnopqrstuvwxyzBEMHPrlumchv\r\n\t\x00\x01\x03\x1b\xff\xfe\xc3\xa9\xf0";
+    const ALPHABET: &[u8] = b"#$?!+&<=~/\"\\ 0123456789.-eE abcdefghijklmnopqrstuvwxyzBEMHPrlumchv\r\n\t\x00\x01\x03\x1b\xff\xfe\xc3\xa9\xf0";
     let mut seed = 0x2545_f491_4f6c_dd1du64;
     let mut next = move || {
         seed ^= seed << 13;
