@@ -42,6 +42,10 @@ pub struct SpeechPlan {
     /// words' times in place of what is heard.
     #[arg(long, value_name = "MARKS.json", requires = "audio")]
     timings: Option<std::path::PathBuf>,
+    /// With --audio: the recorded voice's transcript (the same as giving
+    /// it as TEXT).
+    #[arg(long = "text", value_name = "TRANSCRIPT", requires = "audio", conflicts_with = "text")]
+    transcript: Option<String>,
     /// The text (what a recorded voice says, with --audio).
     #[arg(required_unless_present = "audio", value_name = "TEXT")]
     text: Vec<String>,
@@ -51,7 +55,7 @@ impl SpeechPlan {
     pub fn run(self) -> Result<ExitCode> {
         let face = load_face(self.face.as_deref())?;
         let mouth = crate::speech::plan::Mouth::of(&face);
-        let text = self.text.join(" ");
+        let text = self.transcript.clone().unwrap_or_else(|| self.text.join(" "));
         let plan = crate::speech::plan::plan(&text, self.rate, &mouth);
         if let Some(path) = &self.audio {
             return self.heard(path, &plan, &mouth);
@@ -98,7 +102,7 @@ impl SpeechPlan {
         let clip = crate::app::synth::clip::load(path)?;
         let duration = clip.duration_ms();
         let synthesizer = format!("audio {}", path.display());
-        let text = self.text.join(" ");
+        let text = self.transcript.clone().unwrap_or_else(|| self.text.join(" "));
         let aligned = match (&self.timings, text.trim().is_empty()) {
             (None, false) => match crate::app::synth::clip::align(&clip, &text) {
                 Ok(a) => Some(a),

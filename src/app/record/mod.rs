@@ -102,6 +102,21 @@ struct Track {
     sample_rate: u32,
     /// One per face.
     faces: Vec<Vec<i16>>,
+    /// Each face's stream being received, if one is.
+    streams: Vec<Option<Stream>>,
+}
+
+/// A stream in a script: its samples as they come, heard as a live one is.
+#[derive(Debug, Clone)]
+struct Stream {
+    format: crate::speech::audio::Format,
+    /// Where it starts in the track (µs) and on the clock.
+    start: (u64, Instant),
+    samples: Vec<f32>,
+    listener: crate::speech::listen::Listener,
+    cues: crate::speech::listen::LiveCues,
+    /// Its own speech marks, once one comes (they drive the mouth then).
+    marks: Option<crate::speech::marks::Marks>,
 }
 
 impl Track {
@@ -117,6 +132,7 @@ impl Track {
             clips,
             sample_rate: 22_050,
             faces: vec![Vec::new(); cast.len().max(1)],
+            streams: vec![None; cast.len().max(1)],
         }
     }
 
@@ -195,6 +211,116 @@ impl Track {
                 )
             }
         };
+        self.place(k, &clip, t_us);
+        vec![
+            FromPort::Heard {
+                cues,
+                words,
+                start: Some(at),
+            },
+            FromPort::AudioEnded { end_ms, cut: None },
+        ]
+    }
+
+    /// Face `k`'s stream: opened, its samples and marks, its end; returns
+    /// what the audio voice would tell the engine.
+    fn stream(
+        &mut self,
+        k: usize,
+        m: crate::speech::ToPort,
+        (t_us, at): (u64, Instant),
+    ) -> Vec<crate::speech::FromPort> {
+        use crate::speech::audio::Source;
+        use crate::speech::{FromPort, ToPort};
+        let frame_ms = 1000.0 / 60.0;
+        let Some(slot) = self.streams.get_mut(k) else {
+            return Vec::new();
+        };
+        match m {
+            ToPort::Play {
+                source: Source::Stream(format),
+                ..
+            } => {
+                *slot = Some(Stream {
+                    format,
+                    start: (t_us, at),
+                    samples: Vec::new(),
+                    listener: crate::speech::listen::Listener::new(format.rate),
+                    cues: crate::speech::listen::LiveCues::new(frame_ms),
+                    marks: None,
+                });
+                Vec::new()
+            }
+            ToPort::Chunk(bytes) => {
+                let Some(s) = slot.as_mut() else {
+                    return Vec::new();
+                };
+                let Some(samples) = s.format.decode(&bytes) else {
+                    return Vec::new();
+                };
+                let first = s.samples.is_empty();
+                s.samples.extend_from_slice(&samples);
+                let heard = s.listener.push(&samples);
+                let cues = match s.marks {
+                    Some(_) => Vec::new(),
+                    None => heard.into_iter().filter_map(|h| s.cues.push(h)).collect(),
+                };
+                vec![FromPort::Heard {
+                    cues,
+                    words: Vec::new(),
+                    start: first.then_some(s.start.1),
+                }]
+            }
+            ToPort::Mark(json) => {
+                let Some(s) = slot.as_mut() else {
+                    return Vec::new();
+                };
+                let Ok(m) = crate::speech::marks::Marks::parse(&json) else {
+                    return Vec::new();
+                };
+                let cues = m.cues(m.visemes.last().map_or(0.0, |v| v.0) + 100.0, frame_ms);
+                s.marks.get_or_insert_with(Default::default);
+                vec![FromPort::Heard {
+                    cues,
+                    words: m.words,
+                    start: None,
+                }]
+            }
+            ToPort::StreamEnd => {
+                let Some(mut s) = slot.take() else {
+                    return Vec::new();
+                };
+                let heard = s.listener.finish();
+                let cues: Vec<_> = match s.marks {
+                    Some(_) => Vec::new(),
+                    None => heard.into_iter().filter_map(|h| s.cues.push(h)).collect(),
+                };
+                let clip = super::synth::clip::Clip {
+                    rate: s.format.rate,
+                    samples: s.samples,
+                };
+                let end_ms = clip.duration_ms();
+                self.place(k, &clip, s.start.0);
+                vec![
+                    FromPort::Heard {
+                        cues,
+                        words: Vec::new(),
+                        start: None,
+                    },
+                    FromPort::AudioEnded { end_ms, cut: None },
+                ]
+            }
+            ToPort::Stop => {
+                *slot = None;
+                Vec::new()
+            }
+            _ => Vec::new(),
+        }
+    }
+
+    /// `clip`, brought to the track's rate, into face `k`'s track from
+    /// `t_us` on (cutting off what the face said before).
+    fn place(&mut self, k: usize, clip: &super::synth::clip::Clip, t_us: u64) {
         let rate = self.sample_rate;
         let step = clip.rate as f64 / rate as f64;
         let n = (clip.samples.len() as f64 / step) as usize;
@@ -207,19 +333,10 @@ impl Track {
             ((a * (1.0 - t) + b * t).clamp(-1.0, 1.0) * 32_767.0) as i16
         });
         let start = (t_us as u128 * rate as u128 / 1_000_000) as usize;
-        let Some(samples) = self.faces.get_mut(k) else {
-            return Vec::new();
-        };
-        samples.resize(start, 0);
-        samples.extend(resampled);
-        vec![
-            FromPort::Heard {
-                cues,
-                words,
-                start: Some(at),
-            },
-            FromPort::AudioEnded { end_ms, cut: None },
-        ]
+        if let Some(samples) = self.faces.get_mut(k) {
+            samples.resize(start, 0);
+            samples.extend(resampled);
+        }
     }
 
     /// Every face's sound added up, `len` samples long.
@@ -239,7 +356,7 @@ impl Track {
 /// Whether a record may speak.
 fn speaks(r: &Record) -> bool {
     match r {
-        Record::Speech(_) | Record::Audio(crate::protocol::AudioRecord::Play { .. }) => true,
+        Record::Speech(_) | Record::Audio(_) => true,
         Record::Bml(doc) => doc.block.as_ref().is_some_and(|b| {
             b.behaviours
                 .iter()
@@ -266,7 +383,11 @@ fn track(cast: &[Member], script: &Script, options: &RecordOptions) -> Option<Tr
         .events
         .iter()
         .any(|e| e.records.iter().any(|(_, r)| speaks(r)));
-    (speaks && (options.voice.is_some() || options.clips.is_some()))
+    let audio = script
+        .events
+        .iter()
+        .any(|e| e.records.iter().any(|(_, r)| matches!(r, Record::Audio(_))));
+    (speaks && (options.voice.is_some() || options.clips.is_some() || audio))
         .then(|| Track::new(options.voice.as_deref(), options.clips.clone(), cast))
 }
 
@@ -401,9 +522,32 @@ impl ReplySink for LineReplies {
 }
 
 /// The inputs of the script's `event`: its line connects, sends its
-/// records and leaves, in one loop.
-fn event_inputs(e: &Event, now: Instant, replies: &Arc<Mutex<Vec<(usize, Reply)>>>) -> Vec<Input> {
-    let id = e.line as ClientId;
+/// records and leaves, in one loop. A line that goes on with a stream
+/// (`&=`, `&~`, `&.`) speaks as the line that opened it on its face (a
+/// stream takes its samples from its own client), its replies still its
+/// own.
+fn event_inputs(
+    e: &Event,
+    now: Instant,
+    replies: &Arc<Mutex<Vec<(usize, Reply)>>>,
+    openers: &mut std::collections::HashMap<Option<String>, ClientId>,
+) -> Vec<Input> {
+    use crate::protocol::AudioRecord;
+    let mut id = e.line as ClientId;
+    let goes_on = |r: &Record| {
+        matches!(
+            r,
+            Record::Audio(AudioRecord::Chunk(_) | AudioRecord::Mark(_) | AudioRecord::End)
+        )
+    };
+    if e.records
+        .iter()
+        .any(|(_, r)| matches!(r, Record::Audio(AudioRecord::Open { .. })))
+    {
+        openers.insert(e.face.clone(), id);
+    } else if !e.records.is_empty() && e.records.iter().all(|(_, r)| goes_on(r)) {
+        id = openers.get(&e.face).copied().unwrap_or(id);
+    }
     let mut inputs = vec![Input::Connected {
         id,
         peer: format!("script line {}", e.line),
@@ -478,6 +622,11 @@ fn speak(
                     text,
                     ..
                 } => track.play(face, (&name, text.as_deref()), t, now),
+                m @ (crate::speech::ToPort::Play { .. }
+                | crate::speech::ToPort::Chunk(_)
+                | crate::speech::ToPort::Mark(_)
+                | crate::speech::ToPort::StreamEnd
+                | crate::speech::ToPort::Stop) => track.stream(face, m, (t, now)),
                 _ => Vec::new(),
             };
             heard.extend(
@@ -530,6 +679,7 @@ fn play(
     let (mut next, mut frames) = (0, 0);
     let mut idle_since: Option<u64> = None;
     let mut heard = Vec::new();
+    let mut openers = std::collections::HashMap::new();
     for k in 0..max_loops {
         let t = k * loop_us;
         if script.end_us.is_some_and(|end| t >= end && k > 0) {
@@ -544,7 +694,9 @@ fn play(
         // does in the live loop.
         let mut inputs = std::mem::take(&mut heard);
         let events = &script.events[next..next + due];
-        inputs.extend(events.iter().flat_map(|e| event_inputs(e, now, &replies)));
+        for e in events {
+            inputs.extend(event_inputs(e, now, &replies, &mut openers));
+        }
         next += due;
         let said = stage.tick(now, inputs, view, &mut scene);
         check_replies(script, &replies, &mut warnings)?;
