@@ -44,7 +44,12 @@ pub struct SpeechPlan {
     timings: Option<std::path::PathBuf>,
     /// With --audio: the recorded voice's transcript (the same as giving
     /// it as TEXT).
-    #[arg(long = "text", value_name = "TRANSCRIPT", requires = "audio", conflicts_with = "text")]
+    #[arg(
+        long = "text",
+        value_name = "TRANSCRIPT",
+        requires = "audio",
+        conflicts_with = "text"
+    )]
     transcript: Option<String>,
     /// The text (what a recorded voice says, with --audio).
     #[arg(required_unless_present = "audio", value_name = "TEXT")]
@@ -55,7 +60,10 @@ impl SpeechPlan {
     pub fn run(self) -> Result<ExitCode> {
         let face = load_face(self.face.as_deref())?;
         let mouth = crate::speech::plan::Mouth::of(&face);
-        let text = self.transcript.clone().unwrap_or_else(|| self.text.join(" "));
+        let text = self
+            .transcript
+            .clone()
+            .unwrap_or_else(|| self.text.join(" "));
         let plan = crate::speech::plan::plan(&text, self.rate, &mouth);
         if let Some(path) = &self.audio {
             return self.heard(path, &plan, &mouth);
@@ -102,7 +110,10 @@ impl SpeechPlan {
         let clip = crate::app::synth::clip::load(path)?;
         let duration = clip.duration_ms();
         let synthesizer = format!("audio {}", path.display());
-        let text = self.transcript.clone().unwrap_or_else(|| self.text.join(" "));
+        let text = self
+            .transcript
+            .clone()
+            .unwrap_or_else(|| self.text.join(" "));
         let aligned = match (&self.timings, text.trim().is_empty()) {
             (None, false) => match crate::app::synth::clip::align(&clip, &text) {
                 Ok(a) => Some(a),

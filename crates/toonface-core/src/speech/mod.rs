@@ -316,6 +316,10 @@ impl Speaker {
         let speaking = self.current.is_some();
         self.now = Some(now);
         if let Some(old) = self.current.take() {
+            if old.audio.is_some() {
+                // The audio voice is not the one that will say the text.
+                self.to_port.push(ToPort::Stop);
+            }
             self.tell(now, SpeechEvent::Ended(old.plan.text));
         }
         self.queue.clear();

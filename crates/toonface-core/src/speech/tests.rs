@@ -99,3 +99,61 @@ fn the_mouth_follows_the_audio_clock_not_the_wall() {
     );
     assert_eq!(sp.status().timing, "phonemes");
 }
+
+/// An audio voice's utterance: its start is told when its sound starts,
+/// its words where its timings put them; cut short, the words it did not
+/// reach are never told; a `$` that cuts in stops the audio voice.
+#[test]
+fn an_audio_voice_tells_only_what_it_said() {
+    use audio::Source;
+    let face = Face::default_face();
+    let mut sp = Speaker::new(&face, SpeechOptions::default());
+    let t0 = Instant::now();
+    let clip = Source::Clip("a.wav".into());
+    sp.play(clip.clone(), Some("one two three".into()), false, t0)
+        .expect("played");
+    assert!(matches!(sp.take_port_messages()[..], [ToPort::Play { .. }]));
+    let mut due = Vec::new();
+    sp.tick(t0 + Duration::from_millis(100), &mut due);
+    assert!(sp.take_events().is_empty(), "nothing before the sound");
+    let start = t0 + Duration::from_millis(150);
+    sp.from_port(FromPort::Heard {
+        cues: Vec::new(),
+        words: vec![
+            (0.0, "one".into()),
+            (400.0, "two".into()),
+            (800.0, "three".into()),
+        ],
+        start: Some(start),
+    });
+    sp.tick(start + Duration::from_millis(500), &mut due);
+    let told: Vec<SpeechEvent> = sp.take_events().into_iter().map(|e| e.event).collect();
+    assert_eq!(
+        told,
+        [
+            SpeechEvent::Started("one two three".into()),
+            SpeechEvent::Word(1, "one".into()),
+            SpeechEvent::Word(2, "two".into()),
+        ]
+    );
+    // The stream behind it stops at 600 ms: "three" was never said.
+    sp.from_port(FromPort::AudioEnded {
+        end_ms: 600.0,
+        cut: Some("it stopped".into()),
+    });
+    sp.tick(start + Duration::from_millis(700), &mut due);
+    let told: Vec<SpeechEvent> = sp.take_events().into_iter().map(|e| e.event).collect();
+    assert_eq!(
+        told,
+        [
+            SpeechEvent::Cut("cut short: it stopped".into()),
+            SpeechEvent::Ended("one two three".into()),
+        ]
+    );
+    // A `$` cutting into a clip stops the audio voice (the text goes to
+    // the synthesizer, or to none).
+    sp.play(clip, None, false, t0).expect("played");
+    sp.take_port_messages();
+    sp.say("hello", false, t0).expect("said");
+    assert!(sp.take_port_messages().contains(&ToPort::Stop));
+}
