@@ -10,6 +10,10 @@
 //! | [`dectalk`] | the unit's bytes: set-up, text with index marks, replies |
 //! | [`unit`](mod@unit) | the unit's latency and rate, learned; when each mouth move is due |
 //! | `utterance` | one utterance being said: where the synthesizer is in it, what is due |
+//! | [`audio`] | audio voices: a clip's or a stream's utterance, heard or timed by its marks |
+//! | [`listen`] | the mouth heard from any voice's audio, live; a transcript aligned to a recording (`listen::align`) |
+//! | [`marks`] | a TTS service's own timings (Amazon Polly's speech marks) |
+//! | `port` | what goes to a voice's thread ([`ToPort`]) and comes back ([`FromPort`]) |
 //!
 //! All of it is pure: no port, no thread. [`Speaker`] runs in the engine's
 //! step: it turns each utterance into a plan, hands back the mouth moves
@@ -26,6 +30,7 @@ pub mod listen;
 pub mod marks;
 pub mod mouth;
 pub mod plan;
+mod port;
 pub mod report;
 pub mod syllables;
 pub mod unit;
@@ -40,6 +45,7 @@ use crate::face::{Face, Motor};
 use crate::protocol::json::{self, SpeechStatus};
 use dectalk::Reply;
 use plan::Mouth;
+pub use port::{FromPort, ToPort, from_newest_interrupt};
 use utterance::Utterance;
 pub use voice::Voice;
 
@@ -79,118 +85,6 @@ impl Default for SpeechOptions {
             clips: false,
         }
     }
-}
-
-/// To the synthesizer.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ToPort {
-    /// Speak these bytes; first stop what is being said if `interrupt`.
-    Speak { bytes: Vec<u8>, interrupt: bool },
-    /// Stop speaking.
-    Stop,
-    /// Say this text (a synthesizer that reports its phonemes).
-    Say { text: String, interrupt: bool },
-    /// An audio voice: play this clip or open this stream (the audio
-    /// voice's thread answers with [`FromPort::Heard`]).
-    Play {
-        source: audio::Source,
-        text: Option<String>,
-        interrupt: bool,
-    },
-    /// The open stream's next bytes (whole frames of its format).
-    Chunk(Vec<u8>),
-    /// One of the open stream's speech marks (JSON).
-    Mark(String),
-    /// The open stream is over.
-    StreamEnd,
-}
-
-impl ToPort {
-    /// Whether it cuts off what is being said.
-    pub fn interrupts(&self) -> bool {
-        matches!(
-            self,
-            ToPort::Stop
-                | ToPort::Speak {
-                    interrupt: true,
-                    ..
-                }
-                | ToPort::Say {
-                    interrupt: true,
-                    ..
-                }
-                | ToPort::Play {
-                    interrupt: true,
-                    ..
-                }
-        )
-    }
-
-    /// Whether it is for the audio voice's thread (else the synthesizer's;
-    /// a stop is for both).
-    pub fn is_audio(&self) -> bool {
-        matches!(
-            self,
-            ToPort::Play { .. } | ToPort::Chunk(_) | ToPort::Mark(_) | ToPort::StreamEnd
-        )
-    }
-}
-
-/// `cmds` from the newest that interrupts on: whatever came before it would
-/// be cut off at once, so it is never sent, and a flood of `$` cannot pile
-/// up ahead of the synthesizer.
-pub fn from_newest_interrupt(mut cmds: Vec<ToPort>) -> Vec<ToPort> {
-    let newest = cmds.iter().rposition(ToPort::interrupts).unwrap_or(0);
-    cmds.split_off(newest)
-}
-
-/// From the synthesizer.
-#[derive(Debug, Clone, PartialEq)]
-pub enum FromPort {
-    Connected,
-    /// The port is missing or was lost; retrying.
-    Lost(String),
-    /// The unit has taken no output for a while (XOFF or CTS held); what
-    /// waited for it was dropped.
-    Stalled,
-    /// It takes output again.
-    Flowing,
-    /// The voice of the latest `Say` starts at `at`: its phonemes and
-    /// words (ms into the audio) and its length.
-    Timeline {
-        phonemes: Vec<viseme::Phoneme>,
-        words: Vec<f64>,
-        duration_ms: f64,
-        at: Instant,
-    },
-    /// The sound device had played `ms` of the voice at `at`: the audio
-    /// clock, which the mouth follows so it cannot drift.
-    Played {
-        ms: f64,
-        at: Instant,
-    },
-    Reply(Reply, Instant),
-    /// An audio voice's mouth as far as it is known: cues (ms into its
-    /// audio), and words with their starts where its timings name them;
-    /// `start` (in the first message of an utterance) is when its first
-    /// sample plays.
-    Heard {
-        cues: Vec<viseme::Cue>,
-        words: Vec<(f64, String)>,
-        start: Option<Instant>,
-    },
-    /// The audio voice's utterance ends `end_ms` into its audio; `cut`
-    /// says why when that is before the end of what was to be said (a
-    /// stream that stopped mid-word, a clip that cannot be read).
-    AudioEnded {
-        end_ms: f64,
-        cut: Option<String>,
-    },
-    /// A warning for whoever sent the audio (a stream over its buffer).
-    AudioWarn(String),
-    /// An utterance's Ctrl-K reached the unit at this time (a DECtalk's
-    /// start latency counts from here).
-    Sent(Instant),
 }
 
 /// A mouth motor command that has fallen due, for the speech layer: an
@@ -325,179 +219,6 @@ impl Speaker {
         self.queue.clear();
         self.start(text, now, speaking);
         Ok(())
-    }
-
-    /// Speaks with audio from `source` (a clip, or a stream), whose words
-    /// are `text` when it is known: at once, interrupting, or after what
-    /// is being said when `queue` is set.
-    pub fn play(
-        &mut self,
-        source: audio::Source,
-        text: Option<String>,
-        queue: bool,
-        now: Instant,
-    ) -> Result<(), QueueFull> {
-        if queue && self.current.is_some() {
-            if self.queue.len() >= QUEUE {
-                return Err(QueueFull);
-            }
-            self.queue.push_back(Said::Audio(source, text));
-            return Ok(());
-        }
-        let speaking = self.current.is_some();
-        self.now = Some(now);
-        if let Some(old) = self.current.take() {
-            self.tell(now, SpeechEvent::Ended(old.plan.text));
-        }
-        self.queue.clear();
-        self.start_audio(source, text, now, speaking);
-        Ok(())
-    }
-
-    /// Whether clips may be played (a clips folder was named).
-    pub fn clips(&self) -> bool {
-        self.options.clips
-    }
-
-    /// Sends a message of the utterance being said to its voice (a
-    /// stream's samples).
-    pub fn send(&mut self, m: ToPort) {
-        self.to_port.push(m);
-    }
-
-    /// The format of the stream being said, if one is.
-    pub fn stream(&self) -> Option<audio::Format> {
-        match self.current.as_ref()?.audio.as_ref()? {
-            audio::Source::Stream(f) => Some(*f),
-            audio::Source::Clip(_) => None,
-        }
-    }
-
-    fn start_said(&mut self, said: Said, now: Instant, interrupt: bool) {
-        match said {
-            Said::Text(t) => self.start(&t, now, interrupt),
-            Said::Audio(source, text) => self.start_audio(source, text, now, interrupt),
-        }
-    }
-
-    fn start_audio(
-        &mut self,
-        source: audio::Source,
-        text: Option<String>,
-        now: Instant,
-        interrupt: bool,
-    ) {
-        let shown = text.clone().unwrap_or_else(|| source.to_string());
-        let mut plan = match &text {
-            Some(t) => plan::plan(
-                &dectalk::sanitize(t, false),
-                self.options.rate_wpm,
-                &self.mouth,
-            ),
-            None => plan::plan("", self.options.rate_wpm, &self.mouth),
-        };
-        plan.text = shown.clone();
-        plan.mouth.clear();
-        // Words are told where the voice's timings put them, else at its
-        // end: nothing says when they were reached.
-        for w in &mut plan.words {
-            w.start_ms = f64::INFINITY;
-        }
-        plan.total_ms = f64::INFINITY;
-        self.to_port.push(ToPort::Play {
-            source: source.clone(),
-            text,
-            interrupt,
-        });
-        // Its start is told when its sound starts (or when it cannot).
-        self.utterances += 1;
-        self.last_text = Some(shown);
-        // Nothing moves before the voice says its audio plays.
-        self.current = Some(Utterance {
-            audio: Some(source),
-            waiting: true,
-            phonemes: true,
-            ..Utterance::new(plan, now, interrupt)
-        });
-    }
-
-    /// An audio voice's mouth, as far as heard (see [`FromPort::Heard`]).
-    fn heard(&mut self, cues: &[viseme::Cue], words: Vec<(f64, String)>, start: Option<Instant>) {
-        let Some(u) = self.current.as_mut().filter(|u| u.audio.is_some()) else {
-            return;
-        };
-        let mut started = None;
-        if let Some(at) = start
-            && u.waiting
-        {
-            u.started = at;
-            u.shift_ms = 0.0;
-            u.waiting = false;
-            started = Some((at, u.plan.text.clone()));
-        }
-        for c in cues {
-            u.plan.mouth.extend(viseme::cue_moves(c, &self.mouth, 0));
-        }
-        for (i, (at_ms, text)) in words.into_iter().enumerate() {
-            let index = u.timed_words + i as u32 + 1;
-            match u.plan.words.get_mut(index as usize - 1) {
-                Some(w) => w.start_ms = at_ms,
-                None => u
-                    .plan
-                    .words
-                    .push(plan::PlannedWord::heard(index, text, at_ms)),
-            }
-        }
-        u.timed_words = u
-            .plan
-            .words
-            .iter()
-            .filter(|w| w.start_ms.is_finite())
-            .count() as u32;
-        if let Some((at, text)) = started {
-            self.tell(at, SpeechEvent::Started(text));
-        }
-    }
-
-    /// The audio voice's utterance ends `end_ms` into its audio.
-    fn audio_ended(&mut self, end_ms: f64, cut: Option<String>) {
-        let Some(u) = self.current.as_mut().filter(|u| u.audio.is_some()) else {
-            return;
-        };
-        let never_played = u.waiting;
-        let text = u.plan.text.clone();
-        let close = viseme::Cue {
-            at_ms: end_ms,
-            end_ms: end_ms + viseme::TRANSITION_MS,
-            viseme: viseme::Viseme::X,
-        };
-        u.plan
-            .mouth
-            .extend(viseme::cue_moves(&close, &self.mouth, 0));
-        u.plan.total_ms = end_ms;
-        if u.waiting && cut.is_some() {
-            // It never played: it ends now.
-            u.waiting = false;
-            u.shift_ms = self.now.map_or(0.0, |n| {
-                n.saturating_duration_since(u.started).as_secs_f64() * 1000.0
-            }) - end_ms;
-        }
-        if never_played
-            && cut.is_some()
-            && let Some(now) = self.now
-        {
-            self.tell(now, SpeechEvent::Started(text));
-        }
-        let Some(u) = self.current.as_mut() else {
-            return;
-        };
-        u.cut = cut.map(|why| {
-            if never_played {
-                format!("not said: {why}")
-            } else {
-                format!("cut short: {why}")
-            }
-        });
     }
 
     fn start(&mut self, text: &str, now: Instant, interrupt: bool) {
