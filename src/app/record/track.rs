@@ -174,26 +174,7 @@ impl Track {
                 });
                 Vec::new()
             }
-            ToPort::Chunk(bytes) => {
-                let Some(s) = slot.as_mut() else {
-                    return Vec::new();
-                };
-                let Some(samples) = s.format.decode(&bytes) else {
-                    return Vec::new();
-                };
-                let first = s.samples.is_empty();
-                s.samples.extend_from_slice(&samples);
-                let heard = s.listener.push(&samples);
-                let cues = match s.marks {
-                    Some(_) => Vec::new(),
-                    None => heard.into_iter().filter_map(|h| s.cues.push(h)).collect(),
-                };
-                vec![FromPort::Heard {
-                    cues,
-                    words: Vec::new(),
-                    start: first.then_some(s.start.1),
-                }]
-            }
+            ToPort::Chunk(bytes) => slot.as_mut().map_or(Vec::new(), |s| s.chunk(&bytes)),
             ToPort::Mark(json) => {
                 let Some(s) = slot.as_mut() else {
                     return Vec::new();
@@ -210,28 +191,13 @@ impl Track {
                 }]
             }
             ToPort::StreamEnd => {
-                let Some(mut s) = slot.take() else {
+                let Some(s) = slot.take() else {
                     return Vec::new();
                 };
-                let heard = s.listener.finish();
-                let cues: Vec<_> = match s.marks {
-                    Some(_) => Vec::new(),
-                    None => heard.into_iter().filter_map(|h| s.cues.push(h)).collect(),
-                };
-                let clip = synth::clip::Clip {
-                    rate: s.format.rate,
-                    samples: s.samples,
-                };
-                let end_ms = clip.duration_ms();
-                self.place(k, &clip, s.start.0);
-                vec![
-                    FromPort::Heard {
-                        cues,
-                        words: Vec::new(),
-                        start: None,
-                    },
-                    FromPort::AudioEnded { end_ms, cut: None },
-                ]
+                let start_us = s.start.0;
+                let (clip, told) = s.end();
+                self.place(k, &clip, start_us);
+                told
             }
             ToPort::Stop => {
                 *slot = None;
@@ -273,5 +239,56 @@ impl Track {
         out.into_iter()
             .map(|v| v.clamp(i16::MIN as i32, i16::MAX as i32) as i16)
             .collect()
+    }
+}
+
+impl Stream {
+    /// The stream's next bytes: heard, and what that tells the engine.
+    fn chunk(&mut self, bytes: &[u8]) -> Vec<crate::speech::FromPort> {
+        let Some(samples) = self.format.decode(bytes) else {
+            return Vec::new();
+        };
+        let first = self.samples.is_empty();
+        self.samples.extend_from_slice(&samples);
+        let heard = self.listener.push(&samples);
+        let cues = match self.marks {
+            Some(_) => Vec::new(),
+            None => heard
+                .into_iter()
+                .filter_map(|h| self.cues.push(h))
+                .collect(),
+        };
+        vec![crate::speech::FromPort::Heard {
+            cues,
+            words: Vec::new(),
+            start: first.then_some(self.start.1),
+        }]
+    }
+
+    /// The stream is over: its audio, and the last it tells the engine.
+    fn end(mut self) -> (synth::clip::Clip, Vec<crate::speech::FromPort>) {
+        use crate::speech::FromPort;
+        let heard = self.listener.finish();
+        let cues: Vec<_> = match self.marks {
+            Some(_) => Vec::new(),
+            None => heard
+                .into_iter()
+                .filter_map(|h| self.cues.push(h))
+                .collect(),
+        };
+        let clip = synth::clip::Clip {
+            rate: self.format.rate,
+            samples: self.samples,
+        };
+        let end_ms = clip.duration_ms();
+        let told = vec![
+            FromPort::Heard {
+                cues,
+                words: Vec::new(),
+                start: None,
+            },
+            FromPort::AudioEnded { end_ms, cut: None },
+        ];
+        (clip, told)
     }
 }

@@ -501,37 +501,36 @@ impl Voice {
         if u.written > 0 {
             let _ = self.tx.send(FromPort::Played { ms, at: now });
         }
-        let drained = u.pending.is_empty() && queued == 0;
-        if !drained {
-            return;
+        if u.pending.is_empty() && queued == 0 {
+            self.drained(ms);
         }
-        if u.complete {
-            let u = self.current.take();
-            if let Some(u) = u {
-                self.write_out(&u);
-            }
+    }
+
+    /// All that came has played (`ms` of it): a clip is over; a stream
+    /// that stopped mid-word, or sent nothing for a while, ends.
+    fn drained(&mut self, ms: f64) {
+        let Some(u) = self.current.as_ref() else {
             return;
-        }
-        // A stream that has played all it sent.
-        let sounding = u.cues.showing() != Viseme::X;
-        let idle_ms = u.last_chunk.elapsed().as_secs_f64() * 1000.0;
-        let why = if sounding {
+        };
+        let why = if u.complete {
+            None
+        } else if u.cues.showing() != Viseme::X {
             Some(format!(
-                "the stream stopped mid-word ({:.0} ms of audio, then nothing to play)",
-                ms
+                "the stream stopped mid-word ({ms:.0} ms of audio, then nothing to play)"
             ))
-        } else if idle_ms > IDLE_STREAM_MS {
+        } else if u.last_chunk.elapsed().as_secs_f64() * 1000.0 > IDLE_STREAM_MS {
             Some(format!(
                 "the stream sent no audio for {IDLE_STREAM_MS:.0} ms"
             ))
         } else {
-            None
+            // In silence: more may come.
+            return;
         };
-        if let Some(why) = why {
-            self.end(ms, Some(why));
-            if let Some(u) = self.current.take() {
-                self.write_out(&u);
-            }
+        if why.is_some() {
+            self.end(ms, why);
+        }
+        if let Some(u) = self.current.take() {
+            self.write_out(&u);
         }
     }
 
