@@ -250,6 +250,25 @@ impl fmt::Display for AudioRecord {
     }
 }
 
+/// Where an audio utterance's sound comes from (what `&` and `&<` name).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Source {
+    /// A file in the clips folder, by its name there.
+    Clip(String),
+    /// A client's stream, in this format.
+    Stream(Format),
+}
+
+impl fmt::Display for Source {
+    /// What `? state` and the notices call it.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Source::Clip(name) => write!(f, "clip {name}"),
+            Source::Stream(format) => write!(f, "stream {format}"),
+        }
+    }
+}
+
 /// A stream's samples: rate, channels (interleaved) and their encoding.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Format {

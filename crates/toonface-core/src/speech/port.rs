@@ -5,7 +5,8 @@
 use std::time::Instant;
 
 use super::dectalk::Reply;
-use super::{audio, viseme};
+use super::viseme;
+use crate::protocol::audio::Source;
 
 /// To the synthesizer.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,7 +20,7 @@ pub enum ToPort {
     /// An audio voice: play this clip or open this stream (the audio
     /// voice's thread answers with [`FromPort::Heard`]).
     Play {
-        source: audio::Source,
+        source: Source,
         text: Option<String>,
         interrupt: bool,
     },

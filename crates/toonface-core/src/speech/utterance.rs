@@ -38,7 +38,7 @@ pub(super) struct Utterance {
     /// Its Ctrl-K is known to have reached the unit ([`FromPort::Sent`]).
     pub(super) sent: bool,
     /// An audio voice's utterance: where its sound comes from.
-    pub(super) audio: Option<super::audio::Source>,
+    pub(super) audio: Option<crate::protocol::audio::Source>,
     /// The words whose starts the voice's timings gave so far.
     pub(super) timed_words: u32,
     /// Why it stopped before its end, once it has.

@@ -9,7 +9,9 @@ mod motors;
 use glam::Vec2;
 use toml::Spanned;
 
-use super::raw::*;
+use super::raw::{
+    RawFeaturePolygon, RawFile, RawHole, RawMotor, RawPointPolygon, RawPupil, RawVertices, RawXy, S,
+};
 use super::{FORMAT, MAX_COORD, MAX_DEGREES};
 use crate::face::facs::{ActionUnit, Combination, Facs};
 use crate::face::{
