@@ -147,6 +147,7 @@ pub fn schedule(
         dropped: vec![false; n],
         out: Schedule::default(),
     };
+    s.speech_from_its_start();
     s.synchronize();
     s.solve();
     s.order_constraints();
@@ -183,6 +184,26 @@ impl Solver<'_> {
                 self.block.id, self.block.behaviours[i].id
             );
             self.warn(None, WarningType::ImpossibleToSchedule, text);
+        }
+    }
+
+    /// A speech's points past its start are its voice's to time: one
+    /// given (`end="3"`) is let go with a warning, and the speech runs.
+    fn speech_from_its_start(&mut self) {
+        for i in 0..self.block.behaviours.len() {
+            if !matches!(self.block.behaviours[i].what, What::Speech { .. }) {
+                continue;
+            }
+            let (kept, voices): (Vec<_>, Vec<_>) = std::mem::take(&mut self.given[i])
+                .into_iter()
+                .partition(|(name, _)| name == "start");
+            self.given[i] = kept;
+            for (name, t) in voices {
+                let text = format!(
+                    "{name}=\"{t}\" is let go: a speech's {name} is its voice's to time; the speech runs from its start"
+                );
+                self.warn(Some(i), WarningType::ImpossibleToSchedule, text);
+            }
         }
     }
 

@@ -315,6 +315,35 @@ fn what_cannot_be_scheduled_is_a_warning_and_required_takes_the_block() {
     );
 }
 
+/// A speech given an `end` runs from its start; the `end` is let go
+/// with a warning that says the voice times it.
+#[test]
+fn a_speech_given_an_end_runs_and_says_the_voice_times_it() {
+    let mut run = Run::new();
+    run.send(&bml(
+        "b1",
+        "",
+        r#"<speech id="s" start="0.1" end="0.2"><text>one two three</text></speech>"#,
+    ));
+    let w: Vec<Warning> = run
+        .lines
+        .iter()
+        .filter_map(|f| match f {
+            Feedback::Warning(w) => Some(w.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert_eq!(w[0].id, "b1:s");
+    assert!(w[0].text.contains("end=\"0.2\" is let go"), "{}", w[0].text);
+    run.run(0.15);
+    let said = run
+        .acts
+        .iter()
+        .any(|(_, a)| matches!(a, Act::Say { text, .. } if text == "one two three"));
+    assert!(said, "the speech runs");
+}
+
 #[test]
 fn targets_and_references_across_blocks() {
     let mut run = Run::new();
@@ -432,6 +461,33 @@ fn random_body(rng: &mut rand::rngs::SmallRng, n: usize) -> String {
     body
 }
 
+/// Says every speech the realizer started since the last call, as
+/// utterances `first`, `first + 1`...: a word heard or not, then its end.
+fn answer(run: &mut Run, rng: &mut rand::rngs::SmallRng, first: usize) {
+    use rand::Rng;
+    let says: Vec<(u64, usize)> = run
+        .acts
+        .iter()
+        .filter_map(|(_, a)| match a {
+            Act::Say {
+                block, behaviour, ..
+            } => Some((*block, *behaviour)),
+            _ => None,
+        })
+        .collect();
+    run.acts.clear();
+    for (k, (block, behaviour)) in says.into_iter().enumerate() {
+        let u = (first + k) as u64;
+        run.r.said(block, behaviour, u);
+        let t = run.t;
+        if rng.random_bool(0.7) {
+            run.r.heard(u, t, &SpeechEvent::Word(2, "two".into()));
+        }
+        run.r
+            .heard(u, t + 0.1, &SpeechEvent::Ended("one two three".into()));
+    }
+}
+
 #[test]
 fn random_blocks_never_panic_and_always_end() {
     use rand::rngs::SmallRng;
@@ -447,32 +503,16 @@ fn random_blocks_never_panic_and_always_end() {
         run.send(&bml(&id, &format!("composition=\"{comp}\""), &body));
         started.push(id);
         // Speech, heard or not.
-        let says: Vec<(u64, usize)> = run
-            .acts
-            .iter()
-            .filter_map(|(_, a)| match a {
-                Act::Say {
-                    block, behaviour, ..
-                } => Some((*block, *behaviour)),
-                _ => None,
-            })
-            .collect();
-        run.acts.clear();
-        for (k, (block, behaviour)) in says.into_iter().enumerate() {
-            let u = (n * 10 + k) as u64;
-            run.r.said(block, behaviour, u);
-            let t = run.t;
-            if rng.random_bool(0.7) {
-                run.r.heard(u, t, &SpeechEvent::Word(2, "two".into()));
-            }
-            run.r
-                .heard(u, t + 0.1, &SpeechEvent::Ended("one two three".into()));
-        }
+        answer(&mut run, &mut rng, n * 10);
         let t = run.t + rng.random_range(0.0..0.5);
         run.run(t);
         let _ = run.r.offsets(&[0.0; Motor::COUNT]);
     }
-    run.run(run.t + 60.0);
+    // What starts speaking from here on is said (and ends) as well.
+    for k in 0..600 {
+        run.run(run.t + 0.1);
+        answer(&mut run, &mut rng, 3000 + k * 10);
+    }
     assert!(!run.r.busy(), "still running: {:?}", run.r.blocks());
     let starts = run
         .lines
