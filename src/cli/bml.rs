@@ -32,10 +32,12 @@ pub struct Bml {
 
 /// The documents of `text`, as sent (`name` for messages).
 fn documents(text: &str, name: &str) -> Result<Vec<String>> {
+    // A file's lines all come at once: a document waits for nothing.
+    let now = std::time::Instant::now();
     let mut c = Collector::new();
     let mut docs = Vec::new();
     for (n, line) in text.lines().enumerate() {
-        for piece in c.feed(line) {
+        for piece in c.feed(line, now) {
             match piece {
                 Piece::Document(d) => docs.push(d),
                 Piece::Records(r) if r.trim().is_empty() => {}
@@ -49,6 +51,7 @@ fn documents(text: &str, name: &str) -> Result<Vec<String>> {
                     n + 1,
                     bml::MAX_DOCUMENT
                 ),
+                Piece::Unclosed(_) => bail!("{name}:{}: a document does not close", n + 1),
             }
         }
     }

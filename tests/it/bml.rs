@@ -602,3 +602,39 @@ fn record_scripts_take_bml() {
     assert!(err.contains("scene.txt:2:7: BML: not well-formed"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A document that never closes holds the connection's lines for at most
+/// two seconds: the next line after that is read as records, with one
+/// error for the document. One past 64 KiB gets one error, and the rest
+/// of it is passed over to its `</bml>`.
+#[test]
+fn an_unclosed_or_oversized_document_answers_once_and_lets_the_connection_go_on() {
+    let a = Animator::start(&["--no-render"]);
+    let mut c = a.connect();
+    c.send(format!("<bml xmlns=\"{NS}\" id=\"open\">\r\n<wait id=\"w\"/>\r\n").as_bytes());
+    c.send(b"? state\r\n");
+    std::thread::sleep(Duration::from_millis(2_100));
+    c.send(b"? state\r\n");
+    let err = c.line();
+    assert!(
+        err.starts_with("ERR BML document (") && err.contains("did not close within 2 s"),
+        "{err}"
+    );
+    assert!(
+        c.line().starts_with('{'),
+        "the late line is read as a record"
+    );
+    // 70 KiB of a document: one error, the rest silent, then records.
+    let mut big = format!("<bml xmlns=\"{NS}\" id=\"big\">\r\n");
+    let filler = format!("<!-- {} -->\r\n", "x".repeat(3000));
+    for _ in 0..24 {
+        big.push_str(&filler);
+    }
+    big.push_str("# 3 1 100 300\r\n</bml>\r\n? state\r\n");
+    c.send(big.as_bytes());
+    let err = c.line();
+    assert!(err.contains("past the limit of 65536 bytes"), "{err}");
+    let next = c.line();
+    assert!(next.starts_with('{'), "nothing else came first: {next}");
+    let _ = a.terminate();
+}

@@ -63,6 +63,14 @@ fn at_records<'a>(
                 ));
                 continue;
             }
+            // (A script's lines come at once: a document waits for none.)
+            Piece::Unclosed(_) => {
+                problems.push(format!(
+                    "{}: the BML document does not close",
+                    here(col + 1)
+                ));
+                continue;
+            }
         };
         for (c, r) in parse_records(&text) {
             match r {
@@ -82,11 +90,13 @@ fn documents<'a>(
     (file, line_no, col): (&str, usize, usize),
     problems: &mut Vec<String>,
 ) -> Vec<Piece> {
+    // A script's lines all come at once: a document waits for nothing.
+    let now = std::time::Instant::now();
     let mut c = Collector::new();
-    let mut pieces = c.feed(rest);
+    let mut pieces = c.feed(rest, now);
     while c.in_document() {
         match lines.next() {
-            Some((_, more)) => pieces.extend(c.feed(more)),
+            Some((_, more)) => pieces.extend(c.feed(more, now)),
             None => {
                 problems.push(format!(
                     "{file}:{line_no}:{}: the BML document that starts here does not end: its root element never closes",

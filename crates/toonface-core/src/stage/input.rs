@@ -71,7 +71,7 @@ impl Input {
             Line::Text(text) => text,
         };
         let mut out = Vec::new();
-        for piece in documents.feed(&text) {
+        for piece in documents.feed(&text, at) {
             match piece {
                 protocol_bml::Piece::Records(text) => out.extend(
                     parse_records(&text)
@@ -84,8 +84,16 @@ impl Input {
                 }
                 protocol_bml::Piece::TooLong(n) => {
                     let why = format!(
-                        "BML document of {n} bytes or more is past the limit of {} bytes; dropped, reading on from the next line",
-                        protocol_bml::MAX_DOCUMENT
+                        "BML document of {n} bytes or more is past the limit of {} bytes; dropped with the rest of it (to a line with </bml>, or {} s from its start)",
+                        protocol_bml::MAX_DOCUMENT,
+                        protocol_bml::DOCUMENT_WAIT.as_secs()
+                    );
+                    out.push(record(1, Err(Reply::error(why))));
+                }
+                protocol_bml::Piece::Unclosed(n) => {
+                    let why = format!(
+                        "BML document ({n} bytes) did not close within {} s of its first line; dropped, reading this line afresh",
+                        protocol_bml::DOCUMENT_WAIT.as_secs()
                     );
                     out.push(record(1, Err(Reply::error(why))));
                 }

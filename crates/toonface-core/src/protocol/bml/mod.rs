@@ -4,7 +4,7 @@
 //!
 //! | module | owns |
 //! | --- | --- |
-//! | `collect` | lines to documents: where one ends, the 64 KiB limit |
+//! | `collect` | lines to documents: where one ends, the 64 KiB limit, the 2 s it may take |
 //! | `tree` | a document's elements, namespaces resolved (quick-xml) |
 //! | `parse` | elements to a [`Block`]: behaviours, sync references, constraints, and the warnings of what a face cannot do |
 //! | [`feedback`] | `blockProgress`, `syncPointProgress`, `warningFeedback`, `predictionFeedback`: printed and read back |
@@ -19,7 +19,7 @@ mod tree;
 
 use std::fmt;
 
-pub use collect::{Collector, Piece};
+pub use collect::{Collector, DOCUMENT_WAIT, Piece};
 pub use feedback::{Feedback, Warning, WarningType};
 pub use parse::parse;
 
