@@ -428,7 +428,8 @@ fn every_warning_type_and_the_connection_carries_on() {
         assert!(!w.text.is_empty());
         assert!(c.ask("? state")["frame"].as_u64().is_some());
     }
-    // Past 64 KiB: ERR, and the next line is read afresh.
+    // Past 64 KiB: one ERR; the rest of the document passes over to its
+    // end, and the line after it is read afresh.
     c.send(b"<bml id=\"big\">\r\n");
     let filler = format!("<!-- {} -->\r\n", "x".repeat(3000));
     // Just enough to pass the limit (one more would start a document).
@@ -442,6 +443,7 @@ fn every_warning_type_and_the_connection_carries_on() {
         }
     };
     assert!(err.contains("65536"), "{err}");
+    c.send(b"</bml>\r\n");
     assert!(c.ask("? state")["frame"].as_u64().is_some());
     assert!(other.ask("? state")["clients"].as_u64() == Some(2));
     let (code, log) = a.terminate();
@@ -636,5 +638,67 @@ fn an_unclosed_or_oversized_document_answers_once_and_lets_the_connection_go_on(
     assert!(err.contains("past the limit of 65536 bytes"), "{err}");
     let next = c.line();
     assert!(next.starts_with('{'), "nothing else came first: {next}");
+    let _ = a.terminate();
+}
+
+/// One speech cut by another: the cut one's unreached sync point is
+/// never reported, a warning names the speech and what it did not reach,
+/// the nod that waited on it is dropped with a warning, the block ends,
+/// and the speech that cut in runs.
+#[test]
+fn a_speech_cut_by_another_never_claims_what_it_did_not_say() {
+    let a = Animator::start(&["--no-render", "--loop-ms", "10"]);
+    let mut c = a.connect();
+    c.send(
+        bml(
+            "A",
+            "",
+            r#"<speech id="sp"><text>This is a rather long sentence that goes on for quite a while before it reaches <sync id="s1"/>the place where the nod is.</text></speech>
+<head id="nod" lexeme="NOD" start="sp:s1"/>"#,
+        )
+        .as_bytes(),
+    );
+    std::thread::sleep(Duration::from_millis(1000));
+    c.send(
+        bml(
+            "B",
+            "",
+            r#"<speech id="hi"><text>Hi there.</text></speech>"#,
+        )
+        .as_bytes(),
+    );
+    let t = Instant::now();
+    let mut f = Vec::new();
+    let (mut a_end, mut b_end) = (false, false);
+    while !(a_end && b_end) {
+        let l = c.line();
+        if let Some(x) = Feedback::parse(&l) {
+            if let Feedback::Block { id, .. } = &x {
+                a_end |= id == "A:end";
+                b_end |= id == "B:end";
+            }
+            f.push(x);
+        }
+        assert!(t.elapsed() < Duration::from_secs(15), "{f:?}");
+    }
+    let synced = |id: &str| {
+        f.iter()
+            .any(|x| matches!(x, Feedback::Sync { id: i, .. } if i == id))
+    };
+    assert!(
+        !synced("A:sp:s1"),
+        "the cut speech's s1 was never reached: {f:?}"
+    );
+    assert!(!synced("A:nod:start"), "{f:?}");
+    assert!(synced("A:sp:end") && synced("B:hi:end"));
+    let warned = |id: &str, says: &str| {
+        f.iter()
+            .any(|x| matches!(x, Feedback::Warning(w) if w.id == id && w.text.contains(says)))
+    };
+    assert!(
+        warned("A:sp", "cut short (another speech cut in); not reached: s1"),
+        "{f:?}"
+    );
+    assert!(warned("A:nod", "waited on sp:s1"), "{f:?}");
     let _ = a.terminate();
 }

@@ -75,6 +75,18 @@ impl Realizer {
                 let Some(p) = r.fired[b].iter().position(Option::is_none) else {
                     break;
                 };
+                if let At::Mark { speech, point, .. } = r.plan[b].points[p].1
+                    && r.cut.contains(&(speech, point))
+                {
+                    // Waiting on a mark a cut speech never reached: it
+                    // passes unreported; what it would end, ends.
+                    let now = self.now;
+                    self.running[k].fired[b][p] = Some(now);
+                    if p > 0 {
+                        self.act(k, b, p);
+                    }
+                    continue;
+                }
                 let Some(at) = self.due(r, b, p) else { break };
                 let r = &mut self.running[k];
                 r.fired[b][p] = Some(at);

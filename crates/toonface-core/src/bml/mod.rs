@@ -105,6 +105,9 @@ struct Running {
     utterances: HashMap<u64, usize>,
     /// Marks heard: (behaviour index, point) to when.
     marks: HashMap<(usize, usize), f64>,
+    /// Marks a cut speech never reached (behaviour index, point): they,
+    /// and the points waiting on them, pass without being reported.
+    cut: std::collections::HashSet<(usize, usize)>,
 }
 
 impl Running {
@@ -371,6 +374,7 @@ impl Realizer {
             start: self.now,
             utterances: HashMap::new(),
             marks: HashMap::new(),
+            cut: Default::default(),
             ready,
         };
         self.out.push((owner, prediction(&r)));
@@ -476,6 +480,7 @@ impl Realizer {
     /// The synthesizer reached `event` of utterance `utterance` at `at`
     /// (seconds on the clock).
     pub fn heard(&mut self, utterance: u64, at: f64, event: &SpeechEvent) {
+        let mut warnings = Vec::new();
         for r in &mut self.running {
             let Some(&i) = r.utterances.get(&utterance) else {
                 continue;
@@ -493,12 +498,16 @@ impl Realizer {
                         }
                     }
                 }
-                // A speech cut short reached only the points it told.
                 // A speech cut short reached only the points it told, and
-                // its end now.
-                SpeechEvent::Cut(_) => {
+                // its end now; what waited on the others is dropped.
+                SpeechEvent::Cut(why) | SpeechEvent::Stopped(why) => {
+                    let unreached: Vec<usize> = (1..last)
+                        .filter(|p| !r.marks.contains_key(&(i, *p)))
+                        .collect();
+                    r.cut.extend(unreached.iter().map(|&p| (i, p)));
                     r.marks.entry((i, last)).or_insert(at);
                     r.utterances.remove(&utterance);
+                    warnings.extend(cut_warnings(r, k, &unreached, why));
                 }
                 SpeechEvent::Ended(_) => {
                     for p in 1..=last {
@@ -508,7 +517,59 @@ impl Realizer {
                 SpeechEvent::Started(_) => {}
             }
         }
+        for (owner, w) in warnings {
+            self.warn(owner, w);
+        }
     }
+}
+
+/// The warnings for block `r`'s speech (planned behaviour `k`) cut
+/// short before its marks `unreached`: one naming the speech, one for
+/// each behaviour that waited on one of them and had not started.
+fn cut_warnings(r: &Running, k: usize, unreached: &[usize], why: &str) -> Vec<(Owner, Warning)> {
+    let block = r.id();
+    let speech = r.plan[k].index;
+    let names = |p: &usize| r.plan[k].points[*p].0.clone();
+    let behaviour = |b: usize| &r.ready.block.behaviours[r.plan[b].index].id;
+    let not_reached: Vec<String> = unreached.iter().map(names).collect();
+    let mut text = format!("speech {} was cut short ({why})", behaviour(k));
+    if !not_reached.is_empty() {
+        text.push_str(&format!("; not reached: {}", not_reached.join(", ")));
+    }
+    let mut out = vec![(
+        r.ready.owner,
+        Warning::new(
+            format!("{block}:{}", behaviour(k)),
+            WarningType::ImpossibleToSchedule,
+            text,
+        ),
+    )];
+    for (b, s) in r.plan.iter().enumerate() {
+        if b == k || r.fired[b][0].is_some() {
+            continue;
+        }
+        let waited = s.points.iter().find_map(|(_, at)| match at {
+            At::Mark {
+                speech: sp, point, ..
+            } if *sp == speech && unreached.contains(point) => Some(names(point)),
+            _ => None,
+        });
+        if let Some(mark) = waited {
+            let text = format!(
+                "dropped: it waited on {}:{mark}, which the cut speech never reached",
+                behaviour(k)
+            );
+            out.push((
+                r.ready.owner,
+                Warning::new(
+                    format!("{block}:{}", behaviour(b)),
+                    WarningType::ImpossibleToSchedule,
+                    text,
+                ),
+            ));
+        }
+    }
+    out
 }
 
 /// The expression-layer key of a face behaviour.

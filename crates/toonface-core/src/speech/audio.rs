@@ -44,6 +44,7 @@ impl Speaker {
         let speaking = self.current.is_some();
         self.now = Some(now);
         if let Some(old) = self.current.take() {
+            self.tell(now, SpeechEvent::Stopped("another speech cut in".into()));
             self.tell(now, SpeechEvent::Ended(old.plan.text));
         }
         self.queue.clear();

@@ -107,6 +107,10 @@ pub enum SpeechEvent {
     /// The utterance stopped before its end, for this reason (its words
     /// not reached are never told).
     Cut(String),
+    /// The utterance was stopped before its end by a newer one or a stop
+    /// (told only to what follows its words, such as BML: the line
+    /// protocol's `SPEECH end` follows).
+    Stopped(String),
 }
 
 /// What an utterance says: text for the synthesizer, or audio.
@@ -214,6 +218,7 @@ impl Speaker {
                 // The audio voice is not the one that will say the text.
                 self.to_port.push(ToPort::Stop);
             }
+            self.tell(now, SpeechEvent::Stopped("another speech cut in".into()));
             self.tell(now, SpeechEvent::Ended(old.plan.text));
         }
         self.queue.clear();
@@ -304,6 +309,7 @@ impl Speaker {
         if let Some(u) = self.current.take()
             && let Some(now) = self.now
         {
+            self.tell(now, SpeechEvent::Stopped("stopped".into()));
             self.tell(now, SpeechEvent::Ended(u.plan.text));
         }
         self.queue.clear();
