@@ -87,6 +87,9 @@ impl std::fmt::Debug for World<'_> {
 struct Ready {
     owner: Owner,
     block: Block,
+    /// The behaviours left out of it (each with its warning), so a
+    /// reference to one says why it cannot be met.
+    left_out: Vec<String>,
     offsets: HashMap<usize, Vec<(Motor, f32)>>,
     targets: HashMap<usize, Direction>,
 }
@@ -235,6 +238,12 @@ impl Realizer {
     /// A document from `owner`, arriving at `now` (seconds on the clock).
     pub fn submit(&mut self, owner: Owner, doc: Document, now: f64, world: World) {
         self.now = self.now.max(now);
+        let prefix = doc.block.as_ref().map(|b| format!("{}:", b.id));
+        let mut left_out: Vec<String> = doc
+            .warnings
+            .iter()
+            .filter_map(|w| Some(w.id.strip_prefix(prefix.as_deref()?)?.to_string()))
+            .collect();
         for w in doc.warnings {
             self.warn(owner, w);
         }
@@ -252,9 +261,10 @@ impl Realizer {
             );
             return;
         }
-        let Some(ready) = self.prepare(owner, block, world) else {
+        let Some(mut ready) = self.prepare(owner, block, world) else {
             return;
         };
+        ready.left_out.append(&mut left_out);
         match ready.block.composition {
             Composition::Merge => self.start(ready, world),
             Composition::Replace => {
@@ -284,6 +294,7 @@ impl Realizer {
         let mut offsets = HashMap::new();
         let mut targets = HashMap::new();
         let mut keep = Vec::new();
+        let mut left_out = Vec::new();
         let mut failed = None;
         for (i, b) in block.behaviours.iter().enumerate() {
             let got = match &b.what {
@@ -304,6 +315,7 @@ impl Realizer {
                 Ok(()) => keep.push(i),
                 Err(w) => {
                     let id = format!("{}:{}", block.id, b.id);
+                    left_out.push(b.id.clone());
                     self.warn(owner, Warning::new(id, w.0, w.1));
                     if b.required {
                         failed.get_or_insert(b.id.clone());
@@ -327,6 +339,7 @@ impl Realizer {
         Some(Ready {
             owner,
             block,
+            left_out,
             offsets,
             targets,
         })
@@ -354,7 +367,7 @@ impl Realizer {
             running: &self.running,
             history: &self.history,
         };
-        let s = schedule(&ready.block, self.now, world.voice, &known);
+        let s = schedule(&ready.block, &ready.left_out, self.now, world.voice, &known);
         let owner = ready.owner;
         for w in s.warnings {
             self.warn(owner, w);

@@ -119,6 +119,8 @@ pub struct Schedule {
 
 struct Solver<'a> {
     block: &'a Block,
+    /// Behaviours left out of the block before it was scheduled.
+    left_out: &'a [String],
     voice: &'a dyn Voice,
     elsewhere: &'a dyn Elsewhere,
     /// The block's start on the realizer's clock (its expected start).
@@ -132,6 +134,7 @@ struct Solver<'a> {
 /// Schedules `block`, to start at `start` (seconds, the realizer's clock).
 pub fn schedule(
     block: &Block,
+    left_out: &[String],
     start: f64,
     voice: &dyn Voice,
     elsewhere: &dyn Elsewhere,
@@ -139,6 +142,7 @@ pub fn schedule(
     let n = block.behaviours.len();
     let mut s = Solver {
         block,
+        left_out,
         voice,
         elsewhere,
         start,
@@ -290,6 +294,11 @@ impl Solver<'_> {
                 ..
             } => {
                 let Some(i) = self.index(behaviour) else {
+                    if self.left_out.contains(behaviour) {
+                        return Err(format!(
+                            "{behaviour}:{sync}: {behaviour} was left out of the block (its own warning says why), so this cannot be met"
+                        ));
+                    }
                     return Err(format!(
                         "{behaviour}:{sync}: this block has no behaviour {behaviour:?}"
                     ));

@@ -315,6 +315,31 @@ fn what_cannot_be_scheduled_is_a_warning_and_required_takes_the_block() {
     );
 }
 
+/// A behaviour tied to one left out of the block says so, not that the
+/// block lacks it.
+#[test]
+fn a_reference_to_a_behaviour_left_out_says_it_was_left_out() {
+    let mut run = Run::new();
+    run.send(&bml(
+        "b1",
+        "",
+        r#"<gaze id="g" target="moon"/><gesture id="beat" lexeme="BEAT"/>
+           <head id="h" lexeme="NOD" start="g:end"/><head id="k" lexeme="NOD" start="beat:end"/>"#,
+    ));
+    let texts: Vec<(String, String)> = run
+        .lines
+        .iter()
+        .filter_map(|f| match f {
+            Feedback::Warning(w) => Some((w.id.clone(), w.text.clone())),
+            _ => None,
+        })
+        .collect();
+    for id in ["b1:h", "b1:k"] {
+        let (_, text) = texts.iter().find(|(i, _)| i == id).expect(id);
+        assert!(text.contains("was left out of the block"), "{id}: {text}");
+    }
+}
+
 /// A speech given an `end` runs from its start; the `end` is let go
 /// with a warning that says the voice times it.
 #[test]

@@ -105,7 +105,6 @@ impl Stage<'_> {
         };
         match self.index(character) {
             Some(k) => (k, None),
-            None if self.actors.len() == 1 => (to, None),
             None => (
                 to,
                 Some(Warning::new(

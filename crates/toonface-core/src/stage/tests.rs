@@ -208,6 +208,42 @@ fn a_bml_block_goes_to_its_character_and_gaze_can_name_a_face() {
     assert!(s.actors()[0].engine.motors().get(Motor::Prh).abs() < 6.0);
 }
 
+/// A `characterId` no face has is a warning on one face too, and the
+/// block runs on the face addressed.
+#[test]
+fn an_unknown_character_warns_on_a_stage_of_one() {
+    let faces = [Face::default_face()];
+    let t0 = Instant::now();
+    let mut s = stage(&faces, t0);
+    let (view, mut scene) = (View::default(), Scene::default());
+    let out = Outbox::default();
+    let mut inputs = vec![Input::Connected {
+        id: 1,
+        peer: "test".into(),
+        out: Box::new(out.clone()),
+    }];
+    let ns = crate::protocol::bml::NS;
+    inputs.extend(line(
+        &format!("<bml xmlns=\"{ns}\" id=\"c\" characterId=\"Armandia\"><wait id=\"w\" end=\"0.05\"/></bml>"),
+        t0,
+    ));
+    s.tick(t0, inputs, view, &mut scene);
+    for k in 1..20 {
+        s.tick(t0 + Duration::from_millis(10 * k), [], view, &mut scene);
+    }
+    let replies = out.take();
+    assert!(
+        replies
+            .iter()
+            .any(|l| l.contains("characterId &quot;Armandia&quot; is no face")),
+        "{replies:?}"
+    );
+    assert!(
+        replies.iter().any(|l| l.contains("id=\"c:end\"")),
+        "it runs: {replies:?}"
+    );
+}
+
 #[test]
 fn a_stage_refuses_twins_and_overlaps() {
     let faces = [Face::default_face(), Face::default_face()];
