@@ -115,25 +115,8 @@ impl Track {
             Err(e) => return not_said(e.0.replace(&dir.display().to_string(), "clips")),
         };
         let end_ms = clip.duration_ms();
-        let frame_ms = 1000.0 / 60.0;
-        let aligned = text.and_then(|t| synth::clip::align(&clip, t).ok());
-        let (cues, words) = match (synth::sound::read_marks(&path), aligned) {
-            (Some(Ok(m)), _) => (m.cues(end_ms, frame_ms), m.words),
-            (_, Some(a)) => {
-                let espeak = crate::speech::viseme::espeak;
-                let cues = crate::speech::viseme::cues(&a.phonemes, end_ms, espeak, frame_ms);
-                (cues, a.words)
-            }
-            _ => {
-                let mut l = crate::speech::listen::Listener::new(clip.rate);
-                let mut heard = l.push(&clip.samples);
-                heard.extend(l.finish());
-                (
-                    crate::speech::listen::cues(&heard, end_ms, frame_ms),
-                    Vec::new(),
-                )
-            }
-        };
+        let synth::clip::Mouth { cues, words, .. } =
+            synth::clip::mouth(&path, &clip, text, 1000.0 / 60.0);
         self.place(k, &clip, t_us);
         vec![
             FromPort::Heard {

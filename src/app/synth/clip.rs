@@ -65,6 +65,66 @@ pub fn load(path: &Path) -> Result<Clip, ClipError> {
     })
 }
 
+/// A clip's mouth: its cues and its words' starts, and a warning when
+/// what should have timed it could not.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mouth {
+    pub cues: Vec<crate::speech::viseme::Cue>,
+    pub words: Vec<(f64, String)>,
+    pub warning: Option<String>,
+}
+
+/// The speech marks beside a clip (`hello.marks` for `hello.wav`), if it
+/// has them.
+pub fn read_marks(clip: &Path) -> Option<Result<crate::speech::marks::Marks, String>> {
+    let text = std::fs::read_to_string(clip.with_extension("marks")).ok()?;
+    Some(crate::speech::marks::Marks::parse(&text))
+}
+
+/// The mouth of `clip` (read from `path`): by its speech marks when it has
+/// them, else by its transcript `text` aligned to it when one is given
+/// (and espeak-ng is there to say it), else heard from the audio; cues at
+/// least `frame_ms` long.
+pub fn mouth(path: &Path, clip: &Clip, text: Option<&str>, frame_ms: f64) -> Mouth {
+    use crate::speech::{listen, viseme};
+    let end_ms = clip.duration_ms();
+    let heard = |warning: Option<String>| {
+        let mut l = listen::Listener::new(clip.rate);
+        let mut frames = l.push(&clip.samples);
+        frames.extend(l.finish());
+        Mouth {
+            cues: listen::cues(&frames, end_ms, frame_ms),
+            words: Vec::new(),
+            warning,
+        }
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    match (read_marks(path), text) {
+        (Some(Ok(m)), _) => Mouth {
+            cues: m.cues(end_ms, frame_ms),
+            words: m.words,
+            warning: None,
+        },
+        (Some(Err(e)), _) => heard(Some(format!(
+            "the marks of clip {name:?}: {e}; its mouth is heard from the audio"
+        ))),
+        (None, Some(text)) => match align(clip, text) {
+            Ok(a) => Mouth {
+                cues: viseme::cues(&a.phonemes, end_ms, viseme::espeak, frame_ms),
+                words: a.words,
+                warning: None,
+            },
+            Err(e) => heard(Some(format!(
+                "{e}; the transcript of {name:?} is not aligned, its mouth is heard from the audio"
+            ))),
+        },
+        (None, None) => heard(None),
+    }
+}
+
 /// A transcript placed on a clip: its phonemes and words where the clip
 /// says them.
 #[derive(Debug, Clone, PartialEq)]

@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 
 use crate::app::audio::Pcm;
 use crate::speech::audio::{Format, IDLE_STREAM_MS, MAX_AHEAD_MS, Source};
-use crate::speech::listen::{self, Heard, Listener, LiveCues};
+use crate::speech::listen::{Heard, Listener, LiveCues};
 use crate::speech::marks::Marks;
 use crate::speech::viseme::{Cue, Viseme};
 use crate::speech::{FromPort, ToPort};
@@ -270,34 +270,14 @@ impl Voice {
         };
         let mut u = self.utterance(clip.rate, None);
         let end_ms = clip.duration_ms();
-        let frame_ms = self.config.frame_ms;
-        let heard =
-            |u: &mut Utterance| heard_cues(&mut u.listener, &clip.samples, end_ms, frame_ms);
-        let (cues, words) = match (read_marks(&path), text) {
-            (Some(Ok(m)), _) => (m.cues(end_ms, frame_ms), m.words),
-            (Some(Err(e)), _) => {
-                self.send(FromPort::AudioWarn(format!(
-                    "the marks of clip {name:?}: {e}; its mouth is heard from the audio"
-                )));
-                (heard(&mut u), Vec::new())
-            }
-            (None, Some(text)) => match super::clip::align(&clip, text) {
-                Ok(a) => {
-                    let cues = crate::speech::viseme::cues(
-                        &a.phonemes,
-                        end_ms,
-                        crate::speech::viseme::espeak,
-                        frame_ms,
-                    );
-                    (cues, a.words)
-                }
-                Err(e) => {
-                    log::warn!("speech: {e}; the transcript of {name:?} is not aligned");
-                    (heard(&mut u), Vec::new())
-                }
-            },
-            (None, None) => (heard(&mut u), Vec::new()),
-        };
+        let super::clip::Mouth {
+            cues,
+            words,
+            warning,
+        } = super::clip::mouth(&path, &clip, text, self.config.frame_ms);
+        if let Some(w) = warning {
+            self.send(FromPort::AudioWarn(w));
+        }
         u.pending = clip.samples.iter().map(|&s| to_i16(s)).collect();
         u.received = u.pending.len();
         u.complete = true;
@@ -546,21 +526,6 @@ impl Voice {
             log::warn!("speech: cannot write {}: {e}", path.display());
         }
     }
-}
-
-/// The cues heard in a whole clip.
-fn heard_cues(l: &mut Listener, samples: &[f32], end_ms: f64, frame_ms: f64) -> Vec<Cue> {
-    let mut heard = l.push(samples);
-    heard.extend(l.finish());
-    listen::cues(&heard, end_ms, frame_ms)
-}
-
-/// The speech marks beside a clip (`hello.marks` for `hello.wav`), if it
-/// has them.
-pub fn read_marks(clip: &Path) -> Option<Result<Marks, String>> {
-    let path = clip.with_extension("marks");
-    let text = std::fs::read_to_string(&path).ok()?;
-    Some(Marks::parse(&text))
 }
 
 /// A few of the clips in `dir`, for an error.

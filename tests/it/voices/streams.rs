@@ -7,6 +7,31 @@ use std::io::Write;
 
 use super::*;
 
+/// Sends `samples` (at `rate`) on `c`'s connection as `&=` lines of 20 ms,
+/// each when it is due from now, then `last`, from a thread of its own.
+fn stream_in_real_time(
+    c: &common::net::Client,
+    samples: Vec<i16>,
+    rate: u32,
+    last: &'static [u8],
+) -> std::thread::JoinHandle<()> {
+    let mut writer = c.stream.try_clone().expect("a second handle");
+    let t0 = Instant::now();
+    std::thread::spawn(move || {
+        for (k, piece) in samples.chunks(rate as usize / 50).enumerate() {
+            let due = t0 + Duration::from_millis(20 * k as u64);
+            std::thread::sleep(due.saturating_duration_since(Instant::now()));
+            let bytes: Vec<u8> = piece.iter().flat_map(|s| s.to_le_bytes()).collect();
+            let line = format!(
+                "&= {}\r\n",
+                base64::engine::general_purpose::STANDARD.encode(bytes)
+            );
+            writer.write_all(line.as_bytes()).expect("sends");
+        }
+        writer.write_all(last).expect("sends");
+    })
+}
+
 #[test]
 fn a_stream_is_heard_as_it_comes_and_one_that_stops_closes_the_mouth() {
     let (dir, rate, samples) = clips("stream");
@@ -18,27 +43,9 @@ fn a_stream_is_heard_as_it_comes_and_one_that_stops_closes_the_mouth() {
     until(&mut c, "OK notify", &mut seen);
     // The first 60 % of the sentence, in 20 ms chunks as a TTS would send
     // them, then nothing: the audio stops mid-word.
-    let chunk = rate as usize / 50;
     let sent = samples.len() * 6 / 10;
-    let lines: Vec<String> = samples[..sent]
-        .chunks(chunk)
-        .map(|piece| {
-            let bytes: Vec<u8> = piece.iter().flat_map(|s| s.to_le_bytes()).collect();
-            format!(
-                "&= {}\r\n",
-                base64::engine::general_purpose::STANDARD.encode(bytes)
-            )
-        })
-        .collect();
-    let mut writer = c.stream.try_clone().expect("a second handle");
     let first = Instant::now();
-    let sender = std::thread::spawn(move || {
-        for (k, l) in lines.iter().enumerate() {
-            let due = first + Duration::from_millis(20 * k as u64);
-            std::thread::sleep(due.saturating_duration_since(Instant::now()));
-            writer.write_all(l.as_bytes()).expect("sends");
-        }
-    });
+    let sender = stream_in_real_time(&c, samples[..sent].to_vec(), rate, b"");
     // The first sound in the audio (ms).
     let peak = samples.iter().map(|s| s.unsigned_abs()).max().unwrap_or(1);
     let sound_ms = samples
@@ -102,7 +109,7 @@ fn a_stream_is_heard_as_it_comes_and_one_that_stops_closes_the_mouth() {
             .line()
             .starts_with("ERR col 1: another client's stream is being said"),
     );
-    let second: Vec<u8> = samples[..chunk]
+    let second: Vec<u8> = samples[..rate as usize / 50]
         .iter()
         .flat_map(|s| s.to_le_bytes())
         .collect();
@@ -185,23 +192,13 @@ fn a_streams_own_marks_tell_its_words() {
     let bad = until(&mut c, "ERR", &mut seen);
     assert!(bad.contains("unknown viseme \"zz\""), "{bad}");
     // 1.5 s of the voice, in real time, then its end.
-    let chunk = rate as usize / 50;
-    let voice: Vec<i16> = samples[..rate as usize * 3 / 2].to_vec();
-    let mut writer = c.stream.try_clone().expect("a second handle");
     let t0 = Instant::now();
-    let sender = std::thread::spawn(move || {
-        for (k, piece) in voice.chunks(chunk).enumerate() {
-            let due = t0 + Duration::from_millis(20 * k as u64);
-            std::thread::sleep(due.saturating_duration_since(Instant::now()));
-            let bytes: Vec<u8> = piece.iter().flat_map(|s| s.to_le_bytes()).collect();
-            let line = format!(
-                "&= {}\r\n",
-                base64::engine::general_purpose::STANDARD.encode(bytes)
-            );
-            writer.write_all(line.as_bytes()).expect("sends");
-        }
-        writer.write_all(b"&.\r\n").expect("sends");
-    });
+    let sender = stream_in_real_time(
+        &c,
+        samples[..rate as usize * 3 / 2].to_vec(),
+        rate,
+        b"&.\r\n",
+    );
     let mut told = Vec::new();
     let mut start = None;
     loop {
