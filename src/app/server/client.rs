@@ -4,7 +4,7 @@
 use std::io::{self, Read, Write};
 use std::net::{Shutdown, SocketAddr, TcpStream};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, Sender, SyncSender, channel, sync_channel};
 use std::time::{Duration, Instant};
 
@@ -83,6 +83,11 @@ pub(super) fn spawn_client(
     let (out, replies) = ClientOut::new();
     let (records, queue) = sync_channel(INCOMING_RECORDS);
     let operator = gate.operator.is_some();
+    // Whether this connection still holds the operator's slot: let go once,
+    // by the reader as it refuses (before the refusal goes out, so the one
+    // who reads it may take the slot) or by the writer as it closes.
+    let holds = Arc::new(AtomicBool::new(operator));
+    let writer_holds = holds.clone();
     // The writer blocks only itself when the client does not read. It ends
     // when every ClientOut is gone (the reader's when it stops, the
     // engine's after it saw the disconnect, so replies to the last lines
@@ -105,9 +110,7 @@ pub(super) fn spawn_client(
                 let _ = stream.shutdown(Shutdown::Both);
             }
             writer_shared.clients.fetch_sub(1, Ordering::AcqRel);
-            if operator {
-                writer_shared.operator.store(false, Ordering::Release);
-            }
+            writer_shared.leave_operator(&writer_holds);
             log::info!("client {id} closed");
         })?;
     if let Ok(mut s) = shared.streams.lock() {
@@ -116,6 +119,7 @@ pub(super) fn spawn_client(
     shared.clients.fetch_add(1, Ordering::AcqRel);
     let _ = joined.send(queue);
     log::info!("client {id} connected from {peer}");
+    let shared = shared.clone();
     std::thread::Builder::new()
         .name(format!("toonface-read-{id}"))
         .spawn(move || {
@@ -127,6 +131,8 @@ pub(super) fn spawn_client(
                 records,
                 gate,
                 operator,
+                holds,
+                shared,
                 connected: false,
                 documents: Collector::new(),
             };
@@ -149,6 +155,9 @@ struct Reader {
     gate: Gate,
     /// In the operator's slot.
     operator: bool,
+    /// Whether it still holds that slot (see [`Shared::leave_operator`]).
+    holds: Arc<AtomicBool>,
+    shared: Arc<Shared>,
     /// Whether the engine has been told of this client.
     connected: bool,
     /// The BML document being read, across lines.
@@ -212,6 +221,7 @@ impl Reader {
                 && opened.elapsed() >= CONSOLE_CLAIM
                 && let Some(refusal) = self.gate.operator.take()
             {
+                self.shared.leave_operator(&self.holds);
                 self.out.send_line(refusal);
                 self.close();
                 return;
@@ -267,6 +277,7 @@ impl Reader {
         if let Some(refusal) = self.gate.operator.take() {
             let console = text.is_some_and(|t| t.split_whitespace().eq(["!", "console"]));
             if !console {
+                self.shared.leave_operator(&self.holds);
                 self.out.send_line(refusal);
                 return Next::Close;
             }

@@ -38,6 +38,16 @@ pub(super) struct Shared {
     pub(super) operator: AtomicBool,
 }
 
+impl Shared {
+    /// Frees the operator's slot if `holds` (the connection's own flag)
+    /// still says it is this connection's; a second call does nothing.
+    pub(super) fn leave_operator(&self, holds: &AtomicBool) {
+        if holds.swap(false, Ordering::AcqRel) {
+            self.operator.store(false, Ordering::Release);
+        }
+    }
+}
+
 impl Server {
     /// Listens as `options` say; the main loop takes what clients send
     /// from the returned [`Inbox`].
