@@ -1,6 +1,7 @@
 //! The realizer's loop: points fire when due, and what each sets going.
 
 use super::motion::{self, Kind, Motion};
+use super::sequence::Op;
 use super::{Act, At, Owner, Realizer, Running, World, face_key};
 use crate::face::Motor;
 use crate::protocol::bml::{Behaviour, Feedback, What};
@@ -27,8 +28,10 @@ impl Firing {
     fn motion(&self, kind: Kind) -> Motion {
         Motion {
             block: self.serial,
+            behaviour: self.index,
             kind,
             times: self.times.clone(),
+            retune: None,
         }
     }
 }
@@ -47,21 +50,19 @@ impl Realizer {
             for (_, owner, f) in fired {
                 self.out.push((owner, f));
             }
+            self.apply_ops(world);
             let (done, running): (Vec<Running>, Vec<Running>) = std::mem::take(&mut self.running)
                 .into_iter()
                 .partition(Running::done);
             self.running = running;
+            let ended = !done.is_empty();
             for r in done {
                 self.end(r);
             }
-            // What waits starts once nothing runs, in this same loop.
-            if !self.running.is_empty() {
+            // What waits starts in the loop its wait comes to hold.
+            if !self.start_next(world) && !ended {
                 break;
             }
-            let Some(next) = self.queued.pop_front() else {
-                break;
-            };
-            self.start(next, world);
         }
         let t = self.now;
         self.motions.retain(|m| !m.over(t));
@@ -86,6 +87,15 @@ impl Realizer {
                         self.act(k, b, p);
                     }
                     continue;
+                }
+                let speech = matches!(
+                    r.ready.block.behaviours[r.plan[b].index].what,
+                    What::Speech { .. }
+                );
+                if p == 0 && speech && self.voice_busy() {
+                    // The face has one voice: this speech starts when the
+                    // one being said ends.
+                    break;
                 }
                 let Some(at) = self.due(r, b, p) else { break };
                 let r = &mut self.running[k];
@@ -158,12 +168,14 @@ impl Realizer {
             (What::Face { amount, .. }, "start") => self.acts.push(Act::Face {
                 key: face_key(&f.block, &f.behaviour.id),
                 offsets: f.offsets.clone(),
+                from: None,
                 target: *amount,
                 ms: f.gap(0, 1),
             }),
             (What::Face { .. }, "relax") => self.acts.push(Act::Face {
                 key: face_key(&f.block, &f.behaviour.id),
                 offsets: f.offsets.clone(),
+                from: None,
                 target: 0.0,
                 ms: f.gap(2, 3),
             }),
@@ -173,6 +185,41 @@ impl Realizer {
                 clip: clip.clone(),
                 block: f.serial,
                 behaviour: f.index,
+            }),
+            (
+                What::Interrupt {
+                    target,
+                    include,
+                    exclude,
+                },
+                "start",
+            ) => self.ops.push(Op::Interrupt {
+                by: format!("{}:{}", f.block, f.behaviour.id),
+                owner: r.ready.owner,
+                target: target.clone(),
+                include: include.clone(),
+                exclude: exclude.clone(),
+            }),
+            (What::Activate { target }, "start") => self.ops.push(Op::Activate {
+                by: format!("{}:{}", f.block, f.behaviour.id),
+                owner: r.ready.owner,
+                target: target.clone(),
+            }),
+            (
+                What::Change {
+                    block,
+                    behaviour,
+                    to,
+                },
+                "start",
+            ) => self.ops.push(Op::Change {
+                by: format!("{}:{}", f.block, f.behaviour.id),
+                owner: r.ready.owner,
+                block: block.clone(),
+                behaviour: behaviour.clone(),
+                to: to.clone(),
+                from_t: f.times[0],
+                to_t: f.times[f.times.len() - 1],
             }),
             (_, "start") => self.start_motion(&f),
             _ => {}
@@ -186,6 +233,7 @@ impl Realizer {
             self.acts.push(Act::Face {
                 key: old,
                 offsets: was,
+                from: None,
                 target: 0.0,
                 ms: f.gap(0, 1),
             });
@@ -193,6 +241,7 @@ impl Realizer {
         self.acts.push(Act::Face {
             key,
             offsets: f.offsets.clone(),
+            from: None,
             target: amount,
             ms: f.gap(0, 1),
         });
@@ -207,16 +256,16 @@ impl Realizer {
                 with_head: g.with_head,
             },
             What::GazeShift(ref g) => Kind::GazeShift {
-                from: self.lasting(|k| match k {
-                    Kind::GazeShift { to, with_head, .. } => Some((*to, *with_head)),
+                from: self.lasting(|m, t| match m.kind {
+                    Kind::GazeShift { to, with_head, .. } => Some((m.target(t, to), with_head)),
                     _ => None,
                 }),
                 to: f.target,
                 with_head: g.with_head,
             },
             What::HeadDirectionShift { .. } => Kind::HeadShift {
-                from: self.lasting(|k| match k {
-                    Kind::HeadShift { to, .. } => Some(*to),
+                from: self.lasting(|m, t| match m.kind {
+                    Kind::HeadShift { to, .. } => Some(m.target(t, to)),
                     _ => None,
                 }),
                 to: f.target,
@@ -237,9 +286,10 @@ impl Realizer {
 
     /// Takes the lasting motion `pick` recognizes off the layer, and says
     /// where it was going.
-    fn lasting<T>(&mut self, pick: impl Fn(&Kind) -> Option<T>) -> Option<T> {
-        let i = self.motions.iter().position(|m| pick(&m.kind).is_some())?;
-        pick(&self.motions.remove(i).kind)
+    fn lasting<T>(&mut self, pick: impl Fn(&Motion, f64) -> Option<T>) -> Option<T> {
+        let t = self.now;
+        let i = self.motions.iter().position(|m| pick(m, t).is_some())?;
+        pick(&self.motions.remove(i), t)
     }
 
     /// The BML layer's offsets now, over `below` (see [`motion::offsets`]).

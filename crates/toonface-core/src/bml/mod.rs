@@ -17,17 +17,17 @@
 mod fire;
 pub mod motion;
 pub mod schedule;
+mod sequence;
+mod voice;
 
 use std::collections::{HashMap, VecDeque};
 
 use crate::face::facs::{Combination, Term};
 use crate::face::{Face, Motor};
 use crate::protocol::bml::feedback::Predicted;
-use crate::protocol::bml::{
-    Block, Composition, Document, FacePart, Feedback, Warning, WarningType, What,
-};
+use crate::protocol::bml::{Block, Document, FacePart, Feedback, Warning, WarningType, What};
 use crate::speech::SpeechEvent;
-use motion::{Direction, Kind, Motion};
+use motion::{Direction, Motion};
 pub use schedule::{At, Elsewhere, Schedule, Scheduled, Voice, schedule};
 
 /// Who sent a block: a client's number, or None for a script.
@@ -43,10 +43,12 @@ const RELEASE_MS: f64 = 300.0;
 /// What the realizer asks of the engine.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Act {
-    /// Blend expression-layer entry `key` to `target` (0..=1) in `ms`.
+    /// Blend expression-layer entry `key` to `target` (0..=1) in `ms`
+    /// (from `from` where given, else from where it is).
     Face {
         key: String,
         offsets: Vec<(Motor, f32)>,
+        from: Option<f32>,
         target: f32,
         ms: f64,
     },
@@ -92,6 +94,8 @@ struct Ready {
     left_out: Vec<String>,
     offsets: HashMap<usize, Vec<(Motor, f32)>>,
     targets: HashMap<usize, Direction>,
+    /// What it waits for before it starts.
+    wait: sequence::Wait,
 }
 
 /// A block that runs.
@@ -155,6 +159,10 @@ struct Known<'a> {
 }
 
 impl Elsewhere for Known<'_> {
+    fn speaking_until(&self) -> Option<f64> {
+        voice::speaking_until(self.running)
+    }
+
     fn global(&self, block: &str, behaviour: &str, sync: &str) -> Option<f64> {
         if let Some(r) = self.running.iter().find(|r| r.id() == block) {
             return r.point(behaviour, sync);
@@ -181,6 +189,8 @@ pub struct Realizer {
     /// The expression-layer key and offsets of the lasting faceShift.
     shift: Option<(String, Vec<(Motor, f32)>)>,
     acts: Vec<Act>,
+    /// What this loop's behaviours ask of other blocks.
+    ops: Vec<sequence::Op>,
     out: Vec<(Owner, Feedback)>,
 }
 
@@ -197,6 +207,7 @@ impl Realizer {
             motions: Vec::new(),
             shift: None,
             acts: Vec::new(),
+            ops: Vec::new(),
             out: Vec::new(),
         }
     }
@@ -265,26 +276,7 @@ impl Realizer {
             return;
         };
         ready.left_out.append(&mut left_out);
-        match ready.block.composition {
-            Composition::Merge => self.start(ready, world),
-            Composition::Replace => {
-                self.replace(&ready.block.id);
-                self.start(ready, world);
-            }
-            Composition::Append if self.busy() => {
-                if self.queued.len() >= MAX_QUEUED {
-                    let text =
-                        format!("{MAX_QUEUED} blocks wait already; send it when some have ended");
-                    self.warn(
-                        owner,
-                        Warning::new(ready.block.id, WarningType::ImpossibleToSchedule, text),
-                    );
-                } else {
-                    self.queued.push_back(ready);
-                }
-            }
-            Composition::Append => self.start(ready, world),
-        }
+        self.arrive(ready, world);
     }
 
     /// Resolves what each behaviour needs from the face and the targets;
@@ -342,6 +334,7 @@ impl Realizer {
             left_out,
             offsets,
             targets,
+            wait: Default::default(),
         })
     }
 
@@ -397,14 +390,17 @@ impl Realizer {
             character: r.character(),
         };
         self.out.push((owner, start));
+        self.on_start(&r);
         self.running.push(r);
     }
 
     /// REPLACE: every block running ends now, and every waiting one is
     /// dropped.
     fn replace(&mut self, by: &str) {
-        for r in std::mem::take(&mut self.running) {
-            self.interrupt(&r);
+        while !self.running.is_empty() {
+            let all: Vec<usize> = (0..self.running[0].plan.len()).collect();
+            self.release(0, &all);
+            let r = self.running.remove(0);
             self.end(r);
         }
         for q in std::mem::take(&mut self.queued) {
@@ -413,31 +409,6 @@ impl Realizer {
                 q.owner,
                 Warning::new(q.block.id, WarningType::ImpossibleToSchedule, text),
             );
-        }
-    }
-
-    /// Lets go of what a block ended early had started.
-    fn interrupt(&mut self, r: &Running) {
-        self.motions.retain(|m| {
-            m.block != r.serial || matches!(m.kind, Kind::GazeShift { .. } | Kind::HeadShift { .. })
-        });
-        for (k, s) in r.plan.iter().enumerate() {
-            let b = &r.ready.block.behaviours[s.index];
-            let started = r.fired[k][0].is_some();
-            let finished = r.fired[k].iter().all(Option::is_some);
-            if !started || finished {
-                continue;
-            }
-            match b.what {
-                What::Face { .. } => self.acts.push(Act::Face {
-                    key: face_key(r.id(), &b.id),
-                    offsets: r.ready.offsets.get(&s.index).cloned().unwrap_or_default(),
-                    target: 0.0,
-                    ms: RELEASE_MS,
-                }),
-                What::Speech { .. } => self.acts.push(Act::Hush),
-                _ => {}
-            }
         }
     }
 
@@ -494,6 +465,7 @@ impl Realizer {
     /// (seconds on the clock).
     pub fn heard(&mut self, utterance: u64, at: f64, event: &SpeechEvent) {
         let mut warnings = Vec::new();
+        let mut revised = Vec::new();
         for r in &mut self.running {
             let Some(&i) = r.utterances.get(&utterance) else {
                 continue;
@@ -520,11 +492,16 @@ impl Realizer {
                     r.cut.extend(unreached.iter().map(|&p| (i, p)));
                     r.marks.entry((i, last)).or_insert(at);
                     r.utterances.remove(&utterance);
-                    warnings.extend(cut_warnings(r, k, &unreached, why));
+                    warnings.extend(voice::cut_warnings(r, k, &unreached, why));
                 }
                 SpeechEvent::Ended(_) => {
                     for p in 1..=last {
                         r.marks.entry((i, p)).or_insert(at);
+                    }
+                }
+                SpeechEvent::Timed { words_ms, total_ms } => {
+                    if voice::retime(r, k, at, words_ms, *total_ms) {
+                        revised.push((r.ready.owner, prediction(r)));
                     }
                 }
                 SpeechEvent::Started(_) => {}
@@ -533,56 +510,8 @@ impl Realizer {
         for (owner, w) in warnings {
             self.warn(owner, w);
         }
+        self.out.extend(revised);
     }
-}
-
-/// The warnings for block `r`'s speech (planned behaviour `k`) cut
-/// short before its marks `unreached`: one naming the speech, one for
-/// each behaviour that waited on one of them and had not started.
-fn cut_warnings(r: &Running, k: usize, unreached: &[usize], why: &str) -> Vec<(Owner, Warning)> {
-    let block = r.id();
-    let speech = r.plan[k].index;
-    let names = |p: &usize| r.plan[k].points[*p].0.clone();
-    let behaviour = |b: usize| &r.ready.block.behaviours[r.plan[b].index].id;
-    let not_reached: Vec<String> = unreached.iter().map(names).collect();
-    let mut text = format!("speech {} was cut short ({why})", behaviour(k));
-    if !not_reached.is_empty() {
-        text.push_str(&format!("; not reached: {}", not_reached.join(", ")));
-    }
-    let mut out = vec![(
-        r.ready.owner,
-        Warning::new(
-            format!("{block}:{}", behaviour(k)),
-            WarningType::ImpossibleToSchedule,
-            text,
-        ),
-    )];
-    for (b, s) in r.plan.iter().enumerate() {
-        if b == k || r.fired[b][0].is_some() {
-            continue;
-        }
-        let waited = s.points.iter().find_map(|(_, at)| match at {
-            At::Mark {
-                speech: sp, point, ..
-            } if *sp == speech && unreached.contains(point) => Some(names(point)),
-            _ => None,
-        });
-        if let Some(mark) = waited {
-            let text = format!(
-                "dropped: it waited on {}:{mark}, which the cut speech never reached",
-                behaviour(k)
-            );
-            out.push((
-                r.ready.owner,
-                Warning::new(
-                    format!("{block}:{}", behaviour(b)),
-                    WarningType::ImpossibleToSchedule,
-                    text,
-                ),
-            ));
-        }
-    }
-    out
 }
 
 /// The expression-layer key of a face behaviour.

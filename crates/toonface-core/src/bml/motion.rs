@@ -44,10 +44,40 @@ pub enum Kind {
 /// realizer's clock), in the behaviour's order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Motion {
-    /// The block it belongs to (its serial number).
+    /// The block it belongs to (its serial number) and the behaviour's
+    /// index in it.
     pub block: u64,
+    pub behaviour: usize,
     pub kind: Kind,
     pub times: Vec<f64>,
+    /// A `parametervaluechange` under way.
+    pub retune: Option<Retune>,
+}
+
+/// A parameter of a running motion going linearly from one value to
+/// another between two times (seconds, the realizer's clock).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Retune {
+    pub from_t: f64,
+    pub to_t: f64,
+    pub to: Retuned,
+}
+
+/// What a [`Retune`] moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Retuned {
+    /// A head motion's amount.
+    Amount(f32, f32),
+    /// Where a gaze or head turn goes.
+    Target(Direction, Direction),
+}
+
+/// `x` from 0 at `a` to 1 at `b`, linearly (0 before, 1 after).
+fn linear(t: f64, a: f64, b: f64) -> f32 {
+    if t >= b || b - a < 1e-9 {
+        return if t >= a { 1.0 } else { 0.0 };
+    }
+    ((t - a) / (b - a)).clamp(0.0, 1.0) as f32
 }
 
 /// `x` from 0 at `a` to 1 at `b`, smoothly (0 before, 1 after).
@@ -63,6 +93,38 @@ fn ramp(t: f64, a: f64, b: f64) -> f32 {
 }
 
 impl Motion {
+    /// A head motion's amount at `t`, as a change retunes it.
+    pub fn amount(&self, t: f64) -> f32 {
+        match (self.retune, &self.kind) {
+            (
+                Some(Retune {
+                    from_t,
+                    to_t,
+                    to: Retuned::Amount(a, b),
+                }),
+                _,
+            ) => a + (b - a) * linear(t, from_t, to_t),
+            (_, Kind::Head { amount, .. }) => *amount,
+            _ => 1.0,
+        }
+    }
+
+    /// Where a gaze or head turn goes at `t`: its target, or between two
+    /// as a change retunes it.
+    pub fn target(&self, t: f64, to: Direction) -> Direction {
+        match self.retune {
+            Some(Retune {
+                from_t,
+                to_t,
+                to: Retuned::Target(a, b),
+            }) => {
+                let w = linear(t, from_t, to_t);
+                (a.0 + (b.0 - a.0) * w, a.1 + (b.1 - a.1) * w)
+            }
+            _ => to,
+        }
+    }
+
     /// Whether it is over at `t` (a lasting one never is; a newer one
     /// replaces it).
     pub fn over(&self, t: f64) -> bool {
@@ -82,15 +144,13 @@ impl Motion {
     /// A `head` behaviour's swing at `t`: (turn, nod) degrees.
     pub fn swing(&self, t: f64) -> Direction {
         let Kind::Head {
-            lexeme,
-            repetition,
-            amount,
+            lexeme, repetition, ..
         } = self.kind
         else {
             return (0.0, 0.0);
         };
         let k = &self.times;
-        let a = HEAD_SWING_DEG * amount;
+        let a = HEAD_SWING_DEG * self.amount(t);
         let r = repetition as f64;
         match lexeme {
             HeadLexeme::Tilt => {
@@ -137,6 +197,7 @@ pub fn offsets(motions: &[Motion], t: f64, below: &[f32; Motor::COUNT]) -> [f32;
     let mut head = (0.0, 0.0);
     for m in motions {
         if let Kind::HeadShift { from, to } = m.kind {
+            let to = m.target(t, to);
             let w = m.weight(t);
             let f = from.map_or((0.0, 0.0), |f| (f.0 - head0.0, f.1 - head0.1));
             let g = (to.0 - head0.0, to.1 - head0.1);
@@ -168,12 +229,12 @@ pub fn offsets(motions: &[Motion], t: f64, below: &[f32; Motor::COUNT]) -> [f32;
         } = m.kind
         {
             let f = from.map_or(zero, |(d, h)| look(d, h));
-            gaze = mix(f, look(to, with_head), m.weight(t));
+            gaze = mix(f, look(m.target(t, to), with_head), m.weight(t));
         }
     }
     for m in motions {
         if let Kind::Gaze { to, with_head } = m.kind {
-            gaze = mix(gaze, look(to, with_head), m.weight(t));
+            gaze = mix(gaze, look(m.target(t, to), with_head), m.weight(t));
         }
     }
     let mut swing = (0.0, 0.0);
@@ -223,6 +284,8 @@ mod tests {
     fn nod(times: Vec<f64>, repetition: u32) -> Motion {
         Motion {
             block: 1,
+            behaviour: 0,
+            retune: None,
             kind: Kind::Head {
                 lexeme: HeadLexeme::Nod,
                 repetition,
@@ -251,6 +314,8 @@ mod tests {
     fn a_gaze_with_the_neck_splits_the_turn_and_comes_back() {
         let g = Motion {
             block: 1,
+            behaviour: 0,
+            retune: None,
             kind: Kind::Gaze {
                 to: (20.0, 10.0),
                 with_head: true,
@@ -283,6 +348,8 @@ mod tests {
     fn a_gaze_shift_lasts_and_a_gaze_returns_to_it() {
         let shift = Motion {
             block: 1,
+            behaviour: 0,
+            retune: None,
             kind: Kind::GazeShift {
                 from: None,
                 to: (-10.0, 0.0),
@@ -292,6 +359,8 @@ mod tests {
         };
         let glance = Motion {
             block: 2,
+            behaviour: 0,
+            retune: None,
             kind: Kind::Gaze {
                 to: (10.0, 0.0),
                 with_head: false,

@@ -6,6 +6,8 @@
 
 use std::collections::HashMap;
 
+mod speech;
+
 use crate::protocol::bml::{Behaviour, Block, Constraint, TimeRef, Warning, WarningType, What};
 
 /// When a sync point is.
@@ -62,6 +64,11 @@ pub trait Voice {
 /// Where another block's sync point is, on the realizer's clock.
 pub trait Elsewhere {
     fn global(&self, block: &str, behaviour: &str, sync: &str) -> Option<f64>;
+    /// Until when (the realizer's clock) other blocks' speeches are
+    /// expected to take the voice.
+    fn speaking_until(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// A behaviour with its points in time order.
@@ -88,6 +95,8 @@ fn gaps(what: &What, voice: &dyn Voice) -> Vec<f64> {
             vec![0.4]
         }
         What::Wait => vec![1.0],
+        What::Interrupt { .. } | What::Activate { .. } => vec![0.0],
+        What::Change { .. } => vec![0.5],
         What::Speech { text, marks, .. } => {
             let (words, total) = voice.estimate(text);
             let mut at = Vec::new();
@@ -152,6 +161,7 @@ pub fn schedule(
         out: Schedule::default(),
     };
     s.speech_from_its_start();
+    s.speech_marks_at_times();
     s.synchronize();
     s.solve();
     s.order_constraints();
@@ -188,26 +198,6 @@ impl Solver<'_> {
                 self.block.id, self.block.behaviours[i].id
             );
             self.warn(None, WarningType::ImpossibleToSchedule, text);
-        }
-    }
-
-    /// A speech's points past its start are its voice's to time: one
-    /// given (`end="3"`) is let go with a warning, and the speech runs.
-    fn speech_from_its_start(&mut self) {
-        for i in 0..self.block.behaviours.len() {
-            if !matches!(self.block.behaviours[i].what, What::Speech { .. }) {
-                continue;
-            }
-            let (kept, voices): (Vec<_>, Vec<_>) = std::mem::take(&mut self.given[i])
-                .into_iter()
-                .partition(|(name, _)| name == "start");
-            self.given[i] = kept;
-            for (name, t) in voices {
-                let text = format!(
-                    "{name}=\"{t}\" is let go: a speech's {name} is its voice's to time; the speech runs from its start"
-                );
-                self.warn(Some(i), WarningType::ImpossibleToSchedule, text);
-            }
         }
     }
 
@@ -248,8 +238,10 @@ impl Solver<'_> {
                 let Some(i) = self.index(behaviour) else {
                     continue;
                 };
-                if self.given[i].iter().any(|(n, _)| n == sync) {
-                    // Both given: checked once everything has a time.
+                let speech = matches!(self.block.behaviours[i].what, What::Speech { .. });
+                if self.given[i].iter().any(|(n, _)| n == sync) || speech && sync != "start" {
+                    // Both given, or a speech's own mark (the voice's to
+                    // time): checked once everything has a time.
                     continue;
                 }
                 let t = match &first {
@@ -344,7 +336,12 @@ impl Solver<'_> {
                 }
                 progress = true;
                 match self.place(i, &known) {
-                    Ok(s) => self.done[i] = Some(s),
+                    Ok((s, note)) => {
+                        self.done[i] = Some(s);
+                        if let Some(text) = note {
+                            self.warn(Some(i), WarningType::ImpossibleToSchedule, text);
+                        }
+                    }
                     Err(why) => self.drop_behaviour(i, why),
                 }
             }
@@ -368,8 +365,13 @@ impl Solver<'_> {
         }
     }
 
-    /// Behaviour `i`'s points from the `known` ones and its default gaps.
-    fn place(&self, i: usize, known: &[(String, At)]) -> Result<Scheduled, String> {
+    /// Behaviour `i`'s points from the `known` ones and its default gaps,
+    /// and what it had to give up (a speech moved after another).
+    fn place(
+        &self,
+        i: usize,
+        known: &[(String, At)],
+    ) -> Result<(Scheduled, Option<String>), String> {
         let b: &Behaviour = &self.block.behaviours[i];
         let names = b.what.sync_names();
         let gaps = gaps(&b.what, self.voice);
@@ -403,7 +405,26 @@ impl Solver<'_> {
             at[0] = Some(At::Block(0.0));
         }
         let mut points = fill(&names, &at, &cum);
+        let mut note = None;
         if speech {
+            let len = cum[cum.len() - 1];
+            let asked = points[0].1.expected();
+            let start = self.voice_free(asked, len);
+            if start > asked + 1e-6 {
+                let given = !self.given[i].is_empty();
+                let text = format!(
+                    "it would overlap another speech (the face has one voice) from {asked:.3} s to {start:.3} s"
+                );
+                if given && b.required {
+                    return Err(format!(
+                        "{text}; a required speech must start where it is given"
+                    ));
+                }
+                if given {
+                    note = Some(format!("{text}; it starts after that one"));
+                }
+                points[0].1 = points[0].1.plus(start - asked);
+            }
             // The marks and the end are the synthesizer's.
             let start = points[0].1;
             for (p, point) in points.iter_mut().enumerate().skip(1) {
@@ -423,11 +444,12 @@ impl Solver<'_> {
                 .collect(),
             _ => Vec::new(),
         };
-        Ok(Scheduled {
+        let s = Scheduled {
             index: i,
             points,
             mark_words,
-        })
+        };
+        Ok((s, note))
     }
 
     /// The time of a reference within the block, once scheduled.

@@ -79,10 +79,23 @@ impl Engine<'_> {
                 Act::Face {
                     key,
                     offsets,
+                    from: None,
                     target,
                     ms,
                 } => {
                     self.expressions.set(&key, offsets, target, ms, Ease::InOut);
+                }
+                Act::Face {
+                    key,
+                    offsets,
+                    from: Some(from),
+                    target,
+                    ms,
+                } => {
+                    // A parameter change: from its initial value, linearly.
+                    self.expressions.jump(&key, offsets.clone(), from);
+                    self.expressions
+                        .set(&key, offsets, target, ms, Ease::Linear);
                 }
                 Act::Say {
                     text,

@@ -69,6 +69,23 @@ impl Expressions {
         n
     }
 
+    /// Puts `name` at `value` (0..=1) at once, from where a blend may
+    /// start.
+    pub fn jump(&mut self, name: &str, offsets: Vec<(Motor, f32)>, value: f32) {
+        let intensity = Ramp::at(value.clamp(0.0, 1.0));
+        match self.active.iter_mut().find(|a| a.name == name) {
+            Some(a) => {
+                a.offsets = offsets;
+                a.intensity = intensity;
+            }
+            None => self.active.push(Active {
+                name: name.to_string(),
+                offsets,
+                intensity,
+            }),
+        }
+    }
+
     /// One slice of every blend; an expression that has blended out is
     /// gone.
     pub fn step(&mut self) {

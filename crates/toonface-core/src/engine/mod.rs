@@ -454,7 +454,9 @@ impl<'f> Engine<'f> {
                 continue;
             }
             let notice = Reply::Speech(match e.event.clone() {
-                SpeechEvent::Cut(_) | SpeechEvent::Stopped(_) => continue,
+                SpeechEvent::Cut(_) | SpeechEvent::Stopped(_) | SpeechEvent::Timed { .. } => {
+                    continue;
+                }
                 SpeechEvent::Started(t) => Notice::Start(t),
                 SpeechEvent::Word(n, w) => Notice::Word(n, w),
                 SpeechEvent::Ended(t) => Notice::End(t),

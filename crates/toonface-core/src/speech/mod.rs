@@ -111,6 +111,13 @@ pub enum SpeechEvent {
     /// (told only to what follows its words, such as BML: the line
     /// protocol's `SPEECH end` follows).
     Stopped(String),
+    /// The voice has rendered the utterance: its words start these ms
+    /// into its sound, which lasts `total_ms` from the time told (told
+    /// only to what plans on it, such as BML).
+    Timed {
+        words_ms: Vec<f64>,
+        total_ms: f64,
+    },
 }
 
 /// What an utterance says: text for the synthesizer, or audio.
@@ -298,6 +305,11 @@ impl Speaker {
         u.next_move = 0;
         u.waiting = false;
         u.phonemes = true;
+        let timed = SpeechEvent::Timed {
+            words_ms: words.to_vec(),
+            total_ms: duration_ms,
+        };
+        self.tell(at, timed);
     }
 
     /// Stops speaking (and the mouth returns to rest with the next move).

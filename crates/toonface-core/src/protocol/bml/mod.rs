@@ -31,6 +31,10 @@ pub const NS: &str = "http://www.bml-initiative.org/bml/bml-1.0";
 /// The namespace of AsapRealizer's BML extensions (BMLT), whose
 /// `audiofile` attribute on `<speech>` names a clip.
 pub const BMLT: &str = "http://hmi.ewi.utwente.nl/bmlt";
+/// The namespace of AsapRealizer's scheduling extensions (BMLA): the
+/// block attributes of [`Sequencing`] and the `interrupt`, `activate` and
+/// `parametervaluechange` behaviours.
+pub const BMLA: &str = "http://www.asap-project.org/bmla";
 pub const CORE_EXTENSIONS: &str = "http://www.bml-initiative.org/bml/coreextensions-1.0";
 /// The longest document taken, in bytes.
 pub const MAX_DOCUMENT: usize = 64 * 1024;
@@ -74,6 +78,38 @@ pub struct Block {
     pub composition: Composition,
     pub behaviours: Vec<Behaviour>,
     pub constraints: Vec<Constraint>,
+    pub sequencing: Sequencing,
+}
+
+/// When a block starts relative to other blocks, by AsapRealizer's BMLA
+/// attributes on `<bml>` (each a list of block ids).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Sequencing {
+    /// Starts once these have ended (`bmla:appendAfter`, or the
+    /// composition `APPEND-AFTER(a,b)`).
+    pub append_after: Vec<String>,
+    /// Starts once these are ending: every behaviour past its relax
+    /// (`bmla:chunkAfter`).
+    pub chunk_after: Vec<String>,
+    /// These (still waiting) start only once this one has ended
+    /// (`bmla:prependBefore`).
+    pub prepend_before: Vec<String>,
+    /// These (still waiting) start once this one is ending
+    /// (`bmla:chunkBefore`).
+    pub chunk_before: Vec<String>,
+    /// Preplanned blocks this one activates as it starts (`bmla:onStart`).
+    pub on_start: Vec<String>,
+    /// Blocks this one interrupts as it starts (`bmla:interrupt`).
+    pub interrupt: Vec<String>,
+    /// Planned now, started only when activated (`bmla:preplan="true"`).
+    pub preplan: bool,
+}
+
+impl Sequencing {
+    /// Whether the block waits on other blocks before it starts.
+    pub fn waits(&self) -> bool {
+        self.preplan || !self.append_after.is_empty() || !self.chunk_after.is_empty()
+    }
 }
 
 /// How a block joins the blocks already there.
@@ -132,6 +168,33 @@ pub enum What {
     },
     /// `wait`: a pause.
     Wait,
+    /// `bmla:interrupt`: block `target` ends at this one's start (only
+    /// the behaviours in `include`, or all but those in `exclude`).
+    Interrupt {
+        target: String,
+        include: Vec<String>,
+        exclude: Vec<String>,
+    },
+    /// `bmla:activate`: the preplanned block `target` starts.
+    Activate { target: String },
+    /// `bmla:parametervaluechange`: behaviour `behaviour` of block
+    /// `block` changes as `to` says, from this one's start to its end.
+    Change {
+        block: String,
+        behaviour: String,
+        to: Change,
+    },
+}
+
+/// What a `parametervaluechange` changes of a running behaviour.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Change {
+    /// A face or head behaviour's `amount`: from `initial` (None: where it
+    /// is) to `value`, linearly.
+    Amount { initial: Option<f32>, value: f32 },
+    /// A gaze's, gazeShift's or headDirectionShift's `target`: it turns to
+    /// this one.
+    Target(String),
 }
 
 impl What {
@@ -153,7 +216,10 @@ impl What {
             What::FaceShift { .. }
             | What::GazeShift(_)
             | What::HeadDirectionShift { .. }
-            | What::Wait => &["start", "end"],
+            | What::Wait
+            | What::Interrupt { .. }
+            | What::Activate { .. }
+            | What::Change { .. } => &["start", "end"],
             What::Speech { marks, .. } => {
                 let mut names = vec!["start".to_string()];
                 names.extend(marks.iter().map(|(id, _)| id.clone()));
@@ -175,6 +241,9 @@ impl What {
             What::HeadDirectionShift { .. } => "headDirectionShift",
             What::Speech { .. } => "speech",
             What::Wait => "wait",
+            What::Interrupt { .. } => "interrupt",
+            What::Activate { .. } => "activate",
+            What::Change { .. } => "parametervaluechange",
         }
     }
 }

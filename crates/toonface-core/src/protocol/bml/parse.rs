@@ -6,10 +6,11 @@ use std::collections::HashSet;
 
 use super::tree::{Element, Node, read};
 use super::{
-    Behaviour, Block, CORE_EXTENSIONS, Composition, Constraint, Document, FacePart, Gaze,
-    HeadLexeme, Lexeme, MAX_SECONDS, NS, TimeRef, Warning, WarningType as W, What,
+    BMLA, BMLT, Behaviour, Block, CORE_EXTENSIONS, Composition, Constraint, Document, FacePart,
+    Gaze, HeadLexeme, Lexeme, MAX_SECONDS, NS, TimeRef, Warning, WarningType as W, What,
 };
 use crate::face::facs::Side;
+use asap::{BMLA_BLOCK, append_after, asap, sequencing};
 
 /// The body's behaviours, which a face cannot do.
 const BODY: [&str; 6] = [
@@ -68,16 +69,35 @@ fn block(root: &Element, warnings: &mut Vec<Warning>) -> Option<Block> {
         ));
         return None;
     };
-    let composition = match root.attr("composition") {
+    let mut sequencing = sequencing(root);
+    let composition = match root.attr("composition").map(str::trim) {
         None => Composition::Merge,
-        Some(c) => c.parse().unwrap_or_else(|_| {
-            warnings.push(Warning::new(
-                id,
-                W::ParsingFailure,
-                format!("composition {c:?} is not one of MERGE, APPEND, REPLACE; MERGE is used"),
-            ));
-            Composition::Merge
-        }),
+        Some(c) => match append_after(c) {
+            Some(Ok(ids)) => {
+                sequencing.append_after.extend(ids);
+                Composition::Merge
+            }
+            Some(Err(())) => {
+                warnings.push(Warning::new(
+                    id,
+                    W::ParsingFailure,
+                    format!(
+                        "composition {c:?}: APPEND-AFTER lists block ids, as APPEND-AFTER(bml1,bml2); MERGE is used"
+                    ),
+                ));
+                Composition::Merge
+            }
+            None => c.parse().unwrap_or_else(|_| {
+                warnings.push(Warning::new(
+                    id,
+                    W::ParsingFailure,
+                    format!(
+                        "composition {c:?} is not one of MERGE, APPEND, REPLACE, APPEND-AFTER(ids); MERGE is used"
+                    ),
+                ));
+                Composition::Merge
+            }),
+        },
     };
     let mut p = Parser {
         block: id.to_string(),
@@ -91,7 +111,9 @@ fn block(root: &Element, warnings: &mut Vec<Warning>) -> Option<Block> {
         p.child(child, false);
     }
     for (ns, name, _) in &root.attrs {
-        if ns.is_some() || !["id", "characterId", "composition"].contains(&name.as_str()) {
+        let core = ns.is_none() && ["id", "characterId", "composition"].contains(&name.as_str());
+        let bmla = ns.as_deref() == Some(BMLA) && BMLA_BLOCK.contains(&name.as_str());
+        if !core && !bmla {
             p.warn(
                 id.to_string(),
                 W::CustomAttributeNotSupported,
@@ -108,6 +130,7 @@ fn block(root: &Element, warnings: &mut Vec<Warning>) -> Option<Block> {
         composition,
         behaviours: p.behaviours,
         constraints: p.constraints,
+        sequencing,
     })
 }
 
@@ -156,6 +179,9 @@ impl Parser<'_> {
             "faceFacs" if bml || e.ns.as_deref() == Some(CORE_EXTENSIONS) => {
                 self.behaviour(e, required)
             }
+            "interrupt" | "activate" | "parametervaluechange" if e.ns.as_deref() == Some(BMLA) => {
+                self.behaviour(e, required)
+            }
             _ if bml => self.behaviour(e, required),
             name => {
                 let ns = e.ns.clone().unwrap_or_default();
@@ -186,6 +212,10 @@ impl Parser<'_> {
         let names = what.sync_names();
         let mut syncs = Vec::new();
         for (ns, name, value) in &e.attrs {
+            let clip = e.name == "speech" && ns.as_deref() == Some(BMLT) && name == "audiofile";
+            if clip {
+                continue;
+            }
             if ns.is_some() {
                 let text = format!(
                     "<{} {name}> (in {}) is not taken; ignored",
@@ -298,6 +328,9 @@ fn known_attribute(element: &str, name: &str) -> bool {
         "gaze" | "gazeShift" => &["target", "influence", "offsetAngle", "offsetDirection"],
         "head" => &["lexeme", "repetition", "amount"],
         "headDirectionShift" => &["target"],
+        "interrupt" => &["target", "include", "exclude"],
+        "activate" => &["target"],
+        "parametervaluechange" => &["target", "paramId"],
         _ => &[],
     };
     name == "id" || known.contains(&name)
@@ -340,6 +373,7 @@ fn what(e: &Element) -> Result<What, Refusal> {
         },
         "speech" => speech(e)?,
         "wait" => What::Wait,
+        "interrupt" | "activate" | "parametervaluechange" => asap(e)?,
         name => {
             return Err((
                 W::BehaviorTypeNotSupported,
@@ -581,5 +615,6 @@ pub(super) fn time_ref(s: &str) -> Result<TimeRef, String> {
     })
 }
 
+mod asap;
 #[cfg(test)]
 mod tests;

@@ -1,4 +1,5 @@
 use super::*;
+use crate::protocol::bml::{Change, Sequencing};
 
 fn doc(body: &str) -> Document {
     parse(&format!("<bml xmlns=\"{NS}\" id=\"b1\">{body}</bml>"))
@@ -189,4 +190,97 @@ fn time_references_read_and_refuse() {
     assert!(time_ref("s1").is_err());
     assert!(time_ref("a:b:c:d").is_err());
     assert!(time_ref("s1:w2+abc").is_err());
+}
+
+#[test]
+fn asap_sequencing_attributes_and_behaviours_read() {
+    let d = parse(&format!(
+        r#"<bml xmlns="{NS}" xmlns:bmla="{BMLA}" xmlns:bmlt="{BMLT}" id="b2" composition="APPEND-AFTER( b0, b1 )"
+             bmla:chunkAfter="c" bmla:prependBefore="p1,p2" bmla:chunkBefore="q" bmla:onStart="o"
+             bmla:interrupt="i1, i2" bmla:preplan="true">
+             <bmla:interrupt id="i" target="b0" include="s,g"/>
+             <bmla:activate id="a" target="o" start="1"/>
+             <bmla:parametervaluechange id="p" target="b0:h" paramId="amount" start="0.5" end="1">
+               <bmla:trajectory type="linear" initialValue="1" targetValue="0.25"/>
+             </bmla:parametervaluechange>
+             <bmla:parametervaluechange id="t" target="b0:g" paramId="target">
+               <bmla:trajectory type="linear" targetValue="door"/>
+             </bmla:parametervaluechange>
+             <speech id="s" bmlt:audiofile="hello"><text>hello</text></speech>
+           </bml>"#
+    ));
+    assert_eq!(d.warnings, vec![], "every attribute is taken");
+    let b = d.block.expect("a block");
+    assert_eq!(b.composition, Composition::Merge);
+    let ids = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    assert_eq!(
+        b.sequencing,
+        Sequencing {
+            append_after: ids(&["b0", "b1"]),
+            chunk_after: ids(&["c"]),
+            prepend_before: ids(&["p1", "p2"]),
+            chunk_before: ids(&["q"]),
+            on_start: ids(&["o"]),
+            interrupt: ids(&["i1", "i2"]),
+            preplan: true,
+        }
+    );
+    assert_eq!(
+        b.behaviours[0].what,
+        What::Interrupt {
+            target: "b0".into(),
+            include: ids(&["s", "g"]),
+            exclude: vec![]
+        }
+    );
+    assert_eq!(b.behaviours[1].what, What::Activate { target: "o".into() });
+    assert_eq!(
+        b.behaviours[1].syncs,
+        vec![("start".into(), TimeRef::At(1.0))]
+    );
+    assert_eq!(
+        b.behaviours[2].what,
+        What::Change {
+            block: "b0".into(),
+            behaviour: "h".into(),
+            to: Change::Amount {
+                initial: Some(1.0),
+                value: 0.25
+            }
+        }
+    );
+    assert_eq!(
+        b.behaviours[3].what,
+        What::Change {
+            block: "b0".into(),
+            behaviour: "g".into(),
+            to: Change::Target("door".into())
+        }
+    );
+}
+
+#[test]
+fn asap_extensions_written_wrong_say_what_is_allowed() {
+    let d = parse(&format!(
+        r#"<bml xmlns="{NS}" xmlns:bmla="{BMLA}" id="b3" composition="APPEND-AFTER()">
+             <bmla:parametervaluechange id="p" target="b0:s" paramId="volume">
+               <bmla:trajectory type="linear" targetValue="0.5"/></bmla:parametervaluechange>
+             <bmla:parametervaluechange id="q" target="nocolon" paramId="amount">
+               <bmla:trajectory targetValue="0.5"/></bmla:parametervaluechange>
+             <bmla:interrupt id="i"/>
+           </bml>"#
+    ));
+    let texts: Vec<String> = d
+        .warnings
+        .iter()
+        .map(|w| format!("{}: {}", w.id, w.text))
+        .collect();
+    assert_eq!(texts.len(), 4, "{texts:#?}");
+    assert!(
+        texts[0].starts_with("b3: composition") && texts[0].contains("APPEND-AFTER(bml1,bml2)")
+    );
+    assert!(texts[1].starts_with("b3:p:") && texts[1].contains("amount (face, head)"));
+    assert!(texts[2].starts_with("b3:q:") && texts[2].contains("block:behaviour"));
+    assert!(texts[3].starts_with("b3:i:") && texts[3].contains("needs a target"));
+    assert_eq!(d.block.expect("the rest runs").behaviours.len(), 0);
 }

@@ -552,3 +552,5 @@ fn random_blocks_never_panic_and_always_end() {
     assert_eq!(starts, ends);
     assert!(starts > 100, "{starts} of {} blocks ran", started.len());
 }
+
+mod asap;
