@@ -645,60 +645,95 @@ fn an_unclosed_or_oversized_document_answers_once_and_lets_the_connection_go_on(
 /// never reported, a warning names the speech and what it did not reach,
 /// the nod that waited on it is dropped with a warning, the block ends,
 /// and the speech that cut in runs.
-#[test]
-fn a_speech_cut_by_another_never_claims_what_it_did_not_say() {
-    let a = Animator::start(&["--no-render", "--loop-ms", "10"]);
-    let mut c = a.connect();
-    c.send(
-        bml(
-            "A",
-            "",
-            r#"<speech id="sp"><text>This is a rather long sentence that goes on for quite a while before it reaches <sync id="s1"/>the place where the nod is.</text></speech>
-<head id="nod" lexeme="NOD" start="sp:s1"/>"#,
-        )
-        .as_bytes(),
-    );
-    std::thread::sleep(Duration::from_millis(1000));
-    c.send(
-        bml(
-            "B",
-            "",
-            r#"<speech id="hi"><text>Hi there.</text></speech>"#,
-        )
-        .as_bytes(),
-    );
+/// Reads feedback until every block in `blocks` has ended.
+fn until_all_end(c: &mut Client, blocks: &[&str]) -> Vec<Feedback> {
     let t = Instant::now();
     let mut f = Vec::new();
-    let (mut a_end, mut b_end) = (false, false);
-    while !(a_end && b_end) {
-        let l = c.line();
-        if let Some(x) = Feedback::parse(&l) {
+    let mut left: Vec<String> = blocks.iter().map(|b| format!("{b}:end")).collect();
+    while !left.is_empty() {
+        if let Some(x) = Feedback::parse(&c.line()) {
             if let Feedback::Block { id, .. } = &x {
-                a_end |= id == "A:end";
-                b_end |= id == "B:end";
+                left.retain(|l| l != id);
             }
             f.push(x);
         }
-        assert!(t.elapsed() < Duration::from_secs(15), "{f:?}");
+        assert!(t.elapsed() < Duration::from_secs(20), "{f:?}");
     }
-    let synced = |id: &str| {
-        f.iter()
-            .any(|x| matches!(x, Feedback::Sync { id: i, .. } if i == id))
-    };
+    f
+}
+
+fn synced(f: &[Feedback], id: &str) -> bool {
+    f.iter()
+        .any(|x| matches!(x, Feedback::Sync { id: i, .. } if i == id))
+}
+
+fn warned(f: &[Feedback], id: &str, says: &str) -> bool {
+    f.iter()
+        .any(|x| matches!(x, Feedback::Warning(w) if w.id == id && w.text.contains(says)))
+}
+
+const LONG: &str = r#"<speech id="sp"><text>This is a rather long sentence that goes on for quite a while before it reaches <sync id="s1"/>the place where the nod is.</text></speech>
+<head id="nod" lexeme="NOD" start="sp:s1"/>"#;
+
+/// The issue's case: a second block's speech, sent a second into a long
+/// one, is said after it (its prediction says so); the first is said
+/// whole, its nod on s1.
+#[test]
+fn a_merged_speech_waits_for_the_one_being_said() {
+    let a = Animator::start(&["--no-render", "--loop-ms", "10"]);
+    let mut c = a.connect();
+    c.send(bml("A", "", LONG).as_bytes());
+    std::thread::sleep(Duration::from_millis(1000));
+    let hi = r#"<speech id="hi"><text>Hi there.</text></speech>"#;
+    c.send(bml("B", "", hi).as_bytes());
+    let f = until_all_end(&mut c, &["A", "B"]);
+    assert_eq!(warnings(&f), vec![], "{f:?}");
+    let (_, s1) = sync(&f, "A:sp:s1");
+    let (_, nod) = sync(&f, "A:nod:start");
+    assert!(nod >= s1 && nod - s1 <= 0.011, "nod {nod} on s1 {s1}");
+    let (_, a_end) = sync(&f, "A:sp:end");
+    let (_, b_start) = sync(&f, "B:hi:start");
     assert!(
-        !synced("A:sp:s1"),
-        "the cut speech's s1 was never reached: {f:?}"
+        b_start >= a_end && b_start - a_end <= 0.011,
+        "B's speech {b_start} after A's {a_end}"
     );
-    assert!(!synced("A:nod:start"), "{f:?}");
-    assert!(synced("A:sp:end") && synced("B:hi:end"));
-    let warned = |id: &str, says: &str| {
-        f.iter()
-            .any(|x| matches!(x, Feedback::Warning(w) if w.id == id && w.text.contains(says)))
-    };
+    let predicted = f.iter().find_map(|x| match x {
+        Feedback::Prediction {
+            block, behaviours, ..
+        } if block == "B" => Some(behaviours[0].syncs[0].1),
+        _ => None,
+    });
+    let predicted = predicted.expect("B's prediction");
     assert!(
-        warned("A:sp", "cut short (another speech cut in); not reached: s1"),
+        (predicted - b_start).abs() <= 0.021,
+        "B predicted at {predicted}, started at {b_start}"
+    );
+    let _ = a.terminate();
+}
+
+/// A `$` record from another client cuts a BML speech: its unreached s1
+/// is never reported, the nod waiting on it is dropped with a warning,
+/// and the block still ends.
+#[test]
+fn a_speech_cut_by_a_record_never_claims_what_it_did_not_say() {
+    let a = Animator::start(&["--no-render", "--loop-ms", "10"]);
+    let mut c = a.connect();
+    let mut other = a.connect();
+    c.send(bml("A", "", LONG).as_bytes());
+    std::thread::sleep(Duration::from_millis(1000));
+    other.send(b"$ \"Hi there.\"\r\n");
+    let f = until_all_end(&mut c, &["A"]);
+    assert!(!synced(&f, "A:sp:s1"), "s1 was never reached: {f:?}");
+    assert!(!synced(&f, "A:nod:start"), "{f:?}");
+    assert!(synced(&f, "A:sp:end"));
+    assert!(
+        warned(
+            &f,
+            "A:sp",
+            "cut short (another speech cut in); not reached: s1"
+        ),
         "{f:?}"
     );
-    assert!(warned("A:nod", "waited on sp:s1"), "{f:?}");
+    assert!(warned(&f, "A:nod", "waited on sp:s1"), "{f:?}");
     let _ = a.terminate();
 }

@@ -11,6 +11,7 @@ mod common;
 mod alive;
 mod animator;
 mod bml;
+mod bml_asap;
 mod cli;
 mod console;
 mod damage;

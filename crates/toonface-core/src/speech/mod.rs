@@ -183,6 +183,12 @@ pub struct Speaker {
     last_text: Option<String>,
     /// The unit on the port, as learned on this connection.
     unit: unit::Unit,
+    /// How much longer a voice that renders its own timeline (espeak-ng)
+    /// takes than the estimate, learned from what it rendered (a running
+    /// mean of their ratio); 1 until it has rendered anything.
+    pace: f64,
+    /// A stop cut the mouth's moves short: it closes to rest next tick.
+    close: bool,
 }
 
 impl Speaker {
@@ -202,6 +208,8 @@ impl Speaker {
             warned_no_replies: false,
             last_text: None,
             unit: unit::Unit::default(),
+            pace: 1.0,
+            close: false,
         }
     }
 
@@ -294,6 +302,10 @@ impl Speaker {
             return;
         };
         let frame_ms = self.options.frame_ms.max(1.0);
+        if u.plan.total_ms > 0.0 && duration_ms > 0.0 {
+            let ratio = (duration_ms / u.plan.total_ms).clamp(0.25, 4.0);
+            self.pace += (ratio - self.pace) * 0.5;
+        }
         let cues = viseme::cues(phonemes, duration_ms, viseme::espeak, frame_ms);
         u.plan.mouth = viseme::mouth_moves(&cues, &self.mouth, |_| 0);
         for (w, start) in u.plan.words.iter_mut().zip(words) {
@@ -321,6 +333,7 @@ impl Speaker {
         if let Some(u) = self.current.take()
             && let Some(now) = self.now
         {
+            self.close = true;
             self.tell(now, SpeechEvent::Stopped("stopped".into()));
             self.tell(now, SpeechEvent::Ended(u.plan.text));
         }
@@ -350,13 +363,20 @@ impl Speaker {
     }
 
     /// The words of `text` (as they would be said now: start times from
-    /// the estimate, in ms) and its estimated length.
+    /// the estimate, in ms, at the pace a voice that times itself has
+    /// shown) and its estimated length.
     pub fn preview(&self, text: &str) -> (Vec<f64>, f64) {
         let clean = dectalk::sanitize(text, self.options.allow_inline);
         let plan = plan::plan(&clean, self.options.rate_wpm, &self.mouth);
+        // A voice that times itself: at the pace it has shown.
+        let pace = if self.options.phonemes {
+            self.pace
+        } else {
+            1.0
+        };
         (
-            plan.words.iter().map(|w| w.start_ms).collect(),
-            plan.total_ms,
+            plan.words.iter().map(|w| w.start_ms * pace).collect(),
+            plan.total_ms * pace,
         )
     }
 
@@ -463,6 +483,18 @@ impl Speaker {
     /// `now`, finishes utterances and starts queued ones.
     pub fn tick(&mut self, now: Instant, due: &mut Vec<Move>) {
         self.now = Some(now);
+        if std::mem::take(&mut self.close) && self.current.is_none() {
+            // Stopped mid-word: the mouth goes back to rest, as an
+            // utterance's last move would have taken it.
+            for motor in [Motor::Mb, Motor::Mrh, Motor::Mlh, Motor::Mrv, Motor::Mlv] {
+                due.push(Move {
+                    motor,
+                    offset: 0.0,
+                    duration_ms: CLOSE_MS,
+                    opens: false,
+                });
+            }
+        }
         let Some(u) = self.current.as_mut() else {
             return;
         };

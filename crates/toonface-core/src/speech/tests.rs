@@ -157,3 +157,29 @@ fn an_audio_voice_tells_only_what_it_said() {
     sp.say("hello", false, t0).expect("said");
     assert!(sp.take_port_messages().contains(&ToPort::Stop));
 }
+
+/// A stop mid-word takes the mouth back to rest: every mouth motor's
+/// offset goes to 0 in the next tick.
+#[test]
+fn a_stop_mid_word_closes_the_mouth() {
+    let face = Face::default_face();
+    let mut sp = Speaker::new(&face, SpeechOptions::default());
+    let t0 = Instant::now();
+    sp.say("wonderful wide open vowels all along", false, t0)
+        .expect("said");
+    let mut due = Vec::new();
+    for k in 1..=40 {
+        sp.tick(t0 + Duration::from_millis(10 * k), &mut due);
+    }
+    assert!(due.iter().any(|m| m.offset != 0.0), "the mouth moved");
+    due.clear();
+    sp.stop();
+    sp.tick(t0 + Duration::from_millis(410), &mut due);
+    for motor in [Motor::Mb, Motor::Mrh, Motor::Mlh, Motor::Mrv, Motor::Mlv] {
+        let last = due.iter().rev().find(|m| m.motor == motor);
+        assert_eq!(last.map(|m| m.offset), Some(0.0), "{motor:?}: {due:?}");
+    }
+    due.clear();
+    sp.tick(t0 + Duration::from_millis(420), &mut due);
+    assert!(due.is_empty(), "closed once: {due:?}");
+}
