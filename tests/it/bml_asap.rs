@@ -304,3 +304,101 @@ fn a_speech_mark_synchronized_to_a_time_moves_the_speech() {
         let _ = a.terminate();
     }
 }
+
+/// The layer offset `layer` of motor `code` in a `? state` answer.
+fn layer(state: &serde_json::Value, code: &str, layer: &str) -> f64 {
+    let m = Client::motor(state, code);
+    m["layers"][layer].as_f64().unwrap_or(0.0)
+}
+
+/// The rest of the BMLA set on a real socket: chunkBefore, the block
+/// attribute interrupt, an interrupt that excludes a behaviour, and
+/// parameter changes of a head's amount and a gazeShift's target.
+#[test]
+fn chunk_before_interrupts_and_parameter_changes_on_a_real_socket() {
+    let a = Animator::start(&["--no-render", "--loop-ms", "10"]);
+    let mut c = a.connect();
+    let send =
+        |c: &mut Client, id: &str, attrs: &str, body: &str| c.send(bml(id, attrs, body).as_bytes());
+    send(&mut c, "L", "", r#"<wait id="w" end="0.3"/>"#);
+    send(
+        &mut c,
+        "W",
+        r#"bmla:appendAfter="L""#,
+        r#"<wait id="w" end="0.1"/>"#,
+    );
+    let face = r#"<faceLexeme id="f" lexeme="RAISE_BROWS" start="0" relax="0.8" end="1.2"/>"#;
+    send(&mut c, "K", r#"bmla:chunkBefore="W""#, face);
+    send(&mut c, "E", "", r#"<wait id="w" start="0" end="5"/>"#);
+    send(
+        &mut c,
+        "F",
+        r#"bmla:interrupt="E""#,
+        r#"<wait id="w" end="0.1"/>"#,
+    );
+    let f = until_all_end(&mut c, &["L", "W", "K", "E", "F"]);
+    let err = (at(&f, "W:start") - at(&f, "K:f:relax")) * 1000.0;
+    eprintln!("chunkBefore: W starts {err:+.1} ms after K's relax");
+    assert!((0.0..=10.5).contains(&err), "{err:.1} ms");
+    assert!(at(&f, "W:start") > at(&f, "L:end"));
+    let err = (at(&f, "E:end") - at(&f, "F:start")) * 1000.0;
+    assert!(
+        (0.0..=10.5).contains(&err),
+        "E ends {err:.1} ms after F starts"
+    );
+    assert_eq!(reported(&f, "E:"), vec!["E:w:start"], "{f:?}");
+
+    // An interrupt of all but the face: the gaze ends, the face runs on.
+    let body = r#"<gaze id="g" target="viewer" start="0" ready="0.2" relax="1.8" end="2"/>
+<faceLexeme id="f" lexeme="RAISE_BROWS" start="0" end="2"/>"#;
+    send(&mut c, "G", "", body);
+    send(
+        &mut c,
+        "H",
+        "",
+        r#"<bmla:interrupt id="i" target="G" exclude="f" start="0.5"/>"#,
+    );
+    let f = until_all_end(&mut c, &["G", "H"]);
+    let gaze = reported(&f, "G:g:");
+    assert_eq!(gaze, vec!["G:g:start", "G:g:ready"], "{f:?}");
+    let err = (at(&f, "G:f:end") - at(&f, "G:start") - 2.0) * 1000.0;
+    assert!(
+        err.abs() <= 10.5,
+        "the face ends where it asked: {err:.1} ms"
+    );
+
+    // A head shake's amount goes to 0 while it still shakes.
+    let shake = r#"<head id="h" lexeme="SHAKE" repetition="12" amount="1" start="0" end="4"/>"#;
+    send(&mut c, "M", "", shake);
+    let change = r#"<bmla:parametervaluechange id="p" target="M:h" paramId="amount" start="0.3" end="0.6">
+<bmla:trajectory type="linear" targetValue="0"/></bmla:parametervaluechange>"#;
+    send(&mut c, "N", "", change);
+    let _ = until_all_end(&mut c, &["N"]);
+    let mut moved = 0.0f64;
+    for _ in 0..10 {
+        let state = c.ask("? state");
+        moved = moved.max(layer(&state, "Hh", "bml").abs());
+        std::thread::sleep(Duration::from_millis(30));
+    }
+    assert!(moved < 0.01, "the shake is still: {moved}");
+    c.send(bml("stop", r#"bmla:interrupt="M""#, r#"<wait id="w" end="0"/>"#).as_bytes());
+    let _ = until_all_end(&mut c, &["M", "stop"]);
+
+    // A gazeShift turned to another target while it runs.
+    c.send(b"! target left 25 0\r\n");
+    let shift = r#"<gazeShift id="g" target="viewer" start="0" end="0.6"/>"#;
+    send(&mut c, "O", "", shift);
+    let change = r#"<bmla:parametervaluechange id="p" target="O:g" paramId="target" start="0.1" end="0.4">
+<bmla:trajectory type="linear" targetValue="left"/></bmla:parametervaluechange>"#;
+    send(&mut c, "P", "", change);
+    let f = until_all_end(&mut c, &["O", "P"]);
+    let warned: Vec<&Feedback> = f
+        .iter()
+        .filter(|x| matches!(x, Feedback::Warning(_)))
+        .collect();
+    assert!(warned.is_empty(), "{warned:?}");
+    let state = c.ask("? state");
+    let eyes = layer(&state, "Prh", "bml");
+    assert!(eyes > 5.0, "the eyes went left: {eyes} ({state})");
+    let _ = a.terminate();
+}

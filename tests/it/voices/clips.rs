@@ -211,9 +211,9 @@ fn a_bml_speech_can_be_a_clip_with_its_sync_points_from_the_transcript() {
         .find(|w| w.1 == word)
         .map(|w| w.0)
         .expect("espeak-ng's word");
-    // s:start is told when the speech is started, its end when the clip
-    // has played: the clip started later by what the two are apart less
-    // its length (the transcript is aligned first).
+    // s:start is told when the clip's first word is heard, its end when
+    // the clip has played: they are the clip's length apart, less the
+    // silence before its first word.
     let length = samples.len() as f64 / rate as f64;
     let late = at("b:s:end") - start - length;
     let reached = (mark - start - late) * 1000.0;
@@ -221,7 +221,7 @@ fn a_bml_speech_can_be_a_clip_with_its_sync_points_from_the_transcript() {
         "BML clip: s:w reached {reached:.0} ms into the clip (which started {:.0} ms after s:start); the clip says \"voice\" at {said:.0} ms",
         late * 1000.0
     );
-    assert!((0.0..0.5).contains(&late), "{late} s");
+    assert!((-0.3..0.05).contains(&late), "{late} s");
     assert!((reached - said).abs() < 60.0);
     assert!(nod >= mark && nod - mark < 0.03, "nod {nod}, mark {mark}");
     // A clip that is a path.

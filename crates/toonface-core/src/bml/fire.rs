@@ -100,6 +100,13 @@ impl Realizer {
                 let Some(at) = self.due(r, b, p) else { break };
                 let r = &mut self.running[k];
                 r.fired[b][p] = Some(at);
+                if p == 0 && speech {
+                    // Told when the voice is heard saying it, not when it
+                    // is asked to.
+                    r.unheard.insert(r.plan[b].index);
+                    self.act(k, b, p);
+                    continue;
+                }
                 let name = &r.plan[b].points[p].0;
                 let id = format!(
                     "{}:{}:{}",

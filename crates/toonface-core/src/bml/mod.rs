@@ -115,6 +115,9 @@ struct Running {
     /// Marks a cut speech never reached (behaviour index, point): they,
     /// and the points waiting on them, pass without being reported.
     cut: std::collections::HashSet<(usize, usize)>,
+    /// Speeches asked of the voice whose `start` is told when its first
+    /// word is heard (behaviour indices).
+    unheard: std::collections::HashSet<usize>,
 }
 
 impl Running {
@@ -381,6 +384,7 @@ impl Realizer {
             utterances: HashMap::new(),
             marks: HashMap::new(),
             cut: Default::default(),
+            unheard: Default::default(),
             ready,
         };
         self.out.push((owner, prediction(&r)));
@@ -455,6 +459,7 @@ impl Realizer {
             why,
         );
         let owner = r.ready.owner;
+        r.unheard.remove(&behaviour);
         for p in 1..b.what.sync_names().len() {
             r.marks.insert((behaviour, p), now);
         }
@@ -466,6 +471,7 @@ impl Realizer {
     pub fn heard(&mut self, utterance: u64, at: f64, event: &SpeechEvent) {
         let mut warnings = Vec::new();
         let mut revised = Vec::new();
+        let mut started = Vec::new();
         for r in &mut self.running {
             let Some(&i) = r.utterances.get(&utterance) else {
                 continue;
@@ -473,8 +479,26 @@ impl Realizer {
             let Some(k) = r.plan.iter().position(|s| s.index == i) else {
                 continue;
             };
+            let last = r.plan[k].points.len() - 1;
+            let heard = matches!(event, SpeechEvent::Word(..) | SpeechEvent::Ended(_));
+            if heard && r.unheard.remove(&i) {
+                // The voice is heard: the speech starts here.
+                r.fired[k][0] = Some(at);
+                let f = Feedback::Sync {
+                    id: format!("{}:{}:start", r.id(), r.ready.block.behaviours[i].id),
+                    time: at - r.start,
+                    global: at,
+                    character: r.character(),
+                };
+                started.push((r.ready.owner, f));
+            }
+            if matches!(event, SpeechEvent::Cut(_) | SpeechEvent::Stopped(_))
+                && r.unheard.remove(&i)
+            {
+                // Cut before a word was heard: it never started, nor ends.
+                r.cut.insert((i, last));
+            }
             let s = &r.plan[k];
-            let last = s.points.len() - 1;
             match event {
                 SpeechEvent::Word(n, _) => {
                     for (m, &w) in s.mark_words.iter().enumerate() {
@@ -507,6 +531,7 @@ impl Realizer {
                 SpeechEvent::Started(_) => {}
             }
         }
+        self.out.extend(started);
         for (owner, w) in warnings {
             self.warn(owner, w);
         }

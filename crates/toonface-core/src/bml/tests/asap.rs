@@ -746,3 +746,60 @@ fn random_sequences_never_claim_what_was_not_said() {
         );
     }
 }
+
+#[test]
+fn a_speech_starts_when_its_first_word_is_heard() {
+    let mut run = Run::new();
+    run.send(&bml(
+        "A",
+        "",
+        r#"<speech id="s"><text>one two three</text></speech>"#,
+    ));
+    run.run(0.02);
+    let (block, behaviour) = run
+        .acts
+        .iter()
+        .find_map(|(_, a)| match a {
+            Act::Say {
+                block, behaviour, ..
+            } => Some((*block, *behaviour)),
+            _ => None,
+        })
+        .expect("said");
+    run.r.said(block, behaviour, 1);
+    run.run(0.2);
+    assert!(run.global("A:s:start").is_none(), "not before the voice");
+    run.r.heard(1, 0.213, &SpeechEvent::Word(1, "one".into()));
+    run.collect();
+    assert_eq!(run.global("A:s:start"), Some(0.213));
+    // One cut before a word was heard never started, nor ended.
+    run.send(&bml(
+        "B",
+        "",
+        r#"<speech id="s"><text>four five</text></speech>"#,
+    ));
+    run.r.heard(
+        1,
+        0.3,
+        &SpeechEvent::Stopped("another speech cut in".into()),
+    );
+    // B keeps to its plan: after where A was to end.
+    run.run(0.95);
+    let (block, behaviour) = run
+        .acts
+        .iter()
+        .rev()
+        .find_map(|(_, a)| match a {
+            Act::Say {
+                block, behaviour, ..
+            } => Some((*block, *behaviour)),
+            _ => None,
+        })
+        .expect("said");
+    run.r.said(block, behaviour, 2);
+    run.r
+        .heard(2, 0.96, &SpeechEvent::Stopped("stopped".into()));
+    run.run(1.0);
+    assert!(run.ended("B"), "{:#?} {:?}", run.lines, run.acts);
+    assert_eq!(run.reported("B:"), Vec::<String>::new());
+}
