@@ -402,7 +402,21 @@ impl Realizer {
     /// dropped.
     fn replace(&mut self, by: &str) {
         while !self.running.is_empty() {
-            let all: Vec<usize> = (0..self.running[0].plan.len()).collect();
+            let r = &self.running[0];
+            let all: Vec<usize> = (0..r.plan.len()).collect();
+            let unfinished: Vec<String> = all
+                .iter()
+                .filter(|&&k| r.fired[k].iter().any(Option::is_none))
+                .map(|&k| r.ready.block.behaviours[r.plan[k].index].id.clone())
+                .collect();
+            if !unfinished.is_empty() {
+                let text = format!(
+                    "replaced by {by}: the block ended early; not done: {}",
+                    unfinished.join(", ")
+                );
+                let w = Warning::new(r.id(), WarningType::ImpossibleToSchedule, text);
+                self.warn(r.ready.owner, w);
+            }
             self.release(0, &all);
             let r = self.running.remove(0);
             self.end(r);

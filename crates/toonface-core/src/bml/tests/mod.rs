@@ -235,6 +235,14 @@ fn append_waits_and_replace_ends_what_runs() {
         r#"<wait id="w" end="0.1"/>"#,
     ));
     assert!(run.ended("c"), "REPLACE ends c at once");
+    let why = run.lines.iter().find_map(|f| match f {
+        Feedback::Warning(w) if w.id == "c" => Some(w.text.clone()),
+        _ => None,
+    });
+    assert_eq!(
+        why.as_deref(),
+        Some("replaced by d: the block ended early; not done: g, s")
+    );
     assert!(run.acts.iter().any(|(_, a)| *a == Act::Hush));
     assert_eq!(run.r.moving().count(), 0, "c's gaze is let go");
     run.run(3.0);
