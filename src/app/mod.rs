@@ -18,3 +18,4 @@ pub mod run;
 pub mod server;
 pub mod snapshot;
 pub mod synth;
+pub mod web;

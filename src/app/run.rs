@@ -17,6 +17,7 @@ use super::synth::Voices;
 use super::synth::dectalk::{self, SerialConfig};
 use super::synth::espeak::EspeakConfig;
 use super::synth::sound::SoundConfig;
+use super::web::Web;
 use crate::engine::idle::IdleOptions;
 use crate::face::Motor;
 use crate::geometry::{Scene, View};
@@ -43,6 +44,8 @@ pub enum Mode {
 #[derive(Debug, Clone)]
 pub struct RunOptions {
     pub loop_us: u64,
+    /// The viewer page and WebSocket (`--web`), if asked for.
+    pub web: Option<crate::app::web::WebOptions>,
     /// Where clients connect, and who may.
     pub server: ServerOptions,
     pub mode: Mode,
@@ -97,6 +100,8 @@ pub enum RunError {
     Stage(#[from] StageError),
     #[error("{0}")]
     Voice(String),
+    #[error(transparent)]
+    Web(#[from] crate::app::web::WebError),
 }
 
 /// Whether a display is there to open a window on.
@@ -117,6 +122,8 @@ struct Live<'a, 'f> {
     voices: Vec<Voices>,
     quit: &'a AtomicBool,
     loops: Option<u64>,
+    /// The viewer page and its WebSockets.
+    web: Option<Web>,
 }
 
 impl Live<'_, '_> {
@@ -156,6 +163,9 @@ impl Live<'_, '_> {
         self.network.take(&mut self.inputs);
         let inputs = self.inputs.drain(..);
         let said = self.engine.tick(Instant::now(), inputs, view, scene);
+        if let Some(w) = self.web.as_mut() {
+            w.publish(scene);
+        }
         for (v, said) in self.voices.iter().zip(said) {
             for m in said {
                 v.send(m);
@@ -238,7 +248,7 @@ fn face_file(path: &std::path::Path, name: &str) -> std::path::PathBuf {
 pub fn run(
     cast: &[Member],
     options: &RunOptions,
-    on_listen: impl FnOnce(SocketAddr),
+    on_listen: impl FnOnce(SocketAddr, Option<SocketAddr>),
 ) -> Result<Summary, RunError> {
     let quit = Arc::new(AtomicBool::new(false));
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
@@ -257,7 +267,11 @@ pub fn run(
         Instant::now(),
     )?;
     let (mut server, inbox) = Server::start(&options.server)?;
-    on_listen(server.addr);
+    let web = match &options.web {
+        Some(w) => Some(Web::start(w, server.addr, options.render.background)?),
+        None => None,
+    };
+    on_listen(server.addr, web.as_ref().map(|w| w.addr));
     for a in engine.actors_mut() {
         for (motor, value) in &options.initial {
             a.engine.preset(*motor, *value);
@@ -270,11 +284,15 @@ pub fn run(
         voices,
         quit: &quit,
         loops: options.loops,
+        web,
     };
     let result = show(&mut live, options);
     // Close every client before returning (and before the terminal, if
     // any, is restored by the caller).
     server.shutdown();
+    if let Some(w) = live.web.as_mut() {
+        w.shutdown();
+    }
     let mode = result?;
     let (frames, late) = (live.engine.frame(), live.engine.late());
     log::info!("stopped after {frames} frames ({late} late)");

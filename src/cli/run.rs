@@ -4,7 +4,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use anyhow::{Result, anyhow};
+use anyhow::{Result, anyhow, bail};
 use clap::Args;
 
 use super::args::{CastArgs, FaceArg, IdleArgs, PoseArgs, RenderArgs, WindowArgs, parse_loop_ms};
@@ -12,6 +12,7 @@ use crate::app::run::{Mode, RunOptions};
 use crate::app::server::{Auth, ServerOptions, Token};
 use crate::app::synth::dectalk::SerialConfig;
 use crate::app::synth::espeak::EspeakVoice;
+use crate::app::web::WebOptions;
 use crate::speech::SpeechOptions;
 
 /// The Animator: load a face, take motor and speech commands over TCP in
@@ -56,6 +57,15 @@ pub struct RunArgs {
     /// Let anyone who can reach the port drive the face, on any address.
     #[arg(long)]
     pub no_auth: bool,
+    /// Serve the viewer page at http://ADDR:PORT/ and the protocol over
+    /// WebSocket there (a loopback address unless --token or --no-auth,
+    /// as for --bind).
+    #[arg(long, value_name = "ADDR:PORT")]
+    pub web: Option<String>,
+    /// An origin (http://host:port) besides the viewer's own whose pages
+    /// may open a WebSocket; may be given more than once.
+    #[arg(long, value_name = "ORIGIN", requires = "web")]
+    pub web_origin: Vec<String>,
     /// Force a window (the default when a display is present).
     #[arg(long, conflicts_with_all = ["fullscreen", "headless"])]
     pub window: bool,
@@ -246,7 +256,26 @@ impl Run {
             (None, true) => Auth::Off,
             (None, false) => Auth::LoopbackOnly,
         };
+        let web = match &run.web {
+            None => None,
+            Some(a) => {
+                let addr: std::net::SocketAddr = a
+                    .parse()
+                    .map_err(|_| anyhow!("--web {a:?}: give an ADDR:PORT, as 127.0.0.1:8080"))?;
+                if matches!(auth, Auth::LoopbackOnly) && !addr.ip().is_loopback() {
+                    bail!(
+                        "--web {addr}: another machine could drive the face; give --token FILE (or --no-auth), as for --bind"
+                    );
+                }
+                Some(WebOptions {
+                    bind: addr.ip().to_string(),
+                    port: addr.port(),
+                    origins: run.web_origin.clone(),
+                })
+            }
+        };
         Ok(RunOptions {
+            web,
             loop_us: (run.loop_ms * 1000.0).round() as u64,
             server: ServerOptions {
                 bind: run.bind.clone(),
@@ -279,8 +308,11 @@ impl Run {
             Auth::Token(t) => Some(t.secret().to_string()),
             _ => None,
         };
-        let summary = crate::app::run::run(&cast, &options, |addr| {
+        let summary = crate::app::run::run(&cast, &options, |addr, web| {
             super::print_line(format_args!("listening on {addr}"));
+            if let Some(w) = web {
+                super::print_line(format_args!("web viewer on http://{w}/"));
+            }
             if self.run.console {
                 let stop = console_stop.clone();
                 let target = dial(addr).to_string();

@@ -31,4 +31,5 @@ mod syllables;
 mod tfo_files;
 mod video;
 mod voices;
+mod web;
 mod window;

@@ -13,6 +13,8 @@ use serde_json::Value;
 pub struct Animator {
     pub child: Child,
     pub addr: String,
+    /// The viewer's address (`--web`), as it printed it.
+    pub web: Option<String>,
     stderr: Arc<Mutex<String>>,
 }
 
@@ -46,6 +48,14 @@ impl Animator {
             }
             panic!("toonface run printed no address ({e}):\n{err}");
         });
+        let web = extra.contains(&"--web").then(|| {
+            let mut line = String::new();
+            let _ = stdout.read_line(&mut line);
+            let addr = line.trim().strip_prefix("web viewer on http://");
+            let addr = addr.and_then(|a| a.strip_suffix('/'));
+            addr.unwrap_or_else(|| panic!("no viewer address: {line:?}"))
+                .to_string()
+        });
         // Keep draining stdout and stderr so the child never blocks on them.
         std::thread::spawn(move || for _ in stdout.lines() {});
         let stderr = Arc::new(Mutex::new(String::new()));
@@ -65,6 +75,7 @@ impl Animator {
         Animator {
             child,
             addr,
+            web,
             stderr,
         }
     }
