@@ -214,3 +214,294 @@ fn viewers_get_scenes_and_count_as_clients() {
     }
     let _ = a.terminate();
 }
+
+/// A WebDriver session on Debian's chromedriver, spoken to in plain
+/// HTTP/1.1 with JSON (the W3C protocol is that small).
+struct Browser {
+    driver: std::process::Child,
+    port: u16,
+    session: String,
+}
+
+impl Browser {
+    fn start() -> Browser {
+        let port = {
+            let l = std::net::TcpListener::bind("127.0.0.1:0").expect("a port");
+            l.local_addr().expect("an address").port()
+        };
+        let driver = std::process::Command::new("chromedriver")
+            .arg(format!("--port={port}"))
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("chromedriver runs (tools/test installs chromium-driver)");
+        let t = Instant::now();
+        while TcpStream::connect(("127.0.0.1", port)).is_err() {
+            assert!(
+                t.elapsed() < Duration::from_secs(10),
+                "chromedriver never listened"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        let mut b = Browser {
+            driver,
+            port,
+            session: String::new(),
+        };
+        let profile =
+            std::env::temp_dir().join(format!("toonface-chromium-{}-{port}", std::process::id()));
+        let args = serde_json::json!([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--hide-scrollbars",
+            "--window-size=640,480",
+            "--force-device-scale-factor=1",
+            format!("--user-data-dir={}", profile.display())
+        ]);
+        let caps = serde_json::json!({"capabilities": {"alwaysMatch": {
+            "browserName": "chrome",
+            "goog:chromeOptions": {"binary": "/usr/bin/chromium", "args": args}
+        }}});
+        let r = b.call("POST", "/session", &caps);
+        b.session = r["value"]["sessionId"]
+            .as_str()
+            .expect("a session")
+            .to_string();
+        // The page's viewport at 640×480 (the window around it is larger).
+        let path = format!("/session/{}/window/rect", b.session);
+        for _ in 0..3 {
+            let inner = b.run("return [window.innerWidth, window.innerHeight]");
+            let (w, h) = (
+                inner[0].as_i64().unwrap_or(0),
+                inner[1].as_i64().unwrap_or(0),
+            );
+            if (w, h) == (640, 480) {
+                break;
+            }
+            let rect = b.call("GET", &path, &serde_json::json!({}))["value"].clone();
+            let (ow, oh) = (
+                rect["width"].as_i64().unwrap_or(640),
+                rect["height"].as_i64().unwrap_or(480),
+            );
+            let want = serde_json::json!({"width": ow + 640 - w, "height": oh + 480 - h});
+            b.call("POST", &path, &want);
+        }
+        b
+    }
+
+    fn call(&self, method: &str, path: &str, body: &serde_json::Value) -> serde_json::Value {
+        let body = body.to_string();
+        let mut s = TcpStream::connect(("127.0.0.1", self.port)).expect("connects");
+        let req = format!(
+            "{method} {path} HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
+            body.len()
+        );
+        s.write_all(req.as_bytes()).expect("sent");
+        s.set_read_timeout(Some(Duration::from_secs(30)))
+            .expect("a timeout");
+        // The answer's head, then exactly its Content-Length (the driver
+        // may keep the connection open).
+        let mut r = std::io::BufReader::new(s);
+        let mut length = 0;
+        loop {
+            let mut line = String::new();
+            std::io::BufRead::read_line(&mut r, &mut line).expect("a header");
+            let l = line.trim();
+            if l.is_empty() {
+                break;
+            }
+            if let Some((k, v)) = l.split_once(':')
+                && k.eq_ignore_ascii_case("content-length")
+            {
+                length = v.trim().parse().expect("a length");
+            }
+        }
+        let mut body = vec![0; length];
+        r.read_exact(&mut body).expect("the body");
+        serde_json::from_slice(&body)
+            .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&body)))
+    }
+
+    fn go(&self, url: &str) {
+        let path = format!("/session/{}/url", self.session);
+        self.call("POST", &path, &serde_json::json!({ "url": url }));
+    }
+
+    fn run(&self, script: &str) -> serde_json::Value {
+        let path = format!("/session/{}/execute/sync", self.session);
+        let r = self.call(
+            "POST",
+            &path,
+            &serde_json::json!({"script": script, "args": []}),
+        );
+        r["value"].clone()
+    }
+
+    /// Waits until `script` returns true.
+    fn until(&self, script: &str, what: &str) {
+        let t = Instant::now();
+        while self.run(script) != serde_json::Value::Bool(true) {
+            assert!(
+                t.elapsed() < Duration::from_secs(10),
+                "{what} never happened"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    /// The page as the browser shows it (also written to `save`).
+    fn screenshot(&self, save: &std::path::Path) -> toonface::render::Image {
+        let path = format!("/session/{}/screenshot", self.session);
+        let r = self.call("GET", &path, &serde_json::json!({}));
+        use base64::Engine as _;
+        let png = base64::engine::general_purpose::STANDARD
+            .decode(r["value"].as_str().expect("a PNG"))
+            .expect("base64");
+        let _ = std::fs::write(save, &png);
+        decode_png(&png)
+    }
+}
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        let path = format!("/session/{}", self.session);
+        let _ = std::panic::catch_unwind(|| self.call("DELETE", &path, &serde_json::json!({})));
+        let _ = self.driver.kill();
+        let _ = self.driver.wait();
+    }
+}
+
+fn decode_png(bytes: &[u8]) -> toonface::render::Image {
+    let mut dec = png::Decoder::new(std::io::Cursor::new(bytes.to_vec()));
+    dec.set_transformations(png::Transformations::EXPAND | png::Transformations::ALPHA);
+    let mut reader = dec.read_info().expect("a PNG");
+    let mut buf = vec![0; reader.output_buffer_size().expect("a size")];
+    let info = reader.next_frame(&mut buf).expect("a frame");
+    buf.truncate(info.buffer_size());
+    let rgba = match info.color_type {
+        png::ColorType::Rgba => buf,
+        png::ColorType::Rgb => buf
+            .chunks(3)
+            .flat_map(|p| [p[0], p[1], p[2], 255])
+            .collect(),
+        other => panic!("{other:?}"),
+    };
+    toonface::render::Image {
+        width: info.width,
+        height: info.height,
+        rgba,
+    }
+}
+
+/// The page in chromium: it connects, a record sent from the page's own
+/// JavaScript moves the face, its picture agrees with `toonface render`
+/// of the same pose, a second tab sees the same, and closing them frees
+/// their slots.
+#[test]
+fn the_viewer_page_in_chromium_shows_the_face_as_render_does() {
+    let a = Animator::start(&["--no-render", "--loop-ms", "10", "--web", "127.0.0.1:0"]);
+    let web = a.web.clone().expect("the viewer's address");
+    let url = format!("http://{web}/?bare");
+    let tab = Browser::start();
+    tab.go(&url);
+    tab.until(
+        "return window.toonface && window.toonface.frames() > 0",
+        "a first frame",
+    );
+    // From the page: the mouth opens, the brows go up, the eyes turn.
+    tab.run("toonface.send('# Mb 90 1\\n# Brl 100 1\\n# Blm 100 1\\n# Prh 30 1\\n# Plh 30 1'); return true");
+    let mut c = a.connect();
+    c.settle("Mb");
+    std::thread::sleep(Duration::from_millis(300));
+    let second = Browser::start();
+    second.go(&url);
+    second.until(
+        "return window.toonface.frames() > 0",
+        "the second tab's frame",
+    );
+    let out = std::env::temp_dir().join(format!("toonface-web-ref-{}.png", std::process::id()));
+    let status = crate::common::bin::toonface()
+        .args(["render", "--size", "640x480", "--out"])
+        .arg(&out)
+        .args([
+            "--set", "Mb=90", "--set", "Brl=100", "--set", "Blm=100", "--set", "Prh=30", "--set",
+            "Plh=30",
+        ])
+        .status()
+        .expect("render runs");
+    assert!(status.success());
+    let reference = decode_png(&std::fs::read(&out).expect("the reference"));
+    for (name, b) in [("first tab", &tab), ("second tab", &second)] {
+        let save =
+            std::env::temp_dir().join(format!("toonface-web-{}.png", name.replace(' ', "-")));
+        let shot = b.screenshot(&save);
+        let d = crate::common::diff(&shot, &reference);
+        let share = d.bad_pixels as f64 / d.pixels as f64;
+        eprintln!(
+            "{name}: mean channel difference {:.3} from toonface render, {:.2} % of pixels off by > 24",
+            d.mean,
+            share * 100.0
+        );
+        assert!(
+            d.mean < 1.5 && share < 0.02,
+            "{name}: mean {:.3}, {:.3} %",
+            d.mean,
+            share * 100.0
+        );
+    }
+    // Both tabs are clients; closing them frees their slots.
+    let clients = |c: &mut crate::common::net::Client| {
+        c.ask("? stats")["clients"].as_array().map_or(0, Vec::len)
+    };
+    assert_eq!(clients(&mut c), 3);
+    drop(tab);
+    drop(second);
+    let t = Instant::now();
+    while clients(&mut c) != 1 {
+        assert!(
+            t.elapsed() < Duration::from_secs(5),
+            "the tabs' slots never freed"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let _ = std::fs::remove_file(&out);
+    let _ = a.terminate();
+}
+
+/// The README's Python client (python3-websockets) says a line.
+#[test]
+fn the_readme_python_client_speaks_over_websocket() {
+    let a = Animator::start(&["--no-render", "--loop-ms", "10", "--web", "127.0.0.1:0"]);
+    let web = a.web.clone().expect("the viewer's address");
+    let script = crate::common::root().join("tools/clients/ws_say.py");
+    // Debian's Python, where apt puts python3-websockets.
+    let out = std::process::Command::new("/usr/bin/python3")
+        .arg(script)
+        .arg(format!("ws://{web}/ws"))
+        .arg("Hello from Python.")
+        .output()
+        .expect("python3 runs");
+    let printed = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{printed}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        printed.contains("SPEECH start \"Hello from Python.\""),
+        "{printed}"
+    );
+    assert!(
+        printed
+            .trim_end()
+            .ends_with("SPEECH end \"Hello from Python.\""),
+        "{printed}"
+    );
+    let _ = a.terminate();
+}
