@@ -141,8 +141,14 @@ impl Web {
         if m == self.last {
             return;
         }
+        // When it was sent (ms since 1970), so a viewer can tell how far
+        // behind it is.
+        let sent = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0.0, |d| d.as_secs_f64() * 1000.0);
+        let stamped = format!("{},\"t\":{sent:.3}}}", &m[..m.len() - 1]);
         if let Ok(mut newest) = self.viewers.newest.lock() {
-            *newest = Some(Arc::from(m.as_str()));
+            *newest = Some(Arc::from(stamped.as_str()));
             self.viewers.serial.fetch_add(1, Ordering::AcqRel);
         }
         self.viewers.wake.notify_all();

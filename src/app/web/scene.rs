@@ -28,7 +28,8 @@ fn hex(c: Color) -> String {
     format!("#{:02x}{:02x}{:02x}{:02x}", c.r, c.g, c.b, c.a)
 }
 
-/// `SCENE {"w":..,"h":..,"bg":..,"faces":[[[mode,colour,[x,y,...]],...],...]}`.
+/// `SCENE {"w":..,"h":..,"bg":..,"faces":[[[mode,colour,[x,y,...]],...],...]}`
+/// (the web side adds `"t"`, when it was sent).
 pub fn message(scene: &Scene, background: Color) -> String {
     let mut out = String::with_capacity(8 * 1024);
     let (w, h) = (scene.projection.width, scene.projection.height);
