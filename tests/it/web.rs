@@ -505,3 +505,119 @@ fn the_readme_python_client_speaks_over_websocket() {
     );
     let _ = a.terminate();
 }
+
+/// A binary message is a chunk of the connection's audio stream; a tab
+/// that never reads holds back only itself.
+#[test]
+fn binary_messages_are_audio_and_a_tab_that_never_reads_slows_no_one() {
+    let a = Animator::start(&["--no-render", "--loop-ms", "10", "--web", "127.0.0.1:0"]);
+    let web = a.web.clone().expect("the viewer's address");
+    let mut ws = open(&web, "/ws", None).expect("opens");
+    ws.send(Message::binary(vec![0u8; 640])).expect("sent");
+    let no = text(&mut ws);
+    assert!(
+        no.contains("no stream is open from this connection"),
+        "{no}"
+    );
+    ws.send(Message::text("&< 16000 1 s16")).expect("sent");
+    ws.send(Message::binary(vec![0u8; 640])).expect("sent");
+    ws.send(Message::text("&.\n? stats")).expect("sent");
+    let next = text(&mut ws);
+    assert!(next.starts_with('{'), "the chunk was taken: {next}");
+    // A viewer that never reads, while the face moves for 3 s.
+    let _stuck = open(&web, "/ws/view", None).expect("opens");
+    let mut c = a.connect();
+    let before = c.ask("? stats");
+    let t = Instant::now();
+    let mut k = 0;
+    while t.elapsed() < Duration::from_secs(3) {
+        k += 1;
+        c.send(format!("# Mb {} 20\r\n# Hh {} 20\r\n", 20 + k % 60, k % 30).as_bytes());
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let after = c.ask("? stats");
+    let late = after["late"].as_u64().unwrap_or(0) - before["late"].as_u64().unwrap_or(0);
+    let loops = after["frame"].as_u64().unwrap_or(0) - before["frame"].as_u64().unwrap_or(0);
+    eprintln!("a stuck viewer: {late} late of {loops} loops");
+    assert!(late * 100 <= loops, "{late} late of {loops}");
+    let mut other = open(&web, "/ws", None).expect("opens");
+    other.send(Message::text("? stats")).expect("sent");
+    assert!(text(&mut other).starts_with('{'), "others are answered");
+    let _ = a.terminate();
+}
+
+/// A tiny web server for one page on `port`, as a developer's own site
+/// would be; its address.
+fn serve_page(port: u16, html: String) -> String {
+    let l = std::net::TcpListener::bind(("127.0.0.1", port)).expect("the site's port");
+    let addr = l.local_addr().expect("an address").to_string();
+    std::thread::spawn(move || {
+        for s in l.incoming() {
+            let Ok(mut s) = s else { continue };
+            let mut buf = [0u8; 4096];
+            let _ = s.read(&mut buf);
+            let head = format!(
+                "HTTP/1.1 200 OK\r\nContent-Type: text/html\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+                html.len()
+            );
+            let _ = s.write_all(head.as_bytes());
+            let _ = s.write_all(html.as_bytes());
+        }
+    });
+    addr
+}
+
+/// The README's snippet on a page of another site: refused until the
+/// animator names that site with --web-origin, then it drives the face.
+#[test]
+fn a_page_from_another_site_drives_the_face_only_when_named() {
+    let readme = std::fs::read_to_string(crate::common::root().join("README.md")).expect("README");
+    let snippet = readme
+        .split("```html\n")
+        .nth(1)
+        .and_then(|s| s.split("```").next())
+        .expect("the README's browser snippet");
+    let page = |web: &str| {
+        let s = snippet
+            .replace("ws://127.0.0.1:8080/ws", &format!("ws://{web}/ws"))
+            .replace(
+                "console.log(e.data);",
+                "{ (window.got = window.got || []).push(e.data); }",
+            );
+        format!("<!doctype html><title>my app</title>{s}<script>window.onerror = null;</script>")
+    };
+    for named in [false, true] {
+        // The site's address first, so the animator can be told it.
+        let l = std::net::TcpListener::bind("127.0.0.1:0").expect("a port");
+        let site_port = l.local_addr().expect("an address").port();
+        drop(l);
+        let origin = format!("http://127.0.0.1:{site_port}");
+        let mut args = vec!["--no-render", "--loop-ms", "10", "--web", "127.0.0.1:0"];
+        if named {
+            args.extend(["--web-origin", origin.as_str()]);
+        }
+        let a = Animator::start(&args);
+        let web = a.web.clone().expect("the viewer's address");
+        let html = page(&web);
+        let site = serve_page(site_port, html);
+        let tab = Browser::start();
+        tab.go(&format!("http://{site}/"));
+        std::thread::sleep(Duration::from_millis(1500));
+        let got = tab.run("return window.got || []");
+        let mut c = a.connect();
+        let brl = crate::common::net::Client::motor(&c.settle("Brl"), "Brl")["value"].as_f64();
+        eprintln!("named {named}: the page got {got}, Brl {brl:?}");
+        if named {
+            assert!(got.to_string().contains("SPEECH start"), "{got}");
+            assert_eq!(brl, Some(100.0));
+        } else {
+            assert_eq!(
+                got,
+                serde_json::json!([]),
+                "a page of another site got nothing"
+            );
+            assert_ne!(brl, Some(100.0), "and moved nothing");
+        }
+        let _ = a.terminate();
+    }
+}
