@@ -119,7 +119,12 @@ fn read_head(stream: &mut TcpStream) -> Result<Head, (u16, &'static str)> {
     }
 }
 
+/// Answers with `body` (only its length, to a HEAD request).
 fn respond(stream: &mut TcpStream, status: u16, kind: &str, body: &str) {
+    respond_to(stream, "GET", status, kind, body);
+}
+
+fn respond_to(stream: &mut TcpStream, method: &str, status: u16, kind: &str, body: &str) {
     let reason = match status {
         200 => "OK",
         400 => "Bad Request",
@@ -136,7 +141,9 @@ fn respond(stream: &mut TcpStream, status: u16, kind: &str, body: &str) {
         body.len()
     );
     let _ = stream.write_all(head.as_bytes());
-    let _ = stream.write_all(body.as_bytes());
+    if method != "HEAD" {
+        let _ = stream.write_all(body.as_bytes());
+    }
 }
 
 /// Serves one connection: a file, a refusal, or a WebSocket to its end.
@@ -183,12 +190,16 @@ pub(super) fn serve(
         ("GET", "/ws" | "/ws/view", false) => {
             respond(&mut stream, 426, "text/plain", "a WebSocket lives here")
         }
-        ("GET" | "HEAD", "/" | "/index.html", _) => {
-            respond(&mut stream, 200, "text/html; charset=utf-8", INDEX)
+        (m @ ("GET" | "HEAD"), "/" | "/index.html", _) => {
+            respond_to(&mut stream, m, 200, "text/html; charset=utf-8", INDEX)
         }
-        ("GET" | "HEAD", "/viewer.js", _) => {
-            respond(&mut stream, 200, "text/javascript; charset=utf-8", SCRIPT)
-        }
+        (m @ ("GET" | "HEAD"), "/viewer.js", _) => respond_to(
+            &mut stream,
+            m,
+            200,
+            "text/javascript; charset=utf-8",
+            SCRIPT,
+        ),
         ("GET" | "HEAD", _, _) => respond(&mut stream, 404, "text/plain", "not found"),
         _ => respond(&mut stream, 405, "text/plain", "only GET"),
     }
