@@ -321,8 +321,11 @@ fn auto_rig_finds_eyes_and_a_mouth_that_blink_and_open() {
             "{name}: mouth hole {rest:.0} -> {open:.0} face units² with Mb 0 ({:+.0} %)",
             change * 100.0
         );
+        // Unless the mouth could not open without leaving the face, and
+        // the report says so.
+        let kept_on = r.notes.iter().any(|n| n.starts_with("Mb: its low end"));
         assert!(
-            change >= 0.2,
+            change >= 0.2 || kept_on,
             "{name}: Mb 0 changes the mouth's area by {change}"
         );
         rigged += 1;
@@ -564,4 +567,106 @@ fn highlights_follow_the_gaze_and_close_with_the_eye() {
             "{eye}: {white} of {inside} pixels white when shut"
         );
     }
+}
+
+/// How far (pixels) `p` lies outside `outline`: 0 inside.
+fn outside_by(p: Vec2, outline: &[Vec2]) -> f32 {
+    let n = outline.len();
+    let mut inside = false;
+    for i in 0..n {
+        let (a, b) = (outline[i], outline[(i + 1) % n]);
+        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+            inside = !inside;
+        }
+    }
+    if inside {
+        return 0.0;
+    }
+    (0..n)
+        .map(|i| {
+            let (a, b) = (outline[i], outline[(i + 1) % n]);
+            let ab = b - a;
+            let t = ((p - a).dot(ab) / ab.length_squared().max(1e-12)).clamp(0.0, 1.0);
+            (a + ab * t - p).length()
+        })
+        .fold(f32::INFINITY, f32::min)
+}
+
+/// Every mouth motor at both ends of its range keeps the mouth, and what
+/// is drawn over it, on the face (at 400×400); a range the rig shortened
+/// says so.
+#[test]
+fn the_mouth_stays_on_the_face_at_every_end_of_every_range() {
+    use toonface::face::{Clip, Feature};
+    let view = View {
+        width: 400,
+        height: 400,
+        scale: 1.0,
+    };
+    let mut worst: (f32, String) = (0.0, String::new());
+    let mut told = Vec::new();
+    for svg in smileys() {
+        let name = stem(&svg);
+        let Ok((face, report)) = load(&svg) else {
+            continue;
+        };
+        told.extend(
+            report
+                .recognized
+                .notes
+                .iter()
+                .map(|n| format!("{name}: {n}")),
+        );
+        let d = face.design();
+        for motor in [Motor::Mb, Motor::Mrh, Motor::Mlh, Motor::Mrv, Motor::Mlv] {
+            for v in [0.0, 100.0] {
+                let mut m = face.rest();
+                m.set(motor, v);
+                let scene = face.pose(&m, view);
+                let outline = scene
+                    .polygons
+                    .iter()
+                    .find(|p| p.kind == PolygonKind::Face)
+                    .map(|p| scene.image(p).to_vec())
+                    .expect("a face");
+                for p in &scene.polygons {
+                    let mouth = match p.kind {
+                        PolygonKind::Hole => d.holes[p.index].feature == Some(Feature::Mouth),
+                        PolygonKind::FeatureAttached => {
+                            d.feature_attached[p.index].feature == Feature::Mouth
+                                && p.clip != Clip::Hole
+                        }
+                        _ => false,
+                    };
+                    if !mouth {
+                        continue;
+                    }
+                    for v2 in scene.image(p) {
+                        let by = outside_by(*v2, &outline);
+                        if by > worst.0 {
+                            worst = (by, format!("{name}: {motor:?}={v}"));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    eprintln!(
+        "the mouth's worst reach past the face: {:.1} px ({})",
+        worst.0, worst.1
+    );
+    eprintln!("shortened: {told:#?}");
+    assert!(
+        worst.0 <= 1.0,
+        "{:.1} px past the face at {}",
+        worst.0,
+        worst.1
+    );
+    // 😛's tongue hangs to its chin: its jaw was kept from dropping, and
+    // the report says so.
+    assert!(
+        told.iter()
+            .any(|n| n.starts_with("1f61b: Mb: its low end was brought in")),
+        "{told:?}"
+    );
 }

@@ -21,6 +21,7 @@
 //!   hole under it, so the drawing's order holds and a blink shows it.
 
 mod place;
+mod reach;
 
 use glam::Vec2;
 
@@ -533,6 +534,7 @@ impl Rigger {
             }
         }
         settle_rests(&mut self.d);
+        reach::keep_mouth_on_face(&mut self.d, &mut self.rec.notes);
         (self.d, self.rec)
     }
 }
