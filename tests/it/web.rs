@@ -621,3 +621,77 @@ fn a_page_from_another_site_drives_the_face_only_when_named() {
         let _ = a.terminate();
     }
 }
+
+/// Random bytes at the web port, before and after an upgrade, and random
+/// messages on open sockets: nothing panics, and the face answers.
+#[test]
+fn random_input_at_the_web_port_breaks_nothing() {
+    use rand::rngs::SmallRng;
+    use rand::{Rng, SeedableRng};
+    let a = Animator::start(&["--no-render", "--loop-ms", "10", "--web", "127.0.0.1:0"]);
+    let web = a.web.clone().expect("the viewer's address");
+    let mut rng = SmallRng::seed_from_u64(36);
+    let pieces: [&[u8]; 8] = [
+        b"GET ",
+        b"/ws ",
+        b"HTTP/1.1\r\n",
+        b"Host: 127.0.0.1\r\n",
+        b"Upgrade: websocket\r\nConnection: Upgrade\r\n",
+        b"Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n",
+        b"\r\n",
+        b"\x81\xfe\xff\xff",
+    ];
+    for _ in 0..150 {
+        let Ok(mut s) = TcpStream::connect(&web) else {
+            continue;
+        };
+        let _ = s.set_read_timeout(Some(Duration::from_millis(200)));
+        for _ in 0..rng.random_range(1..12) {
+            let bytes: Vec<u8> = if rng.random_bool(0.6) {
+                pieces[rng.random_range(0..pieces.len())].to_vec()
+            } else {
+                (0..rng.random_range(1..300))
+                    .map(|_| rng.random())
+                    .collect()
+            };
+            if s.write_all(&bytes).is_err() {
+                break;
+            }
+        }
+        let mut sink = [0u8; 512];
+        let _ = s.read(&mut sink);
+    }
+    for _ in 0..30 {
+        let Ok(mut ws) = open(&web, "/ws/view", None) else {
+            continue;
+        };
+        for _ in 0..rng.random_range(1..20) {
+            let m = match rng.random_range(0..4) {
+                0 => Message::binary(
+                    (0..rng.random_range(0..2000))
+                        .map(|_| rng.random::<u8>())
+                        .collect::<Vec<u8>>(),
+                ),
+                1 => Message::text(
+                    (0..rng.random_range(0..200))
+                        .map(|_| char::from(rng.random_range(32u8..127)))
+                        .collect::<String>(),
+                ),
+                2 => Message::text("<bml id=\"x\"><speech id=\"s\"><text>hi"),
+                _ => Message::Ping(vec![1, 2, 3].into()),
+            };
+            if ws.send(m).is_err() {
+                break;
+            }
+        }
+    }
+    let mut c = a.connect();
+    let state = c.ask("? state");
+    assert!(state["frame"].as_u64().is_some(), "{state}");
+    let mut ws = open(&web, "/ws", None).expect("still opens");
+    ws.send(Message::text("? stats")).expect("sent");
+    assert!(text(&mut ws).starts_with('{'));
+    let (code, log) = a.terminate();
+    assert!(!log.contains("panicked"), "{log}");
+    let _ = code;
+}
