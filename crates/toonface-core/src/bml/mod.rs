@@ -474,7 +474,7 @@ impl Realizer {
         );
         let owner = r.ready.owner;
         r.unheard.remove(&behaviour);
-        for p in 1..b.what.sync_names().len() {
+        for p in 0..b.what.sync_names().len() {
             r.marks.insert((behaviour, p), now);
         }
         self.warn(owner, w);
@@ -498,6 +498,7 @@ impl Realizer {
             if heard && r.unheard.remove(&i) {
                 // The voice is heard: the speech starts here.
                 r.fired[k][0] = Some(at);
+                r.marks.insert((i, 0), at);
                 let f = Feedback::Sync {
                     id: format!("{}:{}:start", r.id(), r.ready.block.behaviours[i].id),
                     time: at - r.start,
@@ -510,6 +511,7 @@ impl Realizer {
                 && r.unheard.remove(&i)
             {
                 // Cut before a word was heard: it never started, nor ends.
+                r.cut.insert((i, 0));
                 r.cut.insert((i, last));
             }
             let s = &r.plan[k];

@@ -305,7 +305,18 @@ impl Solver<'_> {
                 if self.dropped[i] {
                     return Err(format!("{behaviour}:{sync}: {behaviour} does not run"));
                 }
-                Ok(self.done[i].as_ref().map(|s| s.points[p].1.plus(*offset)))
+                let speech = matches!(self.block.behaviours[i].what, What::Speech { .. });
+                Ok(self.done[i].as_ref().map(|s| match s.points[p].1 {
+                    // A speech starts when its voice is heard: what is
+                    // tied to its start waits for that, as for its marks.
+                    At::Block(t) if speech && p == 0 => At::Mark {
+                        speech: i,
+                        point: 0,
+                        offset: *offset,
+                        estimate: t,
+                    },
+                    at => at.plus(*offset),
+                }))
             }
         }
     }

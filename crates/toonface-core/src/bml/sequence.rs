@@ -366,6 +366,14 @@ impl Realizer {
             for f in r.fired[k].iter_mut().filter(|f| f.is_none()) {
                 *f = Some(now);
             }
+            // What waits on an interrupted speech's points passes with it.
+            let index = r.plan[k].index;
+            if matches!(r.ready.block.behaviours[index].what, What::Speech { .. }) {
+                let heard: Vec<usize> = (0..r.plan[k].points.len())
+                    .filter(|p| !r.marks.contains_key(&(index, *p)))
+                    .collect();
+                r.cut.extend(heard.into_iter().map(|p| (index, p)));
+            }
         }
         let (id, target_owner) = (r.id().to_string(), r.ready.owner);
         if !unfinished.is_empty() {

@@ -803,3 +803,62 @@ fn a_speech_starts_when_its_first_word_is_heard() {
     assert!(run.ended("B"), "{:#?} {:?}", run.lines, run.acts);
     assert_eq!(run.reported("B:"), Vec::<String>::new());
 }
+
+#[test]
+fn what_is_tied_to_a_speech_s_start_waits_for_its_voice() {
+    let mut run = Run::new();
+    run.send(&bml(
+        "A",
+        "",
+        r#"<speech id="s"><text>one two</text></speech><head id="n" lexeme="NOD" start="s:start"/>"#,
+    ));
+    run.run(0.02);
+    let (block, behaviour) = run
+        .acts
+        .iter()
+        .find_map(|(_, a)| match a {
+            Act::Say {
+                block, behaviour, ..
+            } => Some((*block, *behaviour)),
+            _ => None,
+        })
+        .expect("said");
+    run.r.said(block, behaviour, 1);
+    run.run(0.2);
+    assert!(
+        run.global("A:n:start").is_none(),
+        "the nod waits for the voice"
+    );
+    run.r.heard(1, 0.205, &SpeechEvent::Word(1, "one".into()));
+    run.run(0.21);
+    assert_eq!(run.global("A:s:start"), Some(0.205));
+    within_a_loop(
+        run.global("A:n:start").unwrap(),
+        0.21,
+        "the nod in the loop that heard it",
+    );
+}
+
+#[test]
+fn interrupting_a_speech_alone_lets_what_waited_on_it_go() {
+    let (mut run, mut v) = (Run::new(), Fake::default());
+    run.send(&bml(
+        "A",
+        "",
+        r#"<speech id="s"><text>one two three four five <sync id="m"/>six</text></speech>
+           <head id="n" lexeme="NOD" start="s:m"/><wait id="w" start="0" end="1"/>"#,
+    ));
+    run.send(&bml(
+        "B",
+        BMLA,
+        r#"<bmla:interrupt id="i" target="A" include="s" start="0.4"/>"#,
+    ));
+    run.speak(&mut v, 3.0);
+    assert!(run.ended("A"), "A ends: {:?}", run.lines);
+    assert!(
+        !run.reported("A:")
+            .iter()
+            .any(|id| id == "A:s:m" || id.starts_with("A:n:"))
+    );
+    within_a_loop(run.global("A:w:end").unwrap(), 1.0, "the wait runs whole");
+}
