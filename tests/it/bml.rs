@@ -273,8 +273,8 @@ fn a_nod_on_a_word_follows_the_dectalks_index_mark() {
 }
 
 /// The same with espeak-ng: its timeline times the words.
-#[test]
-fn a_nod_on_a_word_follows_espeaks_timeline() {
+/// Waits until the espeak-ng voice is up.
+pub(crate) fn espeak() -> (Animator, Client) {
     let a = Animator::start(&[
         "--no-render",
         "--loop-ms",
@@ -294,6 +294,12 @@ fn a_nod_on_a_word_follows_espeaks_timeline() {
         assert!(t.elapsed() < Duration::from_secs(5), "{}", a.log());
         std::thread::sleep(Duration::from_millis(20));
     }
+    (a, c)
+}
+
+#[test]
+fn a_nod_on_a_word_follows_espeaks_timeline() {
+    let (_a, mut c) = espeak();
     c.send(b"! notify on\r\n");
     c.send(
         bml(
@@ -646,7 +652,7 @@ fn an_unclosed_or_oversized_document_answers_once_and_lets_the_connection_go_on(
 /// the nod that waited on it is dropped with a warning, the block ends,
 /// and the speech that cut in runs.
 /// Reads feedback until every block in `blocks` has ended.
-fn until_all_end(c: &mut Client, blocks: &[&str]) -> Vec<Feedback> {
+pub(crate) fn until_all_end(c: &mut Client, blocks: &[&str]) -> Vec<Feedback> {
     let t = Instant::now();
     let mut f = Vec::new();
     let mut left: Vec<String> = blocks.iter().map(|b| format!("{b}:end")).collect();

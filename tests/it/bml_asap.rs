@@ -5,33 +5,17 @@
 //! loop of its activation. And espeak-ng's own timing: the revised
 //! prediction, and a speech mark synchronized to a time.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use toonface::protocol::bml::{Feedback, NS};
 
+use crate::bml::{espeak, until_all_end};
 use crate::common::net::{Animator, Client};
 
 const BMLA: &str = "http://www.asap-project.org/bmla";
 
 fn bml(id: &str, attrs: &str, body: &str) -> String {
     format!("<bml xmlns=\"{NS}\" xmlns:bmla=\"{BMLA}\" id=\"{id}\" {attrs}>\n{body}\n</bml>\r\n")
-}
-
-/// Feedback until every block in `blocks` has ended.
-fn until_all_end(c: &mut Client, blocks: &[&str]) -> Vec<Feedback> {
-    let t = Instant::now();
-    let mut f = Vec::new();
-    let mut left: Vec<String> = blocks.iter().map(|b| format!("{b}:end")).collect();
-    while !left.is_empty() {
-        if let Some(x) = Feedback::parse(&c.line()) {
-            if let Feedback::Block { id, .. } = &x {
-                left.retain(|l| l != id);
-            }
-            f.push(x);
-        }
-        assert!(t.elapsed() < Duration::from_secs(20), "{left:?}: {f:?}");
-    }
-    f
 }
 
 /// The clock time of a block's start or end, or of a sync point.
@@ -187,30 +171,6 @@ fn asap_sequencing_starts_within_a_loop_of_what_it_follows() {
         assert!(!mouth, "{state}");
         let _ = a.terminate();
     }
-}
-
-/// Waits until the espeak-ng voice is up.
-fn espeak() -> (Animator, Client) {
-    let a = Animator::start(&[
-        "--no-render",
-        "--loop-ms",
-        "10",
-        "--speech",
-        "espeak",
-        "--audio-device",
-        "nosuch",
-    ]);
-    let mut c = a.connect();
-    let t = Instant::now();
-    while !c.ask("? state")["speech"]["synthesizer"]
-        .as_str()
-        .unwrap_or("")
-        .contains("connected")
-    {
-        assert!(t.elapsed() < Duration::from_secs(5), "{}", a.log());
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    (a, c)
 }
 
 /// With espeak-ng the first prediction is the estimate; once the voice

@@ -89,6 +89,9 @@ pub struct Web {
     stop: Arc<AtomicBool>,
     viewers: Arc<Viewers>,
     acceptor: Option<JoinHandle<()>>,
+    /// The scene last offered and its message: an unchanged pose is not
+    /// written out again.
+    last_scene: Scene,
     last: String,
     background: Color,
 }
@@ -126,6 +129,7 @@ impl Web {
             stop,
             viewers,
             acceptor: Some(acceptor),
+            last_scene: Scene::default(),
             last: String::new(),
             background,
         })
@@ -134,9 +138,10 @@ impl Web {
     /// Offers the posed `scene` to the viewers (nothing when none watch,
     /// or when it is the same as the last).
     pub fn publish(&mut self, scene: &Scene) {
-        if self.viewers.watching.load(Ordering::Acquire) == 0 {
+        if self.viewers.watching.load(Ordering::Acquire) == 0 || *scene == self.last_scene {
             return;
         }
+        self.last_scene.clone_from(scene);
         let m = scene::message(scene, self.background);
         if m == self.last {
             return;

@@ -1,7 +1,7 @@
 //! The realizer's loop: points fire when due, and what each sets going.
 
 use super::motion::{self, Kind, Motion};
-use super::sequence::Op;
+use super::sequence::{Asked, Op};
 use super::{Act, At, Owner, Realizer, Running, World, face_key};
 use crate::face::Motor;
 use crate::protocol::bml::{Behaviour, Feedback, What};
@@ -200,18 +200,22 @@ impl Realizer {
                     exclude,
                 },
                 "start",
-            ) => self.ops.push(Op::Interrupt {
-                by: format!("{}:{}", f.block, f.behaviour.id),
-                owner: r.ready.owner,
-                target: target.clone(),
-                include: include.clone(),
-                exclude: exclude.clone(),
-            }),
-            (What::Activate { target }, "start") => self.ops.push(Op::Activate {
-                by: format!("{}:{}", f.block, f.behaviour.id),
-                owner: r.ready.owner,
-                target: target.clone(),
-            }),
+            ) => self.ask(
+                &f,
+                r.ready.owner,
+                Op::Interrupt {
+                    target: target.clone(),
+                    include: include.clone(),
+                    exclude: exclude.clone(),
+                },
+            ),
+            (What::Activate { target }, "start") => self.ask(
+                &f,
+                r.ready.owner,
+                Op::Activate {
+                    target: target.clone(),
+                },
+            ),
             (
                 What::Change {
                     block,
@@ -219,18 +223,26 @@ impl Realizer {
                     to,
                 },
                 "start",
-            ) => self.ops.push(Op::Change {
-                by: format!("{}:{}", f.block, f.behaviour.id),
-                owner: r.ready.owner,
-                block: block.clone(),
-                behaviour: behaviour.clone(),
-                to: to.clone(),
-                from_t: f.times[0],
-                to_t: f.times[f.times.len() - 1],
-            }),
+            ) => self.ask(
+                &f,
+                r.ready.owner,
+                Op::Change {
+                    block: block.clone(),
+                    behaviour: behaviour.clone(),
+                    to: to.clone(),
+                    from_t: f.times[0],
+                    to_t: f.times[f.times.len() - 1],
+                },
+            ),
             (_, "start") => self.start_motion(&f),
             _ => {}
         }
+    }
+
+    /// Behaviour `f` asks `op` of another block.
+    fn ask(&mut self, f: &Firing, owner: Owner, op: Op) {
+        let by = format!("{}:{}", f.block, f.behaviour.id);
+        self.ops.push(Asked { by, owner, op });
     }
 
     /// A `faceShift` starts: the one before it lets go as it comes in.

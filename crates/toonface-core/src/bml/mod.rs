@@ -193,7 +193,7 @@ pub struct Realizer {
     shift: Option<(String, Vec<(Motor, f32)>)>,
     acts: Vec<Act>,
     /// What this loop's behaviours ask of other blocks.
-    ops: Vec<sequence::Op>,
+    ops: Vec<sequence::Asked>,
     out: Vec<(Owner, Feedback)>,
 }
 
@@ -404,18 +404,8 @@ impl Realizer {
         while !self.running.is_empty() {
             let r = &self.running[0];
             let all: Vec<usize> = (0..r.plan.len()).collect();
-            let unfinished: Vec<String> = all
-                .iter()
-                .filter(|&&k| r.fired[k].iter().any(Option::is_none))
-                .map(|&k| r.ready.block.behaviours[r.plan[k].index].id.clone())
-                .collect();
-            if !unfinished.is_empty() {
-                let text = format!(
-                    "replaced by {by}: the block ended early; not done: {}",
-                    unfinished.join(", ")
-                );
-                let w = Warning::new(r.id(), WarningType::ImpossibleToSchedule, text);
-                self.warn(r.ready.owner, w);
+            if let Some((owner, w)) = r.ended_early(&all, &format!("replaced by {by}")) {
+                self.warn(owner, w);
             }
             self.release(0, &all);
             let r = self.running.remove(0);

@@ -29,25 +29,28 @@ impl Wait {
     }
 }
 
-/// What a behaviour's start asks of other blocks; applied after the
-/// loop's points have fired, in the same loop.
+/// What a behaviour's start (or a block's, by its attributes) asks of
+/// other blocks: who asked (`block` or `block:behaviour`, for warnings),
+/// whose feedback it is, and what. Applied after the loop's points have
+/// fired, in the same loop.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Asked {
+    pub by: String,
+    pub owner: Owner,
+    pub op: Op,
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub(super) enum Op {
     Interrupt {
-        by: String,
-        owner: Owner,
         target: String,
         include: Vec<String>,
         exclude: Vec<String>,
     },
     Activate {
-        by: String,
-        owner: Owner,
         target: String,
     },
     Change {
-        by: String,
-        owner: Owner,
         block: String,
         behaviour: String,
         to: Change,
@@ -58,6 +61,31 @@ pub(super) enum Op {
 }
 
 impl Running {
+    /// The warning for this block's planned behaviours `chosen` ended
+    /// early (`why`: "interrupted by B"), naming those it had not
+    /// finished; None when all had.
+    pub(super) fn ended_early(&self, chosen: &[usize], why: &str) -> Option<(Owner, Warning)> {
+        let unfinished: Vec<&str> = chosen
+            .iter()
+            .filter(|&&k| self.fired[k].iter().any(Option::is_none))
+            .map(|&k| self.ready.block.behaviours[self.plan[k].index].id.as_str())
+            .collect();
+        if unfinished.is_empty() {
+            return None;
+        }
+        let what = if chosen.len() == self.plan.len() {
+            "the block"
+        } else {
+            "behaviours"
+        };
+        let text = format!(
+            "{why}: {what} ended early; not done: {}",
+            unfinished.join(", ")
+        );
+        let w = Warning::new(self.id(), WarningType::ImpossibleToSchedule, text);
+        Some((self.ready.owner, w))
+    }
+
     /// Every behaviour is past its relax (or its end, where it has none):
     /// what chunks after this block may start.
     fn ending(&self) -> bool {
@@ -248,41 +276,35 @@ impl Realizer {
     /// What a block's BMLA attributes do as it starts: interrupt some
     /// blocks, activate others.
     pub(super) fn on_start(&mut self, r: &Running) {
-        let (by, owner) = (r.id().to_string(), r.ready.owner);
         let seq = &r.ready.block.sequencing;
-        for target in seq.interrupt.clone() {
-            self.ops.push(Op::Interrupt {
-                by: by.clone(),
-                owner,
-                target,
-                include: Vec::new(),
-                exclude: Vec::new(),
-            });
-        }
-        for target in seq.on_start.clone() {
-            self.ops.push(Op::Activate {
-                by: by.clone(),
-                owner,
-                target,
+        let interrupts = seq.interrupt.iter().map(|target| Op::Interrupt {
+            target: target.clone(),
+            include: Vec::new(),
+            exclude: Vec::new(),
+        });
+        let activations = (seq.on_start.iter()).map(|target| Op::Activate {
+            target: target.clone(),
+        });
+        for op in interrupts.chain(activations) {
+            self.ops.push(Asked {
+                by: r.id().to_string(),
+                owner: r.ready.owner,
+                op,
             });
         }
     }
 
     /// Applies what this loop's behaviours asked of other blocks.
     pub(super) fn apply_ops(&mut self, world: World) {
-        for op in std::mem::take(&mut self.ops) {
+        for Asked { by, owner, op } in std::mem::take(&mut self.ops) {
             match op {
                 Op::Interrupt {
-                    by,
-                    owner,
                     target,
                     include,
                     exclude,
                 } => self.interrupt_block(&by, owner, &target, &include, &exclude),
-                Op::Activate { by, owner, target } => self.activate(&by, owner, &target),
+                Op::Activate { target } => self.activate(&by, owner, &target),
                 Op::Change {
-                    by,
-                    owner,
                     block,
                     behaviour,
                     to,
@@ -353,12 +375,7 @@ impl Realizer {
                 (include.is_empty() || include.contains(id)) && !exclude.contains(id)
             })
             .collect();
-        let unfinished: Vec<String> = chosen
-            .iter()
-            .filter(|&&k| r.fired[k].iter().any(Option::is_none))
-            .map(|&k| r.ready.block.behaviours[r.plan[k].index].id.clone())
-            .collect();
-        let whole = chosen.len() == r.plan.len();
+        let ended = r.ended_early(&chosen, &format!("interrupted by {by}"));
         self.release(i, &chosen);
         let now = self.now;
         let r = &mut self.running[i];
@@ -375,17 +392,8 @@ impl Realizer {
                 r.cut.extend(heard.into_iter().map(|p| (index, p)));
             }
         }
-        let (id, target_owner) = (r.id().to_string(), r.ready.owner);
-        if !unfinished.is_empty() {
-            let what = if whole { "the block" } else { "behaviours" };
-            let text = format!(
-                "interrupted by {by}: {what} ended early; not done: {}",
-                unfinished.join(", ")
-            );
-            self.warn(
-                target_owner,
-                Warning::new(id, WarningType::ImpossibleToSchedule, text),
-            );
+        if let Some((owner, w)) = ended {
+            self.warn(owner, w);
         }
     }
 

@@ -520,16 +520,7 @@ fn the_voice_s_own_timing_revises_the_prediction() {
         r#"<speech id="s"><text>one two <sync id="m"/>three</text></speech>"#,
     ));
     run.run(0.02);
-    let (block, behaviour) = run
-        .acts
-        .iter()
-        .find_map(|(_, a)| match a {
-            Act::Say {
-                block, behaviour, ..
-            } => Some((*block, *behaviour)),
-            _ => None,
-        })
-        .unwrap();
+    let (block, behaviour) = run.says()[0];
     run.r.said(block, behaviour, 1);
     within_a_loop(run.predicted("A", "s", "end"), 0.9, "the estimate");
     let timed = SpeechEvent::Timed {
@@ -756,16 +747,7 @@ fn a_speech_starts_when_its_first_word_is_heard() {
         r#"<speech id="s"><text>one two three</text></speech>"#,
     ));
     run.run(0.02);
-    let (block, behaviour) = run
-        .acts
-        .iter()
-        .find_map(|(_, a)| match a {
-            Act::Say {
-                block, behaviour, ..
-            } => Some((*block, *behaviour)),
-            _ => None,
-        })
-        .expect("said");
+    let (block, behaviour) = run.says()[0];
     run.r.said(block, behaviour, 1);
     run.run(0.2);
     assert!(run.global("A:s:start").is_none(), "not before the voice");
@@ -785,17 +767,7 @@ fn a_speech_starts_when_its_first_word_is_heard() {
     );
     // B keeps to its plan: after where A was to end.
     run.run(0.95);
-    let (block, behaviour) = run
-        .acts
-        .iter()
-        .rev()
-        .find_map(|(_, a)| match a {
-            Act::Say {
-                block, behaviour, ..
-            } => Some((*block, *behaviour)),
-            _ => None,
-        })
-        .expect("said");
+    let (block, behaviour) = *run.says().last().expect("said");
     run.r.said(block, behaviour, 2);
     run.r
         .heard(2, 0.96, &SpeechEvent::Stopped("stopped".into()));
@@ -813,16 +785,7 @@ fn what_is_tied_to_a_speech_s_start_waits_for_its_voice() {
         r#"<speech id="s"><text>one two</text></speech><head id="n" lexeme="NOD" start="s:start"/>"#,
     ));
     run.run(0.02);
-    let (block, behaviour) = run
-        .acts
-        .iter()
-        .find_map(|(_, a)| match a {
-            Act::Say {
-                block, behaviour, ..
-            } => Some((*block, *behaviour)),
-            _ => None,
-        })
-        .expect("said");
+    let (block, behaviour) = run.says()[0];
     run.r.said(block, behaviour, 1);
     run.run(0.2);
     assert!(

@@ -94,6 +94,20 @@ impl Run {
             .collect()
     }
 
+    /// The speeches asked of the voice so far, (block serial, behaviour),
+    /// in order.
+    fn says(&self) -> Vec<(u64, usize)> {
+        self.acts
+            .iter()
+            .filter_map(|(_, a)| match a {
+                Act::Say {
+                    block, behaviour, ..
+                } => Some((*block, *behaviour)),
+                _ => None,
+            })
+            .collect()
+    }
+
     fn ended(&self, block: &str) -> bool {
         let id = format!("{block}:end");
         self.lines
@@ -498,16 +512,7 @@ fn random_body(rng: &mut rand::rngs::SmallRng, n: usize) -> String {
 /// utterances `first`, `first + 1`...: a word heard or not, then its end.
 fn answer(run: &mut Run, rng: &mut rand::rngs::SmallRng, first: usize) {
     use rand::Rng;
-    let says: Vec<(u64, usize)> = run
-        .acts
-        .iter()
-        .filter_map(|(_, a)| match a {
-            Act::Say {
-                block, behaviour, ..
-            } => Some((*block, *behaviour)),
-            _ => None,
-        })
-        .collect();
+    let says = run.says();
     run.acts.clear();
     for (k, (block, behaviour)) in says.into_iter().enumerate() {
         let u = (first + k) as u64;

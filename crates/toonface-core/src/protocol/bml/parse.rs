@@ -7,7 +7,8 @@ use std::collections::HashSet;
 use super::tree::{Element, Node, read};
 use super::{
     BMLA, BMLT, Behaviour, Block, CORE_EXTENSIONS, Composition, Constraint, Document, FacePart,
-    Gaze, HeadLexeme, Lexeme, MAX_SECONDS, NS, TimeRef, Warning, WarningType as W, What,
+    Gaze, HeadLexeme, Lexeme, MAX_SECONDS, NS, Sequencing, TimeRef, Warning, WarningType as W,
+    What,
 };
 use crate::face::facs::Side;
 use asap::{BMLA_BLOCK, append_after, asap, sequencing};
@@ -70,35 +71,7 @@ fn block(root: &Element, warnings: &mut Vec<Warning>) -> Option<Block> {
         return None;
     };
     let mut sequencing = sequencing(root);
-    let composition = match root.attr("composition").map(str::trim) {
-        None => Composition::Merge,
-        Some(c) => match append_after(c) {
-            Some(Ok(ids)) => {
-                sequencing.append_after.extend(ids);
-                Composition::Merge
-            }
-            Some(Err(())) => {
-                warnings.push(Warning::new(
-                    id,
-                    W::ParsingFailure,
-                    format!(
-                        "composition {c:?}: APPEND-AFTER lists block ids, as APPEND-AFTER(bml1,bml2); MERGE is used"
-                    ),
-                ));
-                Composition::Merge
-            }
-            None => c.parse().unwrap_or_else(|_| {
-                warnings.push(Warning::new(
-                    id,
-                    W::ParsingFailure,
-                    format!(
-                        "composition {c:?} is not one of MERGE, APPEND, REPLACE, APPEND-AFTER(ids); MERGE is used"
-                    ),
-                ));
-                Composition::Merge
-            }),
-        },
-    };
+    let composition = composition(root, id, &mut sequencing, warnings);
     let mut p = Parser {
         block: id.to_string(),
         warnings,
@@ -132,6 +105,46 @@ fn block(root: &Element, warnings: &mut Vec<Warning>) -> Option<Block> {
         constraints: p.constraints,
         sequencing,
     })
+}
+
+/// The block's `composition`: MERGE, APPEND, REPLACE, or AsapRealizer's
+/// `APPEND-AFTER(ids)` (its ids go to `sequencing`); what cannot be read
+/// is a warning, and MERGE.
+fn composition(
+    root: &Element,
+    id: &str,
+    sequencing: &mut Sequencing,
+    warnings: &mut Vec<Warning>,
+) -> Composition {
+    match root.attr("composition").map(str::trim) {
+        None => Composition::Merge,
+        Some(c) => match append_after(c) {
+            Some(Ok(ids)) => {
+                sequencing.append_after.extend(ids);
+                Composition::Merge
+            }
+            Some(Err(())) => {
+                warnings.push(Warning::new(
+                    id,
+                    W::ParsingFailure,
+                    format!(
+                        "composition {c:?}: APPEND-AFTER lists block ids, as APPEND-AFTER(bml1,bml2); MERGE is used"
+                    ),
+                ));
+                Composition::Merge
+            }
+            None => c.parse().unwrap_or_else(|_| {
+                warnings.push(Warning::new(
+                    id,
+                    W::ParsingFailure,
+                    format!(
+                        "composition {c:?} is not one of MERGE, APPEND, REPLACE, APPEND-AFTER(ids); MERGE is used"
+                    ),
+                ));
+                Composition::Merge
+            }),
+        },
+    }
 }
 
 struct Parser<'w> {
