@@ -6,7 +6,7 @@ use anyhow::{Result, anyhow};
 use clap::Args;
 
 use super::args::load_face;
-use crate::face::{Face, Motor, PupilShape, Unit};
+use crate::face::{Face, PupilShape, Unit};
 
 /// Validate face files and print a one-line summary of each.
 #[derive(Debug, Args)]
@@ -56,13 +56,13 @@ pub fn summary(face: &Face) -> String {
         (PupilShape::Polygon(_), PupilShape::Polygon(_)) => "polygons",
         _ => "mixed",
     };
-    let motors: Vec<String> = Motor::ALL
-        .iter()
+    let motors: Vec<String> = d
+        .motor_list()
         .map(|m| {
             // In the motor's own units, as records give them; a percent
             // motor's range in face units too, for the designer.
-            let (lo, hi) = d.command_range(*m);
-            let l = d.limits(*m);
+            let (lo, hi) = d.command_range(m);
+            let l = d.limits(m);
             match m.unit() {
                 Unit::Percent => format!("{m} {lo}..{hi} % (face {}..{})", l.min, l.max),
                 Unit::Degrees => format!("{m} {lo}..{hi}°",),

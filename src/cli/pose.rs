@@ -7,7 +7,7 @@ use clap::Args;
 use serde::Serialize;
 
 use super::args::{FaceArg, PoseArgs};
-use crate::face::{Clip, Face, Motor, MotorState, PolygonKind};
+use crate::face::{Clip, Face, MotorState, PolygonKind};
 use crate::geometry::{Scene, View};
 
 /// Print, as JSON, the motors and every polygon in drawing order, in
@@ -76,15 +76,15 @@ struct PolygonJson<'a> {
 
 fn pose_json<'a>(face: &'a Face, motors: &MotorState, scene: &Scene, view: View) -> PoseJson<'a> {
     let d = face.design();
-    let motors = Motor::ALL
-        .iter()
+    let motors = d
+        .motor_list()
         .map(|m| MotorJson {
             code: m.code(),
             cp: m.point_number(),
             dir: m.direction().number(),
             unit: m.unit().name(),
-            value: motors.get(*m),
-            p: face.p(*m, motors.get(*m)),
+            value: motors.get(m),
+            p: face.p(m, motors.get(m)),
         })
         .collect();
     let polygons = scene

@@ -446,6 +446,7 @@ mod tests {
                             Vec2::new(-110.0, 35.0) + 25.0 * Vec2::new(a.cos(), a.sin())
                         })
                         .collect(),
+                    sway: None,
                 },
                 feature: None,
                 follow: Follow::Opening,

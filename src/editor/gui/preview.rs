@@ -68,7 +68,7 @@ impl Preview {
         visemes(pv, ed, ui);
         ui.label("Motors");
         let face = ed.current_face().clone();
-        for m in Motor::ALL {
+        for m in face.design().motor_list() {
             let (lo, hi) = face.design().command_range(m);
             let mut v = pv.motors.get(m);
             // The code by the slider, the whole name on hover: the panel is

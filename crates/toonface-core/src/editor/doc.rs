@@ -104,7 +104,7 @@ impl Doc {
                 ));
             }
         }
-        for m in Motor::ALL {
+        for m in d.motor_list() {
             let l = d.limits(m);
             if l.min >= l.max || l.min.is_nan() || l.max.is_nan() {
                 return Err(match m.unit() {

@@ -49,6 +49,9 @@ impl Engine<'_> {
 
     /// A `#` record: the motor's slices, from the next one on.
     fn motor(&mut self, from: Origin, m: MotorRecord) {
+        if let Err(why) = self.face.design().own_motor(m.motor) {
+            return self.refuse(from, why);
+        }
         let s = self
             .scheduler
             .command_eased(m.motor, m.position, m.duration_ms, m.ease);

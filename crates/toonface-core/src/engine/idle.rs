@@ -3,7 +3,10 @@
 //! Bentivoglio 1997; close 100 ms, hold 50 ms, open 150 ms as Live2D's
 //! CubismEyeBlink; about 15 % double), breathing (a small head nod and
 //! brow lift on two periods that never line up) and gaze (saccades of both
-//! pupils, back to the viewer most of the time).
+//! pupils, back to the viewer most of the time). A face with ears twitches
+//! one now and then (every 7 s or so at liveliness 50: a flick out and
+//! down in 70 ms, back in 180 ms), on a random stream of its own so a face
+//! without ears idles exactly as it always has.
 //!
 //! It never fights a client: a motor a client commanded within the yield
 //! time is left alone by breathing and gaze (its idle share fades out and,
@@ -62,6 +65,14 @@ const BREATH_BROW_MS: f64 = 3900.0 * 1.0137;
 const BREATH_STEP_MS: f64 = 100.0;
 /// Share of saccades that return to the viewer.
 const TO_VIEWER: f64 = 0.7;
+/// An ear twitch: the mean time between them, its flick out and back, and
+/// how far (percent) its tip goes out and down; one in four twitches both.
+pub const TWITCH_MEAN_MS: f64 = 7000.0;
+pub const TWITCH_OUT_MS: f64 = 70.0;
+pub const TWITCH_BACK_MS: f64 = 180.0;
+const TWITCH_OUT_PCT: f32 = 22.0;
+const TWITCH_DOWN_PCT: f32 = 12.0;
+const TWITCH_BOTH: f64 = 0.25;
 
 /// An interval to the next blink, in ms, at liveliness factor `k` (1: the
 /// means above).
@@ -127,6 +138,18 @@ pub struct Idle {
     attend_head: (f32, f32),
     last_ms: f64,
     blinks: u64,
+    /// Ear twitches, for a face with ears.
+    twitch: Option<Twitch>,
+}
+
+/// Ear twitches: their own random stream, the next one's time, and the
+/// current one's start and ears (right, left).
+#[derive(Debug, Clone)]
+struct Twitch {
+    rng: SmallRng,
+    next_at: f64,
+    now: Option<(f64, bool, bool)>,
+    count: u64,
 }
 
 /// The share of an attended direction the head takes (the eyes the rest).
@@ -166,8 +189,27 @@ impl Idle {
             attend_head: (0.0, 0.0),
             last_ms: 0.0,
             blinks: 0,
+            twitch: None,
             options,
         }
+    }
+
+    /// The face has ears: they twitch now and then while idle life is on.
+    pub fn with_ears(mut self) -> Idle {
+        let mut rng = SmallRng::seed_from_u64(self.options.seed ^ 0xea25);
+        let next_at = rng.random_range(0.3..1.0) * TWITCH_MEAN_MS;
+        self.twitch = Some(Twitch {
+            rng,
+            next_at,
+            now: None,
+            count: 0,
+        });
+        self
+    }
+
+    /// Ear twitches started so far.
+    pub fn twitches(&self) -> u64 {
+        self.twitch.as_ref().map_or(0, |t| t.count)
     }
 
     pub fn on(&self) -> bool {
@@ -271,12 +313,30 @@ impl Idle {
                 self.add(m, BREATH_BROW_PCT * k * lift);
             }
             (x, y) = self.saccades(now_ms);
+            self.twitch(now_ms);
         }
         for m in [Motor::Prh, Motor::Plh] {
             self.add(m, cx + x);
         }
         for m in [Motor::Prv, Motor::Plv] {
             self.add(m, cy + y);
+        }
+    }
+
+    /// Starts, shapes and ends ear twitches.
+    fn twitch(&mut self, now_ms: f64) {
+        let k = self.k();
+        let Some((f, right, left)) = self.twitch.as_mut().and_then(|t| t.at(now_ms, k)) else {
+            return;
+        };
+        // Out is toward −x for the right ear, +x for the left.
+        if right {
+            self.add(Motor::Earh, -TWITCH_OUT_PCT * f);
+            self.add(Motor::Earv, -TWITCH_DOWN_PCT * f);
+        }
+        if left {
+            self.add(Motor::Ealh, TWITCH_OUT_PCT * f);
+            self.add(Motor::Ealv, -TWITCH_DOWN_PCT * f);
         }
     }
 
@@ -371,6 +431,33 @@ impl Idle {
                 *v += (closed - *v) * self.closure;
             }
         }
+    }
+}
+
+impl Twitch {
+    /// How far out the twitch is at `now_ms` (0..=1) and which ears, or
+    /// None between twitches; starts and ends them.
+    fn at(&mut self, now_ms: f64, k: f64) -> Option<(f32, bool, bool)> {
+        let t = self;
+        if t.now.is_none() && now_ms >= t.next_at {
+            let both = t.rng.random::<f64>() < TWITCH_BOTH;
+            let right = both || t.rng.random::<bool>();
+            t.now = Some((now_ms, right, both || !right));
+            t.count += 1;
+        }
+        let (start, right, left) = t.now?;
+        let e = now_ms - start;
+        let f = if e < TWITCH_OUT_MS {
+            e / TWITCH_OUT_MS
+        } else if e < TWITCH_OUT_MS + TWITCH_BACK_MS {
+            1.0 - (e - TWITCH_OUT_MS) / TWITCH_BACK_MS
+        } else {
+            t.now = None;
+            let mean = TWITCH_MEAN_MS / k.max(0.05);
+            t.next_at = now_ms + mean * t.rng.random_range(0.4..1.6);
+            return None;
+        };
+        Some((f as f32, right, left))
     }
 }
 

@@ -24,6 +24,7 @@ use std::time::{Duration, Instant};
 
 use crate::bml::Realizer;
 use crate::face::{Face, Motor, MotorState};
+use crate::geometry::sway::Swaying;
 use crate::geometry::{Scene, View};
 
 use crate::protocol::reply::{Done, Notice, Reply};
@@ -127,6 +128,18 @@ pub struct Engine<'f> {
     due: Vec<Move>,
     /// `? frame` requests, oldest first.
     frames_wanted: VecDeque<FrameRequest>,
+    /// The springs of the face's swaying parts.
+    sway: Swaying,
+}
+
+/// Idle life for `face`: with ear twitches if it has ears.
+fn idle_for(face: &Face, options: IdleOptions) -> Idle {
+    let idle = Idle::new(options);
+    if face.design().has(crate::face::Part::Ears) {
+        idle.with_ears()
+    } else {
+        idle
+    }
 }
 
 impl<'f> Engine<'f> {
@@ -137,7 +150,7 @@ impl<'f> Engine<'f> {
             name: face.name().to_string(),
             scheduler: Scheduler::new(face, loop_us),
             expressions: Expressions::new(loop_us),
-            idle: Idle::new(IdleOptions::default()),
+            idle: idle_for(face, IdleOptions::default()),
             speech_layer: Scheduler::offsets(loop_us),
             realizer: Realizer::new(loop_us),
             bml_offsets: [0.0; Motor::COUNT],
@@ -163,6 +176,7 @@ impl<'f> Engine<'f> {
             render_ms: Samples::default(),
             due: Vec::new(),
             frames_wanted: VecDeque::new(),
+            sway: Swaying::new(face),
         }
     }
 
@@ -183,7 +197,7 @@ impl<'f> Engine<'f> {
     /// Sets idle behaviour up (off in a new engine).
     pub fn set_idle(&mut self, options: IdleOptions) {
         let last = self.ms(self.now);
-        self.idle = Idle::new(options);
+        self.idle = idle_for(self.face, options);
         self.idle.tick(last, false, (0.0, 0.0));
     }
 
@@ -366,7 +380,11 @@ impl<'f> Engine<'f> {
         self.frame += 1;
         // Every record received so far has its first slice in this frame.
         self.in_frame.append(&mut self.waiting);
-        self.face.pose_into(&self.motors(), view, scene);
+        let motors = self.motors();
+        let us = now.saturating_duration_since(self.started).as_micros() as u64;
+        self.sway.advance(self.face, &motors, us);
+        self.face
+            .pose_swayed(&motors, Some(&self.sway), view, scene);
         self.speaker.take_port_messages()
     }
 
@@ -384,7 +402,13 @@ impl<'f> Engine<'f> {
     /// Poses the face as it is now for `view` into `scene`, without a tick
     /// (for a frame at another size than the loop's).
     pub fn pose(&self, view: View, scene: &mut Scene) {
-        self.face.pose_into(&self.motors(), view, scene);
+        self.face
+            .pose_swayed(&self.motors(), Some(&self.sway), view, scene);
+    }
+
+    /// The swaying parts' springs as the latest tick left them.
+    pub fn sway(&self) -> &Swaying {
+        &self.sway
     }
 
     /// The frame of the latest tick was finished (drawn, presented or

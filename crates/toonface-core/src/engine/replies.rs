@@ -2,7 +2,6 @@
 //! JSON answers of [`crate::protocol::json`].
 
 use super::Engine;
-use crate::face::Motor;
 use crate::protocol::json::{
     ExpressionInfo, ExpressionNow, Expressions, IdleStatus, MotorInfo, MotorNow, Motors, State,
     Stats, UnitInfo, short,
@@ -12,9 +11,11 @@ impl Engine<'_> {
     /// `? state`, but for its `clients`, which the stage fills in.
     pub fn state(&self) -> State {
         let drawn = self.motors();
-        let motors = Motor::ALL
-            .iter()
-            .map(|&m| {
+        let motors = self
+            .face
+            .design()
+            .motor_list()
+            .map(|m| {
                 let r = self.scheduler.report(m);
                 let layers = self
                     .layers(m)
@@ -61,9 +62,9 @@ impl Engine<'_> {
     /// `? motors`.
     pub fn motors_reply(&self) -> Motors {
         let d = self.face.design();
-        let motors = Motor::ALL
-            .iter()
-            .map(|&m| {
+        let motors = d
+            .motor_list()
+            .map(|m| {
                 let (lo, hi) = d.command_range(m);
                 MotorInfo {
                     code: m,

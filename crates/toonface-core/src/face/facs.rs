@@ -7,15 +7,18 @@
 //! pupils and the head. Which motors approximate which unit follows the
 //! paper: AU 1 and 4 are the medial brow points (`Bm`), AU 2 the central
 //! and lateral ones, AU 5/7/41-46 the lids, AU 15/25/26/27 the lower lip and
-//! corners, AU 12/14/20 the corners; what the scheme cannot show (AU 9, the
-//! nose; AU 16's lip) is approximated by the nearest motors and says so.
+//! corners, AU 12/14/20 the corners; what the scheme cannot show (AU 9 and
+//! 10 on a face with no nose; AU 16's lip) is approximated by the nearest
+//! motors and says so. A face with a nose wrinkles it for AU 9 and 10 and
+//! has AU 38 and 39; a face with ears has the ear action descriptors of
+//! CatFACS and EquiFACS (EAD 101, 103, 104, 105).
 //! A face file can replace any unit's offsets and add expressions
 //! (`faces/README.md`). Pure.
 
 use std::collections::BTreeMap;
 use std::fmt;
 
-use super::Motor;
+use super::{Motor, Parts};
 
 /// One action unit: what it moves, by how much at full intensity.
 #[derive(Debug, Clone, PartialEq)]
@@ -128,7 +131,9 @@ pub fn side_of(m: Motor) -> Option<Side> {
         M::Blm | M::Blc | M::Bll | M::Elu | M::Ell | M::Mlh | M::Mlv | M::Plh | M::Plv => {
             Some(Side::Left)
         }
-        M::Mb | M::Hh | M::Hv => None,
+        M::Nrh | M::Nrv | M::Earh | M::Earv => Some(Side::Right),
+        M::Nlh | M::Nlv | M::Ealh | M::Ealv => Some(Side::Left),
+        M::Mb | M::Hh | M::Hv | M::Nt => None,
     }
 }
 
@@ -160,7 +165,7 @@ pub const EXPRESSIONS: [(&str, &str, &[&str]); 7] = [
 ];
 
 /// The scheme's action units (see the module docs): number, name, offsets.
-const SCHEME: [UnitRow; 30] = {
+const SCHEME: [UnitRow; 31] = {
     use Motor as M;
     [
         (
@@ -222,6 +227,11 @@ const SCHEME: [UnitRow; 30] = {
                 (M::Erl, 20.0),
                 (M::Ell, 20.0),
             ],
+        ),
+        (
+            10,
+            "upper lip raiser (no nose: the corners rise)",
+            &[(M::Mrv, 15.0), (M::Mlv, 15.0)],
         ),
         (
             12,
@@ -297,10 +307,115 @@ const SCHEME: [UnitRow; 30] = {
     ]
 };
 
+/// The units a face with a nose has instead of, or beside, the scheme's:
+/// the nose wrinkles (its tip and wings rise) and its nostrils flare.
+const NOSE: [UnitRow; 4] = {
+    use Motor as M;
+    [
+        (
+            9,
+            "nose wrinkler",
+            &[
+                (M::Nt, 35.0),
+                (M::Nrv, 55.0),
+                (M::Nlv, 55.0),
+                (M::Nrh, 15.0),
+                (M::Nlh, -15.0),
+                (M::Brm, -15.0),
+                (M::Blm, -15.0),
+                (M::Erl, 15.0),
+                (M::Ell, 15.0),
+            ],
+        ),
+        (
+            10,
+            "upper lip raiser",
+            &[
+                (M::Nrv, 30.0),
+                (M::Nlv, 30.0),
+                (M::Nt, 10.0),
+                (M::Mrv, 10.0),
+                (M::Mlv, 10.0),
+            ],
+        ),
+        // The right wing lies toward −x: out is down its range.
+        (38, "nostril dilator", &[(M::Nrh, -45.0), (M::Nlh, 45.0)]),
+        (39, "nostril compressor", &[(M::Nrh, 35.0), (M::Nlh, -35.0)]),
+    ]
+};
+
+/// Ear action descriptors for a face with ears, numbered as CatFACS and
+/// EquiFACS number them (EAD 101...). The right ear lies toward −x.
+const EARS: [UnitRow; 4] = {
+    use Motor as M;
+    [
+        (
+            101,
+            "ears forward (pricked)",
+            &[
+                (M::Earv, 35.0),
+                (M::Ealv, 35.0),
+                (M::Earh, 15.0),
+                (M::Ealh, -15.0),
+            ],
+        ),
+        (
+            103,
+            "ear flattener (laid back)",
+            &[
+                (M::Earv, -55.0),
+                (M::Ealv, -55.0),
+                (M::Earh, -45.0),
+                (M::Ealh, 45.0),
+            ],
+        ),
+        (
+            104,
+            "ear rotator (tips out)",
+            &[(M::Earh, -50.0), (M::Ealh, 50.0)],
+        ),
+        (
+            105,
+            "ears downward (drooped)",
+            &[
+                (M::Earv, -75.0),
+                (M::Ealv, -75.0),
+                (M::Earh, -20.0),
+                (M::Ealh, 20.0),
+            ],
+        ),
+    ]
+};
+
+/// What a face with ears adds to the prototypes: anger and fear lay the
+/// ears back.
+const EAR_EXPRESSIONS: [(&str, &str); 2] = [("angry", "+103D"), ("afraid", "+103")];
+
 impl Facs {
-    /// The defaults from the coding scheme (see the module docs).
+    /// The defaults from the coding scheme (see the module docs), for a
+    /// face with the paper's features only.
     pub fn scheme() -> Facs {
-        let table = SCHEME;
+        Facs::scheme_for(Parts::default())
+    }
+
+    /// The defaults for a face with these parts: with a nose, AU 9 and 10
+    /// move it (the fallbacks are for faces without) and AU 38 and 39 are
+    /// there; with ears, the ear descriptors, and anger and fear lay them
+    /// back.
+    pub fn scheme_for(parts: Parts) -> Facs {
+        let mut table = SCHEME.to_vec();
+        let mut add = |rows: &[UnitRow]| {
+            for row in rows {
+                table.retain(|r| r.0 != row.0);
+                table.push(*row);
+            }
+        };
+        if parts.nose {
+            add(&NOSE);
+        }
+        if parts.ears {
+            add(&EARS);
+        }
         let units = table
             .into_iter()
             .map(|(number, name, offsets)| {
@@ -315,7 +430,11 @@ impl Facs {
         let expressions = EXPRESSIONS
             .iter()
             .map(|(name, aus, _)| {
-                let c = Combination::parse(aus).expect("the defaults parse");
+                let more = EAR_EXPRESSIONS
+                    .iter()
+                    .find(|e| parts.ears && e.0 == *name)
+                    .map_or("", |e| e.1);
+                let c = Combination::parse(&format!("{aus}{more}")).expect("the defaults parse");
                 (name.to_string(), c)
             })
             .collect();
@@ -409,5 +528,37 @@ mod tests {
         assert_eq!(get(&smirk, Motor::Mrv), 40.0);
         assert_eq!(get(&smirk, Motor::Mlv), 0.0);
         assert_eq!(f.offsets(&Combination::parse("99").unwrap()), Err(99));
+    }
+
+    #[test]
+    fn a_nose_and_ears_change_only_what_they_move() {
+        let plain = Facs::scheme();
+        let both = Facs::scheme_for(Parts {
+            nose: true,
+            ears: true,
+        });
+        let get = |f: &Facs, c: &str, m: Motor| {
+            let o = f.offsets(&Combination::parse(c).unwrap()).unwrap();
+            o.iter().find(|x| x.0 == m).map_or(0.0, |x| x.1)
+        };
+        // AU 9 wrinkles the nose where there is one; the fallback keeps the
+        // brows and lids without.
+        assert!(get(&both, "9", Motor::Nt) > 0.0 && get(&both, "9", Motor::Nrv) > 0.0);
+        assert_eq!(get(&plain, "9", Motor::Nt), 0.0);
+        assert_eq!(get(&plain, "9", Motor::Brm), -25.0);
+        assert!(get(&both, "10", Motor::Nrv) > 0.0);
+        assert!(plain.offsets(&Combination::parse("38").unwrap()).is_err());
+        // Anger lays the ears back (both tips down and out), only with ears.
+        let angry = &both.expressions["angry"];
+        assert!(get(&both, &angry.to_string(), Motor::Earv) < 0.0);
+        assert!(get(&both, &angry.to_string(), Motor::Earh) < 0.0);
+        assert!(get(&both, &angry.to_string(), Motor::Ealh) > 0.0);
+        assert_eq!(plain.expressions["angry"].to_string(), "4+5+7+23");
+        // Everything else is the same table.
+        for (n, u) in &plain.units {
+            if ![9, 10].contains(n) {
+                assert_eq!(both.units.get(n), Some(u), "AU {n}");
+            }
+        }
     }
 }

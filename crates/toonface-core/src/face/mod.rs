@@ -13,7 +13,7 @@ pub mod tfo;
 
 use glam::Vec2;
 
-pub use scheme::{ControlPoint, Direction, Feature, Motor, Unit};
+pub use scheme::{ControlPoint, Direction, Feature, Motor, Part, Unit};
 
 use rig::Rig;
 
@@ -64,6 +64,58 @@ pub struct Polygon {
     pub name: String,
     pub color: Color,
     pub vertices: Vec<Vec2>,
+    /// Secondary motion: free, feature- and point-attached polygons may
+    /// lag behind the head and their feature and settle ([`Sway`]).
+    pub sway: Option<Sway>,
+}
+
+/// A part that sways: a damped spring between where the rig puts the
+/// polygon and where it is drawn. The head's turn and nod and, for an
+/// attached polygon, its feature's movement pull it along; it lags,
+/// overshoots and settles. Its end nearest the head's centre
+/// ([`Sway::anchor`]) stays put and its far end swings the most.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sway {
+    /// The spring's stiffness per unit mass, in 1/s²: it swings
+    /// `√stiffness / 2π` times a second (150: about twice).
+    pub stiffness: f32,
+    /// The damping ratio: 0 swings for ever, 1 settles without overshoot.
+    pub damping: f32,
+    /// How far, in face units, its far end may lag.
+    pub limit: f32,
+    /// Where it hangs from, in face units; `None`: its vertex nearest the
+    /// head's centre (control point H).
+    pub anchor: Option<Vec2>,
+}
+
+impl Sway {
+    /// Stiffness beyond this swings faster than a loop can show.
+    pub const MAX_STIFFNESS: f32 = 2000.0;
+}
+
+/// Which parts beyond the paper's seven features a face has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Parts {
+    pub nose: bool,
+    pub ears: bool,
+}
+
+impl Parts {
+    pub fn has(&self, p: Part) -> bool {
+        match p {
+            Part::Paper => true,
+            Part::Nose => self.nose,
+            Part::Ears => self.ears,
+        }
+    }
+
+    pub fn set(&mut self, p: Part, on: bool) {
+        match p {
+            Part::Paper => {}
+            Part::Nose => self.nose = on,
+            Part::Ears => self.ears = on,
+        }
+    }
 }
 
 /// An inside of an eye or the mouth. Holes are drawn first and cut
@@ -218,6 +270,8 @@ pub struct PointPolygon {
     pub motor: Motor,
     pub min: Vec<Vec2>,
     pub max: Vec<Vec2>,
+    /// Secondary motion ([`Sway`]).
+    pub sway: Option<Sway>,
     /// Where it may show; `None` (the default): in the holes when it moves
     /// with a mouth motor and lies in the mouth at rest (a tongue), else
     /// anywhere ([`Design::point_clip`]).
@@ -246,6 +300,9 @@ pub struct Design {
     /// How far the viewer is from the face plane, in face units; sets how
     /// strong the perspective of a head turn is.
     pub camera: f32,
+    /// The parts beyond the paper's seven features it has: a nose, ears.
+    /// The points and motors of a part it lacks are unused (zero).
+    pub parts: Parts,
     /// Rest positions, indexed by [`ControlPoint::index`].
     pub points: [Vec2; ControlPoint::COUNT],
     /// Indexed by [`Motor::index`].
@@ -354,6 +411,51 @@ impl Design {
     }
     pub fn point(&self, p: ControlPoint) -> Vec2 {
         self.points[p.index()]
+    }
+
+    /// Whether the face has this part (the paper's features it always has).
+    pub fn has(&self, p: Part) -> bool {
+        self.parts.has(p)
+    }
+
+    /// Whether the face has the feature, point or motor.
+    pub fn has_feature(&self, f: Feature) -> bool {
+        self.has(f.part())
+    }
+
+    pub fn has_point(&self, p: ControlPoint) -> bool {
+        self.has(p.part())
+    }
+
+    pub fn has_motor(&self, m: Motor) -> bool {
+        self.has(m.part())
+    }
+
+    /// The motors this face has, in [`Motor::ALL`]'s order: the paper's 21,
+    /// then its nose's and ears' if it has them.
+    pub fn motor_list(&self) -> impl Iterator<Item = Motor> + '_ {
+        Motor::ALL.into_iter().filter(|m| self.has_motor(*m))
+    }
+
+    /// The features this face has.
+    pub fn feature_list(&self) -> impl Iterator<Item = Feature> + '_ {
+        Feature::ALL.into_iter().filter(|f| self.has_feature(*f))
+    }
+
+    /// The motor named by a record, or why this face cannot move it.
+    pub fn own_motor(&self, m: Motor) -> Result<Motor, String> {
+        if self.has_motor(m) {
+            return Ok(m);
+        }
+        Err(format!(
+            "motor {m} ({}) moves the {} and this face has none; its motors are {}",
+            m.description(),
+            m.part().name(),
+            self.motor_list()
+                .map(Motor::code)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
     }
 
     pub fn limits(&self, m: Motor) -> MotorLimits {

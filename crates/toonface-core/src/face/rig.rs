@@ -103,6 +103,15 @@ pub enum Binding {
     Between { low: OnLine, up: OnLine, t: f32 },
     /// Moves rigidly with the feature's single control point (pupils).
     Rigid(ControlPoint),
+    /// Turns with an ear about its base as its tip moves: keeps its place
+    /// along the base-to-tip axis (a fraction of it) and its distance
+    /// across it, so the ear swings and stretches but never shears.
+    Pivot {
+        base: ControlPoint,
+        tip: ControlPoint,
+        along: f32,
+        across: f32,
+    },
 }
 
 /// One feature's chains, sorted left to right by rest position.
@@ -119,6 +128,7 @@ pub struct Rig {
     /// through them rather than two straight lines ([`Lines::Curve`]).
     curved: [bool; Feature::COUNT],
     rest_lines: FeatureLines,
+    rest_points: [Vec2; ControlPoint::COUNT],
     /// One binding list per hole; empty for free holes.
     pub(crate) holes: Vec<Vec<Binding>>,
     pub(crate) feature_attached: Vec<Vec<Binding>>,
@@ -149,6 +159,7 @@ impl Rig {
             chains,
             curved: Feature::ALL.map(|f| design.style(f).lines == Lines::Curve),
             rest_lines: FeatureLines::default(),
+            rest_points: design.points,
             holes: Vec::new(),
             feature_attached: Vec::new(),
             feature_clips: (0..design.feature_attached.len())
@@ -216,6 +227,23 @@ impl Rig {
     }
 
     fn bind(&self, f: Feature, follow: Follow, v: Vec2) -> Binding {
+        if let (true, &[&[base, tip]]) = (f.is_ear(), f.chains()) {
+            let (b, t) = (
+                self.rest_points[base.index()],
+                self.rest_points[tip.index()],
+            );
+            let axis = t - b;
+            if axis.length_squared() > MIN_GAP * MIN_GAP {
+                let d = v - b;
+                return Binding::Pivot {
+                    base,
+                    tip,
+                    along: d.dot(axis) / axis.length_squared(),
+                    across: axis.perp_dot(d) / axis.length(),
+                };
+            }
+            return Binding::Rigid(tip);
+        }
         let chains = &self.chains[f.index()].chains;
         if chains.len() == 1 && chains[0].len() == 1 {
             return Binding::Rigid(chains[0][0]);
@@ -343,6 +371,20 @@ impl Rig {
                 Vec2::new(x, v.y + (1.0 - t) * dy(low, x) + t * dy(up, x))
             }
             Binding::Rigid(p) => v + (points[p.index()] - rest_points[p.index()]),
+            Binding::Pivot {
+                base,
+                tip,
+                along,
+                across,
+            } => {
+                let (b0, b1) = (rest_points[base.index()], points[base.index()]);
+                let a0 = rest_points[tip.index()] - b0;
+                let a1 = points[tip.index()] - b1;
+                // The change from rest, so that rest is exactly the drawing.
+                let turn =
+                    a1.normalize_or(a0.normalize_or_zero()).perp() - a0.normalize_or_zero().perp();
+                v + (b1 - b0) + *along * (a1 - a0) + *across * turn
+            }
         }
     }
 

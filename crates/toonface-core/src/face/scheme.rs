@@ -60,8 +60,11 @@ impl Unit {
     }
 }
 
-/// Every control point of a face: the paper's numbered points 1 to 17 and the
-/// four eye corners, which belong to the eyes but never move.
+/// Every control point of a face: the paper's numbered points 1 to 17, the
+/// four eye corners (which belong to the eyes but never move), and the
+/// points of the features beyond the paper's seven ([`Part`]): the nose's
+/// tip and wings (18 to 20), each ear's tip (21, 22) and its base, which
+/// never moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum ControlPoint {
     Brm,
@@ -85,10 +88,17 @@ pub enum ControlPoint {
     ErOut,
     ElIn,
     ElOut,
+    Nt,
+    Nr,
+    Nl,
+    Ear,
+    Eal,
+    EarBase,
+    EalBase,
 }
 
 impl ControlPoint {
-    pub const COUNT: usize = 21;
+    pub const COUNT: usize = 28;
 
     pub const ALL: [ControlPoint; ControlPoint::COUNT] = [
         ControlPoint::Brm,
@@ -112,6 +122,13 @@ impl ControlPoint {
         ControlPoint::ErOut,
         ControlPoint::ElIn,
         ControlPoint::ElOut,
+        ControlPoint::Nt,
+        ControlPoint::Nr,
+        ControlPoint::Nl,
+        ControlPoint::Ear,
+        ControlPoint::Eal,
+        ControlPoint::EarBase,
+        ControlPoint::EalBase,
     ];
 
     pub fn index(self) -> usize {
@@ -142,15 +159,36 @@ impl ControlPoint {
             ControlPoint::ErOut => "Er_out",
             ControlPoint::ElIn => "El_in",
             ControlPoint::ElOut => "El_out",
+            ControlPoint::Nt => "Nt",
+            ControlPoint::Nr => "Nr",
+            ControlPoint::Nl => "Nl",
+            ControlPoint::Ear => "Ear",
+            ControlPoint::Eal => "Eal",
+            ControlPoint::EarBase => "Ear_base",
+            ControlPoint::EalBase => "Eal_base",
         }
     }
 
-    /// The paper's number (1 to 17); eye corners have none.
+    /// The point's number: the paper's 1 to 17, then 18 to 22 for the
+    /// nose and ears. Points that never move (eye corners, ear bases) have
+    /// none.
     pub fn number(self) -> Option<u8> {
-        if self.index() < 17 {
-            Some(self.index() as u8 + 1)
-        } else {
-            None
+        match self.index() {
+            i @ 0..17 => Some(i as u8 + 1),
+            i @ 21..26 => Some(i as u8 - 3),
+            _ => None,
+        }
+    }
+
+    /// The part of the face the point belongs to.
+    pub fn part(self) -> Part {
+        match self {
+            ControlPoint::Nt | ControlPoint::Nr | ControlPoint::Nl => Part::Nose,
+            ControlPoint::Ear
+            | ControlPoint::Eal
+            | ControlPoint::EarBase
+            | ControlPoint::EalBase => Part::Ears,
+            _ => Part::Paper,
         }
     }
 
@@ -158,11 +196,11 @@ impl ControlPoint {
         ControlPoint::ALL.into_iter().find(|p| p.code() == code)
     }
 
-    /// The paper's number back to a point.
+    /// A point's number back to the point.
     pub fn from_number(n: u8) -> Option<ControlPoint> {
-        (1..=17)
-            .contains(&n)
-            .then(|| ControlPoint::ALL[n as usize - 1])
+        ControlPoint::ALL
+            .into_iter()
+            .find(|p| p.number() == Some(n))
     }
 
     /// The motor that moves this point in `dir`, if it moves that way.
@@ -179,7 +217,8 @@ impl fmt::Display for ControlPoint {
     }
 }
 
-/// The 21 one-dimensional motors, ordered by control point then direction.
+/// The one-dimensional motors: the paper's 21, ordered by control point
+/// then direction, then the nose's five and the ears' four.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Motor {
     Brm,
@@ -203,10 +242,22 @@ pub enum Motor {
     Prv,
     Hh,
     Hv,
+    Nt,
+    Nrh,
+    Nrv,
+    Nlh,
+    Nlv,
+    Earh,
+    Earv,
+    Ealh,
+    Ealv,
 }
 
 impl Motor {
-    pub const COUNT: usize = 21;
+    pub const COUNT: usize = 30;
+
+    /// The paper's 21 motors, the first of [`Motor::ALL`].
+    pub const PAPER: usize = 21;
 
     pub const ALL: [Motor; Motor::COUNT] = [
         Motor::Brm,
@@ -230,6 +281,15 @@ impl Motor {
         Motor::Prv,
         Motor::Hh,
         Motor::Hv,
+        Motor::Nt,
+        Motor::Nrh,
+        Motor::Nrv,
+        Motor::Nlh,
+        Motor::Nlv,
+        Motor::Earh,
+        Motor::Earv,
+        Motor::Ealh,
+        Motor::Ealv,
     ];
 
     pub fn index(self) -> usize {
@@ -260,6 +320,15 @@ impl Motor {
             Motor::Prv => "Prv",
             Motor::Hh => "Hh",
             Motor::Hv => "Hv",
+            Motor::Nt => "Nt",
+            Motor::Nrh => "Nrh",
+            Motor::Nrv => "Nrv",
+            Motor::Nlh => "Nlh",
+            Motor::Nlv => "Nlv",
+            Motor::Earh => "Earh",
+            Motor::Earv => "Earv",
+            Motor::Ealh => "Ealh",
+            Motor::Ealv => "Ealv",
         }
     }
 
@@ -287,6 +356,15 @@ impl Motor {
             Motor::Prv => "pupil right, vertical",
             Motor::Hh => "head turn",
             Motor::Hv => "head nod",
+            Motor::Nt => "nose tip",
+            Motor::Nrh => "nose right wing, horizontal",
+            Motor::Nrv => "nose right wing, vertical",
+            Motor::Nlh => "nose left wing, horizontal",
+            Motor::Nlv => "nose left wing, vertical",
+            Motor::Earh => "ear right tip, horizontal",
+            Motor::Earv => "ear right tip, vertical",
+            Motor::Ealh => "ear left tip, horizontal",
+            Motor::Ealv => "ear left tip, vertical",
         }
     }
 
@@ -337,10 +415,20 @@ impl Motor {
             Motor::Plh | Motor::Plv => P::Pl,
             Motor::Prh | Motor::Prv => P::Pr,
             Motor::Hh | Motor::Hv => P::H,
+            Motor::Nt => P::Nt,
+            Motor::Nrh | Motor::Nrv => P::Nr,
+            Motor::Nlh | Motor::Nlv => P::Nl,
+            Motor::Earh | Motor::Earv => P::Ear,
+            Motor::Ealh | Motor::Ealv => P::Eal,
         }
     }
 
-    /// The paper's control point number (1 to 17).
+    /// The part of the face the motor moves.
+    pub fn part(self) -> Part {
+        self.point().part()
+    }
+
+    /// The control point number (1 to 22) of the point it moves.
     pub fn point_number(self) -> u8 {
         // Every motor's point is one of the numbered points.
         self.point().number().unwrap_or(0)
@@ -348,7 +436,15 @@ impl Motor {
 
     pub fn direction(self) -> Direction {
         match self {
-            Motor::Mrh | Motor::Mlh | Motor::Plh | Motor::Prh | Motor::Hh => Direction::Horizontal,
+            Motor::Mrh
+            | Motor::Mlh
+            | Motor::Plh
+            | Motor::Prh
+            | Motor::Hh
+            | Motor::Nrh
+            | Motor::Nlh
+            | Motor::Earh
+            | Motor::Ealh => Direction::Horizontal,
             _ => Direction::Vertical,
         }
     }
@@ -375,7 +471,8 @@ impl fmt::Display for Motor {
     }
 }
 
-/// The seven features of section 3.1.
+/// The seven features of section 3.1, then the nose and the two ears,
+/// which a face may have ([`Part`]).
 #[derive(
     Debug,
     Clone,
@@ -397,10 +494,13 @@ pub enum Feature {
     PupilRight,
     PupilLeft,
     Mouth,
+    Nose,
+    EarRight,
+    EarLeft,
 }
 
 impl Feature {
-    pub const COUNT: usize = 7;
+    pub const COUNT: usize = 10;
 
     pub const ALL: [Feature; Feature::COUNT] = [
         Feature::BrowRight,
@@ -410,6 +510,9 @@ impl Feature {
         Feature::PupilRight,
         Feature::PupilLeft,
         Feature::Mouth,
+        Feature::Nose,
+        Feature::EarRight,
+        Feature::EarLeft,
     ];
 
     pub fn index(self) -> usize {
@@ -441,7 +544,68 @@ impl Feature {
             Feature::PupilRight => &[&[P::Pr]],
             Feature::PupilLeft => &[&[P::Pl]],
             Feature::Mouth => &[&[P::Mr, P::Mt, P::Ml], &[P::Mr, P::Mb, P::Ml]],
+            Feature::Nose => &[&[P::Nr, P::Nt, P::Nl]],
+            Feature::EarRight => &[&[P::EarBase, P::Ear]],
+            Feature::EarLeft => &[&[P::EalBase, P::Eal]],
         }
+    }
+
+    /// The part of the face the feature is.
+    pub fn part(self) -> Part {
+        match self {
+            Feature::Nose => Part::Nose,
+            Feature::EarRight | Feature::EarLeft => Part::Ears,
+            _ => Part::Paper,
+        }
+    }
+
+    /// An ear: its polygons turn about its base toward its tip instead of
+    /// following lines ([`crate::face::rig`]).
+    pub fn is_ear(self) -> bool {
+        matches!(self, Feature::EarRight | Feature::EarLeft)
+    }
+}
+
+/// The parts of a face: the paper's seven features, which every face has,
+/// and the features it may have beyond them. A face file that gives a
+/// part's control points and motors has that part.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Part {
+    Paper,
+    /// A nose: its tip moves up and down, its wings (the nostrils' sides)
+    /// both ways: a wrinkle (AU 9), flared or narrowed nostrils (AU 38, 39).
+    Nose,
+    /// Two ears, each turning about its fixed base as its tip moves: pricked,
+    /// drooped, laid back.
+    Ears,
+}
+
+impl Part {
+    /// The parts a face may or may not have.
+    pub const OPTIONAL: [Part; 2] = [Part::Nose, Part::Ears];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Part::Paper => "face",
+            Part::Nose => "nose",
+            Part::Ears => "ears",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Part> {
+        Part::OPTIONAL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// Its control points, as face files list them.
+    pub fn points(self) -> impl Iterator<Item = ControlPoint> {
+        ControlPoint::ALL
+            .into_iter()
+            .filter(move |p| p.part() == self)
+    }
+
+    /// Its motors.
+    pub fn motors(self) -> impl Iterator<Item = Motor> {
+        Motor::ALL.into_iter().filter(move |m| m.part() == self)
     }
 }
 
@@ -515,7 +679,64 @@ mod tests {
         let mut codes: Vec<&str> = PAPER.iter().map(|p| p.0).collect();
         codes.sort();
         codes.dedup();
-        assert_eq!(codes.len(), Motor::COUNT, "21 different motors");
+        assert_eq!(codes.len(), Motor::PAPER, "21 different motors");
+        // They come first, in the order they always had.
+        assert!(
+            Motor::ALL[..Motor::PAPER]
+                .iter()
+                .all(|m| m.part() == Part::Paper)
+        );
+        assert!(
+            Motor::ALL[Motor::PAPER..]
+                .iter()
+                .all(|m| m.part() != Part::Paper)
+        );
+    }
+
+    /// The table beyond the paper's, as `faces/README.md` documents it.
+    const BEYOND: [(&str, u8, u8, &str); 9] = [
+        ("Nt", 18, 1, "Nt"),
+        ("Nrh", 19, 0, "Nr"),
+        ("Nrv", 19, 1, "Nr"),
+        ("Nlh", 20, 0, "Nl"),
+        ("Nlv", 20, 1, "Nl"),
+        ("Earh", 21, 0, "Ear"),
+        ("Earv", 21, 1, "Ear"),
+        ("Ealh", 22, 0, "Eal"),
+        ("Ealv", 22, 1, "Eal"),
+    ];
+
+    #[test]
+    fn the_nose_and_ears_extend_the_table_without_changing_it() {
+        for (code, cp, dir, point) in BEYOND {
+            let m = Motor::parse_exact(code).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!((m.point_number(), m.direction().number()), (cp, dir));
+            assert_eq!(Motor::from_point_direction(cp, dir), Some(m));
+            assert_eq!(m.point().code(), point);
+            assert_eq!(m.unit(), Unit::Percent);
+            assert_ne!(m.part(), Part::Paper);
+        }
+        // The paper's points keep their numbers; the ears' bases, like the
+        // eye corners, have none.
+        for n in 1..=17 {
+            assert_eq!(
+                ControlPoint::from_number(n).map(|p| p.index()),
+                Some(n as usize - 1)
+            );
+        }
+        assert_eq!(ControlPoint::EarBase.number(), None);
+        assert_eq!(ControlPoint::from_number(23), None);
+        assert_eq!(Part::Nose.motors().count(), 5);
+        assert_eq!(Part::Ears.motors().count(), 4);
+        assert_eq!(Part::Ears.points().count(), 4);
+        // No new code reads as an old one in any capitalisation.
+        for m in &Motor::ALL[Motor::PAPER..] {
+            let same: Vec<_> = Motor::ALL
+                .iter()
+                .filter(|o| o.code().eq_ignore_ascii_case(m.code()))
+                .collect();
+            assert_eq!(same, [m]);
+        }
     }
 
     #[test]
@@ -552,6 +773,6 @@ mod tests {
             .iter()
             .filter(|m| m.unit() == Unit::Percent)
             .count();
-        assert_eq!(percent, 15);
+        assert_eq!(percent, 15 + 9);
     }
 }

@@ -7,6 +7,7 @@
 
 pub mod damage;
 pub mod projection;
+pub mod sway;
 
 use std::f32::consts::TAU;
 
@@ -312,6 +313,18 @@ impl Face {
 
     /// Poses the face into `scene`, reusing its buffers.
     pub fn pose_into(&self, motors: &MotorState, view: View, scene: &mut Scene) {
+        self.pose_swayed(motors, None, view, scene);
+    }
+
+    /// Poses the face into `scene` with its swaying parts where their
+    /// springs have them ([`sway::Swaying`]).
+    pub fn pose_swayed(
+        &self,
+        motors: &MotorState,
+        sway: Option<&sway::Swaying>,
+        view: View,
+        scene: &mut Scene,
+    ) {
         let d = self.design();
         let rig = self.rig();
         scene.clear();
@@ -338,7 +351,7 @@ impl Face {
 
         // 0. Free polygons behind the face (ears, hair): before the holes,
         // which are then drawn over them and cut through them too.
-        self.free_into(scene, 0..d.behind);
+        self.free_into(scene, 0..d.behind, sway);
         // 1. Holes.
         for (i, (hole, binds)) in d.holes.iter().zip(&rig.holes).enumerate() {
             scene.begin(PolygonKind::Hole, i, hole.polygon.color);
@@ -359,9 +372,9 @@ impl Face {
         // 3b. The lines closed holes show (a shut mouth), over the face.
         self.closed_lines_into(scene);
         // 4. Free polygons over the face.
-        self.free_into(scene, d.behind..d.free.len());
+        self.free_into(scene, d.behind..d.free.len(), sway);
         // 5. Point-attached.
-        self.point_attached_into(motors, scene);
+        self.point_attached_into(motors, scene, sway);
         // 6. Feature-attached.
         for (i, (p, binds)) in d
             .feature_attached
@@ -374,6 +387,7 @@ impl Face {
                 last.clip = rig.feature_clips.get(i).copied().unwrap_or(Clip::None);
             }
             follow(scene, p.feature, &p.polygon.vertices, binds);
+            swayed(scene, sway, PolygonKind::FeatureAttached, i);
             scene.end();
         }
 
@@ -388,11 +402,17 @@ impl Face {
     }
 
     /// The free polygons `range` (indices into the design's list), as drawn.
-    fn free_into(&self, scene: &mut Scene, range: std::ops::Range<usize>) {
+    fn free_into(
+        &self,
+        scene: &mut Scene,
+        range: std::ops::Range<usize>,
+        sway: Option<&sway::Swaying>,
+    ) {
         let free = &self.design().free;
         for i in range.filter(|i| *i < free.len()) {
             scene.begin(PolygonKind::Free, i, free[i].color);
             scene.face_vertices.extend_from_slice(&free[i].vertices);
+            swayed(scene, sway, PolygonKind::Free, i);
             scene.end();
         }
     }
@@ -463,7 +483,12 @@ impl Face {
 
     /// v = v_min + P·(v_max − v_min), written as a two-sided blend so P = 0
     /// and P = 1 give the two states exactly.
-    fn point_attached_into(&self, motors: &MotorState, scene: &mut Scene) {
+    fn point_attached_into(
+        &self,
+        motors: &MotorState,
+        scene: &mut Scene,
+        sway: Option<&sway::Swaying>,
+    ) {
         for (i, p) in self.design().point_attached.iter().enumerate() {
             scene.begin(PolygonKind::PointAttached, i, p.color);
             if let Some(last) = scene.polygons.last_mut() {
@@ -473,8 +498,21 @@ impl Face {
             for (a, b) in p.min.iter().zip(&p.max) {
                 scene.face_vertices.push(*a * (1.0 - t) + *b * t);
             }
+            swayed(scene, sway, PolygonKind::PointAttached, i);
             scene.end();
         }
+    }
+}
+
+/// Displaces the vertices of the polygon being posed (the last `n` pushed
+/// since its `begin`) by its part's lag, each by its share.
+fn swayed(scene: &mut Scene, sway: Option<&sway::Swaying>, kind: PolygonKind, index: usize) {
+    let Some((lag, weights)) = sway.and_then(|s| s.lag(kind, index)) else {
+        return;
+    };
+    let start = scene.polygons.last().map_or(0, |p| p.start);
+    for (v, w) in scene.face_vertices[start..].iter_mut().zip(weights) {
+        *v += lag * *w;
     }
 }
 

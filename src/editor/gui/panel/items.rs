@@ -140,12 +140,19 @@ pub(super) fn new_shapes(ed: &mut Shared, ui: &mut Ui) {
     ui.horizontal(|ui| {
         let feature_kind = matches!(ed.pen.kind, PenKind::Hole | PenKind::Feature);
         ui.add_enabled_ui(feature_kind, |ui| {
-            let features = ed.pen.features();
+            let d = &ed.session.doc.design;
+            let features: Vec<Feature> = ed
+                .pen
+                .features()
+                .iter()
+                .copied()
+                .filter(|f| d.has_feature(*f))
+                .collect();
             egui::ComboBox::from_id_salt("pen feature")
                 .width(95.0)
                 .selected_text(ed.pen.feature.name())
                 .show_ui(ui, |ui| {
-                    for f in features {
+                    for f in &features {
                         let r = ui.selectable_value(&mut ed.pen.feature, *f, f.name());
                         ed.widget(&format!("feature {}", f.name()), &r);
                     }
@@ -156,7 +163,8 @@ pub(super) fn new_shapes(ed: &mut Shared, ui: &mut Ui) {
                 .width(50.0)
                 .selected_text(ed.pen.motor.code())
                 .show_ui(ui, |ui| {
-                    for m in Motor::ALL {
+                    let motors: Vec<Motor> = ed.session.doc.design.motor_list().collect();
+                    for m in motors {
                         let r = ui
                             .selectable_value(&mut ed.pen.motor, m, m.code())
                             .on_hover_text(m.description());
@@ -187,6 +195,9 @@ pub(super) fn new_shape(ed: &mut Shared) {
             Feature::EyeRight | Feature::PupilRight => (d.point(P::Eru) + d.point(P::Erl)) / 2.0,
             Feature::EyeLeft | Feature::PupilLeft => (d.point(P::Elu) + d.point(P::Ell)) / 2.0,
             Feature::Mouth => (d.point(P::Mt) + d.point(P::Mb)) / 2.0,
+            Feature::Nose => d.point(P::Nt),
+            Feature::EarRight => (d.point(P::Ear) + d.point(P::EarBase)) / 2.0,
+            Feature::EarLeft => (d.point(P::Eal) + d.point(P::EalBase)) / 2.0,
         },
         PenKind::Point => d.point(ed.pen.motor.point()),
     };

@@ -179,8 +179,11 @@ fn control_handles(ed: &Shared, m: &Mapping) -> Vec<(ControlPoint, Pos2, Pos2)> 
 
 /// Every range end (motor, which end, where it is, where it is drawn).
 fn range_handles(ed: &Shared, m: &Mapping) -> Vec<(Motor, bool, Pos2, Pos2)> {
-    let ends: Vec<(Motor, bool, Pos2)> = Motor::ALL
-        .into_iter()
+    let ends: Vec<(Motor, bool, Pos2)> = ed
+        .session
+        .doc
+        .design
+        .motor_list()
         .filter_map(|motor| range_line(ed, motor).map(|l| (motor, l)))
         .flat_map(|(motor, (lo, hi))| {
             [

@@ -56,7 +56,8 @@ pub(super) fn paint(ed: &Shared, drag: Option<&Drag>, ui: &Ui, m: &Mapping) {
             }
         }
         Mode::Ranges => {
-            for motor in Motor::ALL {
+            let motors: Vec<Motor> = ed.session.doc.design.motor_list().collect();
+            for motor in motors {
                 let Some((lo, hi)) = range_line(ed, motor) else {
                     continue;
                 };

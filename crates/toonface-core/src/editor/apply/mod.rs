@@ -276,6 +276,7 @@ fn new_item(doc: &mut Doc, action: &Action) -> Result<(), String> {
                 motor: *motor,
                 min: p.vertices.clone(),
                 max: p.vertices,
+                sway: None,
                 clip: None,
             };
             doc.design.point_attached.push(p);

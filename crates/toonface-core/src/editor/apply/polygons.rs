@@ -51,6 +51,7 @@ pub(super) fn new_polygon(
         name: name.to_string(),
         color,
         vertices: vertices.to_vec(),
+        sway: None,
     })
 }
 

@@ -46,6 +46,7 @@ pub(super) struct RawFile {
     pub(super) eye_left: Option<S<RawStyle>>,
     pub(super) brow_right: Option<S<RawStyle>>,
     pub(super) brow_left: Option<S<RawStyle>>,
+    pub(super) nose: Option<S<RawStyle>>,
     /// Only in the Editor's `.face` files: its own settings.
     pub(super) editor: Option<S<toml::Table>>,
 }
@@ -87,7 +88,19 @@ pub(super) struct RawFree {
     pub(super) name: String,
     pub(super) color: S<String>,
     pub(super) layer: Option<S<String>>,
+    pub(super) sway: Option<S<RawSway>>,
     pub(super) vertices: RawVertices,
+}
+
+/// `sway = { stiffness = 150, damping = 0.3, limit = 40 }`, and optionally
+/// `anchor = [x, y]`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSway {
+    pub(super) stiffness: S<f64>,
+    pub(super) damping: S<f64>,
+    pub(super) limit: S<f64>,
+    pub(super) anchor: Option<S<RawXy>>,
 }
 
 #[derive(Deserialize)]
@@ -127,6 +140,7 @@ pub(super) struct RawPointPolygon {
     pub(super) color: S<String>,
     pub(super) motor: S<String>,
     pub(super) clip: Option<S<String>>,
+    pub(super) sway: Option<S<RawSway>>,
     pub(super) min: RawVertices,
     pub(super) max: RawVertices,
 }
@@ -140,6 +154,7 @@ pub(super) struct RawFeaturePolygon {
     pub(super) feature: S<String>,
     pub(super) follow: Option<S<String>>,
     pub(super) clip: Option<S<String>>,
+    pub(super) sway: Option<S<RawSway>>,
     pub(super) vertices: RawVertices,
 }
 

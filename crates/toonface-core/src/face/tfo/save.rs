@@ -7,7 +7,7 @@ use glam::Vec2;
 use super::FORMAT;
 use crate::face::facs::Facs;
 use crate::face::{
-    Color, ControlPoint, Design, Feature, FeatureStyle, Follow, Lines, Motor, PupilShape, Unit,
+    Color, ControlPoint, Design, FeatureStyle, Follow, Lines, PupilShape, Sway, Unit,
 };
 
 /// The design as `.tfo` text.
@@ -47,7 +47,7 @@ pub fn save(d: &Design) -> String {
 
 /// The `[mouth]`, `[eye_right]`... tables of the features that set any.
 fn styles(o: &mut String, d: &Design) {
-    for f in Feature::ALL {
+    for f in d.feature_list() {
         let style = d.style(f);
         if style == FeatureStyle::default() {
             continue;
@@ -67,7 +67,7 @@ fn styles(o: &mut String, d: &Design) {
 
 /// The action units and expressions that differ from the scheme's.
 fn facs(o: &mut String, d: &Design) {
-    let scheme = Facs::scheme();
+    let scheme = Facs::scheme_for(d.parts);
     let units: Vec<_> = d
         .facs
         .units
@@ -109,7 +109,7 @@ fn points(o: &mut String, d: &Design) {
         "\n# Rest positions, face units: origin at the canvas centre, x right, y up."
     );
     let _ = writeln!(o, "[points]");
-    for p in ControlPoint::ALL {
+    for p in ControlPoint::ALL.into_iter().filter(|p| d.has_point(*p)) {
         let _ = writeln!(o, "{} = {}", p.code(), xy(d.point(p)));
     }
 }
@@ -124,7 +124,7 @@ fn motors(o: &mut String, d: &Design) {
         "# Degree motors (pupils, head): min, max and rest in degrees."
     );
     let _ = writeln!(o, "[motors]");
-    for m in Motor::ALL {
+    for m in d.motor_list() {
         let l = d.limits(m);
         let (code, min, max) = (m.code(), num(l.min), num(l.max));
         let _ = match m.unit() {
@@ -170,6 +170,7 @@ fn polygons(o: &mut String, d: &Design) {
         if i < d.behind {
             let _ = writeln!(o, "layer = \"behind\"");
         }
+        sway(o, p.sway);
         vertices(o, "vertices", &p.vertices);
     }
     for p in &d.point_attached {
@@ -179,6 +180,7 @@ fn polygons(o: &mut String, d: &Design) {
         if let Some(c) = p.clip {
             let _ = writeln!(o, "clip = {}", quote(c.name()));
         }
+        sway(o, p.sway);
         vertices(o, "min", &p.min);
         vertices(o, "max", &p.max);
     }
@@ -192,8 +194,23 @@ fn polygons(o: &mut String, d: &Design) {
         if p.follow != Follow::Lines {
             let _ = writeln!(o, "follow = {}", quote(p.follow.name()));
         }
+        sway(o, p.polygon.sway);
         vertices(o, "vertices", &p.polygon.vertices);
     }
+}
+
+fn sway(o: &mut String, s: Option<Sway>) {
+    let Some(s) = s else { return };
+    let anchor = s
+        .anchor
+        .map_or(String::new(), |a| format!(", anchor = {}", xy(a)));
+    let _ = writeln!(
+        o,
+        "sway = {{ stiffness = {}, damping = {}, limit = {}{anchor} }}",
+        num(s.stiffness),
+        num(s.damping),
+        num(s.limit)
+    );
 }
 
 fn polygon_fields(o: &mut String, name: &str, color: Color) {

@@ -210,6 +210,7 @@ pub fn none(drawing: &Drawing, name: &str) -> (Design, Recognized) {
             Vec2::new(half.x, half.y),
             Vec2::new(-half.x, half.y),
         ],
+        sway: None,
     };
     for p in d.pupils.iter_mut() {
         p.color.a = 0;
@@ -221,6 +222,7 @@ pub fn none(drawing: &Drawing, name: &str) -> (Design, Recognized) {
             name: s.name,
             color: s.color,
             vertices: s.outline,
+            sway: None,
         });
     }
     rec.missing
@@ -273,6 +275,7 @@ impl Rigger {
             name: face.name.clone(),
             color: face.color,
             vertices: face.outline.clone(),
+            sway: None,
         };
         let mut role: Vec<Option<Role>> = vec![None; all.len()];
         role[face_at] = Some(Role::Face);

@@ -15,6 +15,7 @@ pub(super) fn place(d: &mut Design, s: &Shape, r: Role, face_color: Color) {
         name: s.name.clone(),
         color: s.color,
         vertices: s.outline.clone(),
+        sway: None,
     };
     let hole = |polygon, feature, follow| Hole {
         polygon,
@@ -91,6 +92,7 @@ pub(super) fn place_eye(d: &mut Design, s: &Shape, feature: Feature, face_color:
             name,
             color,
             vertices: vertices.to_vec(),
+            sway: None,
         },
         feature: Some(feature),
         follow: Follow::Opening,
@@ -126,7 +128,8 @@ pub(super) fn inside_mouth(d: &Design, s: &Shape) -> bool {
 
 /// Each percent motor rests where its control point is drawn.
 pub(super) fn settle_rests(d: &mut Design) {
-    for m in Motor::ALL.into_iter().filter(|m| m.unit() == Unit::Percent) {
+    let motors: Vec<Motor> = d.motor_list().collect();
+    for m in motors.into_iter().filter(|m| m.unit() == Unit::Percent) {
         let p = d.points[m.point().index()];
         let at = match m.direction() {
             crate::face::Direction::Horizontal => p.x,

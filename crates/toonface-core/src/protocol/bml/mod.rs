@@ -259,7 +259,9 @@ pub enum FacePart {
     },
 }
 
-/// The 17 face lexemes of BML 1.0.
+/// The 17 face lexemes of BML 1.0, then toonface's own for a nose and
+/// ears (a face without them shows AU 9's fallback for `WRINKLE_NOSE` and
+/// warns for the others).
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, strum::EnumString, strum::IntoStaticStr, strum::VariantArray,
 )]
@@ -282,6 +284,11 @@ pub enum Lexeme {
     OpenLips,
     WidenEyes,
     CloseEyes,
+    WrinkleNose,
+    FlareNostrils,
+    PrickEars,
+    EarsBack,
+    DroopEars,
 }
 
 impl Lexeme {
@@ -308,6 +315,11 @@ impl Lexeme {
             L::OpenLips => vec![(25, Both)],
             L::WidenEyes => vec![(5, Both)],
             L::CloseEyes => vec![(43, Both)],
+            L::WrinkleNose => vec![(9, Both)],
+            L::FlareNostrils => vec![(38, Both)],
+            L::PrickEars => vec![(101, Both)],
+            L::EarsBack => vec![(103, Both)],
+            L::DroopEars => vec![(105, Both)],
         }
     }
 }

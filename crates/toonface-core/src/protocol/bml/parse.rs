@@ -419,7 +419,7 @@ fn lexeme(e: &Element) -> Result<FacePart, Refusal> {
                 .map(|l| l.into())
                 .collect();
             cannot(format!(
-                "lexeme {l:?} is not a face lexeme; BML 1.0 has {}",
+                "lexeme {l:?} is not a face lexeme; the lexemes are BML 1.0's and toonface's: {}",
                 all.join(", ")
             ))
         })

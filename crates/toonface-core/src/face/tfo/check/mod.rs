@@ -10,13 +10,15 @@ use glam::Vec2;
 use toml::Spanned;
 
 use super::raw::{
-    RawFeaturePolygon, RawFile, RawHole, RawMotor, RawPointPolygon, RawPupil, RawVertices, RawXy, S,
+    RawFeaturePolygon, RawFile, RawHole, RawMotor, RawPointPolygon, RawPupil, RawSway, RawVertices,
+    RawXy, S,
 };
 use super::{FORMAT, MAX_COORD, MAX_DEGREES};
 use crate::face::facs::{ActionUnit, Combination, Facs};
 use crate::face::{
     Clip, Color, ControlPoint, Design, Direction, Feature, FeaturePolygon, FeatureStyle, Follow,
-    Hole, Lines, Motor, MotorLimits, PointPolygon, Polygon, Pupil, PupilShape, Unit,
+    Hole, Lines, Motor, MotorLimits, Part, Parts, PointPolygon, Polygon, Pupil, PupilShape, Sway,
+    Unit,
 };
 
 /// Collects problems as (byte offset, message) while converting.
@@ -102,6 +104,63 @@ impl Check {
             name: name.to_string(),
             color: self.color(color),
             vertices: self.vertices(vertices, &what),
+            sway: None,
+        }
+    }
+
+    /// A polygon's `sway` table.
+    fn sway(&mut self, raw: &Option<S<RawSway>>, what: &str) -> Option<Sway> {
+        let r = raw.as_ref()?.get_ref();
+        let stiffness = self.number(&r.stiffness, &format!("{what}'s sway stiffness"));
+        if !(stiffness > 0.0 && stiffness <= Sway::MAX_STIFFNESS) {
+            self.problem(
+                span(&r.stiffness),
+                format!(
+                    "{what}: sway stiffness must be more than 0 and at most {} (1/s²; 150 swings about twice a second), not {stiffness}",
+                    Sway::MAX_STIFFNESS
+                ),
+            );
+        }
+        let damping = self.number(&r.damping, &format!("{what}'s sway damping"));
+        if !(0.0..=2.0).contains(&damping) {
+            self.problem(
+                span(&r.damping),
+                format!(
+                    "{what}: sway damping is a ratio from 0 (swings for ever) through 1 (no overshoot) to 2, not {damping}"
+                ),
+            );
+        }
+        let limit = self.number(&r.limit, &format!("{what}'s sway limit"));
+        if limit <= 0.0 {
+            self.problem(
+                span(&r.limit),
+                format!("{what}: sway limit (how far it may lag, face units) must be positive, not {limit}"),
+            );
+        }
+        let anchor = r
+            .anchor
+            .as_ref()
+            .map(|a| self.xy(a, &format!("{what}'s sway anchor")));
+        Some(Sway {
+            stiffness,
+            damping,
+            limit,
+            anchor,
+        })
+    }
+
+    /// A polygon may follow only a feature the face has.
+    fn owned(&mut self, parts: Option<Parts>, part: Part, at: Range<usize>, what: &str) {
+        if parts.is_some_and(|p| !p.has(part)) {
+            let points: Vec<&str> = part.points().map(ControlPoint::code).collect();
+            self.problem(
+                at,
+                format!(
+                    "{what} follows the {}, but this face has none: give its points {} in [points] and its motors in [motors]",
+                    part.name(),
+                    points.join(", ")
+                ),
+            );
         }
     }
 
@@ -175,6 +234,7 @@ impl Check {
     pub(super) fn design(&mut self, raw: &RawFile) -> Option<Design> {
         let (name, canvas, camera) = self.header(raw);
         let points = self.points(&raw.points);
+        let parts = points.as_ref().map(|p| p.1);
         let motors = self.motors(&raw.motors, &raw.points, &points);
         if let Some(motors) = &motors {
             self.chain_order(&points, motors, &raw.points, &raw.motors);
@@ -192,7 +252,8 @@ impl Check {
         for (i, p) in raw.free.iter().enumerate() {
             let p = p.get_ref();
             let what = format!("free polygon {}", i + 1);
-            let polygon = self.polygon(&p.name, &p.color, &p.vertices, &what);
+            let mut polygon = self.polygon(&p.name, &p.color, &p.vertices, &what);
+            polygon.sway = self.sway(&p.sway, &described(&what, &p.name));
             if self.behind(&p.layer) {
                 behind.push(polygon);
             } else {
@@ -203,17 +264,18 @@ impl Check {
         let free = behind.into_iter().chain(front).collect();
         let point_attached = raw.point_attached.iter().enumerate();
         let point_attached: Vec<_> = point_attached
-            .map(|(i, p)| self.point_polygon(p.get_ref(), i))
+            .map(|(i, p)| self.point_polygon(p.get_ref(), i, parts))
             .collect();
         let feature_attached = raw.feature_attached.iter().enumerate();
         let feature_attached: Vec<_> = feature_attached
-            .map(|(i, p)| self.feature_polygon(p.get_ref(), i))
+            .map(|(i, p)| self.feature_polygon(p.get_ref(), i, parts))
             .collect();
         Some(Design {
             name,
             canvas,
             camera,
-            points: points?,
+            parts: points?.1,
+            points: points?.0,
             motors: motors?,
             face,
             holes,
@@ -222,7 +284,7 @@ impl Check {
             behind: n_behind,
             point_attached: point_attached.into_iter().collect::<Option<Vec<_>>>()?,
             feature_attached: feature_attached.into_iter().collect::<Option<Vec<_>>>()?,
-            facs: self.facs(raw),
+            facs: self.facs(raw, parts.unwrap_or_default()),
             visemes: self.visemes(raw),
             styles: self.styles(raw),
         })
@@ -237,6 +299,7 @@ impl Check {
             (Feature::EyeLeft, &raw.eye_left),
             (Feature::BrowRight, &raw.brow_right),
             (Feature::BrowLeft, &raw.brow_left),
+            (Feature::Nose, &raw.nose),
         ];
         for (f, table) in tables {
             let Some(t) = table else { continue };
@@ -330,10 +393,24 @@ impl Check {
         }
     }
 
-    fn feature_polygon(&mut self, p: &RawFeaturePolygon, i: usize) -> Option<FeaturePolygon> {
+    fn feature_polygon(
+        &mut self,
+        p: &RawFeaturePolygon,
+        i: usize,
+        parts: Option<Parts>,
+    ) -> Option<FeaturePolygon> {
         let feature = self.feature(&p.feature);
         let what = format!("feature-attached polygon {}", i + 1);
-        let polygon = self.polygon(&p.name, &p.color, &p.vertices, &what);
+        if let Some(f) = feature {
+            self.owned(
+                parts,
+                f.part(),
+                span(&p.feature),
+                &described(&what, &p.name),
+            );
+        }
+        let mut polygon = self.polygon(&p.name, &p.color, &p.vertices, &what);
+        polygon.sway = self.sway(&p.sway, &described(&what, &p.name));
         let follow = self.follow(&p.follow, Follow::Lines);
         let clip = self.clip(&p.clip);
         feature.map(|feature| FeaturePolygon {
@@ -378,9 +455,17 @@ impl Check {
         }
     }
 
-    fn point_polygon(&mut self, p: &RawPointPolygon, i: usize) -> Option<PointPolygon> {
+    fn point_polygon(
+        &mut self,
+        p: &RawPointPolygon,
+        i: usize,
+        parts: Option<Parts>,
+    ) -> Option<PointPolygon> {
         let what = described(&format!("point-attached polygon {}", i + 1), &p.name);
         let motor = Motor::parse_exact(p.motor.get_ref());
+        if let Ok(m) = motor {
+            self.owned(parts, m.part(), span(&p.motor), &what);
+        }
         match motor {
             Err(ref e) => self.problem(span(&p.motor), format!("{what}: {e}")),
             Ok(m @ (Motor::Hh | Motor::Hv)) => {
@@ -405,12 +490,14 @@ impl Check {
             );
         }
         let clip = self.clip(&p.clip);
+        let sway = self.sway(&p.sway, &what);
         Some(PointPolygon {
             name: p.name.clone(),
             color: self.color(&p.color),
             motor: motor.ok()?,
             min,
             max,
+            sway,
             clip,
         })
     }

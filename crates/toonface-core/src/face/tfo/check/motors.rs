@@ -6,22 +6,22 @@ use std::collections::BTreeMap;
 
 use super::{
     ActionUnit, Check, Combination, ControlPoint, Direction, Facs, Feature, MAX_DEGREES, Motor,
-    MotorLimits, RawFile, RawMotor, RawXy, S, Unit, span,
+    MotorLimits, Part, Parts, RawFile, RawMotor, RawXy, S, Unit, span,
 };
 
 impl Check {
     /// The scheme's FACS table with the file's `[facs]` and
     /// `[expressions]` applied.
-    pub(super) fn facs(&mut self, raw: &RawFile) -> Facs {
-        let mut facs = Facs::scheme();
+    pub(super) fn facs(&mut self, raw: &RawFile, parts: Parts) -> Facs {
+        let mut facs = Facs::scheme_for(parts);
         for (key, offsets) in raw.facs.iter().flat_map(|t| t.get_ref()) {
             let number = match key.get_ref().parse::<u8>() {
-                Ok(n) if (1..=99).contains(&n) => n,
+                Ok(n) if (1..=199).contains(&n) => n,
                 _ => {
                     self.problem(
                         span(key),
                         format!(
-                            "[facs] keys are action unit numbers, 1 to 99, not {:?}",
+                            "[facs] keys are action unit numbers, 1 to 199 (101 and up: ear action descriptors), not {:?}",
                             key.get_ref()
                         ),
                     );
@@ -139,10 +139,13 @@ impl Check {
         out
     }
 
+    /// The `[points]` table: every point of the paper's features, and all
+    /// or none of each further part's ([`Part`]). Returns the points and
+    /// the parts the file gives.
     pub(super) fn points(
         &mut self,
         raw: &S<BTreeMap<S<String>, S<RawXy>>>,
-    ) -> Option<[Vec2; ControlPoint::COUNT]> {
+    ) -> Option<([Vec2; ControlPoint::COUNT], Parts)> {
         let mut points = [None; ControlPoint::COUNT];
         for (key, value) in raw.get_ref() {
             match ControlPoint::from_code(key.get_ref()) {
@@ -160,30 +163,52 @@ impl Check {
                 }
             }
         }
+        let mut parts = Parts::default();
+        for part in Part::OPTIONAL {
+            parts.set(part, part.points().any(|p| points[p.index()].is_some()));
+        }
         let missing: Vec<&str> = ControlPoint::ALL
             .iter()
-            .filter(|p| points[p.index()].is_none())
+            .filter(|p| parts.has(p.part()) && points[p.index()].is_none())
             .map(|p| p.code())
             .collect();
         if !missing.is_empty() {
+            let partial = Part::OPTIONAL
+                .into_iter()
+                .filter(|part| {
+                    parts.has(*part) && part.points().any(|p| points[p.index()].is_none())
+                })
+                .map(|part| {
+                    let all: Vec<&str> = part.points().map(ControlPoint::code).collect();
+                    format!(
+                        " (a face with {} gives all of {})",
+                        part.name(),
+                        all.join(", ")
+                    )
+                })
+                .collect::<String>();
             self.problem(
                 span(raw),
                 format!(
-                    "[points] is missing control point(s) {}",
+                    "[points] is missing control point(s) {}{partial}",
                     missing.join(", ")
                 ),
             );
             return None;
         }
-        Some(points.map(|p| p.unwrap_or_default()))
+        Some((points.map(|p| p.unwrap_or_default()), parts))
     }
 
     pub(super) fn motors(
         &mut self,
         raw: &S<BTreeMap<S<String>, S<RawMotor>>>,
         raw_points: &S<BTreeMap<S<String>, S<RawXy>>>,
-        points: &Option<[Vec2; ControlPoint::COUNT]>,
+        points: &Option<([Vec2; ControlPoint::COUNT], Parts)>,
     ) -> Option<[MotorLimits; Motor::COUNT]> {
+        // A part the file does not give (or whose points are wrong) has no
+        // motors to check; its limits stay unused.
+        let parts = points.as_ref().map(|p| p.1);
+        let points = points.as_ref().map(|p| p.0);
         let mut motors = [None; Motor::COUNT];
         for (key, value) in raw.get_ref() {
             // Exact codes only in files, so a file reads the same everywhere.
@@ -194,6 +219,20 @@ impl Check {
                     continue;
                 }
             };
+            if parts.is_some_and(|parts| !parts.has(m.part())) {
+                let needed: Vec<&str> = m.part().points().map(ControlPoint::code).collect();
+                self.problem(
+                    span(key),
+                    format!(
+                        "motor {m} moves the {}, but [points] does not give it: \
+                         add {} there, or leave the {} out",
+                        m.part().name(),
+                        needed.join(", "),
+                        m.part().name()
+                    ),
+                );
+                continue;
+            }
             let v = value.get_ref();
             let min = self.number(&v.min, &format!("{m} min"));
             let max = self.number(&v.max, &format!("{m} max"));
@@ -205,15 +244,19 @@ impl Check {
                 continue;
             }
             let rest = match m.unit() {
-                Unit::Percent => self.percent_rest(m, v, value, (min, max), raw_points, points),
+                Unit::Percent => self.percent_rest(m, v, value, (min, max), raw_points, &points),
                 Unit::Degrees => self.degrees_rest(m, v, value, (min, max)),
             };
             let Some(rest) = rest else { continue };
             motors[m.index()] = Some(MotorLimits { min, max, rest });
         }
+        let parts = parts?;
+        let wanted = |m: &Motor| parts.has(m.part());
         let missing: Vec<&str> = Motor::ALL
             .iter()
-            .filter(|m| motors[m.index()].is_none() && !raw.get_ref().contains_key(m.code()))
+            .filter(|m| {
+                wanted(m) && motors[m.index()].is_none() && !raw.get_ref().contains_key(m.code())
+            })
             .map(|m| m.code())
             .collect();
         if !missing.is_empty() {
@@ -222,7 +265,10 @@ impl Check {
                 format!("[motors] is missing motor(s) {}", missing.join(", ")),
             );
         }
-        if motors.iter().any(|m| m.is_none()) {
+        if Motor::ALL
+            .iter()
+            .any(|m| wanted(m) && motors[m.index()].is_none())
+        {
             return None;
         }
         Some(motors.map(|m| {
@@ -317,17 +363,24 @@ impl Check {
     /// point that could pass its neighbour would fold them.
     pub(super) fn chain_order(
         &mut self,
-        points: &Option<[Vec2; ControlPoint::COUNT]>,
+        points: &Option<([Vec2; ControlPoint::COUNT], Parts)>,
         motors: &[MotorLimits; Motor::COUNT],
         raw_points: &S<BTreeMap<S<String>, S<RawXy>>>,
         raw_motors: &S<BTreeMap<S<String>, S<RawMotor>>>,
     ) {
-        let Some(points) = points else { return };
+        let Some((points, parts)) = points else {
+            return;
+        };
         let reach = |p: ControlPoint| match p.motor(Direction::Horizontal) {
             Some(m) if m.unit() == Unit::Percent => (motors[m.index()].min, motors[m.index()].max),
             _ => (points[p.index()].x, points[p.index()].x),
         };
-        for f in Feature::ALL {
+        // An ear turns about its base rather than following lines, so its
+        // points may lie in any order.
+        let lined = Feature::ALL
+            .into_iter()
+            .filter(|f| parts.has(f.part()) && !f.is_ear());
+        for f in lined {
             for chain in f.chains() {
                 let mut sorted = chain.to_vec();
                 sorted.sort_by(|a, b| points[a.index()].x.total_cmp(&points[b.index()].x));

@@ -1,0 +1,360 @@
+//! Secondary motion: the parts of a face that sway ([`Sway`]).
+//!
+//! Each swaying polygon has a point of its own that a damped spring ties
+//! to where the rig puts the polygon (its *driver*): the head's turn and
+//! nod, and for an attached polygon its feature's or control point's
+//! movement, pull the driver along; the point lags, overshoots and settles.
+//! The polygon is drawn displaced by the point's lag, none at its anchor
+//! and all of it at its far end, so an ear bends from its base.
+//!
+//! The spring is integrated on a fixed grid of [`STEP_US`] of the engine's
+//! own clock, whatever the loop's time, so a pose depends only on the
+//! motor values at each loop's time and on the times themselves: the same
+//! in `record` and live, at any `--loop-ms`. Between two loops the driver
+//! moves in a straight line. A spring that has settled on a driver that
+//! does not move sleeps: no steps, and the drawn polygon is exactly the
+//! rig's. Pure.
+
+use glam::Vec2;
+
+use crate::face::{ControlPoint, Face, Motor, MotorState, PolygonKind, Sway};
+
+/// The integration step, in microseconds of the engine's clock.
+pub const STEP_US: u64 = 1000;
+
+/// A gap between two loops longer than this is not integrated: the parts
+/// start again at rest where the face now is (a loop that stalled must
+/// not make them fly).
+const MAX_GAP_US: u64 = 2_000_000;
+
+/// Below this lag (face units) and relative speed (face units per second)
+/// a spring whose driver stands still is settled.
+const SETTLED: f32 = 0.01;
+
+/// What drives a swaying polygon besides the head.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Follows {
+    Nothing,
+    /// The mean of these control points (a feature's).
+    Points(&'static [&'static [ControlPoint]]),
+    /// One control point (a point-attached polygon's motor's).
+    Point(ControlPoint),
+}
+
+/// One swaying polygon.
+#[derive(Debug, Clone, PartialEq)]
+struct Part {
+    kind: PolygonKind,
+    index: usize,
+    sway: Sway,
+    follows: Follows,
+    /// Each vertex's share of the lag: 0 at the anchor, 1 at the farthest.
+    weights: Vec<f32>,
+    /// The spring's point, absolute, and its velocity (per second).
+    at: Vec2,
+    speed: Vec2,
+    /// The driver at the last loop.
+    driver: Vec2,
+    /// The lag drawn at the last loop's time.
+    lag: Vec2,
+}
+
+/// The swaying parts of one face and their springs.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Swaying {
+    parts: Vec<Part>,
+    /// The last loop's time, and the grid time the springs have reached.
+    last_us: Option<u64>,
+    grid_us: u64,
+    /// Whether every spring is settled.
+    asleep: bool,
+    /// How far a head turn or nod moves a driver: half the canvas height
+    /// per unit of the angle's sine.
+    lever: f32,
+}
+
+impl Swaying {
+    /// The face's swaying polygons, at rest.
+    pub fn new(face: &Face) -> Swaying {
+        let d = face.design();
+        let h = d.point(ControlPoint::H);
+        let mut parts = Vec::new();
+        let mut add = |kind, index, sway: Option<Sway>, follows, rest: &[Vec2]| {
+            let Some(sway) = sway else { return };
+            parts.push(Part {
+                kind,
+                index,
+                sway,
+                follows,
+                weights: weights(rest, sway.anchor, h),
+                at: Vec2::ZERO,
+                speed: Vec2::ZERO,
+                driver: Vec2::ZERO,
+                lag: Vec2::ZERO,
+            });
+        };
+        for (i, p) in d.free.iter().enumerate() {
+            add(PolygonKind::Free, i, p.sway, Follows::Nothing, &p.vertices);
+        }
+        for (i, p) in d.point_attached.iter().enumerate() {
+            let follows = Follows::Point(p.motor.point());
+            add(PolygonKind::PointAttached, i, p.sway, follows, &p.min);
+        }
+        for (i, p) in d.feature_attached.iter().enumerate() {
+            let follows = Follows::Points(p.feature.chains());
+            let rest = &p.polygon.vertices;
+            add(
+                PolygonKind::FeatureAttached,
+                i,
+                p.polygon.sway,
+                follows,
+                rest,
+            );
+        }
+        Swaying {
+            parts,
+            last_us: None,
+            grid_us: 0,
+            asleep: true,
+            lever: d.canvas.y.abs() / 2.0,
+        }
+    }
+
+    /// Whether the face has any swaying polygon.
+    pub fn any(&self) -> bool {
+        !self.parts.is_empty()
+    }
+
+    /// Whether every spring has settled (nothing sways now).
+    pub fn settled(&self) -> bool {
+        self.asleep
+    }
+
+    /// Moves the springs on to `t_us` on the engine's clock, the face's
+    /// motors being `motors` then.
+    pub fn advance(&mut self, face: &Face, motors: &MotorState, t_us: u64) {
+        if self.parts.is_empty() {
+            return;
+        }
+        let drivers = self.drivers(face, motors);
+        let Some(last) = self
+            .last_us
+            .filter(|l| t_us > *l && t_us - *l <= MAX_GAP_US)
+        else {
+            // The first loop, a clock that went back or a stall: at rest.
+            for (p, x) in self.parts.iter_mut().zip(drivers) {
+                p.at = x;
+                p.driver = x;
+                p.speed = Vec2::ZERO;
+                p.lag = Vec2::ZERO;
+            }
+            self.last_us = Some(t_us);
+            self.grid_us = t_us - t_us % STEP_US;
+            self.asleep = true;
+            return;
+        };
+        let span = (t_us - last) as f32 / 1e6;
+        let still = self.parts.iter().zip(&drivers).all(|(p, x)| p.driver == *x);
+        if self.asleep && still {
+            self.last_us = Some(t_us);
+            self.grid_us = t_us - t_us % STEP_US;
+            return;
+        }
+        let mut asleep = still;
+        for (p, x1) in self.parts.iter_mut().zip(drivers) {
+            let x0 = p.driver;
+            let v = (x1 - x0) / span;
+            // The driver on the straight line between the two loops.
+            let at = |us: u64| x0 + (x1 - x0) * ((us.saturating_sub(last)) as f32 / 1e6 / span);
+            let mut g = self.grid_us;
+            while g + STEP_US <= t_us {
+                g += STEP_US;
+                p.step(at(g), v, STEP_US as f32 / 1e6);
+            }
+            // The lag at t itself: a part step from the grid, not kept.
+            let mut now = p.clone();
+            now.step(x1, v, (t_us - g) as f32 / 1e6);
+            p.lag = now.at - x1;
+            p.driver = x1;
+            let quiet = p.lag.length() < SETTLED && (p.speed - v).length() < SETTLED;
+            if quiet && still {
+                p.at = x1;
+                p.speed = Vec2::ZERO;
+                p.lag = Vec2::ZERO;
+            } else {
+                asleep = false;
+            }
+        }
+        self.grid_us = t_us - t_us % STEP_US;
+        self.last_us = Some(t_us);
+        self.asleep = asleep;
+    }
+
+    /// Each part's driver: the head's turn and nod, plus its feature's or
+    /// point's movement from rest.
+    fn drivers(&self, face: &Face, motors: &MotorState) -> Vec<Vec2> {
+        let d = face.design();
+        let sin = |m: Motor| face.value(m, motors).to_radians().sin();
+        // A head turned toward the viewer's left (positive) carries the
+        // face toward −x; a nod up carries it up.
+        let head = self.lever * Vec2::new(-sin(Motor::Hh), sin(Motor::Hv));
+        let needs_points = self.parts.iter().any(|p| p.follows != Follows::Nothing);
+        let points = needs_points.then(|| face.control_points(motors));
+        self.parts
+            .iter()
+            .map(|p| {
+                let moved =
+                    |c: ControlPoint| points.map_or(Vec2::ZERO, |pts| pts[c.index()] - d.point(c));
+                head + match p.follows {
+                    Follows::Nothing => Vec2::ZERO,
+                    Follows::Point(c) => moved(c),
+                    Follows::Points(chains) => {
+                        let all = chains.iter().flat_map(|c| c.iter());
+                        let n = all.clone().count().max(1) as f32;
+                        all.map(|c| moved(*c)).sum::<Vec2>() / n
+                    }
+                }
+            })
+            .collect()
+    }
+
+    /// The lag of polygon `index` of `kind`, and each vertex's share of it,
+    /// if it sways and is not at rest.
+    pub fn lag(&self, kind: PolygonKind, index: usize) -> Option<(Vec2, &[f32])> {
+        if self.asleep {
+            return None;
+        }
+        self.parts
+            .iter()
+            .find(|p| p.kind == kind && p.index == index)
+            .filter(|p| p.lag != Vec2::ZERO)
+            .map(|p| (p.lag, p.weights.as_slice()))
+    }
+
+    /// The lag of every swaying polygon now: kind, index and lag.
+    pub fn lags(&self) -> impl Iterator<Item = (PolygonKind, usize, Vec2)> + '_ {
+        self.parts.iter().map(|p| (p.kind, p.index, p.lag))
+    }
+}
+
+impl Part {
+    /// One semi-implicit Euler step of `dt` seconds toward a driver at `x`
+    /// moving at `v`, the lag held within the limit.
+    fn step(&mut self, x: Vec2, v: Vec2, dt: f32) {
+        if dt <= 0.0 {
+            return;
+        }
+        let k = self.sway.stiffness;
+        let c = 2.0 * self.sway.damping * k.sqrt();
+        let accel = -k * (self.at - x) - c * (self.speed - v);
+        self.speed += accel * dt;
+        self.at += self.speed * dt;
+        let lag = self.at - x;
+        let limit = self.sway.limit;
+        if lag.length() > limit {
+            let dir = lag.normalize_or_zero();
+            self.at = x + dir * limit;
+            // What carried it past the limit is lost against it.
+            let out = (self.speed - v).dot(dir);
+            if out > 0.0 {
+                self.speed -= dir * out;
+            }
+        }
+    }
+}
+
+/// Each vertex's share of the lag: its distance from the anchor over the
+/// farthest vertex's. The anchor is the given point, or the vertex nearest
+/// the head's centre `h`.
+fn weights(rest: &[Vec2], anchor: Option<Vec2>, h: Vec2) -> Vec<f32> {
+    let anchor = anchor.unwrap_or_else(|| {
+        rest.iter()
+            .copied()
+            .min_by(|a, b| a.distance_squared(h).total_cmp(&b.distance_squared(h)))
+            .unwrap_or(h)
+    });
+    let far = rest
+        .iter()
+        .map(|v| v.distance(anchor))
+        .fold(0.0f32, f32::max);
+    rest.iter()
+        .map(|v| {
+            if far > 0.0 {
+                v.distance(anchor) / far
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spring(stiffness: f32, damping: f32) -> Part {
+        Part {
+            kind: PolygonKind::Free,
+            index: 0,
+            sway: Sway {
+                stiffness,
+                damping,
+                limit: 1e6,
+                anchor: None,
+            },
+            follows: Follows::Nothing,
+            weights: Vec::new(),
+            at: Vec2::ZERO,
+            speed: Vec2::ZERO,
+            driver: Vec2::ZERO,
+            lag: Vec2::ZERO,
+        }
+    }
+
+    /// A step of the driver: the lag rings at the spring's damped
+    /// frequency and decays at its damping, as the closed form says.
+    #[test]
+    fn a_spring_rings_and_settles_as_its_formula_says() {
+        let (k, zeta) = (150.0f32, 0.2f32);
+        let mut p = spring(k, zeta);
+        let x = Vec2::new(10.0, 0.0);
+        let w = k.sqrt();
+        let wd = w * (1.0 - zeta * zeta).sqrt();
+        let mut worst = 0.0f32;
+        for i in 1..=4000 {
+            p.step(x, Vec2::ZERO, 1e-3);
+            let t = i as f32 * 1e-3;
+            // Lag from a step of 10: −10·e^(−ζωt)(cos ωd t + ζω/ωd sin ωd t).
+            let exact =
+                -10.0 * (-zeta * w * t).exp() * ((wd * t).cos() + zeta * w / wd * (wd * t).sin());
+            worst = worst.max(((p.at.x - x.x) - exact).abs());
+        }
+        assert!(worst < 0.15, "within 1.5 % of the step: {worst}");
+        assert!(
+            (p.at - x).length() < 0.01,
+            "settled after 4 s (e^(−ζω·4) = 0.06 % of the step)"
+        );
+    }
+
+    #[test]
+    fn the_limit_holds() {
+        let mut p = spring(50.0, 0.1);
+        p.sway.limit = 3.0;
+        for _ in 0..500 {
+            p.step(Vec2::new(100.0, 0.0), Vec2::ZERO, 1e-3);
+            assert!((p.at - Vec2::new(100.0, 0.0)).length() <= 3.0 + 1e-3);
+        }
+    }
+
+    #[test]
+    fn weights_grow_from_the_anchor() {
+        let vs = [
+            Vec2::new(0.0, 10.0),
+            Vec2::new(0.0, 20.0),
+            Vec2::new(0.0, 30.0),
+        ];
+        assert_eq!(weights(&vs, None, Vec2::ZERO), vec![0.0, 0.5, 1.0]);
+        let w = weights(&vs, Some(Vec2::new(0.0, 30.0)), Vec2::ZERO);
+        assert_eq!(w, vec![1.0, 0.5, 0.0]);
+    }
+}
