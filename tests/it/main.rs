@@ -14,6 +14,7 @@ mod bml;
 mod bml_asap;
 mod cli;
 mod console;
+mod creatures;
 mod damage;
 mod editor;
 mod editor_gui;

@@ -53,10 +53,12 @@ fn figure_10_face(vertices: Vec<Vec2>) -> Face {
             name: "P".into(),
             color: toonface::face::Color::rgb(0, 0, 0),
             vertices,
+            sway: None,
         },
         feature: Feature::BrowLeft,
         follow: Follow::Lines,
         clip: None,
+        behind: false,
     }];
     Face::new(d)
 }
@@ -105,10 +107,12 @@ fn mouth_corner_moving_sideways_recomputes_x_from_vrl() {
                 Vec2::new(-40.0, -50.0),
                 Vec2::new(0.0, -50.0),
             ],
+            sway: None,
         },
         feature: Feature::Mouth,
         follow: Follow::Lines,
         clip: None,
+        behind: false,
     }];
     let face = Face::new(d);
     let mut m = face.rest();
@@ -519,10 +523,12 @@ fn lash_tips_past_the_corner_follow_the_upper_lid() {
                 corner + Vec2::new(6.0, 8.0),
                 tip,
             ],
+            sway: None,
         },
         feature: Feature::EyeRight,
         follow: Follow::Lines,
         clip: None,
+        behind: false,
     });
     let face = Face::new(design);
     let index = face.design().feature_attached.len() - 1;

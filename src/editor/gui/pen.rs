@@ -116,7 +116,7 @@ impl Pen {
             ],
             PenKind::Hole => vec![Action::NewHole {
                 name,
-                feature: self.feature,
+                feature: Some(self.feature),
                 color,
                 vertices,
             }],

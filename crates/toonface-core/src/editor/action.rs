@@ -8,7 +8,7 @@ use std::fmt;
 
 use glam::Vec2;
 
-use crate::face::{Color, ControlPoint, Feature, Lines, Motor};
+use crate::face::{Color, ControlPoint, Feature, Lines, Motor, Part, Sway};
 use crate::import::Rigging;
 
 /// The pupils' shape.
@@ -55,9 +55,10 @@ pub enum Action {
         color: Color,
         vertices: Vec<Vec2>,
     },
+    /// A hole that follows an eye or the mouth, or none.
     NewHole {
         name: String,
-        feature: Feature,
+        feature: Option<Feature>,
         color: Color,
         vertices: Vec<Vec2>,
     },
@@ -154,10 +155,28 @@ pub enum Action {
         viseme: char,
         offsets: Vec<(Motor, f32)>,
     },
+    /// The face's own offsets for an action unit (at full intensity, in
+    /// each motor's units); none: back to the scheme's.
+    SetUnit {
+        unit: u8,
+        offsets: Vec<(Motor, f32)>,
+    },
     SetRange {
         motor: Motor,
         min: f32,
         max: f32,
+    },
+    /// Gives the face a nose or ears (their points placed by its eyes,
+    /// mouth and outline, ranges to match, and a shape to start from), or
+    /// takes them away.
+    SetPart {
+        part: Part,
+        on: bool,
+    },
+    /// A polygon's secondary motion; `None`: it no longer sways.
+    SetSway {
+        polygon: String,
+        sway: Option<Sway>,
     },
     /// The pupils' shape: both, or one side when they are not mirrored.
     Pupils(PupilKind, Option<Side>),
@@ -217,8 +236,15 @@ impl Action {
                 feature,
                 color,
                 vertices,
-            }
-            | Action::NewFeaturePolygon {
+            } => with_points(
+                vec![
+                    q(name),
+                    feature.map_or("none", |f| f.name()).into(),
+                    c(color),
+                ],
+                vertices,
+            ),
+            Action::NewFeaturePolygon {
                 name,
                 feature,
                 color,
@@ -297,7 +323,26 @@ impl Action {
             Action::SetRange { motor, min, max } => {
                 vec![motor.code().into(), min.to_string(), max.to_string()]
             }
+            Action::SetPart { part, on } => {
+                vec![part.name().into(), if *on { "on" } else { "off" }.into()]
+            }
+            Action::SetSway { polygon, sway } => match sway {
+                None => vec![q(polygon), "off".into()],
+                Some(s) => {
+                    let mut v = vec![
+                        q(polygon),
+                        s.stiffness.to_string(),
+                        s.damping.to_string(),
+                        s.limit.to_string(),
+                    ];
+                    v.extend(s.anchor.as_ref().map(p));
+                    v
+                }
+            },
             Action::SetViseme { viseme, offsets } => std::iter::once(viseme.to_string())
+                .chain(offsets.iter().map(|(m, v)| format!("{m}={v}")))
+                .collect(),
+            Action::SetUnit { unit, offsets } => std::iter::once(unit.to_string())
                 .chain(offsets.iter().map(|(m, v)| format!("{m}={v}")))
                 .collect(),
             Action::Pupils(kind, side) => std::iter::once(kind.name())

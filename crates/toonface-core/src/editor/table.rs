@@ -9,7 +9,7 @@ use super::action::{Action, PupilKind};
 use super::words::{
     color, control_point, factor, feature, index, number, on_off, rigging, side, words, xy,
 };
-use crate::face::{Lines, Motor};
+use crate::face::{Lines, Motor, Part, Sway};
 use crate::import::Rigging;
 
 /// One action of the table.
@@ -63,7 +63,10 @@ actions! {
         "a hole that follows eye_right, eye_left or mouth (or none)",
         |a| Ok(Action::NewHole {
                 name: a[0].clone(),
-                feature: feature(&a[1])?,
+                feature: match a[1].as_str() {
+                    "none" => None,
+                    f => Some(feature(f)?),
+                },
                 color: color(&a[2])?,
                 vertices: points(a, 3)?,
             });
@@ -133,7 +136,7 @@ actions! {
                 color: color(&a[1])?,
             });
     SwapOrder => "swap-order", "A B",
-        "swap two free polygons in the drawing order",
+        "swap two polygons of one kind (free, holes, feature-attached) in the drawing order",
         |a| Ok(Action::SwapOrder {
                 a: a[0].clone(),
                 b: a[1].clone(),
@@ -164,7 +167,7 @@ actions! {
                 name: a[1].clone(),
             });
     SetLayer => "set-layer", "POLYGON behind|front",
-        "draw a free polygon behind the face (ears, hair) or over it",
+        "draw a free or feature-attached polygon behind the face (ears, hair) or over it",
         |a| Ok(Action::SetLayer {
                 polygon: a[0].clone(),
                 behind: match a[1].as_str() {
@@ -214,12 +217,53 @@ actions! {
                     _ => return Err(format!("the visemes are A to H and X, not {:?}", a[0])),
                 }
             });
+    SetUnit => "set-unit", "AU [MOTOR=OFFSET] ...",
+        "the face's own offsets for an action unit at full intensity (percent, or degrees for pupils and head), as [facs] in a face file; none: back to the scheme's",
+        |a| Ok(Action::SetUnit {
+                unit: a[0]
+                    .parse::<u8>()
+                    .ok()
+                    .filter(|n| (1..=199).contains(n))
+                    .ok_or_else(|| format!("action units are numbered 1 to 199, not {:?}", a[0]))?,
+                offsets: a[1..]
+                    .iter()
+                    .map(|w| {
+                        let (m, v) = w
+                            .split_once('=')
+                            .ok_or_else(|| format!("expected MOTOR=OFFSET, found {w:?}"))?;
+                        let m = Motor::parse(m).map_err(|e| e.to_string())?;
+                        Ok((m, number(v, "OFFSET")?))
+                    })
+                    .collect::<Result<Vec<_>, String>>()?,
+            });
     SetRange => "set-range", "MOTOR MIN MAX",
         "a motor's range in its own units: positions on its axis in face units for percent motors, degrees for pupils and head",
         |a| Ok(Action::SetRange {
                 motor: Motor::parse(&a[0]).map_err(|e| e.to_string())?,
                 min: number(&a[1], "MIN")?,
                 max: number(&a[2], "MAX")?,
+            });
+    SetPart => "part", "nose|ears on|off",
+        "give the face a nose (tip Nt, wings Nr and Nl) or ears (tips Ear and Eal turning about Ear_base and Eal_base), placed by its eyes, mouth and outline with ranges and a shape to start from; off: take them away with the shapes that follow them",
+        |a| Ok(Action::SetPart {
+                part: Part::from_name(&a[0])
+                    .ok_or_else(|| format!("expected nose or ears, found {:?}", a[0]))?,
+                on: on_off(&a[1])?,
+            });
+    SetSway => "sway", "POLYGON off|STIFFNESS [DAMPING] [LIMIT] [X,Y]",
+        "let a free, feature- or point-attached polygon sway after the head and its feature: a spring of STIFFNESS (1/s²; 150 swings about twice a second), DAMPING (0 rings, 1 settles at once) and LIMIT (face units), hanging from X,Y (default: its point nearest the head's centre); off: it no longer sways",
+        |a| Ok(Action::SetSway {
+                polygon: a[0].clone(),
+                sway: match a.len() {
+                    2 if a[1] == "off" => None,
+                    4 | 5 => Some(Sway {
+                        stiffness: number(&a[1], "STIFFNESS")?,
+                        damping: number(&a[2], "DAMPING")?,
+                        limit: number(&a[3], "LIMIT")?,
+                        anchor: a.get(4).map(|w| xy(w)).transpose()?,
+                    }),
+                    _ => return Err("expected STIFFNESS DAMPING LIMIT [X,Y], or off".into()),
+                },
             });
     Pupils => "pupils", "circle|polygon [right|left]",
         "the pupils' shape (both while mirrored; else the side named)",

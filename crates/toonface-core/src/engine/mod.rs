@@ -368,6 +368,10 @@ impl<'f> Engine<'f> {
     /// synthesizer.
     pub fn step(&mut self, view: View, scene: &mut Scene) -> Vec<ToPort> {
         let now = self.now;
+        let us = now.saturating_duration_since(self.started).as_micros() as u64;
+        if self.sway.unstarted() {
+            self.sway.start(self.face, &self.motors(), us);
+        }
         let told = self.speech(now);
         self.bml_step(&told);
         self.scheduler.step();
@@ -381,8 +385,8 @@ impl<'f> Engine<'f> {
         // Every record received so far has its first slice in this frame.
         self.in_frame.append(&mut self.waiting);
         let motors = self.motors();
-        let us = now.saturating_duration_since(self.started).as_micros() as u64;
-        self.sway.advance(self.face, &motors, us);
+        self.sway
+            .advance(self.face, &motors, us, self.scheduler.loop_us());
         self.face
             .pose_swayed(&motors, Some(&self.sway), view, scene);
         self.speaker.take_port_messages()

@@ -441,6 +441,26 @@ impl Facs {
         Facs { units, expressions }
     }
 
+    /// This table for a face whose parts change from `from` to `to`: what
+    /// is still the old parts' default becomes the new parts' default (AU
+    /// 9 moves a new nose; a nose taken away gives back the fallback);
+    /// what the face file changed stays.
+    pub fn rebased(&self, from: Parts, to: Parts) -> Facs {
+        let (old, new) = (Facs::scheme_for(from), Facs::scheme_for(to));
+        let mut out = new.clone();
+        for (n, u) in &self.units {
+            if old.units.get(n) != Some(u) {
+                out.units.insert(*n, u.clone());
+            }
+        }
+        for (name, c) in &self.expressions {
+            if old.expressions.get(name) != Some(c) {
+                out.expressions.insert(name.clone(), c.clone());
+            }
+        }
+        out
+    }
+
     /// The expression called `name` (or one of its other names).
     pub fn expression(&self, name: &str) -> Option<(&str, &Combination)> {
         let name = EXPRESSIONS

@@ -259,6 +259,9 @@ pub struct FeaturePolygon {
     /// in one of its feature's holes at rest, else anywhere
     /// ([`Design::clip`]).
     pub clip: Option<Clip>,
+    /// Drawn behind the face with the free polygons behind it (an ear),
+    /// rather than last, over everything.
+    pub behind: bool,
 }
 
 /// A polygon with two states, interpolated by one motor's position `P`:

@@ -349,9 +349,11 @@ impl Face {
             }
         };
 
-        // 0. Free polygons behind the face (ears, hair): before the holes,
+        // 0. Free polygons behind the face (ears, hair), then the
+        // feature-attached ones behind it (a moving ear): before the holes,
         // which are then drawn over them and cut through them too.
         self.free_into(scene, 0..d.behind, sway);
+        self.feature_attached_into(scene, true, sway, &follow);
         // 1. Holes.
         for (i, (hole, binds)) in d.holes.iter().zip(&rig.holes).enumerate() {
             scene.begin(PolygonKind::Hole, i, hole.polygon.color);
@@ -376,20 +378,7 @@ impl Face {
         // 5. Point-attached.
         self.point_attached_into(motors, scene, sway);
         // 6. Feature-attached.
-        for (i, (p, binds)) in d
-            .feature_attached
-            .iter()
-            .zip(&rig.feature_attached)
-            .enumerate()
-        {
-            scene.begin(PolygonKind::FeatureAttached, i, p.polygon.color);
-            if let Some(last) = scene.polygons.last_mut() {
-                last.clip = rig.feature_clips.get(i).copied().unwrap_or(Clip::None);
-            }
-            follow(scene, p.feature, &p.polygon.vertices, binds);
-            swayed(scene, sway, PolygonKind::FeatureAttached, i);
-            scene.end();
-        }
+        self.feature_attached_into(scene, false, sway, &follow);
 
         let projection = scene.projection;
         let Scene {
@@ -399,6 +388,32 @@ impl Face {
         } = scene;
         image_vertices.reserve(face_vertices.capacity());
         image_vertices.extend(face_vertices.iter().map(|v| projection.project(*v)));
+    }
+
+    /// The feature-attached polygons behind the face, or the others.
+    fn feature_attached_into(
+        &self,
+        scene: &mut Scene,
+        behind: bool,
+        sway: Option<&sway::Swaying>,
+        follow: &impl Fn(&mut Scene, Feature, &[Vec2], &[crate::face::rig::Binding]),
+    ) {
+        let (d, rig) = (self.design(), self.rig());
+        for (i, (p, binds)) in d
+            .feature_attached
+            .iter()
+            .zip(&rig.feature_attached)
+            .enumerate()
+            .filter(|(_, (p, _))| p.behind == behind)
+        {
+            scene.begin(PolygonKind::FeatureAttached, i, p.polygon.color);
+            if let Some(last) = scene.polygons.last_mut() {
+                last.clip = rig.feature_clips.get(i).copied().unwrap_or(Clip::None);
+            }
+            follow(scene, p.feature, &p.polygon.vertices, binds);
+            swayed(scene, sway, PolygonKind::FeatureAttached, i);
+            scene.end();
+        }
     }
 
     /// The free polygons `range` (indices into the design's list), as drawn.

@@ -11,9 +11,13 @@
 //! own clock, whatever the loop's time, so a pose depends only on the
 //! motor values at each loop's time and on the times themselves: the same
 //! in `record` and live, at any `--loop-ms`. Between two loops the driver
-//! moves in a straight line. A spring that has settled on a driver that
+//! moves in a straight line, and a loop's motors are taken as where its
+//! slices end (one loop on), so a commanded motion drives the same sway at
+//! any loop time. A spring that has settled on a driver that
 //! does not move sleeps: no steps, and the drawn polygon is exactly the
 //! rig's. Pure.
+
+use std::collections::VecDeque;
 
 use glam::Vec2;
 
@@ -53,8 +57,6 @@ struct Part {
     /// The spring's point, absolute, and its velocity (per second).
     at: Vec2,
     speed: Vec2,
-    /// The driver at the last loop.
-    driver: Vec2,
     /// The lag drawn at the last loop's time.
     lag: Vec2,
 }
@@ -63,8 +65,9 @@ struct Part {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Swaying {
     parts: Vec<Part>,
-    /// The last loop's time, and the grid time the springs have reached.
-    last_us: Option<u64>,
+    /// The last loops' drivers, each part's, with the time they are of.
+    samples: VecDeque<(u64, Vec<Vec2>)>,
+    /// The grid time the springs have reached.
     grid_us: u64,
     /// Whether every spring is settled.
     asleep: bool,
@@ -89,7 +92,6 @@ impl Swaying {
                 weights: weights(rest, sway.anchor, h),
                 at: Vec2::ZERO,
                 speed: Vec2::ZERO,
-                driver: Vec2::ZERO,
                 lag: Vec2::ZERO,
             });
         };
@@ -113,7 +115,7 @@ impl Swaying {
         }
         Swaying {
             parts,
-            last_us: None,
+            samples: VecDeque::new(),
             grid_us: 0,
             asleep: true,
             lever: d.canvas.y.abs() / 2.0,
@@ -130,55 +132,78 @@ impl Swaying {
         self.asleep
     }
 
-    /// Moves the springs on to `t_us` on the engine's clock, the face's
-    /// motors being `motors` then.
-    pub fn advance(&mut self, face: &Face, motors: &MotorState, t_us: u64) {
+    /// Whether the springs have not started: [`Swaying::start`] then gives
+    /// them where the face is before its first loop.
+    pub fn unstarted(&self) -> bool {
+        !self.parts.is_empty() && self.samples.is_empty()
+    }
+
+    /// The face is at `motors` at `t_us`, before the loop that begins
+    /// then: the springs start at rest there.
+    pub fn start(&mut self, face: &Face, motors: &MotorState, t_us: u64) {
         if self.parts.is_empty() {
             return;
         }
         let drivers = self.drivers(face, motors);
-        let Some(last) = self
-            .last_us
-            .filter(|l| t_us > *l && t_us - *l <= MAX_GAP_US)
-        else {
-            // The first loop, a clock that went back or a stall: at rest.
-            for (p, x) in self.parts.iter_mut().zip(drivers) {
-                p.at = x;
-                p.driver = x;
-                p.speed = Vec2::ZERO;
-                p.lag = Vec2::ZERO;
-            }
-            self.last_us = Some(t_us);
-            self.grid_us = t_us - t_us % STEP_US;
-            self.asleep = true;
+        for (p, x) in self.parts.iter_mut().zip(&drivers) {
+            p.at = *x;
+            p.speed = Vec2::ZERO;
+            p.lag = Vec2::ZERO;
+        }
+        self.samples.clear();
+        self.samples.push_back((t_us, drivers));
+        self.grid_us = t_us - t_us % STEP_US;
+        self.asleep = true;
+    }
+
+    /// Moves the springs on to `t_us` on the engine's clock, the face's
+    /// motors being `motors` then. `lead_us` is the loop's time: a loop
+    /// shows each motor where its slice ends, one loop on along the
+    /// motion it was commanded, so the drivers are taken as of
+    /// `t_us + lead_us`. Then a command's motion is the same straight line
+    /// at any loop time, and so is the sway it sets off.
+    pub fn advance(&mut self, face: &Face, motors: &MotorState, t_us: u64, lead_us: u64) {
+        if self.parts.is_empty() {
             return;
-        };
-        let span = (t_us - last) as f32 / 1e6;
-        let still = self.parts.iter().zip(&drivers).all(|(p, x)| p.driver == *x);
-        if self.asleep && still {
-            self.last_us = Some(t_us);
+        }
+        let drivers = self.drivers(face, motors);
+        let sample_us = t_us + lead_us;
+        let fresh = self
+            .samples
+            .back()
+            .is_none_or(|(s, _)| sample_us <= *s || sample_us - *s > MAX_GAP_US);
+        if fresh {
+            // No start, a clock that went back or a stall: at rest here.
+            self.start(face, motors, sample_us);
             self.grid_us = t_us - t_us % STEP_US;
             return;
         }
+        let still = self.samples.iter().all(|(_, d)| *d == drivers);
+        self.samples.push_back((sample_us, drivers));
+        while self.samples.len() > 3 {
+            self.samples.pop_front();
+        }
+        if self.asleep && still {
+            self.grid_us = t_us - t_us % STEP_US;
+            return;
+        }
+        let samples = &self.samples;
         let mut asleep = still;
-        for (p, x1) in self.parts.iter_mut().zip(drivers) {
-            let x0 = p.driver;
-            let v = (x1 - x0) / span;
-            // The driver on the straight line between the two loops.
-            let at = |us: u64| x0 + (x1 - x0) * ((us.saturating_sub(last)) as f32 / 1e6 / span);
+        for (i, p) in self.parts.iter_mut().enumerate() {
             let mut g = self.grid_us;
             while g + STEP_US <= t_us {
                 g += STEP_US;
-                p.step(at(g), v, STEP_US as f32 / 1e6);
+                let (x, v) = driver_at(samples, i, g);
+                p.step(x, v, STEP_US as f32 / 1e6);
             }
             // The lag at t itself: a part step from the grid, not kept.
+            let (x, v) = driver_at(samples, i, t_us);
             let mut now = p.clone();
-            now.step(x1, v, (t_us - g) as f32 / 1e6);
-            p.lag = now.at - x1;
-            p.driver = x1;
+            now.step(x, v, (t_us - g) as f32 / 1e6);
+            p.lag = now.at - x;
             let quiet = p.lag.length() < SETTLED && (p.speed - v).length() < SETTLED;
             if quiet && still {
-                p.at = x1;
+                p.at = x;
                 p.speed = Vec2::ZERO;
                 p.lag = Vec2::ZERO;
             } else {
@@ -186,7 +211,6 @@ impl Swaying {
             }
         }
         self.grid_us = t_us - t_us % STEP_US;
-        self.last_us = Some(t_us);
         self.asleep = asleep;
     }
 
@@ -235,6 +259,31 @@ impl Swaying {
     pub fn lags(&self) -> impl Iterator<Item = (PolygonKind, usize, Vec2)> + '_ {
         self.parts.iter().map(|p| (p.kind, p.index, p.lag))
     }
+}
+
+/// Part `i`'s driver at `us` and its velocity (per second): on the
+/// straight line between the two samples around `us`, held at the first
+/// before it and at the last after it.
+fn driver_at(samples: &VecDeque<(u64, Vec<Vec2>)>, i: usize, us: u64) -> (Vec2, Vec2) {
+    let at = |k: usize| (samples[k].0, samples[k].1[i]);
+    let n = samples.len();
+    if n == 0 {
+        return (Vec2::ZERO, Vec2::ZERO);
+    }
+    let (t0, x0) = at(0);
+    if n == 1 || us <= t0 {
+        return (x0, Vec2::ZERO);
+    }
+    for k in 1..n {
+        let ((a, xa), (b, xb)) = (at(k - 1), at(k));
+        if us <= b || k == n - 1 {
+            let span = (b - a) as f32 / 1e6;
+            let v = (xb - xa) / span;
+            let f = ((us.min(b) - a) as f32 / 1e6) / span;
+            return (xa + (xb - xa) * f, if us <= b { v } else { Vec2::ZERO });
+        }
+    }
+    (at(n - 1).1, Vec2::ZERO)
 }
 
 impl Part {
@@ -306,7 +355,6 @@ mod tests {
             weights: Vec::new(),
             at: Vec2::ZERO,
             speed: Vec2::ZERO,
-            driver: Vec2::ZERO,
             lag: Vec2::ZERO,
         }
     }

@@ -3,6 +3,7 @@
 //! checked by [`Doc::validate`], so the Editor never makes a face the
 //! Animator would reject. Mirror links are kept here.
 
+mod parts;
 mod polygons;
 mod rig;
 
@@ -13,7 +14,7 @@ use polygons::{
     delete, duplicate, edit_outline, mirror, new_polygon, no_vertex, partners, rename_polygon,
     set_layer, swap_order,
 };
-use rig::{move_control_point, pupils, set_range, set_viseme};
+use rig::{move_control_point, pupils, set_range, set_unit, set_viseme};
 
 pub use rig::middle;
 
@@ -65,7 +66,16 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
             point,
             by,
             rig_only,
-        } => move_control_point(doc, *point, *by, *rig_only),
+        } => {
+            if !doc.design.has_point(*point) {
+                return Err(format!(
+                    "{point} is a point of the {}, which the face does not have; part {} on adds it",
+                    point.part().name(),
+                    point.part().name()
+                ));
+            }
+            move_control_point(doc, *point, *by, *rig_only)
+        }
         Action::RenamePolygon { polygon, name } => rename_polygon(doc, polygon, name)?,
         Action::SetLayer { polygon, behind } => set_layer(doc, polygon, *behind)?,
         Action::SetLines { feature, lines } => {
@@ -79,8 +89,14 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
             }
             doc.design.styles[feature.index()].lines = *lines;
         }
-        Action::SetRange { motor, min, max } => set_range(doc, *motor, *min, *max),
+        Action::SetRange { motor, min, max } => {
+            doc.design.own_motor(*motor)?;
+            set_range(doc, *motor, *min, *max)
+        }
+        Action::SetPart { part, on } => parts::set_part(doc, *part, *on)?,
+        Action::SetSway { polygon, sway } => parts::set_sway(doc, polygon, *sway)?,
         Action::SetViseme { viseme, offsets } => set_viseme(doc, *viseme, offsets)?,
+        Action::SetUnit { unit, offsets } => set_unit(doc, *unit, offsets)?,
         Action::Pupils(..) | Action::PupilSize(..) => pupils(doc, action)?,
         Action::MirrorPupils(on) => doc.mirror_pupils = *on,
         Action::Mirror { a, b } => mirror(doc, a, b)?,
@@ -243,7 +259,7 @@ fn new_item(doc: &mut Doc, action: &Action) -> Result<(), String> {
             let polygon = new_polygon(doc, name, *color, vertices)?;
             let hole = Hole {
                 polygon,
-                feature: Some(*feature),
+                feature: *feature,
                 follow: Follow::Opening,
             };
             doc.design.holes.push(hole);
@@ -260,6 +276,7 @@ fn new_item(doc: &mut Doc, action: &Action) -> Result<(), String> {
                 feature: *feature,
                 follow: Follow::Lines,
                 clip: None,
+                behind: false,
             };
             doc.design.feature_attached.push(p);
         }

@@ -25,8 +25,22 @@ pub(super) fn duplicate(doc: &mut Doc, polygon: &str, name: &str) -> Result<(), 
 
 /// Swaps two free polygons of one layer in the drawing order.
 pub(super) fn swap_order(doc: &mut Doc, a: &str, b: &str) -> Result<(), String> {
-    let (Target::Free(i), Target::Free(j)) = (find(doc, a)?, find(doc, b)?) else {
-        return Err("only free polygons have an order of their own to swap".into());
+    let (i, j) = match (find(doc, a)?, find(doc, b)?) {
+        (Target::Free(i), Target::Free(j)) => (i, j),
+        (Target::Hole(i), Target::Hole(j)) => {
+            doc.design.holes.swap(i, j);
+            return Ok(());
+        }
+        (Target::Feature(i), Target::Feature(j)) => {
+            doc.design.feature_attached.swap(i, j);
+            return Ok(());
+        }
+        _ => {
+            return Err(
+                "swap-order swaps two free polygons, two holes or two feature-attached polygons"
+                    .into(),
+            );
+        }
     };
     let behind = doc.design.behind;
     if (i < behind) != (j < behind) {
@@ -207,10 +221,17 @@ pub(super) fn rename_polygon(doc: &mut Doc, polygon: &str, name: &str) -> Result
 /// Moves a free polygon to the top of the layer behind the face, or to the
 /// bottom of the layer over it: next to where it was in the drawing order.
 pub(super) fn set_layer(doc: &mut Doc, polygon: &str, behind: bool) -> Result<(), String> {
-    let Target::Free(i) = find(doc, polygon)? else {
-        return Err(format!(
-            "only free polygons have a layer; {polygon:?} is drawn where its kind is"
-        ));
+    let i = match find(doc, polygon)? {
+        Target::Free(i) => i,
+        Target::Feature(i) => {
+            doc.design.feature_attached[i].behind = behind;
+            return Ok(());
+        }
+        _ => {
+            return Err(format!(
+                "only free and feature-attached polygons have a layer; {polygon:?} is drawn where its kind is"
+            ));
+        }
     };
     let d = &mut doc.design;
     if (i < d.behind) == behind {

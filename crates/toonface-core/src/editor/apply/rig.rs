@@ -191,3 +191,42 @@ pub(super) fn set_viseme(
 pub fn middle(vs: &[Vec2]) -> Vec2 {
     vs.iter().copied().sum::<Vec2>() / vs.len().max(1) as f32
 }
+
+/// An action unit's own offsets, or the scheme's again.
+pub(super) fn set_unit(
+    doc: &mut Doc,
+    unit: u8,
+    offsets: &[(crate::face::Motor, f32)],
+) -> Result<(), String> {
+    let d = &mut doc.design;
+    for (m, v) in offsets {
+        d.own_motor(*m)?;
+        if !v.is_finite() || v.abs() > 360.0 {
+            return Err(format!("the offset of {m} must be within ±360, not {v}"));
+        }
+    }
+    let scheme = crate::face::facs::Facs::scheme_for(d.parts);
+    if offsets.is_empty() {
+        match scheme.units.get(&unit) {
+            Some(u) => d.facs.units.insert(unit, u.clone()),
+            None => d.facs.units.remove(&unit),
+        };
+        return Ok(());
+    }
+    let mut list: Vec<_> = offsets.iter().rev().copied().collect();
+    list.sort_by_key(|(m, _)| m.index());
+    list.dedup_by_key(|(m, _)| *m);
+    let name = scheme
+        .units
+        .get(&unit)
+        .map_or_else(|| format!("action unit {unit}"), |u| u.name.clone());
+    d.facs.units.insert(
+        unit,
+        crate::face::facs::ActionUnit {
+            number: unit,
+            name,
+            offsets: list,
+        },
+    );
+    Ok(())
+}

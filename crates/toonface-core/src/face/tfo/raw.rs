@@ -154,6 +154,7 @@ pub(super) struct RawFeaturePolygon {
     pub(super) feature: S<String>,
     pub(super) follow: Option<S<String>>,
     pub(super) clip: Option<S<String>>,
+    pub(super) layer: Option<S<String>>,
     pub(super) sway: Option<S<RawSway>>,
     pub(super) vertices: RawVertices,
 }

@@ -194,6 +194,9 @@ fn polygons(o: &mut String, d: &Design) {
         if p.follow != Follow::Lines {
             let _ = writeln!(o, "follow = {}", quote(p.follow.name()));
         }
+        if p.behind {
+            let _ = writeln!(o, "layer = \"behind\"");
+        }
         sway(o, p.polygon.sway);
         vertices(o, "vertices", &p.polygon.vertices);
     }

@@ -27,6 +27,7 @@ pub(super) fn place(d: &mut Design, s: &Shape, r: Role, face_color: Color) {
         feature,
         follow,
         clip: Some(clip),
+        behind: false,
     };
     match r {
         // The face is the design's own; a pupil went in with its eye.

@@ -413,11 +413,13 @@ impl Check {
         polygon.sway = self.sway(&p.sway, &described(&what, &p.name));
         let follow = self.follow(&p.follow, Follow::Lines);
         let clip = self.clip(&p.clip);
+        let behind = self.behind(&p.layer);
         feature.map(|feature| FeaturePolygon {
             polygon,
             feature,
             follow,
             clip,
+            behind,
         })
     }
 
