@@ -41,7 +41,10 @@ const SCRIPT: &[&str] = &[
     "set-lines brow_left curve",
     "move-control-point Brl 0,5",
     "set-viseme D Mb=-55 Mrv=5",
+    "set-unit 9 Brm=-30 Blm=-30",
     "set-range Hh -30 30",
+    "part ears on",
+    "sway hat 150 0.3 20",
     "pupils polygon",
     "pupil-size 1.25",
     "mirror-pupils off",
@@ -99,7 +102,27 @@ fn what_the_actions_did() {
     // one behind.
     assert_eq!(names.last(), Some(&"hat"));
     assert_eq!((names[0], d.behind), ("brim", 1));
-    assert_eq!(s.doc.mirrors, [], "unmirrored after the rename");
+    // The hat and brim unmirrored; the ears that part ears on added are
+    // mirror images, their swaying partners too.
+    let pair = |a: &str, b: &str| (a.to_string(), b.to_string());
+    assert_eq!(
+        s.doc.mirrors,
+        [
+            pair("ear right", "ear left"),
+            pair("inner ear right", "inner ear left")
+        ],
+        "unmirrored after the rename"
+    );
+    assert!(d.has(toonface::face::Part::Ears));
+    let hat_sway = d.free.iter().find(|p| p.name == "hat").and_then(|p| p.sway);
+    assert_eq!(
+        hat_sway.map(|s| (s.stiffness, s.damping, s.limit)),
+        Some((150.0, 0.3, 20.0))
+    );
+    assert_eq!(
+        d.facs.units[&9].offsets,
+        [(Motor::Brm, -30.0), (Motor::Blm, -30.0)]
+    );
     let hat = d.free.iter().find(|p| p.name == "hat").expect("hat");
     assert_eq!(hat.vertices[2], glam::Vec2::new(0.0, 190.5));
     assert_eq!(hat.vertices.len(), 3);
@@ -136,7 +159,7 @@ fn what_the_actions_did() {
     );
     assert_eq!(d.visemes[&'D'], [(Motor::Mb, -55.0), (Motor::Mrv, 5.0)]);
     assert_eq!(d.name, "Robot");
-    assert!(s.doc.sketch.is_none() && !s.doc.mirror_pupils && s.doc.mirrors.is_empty());
+    assert!(s.doc.sketch.is_none() && !s.doc.mirror_pupils && s.doc.mirrors.len() == 2);
     // The import replaces the design with the drawing's, rigged, and says so.
     let line = SCRIPT[SCRIPT.len() - 3];
     run(&mut s, line).unwrap_or_else(|e| panic!("{line}: {e}"));
@@ -277,7 +300,13 @@ fn invalid_edits_are_refused_with_a_reason_and_change_nothing() {
         ("move-point nose 99 0,0", "no vertex 99"),
         ("set-color nobody 000000", "no polygon is called"),
         ("new-free-polygon nose 000000 0,0 1,0 0,1", "already called"),
-        ("swap-order nose head", "only free polygons"),
+        ("swap-order nose head", "swaps two free polygons"),
+        ("part nose off", "has no nose"),
+        ("set-range Nt 0 10", "this face has none"),
+        ("move-control-point Ear 0,5", "does not have"),
+        ("sway head 100 0.2 10", "cannot sway"),
+        ("sway nose 0 0.2 10", "stiffness must be more than 0"),
+        ("set-unit 9 Earh=10", "this face has none"),
         ("move-sketch 1,1", "no sketch"),
         ("set-viseme D Brm=10", "not a mouth motor"),
         ("set-viseme D Mb=500", "within ±100"),

@@ -592,6 +592,15 @@ impl Part {
         }
     }
 
+    /// The part as a sentence names it: "a nose", "ears".
+    pub fn noun(self) -> &'static str {
+        match self {
+            Part::Paper => "the paper's features",
+            Part::Nose => "a nose",
+            Part::Ears => "ears",
+        }
+    }
+
     pub fn from_name(name: &str) -> Option<Part> {
         Part::OPTIONAL.into_iter().find(|p| p.name() == name)
     }

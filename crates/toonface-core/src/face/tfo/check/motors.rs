@@ -182,7 +182,7 @@ impl Check {
                     let all: Vec<&str> = part.points().map(ControlPoint::code).collect();
                     format!(
                         " (a face with {} gives all of {})",
-                        part.name(),
+                        part.noun(),
                         all.join(", ")
                     )
                 })
@@ -224,7 +224,7 @@ impl Check {
                 self.problem(
                     span(key),
                     format!(
-                        "motor {m} moves the {}, but [points] does not give it: \
+                        "motor {m} moves the {}, but [points] does not give its points: \
                          add {} there, or leave the {} out",
                         m.part().name(),
                         needed.join(", "),
