@@ -670,3 +670,103 @@ fn the_mouth_stays_on_the_face_at_every_end_of_every_range() {
         "{told:?}"
     );
 }
+
+/// The survey of Twemoji's animal faces (vendored under
+/// `tests/svg/twemoji-animals`): which get a rigged nose and ears, and why
+/// the others do not. The figures go in the README; the test holds them.
+#[test]
+fn twemoji_animal_faces_get_their_noses_and_ears_rigged() {
+    use toonface::face::{ControlPoint as P, Part};
+    let dir = common::root().join("tests/svg/twemoji-animals");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("tests/svg/twemoji-animals")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "svg"))
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 24, "the animal faces vendored");
+    let (mut noses, mut ears, mut rows) = (Vec::new(), Vec::new(), Vec::new());
+    for f in &files {
+        let name = stem(f);
+        let (face, report) = match load(f) {
+            Ok(x) => x,
+            Err(e) => {
+                rows.push(format!("{name}: not rigged: {e}"));
+                continue;
+            }
+        };
+        let d = face.design();
+        let why = |what: &str| {
+            report
+                .recognized
+                .missing
+                .iter()
+                .find(|m| m.starts_with(what))
+                .cloned()
+                .unwrap_or_default()
+        };
+        if d.has(Part::Nose) {
+            noses.push(name.clone());
+            // The wrinkle moves the nose's shape.
+            let rest = face.pose(&face.rest(), View::default());
+            let mut m = face.rest();
+            m.set(Motor::Nt, 100.0);
+            let up = face.pose(&m, View::default());
+            assert_ne!(
+                rest.face_vertices, up.face_vertices,
+                "{name}: the nose moves"
+            );
+        }
+        if d.has(Part::Ears) {
+            ears.push(name.clone());
+            // The ears' tips lie above their bases, one each side.
+            let (r, l) = (d.point(P::Ear), d.point(P::Eal));
+            assert!(r.x < l.x, "{name}: the right ear is on the viewer's left");
+        }
+        rows.push(format!(
+            "{name}: nose {}, ears {}{}{}",
+            if d.has(Part::Nose) { "yes" } else { "no" },
+            if d.has(Part::Ears) { "yes" } else { "no" },
+            if d.has(Part::Nose) {
+                String::new()
+            } else {
+                format!("; {}", why("nose"))
+            },
+            if d.has(Part::Ears) {
+                String::new()
+            } else {
+                format!("; {}", why("ears"))
+            },
+        ));
+    }
+    eprintln!(
+        "Twemoji animal faces: {} of {} with a rigged nose, {} with rigged ears\n{}",
+        noses.len(),
+        files.len(),
+        ears.len(),
+        rows.join("\n")
+    );
+    // The bear gets both; the cat, whose ears are part of its head's
+    // outline, a nose only; the fox ears (its nose sits on its muzzle's
+    // outline, not a shape of its own).
+    for (name, nose, ear) in [
+        ("1f43b", true, true),
+        ("1f431", true, false),
+        ("1f98a", false, true),
+    ] {
+        assert_eq!(noses.contains(&name.to_string()), nose, "{name} nose");
+        assert_eq!(ears.contains(&name.to_string()), ear, "{name} ears");
+    }
+    assert!(
+        noses.len() >= 7 && ears.len() >= 12,
+        "{} noses, {} ears",
+        noses.len(),
+        ears.len()
+    );
+    // No smiley gets a nose or ears it does not have.
+    for f in smileys() {
+        let (face, _) = load(&f).expect("imports");
+        let d = face.design();
+        assert!(!d.has(Part::Nose) && !d.has(Part::Ears), "{}", stem(&f));
+    }
+}

@@ -29,6 +29,7 @@ use crate::geometry::{Scene, View};
 use crate::render::RenderOptions;
 use crate::render::vulkan::overlay::UiFrame;
 use crate::window::{self, FrameSource, WindowError, WindowOptions};
+pub use preview::Shown;
 pub use shared::{Drawn, Shared};
 
 /// What the mouse does in the viewport.
@@ -103,6 +104,13 @@ pub enum Motion {
     TurnAndNod,
     /// A sentence, with the mouth plan the Animator would use.
     Say,
+    /// The nose wrinkles (AU 9) and lets go.
+    WrinkleNose,
+    /// The ears lie back (EAD 103) and come up again.
+    EarsBack,
+    /// A quick turn of the head and a hold, each way: what sways swings
+    /// and settles.
+    TurnAndSway,
 }
 
 /// The Editor: the shared session, each part of the window with its own
@@ -335,7 +343,11 @@ impl FrameSource for Editor {
             scale: self.scale,
         };
         let motors = self.motors();
-        self.shared.current_face().pose_into(&motors, view, scene);
+        let face = self.shared.current_face().clone();
+        let sway = (self.shared.mode == Mode::Preview)
+            .then(|| self.preview.sway(&face, &motors, self.shared.clock))
+            .flatten();
+        face.pose_swayed(&motors, sway, view, scene);
         self.shared.drawn.projection = Some(scene.projection);
         self.shared.drawn.scene.clone_from(scene);
     }

@@ -5,11 +5,21 @@
 use egui::Ui;
 
 use super::{Motion, Shared};
-use crate::face::{Face, Motor, MotorState};
+use crate::face::facs::{Combination, Side, Term};
+use crate::face::{Design, Face, Motor, MotorState, Part};
+use crate::geometry::sway::Swaying;
 use crate::speech::viseme::Viseme;
 
+/// An expression or an action unit the preview shows over its motion.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shown {
+    Expression(String),
+    Unit(u8),
+}
+
 /// What the preview shows: the motors as its sliders set them, a test
-/// motion and when it started, or a viseme.
+/// motion and when it started, or a viseme; an expression or action unit
+/// at an intensity over them; the swaying parts swinging.
 #[derive(Debug, Clone)]
 pub struct Preview {
     /// Motor values (own units).
@@ -17,6 +27,12 @@ pub struct Preview {
     pub motion: Option<(Motion, f64)>,
     /// The viseme shown and edited.
     pub viseme: Option<Viseme>,
+    /// An expression or unit shown over the rest, at 0..=100 %.
+    pub facs: Option<Shown>,
+    pub intensity: f32,
+    /// The springs of the swaying parts, and the design they were made
+    /// for (made again when it changes).
+    sway: Option<(Design, Swaying)>,
 }
 
 impl Preview {
@@ -26,15 +42,38 @@ impl Preview {
             motors: face.rest(),
             motion: None,
             viseme: None,
+            facs: None,
+            intensity: 100.0,
+            sway: None,
         }
     }
 
     /// The motors shown at `clock` seconds.
     pub fn motors(&self, face: &Face, clock: f64) -> MotorState {
-        match self.motion {
+        let mut m = match self.motion {
             Some((m, since)) => motion_at(face, m, clock - since, face.rest()),
             None => self.motors,
+        };
+        if let Some(shown) = &self.facs {
+            add_facs(face, shown, self.intensity / 100.0, &mut m);
         }
+        m
+    }
+
+    /// The swaying parts' springs moved on to `clock` with the face at
+    /// `motors`, when the face has any.
+    pub fn sway(&mut self, face: &Face, motors: &MotorState, clock: f64) -> Option<&Swaying> {
+        if self.sway.as_ref().is_none_or(|(d, _)| d != face.design()) {
+            self.sway = Some((face.design().clone(), Swaying::new(face)));
+        }
+        let (_, s) = self.sway.as_mut()?;
+        if !s.any() {
+            return None;
+        }
+        // The window's frames come at the display's rate; a sixtieth of a
+        // second is the slice the motion was made with.
+        s.advance(face, motors, (clock * 1e6) as u64, 16_667);
+        Some(s)
     }
 
     /// Stops a test motion.
@@ -46,25 +85,40 @@ impl Preview {
     pub fn panel(&mut self, ed: &mut Shared, ui: &mut Ui) {
         let pv = self;
         ui.label("Test motions");
+        let d = ed.current_face().design().clone();
         ui.horizontal_wrapped(|ui| {
-            for (m, label) in [
+            let mut motions = vec![
                 (Motion::Blink, "Blink"),
                 (Motion::LookAround, "Look around"),
                 (Motion::Smile, "Smile"),
                 (Motion::TurnAndNod, "Turn and nod"),
                 (Motion::Say, "Say a sentence"),
-            ] {
+            ];
+            if d.has(Part::Nose) {
+                motions.push((Motion::WrinkleNose, "Wrinkle nose"));
+            }
+            if d.has(Part::Ears) {
+                motions.push((Motion::EarsBack, "Ears back"));
+            }
+            if Swaying::new(ed.current_face()).any() {
+                motions.push((Motion::TurnAndSway, "Turn and sway"));
+            }
+            for (m, label) in motions {
                 let r = ui.button(label);
                 ed.widget(label, &r);
                 if r.clicked() {
                     pv.motion = Some((m, ed.clock));
                 }
             }
-            if ui.button("Rest").clicked() {
+            let r = ui.button("Rest");
+            ed.widget("Rest", &r);
+            if r.clicked() {
                 pv.motion = None;
+                pv.facs = None;
                 pv.motors = ed.current_face().rest();
             }
         });
+        expressions(pv, ed, ui);
         visemes(pv, ed, ui);
         ui.label("Motors");
         let face = ed.current_face().clone();
@@ -91,6 +145,68 @@ impl Preview {
                 pv.motors.set(m, v);
                 pv.motion = None;
             }
+        }
+    }
+}
+
+/// The face's expressions and action units: one shown over the motion, at
+/// an intensity.
+fn expressions(pv: &mut Preview, ed: &mut Shared, ui: &mut Ui) {
+    let facs = ed.current_face().design().facs.clone();
+    let label = |s: &Option<Shown>| match s {
+        None => "none".to_string(),
+        Some(Shown::Expression(n)) => n.clone(),
+        Some(Shown::Unit(u)) => facs
+            .units
+            .get(u)
+            .map_or(format!("AU {u}"), |a| format!("AU {u} {}", a.name)),
+    };
+    ui.horizontal(|ui| {
+        ui.label("Expression");
+        let r = egui::ComboBox::from_id_salt("preview expression")
+            .width(150.0)
+            .selected_text(label(&pv.facs))
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut pv.facs, None, "none");
+                for name in facs.expressions.keys() {
+                    let v = Some(Shown::Expression(name.clone()));
+                    let text = label(&v);
+                    ui.selectable_value(&mut pv.facs, v, text);
+                }
+                for u in facs.units.keys() {
+                    let v = Some(Shown::Unit(*u));
+                    let text = label(&v);
+                    ui.selectable_value(&mut pv.facs, v, text);
+                }
+            });
+        ed.widget("preview expression", &r.response);
+    });
+    let r = ui.add_enabled(
+        pv.facs.is_some(),
+        egui::Slider::new(&mut pv.intensity, 0.0..=100.0)
+            .suffix(" %")
+            .text("intensity"),
+    );
+    ed.widget("preview intensity", &r);
+}
+
+/// `shown`'s offsets at `intensity` (0..=1) added to `m`.
+fn add_facs(face: &Face, shown: &Shown, intensity: f32, m: &mut MotorState) {
+    let facs = &face.design().facs;
+    let c = match shown {
+        Shown::Expression(name) => match facs.expression(name) {
+            Some((_, c)) => c.clone(),
+            None => return,
+        },
+        Shown::Unit(u) => Combination(vec![Term {
+            unit: *u,
+            side: Side::Both,
+            intensity: 1.0,
+        }]),
+    };
+    if let Ok(offsets) = facs.offsets(&c) {
+        for (motor, v) in offsets {
+            m.set(motor, m.get(motor) + v * intensity);
         }
     }
 }
@@ -194,6 +310,27 @@ pub fn motion_at(face: &Face, motion: Motion, t: f64, rest: MotorState) -> Motor
             }
         }
         Motion::Say => say(face, t, &mut m),
+        Motion::WrinkleNose | Motion::EarsBack => {
+            let unit = if motion == Motion::WrinkleNose {
+                9
+            } else {
+                103
+            };
+            let k = 0.5 - 0.5 * (t * std::f64::consts::TAU / 2.4).cos() as f32;
+            add_facs(face, &Shown::Unit(unit), k, &mut m);
+        }
+        Motion::TurnAndSway => {
+            // 0.15 s to one side, 1.2 s held, 0.15 s to the other, held.
+            let turn = range(Motor::Hh).max * 0.7;
+            let phase = t % 2.7;
+            let s = |u: f64| (u / 0.15).clamp(0.0, 1.0) as f32;
+            let at = if phase < 1.35 {
+                -turn + 2.0 * turn * s(phase)
+            } else {
+                turn - 2.0 * turn * s(phase - 1.35)
+            };
+            m.set(Motor::Hh, at);
+        }
         Motion::TurnAndNod => {
             m.set(Motor::Hh, range(Motor::Hh).max * 0.8 * wave(4.0));
             m.set(Motor::Hv, range(Motor::Hv).max * 0.6 * wave(2.0));

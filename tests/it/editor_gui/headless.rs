@@ -469,3 +469,139 @@ pub(super) fn headless_each_help_line_matches_its_mode() {
         "Esc cancels"
     );
 }
+
+/// A designer gives the default face a nose and ears from the panel, makes
+/// an ear sway, and sees in the preview the ears lie back, the nose
+/// wrinkle, an expression at an intensity, and the ear swing after a turn
+/// of the head, all before saving. Each click is one undo step.
+#[test]
+pub(super) fn headless_a_nose_and_ears_added_from_the_panel_move_in_the_preview() {
+    use toonface::editor::apply::Target;
+    use toonface::face::{Feature, Part, PolygonKind};
+    let mut ed = headless_editor();
+    let steps = |ed: &Editor| ed.shared.session.history.steps().count();
+    for part in ["nose", "ears"] {
+        let at = widget(&ed, &format!("part {part}"));
+        click_at(&mut ed, at);
+    }
+    let d = ed.shared.session.doc.design.clone();
+    assert!(d.has(Part::Nose) && d.has(Part::Ears));
+    assert_eq!(steps(&ed), 2, "a click, a step");
+    // The right ear sways: select it, tick Sways.
+    let ear = d
+        .feature_attached
+        .iter()
+        .position(|p| p.feature == Feature::EarRight)
+        .expect("a right ear");
+    ed.shared.session.select(Some(Target::Feature(ear)));
+    frame(&mut ed, vec![]);
+    let at = widget(&ed, "sway");
+    click_at(&mut ed, at);
+    let d = ed.shared.session.doc.design.clone();
+    assert!(d.feature_attached[ear].polygon.sway.is_some(), "it sways");
+    assert!(
+        d.feature_attached
+            .iter()
+            .filter(|p| p.feature == Feature::EarLeft)
+            .any(|p| p.polygon.sway.is_some()),
+        "and so does its mirror image"
+    );
+    // The preview: what the ears and nose do, against the rest.
+    ed.shared.mode = Mode::Preview;
+    frame(&mut ed, vec![]);
+    let drawn = |ed: &mut Editor, kind: PolygonKind, i: usize| -> Vec<glam::Vec2> {
+        let mut scene = Scene::default();
+        ed.frame(W, H, &mut scene);
+        let p = scene
+            .polygons
+            .iter()
+            .find(|p| p.kind == kind && p.index == i)
+            .copied()
+            .expect("drawn");
+        scene.face(&p).to_vec()
+    };
+    let nose = d
+        .feature_attached
+        .iter()
+        .position(|p| p.feature == Feature::Nose)
+        .expect("a nose");
+    let rest_ear = drawn(&mut ed, PolygonKind::FeatureAttached, ear);
+    let rest_nose = drawn(&mut ed, PolygonKind::FeatureAttached, nose);
+    let moved = |a: &[glam::Vec2], b: &[glam::Vec2]| {
+        a.iter()
+            .zip(b)
+            .map(|(p, q)| p.distance(*q))
+            .fold(0.0, f32::max)
+    };
+    for (button, kind_index, rest) in [
+        ("Ears back", ear, &rest_ear),
+        ("Wrinkle nose", nose, &rest_nose),
+    ] {
+        let at = widget(&ed, button);
+        click_at(&mut ed, at);
+        // Halfway through its 2.4 s cycle the motion is at its height.
+        std::thread::sleep(Duration::from_millis(1200));
+        let now = drawn(&mut ed, PolygonKind::FeatureAttached, kind_index);
+        assert!(
+            moved(&now, rest) > 5.0,
+            "{button} moves it: {}",
+            moved(&now, rest)
+        );
+        let at = widget(&ed, "Rest");
+        click_at(&mut ed, at);
+    }
+    // An expression at an intensity: angry at 100 % lays the ears back.
+    ed.preview.facs = Some(toonface::editor::gui::Shown::Expression("angry".into()));
+    ed.preview.intensity = 100.0;
+    frame(&mut ed, vec![]);
+    assert!(widget(&ed, "preview intensity").x > 0.0);
+    let angry = drawn(&mut ed, PolygonKind::FeatureAttached, ear);
+    assert!(moved(&angry, &rest_ear) > 5.0, "angry lays the ears back");
+    // At 0 % the motors are at rest (the ear, which sways, swings back).
+    ed.preview.intensity = 0.0;
+    let rest = ed.shared.current_face().rest();
+    // (The sliders hold a tenth.)
+    let shown = ed.motors();
+    assert!(
+        shown
+            .values()
+            .iter()
+            .zip(rest.values())
+            .all(|(a, b)| (a - b).abs() < 0.06)
+    );
+    ed.preview.facs = None;
+    // Turn and sway: the head turns in 0.15 s; a while after, the ear is
+    // off where the rig alone would put it, and it settles.
+    let at = widget(&ed, "Turn and sway");
+    click_at(&mut ed, at);
+    let mut swung = 0.0f32;
+    let started = Instant::now();
+    while started.elapsed() < Duration::from_millis(1000) {
+        frame(&mut ed, vec![]);
+        let mut scene = Scene::default();
+        ed.frame(W, H, &mut scene);
+        let motors = ed.motors();
+        let rigid = ed.shared.current_face().pose(&motors, scene_view(&scene));
+        let p = |s: &Scene| {
+            let p = s
+                .polygons
+                .iter()
+                .find(|p| p.kind == PolygonKind::FeatureAttached && p.index == ear)
+                .copied()
+                .expect("drawn");
+            s.face(&p).to_vec()
+        };
+        swung = swung.max(moved(&p(&scene), &p(&rigid)));
+        std::thread::sleep(Duration::from_millis(16));
+    }
+    assert!(swung > 3.0, "the ear swung after the turn: {swung}");
+    assert_eq!(steps(&ed), 3, "the preview changed nothing");
+}
+
+fn scene_view(scene: &Scene) -> View {
+    View {
+        width: scene.projection.width,
+        height: scene.projection.height,
+        scale: SCALE,
+    }
+}

@@ -168,6 +168,10 @@ impl Swaying {
         }
         let drivers = self.drivers(face, motors);
         let sample_us = t_us + lead_us;
+        if self.samples.back().is_some_and(|(s, _)| *s == sample_us) {
+            // The same instant again (a window drawn twice): as it was.
+            return;
+        }
         let fresh = self
             .samples
             .back()

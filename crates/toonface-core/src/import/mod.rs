@@ -63,6 +63,10 @@ pub enum Role {
     MouthInside,
     /// A brow (brow_right or brow_left).
     Brow(Feature),
+    /// The nose, or a detail drawn on it (a highlight, nostrils).
+    Nose,
+    /// An ear (ear_right or ear_left), or a detail drawn on it.
+    Ear(Feature),
     /// A free polygon.
     Free,
     /// Drawn before an eye or the mouth it overlaps: a hole that follows
@@ -77,7 +81,13 @@ impl Role {
     pub fn bends(self) -> bool {
         matches!(
             self,
-            Role::Eye(_) | Role::EyeDetail(_) | Role::Mouth | Role::MouthInside | Role::Brow(_)
+            Role::Eye(_)
+                | Role::EyeDetail(_)
+                | Role::Mouth
+                | Role::MouthInside
+                | Role::Brow(_)
+                | Role::Nose
+                | Role::Ear(_)
         )
     }
 }
@@ -126,7 +136,7 @@ pub type Pick = fn(Role) -> bool;
 
 /// The lines of a report (and of the Editor's list), in order: a label and
 /// the roles it lists.
-pub const REPORT_ROWS: [(&str, Pick); 10] = [
+pub const REPORT_ROWS: [(&str, Pick); 12] = [
     ("face", |x| x == Role::Face),
     ("eyes (holes)", |x| matches!(x, Role::Eye(_))),
     ("pupils", |x| matches!(x, Role::Pupil(_))),
@@ -134,6 +144,8 @@ pub const REPORT_ROWS: [(&str, Pick); 10] = [
     ("mouth (hole)", |x| x == Role::Mouth),
     ("inside the mouth", |x| x == Role::MouthInside),
     ("brows", |x| matches!(x, Role::Brow(_))),
+    ("nose", |x| x == Role::Nose),
+    ("ears", |x| matches!(x, Role::Ear(_))),
     ("under the features (holes)", |x| x == Role::Under),
     ("left out (under the face)", |x| x == Role::Hidden),
     ("free shapes", |x| x == Role::Free),

@@ -101,6 +101,8 @@ fn sections(ed: &mut Shared, ui: &mut Ui) {
     colour(ed, ui);
     pupils(ed, ui);
     curves(ed, ui);
+    parts(ed, ui);
+    sway(ed, ui);
     ui.separator();
     sketch::panel(ed, ui);
     if ed.mode == Mode::Ranges {
@@ -420,6 +422,85 @@ fn curves(ed: &mut Shared, ui: &mut Ui) {
             }
         }
     });
+}
+
+/// A nose and ears, beyond the paper's features: on or off.
+fn parts(ed: &mut Shared, ui: &mut Ui) {
+    ui.horizontal(|ui| {
+        ui.label("Parts");
+        for part in crate::face::Part::OPTIONAL {
+            let on = ed.session.doc.design.has(part);
+            let r = ui
+                .selectable_label(on, part.name())
+                .on_hover_text(match part {
+                    crate::face::Part::Nose => {
+                        "a nose whose tip and wings move (a wrinkle, flared nostrils); its points and ranges are edited as the others'"
+                    }
+                    _ => "ears that turn about their bases (pricked, drooped, laid back)",
+                });
+            ed.widget(&format!("part {}", part.name()), &r);
+            if r.clicked() {
+                ed.act(Action::SetPart { part, on: !on });
+            }
+        }
+    });
+}
+
+/// The selected polygon's secondary motion: whether it sways, and its
+/// spring. The row is always there (greyed out for what cannot sway), so
+/// the panel holds still under the pointer.
+fn sway(ed: &mut Shared, ui: &mut Ui) {
+    let t = ed.session.selected();
+    let d = &ed.session.doc.design;
+    let current = t.and_then(|t| match t {
+        crate::editor::apply::Target::Free(i) => d.free.get(i).map(|p| p.sway),
+        crate::editor::apply::Target::Feature(i) => {
+            d.feature_attached.get(i).map(|p| p.polygon.sway)
+        }
+        crate::editor::apply::Target::Point(i, _) => d.point_attached.get(i).map(|p| p.sway),
+        _ => None,
+    });
+    let can = current.is_some();
+    let current = current.flatten();
+    let name = t.map_or(String::new(), |t| {
+        crate::editor::apply::name_of(&ed.session.doc, t).to_string()
+    });
+    let mut on = current.is_some();
+    let mut s = current.unwrap_or(crate::face::Sway {
+        stiffness: 150.0,
+        damping: 0.3,
+        limit: d.canvas.y.abs() / 16.0,
+        anchor: None,
+    });
+    let before = (on, s);
+    ui.add_enabled_ui(can, |ui| ui.horizontal(|ui| {
+        let r = ui.checkbox(&mut on, "Sways").on_hover_text(
+            "the selected shape lags behind the head and its feature on a spring, overshoots and settles",
+        );
+        ed.widget("sway", &r);
+        ui.add_enabled_ui(on, |ui| {
+            let r = ui
+                .add(egui::DragValue::new(&mut s.stiffness).range(1.0..=2000.0).speed(2.0))
+                .on_hover_text("stiffness (1/s²): 150 swings about twice a second");
+            ed.widget("sway stiffness", &r);
+            let r = ui
+                .add(egui::DragValue::new(&mut s.damping).range(0.0..=2.0).speed(0.01))
+                .on_hover_text("damping: 0 rings for ever, 1 settles without overshoot");
+            ed.widget("sway damping", &r);
+            let r = ui
+                .add(egui::DragValue::new(&mut s.limit).range(1.0..=1000.0).speed(1.0))
+                .on_hover_text("how far its far end may lag, face units");
+            ed.widget("sway limit", &r);
+        });
+    }));
+    if can && (on, s) != before {
+        let a = Action::SetSway {
+            polygon: name.clone(),
+            sway: on.then_some(s),
+        };
+        // A drag of one spring's numbers is one undo step.
+        let _ = ed.session.run_keyed(&a, Some(&format!("sway {name}")));
+    }
 }
 
 /// Degree motors (pupils, head) have no line to drag: their ranges here.

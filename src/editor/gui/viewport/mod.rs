@@ -164,12 +164,13 @@ fn range_line(ed: &Shared, m: Motor) -> Option<(Vec2, Vec2)> {
 /// points sit on each other).
 fn control_handles(ed: &Shared, m: &Mapping) -> Vec<(ControlPoint, Pos2, Pos2)> {
     let d = &ed.session.doc.design;
-    let at: Vec<Pos2> = ControlPoint::ALL
-        .iter()
-        .map(|p| m.to_screen(d.point(*p)))
+    let points: Vec<ControlPoint> = ControlPoint::ALL
+        .into_iter()
+        .filter(|p| d.has_point(*p))
         .collect();
+    let at: Vec<Pos2> = points.iter().map(|p| m.to_screen(d.point(*p))).collect();
     let shown = fan_out(&at);
-    ControlPoint::ALL
+    points
         .into_iter()
         .zip(at)
         .zip(shown)

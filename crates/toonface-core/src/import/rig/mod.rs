@@ -17,6 +17,11 @@
 //!   drawn over a mouth is larger than the mouth's opening); shapes drawn
 //!   after it with their centre in its bounds (teeth, tongue) move with it;
 //! - brows: elongated shapes above each eye, the nearest one a side;
+//! - the nose: a small, compact shape on the axis below the eyes with
+//!   another (the mouth) below it; what is drawn on it goes with it;
+//! - ears: a pair of similar shapes mirrored across the axis above the
+//!   eyes, each sticking out of the face's outline (ears drawn as part of
+//!   the head's outline are the face's and cannot move);
 //! - a shape drawn before an eye or the mouth it overlaps (a cheek) is a
 //!   hole under it, so the drawing's order holds and a blink shows it.
 
@@ -27,8 +32,8 @@ use glam::Vec2;
 
 // Placing is the second half of rigging: its helpers are used here.
 use place::{
-    invisible_pupil, name_by_role, place, place_brow, rig_brow, rig_eye, rig_mouth, settle_rests,
-    subdivide,
+    invisible_pupil, name_by_role, place, place_brow, rig_brow, rig_ear, rig_eye, rig_mouth,
+    rig_nose, settle_rests, subdivide,
 };
 
 use super::contours::inside;
@@ -235,8 +240,10 @@ pub fn none(drawing: &Drawing, name: &str) -> (Design, Recognized) {
 pub fn auto(drawing: &Drawing, name: &str) -> Result<(Design, Recognized), String> {
     let mut r = Rigger::new(drawing, name)?;
     let eyes = r.eyes();
+    r.nose(eyes);
     r.mouth(eyes);
     r.brows(eyes);
+    r.ears(eyes);
     r.under_features();
     name_by_role(&mut r.all, &r.role, &mut r.d);
     r.refine();
@@ -378,6 +385,133 @@ impl Rigger {
         }
         for j in within.into_iter().filter(|j| Some(*j) != pupil) {
             self.role[j] = Some(Role::EyeDetail(feature));
+        }
+    }
+
+    /// A small, compact shape on the face's axis below the eyes with
+    /// another shape on the axis below it (the mouth): the highest such.
+    /// Shapes drawn after it with their centre on it (nostrils, a
+    /// highlight) go with it.
+    fn nose(&mut self, eyes: Option<[usize; 2]>) {
+        let (all, f) = (&self.all, &self.f);
+        let Some([r, l]) = eyes else {
+            self.rec
+                .missing
+                .push("nose: not looked for without eyes".into());
+            return;
+        };
+        let below = all[r].centre().y.min(all[l].centre().y);
+        let face_area = self.face.area.max(1e-6);
+        let on_axis = |i: usize| {
+            let s = &all[i];
+            self.role[i].is_none()
+                && s.centre().y < below
+                && (s.centre().x - f.axis).abs() <= 0.06 * f.size.x
+                && self.face.holds(s)
+        };
+        let candidates: Vec<usize> = self.inner.iter().copied().filter(|&i| on_axis(i)).collect();
+        // Anything on the axis may be the mouth below it, a tongue hanging
+        // out of the face too.
+        let axis_shapes: Vec<usize> = (0..all.len())
+            .filter(|&j| j != self.face_at && (all[j].centre().x - f.axis).abs() <= 0.06 * f.size.x)
+            .collect();
+        let nose = candidates
+            .iter()
+            .copied()
+            .filter(|&i| {
+                let s = &all[i];
+                s.area < 0.08 * face_area
+                    && s.elongation() < 2.5
+                    && axis_shapes.iter().any(|&j| {
+                        // A mouth below, which may hang from it.
+                        j != i
+                            && all[j].max.y < s.max.y
+                            && all[j].centre().y < s.min.y + 0.25 * s.size().y
+                    })
+            })
+            .max_by(|a, b| all[*a].centre().y.total_cmp(&all[*b].centre().y));
+        let Some(n) = nose else {
+            self.rec.missing.push(
+                "nose: no small shape on the face's axis between the eyes and a mouth below it"
+                    .into(),
+            );
+            return;
+        };
+        self.role[n] = Some(Role::Nose);
+        rig_nose(&mut self.d, &all[n]);
+        let (lo, hi) = (all[n].min, all[n].max);
+        for j in n + 1..all.len() {
+            let c = all[j].centre();
+            if self.role[j].is_none()
+                && self.inner.contains(&j)
+                && c.cmpge(lo).all()
+                && c.cmple(hi).all()
+                && all[j].area < all[n].area
+            {
+                self.role[j] = Some(Role::Nose);
+            }
+        }
+    }
+
+    /// A pair of similar shapes mirrored across the face's axis at its top,
+    /// each sticking out of the face's outline, and what is drawn on them.
+    fn ears(&mut self, eyes: Option<[usize; 2]>) {
+        let (all, f) = (&self.all, &self.f);
+        let top = eyes.map_or(f.centre.y, |[r, l]| {
+            all[r].centre().y.max(all[l].centre().y)
+        });
+        let sticks_out = |s: &Shape| {
+            let out = s.outline.iter().filter(|v| !self.face.covers(**v)).count();
+            out * 10 >= s.outline.len() * 3
+        };
+        let free = |i: usize| {
+            i != self.face_at
+                && self.role[i].is_none()
+                && all[i].centre().y > top
+                && sticks_out(&all[i])
+        };
+        let similar = |a: f32, b: f32| a.min(b) >= 0.6 * a.max(b);
+        let mut best: Option<([usize; 2], f32)> = None;
+        for a in (0..all.len()).filter(|&i| free(i)) {
+            for b in (0..all.len()).filter(|&i| free(i)) {
+                let (sa, sb) = (&all[a], &all[b]);
+                let (ca, cb) = (sa.centre(), sb.centre());
+                // Well apart, one each side (a profile's two ears are not).
+                let mirrored = ca.x < f.axis - 0.15 * f.size.x
+                    && cb.x > f.axis + 0.15 * f.size.x
+                    && ((f.axis - ca.x) - (cb.x - f.axis)).abs() <= 0.1 * f.size.x
+                    && (ca.y - cb.y).abs() <= 0.08 * f.size.y;
+                if mirrored && similar(sa.area, sb.area) {
+                    let area = sa.area + sb.area;
+                    if best.is_none_or(|(_, x)| area > x) {
+                        best = Some(([a, b], area));
+                    }
+                }
+            }
+        }
+        let Some(([r, l], _)) = best else {
+            self.rec.missing.push(
+                "ears: no pair of mirrored shapes sticking out at the top of the face (ears drawn \
+                 as part of the head's outline cannot move; draw them as shapes of their own)"
+                    .into(),
+            );
+            return;
+        };
+        for (e, feature) in [(r, Feature::EarRight), (l, Feature::EarLeft)] {
+            self.role[e] = Some(Role::Ear(feature));
+            rig_ear(&mut self.d, &all[e], feature, &self.face);
+        }
+        // Shapes drawn on an ear (its inside), after it, go with it.
+        for j in 0..all.len() {
+            if self.role[j].is_some() || j == self.face_at {
+                continue;
+            }
+            let c = all[j].centre();
+            for (e, feature) in [(r, Feature::EarRight), (l, Feature::EarLeft)] {
+                if j > e && all[e].covers(c) && all[j].area < all[e].area {
+                    self.role[j] = Some(Role::Ear(feature));
+                }
+            }
         }
     }
 
@@ -529,6 +663,13 @@ impl Rigger {
         for (i, s) in self.all.iter().enumerate() {
             let r = self.role[i].unwrap_or(Role::Free);
             place(&mut self.d, s, r, self.face.color);
+            // An ear drawn before the face stays behind it.
+            if matches!(r, Role::Ear(_))
+                && i < self.face_at
+                && let Some(p) = self.d.feature_attached.last_mut()
+            {
+                p.behind = true;
+            }
             self.rec.roles.push((r, s.name.clone()));
             // Free shapes come in drawing order, so those drawn before the
             // face are the first free polygons: behind it, as drawn.
@@ -562,8 +703,34 @@ fn find_face(all: &[Shape]) -> Option<usize> {
     })
 }
 
-/// The right eye (viewer's left) and the left eye.
+/// The right eye (viewer's left) and the left eye: a pair above the face's
+/// middle, or, where there is none, at it (an animal's eyes often are);
+/// of pairs clear of the outline and pairs hugging it (the insides of ears
+/// drawn as part of the head), the clear ones first.
 fn find_eyes(all: &[Shape], inner: &[usize], f: &Axes, face: &Shape) -> Option<[usize; 2]> {
+    for low in [0.01, -0.1] {
+        let pairs = eye_pairs(all, inner, f, face, low);
+        let clear = |p: &[usize; 2]| {
+            p.iter()
+                .all(|&i| edge_distance(&face.outer, all[i].centre()) >= 0.1 * f.size.x)
+        };
+        let best = |pairs: Vec<[usize; 2]>| {
+            pairs.into_iter().max_by(|p, q| {
+                let area = |p: &[usize; 2]| all[p[0]].area + all[p[1]].area;
+                area(p).total_cmp(&area(q))
+            })
+        };
+        let (clear, hugging): (Vec<_>, Vec<_>) = pairs.into_iter().partition(|p| clear(p));
+        if let Some(p) = best(clear).or_else(|| best(hugging)) {
+            return Some(p);
+        }
+    }
+    None
+}
+
+/// The pairs that could be eyes, their centres above `low` of the face's
+/// height from its middle; not brows.
+fn eye_pairs(all: &[Shape], inner: &[usize], f: &Axes, face: &Shape, low: f32) -> Vec<[usize; 2]> {
     let similar = |a: f32, b: f32| a.min(b) >= 0.7 * a.max(b);
     // Shapes inside another (non-face) shape drawn before them are pupils
     // or details, not eyes.
@@ -584,7 +751,7 @@ fn find_eyes(all: &[Shape], inner: &[usize], f: &Axes, face: &Shape) -> Option<[
                 && (ca.y - cb.y).abs() <= 0.05 * f.size.y
                 && f.axis - ca.x > 0.04 * f.size.x;
             // Above the face's middle: cheeks sit on it or below.
-            let upper = ca.y > f.centre.y + 0.01 * f.size.y;
+            let upper = ca.y > f.centre.y + low * f.size.y;
             if mirrored
                 && upper
                 && similar(sa.area, sb.area)
@@ -609,12 +776,22 @@ fn find_eyes(all: &[Shape], inner: &[usize], f: &Axes, face: &Shape) -> Option<[
                         < all[p[0]].size().x.max(all[q[0]].size().x)
             })
     };
-    pairs
-        .iter()
-        .filter(|p| !is_brows(p))
-        .max_by(|p, q| {
-            let area = |p: &[usize; 2]| all[p[0]].area + all[p[1]].area;
-            area(p).total_cmp(&area(q))
+    pairs.iter().filter(|p| !is_brows(p)).copied().collect()
+}
+
+/// How far `p` is from the nearest edge of `outline`.
+fn edge_distance(outline: &[Vec2], p: Vec2) -> f32 {
+    let n = outline.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (outline[i], outline[(i + 1) % n]);
+            let ab = b - a;
+            let t = if ab.length_squared() > 0.0 {
+                ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            p.distance(a + ab * t)
         })
-        .copied()
+        .fold(f32::MAX, f32::min)
 }

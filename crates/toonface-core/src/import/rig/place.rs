@@ -64,10 +64,13 @@ pub(super) fn place(d: &mut Design, s: &Shape, r: Role, face_color: Color) {
             d.feature_attached
                 .push(attached(Feature::Mouth, Follow::Lines, clip));
         }
-        Role::Brow(feature) => {
+        Role::Brow(feature) | Role::Ear(feature) => {
             d.feature_attached
                 .push(attached(feature, Follow::Lines, Clip::None))
         }
+        Role::Nose => d
+            .feature_attached
+            .push(attached(Feature::Nose, Follow::Lines, Clip::None)),
         Role::Under => d.holes.push(hole(poly(), None, Follow::Opening)),
         Role::Free => d.free.push(poly()),
     }
@@ -292,4 +295,89 @@ pub(super) fn invisible_pupil(name: &str, eye_color: Color, radius: f32, eyeball
         shape: PupilShape::Circle { radius },
         eyeball,
     }
+}
+
+/// The nose's points: its tip at the bottom middle, its wings at its
+/// sides a third of the way up; ranges a fraction of its size.
+pub(super) fn rig_nose(d: &mut Design, n: &Shape) {
+    let (c, size) = (n.centre(), n.size());
+    let (w, h) = (size.x.max(1e-3), size.y.max(1e-3));
+    let tip = Vec2::new(c.x, n.min.y + 0.1 * h);
+    let wing = n.min.y + 0.4 * h;
+    d.points[P::Nt.index()] = tip;
+    d.points[P::Nr.index()] = Vec2::new(n.min.x + 0.15 * w, wing);
+    d.points[P::Nl.index()] = Vec2::new(n.max.x - 0.15 * w, wing);
+    let around = |d: &mut Design, m: Motor, below: f32, above: f32| {
+        let p = d.point(m.point());
+        let at = match m.direction() {
+            crate::face::Direction::Horizontal => p.x,
+            crate::face::Direction::Vertical => p.y,
+        };
+        d.motors[m.index()] = MotorLimits {
+            min: at - below,
+            max: at + above,
+            rest: 0.0,
+        };
+    };
+    around(d, Motor::Nt, 0.2 * h, 0.4 * h);
+    around(d, Motor::Nrh, 0.2 * w, 0.1 * w);
+    around(d, Motor::Nrv, 0.1 * h, 0.4 * h);
+    around(d, Motor::Nlh, 0.1 * w, 0.2 * w);
+    around(d, Motor::Nlv, 0.1 * h, 0.4 * h);
+    d.parts.nose = true;
+}
+
+/// An ear's points: its base where it meets the head (the middle of its
+/// vertices inside the face, else its vertex nearest the face's centre)
+/// and its tip (its vertex farthest from the base); its tip's ranges a
+/// fraction of its length, out and down more than in and up.
+pub(super) fn rig_ear(d: &mut Design, e: &Shape, feature: Feature, face: &Shape) {
+    let within: Vec<Vec2> = e
+        .outline
+        .iter()
+        .copied()
+        .filter(|v| inside(&face.outer, *v))
+        .collect();
+    let centre = face.centre();
+    let base = if within.is_empty() {
+        e.outline
+            .iter()
+            .copied()
+            .min_by(|a, b| a.distance(centre).total_cmp(&b.distance(centre)))
+            .unwrap_or(centre)
+    } else {
+        within.iter().copied().sum::<Vec2>() / within.len() as f32
+    };
+    let tip = e
+        .outline
+        .iter()
+        .copied()
+        .max_by(|a, b| a.distance(base).total_cmp(&b.distance(base)))
+        .unwrap_or(base);
+    let length = tip.distance(base).max(1e-3);
+    let (tip_at, base_at, h, v) = if feature == Feature::EarRight {
+        (P::Ear, P::EarBase, Motor::Earh, Motor::Earv)
+    } else {
+        (P::Eal, P::EalBase, Motor::Ealh, Motor::Ealv)
+    };
+    d.points[tip_at.index()] = tip;
+    d.points[base_at.index()] = base;
+    // Out is toward −x for the right ear.
+    let (out, inward) = (0.6 * length, 0.3 * length);
+    let (lo, hi) = if feature == Feature::EarRight {
+        (tip.x - out, tip.x + inward)
+    } else {
+        (tip.x - inward, tip.x + out)
+    };
+    d.motors[h.index()] = MotorLimits {
+        min: lo,
+        max: hi,
+        rest: 0.0,
+    };
+    d.motors[v.index()] = MotorLimits {
+        min: tip.y - 0.7 * length,
+        max: tip.y + 0.2 * length,
+        rest: 0.0,
+    };
+    d.parts.ears = true;
 }
