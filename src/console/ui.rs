@@ -9,7 +9,7 @@ use ratatui::widgets::{
     Block, Borders, Paragraph, Scrollbar, ScrollbarOrientation, ScrollbarState, Wrap,
 };
 
-use super::app::{App, Focus, GROUPS, Link, Pane, display_order};
+use super::app::{App, Focus, Link, Pane};
 use crate::protocol::Reply;
 
 /// The key help shown at the bottom, and its short form for narrow
@@ -106,7 +106,7 @@ pub fn draw(f: &mut Frame, app: &App) {
     } else {
         // The motors get what they need up to two thirds; the pane below
         // the rest.
-        let wanted = (motor_lines() + 2) as u16;
+        let wanted = (motor_lines(app) + 2) as u16;
         let motors_h = wanted.min(rows[1].height * 2 / 3).max(5);
         let middle = Layout::default()
             .direction(Direction::Vertical)
@@ -332,16 +332,17 @@ fn short_count(n: u64) -> String {
 }
 
 /// The motor list's lines: a header per feature and a line per motor.
-fn motor_lines() -> usize {
-    GROUPS.len() + display_order().len()
+fn motor_lines(app: &App) -> usize {
+    let groups = app.groups();
+    groups.len() + groups.iter().map(|g| g.1.len()).sum::<usize>()
 }
 
 /// The line of the motor list (0: the first group's header) that shows
 /// motor `selected` (display order).
-fn line_of(selected: usize) -> usize {
+fn line_of(app: &App, selected: usize) -> usize {
     let mut line = 0;
     let mut i = 0;
-    for (_, codes) in GROUPS {
+    for (_, codes) in app.groups() {
         line += 1;
         if selected < i + codes.len() {
             return line + selected - i;
@@ -386,7 +387,7 @@ fn motor_line(app: &App, i: usize, code: crate::face::Motor, c: Columns) -> Line
 /// The motors, scrolled so the selected one is always in view, with where
 /// it is in the title and a scroll bar when they do not all fit.
 fn motors(f: &mut Frame, app: &App, area: Rect, c: Columns) {
-    let order = display_order();
+    let order = app.order();
     let width = c.name;
     let head = Line::from(Span::styled(
         format!(
@@ -404,20 +405,20 @@ fn motors(f: &mut Frame, app: &App, area: Rect, c: Columns) {
     ));
     let mut lines = Vec::new();
     let mut i = 0;
-    for (group, codes) in GROUPS {
+    for (group, codes) in app.groups() {
         lines.push(Line::from(Span::styled(
             group,
             Style::default().fg(Color::Cyan),
         )));
         for code in codes {
-            lines.push(motor_line(app, i, *code, c));
+            lines.push(motor_line(app, i, code, c));
             i += 1;
         }
     }
     debug_assert_eq!(i, order.len());
     // The rows for the list under its header line.
     let room = area.height.saturating_sub(3) as usize;
-    let at = line_of(app.selected.min(order.len() - 1));
+    let at = line_of(app, app.selected.min(order.len() - 1));
     // Keep the selection in view, with its group's header when it fits.
     let top = if at < room {
         0

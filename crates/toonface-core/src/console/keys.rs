@@ -1,7 +1,7 @@
 //! What keys do: the motor list's keys, the expression keys, the
 //! command line (a one-line editor with history), and the log's paging.
 
-use super::{App, Ease, ExpressionRef, Focus, Motor, Query, Record, display_order};
+use super::{App, Ease, ExpressionRef, Focus, Motor, Query, Record};
 use crate::protocol::{ExpressionRecord, MotorRecord, parse_line};
 
 /// How many log lines PgUp and PgDn move.
@@ -264,7 +264,7 @@ impl App {
         {
             return lines;
         }
-        let order = display_order();
+        let order = self.order();
         let selected = self.selected.min(order.len() - 1);
         let code = order[selected];
         // Nudges add to the newest target sent, so quick presses add up.

@@ -16,8 +16,9 @@ use crate::scheduler::Ease;
 
 pub use keys::{Key, KeyCode, LineEditor};
 
-/// The motors in the order the console shows them, grouped by feature.
-pub const GROUPS: [(&str, &[Motor]); 6] = {
+/// The motors in the order the console shows them, grouped by feature:
+/// the paper's, then a nose's and ears' (shown for a face that has them).
+pub const GROUPS: [(&str, &[Motor]); 8] = {
     use Motor::*;
     [
         ("Brow right", &[Brm, Brc, Brl]),
@@ -26,12 +27,32 @@ pub const GROUPS: [(&str, &[Motor]); 6] = {
         ("Mouth", &[Mb, Mrh, Mrv, Mlh, Mlv]),
         ("Pupils", &[Prh, Prv, Plh, Plv]),
         ("Head", &[Hh, Hv]),
+        ("Nose", &[Nt, Nrh, Nrv, Nlh, Nlv]),
+        ("Ears", &[Earh, Earv, Ealh, Ealv]),
     ]
 };
 
-/// Every motor, in display order.
+/// The paper's motors, in display order: what a face without a nose or
+/// ears shows.
 pub fn display_order() -> Vec<Motor> {
-    GROUPS.iter().flat_map(|(_, m)| m.iter().copied()).collect()
+    groups_of(|m| m.part() == crate::face::Part::Paper)
+        .into_iter()
+        .flat_map(|(_, m)| m)
+        .collect()
+}
+
+/// The groups, each with the motors `has` keeps; a group left empty goes.
+fn groups_of(has: impl Fn(Motor) -> bool) -> Vec<(&'static str, Vec<Motor>)> {
+    GROUPS
+        .iter()
+        .map(|(name, ms)| {
+            (
+                *name,
+                ms.iter().copied().filter(|m| has(*m)).collect::<Vec<_>>(),
+            )
+        })
+        .filter(|(_, ms)| !ms.is_empty())
+        .collect()
 }
 
 /// A motor as the last `? state` line had it.
@@ -175,6 +196,20 @@ pub fn printable(text: &str, max: usize) -> String {
 }
 
 impl App {
+    /// The face's motor groups as the console shows them: the paper's, and
+    /// a nose's and ears' when `? motors` says the face has them. The
+    /// paper's come first, so a face's motors keep their places.
+    pub fn groups(&self) -> Vec<(&'static str, Vec<Motor>)> {
+        groups_of(|m| {
+            m.part() == crate::face::Part::Paper || self.motors.iter().any(|i| i.code == m)
+        })
+    }
+
+    /// The face's motors, in display order ([`App::groups`]).
+    pub fn order(&self) -> Vec<Motor> {
+        self.groups().into_iter().flat_map(|(_, m)| m).collect()
+    }
+
     pub fn new(addr: &str) -> App {
         App {
             addr: addr.to_string(),
@@ -355,7 +390,7 @@ impl App {
         self.loop_ms = s.loop_ms;
         self.late = s.late;
         self.clients = s.clients as u64;
-        let order = display_order();
+        let order = self.order();
         for m in s.motors {
             if let Some(i) = order.iter().position(|c| *c == m.code) {
                 self.now[i] = MotorNow {

@@ -208,3 +208,27 @@ fn a_server_with_min_above_max_does_not_panic_the_console() {
     let lines = a.handle_key(key(KeyCode::Right));
     assert_eq!(lines.len(), 1, "{lines:?}");
 }
+
+/// A face with a nose and ears shows their motors after the paper's, and
+/// the keys reach and move them; a face without shows the paper's alone.
+#[test]
+fn a_face_with_a_nose_and_ears_shows_their_motors_last() {
+    let plain = app();
+    assert_eq!(plain.order(), display_order());
+    let mut a = App::new("x");
+    let motors = r#"{"face":"Cat","motors":[{"code":"Brm","cp":1,"dir":1,"name":"brow right medial","unit":"percent","min":0,"max":100,"rest":40},{"code":"Nt","cp":18,"dir":1,"name":"nose tip","unit":"percent","min":0,"max":100,"rest":33},{"code":"Ealv","cp":22,"dir":1,"name":"ear left tip, vertical","unit":"percent","min":0,"max":100,"rest":77}]}"#;
+    a.on_line(motors, Instant::now());
+    let order = a.order();
+    assert_eq!(order.len(), Motor::PAPER + 2);
+    assert_eq!(&order[..Motor::PAPER], display_order().as_slice());
+    assert_eq!(&order[Motor::PAPER..], [Motor::Nt, Motor::Ealv]);
+    let names: Vec<&str> = a.groups().iter().map(|g| g.0).collect();
+    assert_eq!(names.last(), Some(&"Ears"));
+    // Up from the first motor wraps to the last: the left ear.
+    a.handle_key(key(KeyCode::Up));
+    assert_eq!(order[a.selected], Motor::Ealv);
+    assert_eq!(
+        a.handle_key(key(KeyCode::Char(']'))),
+        vec!["# Ealv 100 200"]
+    );
+}

@@ -307,3 +307,143 @@ fn random_audio_traffic_never_panics_and_ends_quiet() {
     }
     assert!(!e.speaking(), "quiet after ! stop");
 }
+
+/// The cat of `faces/`, with a nose and ears.
+fn cat() -> Face {
+    crate::face::tfo::parse(include_str!("../../../../faces/cat.tfo"), "faces/cat.tfo")
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// `n` loops of 16.667 ms after `t0`, with nothing sent.
+fn loops(e: &mut Engine, t0: Instant, n: u64) {
+    for k in 1..=n {
+        replies_to(e, t0 + Duration::from_micros(16_667 * k), "");
+    }
+}
+
+/// Each line's replies, as a client reads them.
+fn replies_to(e: &mut Engine, t: Instant, line: &str) -> Vec<String> {
+    let inputs: Vec<FaceInput> = crate::protocol::parse_line(line)
+        .into_iter()
+        .map(|r| FaceInput::Record {
+            from: Some(1),
+            at: t,
+            col: 1,
+            record: r.map_err(|e| Reply::Err {
+                col: Some(e.col),
+                message: e.message,
+            }),
+        })
+        .collect();
+    let mut scene = Scene::default();
+    let tick = e.tick(t, inputs, View::default(), &mut scene);
+    e.frame_done(t, None);
+    tick.replies
+        .into_iter()
+        .filter(|a| a.to == To::Client(1))
+        .map(|a| a.reply.to_string())
+        .collect()
+}
+
+#[test]
+fn the_nose_and_ears_are_motors_of_a_face_that_has_them_only() {
+    let t0 = Instant::now();
+    let plain = Face::default_face();
+    let mut e = Engine::new(&plain, 16_667, SpeechOptions::default(), t0);
+    let motors = replies_to(&mut e, t0, "? motors").join("\n");
+    assert!(
+        motors.contains("\"Hv\"") && !motors.contains("\"Nt\""),
+        "{motors}"
+    );
+    let refused = replies_to(&mut e, t0, "# Nt 50 100").join("\n");
+    assert!(
+        refused.starts_with("ERR col 1: motor Nt (nose tip) moves the nose and this face has none"),
+        "{refused}"
+    );
+    // The same by number: control point 18, vertical.
+    let refused = replies_to(&mut e, t0, "#18 1 50 100").join("\n");
+    assert!(refused.contains("this face has none"), "{refused}");
+    let cat = cat();
+    let mut e = Engine::new(&cat, 16_667, SpeechOptions::default(), t0);
+    let motors = replies_to(&mut e, t0, "? motors").join("\n");
+    for code in [
+        "Nt", "Nrh", "Nrv", "Nlh", "Nlv", "Earh", "Earv", "Ealh", "Ealv",
+    ] {
+        assert!(
+            motors.contains(&format!("\"{code}\"")),
+            "{code} in {motors}"
+        );
+    }
+    assert!(replies_to(&mut e, t0, "# Earv 0 100").is_empty(), "taken");
+    loops(&mut e, t0, 12);
+    assert_eq!(e.motors().get(Motor::Earv), 0.0);
+}
+
+#[test]
+fn anger_lays_a_cats_ears_back_through_expressions_and_bml() {
+    let cat = cat();
+    let t0 = Instant::now();
+    let rest = cat.rest();
+    let mut e = Engine::new(&cat, 16_667, SpeechOptions::default(), t0);
+    replies_to(&mut e, t0, "@ angry 100 100");
+    loops(&mut e, t0, 18);
+    assert!(e.motors().get(Motor::Earv) < rest.get(Motor::Earv) - 20.0);
+    assert!(e.motors().get(Motor::Ealv) < rest.get(Motor::Ealv) - 20.0);
+    // BML's lexeme for the nose, on a face with one.
+    let mut e = Engine::new(&cat, 16_667, SpeechOptions::default(), t0);
+    let bml = r#"<bml id="b1" xmlns="http://www.bml-initiative.org/bml/bml-1.0"><faceLexeme id="f" lexeme="WRINKLE_NOSE" amount="1" start="0" end="1"/></bml>"#;
+    let doc = Record::Bml(Box::new(crate::protocol::bml::parse(bml)));
+    let mut scene = Scene::default();
+    let input = FaceInput::Records {
+        at: t0,
+        records: vec![doc],
+    };
+    e.tick(t0, [input], View::default(), &mut scene);
+    e.frame_done(t0, None);
+    let mut t = t0;
+    let mut highest = rest.get(Motor::Nt);
+    for _ in 0..40 {
+        t += Duration::from_micros(16_667);
+        replies_to(&mut e, t, "");
+        highest = highest.max(e.motors().get(Motor::Nt));
+    }
+    assert!(
+        highest > rest.get(Motor::Nt) + 20.0,
+        "the nose wrinkled: {highest}"
+    );
+}
+
+#[test]
+fn idle_life_twitches_a_cats_ears_and_leaves_other_faces_alone() {
+    let t0 = Instant::now();
+    let run = |face: &Face, liveliness: f32| {
+        let mut e = Engine::new(face, 16_667, SpeechOptions::default(), t0);
+        e.set_idle(IdleOptions {
+            on: true,
+            liveliness,
+            ..IdleOptions::default()
+        });
+        let mut scene = Scene::default();
+        let mut moved = 0.0f32;
+        for k in 0..3600u64 {
+            let t = t0 + Duration::from_micros(16_667 * k);
+            e.tick(t, [], View::default(), &mut scene);
+            e.frame_done(t, None);
+            let m = e.motors();
+            moved = moved.max((m.get(Motor::Earh) - face.rest().get(Motor::Earh)).abs());
+            moved = moved.max((m.get(Motor::Ealh) - face.rest().get(Motor::Ealh)).abs());
+        }
+        (e.idle.twitches(), moved)
+    };
+    let cat = cat();
+    let (twitches, moved) = run(&cat, 50.0);
+    // A minute at the mean of one in 7 s.
+    assert!((4..=14).contains(&twitches), "{twitches} twitches a minute");
+    assert!(moved > 10.0, "an ear flicked out {moved} %");
+    assert_eq!(run(&cat, 0.0), (0, 0.0), "off at liveliness 0");
+    assert_eq!(
+        run(&Face::default_face(), 50.0).0,
+        0,
+        "no ears, no twitches"
+    );
+}

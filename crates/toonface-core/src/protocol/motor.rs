@@ -11,12 +11,13 @@ use crate::scheduler::Ease;
 
 /// What `? help` says of `#` records.
 pub const HELP: &[&str] = &[
-    "# CONTROLPOINT DIRECTION ABS-POS EXEC-TIME [EASE]: move a motor, as in the paper: # 3 1 100 500 (control points 1 to 17, direction 0 horizontal or 1 vertical)",
+    "# CONTROLPOINT DIRECTION ABS-POS EXEC-TIME [EASE]: move a motor, as in the paper: # 3 1 100 500 (control points 1 to 17, and 18 to 22 for a nose and ears; direction 0 horizontal or 1 vertical)",
     "# CODE ABS-POS EXEC-TIME [EASE]: the same by the motor's code: # Elu 0 500 (? motors lists the codes and ranges; EASE: linear, ease, in, out, in-out, spring)",
 ];
 
 /// What a control point may be, as errors say it.
-const CONTROL_POINTS: &str = "control points are 1 to 17";
+const CONTROL_POINTS: &str =
+    "control points are 1 to 17, and 18 to 22 on a face with a nose (18 to 20) or ears (21, 22)";
 /// What a direction may be.
 const DIRECTIONS: &str = "directions are 0 (horizontal) and 1 (vertical)";
 /// The two forms of a motor record.
@@ -27,7 +28,7 @@ pub(super) const EXEC_TIME: &str = "EXEC-TIME is milliseconds, 0 to 3600000 (an 
 /// The motor of the paper's `CONTROLPOINT DIRECTION` pair.
 fn point_motor(cp_word: &(usize, String), dir: &(usize, String)) -> Result<Motor, RecordError> {
     let cp = number(cp_word, "control point", CONTROL_POINTS)?;
-    if cp.fract() != 0.0 || !(1.0..=17.0).contains(&cp) {
+    if cp.fract() != 0.0 || !(1.0..=22.0).contains(&cp) {
         return Err(err(
             cp_word.0,
             format!("unknown control point {}; {CONTROL_POINTS}", cp_word.1),
