@@ -401,13 +401,15 @@ fn the_sample_faces_are_their_face_files_exported() {
 }
 
 #[test]
-fn the_robot_is_its_actions_applied_to_the_default_face() {
-    let mut s = Session::new(Doc::default_face());
-    let actions =
-        std::fs::read_to_string(common::root().join("faces/robot.actions")).expect("reads");
-    script::run(&mut s, &actions, "faces/robot.actions").expect("applies");
-    let saved = file::load(&common::root().join("faces/robot.face")).expect("opens");
-    assert_eq!(s.doc, saved);
+fn the_robot_cat_and_dog_are_their_actions_applied_to_the_default_face() {
+    for name in ["robot", "cat", "dog"] {
+        let mut s = Session::new(Doc::default_face());
+        let path = format!("faces/{name}.actions");
+        let actions = std::fs::read_to_string(common::root().join(&path)).expect("reads");
+        script::run(&mut s, &actions, &path).expect("applies");
+        let saved = file::load(&common::root().join(format!("faces/{name}.face"))).expect("opens");
+        assert_eq!(s.doc, saved, "{name}");
+    }
 }
 
 #[test]

@@ -6,7 +6,9 @@
 //! rendered for `? frame`).
 //!
 //! `-- stage` runs S alone, `-- kiosk` S and K, `-- windowed` the windowed
-//! latency of 1 alone. `TOONFACE_BENCH_BASELINE=PATH[:PATH]` names older
+//! latency of 1 alone, `-- creatures` the cat and the dog (a nose, ears,
+//! swaying parts) against the default face: idle CPU and the kiosk's
+//! frames a second with the head turning. `TOONFACE_BENCH_BASELINE=PATH[:PATH]` names older
 //! `toonface` builds to run S, K and the windowed latency with too, in two
 //! rounds taken in turn.
 //!
@@ -320,10 +322,109 @@ fn stage(bin: &str) {
     }
 }
 
+/// Faces with a nose, ears and swaying parts against the default face,
+/// in the same run: idle CPU with idle life on (headless, and fullscreen
+/// on Xvfb with the X server), and the fullscreen kiosk's frames a second
+/// with the head turning every half second (what sways swings all the
+/// time) on the swapchain path.
+fn creatures() {
+    const SECS: f64 = 10.0;
+    let screen = xvfb::Screen::start(1920, 1080).ok();
+    let mut first: Option<(f64, f64, f64)> = None;
+    // The cat and the dog with nothing swaying: what the springs cost
+    // apart from the faces' own polygons.
+    let still = |name: &str| {
+        let text = std::fs::read_to_string(format!("faces/{name}.tfo")).expect("a face");
+        let text: String = text
+            .lines()
+            .filter(|l| !l.starts_with("sway = "))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let path = std::env::temp_dir().join(format!("{name}-without-sway.tfo"));
+        std::fs::write(&path, text).expect("writes");
+        path.display().to_string()
+    };
+    let (cat_still, dog_still) = (still("cat"), still("dog"));
+    let faces = [
+        "default",
+        "faces/cat.tfo",
+        cat_still.as_str(),
+        "faces/dog.tfo",
+        dog_still.as_str(),
+    ];
+    for face in faces {
+        let idle = |extra: &[&str], display: Option<&str>, with_x: Option<u32>| {
+            let mut args = vec!["--face", face, "--idle", "on"];
+            args.extend_from_slice(extra);
+            let a = Animator::with(&args, display);
+            std::thread::sleep(Duration::from_secs(2));
+            let mut pids = vec![a.child.id()];
+            pids.extend(with_x);
+            cpu_percent(&pids, SECS, || {})
+        };
+        let headless = idle(&["--headless"], None, None);
+        let (windowed, fps) = match &screen {
+            Some(s) => {
+                let w = idle(&["--fullscreen"], Some(&s.display), Some(s.pid()));
+                let args = [
+                    "--face",
+                    face,
+                    "--fullscreen",
+                    "--idle",
+                    "off",
+                    "--present",
+                    "swapchain",
+                ];
+                let a = Animator::with(&args, Some(&s.display));
+                let mut c = Client::new(&a.addr);
+                std::thread::sleep(Duration::from_secs(2));
+                let before = c.ask("? stats");
+                let (mut k, mut last) = (0usize, Instant::now() - Duration::from_secs(1));
+                let t = Instant::now();
+                while t.elapsed().as_secs_f64() < SECS {
+                    if last.elapsed() >= Duration::from_millis(500) {
+                        last = Instant::now();
+                        let h = [20, -20][k % 2];
+                        write!(c.w, "# Hh {h} 200\r\n").expect("writes");
+                        k += 1;
+                    }
+                    std::thread::sleep(Duration::from_millis(20));
+                }
+                let after = c.ask("? stats");
+                let samples = |s: &Value| s["render_ms"]["samples"].as_u64().unwrap_or(0);
+                let fps = (samples(&after) - samples(&before)) as f64 / t.elapsed().as_secs_f64();
+                let late =
+                    after["late"].as_u64().unwrap_or(0) - before["late"].as_u64().unwrap_or(0);
+                let loops =
+                    after["frame"].as_u64().unwrap_or(0) - before["frame"].as_u64().unwrap_or(0);
+                print!(
+                    "  ({face}, head turning: {late} of {loops} loops late, draw + present p50 {} ms p99 {} ms)",
+                    after["render_ms"]["p50"], after["render_ms"]["p99"]
+                );
+                (w, fps)
+            }
+            None => (f64::NAN, f64::NAN),
+        };
+        println!();
+        let (h0, w0, f0) = *first.get_or_insert((headless, windowed, fps));
+        println!(
+            "  {face}: idle CPU, idle life on: headless {headless:.1} % ({:.2}x the default face), fullscreen with the X server {windowed:.1} % ({:.2}x); kiosk with the head turning every 0.5 s: {fps:.1} frames presented a second ({:.2}x)",
+            headless / h0,
+            windowed / w0,
+            fps / f0
+        );
+    }
+}
+
 fn main() {
     // `cargo bench --bench animator -- windowed`: the windowed latency alone.
     if std::env::args().any(|a| a == "windowed") {
         return windowed_latency();
+    }
+    // `cargo bench --bench animator -- creatures`: the swaying faces alone.
+    if std::env::args().any(|a| a == "creatures") {
+        println!("creatures against the default face (1920x1080, 10 s each):");
+        return creatures();
     }
     println!("stage (several faces on one clock), 1920x1080:");
     let (bins, rounds) = builds();

@@ -129,6 +129,8 @@ pub struct Idle {
     /// Each motor's share of breathing and gaze, 0..=1.
     weights: [f32; Motor::COUNT],
     offsets: [f32; Motor::COUNT],
+    /// Breathing's share of `offsets` (swaying parts do not follow it).
+    breath: [f32; Motor::COUNT],
     /// How closed the lids are, 0..=1.
     closure: f32,
     viewer: Option<(f32, f32)>,
@@ -183,6 +185,7 @@ impl Idle {
             commanded: [None; Motor::COUNT],
             weights: [1.0; Motor::COUNT],
             offsets: [0.0; Motor::COUNT],
+            breath: [0.0; Motor::COUNT],
             closure: 0.0,
             viewer: None,
             attention: None,
@@ -273,6 +276,7 @@ impl Idle {
         self.last_ms = now_ms;
         self.weigh(now_ms, dt);
         self.offsets = [0.0; Motor::COUNT];
+        self.breath = [0.0; Motor::COUNT];
         let lively = self.options.on && self.k() > 0.0;
         self.closure = if lively {
             self.blink(now_ms, speaking)
@@ -307,10 +311,10 @@ impl Idle {
             let breath_ms = (now_ms / BREATH_STEP_MS).floor() * BREATH_STEP_MS;
             let nod = (tau * breath_ms / BREATH_NOD_MS + self.phases.0).sin() as f32;
             let lift = (tau * breath_ms / BREATH_BROW_MS + self.phases.1).sin() as f32;
-            self.add(Motor::Hv, BREATH_NOD_DEG * k * nod);
+            self.breathe(Motor::Hv, BREATH_NOD_DEG * k * nod);
             // The six brow motors come first in the scheme.
             for &m in &Motor::ALL[..6] {
-                self.add(m, BREATH_BROW_PCT * k * lift);
+                self.breathe(m, BREATH_BROW_PCT * k * lift);
             }
             (x, y) = self.saccades(now_ms);
             self.twitch(now_ms);
@@ -338,6 +342,14 @@ impl Idle {
             self.add(Motor::Ealh, TWITCH_OUT_PCT * f);
             self.add(Motor::Ealv, -TWITCH_DOWN_PCT * f);
         }
+    }
+
+    /// Breathing's part: an offset like the others, and kept apart.
+    fn breathe(&mut self, m: Motor, v: f32) {
+        let i = m.index();
+        let before = self.offsets[i];
+        self.add(m, v);
+        self.breath[i] += self.offsets[i] - before;
     }
 
     fn add(&mut self, m: Motor, v: f32) {
@@ -416,6 +428,13 @@ impl Idle {
     /// Idle's offset for every motor (breathing and gaze).
     pub fn offsets(&self) -> &[f32; Motor::COUNT] {
         &self.offsets
+    }
+
+    /// Breathing's share of [`Idle::offsets`]: a slow nod in steps a
+    /// tenth of a second apart, which swaying parts leave alone (they would
+    /// tremble at its steps, and a still face would never be still).
+    pub fn breathing(&self) -> &[f32; Motor::COUNT] {
+        &self.breath
     }
 
     /// `drawn`'s lids with the blink applied: each upper lid moves toward

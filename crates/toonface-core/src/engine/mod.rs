@@ -385,8 +385,15 @@ impl<'f> Engine<'f> {
         // Every record received so far has its first slice in this frame.
         self.in_frame.append(&mut self.waiting);
         let motors = self.motors();
-        self.sway
-            .advance(self.face, &motors, us, self.scheduler.loop_us());
+        if self.sway.any() {
+            // What sways leaves breathing alone (see `Idle::breathing`).
+            let mut still = motors;
+            for m in Motor::ALL {
+                still.set(m, motors.get(m) - self.idle.breathing()[m.index()]);
+            }
+            self.sway
+                .advance(self.face, &still, us, self.scheduler.loop_us());
+        }
         self.face
             .pose_swayed(&motors, Some(&self.sway), view, scene);
         self.speaker.take_port_messages()

@@ -31,9 +31,10 @@ pub const STEP_US: u64 = 1000;
 /// not make them fly).
 const MAX_GAP_US: u64 = 2_000_000;
 
-/// Below this lag (face units) and relative speed (face units per second)
-/// a spring whose driver stands still is settled.
-const SETTLED: f32 = 0.01;
+/// Below this lag and relative speed (per second), as a share of the
+/// canvas height, a spring whose driver stands still is settled: a
+/// quarter of a pixel on a face 1000 pixels tall.
+const SETTLED: f32 = 1.0 / 4000.0;
 
 /// What drives a swaying polygon besides the head.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,6 +75,8 @@ pub struct Swaying {
     /// How far a head turn or nod moves a driver: half the canvas height
     /// per unit of the angle's sine.
     lever: f32,
+    /// [`SETTLED`] in face units.
+    settled: f32,
 }
 
 impl Swaying {
@@ -119,6 +122,7 @@ impl Swaying {
             grid_us: 0,
             asleep: true,
             lever: d.canvas.y.abs() / 2.0,
+            settled: SETTLED * d.canvas.y.abs(),
         }
     }
 
@@ -192,6 +196,7 @@ impl Swaying {
             return;
         }
         let samples = &self.samples;
+        let settled = self.settled;
         let mut asleep = still;
         for (i, p) in self.parts.iter_mut().enumerate() {
             let mut g = self.grid_us;
@@ -205,7 +210,7 @@ impl Swaying {
             let mut now = p.clone();
             now.step(x, v, (t_us - g) as f32 / 1e6);
             p.lag = now.at - x;
-            let quiet = p.lag.length() < SETTLED && (p.speed - v).length() < SETTLED;
+            let quiet = p.lag.length() < settled && (p.speed - v).length() < settled;
             if quiet && still {
                 p.at = x;
                 p.speed = Vec2::ZERO;
