@@ -218,6 +218,20 @@ fn an_ear_swings_after_a_turn_as_its_spring_says_at_any_loop_time() {
         worst <= 0.01 * swing,
         "loop times agree within 1 %: {worst} of {swing}"
     );
+    // At 100 ms loops it is as stable: finite, within its limit, and at
+    // the instants both grids share close to what 16.7 ms loops give.
+    let tenth: Vec<f64> = (0..=30).map(|k| 100.0 * k as f64).collect();
+    let coarse = lags(&turn(&face, 100_000, &tenth));
+    let mut off = 0.0f32;
+    for (k, l) in coarse.iter().enumerate() {
+        assert!(l.is_finite() && l.length() <= sway.limit + 1e-3, "{k}: {l}");
+        off = off.max(l.distance(a[2 * k]));
+    }
+    eprintln!(
+        "100 ms loops: at most {off:.3} from 16.7 ms loops ({:.2} %)",
+        100.0 * off / swing
+    );
+    assert!(off <= 0.05 * swing, "100 ms loops stay near: {off}");
     // The lag rings at the spring's own frequency and settles at its
     // damping: zero crossings of the horizontal lag after the turn are
     // half a damped period apart, and then it comes to rest. (With the
