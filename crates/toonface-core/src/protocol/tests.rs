@@ -154,7 +154,7 @@ fn error(line: &str) -> RecordError {
 #[test]
 fn errors_name_the_problem_and_the_column() {
     let cases = [
-        ("# 18 1 100 500", 3, "unknown control point 18"),
+        ("# 23 1 100 500", 3, "unknown control point 23"),
         ("# 11 1 100 500", 3, "does not move"),
         (
             "# 3 0 100 500",
@@ -404,7 +404,7 @@ fn every_kind_of_record_prints_as_it_parses() {
 #[test]
 fn every_error_says_what_is_wrong_and_what_is_allowed() {
     let bad = [
-        "# 18 1 100 500",
+        "# 23 1 100 500",
         "# 11 1 100 500",
         "# 3 0 100 500",
         "# 3 2 100 500",
@@ -502,4 +502,21 @@ fn css_easing_names_are_aliases() {
             .collect();
         assert_eq!(printed, [format!("# Brl 50 100 {ours}")]);
     }
+}
+
+#[test]
+fn the_nose_and_ears_are_addressed_by_number_and_code() {
+    for (line, motor) in [
+        ("# 18 1 100 500", Motor::Nt),
+        ("# 19 0 10 0", Motor::Nrh),
+        ("# 22 1 0 0", Motor::Ealv),
+        ("# Earh 40 200", Motor::Earh),
+    ] {
+        match parse_line(line).as_slice() {
+            [Ok(Record::Motor(m))] => assert_eq!(m.motor, motor, "{line}"),
+            other => panic!("{line}: {other:?}"),
+        }
+    }
+    // 18 has no horizontal motor: the tip only moves up and down.
+    assert!(parse_line("# 18 0 10 0")[0].is_err());
 }

@@ -344,7 +344,7 @@ fn a_tick_applies_records_steps_and_poses() {
         [
             "OK ack on",
             "OK Brl 100 in 3 slices",
-            "ERR col 16: unknown control point 99; control points are 1 to 17"
+            "ERR col 16: unknown control point 99; control points are 1 to 17, and 18 to 22 on a face with a nose (18 to 20) or ears (21, 22)"
         ]
     );
     assert!(!scene.polygons.is_empty());
