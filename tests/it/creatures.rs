@@ -302,3 +302,45 @@ fn nothing_sways_at_rest() {
         assert!(e.sway().settled());
     }
 }
+
+/// With idle life on, the cat breathes, blinks, glances and twitches its
+/// ears, and its whiskers (which sway only after the head) hold still:
+/// idle life's small motions set nothing swinging.
+#[test]
+fn idle_life_sets_nothing_swinging() {
+    use toonface::engine::idle::IdleOptions;
+    let face = load("faces/cat.tfo");
+    let whiskers: Vec<usize> = face
+        .design()
+        .free
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.name.starts_with("whisker") && p.sway.is_some())
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(whiskers.len(), 6);
+    let t0 = Instant::now();
+    let mut e = Engine::new(&face, 16_667, SpeechOptions::default(), t0);
+    e.set_idle(IdleOptions {
+        on: true,
+        ..IdleOptions::default()
+    });
+    let mut scene = Scene::default();
+    let drawn = |scene: &Scene| -> Vec<Vec2> {
+        scene
+            .polygons
+            .iter()
+            .filter(|p| p.kind == PolygonKind::Free && whiskers.contains(&p.index))
+            .flat_map(|p| scene.face(p).to_vec())
+            .collect()
+    };
+    let rest = drawn(&face.pose(&face.rest(), view()));
+    for k in 0..600u64 {
+        let t = t0 + Duration::from_micros(16_667 * k);
+        e.tick(t, [], view(), &mut scene);
+        e.frame_done(t, None);
+        assert_eq!(drawn(&scene), rest, "loop {k}: the whiskers hold still");
+    }
+    assert!(e.sway().settled());
+    assert!(e.state().idle.blinks > 0, "idle life was on");
+}

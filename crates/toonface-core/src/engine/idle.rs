@@ -129,7 +129,8 @@ pub struct Idle {
     /// Each motor's share of breathing and gaze, 0..=1.
     weights: [f32; Motor::COUNT],
     offsets: [f32; Motor::COUNT],
-    /// Breathing's share of `offsets` (swaying parts do not follow it).
+    /// Breathing's and ear twitches' share of `offsets` (swaying parts do
+    /// not follow them).
     breath: [f32; Motor::COUNT],
     /// How closed the lids are, 0..=1.
     closure: f32,
@@ -335,16 +336,17 @@ impl Idle {
         };
         // Out is toward −x for the right ear, +x for the left.
         if right {
-            self.add(Motor::Earh, -TWITCH_OUT_PCT * f);
-            self.add(Motor::Earv, -TWITCH_DOWN_PCT * f);
+            self.breathe(Motor::Earh, -TWITCH_OUT_PCT * f);
+            self.breathe(Motor::Earv, -TWITCH_DOWN_PCT * f);
         }
         if left {
-            self.add(Motor::Ealh, TWITCH_OUT_PCT * f);
-            self.add(Motor::Ealv, -TWITCH_DOWN_PCT * f);
+            self.breathe(Motor::Ealh, TWITCH_OUT_PCT * f);
+            self.breathe(Motor::Ealv, -TWITCH_DOWN_PCT * f);
         }
     }
 
-    /// Breathing's part: an offset like the others, and kept apart.
+    /// Breathing's (or a twitch's) part: an offset like the others, and
+    /// kept apart.
     fn breathe(&mut self, m: Motor, v: f32) {
         let i = m.index();
         let before = self.offsets[i];
@@ -430,9 +432,12 @@ impl Idle {
         &self.offsets
     }
 
-    /// Breathing's share of [`Idle::offsets`]: a slow nod in steps a
-    /// tenth of a second apart, which swaying parts leave alone (they would
-    /// tremble at its steps, and a still face would never be still).
+    /// Breathing's and ear twitches' share of [`Idle::offsets`], which
+    /// swaying parts leave alone: breathing is a slow nod in steps a tenth
+    /// of a second apart (they would tremble at its steps, and a still
+    /// face would never be still), and a lightly damped ear would ring for
+    /// seconds after every twitch, so an idle face would redraw as if it
+    /// were always moving.
     pub fn breathing(&self) -> &[f32; Motor::COUNT] {
         &self.breath
     }

@@ -370,7 +370,8 @@ impl<'f> Engine<'f> {
         let now = self.now;
         let us = now.saturating_duration_since(self.started).as_micros() as u64;
         if self.sway.unstarted() {
-            self.sway.start(self.face, &self.motors(), us);
+            let before = self.swaying_motors(self.motors());
+            self.sway.start(self.face, &before, us);
         }
         let told = self.speech(now);
         self.bml_step(&told);
@@ -386,13 +387,9 @@ impl<'f> Engine<'f> {
         self.in_frame.append(&mut self.waiting);
         let motors = self.motors();
         if self.sway.any() {
-            // What sways leaves breathing alone (see `Idle::breathing`).
-            let mut still = motors;
-            for m in Motor::ALL {
-                still.set(m, motors.get(m) - self.idle.breathing()[m.index()]);
-            }
+            let driving = self.swaying_motors(motors);
             self.sway
-                .advance(self.face, &still, us, self.scheduler.loop_us());
+                .advance(self.face, &driving, us, self.scheduler.loop_us());
         }
         self.face
             .pose_swayed(&motors, Some(&self.sway), view, scene);
@@ -415,6 +412,16 @@ impl<'f> Engine<'f> {
     pub fn pose(&self, view: View, scene: &mut Scene) {
         self.face
             .pose_swayed(&self.motors(), Some(&self.sway), view, scene);
+    }
+
+    /// What swaying parts follow: `motors` without idle life's breathing
+    /// and ear twitches (see `Idle::breathing`).
+    fn swaying_motors(&self, motors: MotorState) -> MotorState {
+        let mut out = motors;
+        for m in Motor::ALL {
+            out.set(m, motors.get(m) - self.idle.breathing()[m.index()]);
+        }
+        out
     }
 
     /// The swaying parts' springs as the latest tick left them.

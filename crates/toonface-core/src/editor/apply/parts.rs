@@ -48,7 +48,9 @@ fn around(d: &mut Design, m: Motor, below: f32, above: f32) {
         crate::face::Direction::Vertical => p.y,
     };
     let mut l = range(at - below, at + above);
-    l.rest = below / (below + above) * 100.0;
+    // As the face file's reader works it out, so a saved face reads back
+    // to the same numbers.
+    l.rest = (at - l.min) / (l.max - l.min) * 100.0;
     d.motors[m.index()] = l;
 }
 
