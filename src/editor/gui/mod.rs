@@ -76,7 +76,7 @@ impl Mode {
     pub fn help(self) -> &'static str {
         match self {
             Mode::Shape => {
-                "Click selects a polygon; drag it, or its corner, side and turn handles; drag a point (Shift-click or a box adds points, dragged together); double-click an edge adds a point; right-click or Delete removes points; arrows move, Esc clears."
+                "Click selects a polygon; drag it, or its corner, side and turn handles; drag a point (Shift-click or a box adds points, dragged together); double-click an edge adds a point; right-click or Delete removes points (Delete with no point selected: the shape); arrows move, Esc clears."
             }
             Mode::Pen => {
                 "Click to place points; click the first point or press Enter to close the polygon; Backspace removes the last point; Esc cancels."
@@ -220,6 +220,7 @@ impl Editor {
         let ed = &mut self.shared;
         if ed.mode != Mode::Preview {
             self.preview.stop();
+            self.preview.left();
         }
         // Whatever the frame did, nothing the window holds points past
         // what the document has.

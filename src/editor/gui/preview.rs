@@ -33,6 +33,10 @@ pub struct Preview {
     /// The springs of the swaying parts, and the design they were made
     /// for (made again when it changes).
     sway: Option<(Design, Swaying)>,
+    /// The design the sliders were set from: when the face changes (New,
+    /// Open, Import, an edit) or Preview is entered again, they read its
+    /// rest again.
+    read: Option<Design>,
 }
 
 impl Preview {
@@ -45,7 +49,13 @@ impl Preview {
             facs: None,
             intensity: 100.0,
             sway: None,
+            read: None,
         }
+    }
+
+    /// Preview was left: on entering it again the sliders read the face.
+    pub fn left(&mut self) {
+        self.read = None;
     }
 
     /// The motors shown at `clock` seconds.
@@ -84,6 +94,12 @@ impl Preview {
     /// The preview's panel: test motions and a slider per motor.
     pub fn panel(&mut self, ed: &mut Shared, ui: &mut Ui) {
         let pv = self;
+        let design = ed.current_face().design();
+        if pv.read.as_ref() != Some(design) {
+            // A face that changed, or Preview entered again: from its rest.
+            pv.read = Some(design.clone());
+            pv.motors = ed.current_face().rest();
+        }
         ui.label("Test motions");
         let d = ed.current_face().design().clone();
         ui.horizontal_wrapped(|ui| {
@@ -141,7 +157,9 @@ impl Preview {
                     .changed()
                 })
                 .inner;
-            if changed {
+            // The slider shows a tenth and writes its rounding back; only
+            // a move of more than that is the designer's.
+            if changed && (v - pv.motors.get(m)).abs() > 0.05 {
                 pv.motors.set(m, v);
                 pv.motion = None;
             }

@@ -539,8 +539,10 @@ pub(super) fn headless_a_nose_and_ears_added_from_the_panel_move_in_the_preview(
     ] {
         let at = widget(&ed, button);
         click_at(&mut ed, at);
-        // Halfway through its 2.4 s cycle the motion is at its height.
+        // Halfway through its 2.4 s cycle the motion is at its height (a
+        // frame of the panel first: it reads the clock).
         std::thread::sleep(Duration::from_millis(1200));
+        frame(&mut ed, vec![]);
         let now = drawn(&mut ed, PolygonKind::FeatureAttached, kind_index);
         assert!(
             moved(&now, rest) > 5.0,
@@ -560,15 +562,7 @@ pub(super) fn headless_a_nose_and_ears_added_from_the_panel_move_in_the_preview(
     // At 0 % the motors are at rest (the ear, which sways, swings back).
     ed.preview.intensity = 0.0;
     let rest = ed.shared.current_face().rest();
-    // (The sliders hold a tenth.)
-    let shown = ed.motors();
-    assert!(
-        shown
-            .values()
-            .iter()
-            .zip(rest.values())
-            .all(|(a, b)| (a - b).abs() < 0.06)
-    );
+    assert_eq!(ed.motors().values(), rest.values());
     ed.preview.facs = None;
     // Turn and sway: the head turns in 0.15 s; a while after, the ear is
     // off where the rig alone would put it, and it settles.
@@ -603,5 +597,78 @@ fn scene_view(scene: &Scene) -> View {
         width: scene.projection.width,
         height: scene.projection.height,
         scale: SCALE,
+    }
+}
+
+/// Delete and Backspace delete the selected shape when no point of it is
+/// selected, as in every drawing tool; one undo brings it back. The face
+/// polygon is not deleted, and the help line says why.
+#[test]
+pub(super) fn headless_delete_and_backspace_delete_the_selected_shape() {
+    use toonface::editor::apply::Target;
+    for k in [egui::Key::Delete, egui::Key::Backspace] {
+        let mut ed = headless_editor();
+        ed.shared.mode = Mode::Shape;
+        let before = ed.shared.session.doc.design.free.len();
+        let name = ed.shared.session.doc.design.free[0].name.clone();
+        ed.shared.session.select(Some(Target::Free(0)));
+        frame(&mut ed, vec![]);
+        frame(&mut ed, vec![key(k, egui::Modifiers::NONE)]);
+        let d = &ed.shared.session.doc.design;
+        assert_eq!(d.free.len(), before - 1, "{k:?} deleted {name:?}");
+        assert_eq!(ed.shared.session.selected(), None);
+        frame(&mut ed, vec![key(egui::Key::Z, egui::Modifiers::COMMAND)]);
+        assert_eq!(ed.shared.session.doc.design.free.len(), before, "undone");
+        // The face polygon stays, with the reason.
+        ed.shared.session.select(Some(Target::Face));
+        frame(&mut ed, vec![]);
+        frame(&mut ed, vec![key(k, egui::Modifiers::NONE)]);
+        assert_eq!(ed.shared.session.doc.design.free.len(), before);
+        assert!(
+            ed.shared.session.message.contains("cannot be deleted"),
+            "{}",
+            ed.shared.session.message
+        );
+    }
+}
+
+/// The preview's sliders read the face as it is: on entering Preview, and
+/// after the face changes (here a range edit and an import), not the values
+/// left from before.
+#[test]
+pub(super) fn headless_the_preview_reads_the_face_it_shows() {
+    use toonface::Motor;
+    let mut ed = headless_editor();
+    ed.shared.mode = Mode::Preview;
+    frame(&mut ed, vec![]);
+    // A slider moved, Preview left and entered again: back at rest.
+    ed.preview.motors.set(Motor::Mb, 0.0);
+    ed.shared.mode = Mode::Shape;
+    frame(&mut ed, vec![]);
+    ed.shared.mode = Mode::Preview;
+    frame(&mut ed, vec![]);
+    let rest = ed.shared.current_face().rest();
+    assert_eq!(
+        ed.preview.motors.get(Motor::Mb),
+        rest.get(Motor::Mb),
+        "exactly"
+    );
+    // A range edit moves the rest in percent: the sliders follow it.
+    ed.act(toonface::editor::Action::parse("set-range Mb -250 -130").expect("parses"));
+    frame(&mut ed, vec![]);
+    let rest = ed.shared.current_face().rest();
+    assert_eq!(
+        ed.preview.motors.get(Motor::Mb),
+        rest.get(Motor::Mb),
+        "exactly"
+    );
+    // An import: the new face's rest.
+    ed.act(
+        toonface::editor::Action::parse("import-svg tests/svg/twemoji/1f600.svg").expect("parses"),
+    );
+    frame(&mut ed, vec![]);
+    let rest = ed.shared.current_face().rest();
+    for m in ed.shared.current_face().design().motor_list() {
+        assert_eq!(ed.preview.motors.get(m), rest.get(m), "{m}");
     }
 }

@@ -35,8 +35,9 @@ pub(super) fn keys(ed: &mut Shared, ui: &Ui) {
 }
 
 /// Arrows move the selected points or polygon (Shift: 10 units), `[` and
-/// `]` turn it, `+` and `-` scale it, Delete removes the selected points,
-/// Tab selects the next polygon in the drawing order.
+/// `]` turn it, `+` and `-` scale it, Delete (or Backspace) removes the
+/// selected points, or the selected shape when no point is selected, Tab
+/// selects the next polygon in the drawing order.
 fn shape_keys(ed: &mut Shared, ui: &Ui) {
     let pressed = |k: egui::Key| ui.input(|i| i.key_pressed(k));
     if pressed(egui::Key::Tab) {
@@ -113,8 +114,24 @@ fn shape_keys(ed: &mut Shared, ui: &Ui) {
             let _ = ed.session.run_keyed(&a, Some(&format!("scale {whole}")));
         }
     }
-    if (pressed(egui::Key::Delete) || pressed(egui::Key::Backspace)) && !points.is_empty() {
-        delete_points(ed, &polygon, &points);
+    if pressed(egui::Key::Delete) || pressed(egui::Key::Backspace) {
+        if !points.is_empty() {
+            delete_points(ed, &polygon, &points);
+        } else if !matches!(
+            t,
+            crate::editor::apply::Target::Face | crate::editor::apply::Target::Pupil(_)
+        ) {
+            // The shape itself, as in every drawing tool.
+            let a = Action::DeletePolygon { polygon: whole };
+            if ed.session.run(&a).is_ok() {
+                ed.session.select(None);
+            }
+        } else {
+            ed.session.message = format!(
+                "{} cannot be deleted: every face has its face polygon and two pupils",
+                crate::editor::apply::name_of(&ed.session.doc, t)
+            );
+        }
     }
 }
 
