@@ -116,7 +116,7 @@ impl Preview {
             if d.has(Part::Ears) {
                 motions.push((Motion::EarsBack, "Ears back"));
             }
-            if Swaying::new(ed.current_face()).any() {
+            if d.sways() {
                 motions.push((Motion::TurnAndSway, "Turn and sway"));
             }
             for (m, label) in motions {

@@ -46,6 +46,20 @@ macro_rules! actions {
     };
 }
 
+/// `MOTOR=OFFSET` words.
+fn offsets(words: &[String]) -> Result<Vec<(Motor, f32)>, String> {
+    words
+        .iter()
+        .map(|w| {
+            let (m, v) = w
+                .split_once('=')
+                .ok_or_else(|| format!("expected MOTOR=OFFSET, found {w:?}"))?;
+            let m = Motor::parse(m).map_err(|e| e.to_string())?;
+            Ok((m, number(v, "OFFSET")?))
+        })
+        .collect()
+}
+
 /// The points of `a` from `from` on.
 fn points(a: &[String], from: usize) -> Result<Vec<Vec2>, String> {
     a[from..].iter().map(|w| xy(w)).collect()
@@ -201,16 +215,7 @@ actions! {
     SetViseme => "set-viseme", "VISEME [MOTOR=OFFSET] ...",
         "the face's own mouth shape for a viseme of speech (A-H, X): offsets from rest of Mb, Mrh, Mrv, Mlh, Mlv in percent; none: back to the default",
         |a| Ok({
-                let offsets = a[1..]
-                    .iter()
-                    .map(|w| {
-                        let (m, v) = w
-                            .split_once('=')
-                            .ok_or_else(|| format!("expected MOTOR=OFFSET, found {w:?}"))?;
-                        let m = Motor::parse(m).map_err(|e| e.to_string())?;
-                        Ok((m, number(v, "OFFSET")?))
-                    })
-                    .collect::<Result<Vec<_>, String>>()?;
+                let offsets = offsets(&a[1..])?;
                 let mut letters = a[0].chars();
                 match (letters.next(), letters.next()) {
                     (Some(v @ ('A'..='H' | 'X')), None) => Action::SetViseme { viseme: v, offsets },
@@ -225,16 +230,7 @@ actions! {
                     .ok()
                     .filter(|n| (1..=199).contains(n))
                     .ok_or_else(|| format!("action units are numbered 1 to 199, not {:?}", a[0]))?,
-                offsets: a[1..]
-                    .iter()
-                    .map(|w| {
-                        let (m, v) = w
-                            .split_once('=')
-                            .ok_or_else(|| format!("expected MOTOR=OFFSET, found {w:?}"))?;
-                        let m = Motor::parse(m).map_err(|e| e.to_string())?;
-                        Ok((m, number(v, "OFFSET")?))
-                    })
-                    .collect::<Result<Vec<_>, String>>()?,
+                offsets: offsets(&a[1..])?,
             });
     SetRange => "set-range", "MOTOR MIN MAX",
         "a motor's range in its own units: positions on its axis in face units for percent motors, degrees for pupils and head",

@@ -440,6 +440,16 @@ impl Design {
         Motor::ALL.into_iter().filter(|m| self.has_motor(*m))
     }
 
+    /// Whether any of its polygons sways.
+    pub fn sways(&self) -> bool {
+        self.free.iter().any(|p| p.sway.is_some())
+            || self.point_attached.iter().any(|p| p.sway.is_some())
+            || self
+                .feature_attached
+                .iter()
+                .any(|p| p.polygon.sway.is_some())
+    }
+
     /// The features this face has.
     pub fn feature_list(&self) -> impl Iterator<Item = Feature> + '_ {
         Feature::ALL.into_iter().filter(|f| self.has_feature(*f))
@@ -463,6 +473,25 @@ impl Design {
 
     pub fn limits(&self, m: Motor) -> MotorLimits {
         self.motors[m.index()]
+    }
+
+    /// Where percent motor `m`'s control point rests on its axis.
+    pub fn rest_on_axis(&self, m: Motor) -> f32 {
+        let p = self.point(m.point());
+        match m.direction() {
+            Direction::Horizontal => p.x,
+            Direction::Vertical => p.y,
+        }
+    }
+
+    /// Sets percent motor `m`'s range from `below` under where its point
+    /// rests to `above` over it; its rest in percent follows as the face
+    /// file's reader works it out, so a saved face reads back the same.
+    pub fn set_range_around(&mut self, m: Motor, below: f32, above: f32) {
+        let at = self.rest_on_axis(m);
+        let (min, max) = (at - below, at + above);
+        let rest = (at - min) / (max - min) * 100.0;
+        self.motors[m.index()] = MotorLimits { min, max, rest };
     }
 
     /// The range a motor is commanded in: `0..=100` for percent motors,

@@ -39,21 +39,6 @@ fn range(lo: f32, hi: f32) -> MotorLimits {
     }
 }
 
-/// Sets a motor's range around its point's rest: `below` under it and
-/// `above` over it on its axis; the rest percent follows.
-fn around(d: &mut Design, m: Motor, below: f32, above: f32) {
-    let p = d.point(m.point());
-    let at = match m.direction() {
-        crate::face::Direction::Horizontal => p.x,
-        crate::face::Direction::Vertical => p.y,
-    };
-    let mut l = range(at - below, at + above);
-    // As the face file's reader works it out, so a saved face reads back
-    // to the same numbers.
-    l.rest = (at - l.min) / (l.max - l.min) * 100.0;
-    d.motors[m.index()] = l;
-}
-
 /// A skin colour a shade darker (or, on a dark face, lighter).
 fn shade(c: Color, by: f32) -> Color {
     let f = |v: u8| (v as f32 * by).round().clamp(0.0, 255.0) as u8;
@@ -74,11 +59,11 @@ fn add_nose(d: &mut Design) {
     d.points[P::Nt.index()] = tip;
     d.points[P::Nr.index()] = Vec2::new(tip.x - w, tip.y + 0.9 * u);
     d.points[P::Nl.index()] = Vec2::new(tip.x + w, tip.y + 0.9 * u);
-    around(d, Motor::Nt, 1.0 * u, 2.0 * u);
-    around(d, Motor::Nrh, 1.2 * u, 0.8 * u);
-    around(d, Motor::Nrv, 0.6 * u, 1.6 * u);
-    around(d, Motor::Nlh, 0.8 * u, 1.2 * u);
-    around(d, Motor::Nlv, 0.6 * u, 1.6 * u);
+    d.set_range_around(Motor::Nt, 1.0 * u, 2.0 * u);
+    d.set_range_around(Motor::Nrh, 1.2 * u, 0.8 * u);
+    d.set_range_around(Motor::Nrv, 0.6 * u, 1.6 * u);
+    d.set_range_around(Motor::Nlh, 0.8 * u, 1.2 * u);
+    d.set_range_around(Motor::Nlv, 0.6 * u, 1.6 * u);
     let top = tip.y + 2.0 * u;
     let half = w + 0.3 * u;
     // Round corners at the top, sides that curve in to a rounded tip.
@@ -150,55 +135,30 @@ fn add_ears(doc: &mut Doc) {
     d.points[P::Ear.index()] = tip;
     d.points[P::EalBase.index()] = mirror(base);
     d.points[P::Eal.index()] = mirror(tip);
-    around(d, Motor::Earh, 0.6 * length, 0.3 * length);
-    around(d, Motor::Earv, 0.7 * length, 0.2 * length);
-    around(d, Motor::Ealh, 0.3 * length, 0.6 * length);
-    around(d, Motor::Ealv, 0.7 * length, 0.2 * length);
-    let across = lean.perp();
-    // A pointed ear: wide at the base, curving to a rounded tip.
-    let ear = |width: f32, reach: f32| -> Vec<Vec2> {
-        let mut vs = Vec::new();
-        for k in 0..=8 {
-            let s = k as f32 / 8.0;
-            let w = width * (1.0 - s).powf(0.8);
-            vs.push(base + lean * (reach * s) + across * w);
-        }
-        for k in (0..8).rev() {
-            let s = k as f32 / 8.0;
-            let w = width * (1.0 - s).powf(0.8);
-            vs.push(base + lean * (reach * s) - across * w);
-        }
-        vs
-    };
-    let outer = ear(0.42 * length, length);
-    let inner: Vec<Vec2> = ear(0.24 * length, 0.8 * length)
+    d.set_range_around(Motor::Earh, 0.6 * length, 0.3 * length);
+    d.set_range_around(Motor::Earv, 0.7 * length, 0.2 * length);
+    d.set_range_around(Motor::Ealh, 0.3 * length, 0.6 * length);
+    d.set_range_around(Motor::Ealv, 0.7 * length, 0.2 * length);
+    // A pointed ear, and its lighter inside a little out along it.
+    let outer = ear_outline(base, lean, 0.42 * length, length);
+    let inner: Vec<Vec2> = ear_outline(base, lean, 0.24 * length, 0.8 * length)
         .into_iter()
         .map(|v| v + lean * 0.1 * length)
         .collect();
     let skin = d.face.color;
     let pink = Color::rgb(0xf2, 0xa0, 0xa8);
-    let shapes = [("ear", skin, outer), ("inner ear", pink, inner)];
-    let mut pairs = Vec::new();
-    for (name, color, vs) in shapes {
-        for (side, vs) in [
-            ("right", vs.clone()),
-            ("left", vs.iter().map(|v| mirror(*v)).collect()),
+    for (name, color, vs) in [("ear", skin, outer), ("inner ear", pink, inner)] {
+        // The left one mirrored, its outline run the same way round.
+        let left: Vec<Vec2> = vs.iter().rev().map(|v| mirror(*v)).collect();
+        for (side, feature, vertices) in [
+            ("right", Feature::EarRight, vs),
+            ("left", Feature::EarLeft, left),
         ] {
-            let feature = if side == "right" {
-                Feature::EarRight
-            } else {
-                Feature::EarLeft
-            };
-            let vs = if side == "left" {
-                vs.into_iter().rev().collect()
-            } else {
-                vs
-            };
-            d.feature_attached.push(FeaturePolygon {
+            doc.design.feature_attached.push(FeaturePolygon {
                 polygon: Polygon {
                     name: format!("{name} {side}"),
                     color,
-                    vertices: vs,
+                    vertices,
                     sway: None,
                 },
                 feature,
@@ -207,22 +167,38 @@ fn add_ears(doc: &mut Doc) {
                 behind: true,
             });
         }
-        pairs.push((format!("{name} right"), format!("{name} left")));
+        link_mirrors(doc, format!("{name} right"), format!("{name} left"));
     }
-    // Linked only where the names are the face's alone.
-    for (a, b) in pairs {
-        let unique = |n: &str| {
-            let d = &doc.design;
-            d.feature_attached
-                .iter()
-                .filter(|p| p.polygon.name == n)
-                .count()
-                == 1
-                && find(doc, n).is_ok_and(|t| matches!(t, Target::Feature(_)))
-        };
-        if unique(&a) && unique(&b) && doc.mirror_of(&a).is_none() && doc.mirror_of(&b).is_none() {
-            doc.mirrors.push((a, b));
-        }
+}
+
+/// An ear's outline from `base` along `lean`: `width` either side at the
+/// base, narrowing to a rounded tip `reach` away.
+fn ear_outline(base: Vec2, lean: Vec2, width: f32, reach: f32) -> Vec<Vec2> {
+    let across = lean.perp();
+    let at = |k: i32, side: f32| {
+        let s = k as f32 / 8.0;
+        base + lean * (reach * s) + across * (side * width * (1.0 - s).powf(0.8))
+    };
+    (0..=8)
+        .map(|k| at(k, 1.0))
+        .chain((0..8).rev().map(|k| at(k, -1.0)))
+        .collect()
+}
+
+/// Links `a` and `b` as mirror images, where each name is one
+/// feature-attached polygon's alone and neither is linked yet.
+fn link_mirrors(doc: &mut Doc, a: String, b: String) {
+    let unique = |n: &str| {
+        doc.design
+            .feature_attached
+            .iter()
+            .filter(|p| p.polygon.name == n)
+            .count()
+            == 1
+            && find(doc, n).is_ok_and(|t| matches!(t, Target::Feature(_)))
+    };
+    if unique(&a) && unique(&b) && doc.mirror_of(&a).is_none() && doc.mirror_of(&b).is_none() {
+        doc.mirrors.push((a, b));
     }
 }
 

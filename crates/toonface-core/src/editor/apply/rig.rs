@@ -147,7 +147,7 @@ pub(super) fn pupils(doc: &mut Doc, action: &Action) -> Result<(), String> {
 pub(super) fn set_range(doc: &mut Doc, motor: crate::face::Motor, min: f32, max: f32) {
     let d = &mut doc.design;
     let rest_at = match motor.unit() {
-        Unit::Percent => Some(axis(d.point(motor.point()), motor.direction())),
+        Unit::Percent => Some(d.rest_on_axis(motor)),
         Unit::Degrees => None,
     };
     let l = &mut d.motors[motor.index()];
@@ -178,11 +178,7 @@ pub(super) fn set_viseme(
     if offsets.is_empty() {
         doc.design.visemes.remove(&viseme);
     } else {
-        // A motor given twice: the last one counts (the sort is stable).
-        let mut list: Vec<_> = offsets.iter().rev().copied().collect();
-        list.sort_by_key(|(m, _)| m.index());
-        list.dedup_by_key(|(m, _)| *m);
-        doc.design.visemes.insert(viseme, list);
+        doc.design.visemes.insert(viseme, last_of_each(offsets));
     }
     Ok(())
 }
@@ -190,6 +186,15 @@ pub(super) fn set_viseme(
 /// The mean of a polygon's vertices: what it scales and turns about.
 pub fn middle(vs: &[Vec2]) -> Vec2 {
     vs.iter().copied().sum::<Vec2>() / vs.len().max(1) as f32
+}
+
+/// Offsets in motor order, a motor given twice counting the last time
+/// (the sort is stable).
+fn last_of_each(offsets: &[(crate::face::Motor, f32)]) -> Vec<(crate::face::Motor, f32)> {
+    let mut list: Vec<_> = offsets.iter().rev().copied().collect();
+    list.sort_by_key(|(m, _)| m.index());
+    list.dedup_by_key(|(m, _)| *m);
+    list
 }
 
 /// An action unit's own offsets, or the scheme's again.
@@ -213,9 +218,7 @@ pub(super) fn set_unit(
         };
         return Ok(());
     }
-    let mut list: Vec<_> = offsets.iter().rev().copied().collect();
-    list.sort_by_key(|(m, _)| m.index());
-    list.dedup_by_key(|(m, _)| *m);
+    let list = last_of_each(offsets);
     let name = scheme
         .units
         .get(&unit)

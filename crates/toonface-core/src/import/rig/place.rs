@@ -307,23 +307,11 @@ pub(super) fn rig_nose(d: &mut Design, n: &Shape) {
     d.points[P::Nt.index()] = tip;
     d.points[P::Nr.index()] = Vec2::new(n.min.x + 0.15 * w, wing);
     d.points[P::Nl.index()] = Vec2::new(n.max.x - 0.15 * w, wing);
-    let around = |d: &mut Design, m: Motor, below: f32, above: f32| {
-        let p = d.point(m.point());
-        let at = match m.direction() {
-            crate::face::Direction::Horizontal => p.x,
-            crate::face::Direction::Vertical => p.y,
-        };
-        d.motors[m.index()] = MotorLimits {
-            min: at - below,
-            max: at + above,
-            rest: 0.0,
-        };
-    };
-    around(d, Motor::Nt, 0.2 * h, 0.4 * h);
-    around(d, Motor::Nrh, 0.2 * w, 0.1 * w);
-    around(d, Motor::Nrv, 0.1 * h, 0.4 * h);
-    around(d, Motor::Nlh, 0.1 * w, 0.2 * w);
-    around(d, Motor::Nlv, 0.1 * h, 0.4 * h);
+    d.set_range_around(Motor::Nt, 0.2 * h, 0.4 * h);
+    d.set_range_around(Motor::Nrh, 0.2 * w, 0.1 * w);
+    d.set_range_around(Motor::Nrv, 0.1 * h, 0.4 * h);
+    d.set_range_around(Motor::Nlh, 0.1 * w, 0.2 * w);
+    d.set_range_around(Motor::Nlv, 0.1 * h, 0.4 * h);
     d.parts.nose = true;
 }
 
@@ -362,22 +350,13 @@ pub(super) fn rig_ear(d: &mut Design, e: &Shape, feature: Feature, face: &Shape)
     };
     d.points[tip_at.index()] = tip;
     d.points[base_at.index()] = base;
-    // Out is toward −x for the right ear.
+    // Out is toward −x for the right ear: down its range.
     let (out, inward) = (0.6 * length, 0.3 * length);
-    let (lo, hi) = if feature == Feature::EarRight {
-        (tip.x - out, tip.x + inward)
+    if feature == Feature::EarRight {
+        d.set_range_around(h, out, inward);
     } else {
-        (tip.x - inward, tip.x + out)
-    };
-    d.motors[h.index()] = MotorLimits {
-        min: lo,
-        max: hi,
-        rest: 0.0,
-    };
-    d.motors[v.index()] = MotorLimits {
-        min: tip.y - 0.7 * length,
-        max: tip.y + 0.2 * length,
-        rest: 0.0,
-    };
+        d.set_range_around(h, inward, out);
+    }
+    d.set_range_around(v, 0.7 * length, 0.2 * length);
     d.parts.ears = true;
 }
