@@ -38,6 +38,10 @@ const SCRIPT: &[&str] = &[
     "rotate-polygon \"hat copy\" 10",
     "rename-polygon \"hat copy\" brim",
     "set-layer brim behind",
+    "set-role lash motor Eru",
+    "set-knot hat all smooth",
+    "set-handle hat 0 after 20,5",
+    "bend brim 1 40,150",
     "set-lines brow_left curve",
     "move-control-point Brl 0,5",
     "set-viseme D Mb=-55 Mrv=5",
@@ -124,8 +128,25 @@ fn what_the_actions_did() {
         [(Motor::Brm, -30.0), (Motor::Blm, -30.0)]
     );
     let hat = d.free.iter().find(|p| p.name == "hat").expect("hat");
-    assert_eq!(hat.vertices[2], glam::Vec2::new(0.0, 190.5));
-    assert_eq!(hat.vertices.len(), 3);
+    // Its three points smooth: a curve through them, flattened.
+    let knots = &hat.curve.as_ref().expect("the hat is curved").knots;
+    assert_eq!(knots.len(), 3);
+    assert_eq!(knots[2].at, glam::Vec2::new(0.0, 190.5));
+    assert!(knots.iter().all(|k| k.smooth) && knots[0].after == glam::Vec2::new(20.0, 5.0));
+    assert!(hat.vertices.len() > 12 && hat.vertices.contains(&knots[2].at));
+    // The brim was bent, then mirrored the hat: it took the hat's curve,
+    // mirrored, and stays it after the unmirror.
+    let brim = d.free.iter().find(|p| p.name == "brim").expect("brim");
+    let flip = |v: &glam::Vec2| glam::Vec2::new(-v.x, v.y);
+    assert!(
+        brim.curve
+            .as_ref()
+            .is_some_and(|c| c.knots.iter().all(|k| k.smooth))
+    );
+    assert_eq!(
+        brim.vertices,
+        hat.vertices.iter().map(flip).collect::<Vec<_>>()
+    );
     assert_eq!(
         hat.color,
         Color {
@@ -143,6 +164,19 @@ fn what_the_actions_did() {
         .find(|p| p.name == "tongue")
         .expect("tongue");
     assert_eq!((tongue.motor, &tongue.min), (Motor::Mb, &tongue.max));
+    // The lash moves with the upper lid now: up and down as far as Eru
+    // moves its point, and drawn at rest where it was.
+    let lash = d
+        .point_attached
+        .iter()
+        .find(|p| p.name == "lash")
+        .expect("the lash moves with a motor");
+    let eru = d.limits(Motor::Eru);
+    let at = eru.min + eru.rest / 100.0 * (eru.max - eru.min);
+    assert_eq!(lash.motor, Motor::Eru);
+    assert!((lash.max[0].y - lash.min[0].y - (eru.max - eru.min)).abs() < 1e-3);
+    assert!((lash.min[0].y - (112.0 + eru.min - at)).abs() < 1e-3);
+    assert!(d.feature_attached.iter().all(|p| p.polygon.name != "lash"));
     let hh = d.limits(Motor::Hh);
     assert_eq!((hh.min, hh.max), (-30.0, 30.0));
     let rest = Doc::default_face().design;
@@ -624,4 +658,117 @@ fn edit_help_lists_every_action_and_a_new_file_starts_from_the_template() {
     // `edit default` is the embedded face, as `pose default` is.
     assert_eq!(exported(&["default"]), Doc::default_face().design);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The import-fix walk: the mouth made the nose, a shape made the mouth;
+/// each a single step that fits the rig and keeps the face valid.
+#[test]
+fn roles_make_any_shape_a_feature_and_fix_a_wrong_guess() {
+    use toonface::face::{ControlPoint as P, Feature, Part};
+    let mut s = Session::new(Doc::default_face());
+    // As an import that guessed wrong would leave it: the nose is the
+    // mouth's hole, and the real mouth a free shape.
+    run(&mut s, "set-role mouth free").expect("the mouth freed");
+    run(&mut s, "set-role nose mouth").expect("the nose made the mouth");
+    let d = &s.doc.design;
+    let mouth_hole = |d: &toonface::face::Design| {
+        d.holes
+            .iter()
+            .filter(|h| h.feature == Some(Feature::Mouth))
+            .map(|h| h.polygon.name.clone())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(mouth_hole(d), ["nose"]);
+    // Its corners at the nose's extremes, its lips at the middle.
+    assert_eq!(d.point(P::Mr), glam::Vec2::new(-24.0, -22.0));
+    assert_eq!(d.point(P::Ml), glam::Vec2::new(24.0, -22.0));
+    assert!((d.point(P::Mt).y - 18.0).abs() < 0.5 && (d.point(P::Mb).y + 44.0).abs() < 0.5);
+    // The fix: two steps.
+    run(&mut s, "set-role nose nose").expect("the nose made the nose");
+    run(&mut s, "set-role mouth mouth").expect("the mouth made the mouth");
+    let d = &s.doc.design;
+    assert_eq!(mouth_hole(d), ["mouth"]);
+    assert!(d.has(Part::Nose), "being the nose gives the face one");
+    let nose = d
+        .feature_attached
+        .iter()
+        .find(|p| p.polygon.name == "nose")
+        .expect("the nose follows its points");
+    assert_eq!(nose.feature, Feature::Nose);
+    let tip = d.point(P::Nt);
+    assert!(
+        tip.x.abs() < 1e-3 && tip.y < -30.0 && tip.y > -44.0,
+        "{tip}"
+    );
+    assert_eq!(d.point(P::Mr), glam::Vec2::new(-82.0, -118.0));
+    assert!(d.facs.units.contains_key(&9), "the nose's AU 9 is there");
+    // Moving the nose's tip now moves the nose.
+    let face = toonface::face::Face::new(d.clone());
+    let mut motors = face.rest();
+    motors.set(Motor::Nt, 100.0);
+    let view = toonface::geometry::View {
+        width: 400,
+        height: 400,
+        scale: 1.0,
+    };
+    let at = |m: &toonface::face::MotorState| {
+        let scene = face.pose(m, view);
+        let nose_at = face
+            .design()
+            .feature_attached
+            .iter()
+            .position(|p| p.polygon.name == "nose");
+        let p = scene
+            .polygons
+            .iter()
+            .find(|p| {
+                p.kind == toonface::face::PolygonKind::FeatureAttached && Some(p.index) == nose_at
+            })
+            .map(|p| scene.face(p).to_vec())
+            .expect("the nose is drawn");
+        p
+    };
+    assert_ne!(at(&motors), at(&face.rest()), "Nt moves the nose");
+    // Holes reorder; a hole may follow nothing.
+    run(&mut s, "set-role cheek hole none").expect("a cheek as a hole");
+    run(&mut s, "swap-order cheek \"eye right\"").expect("holes reorder");
+    assert_eq!(s.doc.design.holes[0].polygon.name, "cheek");
+    // What cannot be is refused, with the reason, and nothing changes.
+    let before = s.doc.clone();
+    for (line, says) in [
+        ("set-role head free", "face polygon"),
+        ("set-role \"pupil right\" free", "pupil"),
+        ("set-role cheek hole brow_right", "eye or the mouth"),
+        ("set-role cheek follows ear_left", "part ears on"),
+        ("set-role cheek motor Hh", "head"),
+        ("set-role \"cheek 2\" free", "no polygon"),
+        ("set-role cheek hole none", "already"),
+    ] {
+        let err = run(&mut s, line).expect_err(line);
+        assert!(err.contains(says), "{line}: {err}");
+        assert_eq!(s.doc, before, "{line} changed nothing");
+    }
+    // An ear on a face without ears: both ears get points, mirrored.
+    run(&mut s, "set-role ear ear_right").expect("an ear");
+    let d = &s.doc.design;
+    assert!(d.has(Part::Ears));
+    let (r, l) = (d.point(P::Ear), d.point(P::Eal));
+    assert!(
+        (r.x + l.x).abs() < 1e-3 && (r.y - l.y).abs() < 1e-3,
+        "{r} {l}"
+    );
+    let ear = d.feature_attached.iter().find(|p| p.polygon.name == "ear");
+    assert!(ear.is_some_and(|e| e.behind && e.feature == Feature::EarRight));
+    // A shape made the pupil: the pupil takes its outline and colour.
+    run(&mut s, "set-role \"inner ear\" pupil_left").expect("a pupil");
+    let d = &s.doc.design;
+    assert!(matches!(d.pupils[1].shape, PupilShape::Polygon(_)));
+    let inner =
+        |d: &toonface::face::Design| d.free.iter().filter(|p| p.name == "inner ear").count();
+    assert_eq!(inner(d), inner(&Doc::default_face().design) - 1);
+    // Each was one step: undo walks back to the default face.
+    for _ in 0..8 {
+        run(&mut s, "undo").expect("undo");
+    }
+    assert_eq!(s.doc, Doc::default_face());
 }

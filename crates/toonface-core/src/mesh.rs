@@ -447,6 +447,7 @@ mod tests {
                         })
                         .collect(),
                     sway: None,
+                    curve: None,
                 },
                 feature: None,
                 follow: Follow::Opening,

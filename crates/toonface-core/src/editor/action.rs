@@ -47,6 +47,71 @@ impl Side {
     }
 }
 
+/// What a polygon is in the rig; `set-role` makes any polygon (but the
+/// face's own and the pupils) any of these.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Role {
+    /// Drawn as it is; it moves with the head alone.
+    Free,
+    /// Cut out of the face: it follows an eye or the mouth, or nothing.
+    Hole(Option<Feature>),
+    /// Reshaped by a feature's lines (lips, teeth, a highlight on a pupil).
+    Follows(Feature),
+    /// The feature itself: the feature's control points and ranges fitted
+    /// to this shape. An eye or the mouth is its hole; a brow, the nose or
+    /// an ear follows its lines; a pupil becomes the pupil's shape.
+    Is(Feature),
+    /// Two states, interpolated by one motor (a lid, a lash): both start as
+    /// the shape moved as far as the motor moves its point.
+    Motor(Motor),
+}
+
+impl Role {
+    /// Its words in an action line.
+    pub fn words(self) -> Vec<String> {
+        match self {
+            Role::Free => vec!["free".into()],
+            Role::Hole(f) => vec!["hole".into(), f.map_or("none", |f| f.name()).into()],
+            Role::Follows(f) => vec!["follows".into(), f.name().into()],
+            Role::Is(f) => vec![f.name().into()],
+            Role::Motor(m) => vec!["motor".into(), m.code().into()],
+        }
+    }
+
+    /// Reads the words after the polygon.
+    pub fn parse(w: &[String]) -> Result<Role, String> {
+        let feature = |w: &str| {
+            Feature::from_name(w).ok_or_else(|| {
+                format!(
+                    "expected a feature (mouth, eye_right, eye_left, pupil_right, pupil_left, \
+                     brow_right, brow_left, nose, ear_right, ear_left), found {w:?}"
+                )
+            })
+        };
+        let word = |i: usize| w.get(i).map(String::as_str);
+        let role = match (word(0), word(1)) {
+            (Some("free"), None) => Role::Free,
+            (Some("hole"), None | Some("none")) => Role::Hole(None),
+            (Some("hole"), Some(f)) => Role::Hole(Some(feature(f)?)),
+            (Some("follows"), Some(f)) => Role::Follows(feature(f)?),
+            (Some("motor"), Some(m)) => Role::Motor(Motor::parse(m).map_err(|e| e.to_string())?),
+            (Some(f), None) if Feature::from_name(f).is_some() => Role::Is(feature(f)?),
+            _ => {
+                return Err(format!(
+                    "expected a role: free, hole [FEATURE|none], follows FEATURE, motor MOTOR, \
+                     or a feature to be (mouth, eye_right, pupil_left, brow_right, nose, ear_left, ...), found {:?}",
+                    w.join(" ")
+                ));
+            }
+        };
+        let fits = w.len() == role.words().len() || (role == Role::Hole(None) && w.len() == 1);
+        if !fits {
+            return Err(format!("too many words for a role: {:?}", w.join(" ")));
+        }
+        Ok(role)
+    }
+}
+
 /// One change to the document (or a step through its history).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {
@@ -143,6 +208,33 @@ pub enum Action {
     SetLayer {
         polygon: String,
         behind: bool,
+    },
+    /// What the polygon is in the rig ([`Role`]).
+    SetRole {
+        polygon: String,
+        role: Role,
+    },
+    /// Makes a point of a polygon's outline (or all) smooth, with handles
+    /// along its neighbours, or a corner: the outline becomes a curve.
+    SetKnot {
+        polygon: String,
+        index: Option<usize>,
+        smooth: bool,
+    },
+    /// One handle of a curve's point, relative to the point (`after`:
+    /// toward the next point).
+    SetHandle {
+        polygon: String,
+        index: usize,
+        after: bool,
+        to: Vec2,
+    },
+    /// Bends the edge from point `edge` to the next so that its middle
+    /// passes through `through`.
+    Bend {
+        polygon: String,
+        edge: usize,
+        through: Vec2,
     },
     /// What joins a feature's control points: straight lines or a curve.
     SetLines {
@@ -316,6 +408,34 @@ impl Action {
             Action::SetLayer { polygon, behind } => {
                 vec![q(polygon), if *behind { "behind" } else { "front" }.into()]
             }
+            Action::SetRole { polygon, role } => {
+                std::iter::once(q(polygon)).chain(role.words()).collect()
+            }
+            Action::SetKnot {
+                polygon,
+                index,
+                smooth,
+            } => vec![
+                q(polygon),
+                index.map_or("all".into(), |i| i.to_string()),
+                if *smooth { "smooth" } else { "corner" }.into(),
+            ],
+            Action::SetHandle {
+                polygon,
+                index,
+                after,
+                to,
+            } => vec![
+                q(polygon),
+                index.to_string(),
+                if *after { "after" } else { "before" }.into(),
+                p(to),
+            ],
+            Action::Bend {
+                polygon,
+                edge,
+                through,
+            } => vec![q(polygon), edge.to_string(), p(through)],
             Action::SetLines { feature, lines } => {
                 vec![feature.name().into(), lines.name().into()]
             }
@@ -416,6 +536,10 @@ mod tests {
         "rotate-polygon hat -15",
         "rename-polygon hat cap",
         "set-layer cap behind",
+        "set-role cap follows brow_left",
+        "set-knot cap all smooth",
+        "set-handle cap 1 after 10,-2.5",
+        "bend cap 0 5,120",
         "set-lines mouth curve",
         "move-control-point Brl 0,5 rig",
         "set-viseme D Mb=-55 Mrv=5.5",

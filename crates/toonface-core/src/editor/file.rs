@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::doc::{Doc, Sketch};
 use crate::face::{Color, tfo};
+use crate::geometry::curve::{Curve, Knot};
 
 #[derive(Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -23,6 +24,20 @@ struct RawEditor {
     mirrors: Vec<[String; 2]>,
     #[serde(skip_serializing_if = "Option::is_none")]
     sketch: Option<RawSketch>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    curves: Vec<RawCurve>,
+}
+
+/// A curved polygon: which one (`free:2`, by kind and index), its points
+/// with their handles (`[x, y, before_x, before_y, after_x, after_y]`,
+/// handles relative to the point) and which points are smooth.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCurve {
+    polygon: String,
+    knots: Vec<[f32; 6]>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    smooth: Vec<usize>,
 }
 
 fn yes() -> bool {
@@ -95,6 +110,33 @@ pub fn parse(text: &str, file: &str) -> Result<Doc, FileError> {
             opacity: s.opacity,
             under: s.under,
         });
+        for c in raw.curves {
+            let knots = c.knots.iter().enumerate().map(|(i, k)| Knot {
+                at: Vec2::new(k[0], k[1]),
+                before: Vec2::new(k[2], k[3]),
+                after: Vec2::new(k[4], k[5]),
+                smooth: c.smooth.contains(&i),
+            });
+            let curve = Curve {
+                knots: knots.collect(),
+            };
+            if curve.knots.len() < 3 || curve.knots.iter().any(|k| !k.at.is_finite()) {
+                return Err(bad(format!(
+                    "the curve of {:?} needs at least 3 points of finite numbers",
+                    c.polygon
+                )));
+            }
+            let t = super::target::find(&doc, &c.polygon)
+                .map_err(|e| bad(format!("a curve's polygon: {e}")))?;
+            let p = super::target::polygon_mut(&mut doc, t).ok_or_else(|| {
+                bad(format!(
+                    "{:?} cannot be curved (a pupil or a point-attached polygon)",
+                    c.polygon
+                ))
+            })?;
+            p.curve = Some(curve);
+        }
+        doc.design.flatten_curves();
     }
     doc.validate().map_err(|message| FileError::Invalid {
         file: file.into(),
@@ -128,6 +170,7 @@ pub fn save_face(doc: &Doc) -> String {
             opacity: s.opacity,
             under: s.under,
         }),
+        curves: curves(doc),
     };
     // Plain strings, numbers and arrays always serialize.
     let editor = toml::to_string(&Wrapper { editor: &raw }).unwrap_or_default();
@@ -135,6 +178,24 @@ pub fn save_face(doc: &Doc) -> String {
         "{}\n# The Editor's own settings (toonface edit); not part of a .tfo.\n{editor}",
         tfo::save(&doc.design)
     )
+}
+
+/// Every curved polygon, by kind and index.
+fn curves(doc: &Doc) -> Vec<RawCurve> {
+    super::target::drawing_order(doc)
+        .into_iter()
+        .filter_map(|(t, _)| {
+            let knots = super::apply::knots(doc, t)?;
+            Some(RawCurve {
+                polygon: t.reference(),
+                knots: knots
+                    .iter()
+                    .map(|k| [k.at.x, k.at.y, k.before.x, k.before.y, k.after.x, k.after.y])
+                    .collect(),
+                smooth: (0..knots.len()).filter(|i| knots[*i].smooth).collect(),
+            })
+        })
+        .collect()
 }
 
 /// The `.tfo` text the Animator reads.
@@ -158,6 +219,8 @@ mod tests {
             "move-sketch 10,-5",
             "set-color face ffeedd",
             "mirror-pupils off",
+            "set-knot cheek all smooth",
+            "set-knot face all smooth",
         ] {
             apply(&mut doc, &Action::parse(line).expect("parses")).expect(line);
         }
@@ -166,14 +229,19 @@ mod tests {
             text.contains("[editor]") && text.contains("[editor.sketch]"),
             "{text}"
         );
+        assert!(
+            text.contains("[[editor.curves]]") && text.contains("polygon = \"face\""),
+            "{text}"
+        );
         assert_eq!(parse(&text, "a.face").expect("reads back"), doc);
         // The export is a plain .tfo that the Animator reads as the design.
         let tfo_text = export_tfo(&doc);
         assert!(!tfo_text.contains("[editor"));
-        assert_eq!(
-            tfo::parse_design(&tfo_text, "a.tfo").expect("valid"),
-            doc.design
-        );
+        // It has the curves flattened: the same polygons, no curves.
+        let mut flat = doc.design.clone();
+        flat.face.curve = None;
+        flat.free.iter_mut().for_each(|p| p.curve = None);
+        assert_eq!(tfo::parse_design(&tfo_text, "a.tfo").expect("valid"), flat);
         // ... and a .tfo with an [editor] table is refused, with its place.
         let e = tfo::parse_design(&text, "a.tfo")
             .expect_err("not a .tfo")

@@ -190,6 +190,45 @@ actions! {
                     other => return Err(format!("expected behind or front, found {other:?}")),
                 },
             });
+    SetRole => "set-role", "POLYGON ROLE [FEATURE|MOTOR]",
+        "say what a shape is: free; hole [FEATURE|none] (cut out, following an eye or the mouth or nothing); follows FEATURE (reshaped by its lines: lips, teeth); motor MOTOR (two states, a lid or a lash); or a FEATURE itself (mouth, eye_right, pupil_left, brow_right, nose, ear_left, ...: its control points and ranges fitted to the shape)",
+        |a| Ok(Action::SetRole {
+                polygon: a[0].clone(),
+                role: crate::editor::action::Role::parse(&a[1..])?,
+            });
+    SetKnot => "set-knot", "POLYGON INDEX|all smooth|corner",
+        "make a point of a polygon's outline (or all of them) smooth, with handles along its neighbours (four smooth points make a round shape), or a corner; the outline is then a curve, flattened for the .tfo",
+        |a| Ok(Action::SetKnot {
+                polygon: a[0].clone(),
+                index: match a[1].as_str() {
+                    "all" => None,
+                    w => Some(index(w)?),
+                },
+                smooth: match a[2].as_str() {
+                    "smooth" => true,
+                    "corner" => false,
+                    other => return Err(format!("expected smooth or corner, found {other:?}")),
+                },
+            });
+    SetHandle => "set-handle", "POLYGON INDEX before|after DX,DY",
+        "one handle of a curve's point, relative to the point (after: toward the next point); a smooth point turns its other handle to match",
+        |a| Ok(Action::SetHandle {
+                polygon: a[0].clone(),
+                index: index(&a[1])?,
+                after: match a[2].as_str() {
+                    "after" => true,
+                    "before" => false,
+                    other => return Err(format!("expected before or after, found {other:?}")),
+                },
+                to: xy(&a[3])?,
+            });
+    Bend => "bend", "POLYGON EDGE X,Y",
+        "bend the edge from point EDGE to the next so that its middle passes through X,Y",
+        |a| Ok(Action::Bend {
+                polygon: a[0].clone(),
+                edge: index(&a[1])?,
+                through: xy(&a[2])?,
+            });
     SetLines => "set-lines", "FEATURE straight|curve",
         "join a feature's control points by the paper's straight lines or a smooth curve through them (a round open mouth, an arched brow); FEATURE: mouth, eye_right, eye_left, brow_right, brow_left",
         |a| Ok(Action::SetLines {

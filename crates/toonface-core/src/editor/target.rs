@@ -248,3 +248,16 @@ pub(super) fn name_mut(doc: &mut Doc, t: Target) -> &mut String {
         Target::Feature(i) => &mut d.feature_attached[i].polygon.name,
     }
 }
+
+/// The polygon of `t` when it is one that may be curved (not a pupil, not
+/// point-attached).
+pub(crate) fn polygon_mut(doc: &mut Doc, t: Target) -> Option<&mut crate::face::Polygon> {
+    let d = &mut doc.design;
+    match t {
+        Target::Face => Some(&mut d.face),
+        Target::Hole(i) => d.holes.get_mut(i).map(|h| &mut h.polygon),
+        Target::Free(i) => d.free.get_mut(i),
+        Target::Feature(i) => d.feature_attached.get_mut(i).map(|p| &mut p.polygon),
+        Target::Pupil(_) | Target::Point(..) => None,
+    }
+}

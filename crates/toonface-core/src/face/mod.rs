@@ -67,6 +67,10 @@ pub struct Polygon {
     /// Secondary motion: free, feature- and point-attached polygons may
     /// lag behind the head and their feature and settle ([`Sway`]).
     pub sway: Option<Sway>,
+    /// The outline as the Editor's designer drew it, with curves; the
+    /// vertices are it flattened ([`Design::flatten_curves`]), and they are
+    /// all a `.tfo` and the Animator see. `None`: the vertices are drawn.
+    pub curve: Option<crate::geometry::curve::Curve>,
 }
 
 /// A part that sways: a damped spring between where the rig puts the
@@ -417,6 +421,21 @@ impl Design {
     }
 
     /// Whether the face has this part (the paper's features it always has).
+    /// Every polygon drawn as a curve, flattened into its vertices at the
+    /// face's tolerance ([`crate::geometry::curve::tolerance`]).
+    pub fn flatten_curves(&mut self) {
+        let tol = crate::geometry::curve::tolerance(self.canvas);
+        let polygons = std::iter::once(&mut self.face)
+            .chain(self.holes.iter_mut().map(|h| &mut h.polygon))
+            .chain(self.free.iter_mut())
+            .chain(self.feature_attached.iter_mut().map(|p| &mut p.polygon));
+        for p in polygons {
+            if let Some(c) = &p.curve {
+                p.vertices = c.flatten(tol);
+            }
+        }
+    }
+
     pub fn has(&self, p: Part) -> bool {
         self.parts.has(p)
     }

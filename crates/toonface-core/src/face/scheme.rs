@@ -192,6 +192,13 @@ impl ControlPoint {
         }
     }
 
+    /// The feature whose lines the point is on (H, the head's, has none).
+    pub fn feature(self) -> Option<Feature> {
+        Feature::ALL
+            .into_iter()
+            .find(|f| f.chains().iter().any(|c| c.contains(&self)))
+    }
+
     pub fn from_code(code: &str) -> Option<ControlPoint> {
         ControlPoint::ALL.into_iter().find(|p| p.code() == code)
     }

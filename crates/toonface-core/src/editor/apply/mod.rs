@@ -3,19 +3,22 @@
 //! checked by [`Doc::validate`], so the Editor never makes a face the
 //! Animator would reject. Mirror links are kept here.
 
+mod curves;
 mod parts;
 mod polygons;
 mod rig;
+mod roles;
 
 use glam::Vec2;
 
 // The actions' helpers, by what they change.
 use polygons::{
-    delete, duplicate, edit_outline, mirror, new_polygon, no_vertex, partners, rename_polygon,
-    set_layer, swap_order,
+    delete, duplicate, edit_outline, edit_outline_with, mirror, new_polygon, no_vertex, partners,
+    rename_polygon, set_layer, swap_order,
 };
 use rig::{move_control_point, pupils, set_range, set_unit, set_viseme};
 
+pub use curves::knots;
 pub use rig::middle;
 
 use super::action::{Action, PupilKind, Side};
@@ -78,6 +81,23 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
         }
         Action::RenamePolygon { polygon, name } => rename_polygon(doc, polygon, name)?,
         Action::SetLayer { polygon, behind } => set_layer(doc, polygon, *behind)?,
+        Action::SetRole { polygon, role } => roles::set_role(doc, polygon, *role)?,
+        Action::SetKnot {
+            polygon,
+            index,
+            smooth,
+        } => curves::edit_curve(doc, polygon, curves::Edit::Knot(*index, *smooth))?,
+        Action::SetHandle {
+            polygon,
+            index,
+            after,
+            to,
+        } => curves::edit_curve(doc, polygon, curves::Edit::Handle(*index, *after, *to))?,
+        Action::Bend {
+            polygon,
+            edge,
+            through,
+        } => curves::edit_curve(doc, polygon, curves::Edit::Bend(*edge, *through))?,
         Action::SetLines { feature, lines } => {
             if matches!(
                 feature,
@@ -223,17 +243,29 @@ fn transform(doc: &mut Doc, action: &Action) -> Result<(), String> {
             }
             Ok(())
         })?,
-        Action::ScalePolygon { polygon, factor } => edit_outline(doc, polygon, |vs| {
-            let c = middle(vs);
-            vs.iter_mut().for_each(|v| *v = c + (*v - c) * *factor);
-            Ok(())
-        })?,
-        Action::RotatePolygon { polygon, degrees } => edit_outline(doc, polygon, |vs| {
-            let c = middle(vs);
+        Action::ScalePolygon { polygon, factor } => edit_outline_with(
+            doc,
+            polygon,
+            |vs| {
+                let c = middle(vs);
+                vs.iter_mut().for_each(|v| *v = c + (*v - c) * *factor);
+                Ok(())
+            },
+            |h| h * *factor,
+        )?,
+        Action::RotatePolygon { polygon, degrees } => {
             let turn = Vec2::from_angle(degrees.to_radians());
-            vs.iter_mut().for_each(|v| *v = c + turn.rotate(*v - c));
-            Ok(())
-        })?,
+            edit_outline_with(
+                doc,
+                polygon,
+                |vs| {
+                    let c = middle(vs);
+                    vs.iter_mut().for_each(|v| *v = c + turn.rotate(*v - c));
+                    Ok(())
+                },
+                |h| turn.rotate(h),
+            )?
+        }
         other => return Err(format!("{} does not edit points", other.name())),
     }
     Ok(())

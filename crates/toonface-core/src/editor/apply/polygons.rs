@@ -4,6 +4,7 @@
 use glam::Vec2;
 
 use super::{Color, Doc, Polygon, Target, find, mirrored, name_mut, name_of, outlines_mut};
+pub(super) use crate::editor::target::polygon_mut;
 
 /// A copy of a free polygon, drawn just over it, in its layer.
 pub(super) fn duplicate(doc: &mut Doc, polygon: &str, name: &str) -> Result<(), String> {
@@ -66,6 +67,7 @@ pub(super) fn new_polygon(
         color,
         vertices: vertices.to_vec(),
         sway: None,
+        curve: None,
     })
 }
 
@@ -110,21 +112,42 @@ pub(super) fn partners(doc: &Doc, t: Target) -> Vec<Target> {
 }
 
 /// Edits the outline(s) of `polygon` with `f`, then makes its partners
-/// their mirror images.
+/// their mirror images. A curved polygon's points are its knots: `f` edits
+/// them, their handles go with them (through `handles` as well, for a scale
+/// or a turn), and the outline is flattened again.
 pub(super) fn edit_outline(
     doc: &mut Doc,
     polygon: &str,
     f: impl Fn(&mut Vec<Vec2>) -> Result<(), String>,
 ) -> Result<(), String> {
+    edit_outline_with(doc, polygon, f, |v| v)
+}
+
+/// [`edit_outline`], with what the edit does to a direction (a curve's
+/// handles).
+pub(super) fn edit_outline_with(
+    doc: &mut Doc,
+    polygon: &str,
+    f: impl Fn(&mut Vec<Vec2>) -> Result<(), String>,
+    handles: impl Fn(Vec2) -> Vec2,
+) -> Result<(), String> {
     let t = find(doc, polygon)?;
-    let outlines = outlines_mut(doc, t);
-    if outlines.is_empty() {
-        return Err(format!(
-            "{polygon:?} is a circle: it has no points (make the pupils polygons first)"
-        ));
-    }
-    for vs in outlines {
-        f(vs)?;
+    let tol = crate::geometry::curve::tolerance(doc.design.canvas);
+    if let Some(p) = polygon_mut(doc, t)
+        && let Some(curve) = &mut p.curve
+    {
+        super::curves::edit_knots(curve, &f, &handles)?;
+        p.vertices = curve.flatten(tol);
+    } else {
+        let outlines = outlines_mut(doc, t);
+        if outlines.is_empty() {
+            return Err(format!(
+                "{polygon:?} is a circle: it has no points (make the pupils polygons first)"
+            ));
+        }
+        for vs in outlines {
+            f(vs)?;
+        }
     }
     for other in partners(doc, t) {
         copy_mirrored(doc, t, other);
@@ -132,7 +155,7 @@ pub(super) fn edit_outline(
     Ok(())
 }
 
-/// Makes `to`'s outlines the mirror images of `from`'s.
+/// Makes `to`'s outlines (and curve) the mirror images of `from`'s.
 pub(super) fn copy_mirrored(doc: &mut Doc, from: Target, to: Target) {
     let source: Vec<Vec<Vec2>> = outlines_mut(doc, from)
         .into_iter()
@@ -140,6 +163,14 @@ pub(super) fn copy_mirrored(doc: &mut Doc, from: Target, to: Target) {
         .collect();
     for (dst, src) in outlines_mut(doc, to).into_iter().zip(source) {
         *dst = mirrored(&src);
+    }
+    let curve = polygon_mut(doc, from).and_then(|p| p.curve.clone());
+    if let Some(p) = polygon_mut(doc, to) {
+        p.curve = curve.map(|mut c| {
+            let flip = |v: Vec2| Vec2::new(-v.x, v.y);
+            c.map(flip, flip);
+            c
+        });
     }
 }
 

@@ -216,6 +216,7 @@ pub fn none(drawing: &Drawing, name: &str) -> (Design, Recognized) {
             Vec2::new(-half.x, half.y),
         ],
         sway: None,
+        curve: None,
     };
     for p in d.pupils.iter_mut() {
         p.color.a = 0;
@@ -228,6 +229,7 @@ pub fn none(drawing: &Drawing, name: &str) -> (Design, Recognized) {
             color: s.color,
             vertices: s.outline,
             sway: None,
+            curve: None,
         });
     }
     rec.missing
@@ -283,6 +285,7 @@ impl Rigger {
             color: face.color,
             vertices: face.outline.clone(),
             sway: None,
+            curve: None,
         };
         let mut role: Vec<Option<Role>> = vec![None; all.len()];
         role[face_at] = Some(Role::Face);
@@ -794,4 +797,74 @@ fn edge_distance(outline: &[Vec2], p: Vec2) -> f32 {
             p.distance(a + ab * t)
         })
         .fold(f32::MAX, f32::min)
+}
+
+/// Fits `feature`'s control points and motor ranges to `outline` as the
+/// importer does for a shape it recognized: an eye's corners and lids, the
+/// mouth's corners and lips, a brow's three points, the nose's tip and
+/// wings, an ear's base and tip (and, on a face that had no ears, the other
+/// ear mirrored across x = 0). The fitted motors rest where their points
+/// are. The Editor's roles use it to make any polygon a feature.
+pub fn fit(d: &mut Design, feature: Feature, outline: &[Vec2]) -> Result<(), String> {
+    if outline.len() < 3 {
+        return Err("a feature's shape needs at least 3 points".into());
+    }
+    let shape = |vs: &[Vec2]| {
+        let (min, max) = bounds(vs);
+        Shape {
+            name: String::new(),
+            color: Color::rgb(0, 0, 0),
+            id: String::new(),
+            outline: vs.to_vec(),
+            outer: vs.to_vec(),
+            holes: Vec::new(),
+            area: 0.0,
+            min,
+            max,
+        }
+    };
+    let s = shape(outline);
+    let face = shape(&d.face.vertices);
+    let had_ears = d.parts.ears;
+    match feature {
+        Feature::EyeRight | Feature::EyeLeft => rig_eye(d, &s, feature),
+        Feature::Mouth => {
+            rig_mouth(d, &s, &face);
+            d.styles[Feature::Mouth.index()].lines = Lines::Curve;
+        }
+        Feature::BrowRight | Feature::BrowLeft => {
+            rig_brow(d, &s, feature, face.centre().x, face.size().y)
+        }
+        Feature::Nose => rig_nose(d, &s),
+        Feature::EarRight | Feature::EarLeft => {
+            rig_ear(d, &s, feature, &face);
+            if !had_ears {
+                let other = if feature == Feature::EarRight {
+                    Feature::EarLeft
+                } else {
+                    Feature::EarRight
+                };
+                let flipped: Vec<Vec2> = outline.iter().map(|v| Vec2::new(-v.x, v.y)).collect();
+                rig_ear(d, &shape(&flipped), other, &face);
+            }
+        }
+        Feature::PupilRight | Feature::PupilLeft => {
+            let p = if feature == Feature::PupilRight {
+                P::Pr
+            } else {
+                P::Pl
+            };
+            d.points[p.index()] = s.centre();
+        }
+    }
+    let fitted: Vec<Motor> = Motor::ALL
+        .into_iter()
+        .filter(|m| m.unit() == Unit::Percent && d.has_motor(*m))
+        .filter(|m| {
+            let f = m.point().feature();
+            f == Some(feature) || (!had_ears && f.is_some_and(|f| f.is_ear()) && feature.is_ear())
+        })
+        .collect();
+    place::settle(d, &fitted);
+    Ok(())
 }

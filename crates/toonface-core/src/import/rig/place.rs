@@ -16,6 +16,7 @@ pub(super) fn place(d: &mut Design, s: &Shape, r: Role, face_color: Color) {
         color: s.color,
         vertices: s.outline.clone(),
         sway: None,
+        curve: None,
     };
     let hole = |polygon, feature, follow| Hole {
         polygon,
@@ -97,6 +98,7 @@ pub(super) fn place_eye(d: &mut Design, s: &Shape, feature: Feature, face_color:
             color,
             vertices: vertices.to_vec(),
             sway: None,
+            curve: None,
         },
         feature: Some(feature),
         follow: Follow::Opening,
@@ -133,7 +135,13 @@ pub(super) fn inside_mouth(d: &Design, s: &Shape) -> bool {
 /// Each percent motor rests where its control point is drawn.
 pub(super) fn settle_rests(d: &mut Design) {
     let motors: Vec<Motor> = d.motor_list().collect();
-    for m in motors.into_iter().filter(|m| m.unit() == Unit::Percent) {
+    settle(d, &motors);
+}
+
+/// Each of `motors` that is a percent motor rests where its control point
+/// is drawn.
+pub(super) fn settle(d: &mut Design, motors: &[Motor]) {
+    for &m in motors.iter().filter(|m| m.unit() == Unit::Percent) {
         let p = d.points[m.point().index()];
         let at = match m.direction() {
             crate::face::Direction::Horizontal => p.x,

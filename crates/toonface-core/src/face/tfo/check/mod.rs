@@ -105,6 +105,7 @@ impl Check {
             color: self.color(color),
             vertices: self.vertices(vertices, &what),
             sway: None,
+            curve: None,
         }
     }
 
