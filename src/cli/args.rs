@@ -300,7 +300,7 @@ pub struct WindowArgs {
 }
 
 /// `always` is true.
-fn parse_redraw(s: &str) -> Result<bool, String> {
+pub(crate) fn parse_redraw(s: &str) -> Result<bool, String> {
     match s {
         "changes" => Ok(false),
         "always" => Ok(true),

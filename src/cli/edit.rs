@@ -106,6 +106,11 @@ pub struct Edit {
     /// Close the window after this many frames (for tests and benchmarks).
     #[arg(long, value_name = "N")]
     frames: Option<u64>,
+    /// `changes`: draw only when something happens (input, a playing
+    /// preview, an autosave falling due), so an idle Editor sleeps;
+    /// `always`: a frame every time the display takes one (to measure).
+    #[arg(long, value_name = "changes|always", default_value = "changes", value_parser = super::args::parse_redraw, action = clap::ArgAction::Set)]
+    redraw: bool,
     #[command(flatten)]
     render: RenderArgs,
 }
@@ -155,7 +160,8 @@ impl Edit {
                 eprintln!("{e}");
             }
             let render = self.render.options();
-            let stats = crate::editor::gui::run(session, path, errors, &render, self.frames)?;
+            let stats =
+                crate::editor::gui::run(session, path, errors, &render, self.frames, self.redraw)?;
             super::print_line(format_args!(
                 "presented {} frames in {:.2} s ({:.1} fps)",
                 stats.frames,

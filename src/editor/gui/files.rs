@@ -102,6 +102,13 @@ impl Files {
         }
     }
 
+    /// When, on the clock [`Files::autosave`] is given, the next autosave
+    /// is due by time alone (None while there is nothing to save).
+    pub fn autosave_due(&self, session: &Session) -> Option<f64> {
+        let (at, changes) = self.autosaved_at;
+        (session.dirty() && changes != session.changes).then_some(at + AUTOSAVE_SECONDS)
+    }
+
     /// Removes the autosave of `path` (the work is saved, or dropped).
     pub fn clear_autosave(&mut self, path: &Path) {
         let _ = std::fs::remove_file(autosave_path(path));

@@ -76,10 +76,10 @@ impl Mode {
     pub fn help(self) -> &'static str {
         match self {
             Mode::Shape => {
-                "Click selects a polygon; drag it, or its corner, side and turn handles; drag a point (Shift-click or a box adds points, dragged together); double-click an edge adds a point; right-click or Delete removes points (Delete with no point selected: the shape); arrows move, Esc clears."
+                "Click selects a polygon; drag it, its frame's handles, a point (Shift-click or a box adds points) or an edge (it bends: a curve; C makes the selected points smooth or corners); double-click an edge adds a point; right-click or Delete removes points (no point selected: the shape); arrows move, Esc clears."
             }
             Mode::Pen => {
-                "Click to place points; click the first point or press Enter to close the polygon; Backspace removes the last point; Esc cancels."
+                "Click to place points (Smooth points: a curve through them); click the first point or press Enter to close the polygon; Backspace removes the last point; Esc cancels."
             }
             Mode::ControlPoints => {
                 "Drag a control point: its drawing and its motors' ranges move with it (Alt-drag, or Point alone: the point only); arrows nudge the selected one, Fast 5x; Esc cancels a drag."
@@ -130,6 +130,21 @@ pub struct Editor {
     title: String,
     /// The sketch's image as loaded: its path and texture.
     sketch: Option<(String, egui::TextureHandle)>,
+    /// When the next frame is due: at once after input, when egui asks
+    /// (an animation, a blinking cursor), while the preview moves, when an
+    /// autosave falls due; otherwise the window sleeps.
+    redraw: Redraw,
+}
+
+/// What wakes the Editor's window.
+#[derive(Debug, Clone, Copy)]
+struct Redraw {
+    /// Input (or the window system) came since the last frame.
+    woken: bool,
+    /// When egui asked to be run again.
+    asked: Option<Instant>,
+    /// Draw every frame regardless (`--redraw always`, to measure).
+    always: bool,
 }
 
 /// The Import SVG dialog's fields.
@@ -177,7 +192,33 @@ impl Editor {
             scale: 0.85,
             title: String::new(),
             sketch: None,
+            redraw: Redraw {
+                woken: true,
+                asked: None,
+                always: false,
+            },
         }
+    }
+
+    /// When the window should draw next ([`FrameSource::due`]).
+    fn next_frame(&self) -> Instant {
+        let now = Instant::now();
+        let r = &self.redraw;
+        let ed = &self.shared;
+        if r.always || r.woken || ed.quit || (ed.mode == Mode::Preview && self.preview.animating())
+        {
+            return now;
+        }
+        // An hour stands for never: input wakes the window before it.
+        let mut next = now + std::time::Duration::from_secs(3600);
+        if let Some(asked) = r.asked {
+            next = next.min(asked);
+        }
+        if let Some(at) = ed.files.autosave_due(&ed.session) {
+            let left = (at - self.started.elapsed().as_secs_f64()).max(0.0);
+            next = next.min(now + std::time::Duration::from_secs_f64(left));
+        }
+        next
     }
 
     /// Runs one action, as every part of the window does.
@@ -353,7 +394,12 @@ impl FrameSource for Editor {
         self.shared.drawn.scene.clone_from(scene);
     }
 
+    fn due(&mut self) -> Option<Instant> {
+        Some(self.next_frame())
+    }
+
     fn event(&mut self, window: &Window, event: &WindowEvent) -> bool {
+        self.redraw.woken = true;
         let state = self.state.get_or_insert_with(|| {
             egui_winit::State::new(
                 self.ctx.clone(),
@@ -374,7 +420,13 @@ impl FrameSource for Editor {
     fn ui(&mut self, window: &Window) -> Option<UiFrame> {
         let state = self.state.as_mut()?;
         let raw = state.take_egui_input(window);
+        self.redraw.woken = false;
         let out = self.run_ui(raw);
+        let delay = out
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .map_or(std::time::Duration::MAX, |v| v.repaint_delay);
+        self.redraw.asked = Instant::now().checked_add(delay);
         if let Some(state) = self.state.as_mut() {
             state.handle_platform_output(window, out.platform_output);
         }
@@ -421,8 +473,10 @@ pub fn run(
     errors: Option<String>,
     render: &RenderOptions,
     frames: Option<u64>,
+    redraw_always: bool,
 ) -> Result<window::WindowStats, WindowError> {
     let mut editor = Editor::new(session, path);
+    editor.redraw.always = redraw_always;
     let ed = &mut editor.shared;
     ed.load_errors = errors;
     ed.background = render.background;

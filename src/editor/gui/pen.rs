@@ -58,6 +58,9 @@ pub struct Pen {
     pub feature: Feature,
     /// For point-attached polygons.
     pub motor: Motor,
+    /// Its points smooth: the outline a curve through them (four make a
+    /// round shape); not for point-attached polygons.
+    pub smooth: bool,
     pub points: Vec<Vec2>,
 }
 
@@ -67,6 +70,7 @@ impl Default for Pen {
             kind: PenKind::Free,
             feature: Feature::Mouth,
             motor: Motor::Mb,
+            smooth: false,
             points: Vec::new(),
         }
     }
@@ -94,8 +98,21 @@ impl Pen {
     }
 
     /// The actions that make the polygon drawn, called `name` in `color`:
-    /// one, or two for a polygon behind the face (made, then put behind).
+    /// one, or two for a polygon behind the face (made, then put behind),
+    /// and one more that makes its points smooth.
     pub fn actions(&self, name: String, color: Color) -> Vec<Action> {
+        let mut actions = self.made(name.clone(), color);
+        if self.smooth && self.kind != PenKind::Point {
+            actions.push(Action::SetKnot {
+                polygon: name,
+                index: None,
+                smooth: true,
+            });
+        }
+        actions
+    }
+
+    fn made(&self, name: String, color: Color) -> Vec<Action> {
         let vertices = self.points.clone();
         match self.kind {
             PenKind::Free => vec![Action::NewFreePolygon {
@@ -136,18 +153,48 @@ impl Pen {
     }
 }
 
-/// `paint` if it stands out from `under`, else the colour of a small
-/// palette that stands out most (a new polygon in the face's own colour
-/// would be invisible).
+/// The CIE76 colour difference ΔE of two sRGB colours: about 2 is the
+/// least a person notices side by side, 10 is plain to see.
+pub fn difference(a: Color, b: Color) -> f32 {
+    fn lab(c: Color) -> [f32; 3] {
+        let lin = |v: u8| {
+            let v = v as f32 / 255.0;
+            if v <= 0.04045 {
+                v / 12.92
+            } else {
+                ((v + 0.055) / 1.055).powf(2.4)
+            }
+        };
+        let (r, g, b) = (lin(c.r), lin(c.g), lin(c.b));
+        let x = (0.4124 * r + 0.3576 * g + 0.1805 * b) / 0.9505;
+        let y = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+        let z = (0.0193 * r + 0.1192 * g + 0.9505 * b) / 1.089;
+        let f = |t: f32| {
+            if t > 0.008856 {
+                t.cbrt()
+            } else {
+                7.787 * t + 16.0 / 116.0
+            }
+        };
+        let (fx, fy, fz) = (f(x), f(y), f(z));
+        [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
+    }
+    let (p, q) = (lab(a), lab(b));
+    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+}
+
+/// Below this difference a new shape could not be told from what is under
+/// it.
+pub const UNSEEN: f32 = 8.0;
+
+/// `paint` unless it cannot be seen on `under` (their difference below
+/// [`UNSEEN`]: a new polygon in the face's own colour would be invisible),
+/// then the colour of a small palette that stands out most.
 pub fn stand_out(paint: Color, under: Color) -> Color {
-    let distance = |a: Color, b: Color| {
-        (a.r as i32 - b.r as i32).abs()
-            + (a.g as i32 - b.g as i32).abs()
-            + (a.b as i32 - b.b as i32).abs()
-    };
-    if distance(paint, under) >= 150 {
+    if difference(paint, under) >= UNSEEN {
         return paint;
     }
+    let distance = |a: Color, b: Color| difference(a, b) as i32;
     [
         Color::rgb(0xd6, 0x3f, 0x6e),
         Color::rgb(0x2f, 0x6f, 0xd6),
@@ -170,12 +217,10 @@ mod tests {
         let near = Color::rgb(0xe8, 0xc0, 0x98);
         let picked = stand_out(near, skin);
         assert_ne!(picked, near);
-        let d = |a: Color, b: Color| {
-            (a.r as i32 - b.r as i32).abs()
-                + (a.g as i32 - b.g as i32).abs()
-                + (a.b as i32 - b.b as i32).abs()
-        };
-        assert!(d(picked, skin) >= 150, "{picked:?}");
+        assert!(difference(picked, skin) >= 40.0, "{picked:?}");
+        // A pink nose on an orange head is plain to see: it stays pink.
+        let (pink, orange) = (Color::rgb(0xf4, 0x9a, 0xb0), Color::rgb(0xf0, 0xa0, 0x40));
+        assert_eq!(stand_out(pink, orange), pink);
         let dark = Color::rgb(0x20, 0x20, 0x20);
         assert_eq!(
             stand_out(dark, skin),

@@ -86,6 +86,16 @@ impl Preview {
         Some(s)
     }
 
+    /// Whether the next frame differs from this one by itself: a test
+    /// motion is playing or a swaying part has not settled.
+    pub fn animating(&self) -> bool {
+        self.motion.is_some()
+            || self
+                .sway
+                .as_ref()
+                .is_some_and(|(_, s)| s.any() && !s.settled())
+    }
+
     /// Stops a test motion.
     pub fn stop(&mut self) {
         self.motion = None;

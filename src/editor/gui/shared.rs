@@ -165,6 +165,14 @@ impl Shared {
         );
         let color = super::pen::stand_out(self.paint, under);
         let actions = self.pen.actions(name.clone(), color);
+        let swapped = (color != self.paint).then(|| {
+            format!(
+                " in {} ({} could not be seen on the {} under it)",
+                color.to_hex(),
+                self.paint.to_hex(),
+                under.to_hex()
+            )
+        });
         // On a refusal its reason stays on the help line, the points to fix.
         if self
             .session
@@ -173,7 +181,7 @@ impl Shared {
         {
             self.session
                 .select(crate::editor::apply::find(&self.session.doc, &name).ok());
-            self.session.message = format!("drew {name}");
+            self.session.message = format!("drew {name}{}", swapped.unwrap_or_default());
             self.pen.cancel();
         }
     }

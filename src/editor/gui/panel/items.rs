@@ -4,7 +4,7 @@
 use egui::Ui;
 
 use super::{PANEL_WIDTH, name_field, octagon};
-use crate::editor::action::Action;
+use crate::editor::action::{Action, Role};
 use crate::editor::apply::{State, Target};
 use crate::editor::gui::Shared;
 use crate::editor::gui::pen::PenKind;
@@ -32,6 +32,7 @@ pub(super) fn selection(ed: &mut Shared, ui: &mut Ui) {
         }
     });
     selection_buttons(ed, ui, selected);
+    role(ed, ui, selected);
     mirror(ed, ui, selected);
     ui.add_enabled_ui(matches!(selected, Some(Target::Point(..))), |ui| {
         ui.horizontal(|ui| {
@@ -56,9 +57,16 @@ pub(super) fn selection_buttons(ed: &mut Shared, ui: &mut Ui, selected: Option<T
     let d = &ed.session.doc.design;
     let (behind, n) = (d.behind, d.free.len());
     // Forward: drawn later (over more); back: drawn earlier. Each within
-    // its layer; the layer button moves between them.
-    let layer_end = |i: usize| if i < behind { behind } else { n };
-    let layer_start = |i: usize| if i < behind { 0 } else { behind };
+    // its kind (free polygons within their layer; the layer button moves
+    // between them).
+    let (i, start, end, at): (usize, usize, usize, fn(usize) -> Target) = match selected {
+        Some(Target::Free(i)) if i < behind => (i, 0, behind, Target::Free),
+        Some(Target::Free(i)) => (i, behind, n, Target::Free),
+        Some(Target::Hole(i)) => (i, 0, d.holes.len(), Target::Hole),
+        Some(Target::Feature(i)) => (i, 0, d.feature_attached.len(), Target::Feature),
+        _ => (0, 0, 0, Target::Free),
+    };
+    let orderable = end > start;
     ui.horizontal(|ui| {
         let b = |ui: &mut Ui, on: bool, label: &str| ui.add_enabled(on, egui::Button::new(label));
         let r = b(ui, free.is_some(), "Copy").on_hover_text("a copy, drawn just over it");
@@ -71,15 +79,15 @@ pub(super) fn selection_buttons(ed: &mut Shared, ui: &mut Ui, selected: Option<T
                 name,
             });
         }
-        let r = b(ui, free.is_some_and(|i| i + 1 < layer_end(i)), "Forward");
+        let r = b(ui, orderable && i + 1 < end, "Forward");
         ed.widget("Forward", &r);
-        if let (true, Some(i)) = (r.clicked(), free) {
-            swap(ed, i, i + 1);
+        if r.clicked() {
+            swap(ed, at(i), at(i + 1));
         }
-        let r = b(ui, free.is_some_and(|i| i > layer_start(i)), "Back");
+        let r = b(ui, orderable && i > start, "Back");
         ed.widget("Back", &r);
-        if let (true, Some(i)) = (r.clicked(), free) {
-            swap(ed, i, i - 1);
+        if r.clicked() {
+            swap(ed, at(i), at(i - 1));
         }
         let is_behind = free.is_some_and(|i| i < behind);
         let label = if is_behind { "To front" } else { "Behind" };
@@ -105,14 +113,105 @@ pub(super) fn selection_buttons(ed: &mut Shared, ui: &mut Ui, selected: Option<T
     });
 }
 
-/// Swaps free polygons `i` and `j` in the drawing order; the selection
-/// goes with the one moved.
-pub(super) fn swap(ed: &mut Shared, i: usize, j: usize) {
+/// Swaps polygons `i` and `j` of one kind in the drawing order; the
+/// selection goes with the one moved.
+pub(super) fn swap(ed: &mut Shared, i: Target, j: Target) {
     ed.act(Action::SwapOrder {
-        a: format!("free:{i}"),
-        b: format!("free:{j}"),
+        a: i.reference(),
+        b: j.reference(),
     });
-    ed.session.select(Some(Target::Free(j)));
+    ed.session.select(Some(j));
+}
+
+/// What the selected shape is, and a menu to make it something else: a
+/// free shape, a hole, a shape that follows a feature, one that moves with
+/// a motor (a lid, a lash), or a feature itself. One step each; what
+/// cannot be is refused with the reason on the help line.
+pub(super) fn role(ed: &mut Shared, ui: &mut Ui, selected: Option<Target>) {
+    let changeable = selected.is_some_and(|t| !matches!(t, Target::Face | Target::Pupil(_)));
+    let d = &ed.session.doc.design;
+    let now = match selected {
+        None => String::new(),
+        Some(Target::Face) => "the face".into(),
+        Some(Target::Pupil(0)) => "the right pupil".into(),
+        Some(Target::Pupil(_)) => "the left pupil".into(),
+        Some(Target::Free(i)) if i < d.behind => "free, behind the face".into(),
+        Some(Target::Free(_)) => "free".into(),
+        Some(Target::Hole(i)) => match d.holes[i].feature {
+            Some(f) => format!("hole in the {f}"),
+            None => "hole, follows nothing".into(),
+        },
+        Some(Target::Feature(i)) => format!("follows the {}", d.feature_attached[i].feature),
+        Some(Target::Point(i, _)) => format!("moves with {}", d.point_attached[i].motor),
+    };
+    let features: Vec<Feature> = Feature::ALL
+        .into_iter()
+        .filter(|f| d.has_feature(*f))
+        .collect();
+    let motors: Vec<Motor> = d
+        .motor_list()
+        .filter(|m| m.unit() == crate::face::Unit::Percent)
+        .collect();
+    let mut chosen = None;
+    ui.add_enabled_ui(changeable, |ui| {
+        ui.horizontal(|ui| {
+            ui.label("Role:");
+            let r = ui.menu_button(format!("{now} ⏷"), |ui| {
+                let mut item = |ui: &mut Ui, ed: &mut Shared, label: &str, role: Role| {
+                    let r = ui.button(label);
+                    ed.widget(&format!("role {}", role.words().join(" ")), &r);
+                    if r.clicked() {
+                        chosen = Some(role);
+                        ui.close();
+                    }
+                };
+                item(ui, ed, "free shape", Role::Free);
+                ui.menu_button("the feature itself", |ui| {
+                    for f in Feature::ALL {
+                        item(ui, ed, &format!("the {f}"), Role::Is(f));
+                    }
+                });
+                ui.menu_button("hole (cut out)", |ui| {
+                    item(ui, ed, "follows nothing", Role::Hole(None));
+                    for f in [Feature::EyeRight, Feature::EyeLeft, Feature::Mouth] {
+                        item(ui, ed, &format!("in the {f}"), Role::Hole(Some(f)));
+                    }
+                });
+                ui.menu_button("follows a feature", |ui| {
+                    for f in &features {
+                        item(ui, ed, &format!("the {f}"), Role::Follows(*f));
+                    }
+                });
+                ui.menu_button("moves with a motor (lid, lash)", |ui| {
+                    egui::ScrollArea::vertical()
+                        .max_height(300.0)
+                        .show(ui, |ui| {
+                            for m in &motors {
+                                item(
+                                    ui,
+                                    ed,
+                                    &format!("{m}: {}", m.description()),
+                                    Role::Motor(*m),
+                                );
+                            }
+                        });
+                });
+            });
+            ed.widget("Role", &r.response);
+        });
+    });
+    if let (Some(role), Some(t)) = (chosen, selected) {
+        let name = crate::editor::apply::name_of(&ed.session.doc, t).to_string();
+        ed.act(Action::SetRole {
+            polygon: t.polygon_reference(),
+            role,
+        });
+        // The selection follows the shape into its new kind.
+        let found = crate::editor::apply::find(&ed.session.doc, &name).ok();
+        if found.is_some() {
+            ed.session.select(found);
+        }
+    }
 }
 
 /// The kind a new shape has (the pen draws it too), and the button that
@@ -137,6 +236,10 @@ pub(super) fn new_shapes(ed: &mut Shared, ui: &mut Ui) {
             }
         }
     });
+    let r = ui
+        .checkbox(&mut ed.pen.smooth, "Smooth points (curves)")
+        .on_hover_text("the outline a curve through the points: four make a round shape; C toggles a selected point");
+    ed.widget("smooth points", &r);
     ui.horizontal(|ui| {
         let feature_kind = matches!(ed.pen.kind, PenKind::Hole | PenKind::Feature);
         ui.add_enabled_ui(feature_kind, |ui| {

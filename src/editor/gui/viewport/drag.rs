@@ -4,7 +4,10 @@
 use egui::Pos2;
 use glam::Vec2;
 
-use super::{Drag, Mapping, control_handles, near, range_handles, selected_outline};
+use super::{
+    Drag, Mapping, control_handles, curve_handles, near, range_handles, selected_edge_near,
+    selected_outline,
+};
 use crate::editor::action::Action;
 use crate::editor::apply::middle;
 use crate::editor::gui::handles::{self, Handle};
@@ -67,6 +70,17 @@ fn start_shape_drag(ed: &mut Shared, m: &Mapping, at: Pos2, shift: bool) -> Drag
                 last: to,
             };
         }
+        if let Some((index, after, _, _)) = curve_handles(ed, m)
+            .into_iter()
+            .find(|(_, _, _, tip)| near(*tip, at, 6.0))
+        {
+            ed.session.begin(&format!("drag a handle of {polygon}"));
+            return Drag::CurveHandle {
+                polygon,
+                index,
+                after,
+            };
+        }
         if let Some(index) = outline.iter().position(|v| near(*v, at, 8.0)) {
             let chosen = ed.session.selected_points();
             let indices = if chosen.contains(&index) {
@@ -81,6 +95,15 @@ fn start_shape_drag(ed: &mut Shared, m: &Mapping, at: Pos2, shift: bool) -> Drag
                 indices,
                 last: to,
             };
+        }
+        // Not at a point: an edge bends, the inside moves the shape.
+        if !matches!(
+            t,
+            crate::editor::apply::Target::Point(..) | crate::editor::apply::Target::Pupil(_)
+        ) && let Some(edge) = selected_edge_near(ed, m, at, 5.0)
+        {
+            ed.session.begin(&format!("bend {polygon}"));
+            return Drag::Bend { polygon, edge };
         }
         let inside = crate::editor::doc::contains(
             &outline
@@ -171,6 +194,38 @@ pub(super) fn continue_drag(ed: &mut Shared, m: &Mapping, at: Pos2, drag: Drag) 
                 max: hi,
             });
             Drag::RangeEnd { motor, max }
+        }
+        Drag::Bend { polygon, edge } => {
+            // A refused bend (a hole leaving the face) waits where it was.
+            let _ = ed.session.run(&Action::Bend {
+                polygon: polygon.clone(),
+                edge,
+                through: to,
+            });
+            Drag::Bend { polygon, edge }
+        }
+        Drag::CurveHandle {
+            polygon,
+            index,
+            after,
+        } => {
+            let knot = crate::editor::apply::find(&ed.session.doc, &polygon)
+                .ok()
+                .and_then(|t| crate::editor::apply::knots(&ed.session.doc, t))
+                .and_then(|k| k.get(index).copied());
+            if let Some(k) = knot {
+                let _ = ed.session.run(&Action::SetHandle {
+                    polygon: polygon.clone(),
+                    index,
+                    after,
+                    to: to - k.at,
+                });
+            }
+            Drag::CurveHandle {
+                polygon,
+                index,
+                after,
+            }
         }
         Drag::Box { from, .. } => Drag::Box { from, to: at },
     }

@@ -71,9 +71,10 @@ fn shape_keys(ed: &mut Shared, ui: &Ui) {
         (egui::Key::ArrowRight, Vec2::new(step, 0.0)),
     ] {
         if pressed(key) {
+            // The state being edited, as a drag moves it.
             let a = if points.is_empty() {
                 Action::MovePolygon {
-                    polygon: t.polygon_reference(),
+                    polygon: polygon.clone(),
                     by,
                 }
             } else {
@@ -114,6 +115,9 @@ fn shape_keys(ed: &mut Shared, ui: &Ui) {
             let _ = ed.session.run_keyed(&a, Some(&format!("scale {whole}")));
         }
     }
+    if pressed(egui::Key::C) && !points.is_empty() {
+        toggle_corners(ed, t, &points);
+    }
     if pressed(egui::Key::Delete) || pressed(egui::Key::Backspace) {
         if !points.is_empty() {
             delete_points(ed, &polygon, &points);
@@ -132,6 +136,31 @@ fn shape_keys(ed: &mut Shared, ui: &Ui) {
                 crate::editor::apply::name_of(&ed.session.doc, t)
             );
         }
+    }
+}
+
+/// C: the selected points smooth, or corners when they all are smooth
+/// already; one step.
+fn toggle_corners(ed: &mut Shared, t: crate::editor::apply::Target, points: &[usize]) {
+    let knots = crate::editor::apply::knots(&ed.session.doc, t);
+    let all_smooth =
+        knots.is_some_and(|k| points.iter().all(|i| k.get(*i).is_some_and(|k| k.smooth)));
+    let polygon = t.reference();
+    let actions: Vec<Action> = points
+        .iter()
+        .map(|&index| Action::SetKnot {
+            polygon: polygon.clone(),
+            index: Some(index),
+            smooth: !all_smooth,
+        })
+        .collect();
+    let what = if all_smooth { "corners" } else { "smooth" };
+    if ed
+        .session
+        .run_as_one(&format!("make points of {polygon} {what}"), &actions)
+        .is_ok()
+    {
+        ed.session.message = format!("{} point(s) of {polygon} made {what}", points.len());
     }
 }
 

@@ -50,6 +50,17 @@ pub enum Drag {
         motor: Motor,
         max: bool,
     },
+    /// An edge of a polygon, bent through the pointer.
+    Bend {
+        polygon: String,
+        edge: usize,
+    },
+    /// A handle of a curved polygon's point.
+    CurveHandle {
+        polygon: String,
+        index: usize,
+        after: bool,
+    },
     /// A box selecting points (screen points), no change to the document.
     Box {
         from: Pos2,
@@ -128,7 +139,18 @@ pub(super) fn polygon_at(ed: &Shared, m: &Mapping, at: Pos2) -> Option<Target> {
 }
 
 /// The selected polygon's outline as drawn, in screen points.
+/// A curved polygon's points are its knots.
 fn selected_outline(ed: &Shared, m: &Mapping) -> Option<Vec<Pos2>> {
+    let t = ed.session.selected()?;
+    if let Some(knots) = crate::editor::apply::knots(&ed.session.doc, t) {
+        return Some(knots.iter().map(|k| m.to_screen(k.at)).collect());
+    }
+    drawn_outline(ed, m)
+}
+
+/// The selected polygon's outline as drawn (a curve flattened), in screen
+/// points.
+fn drawn_outline(ed: &Shared, m: &Mapping) -> Option<Vec<Pos2>> {
     let t = ed.session.selected()?;
     let p = ed
         .drawn
@@ -215,6 +237,51 @@ fn edge_near(outline: &[Pos2], at: Pos2, r: f32) -> Option<usize> {
             (a + ab * t).distance(at) <= r
         })
         .map(|i| i + 1)
+}
+
+/// The selected curved polygon's handles: (knot, after, the knot and the
+/// handle's end, screen points), for those that are out.
+fn curve_handles(ed: &Shared, m: &Mapping) -> Vec<(usize, bool, Pos2, Pos2)> {
+    let Some(knots) = ed
+        .session
+        .selected()
+        .and_then(|t| crate::editor::apply::knots(&ed.session.doc, t))
+    else {
+        return Vec::new();
+    };
+    knots
+        .iter()
+        .enumerate()
+        .flat_map(|(i, k)| {
+            let at = m.to_screen(k.at);
+            [(false, k.before), (true, k.after)]
+                .into_iter()
+                .filter(|(_, h)| *h != Vec2::ZERO)
+                .map(move |(after, h)| (i, after, at, m.to_screen(k.at + h)))
+        })
+        .collect()
+}
+
+/// The edge of the selected polygon within `r` of `at` (screen points):
+/// the index of the point it starts from. A curved polygon's edges are
+/// its segments as drawn.
+fn selected_edge_near(ed: &Shared, m: &Mapping, at: Pos2, r: f32) -> Option<usize> {
+    let t = ed.session.selected()?;
+    let doc = &ed.session.doc;
+    let Some(knots) = crate::editor::apply::knots(doc, t) else {
+        let outline = selected_outline(ed, m)?;
+        let n = outline.len();
+        return edge_near(&outline, at, r).map(|i| (i + n - 1) % n);
+    };
+    let curve = crate::geometry::curve::Curve {
+        knots: knots.to_vec(),
+    };
+    let tol = crate::geometry::curve::tolerance(doc.design.canvas);
+    let (flat, starts) = curve.flatten_with_knots(tol);
+    let screen: Vec<Pos2> = flat.iter().map(|v| m.to_screen(*v)).collect();
+    let n = screen.len();
+    let piece = (edge_near(&screen, at, r)? + n - 1) % n;
+    starts.iter().rposition(|s| *s <= piece)
 }
 
 /// The viewport's own state: the gesture in progress.
@@ -360,7 +427,7 @@ fn double_click(ed: &mut Shared, m: &Mapping, at: Pos2) {
     if outline.iter().any(|v| near(*v, at, 8.0)) {
         return;
     }
-    if let Some(index) = edge_near(&outline, at, 6.0) {
+    if let Some(index) = selected_edge_near(ed, m, at, 6.0).map(|i| i + 1) {
         ed.act(Action::InsertPoint {
             polygon: t.reference(),
             index,

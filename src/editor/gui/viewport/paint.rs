@@ -3,7 +3,10 @@
 
 use egui::{Color32, Pos2, Stroke, Ui};
 
-use super::{Drag, Mapping, control_handles, range_handles, range_line, selected_outline};
+use super::{
+    Drag, Mapping, control_handles, curve_handles, drawn_outline, range_handles, range_line,
+    selected_outline,
+};
 use crate::editor::gui::handles::{self, outlined_text};
 use crate::editor::gui::{Mode, Shared};
 use crate::face::Motor;
@@ -93,11 +96,17 @@ fn paint_selection(
     let Some(outline) = selected_outline(ed, m) else {
         return;
     };
-    let mut closed = outline.clone();
-    closed.extend(outline.first());
+    let mut closed = drawn_outline(ed, m).unwrap_or_else(|| outline.clone());
+    closed.extend(closed.first().copied());
     painter.add(egui::Shape::line(closed, Stroke::new(1.5, accent)));
     if ed.mode != Mode::Shape {
         return;
+    }
+    // A curve's handles: a line from its point to a small square.
+    for (_, _, at, tip) in curve_handles(ed, m) {
+        painter.line_segment([at, tip], Stroke::new(1.0, accent));
+        let r = egui::Rect::from_center_size(tip, egui::vec2(6.0, 6.0));
+        painter.rect_filled(r, 0.0, accent);
     }
     if let Some((rect, hs)) = handles::frame_handles(&outline) {
         handles::paint_frame(painter, rect, &hs, accent);
