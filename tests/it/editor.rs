@@ -52,6 +52,7 @@ const SCRIPT: &[&str] = &[
     "pupils polygon",
     "pupil-size 1.25",
     "mirror-pupils off",
+    "symmetry on",
     "mirror hat brim",
     "unmirror brim",
     "sketch reference.png",
@@ -718,15 +719,14 @@ fn roles_make_any_shape_a_feature_and_fix_a_wrong_guess() {
             .feature_attached
             .iter()
             .position(|p| p.polygon.name == "nose");
-        let p = scene
+        scene
             .polygons
             .iter()
             .find(|p| {
                 p.kind == toonface::face::PolygonKind::FeatureAttached && Some(p.index) == nose_at
             })
             .map(|p| scene.face(p).to_vec())
-            .expect("the nose is drawn");
-        p
+            .expect("the nose is drawn")
     };
     assert_ne!(at(&motors), at(&face.rest()), "Nt moves the nose");
     // Holes reorder; a hole may follow nothing.
@@ -771,4 +771,85 @@ fn roles_make_any_shape_a_feature_and_fix_a_wrong_guess() {
         run(&mut s, "undo").expect("undo");
     }
     assert_eq!(s.doc, Doc::default_face());
+}
+
+/// Symmetric editing: a control point, a lid and a range on one side
+/// move and change on the other, mirrored; a mirrored copy of a lash moves
+/// with the other side's lid and is named for its side.
+#[test]
+fn symmetric_editing_mirrors_points_and_ranges_on_the_other_side() {
+    use toonface::face::ControlPoint as P;
+    let mut s = Session::new(Doc::default_face());
+    let start = s.doc.design.clone();
+    run(&mut s, "symmetry on").expect("on");
+    run(&mut s, "move-control-point Brl 4,6").expect("a brow point");
+    run(&mut s, "move-control-point Eru 0,3").expect("a lid");
+    run(&mut s, "set-range Mrh -100 -70").expect("a mouth corner's range");
+    let d = &s.doc.design;
+    let moved = |p: P| d.point(p) - start.point(p);
+    assert_eq!(moved(P::Brl), glam::Vec2::new(4.0, 6.0));
+    assert_eq!(
+        moved(P::Bll),
+        glam::Vec2::new(-4.0, 6.0),
+        "the other brow, mirrored"
+    );
+    assert_eq!(moved(P::Elu), glam::Vec2::new(0.0, 3.0), "the other lid");
+    let (r, l) = (d.limits(Motor::Mrh), d.limits(Motor::Mlh));
+    assert_eq!((l.min, l.max), (70.0, 100.0), "mirrored across the axis");
+    assert!(
+        (r.rest - (100.0 - l.rest)).abs() < 1e-3,
+        "{} {}",
+        r.rest,
+        l.rest
+    );
+    // The point on the axis moves alone.
+    run(&mut s, "move-control-point Mt 0,2").expect("the upper lip");
+    assert_eq!(
+        s.doc.design.point(P::Mt) - start.point(P::Mt),
+        glam::Vec2::new(0.0, 2.0)
+    );
+    // Off: one side only.
+    run(&mut s, "symmetry off").expect("off");
+    run(&mut s, "move-control-point Brl 1,0").expect("one brow");
+    assert_eq!(
+        s.doc.design.point(P::Bll),
+        start.point(P::Bll) + glam::Vec2::new(-4.0, 6.0)
+    );
+    // It is kept in the .face.
+    run(&mut s, "symmetry on").expect("on");
+    let text = file::save_face(&s.doc);
+    assert!(file::parse(&text, "s.face").expect("reads").symmetric);
+    // Any shape can be copied; a lash copied to the other side follows
+    // the other lid, mirrored, in both states.
+    run(&mut s, "duplicate-polygon \"lash right\" \"lash spare\"").expect("a copy");
+    assert_eq!(
+        toonface::editor::target::mirrored_name(&s.doc, "lash right"),
+        "lash left 2",
+        "left is taken"
+    );
+    assert_eq!(
+        toonface::editor::target::mirrored_name(&s.doc, "Right cheek"),
+        "Left cheek"
+    );
+    assert_eq!(
+        toonface::editor::target::mirrored_name(&s.doc, "tuft"),
+        "tuft mirrored"
+    );
+    run(&mut s, "set-role \"lash spare\" motor Elu").expect("the other lid");
+    run(&mut s, "mirror \"lash right\" \"lash spare\"").expect("linked");
+    let d = &s.doc.design;
+    let (a, b) = (
+        d.point_attached
+            .iter()
+            .find(|p| p.name == "lash right")
+            .expect("right"),
+        d.point_attached
+            .iter()
+            .find(|p| p.name == "lash spare")
+            .expect("spare"),
+    );
+    let flip = |v: &glam::Vec2| glam::Vec2::new(-v.x, v.y);
+    assert_eq!(b.motor, Motor::Elu);
+    assert_eq!(b.min, a.min.iter().map(flip).collect::<Vec<_>>());
+    assert_eq!(b.max, a.max.iter().map(flip).collect::<Vec<_>>());
 }

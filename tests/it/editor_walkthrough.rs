@@ -272,6 +272,30 @@ fn a_designer_builds_a_cat_in_the_window_from_a_new_file() {
     w.press("mirror onto a new copy");
     shot("3-nose-whiskers");
 
+    // A round muzzle from four smooth points, made a hole that follows
+    // nothing (cut out of the face, it stays put when the mouth opens).
+    w.press("smooth points");
+    w.pen(&[(-78.0, -32.0), (0.0, -100.0), (78.0, -32.0), (0.0, 28.0)]);
+    w.press("smooth points");
+    w.rename("muzzle");
+    w.colour("f6dcc0");
+    w.press("Role");
+    w.move_to(w.control("role menu hole"));
+    std::thread::sleep(Duration::from_millis(400));
+    w.press("role hole none");
+    shot("3a-muzzle-hole");
+    // The nose is the nose: its tip and wings fitted to it, it wrinkles.
+    w.press("mode Shape");
+    // Away from the muzzle's top point (a click near it selects the point).
+    w.key("Escape");
+    w.key("Escape");
+    w.click_at(w.at(0.0, 41.0));
+    w.press("Role");
+    w.move_to(w.control("role menu the feature itself"));
+    std::thread::sleep(Duration::from_millis(400));
+    w.press("role nose");
+    shot("3b-muzzle-nose");
+
     // Slit pupils: polygons, then squeezed by the frame's side handle and
     // stretched by its top one (the other pupil follows, mirrored).
     w.press("mode Shape");
@@ -295,6 +319,15 @@ fn a_designer_builds_a_cat_in_the_window_from_a_new_file() {
         w.colour("c9d65a");
     }
     shot("4b-colours");
+
+    // Symmetric lids: the right upper lid dragged down a little, the left
+    // one follows.
+    w.press("symmetric");
+    w.press("mode Control points");
+    let eru = d.point(ControlPoint::Eru);
+    let from = w.at(eru.x, eru.y);
+    w.drag(from, (from.0, from.1 + 6));
+    shot("4c-symmetric-lids");
 
     // The preview: the face as the Animator moves it.
     w.press("mode Preview");
@@ -321,7 +354,6 @@ fn a_designer_builds_a_cat_in_the_window_from_a_new_file() {
     assert_eq!(d.behind, 2, "both ears behind: {names:?}");
     assert_eq!(&names[..2], ["ear left", "ear right"]);
     for n in [
-        "nose",
         "whisker left",
         "whisker right",
         "whisker low left",
@@ -333,6 +365,37 @@ fn a_designer_builds_a_cat_in_the_window_from_a_new_file() {
         doc.mirrors
             .contains(&("ear left".into(), "ear right".into()))
     );
+    // The muzzle: a hole that follows nothing, a curve through its four
+    // smooth points, round (many vertices).
+    let muzzle = d
+        .holes
+        .iter()
+        .find(|h| h.polygon.name == "muzzle")
+        .expect("the muzzle is a hole");
+    assert_eq!(muzzle.feature, None);
+    let curve = muzzle.polygon.curve.as_ref().expect("drawn as a curve");
+    assert!(curve.knots.len() == 4 && curve.knots.iter().all(|k| k.smooth));
+    assert!(
+        muzzle.polygon.vertices.len() >= 24,
+        "{}",
+        muzzle.polygon.vertices.len()
+    );
+    // The nose follows the nose's points.
+    let nose = d.feature_attached.iter().find(|p| p.polygon.name == "nose");
+    assert!(nose.is_some_and(|n| n.feature == toonface::face::Feature::Nose));
+    assert!(d.has(toonface::face::Part::Nose));
+    // Both upper lids moved, by the same.
+    let start = Face::default_face().design().clone();
+    let (r, l) = (d.point(ControlPoint::Eru), d.point(ControlPoint::Elu));
+    let (dr, dl) = (
+        r - start.point(ControlPoint::Eru),
+        l - start.point(ControlPoint::Elu),
+    );
+    assert!(
+        dr.y < -1.0 && (dr.y - dl.y).abs() < 1e-3 && (dr.x + dl.x).abs() < 1e-3,
+        "{dr} {dl}"
+    );
+    assert!(doc.symmetric);
     let PupilShape::Polygon(vs) = &d.pupils[0].shape else {
         panic!("polygon pupils");
     };

@@ -9,6 +9,7 @@ pub use harness::{Screen, listening_address};
 
 /// Runs the binary with `args` on a fresh `width`×`height` screen;
 /// the frame rate it reports and its "presented ..." line.
+#[allow(dead_code)] // Not every benchmark that opens a screen reads frame rates.
 pub fn presented(width: u32, height: u32, args: &[&str]) -> Option<(f64, String)> {
     presented_by(env!("CARGO_BIN_EXE_toonface"), width, height, args)
 }

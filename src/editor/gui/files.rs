@@ -35,6 +35,8 @@ pub enum Purpose {
     Open,
     SaveAs,
     ExportAs,
+    /// An SVG drawing for the Import SVG dialog.
+    Import,
 }
 
 /// What waits for an answer about unsaved changes.
@@ -62,6 +64,10 @@ pub struct Files {
     /// The latest document and its path, for the panic hook.
     shared: Arc<Mutex<Option<(PathBuf, Doc)>>>,
     shared_changes: Option<u64>,
+    /// An export would overwrite a file the Editor did not write: it asks.
+    pub overwrite: Option<PathBuf>,
+    /// The drawing picked in the file dialog for the Import SVG dialog.
+    pub picked_import: Option<PathBuf>,
 }
 
 impl std::fmt::Debug for Files {
@@ -146,15 +152,20 @@ impl Files {
             Purpose::Open => ("Open a face", String::new()),
             Purpose::SaveAs => ("Save the face as", format!("{stem}.face")),
             Purpose::ExportAs => ("Export the face for the Animator", format!("{stem}.tfo")),
+            Purpose::Import => ("Import an SVG drawing", String::new()),
+        };
+        let (filter, exts) = match purpose {
+            Purpose::Import => ("Drawings (.svg)", vec!["svg"]),
+            _ => ("Faces (.face, .tfo)", vec!["face", "tfo"]),
         };
         let mut d = FileDialog::new()
             .title(title)
             .initial_directory(dir)
             .default_file_name(&name)
-            .add_file_filter_extensions("Faces (.face, .tfo)", vec!["face", "tfo"])
-            .default_file_filter("Faces (.face, .tfo)");
+            .add_file_filter_extensions(filter, exts)
+            .default_file_filter(filter);
         match purpose {
-            Purpose::Open => d.pick_file(),
+            Purpose::Open | Purpose::Import => d.pick_file(),
             Purpose::SaveAs | Purpose::ExportAs => d.save_file(),
         }
         self.dialog = Some((purpose, d));
@@ -225,12 +236,60 @@ impl Shared {
         self.export_to(&out);
     }
 
+    /// The first line of a `.tfo` the Editor exports from this `.face`: how
+    /// it knows the file is its own to write over.
+    fn export_mark(&self) -> String {
+        let from = self.path.file_name().map_or_else(
+            || self.path.display().to_string(),
+            |f| f.to_string_lossy().into_owned(),
+        );
+        format!("# Exported by toonface edit from {from}; edit that file, not this one.\n")
+    }
+
+    /// Exports to `out`, asking first when `out` is a file the Editor did
+    /// not export from this face (a hand-made `.tfo` opened for editing).
     fn export_to(&mut self, out: &Path) {
-        let text = file::export_tfo(&self.session.doc);
+        let mark = self.export_mark();
+        let ours = match std::fs::read_to_string(out) {
+            Ok(text) => text.starts_with(&mark),
+            Err(e) => e.kind() == std::io::ErrorKind::NotFound,
+        };
+        if ours {
+            self.write_export(out);
+        } else {
+            self.files.overwrite = Some(out.to_path_buf());
+        }
+    }
+
+    /// Writes the export to `out` (the overwrite was asked or not needed).
+    pub fn write_export(&mut self, out: &Path) {
+        let text = format!(
+            "{}{}",
+            self.export_mark(),
+            file::export_tfo(&self.session.doc)
+        );
         self.session.message = match file::write_atomic(out, text.as_bytes()) {
             Ok(()) => format!("exported {}", out.display()),
             Err(e) => e.to_string(),
         };
+    }
+
+    /// The SVG at `svg` imported over the face (one undoable action): the
+    /// drawing's `.face` beside it is where Ctrl+S saves from now on, and
+    /// the autosave of the face imported over goes (that work is in the
+    /// history, Undo gives it back).
+    pub fn import(&mut self, svg: &str, rigging: crate::import::Rigging) -> Result<(), String> {
+        let action = crate::editor::action::Action::ImportSvg {
+            path: svg.to_string(),
+            rigging,
+        };
+        self.session.run(&action).map_err(|e| e.to_string())?;
+        self.session.select(None);
+        let old = self.path.clone();
+        self.files.clear_autosave(&old);
+        self.path = Path::new(svg).with_extension("face");
+        self.files.autosaved_at = (self.clock, 0);
+        Ok(())
     }
 
     /// New (Ctrl+N): asks first when there are unsaved changes.
@@ -263,6 +322,12 @@ impl Shared {
         self.files.open_dialog(Purpose::ExportAs, &path);
     }
 
+    /// The file dialog, for a drawing to import.
+    pub fn browse_import(&mut self) {
+        let path = self.path.clone();
+        self.files.open_dialog(Purpose::Import, &path);
+    }
+
     /// The default face, to be saved as `untitled.face` (or the first
     /// `untitled N.face` not taken) beside the current file.
     fn start_new(&mut self) {
@@ -283,15 +348,23 @@ impl Shared {
     }
 
     /// Opens `path` in place of the face; on failure nothing changes and
-    /// the errors are shown.
+    /// the errors are shown. A `.tfo` is edited as the `.face` beside it.
     pub fn open_path(&mut self, path: &Path) {
         match file::load(path) {
             Ok(doc) => {
                 let target = path.with_extension("face");
                 self.replace(Session::new(doc), target);
-                let (path, doc) = (self.path.clone(), self.session.doc.clone());
-                self.files.offer_restore(&path, &doc);
-                self.session.message = format!("opened {}", path.display());
+                let (face, doc) = (self.path.clone(), self.session.doc.clone());
+                self.files.offer_restore(&face, &doc);
+                self.session.message = if path.extension().is_some_and(|e| e == "tfo") {
+                    format!(
+                        "opened {} (a .tfo: Ctrl+S saves the work as {}; Export asks before writing over the .tfo)",
+                        path.display(),
+                        face.display()
+                    )
+                } else {
+                    format!("opened {}", path.display())
+                };
             }
             Err(e) => self.load_errors = Some(e.to_string()),
         }
@@ -377,6 +450,7 @@ impl Shared {
                 }
             }
             Purpose::ExportAs => self.export_to(&with_extension(&path, "tfo")),
+            Purpose::Import => self.files.picked_import = Some(path),
         }
     }
 }

@@ -255,6 +255,7 @@ impl Editor {
         let ctx = self.ctx.clone();
         self.shared.widgets.clear();
         let out = ctx.run_ui(raw, |ui| {
+            self.shared.typing = ui.ctx().text_edit_focused();
             self.panel.show(&mut self.shared, &mut self.preview, ui);
             self.viewport.show(&mut self.shared, ui);
         });

@@ -25,13 +25,21 @@ pub struct Drawn {
 
 impl Drawn {
     /// The colour of the topmost polygon drawn at `at` (face units), or
-    /// `background`.
+    /// `background`; in a hole, not the face polygon it cuts.
     pub fn colour_at(&self, at: glam::Vec2, background: Color) -> Color {
         let s = &self.scene;
+        let within =
+            |p: &crate::geometry::ScenePolygon| crate::editor::doc::contains(s.face(p), at);
+        // The face polygon is cut out where a hole is: the hole shows there.
+        let in_hole = s
+            .polygons
+            .iter()
+            .any(|p| p.kind == crate::face::PolygonKind::Hole && within(p));
         s.polygons
             .iter()
             .rev()
-            .find(|p| p.color.a > 0 && crate::editor::doc::contains(s.face(p), at))
+            .filter(|p| !(p.kind == crate::face::PolygonKind::Face && in_hole))
+            .find(|p| p.color.a > 0 && within(p))
             .map_or(background, |p| p.color)
     }
 }
@@ -45,6 +53,8 @@ pub struct Shared {
     pub fast: bool,
     /// The colour Colours mode paints with.
     pub paint: Color,
+    /// The next click on the canvas takes the colour there as the paint.
+    pub eyedropper: bool,
     /// Which state of a point-attached polygon Shape mode edits.
     pub point_max: bool,
     /// Control points mode moves the point alone (as Alt-drag does).
@@ -67,6 +77,9 @@ pub struct Shared {
     pub load_errors: Option<String>,
     /// The window closes.
     pub quit: bool,
+    /// A text field had the keyboard as this frame began: its Enter and
+    /// Tab are the field's, never the viewport's (the pen's Enter).
+    pub typing: bool,
     pub drawn: Drawn,
     /// The face of the document as it is (rebuilt when the design changes).
     face: Face,
@@ -107,6 +120,8 @@ impl Shared {
             clock: 0.0,
             load_errors: None,
             quit: false,
+            typing: false,
+            eyedropper: false,
             drawn: Drawn::default(),
             face,
             gesture_ended: false,

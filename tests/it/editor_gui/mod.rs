@@ -7,6 +7,7 @@
 mod gestures;
 mod headless;
 mod monkey;
+mod second_pass;
 
 use crate::common;
 
@@ -332,3 +333,34 @@ fn in_a_real_window_edit_import_shows_the_drawing_rigged_and_ctrl_s_saves_it() {
 
 // Five seeds, 1,500 random events each: a test each, so they run side by
 // side and a failing seed runs by name.
+
+/// With nothing happening the window draws nothing: a few frames as it
+/// opens, then none over four seconds with no input, where a window that
+/// drew continuously would show some 120 (the benchmark measures the CPU).
+#[test]
+fn in_a_real_window_the_idle_editor_sits_still() {
+    let x = Xvfb::start(W, H);
+    let dir = std::env::temp_dir().join(format!("toonface-idle-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let log = dir.join("editor.log");
+    let mut child = open_editor(&x, &dir.join("idle.face"), &log);
+    wait_for("the panel", Duration::from_secs(60), || {
+        log.with_extension("widgets").exists()
+    });
+    std::thread::sleep(Duration::from_secs(4));
+    // Keys go to the focused window; a bare X server focuses none.
+    let id = x.window_id();
+    x.xdotool(&["windowfocus", "--sync", &id]);
+    quit_cleanly(&x, &mut child, &log);
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    // "presented N frames in T s", the window's last line.
+    let frames: u64 = text
+        .rsplit("presented ")
+        .next()
+        .and_then(|s| s.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no frame count in {text}"));
+    assert!(frames < 30, "{frames} frames drawn by an idle Editor");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -274,6 +274,9 @@ pub enum Action {
     Pupils(PupilKind, Option<Side>),
     PupilSize(f32, Option<Side>),
     MirrorPupils(bool),
+    /// Symmetric editing: control points and ranges edited on one side are
+    /// edited, mirrored, on the other.
+    Symmetric(bool),
     Mirror {
         a: String,
         b: String,
@@ -473,7 +476,9 @@ impl Action {
                 .chain(side.map(|s| s.name().to_string()))
                 .collect(),
             Action::ScaleSketch { factor: f } => vec![f.to_string()],
-            Action::MirrorPupils(on) => vec![if *on { "on" } else { "off" }.into()],
+            Action::MirrorPupils(on) | Action::Symmetric(on) => {
+                vec![if *on { "on" } else { "off" }.into()]
+            }
             Action::Sketch { path } => vec![q(path)],
             Action::MoveSketch { by } => vec![p(by)],
             Action::SketchOpacity { opacity } => vec![opacity.to_string()],
@@ -550,6 +555,7 @@ mod tests {
         "pupils circle",
         "pupil-size 1.25 left",
         "mirror-pupils off",
+        "symmetry on",
         "mirror \"ear left\" \"ear right\"",
         "unmirror \"ear right\"",
         "sketch \"my sketch.png\"",

@@ -31,6 +31,9 @@ pub struct Doc {
     pub last_color: Option<Color>,
     /// What is done to one pupil is done to the other.
     pub mirror_pupils: bool,
+    /// Symmetric editing: a control point moved, or a motor's range set,
+    /// on one side is moved or set, mirrored, on the other.
+    pub symmetric: bool,
     /// Pairs of polygons (by name) linked as mirror images across the
     /// face's vertical axis: what is done to the first is done, mirrored,
     /// to the second, and the other way round.
@@ -54,6 +57,7 @@ impl Doc {
             sketch: None,
             last_color: None,
             mirror_pupils: true,
+            symmetric: false,
             mirrors: Vec::new(),
             import: None,
         }

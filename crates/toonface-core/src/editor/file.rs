@@ -20,6 +20,8 @@ struct RawEditor {
     last_color: Option<String>,
     #[serde(default = "yes")]
     mirror_pupils: bool,
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    symmetric: bool,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     mirrors: Vec<[String; 2]>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -102,6 +104,7 @@ pub fn parse(text: &str, file: &str) -> Result<Doc, FileError> {
             None => None,
         };
         doc.mirror_pupils = raw.mirror_pupils;
+        doc.symmetric = raw.symmetric;
         doc.mirrors = raw.mirrors.into_iter().map(|[a, b]| (a, b)).collect();
         doc.sketch = raw.sketch.map(|s| Sketch {
             path: s.path,
@@ -157,6 +160,7 @@ pub fn save_face(doc: &Doc) -> String {
             .last_color
             .map(|c| c.to_hex().trim_start_matches('#').to_string()),
         mirror_pupils: doc.mirror_pupils,
+        symmetric: doc.symmetric,
         mirrors: doc
             .mirrors
             .iter()
@@ -219,6 +223,7 @@ mod tests {
             "move-sketch 10,-5",
             "set-color face ffeedd",
             "mirror-pupils off",
+            "symmetry on",
             "set-knot cheek all smooth",
             "set-knot face all smooth",
         ] {

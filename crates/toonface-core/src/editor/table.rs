@@ -106,7 +106,7 @@ actions! {
                 polygon: a[0].clone(),
             });
     DuplicatePolygon => "duplicate-polygon", "POLYGON NAME",
-        "a copy of a free polygon, drawn above it",
+        "a copy of a polygon (not the face's own or a pupil), drawn above it in its kind",
         |a| Ok(Action::DuplicatePolygon {
                 polygon: a[0].clone(),
                 name: a[1].clone(),
@@ -322,6 +322,9 @@ actions! {
     MirrorPupils => "mirror-pupils", "on|off",
         "link the pupils: what is done to one is done to the other",
         |a| Ok(Action::MirrorPupils(on_off(&a[0])?));
+    Symmetric => "symmetry", "on|off",
+        "symmetric editing: a control point moved or a motor's range set on one side is moved or set, mirrored, on the other (the lids, brows, mouth corners, ears); shapes follow their mirror links",
+        |a| Ok(Action::Symmetric(on_off(&a[0])?));
     Mirror => "mirror", "A B",
         "link B to A as its mirror image across the vertical axis (B takes A's mirrored shape)",
         |a| Ok(Action::Mirror {

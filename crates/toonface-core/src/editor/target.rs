@@ -63,6 +63,28 @@ pub fn fresh_name(doc: &Doc, base: &str) -> String {
         .unwrap_or_default()
 }
 
+/// The name of a polygon's mirror image: right and left (as words)
+/// swapped (`lash right` → `lash left`), else `NAME mirrored`; a name the
+/// document does not use yet.
+pub fn mirrored_name(doc: &Doc, name: &str) -> String {
+    let swap = |w: &str| match w {
+        "right" => Some("left"),
+        "left" => Some("right"),
+        "Right" => Some("Left"),
+        "Left" => Some("Right"),
+        _ => None,
+    };
+    let words: Vec<&str> = name.split(' ').collect();
+    let swapped = words.iter().any(|w| swap(w).is_some()).then(|| {
+        words
+            .iter()
+            .map(|w| swap(w).unwrap_or(w))
+            .collect::<Vec<_>>()
+            .join(" ")
+    });
+    fresh_name(doc, &swapped.unwrap_or_else(|| format!("{name} mirrored")))
+}
+
 /// Every polygon in drawing order, with what a list shows for it (kind,
 /// then name).
 pub fn drawing_order(doc: &Doc) -> Vec<(Target, String)> {
@@ -221,6 +243,19 @@ pub(super) fn outlines_mut(doc: &mut Doc, t: Target) -> Vec<&mut Vec<Vec2>> {
             vec![&mut p.min, &mut p.max]
         }
         Target::Feature(i) => vec![&mut d.feature_attached[i].polygon.vertices],
+    }
+}
+
+/// The colour of `t` (a target `find` gave).
+pub fn color_of(doc: &Doc, t: Target) -> &Color {
+    let d = &doc.design;
+    match t {
+        Target::Face => &d.face.color,
+        Target::Hole(i) => &d.holes[i].polygon.color,
+        Target::Pupil(i) => &d.pupils[i].color,
+        Target::Free(i) => &d.free[i].color,
+        Target::Point(i, _) => &d.point_attached[i].color,
+        Target::Feature(i) => &d.feature_attached[i].polygon.color,
     }
 }
 

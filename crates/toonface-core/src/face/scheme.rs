@@ -192,6 +192,35 @@ impl ControlPoint {
         }
     }
 
+    /// The same point on the other side of the face (None on the axis:
+    /// `Mt`, `Mb`, `H`, `Nt`).
+    pub fn mirror(self) -> Option<ControlPoint> {
+        use ControlPoint as P;
+        let pairs = [
+            (P::Brm, P::Blm),
+            (P::Brc, P::Blc),
+            (P::Brl, P::Bll),
+            (P::Eru, P::Elu),
+            (P::Erl, P::Ell),
+            (P::Mr, P::Ml),
+            (P::Pr, P::Pl),
+            (P::ErIn, P::ElIn),
+            (P::ErOut, P::ElOut),
+            (P::Nr, P::Nl),
+            (P::Ear, P::Eal),
+            (P::EarBase, P::EalBase),
+        ];
+        pairs.iter().find_map(|&(r, l)| {
+            if self == r {
+                Some(l)
+            } else if self == l {
+                Some(r)
+            } else {
+                None
+            }
+        })
+    }
+
     /// The feature whose lines the point is on (H, the head's, has none).
     pub fn feature(self) -> Option<Feature> {
         Feature::ALL
@@ -403,6 +432,18 @@ impl Motor {
     }
 
     /// The control point this motor moves.
+    /// The same motor on the other side of the face (its point's mirror,
+    /// the same direction); None for motors on the axis and the head's.
+    pub fn mirror(self) -> Option<Motor> {
+        if self.unit() == Unit::Degrees && self.point() == ControlPoint::H {
+            return None;
+        }
+        let p = self.point().mirror()?;
+        Motor::ALL
+            .into_iter()
+            .find(|m| m.point() == p && m.direction() == self.direction())
+    }
+
     pub fn point(self) -> ControlPoint {
         use ControlPoint as P;
         match self {
@@ -554,6 +595,22 @@ impl Feature {
             Feature::Nose => &[&[P::Nr, P::Nt, P::Nl]],
             Feature::EarRight => &[&[P::EarBase, P::Ear]],
             Feature::EarLeft => &[&[P::EalBase, P::Eal]],
+        }
+    }
+
+    /// The same feature on the other side (the mouth and nose are their
+    /// own).
+    pub fn mirror(self) -> Feature {
+        match self {
+            Feature::BrowRight => Feature::BrowLeft,
+            Feature::BrowLeft => Feature::BrowRight,
+            Feature::EyeRight => Feature::EyeLeft,
+            Feature::EyeLeft => Feature::EyeRight,
+            Feature::PupilRight => Feature::PupilLeft,
+            Feature::PupilLeft => Feature::PupilRight,
+            Feature::EarRight => Feature::EarLeft,
+            Feature::EarLeft => Feature::EarRight,
+            f => f,
         }
     }
 

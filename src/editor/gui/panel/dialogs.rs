@@ -3,7 +3,6 @@
 
 use egui::{Color32, Key, Ui};
 
-use crate::editor::action::Action;
 use crate::editor::gui::{ImportDialog, Shared};
 
 /// The file asked for could not be opened: every error, with its place.
@@ -104,12 +103,26 @@ pub(super) fn import_dialog(open: &mut Option<ImportDialog>, ed: &mut Shared, ui
             ui.label(
                 "A drawing to make into this face (it replaces the face; Undo brings it back).",
             );
-            let field = ui.add(
-                egui::TextEdit::singleline(&mut d.path)
-                    .desired_width(260.0)
-                    .hint_text("drawing.svg"),
-            );
-            if !field.has_focus() && d.path.is_empty() {
+            if let Some(picked) = ed.files.picked_import.take() {
+                d.path = picked.display().to_string();
+            }
+            let mut field = None;
+            ui.horizontal(|ui| {
+                let f = ui.add(
+                    egui::TextEdit::singleline(&mut d.path)
+                        .desired_width(200.0)
+                        .hint_text("drawing.svg"),
+                );
+                ed.widget("import path", &f);
+                let r = ui.button("Browse...");
+                ed.widget("import browse", &r);
+                if r.clicked() {
+                    ed.browse_import();
+                }
+                field = Some(f);
+            });
+            let Some(field) = field else { return };
+            if !field.has_focus() && d.path.is_empty() && ed.files.dialog().is_none() {
                 field.request_focus();
             }
             ui.checkbox(
@@ -124,20 +137,12 @@ pub(super) fn import_dialog(open: &mut Option<ImportDialog>, ed: &mut Shared, ui
                     } else {
                         crate::import::Rigging::None
                     };
-                    let action = Action::ImportSvg {
-                        path: d.path.trim().to_string(),
-                        rigging,
-                    };
-                    // On failure the dialog stays open with the reason below.
-                    match ed.session.run(&action) {
-                        // Ctrl+S now saves the drawing's .face beside it,
-                        // not over the face that was open.
-                        Ok(()) => {
-                            ed.session.select(None);
-                            ed.path = std::path::Path::new(d.path.trim()).with_extension("face");
-                            close = true;
-                        }
-                        Err(e) => d.error = Some(e.to_string()),
+                    // On failure the dialog stays open with the reason below;
+                    // on success Ctrl+S saves the drawing's .face beside it,
+                    // not over the face that was open.
+                    match ed.import(d.path.trim(), rigging) {
+                        Ok(()) => close = true,
+                        Err(e) => d.error = Some(e),
                     }
                 }
                 if ui.button("Cancel").clicked() {
@@ -149,6 +154,42 @@ pub(super) fn import_dialog(open: &mut Option<ImportDialog>, ed: &mut Shared, ui
             }
         });
     *open = (!close).then_some(d);
+}
+
+/// An export would write over a file the Editor did not export: ask.
+pub(super) fn overwrite_dialog(ed: &mut Shared, ui: &mut Ui) {
+    let Some(path) = ed.files.overwrite.clone() else {
+        return;
+    };
+    egui::Window::new("Write over this file?")
+        .collapsible(false)
+        .resizable(false)
+        .show(ui.ctx(), |ui| {
+            ui.label(format!(
+                "{} exists and was not exported from this face. Export writes the face over it.",
+                path.display()
+            ));
+            ui.horizontal(|ui| {
+                let r = ui.button("Write over it");
+                ed.widget("Write over it", &r);
+                if r.clicked() {
+                    ed.files.overwrite = None;
+                    ed.write_export(&path);
+                }
+                let r = ui.button("Export As...");
+                ed.widget("Export As instead", &r);
+                if r.clicked() {
+                    ed.files.overwrite = None;
+                    ed.export_as();
+                }
+                let r = ui.button("Cancel");
+                ed.widget("Cancel export", &r);
+                if r.clicked() {
+                    ed.files.overwrite = None;
+                    ed.session.message = format!("{} left as it was", path.display());
+                }
+            });
+        });
 }
 
 pub(super) fn quit_dialog(asked: &mut bool, ed: &mut Shared, ui: &mut Ui) {

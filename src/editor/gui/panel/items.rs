@@ -32,8 +32,12 @@ pub(super) fn selection(ed: &mut Shared, ui: &mut Ui) {
         }
     });
     selection_buttons(ed, ui, selected);
-    role(ed, ui, selected);
-    mirror(ed, ui, selected);
+    // Each row reads the selection as the rows above left it (a Delete, a
+    // new role).
+    ed.session.revalidate();
+    role(ed, ui, ed.session.selected());
+    ed.session.revalidate();
+    mirror(ed, ui, ed.session.selected());
     ui.add_enabled_ui(matches!(selected, Some(Target::Point(..))), |ui| {
         ui.horizontal(|ui| {
             ui.label("Editing state:");
@@ -69,13 +73,14 @@ pub(super) fn selection_buttons(ed: &mut Shared, ui: &mut Ui, selected: Option<T
     let orderable = end > start;
     ui.horizontal(|ui| {
         let b = |ui: &mut Ui, on: bool, label: &str| ui.add_enabled(on, egui::Button::new(label));
-        let r = b(ui, free.is_some(), "Copy").on_hover_text("a copy, drawn just over it");
+        let copyable = selected.is_some_and(|t| !matches!(t, Target::Face | Target::Pupil(_)));
+        let r = b(ui, copyable, "Copy").on_hover_text("a copy, drawn just over it");
         ed.widget("Copy", &r);
-        if let (true, Some(i)) = (r.clicked(), free) {
-            let base = ed.session.doc.design.free[i].name.clone();
+        if let (true, Some(t)) = (r.clicked(), selected) {
+            let base = crate::editor::apply::name_of(&ed.session.doc, t).to_string();
             let name = crate::editor::target::fresh_name(&ed.session.doc, &format!("{base} copy"));
             ed.act(Action::DuplicatePolygon {
-                polygon: format!("free:{i}"),
+                polygon: t.polygon_reference(),
                 name,
             });
         }
@@ -137,12 +142,18 @@ pub(super) fn role(ed: &mut Shared, ui: &mut Ui, selected: Option<Target>) {
         Some(Target::Pupil(_)) => "the left pupil".into(),
         Some(Target::Free(i)) if i < d.behind => "free, behind the face".into(),
         Some(Target::Free(_)) => "free".into(),
-        Some(Target::Hole(i)) => match d.holes[i].feature {
+        Some(Target::Hole(i)) => match d.holes.get(i).and_then(|h| h.feature) {
             Some(f) => format!("hole in the {f}"),
             None => "hole, follows nothing".into(),
         },
-        Some(Target::Feature(i)) => format!("follows the {}", d.feature_attached[i].feature),
-        Some(Target::Point(i, _)) => format!("moves with {}", d.point_attached[i].motor),
+        Some(Target::Feature(i)) => d
+            .feature_attached
+            .get(i)
+            .map_or(String::new(), |p| format!("follows the {}", p.feature)),
+        Some(Target::Point(i, _)) => d
+            .point_attached
+            .get(i)
+            .map_or(String::new(), |p| format!("moves with {}", p.motor)),
     };
     let features: Vec<Feature> = Feature::ALL
         .into_iter()
@@ -166,23 +177,26 @@ pub(super) fn role(ed: &mut Shared, ui: &mut Ui, selected: Option<Target>) {
                     }
                 };
                 item(ui, ed, "free shape", Role::Free);
-                ui.menu_button("the feature itself", |ui| {
+                let sub = ui.menu_button("the feature itself", |ui| {
                     for f in Feature::ALL {
                         item(ui, ed, &format!("the {f}"), Role::Is(f));
                     }
                 });
-                ui.menu_button("hole (cut out)", |ui| {
+                ed.widget("role menu the feature itself", &sub.response);
+                let sub = ui.menu_button("hole (cut out)", |ui| {
                     item(ui, ed, "follows nothing", Role::Hole(None));
                     for f in [Feature::EyeRight, Feature::EyeLeft, Feature::Mouth] {
                         item(ui, ed, &format!("in the {f}"), Role::Hole(Some(f)));
                     }
                 });
-                ui.menu_button("follows a feature", |ui| {
+                ed.widget("role menu hole", &sub.response);
+                let sub = ui.menu_button("follows a feature", |ui| {
                     for f in &features {
                         item(ui, ed, &format!("the {f}"), Role::Follows(*f));
                     }
                 });
-                ui.menu_button("moves with a motor (lid, lash)", |ui| {
+                ed.widget("role menu follows a feature", &sub.response);
+                let sub = ui.menu_button("moves with a motor (lid, lash)", |ui| {
                     egui::ScrollArea::vertical()
                         .max_height(300.0)
                         .show(ui, |ui| {
@@ -196,6 +210,7 @@ pub(super) fn role(ed: &mut Shared, ui: &mut Ui, selected: Option<Target>) {
                             }
                         });
                 });
+                ed.widget("role menu moves with a motor", &sub.response);
             });
             ed.widget("Role", &r.response);
         });
@@ -334,26 +349,14 @@ pub(super) fn mirror(ed: &mut Shared, ui: &mut Ui, t: Option<Target>) {
                 ui.label(format!("mirrored with {other:?}"));
             }
             None => {
-                let d = &ed.session.doc.design;
-                let names: Vec<String> = d
-                    .free
-                    .iter()
-                    .map(|p| p.name.clone())
-                    .chain(d.holes.iter().map(|h| h.polygon.name.clone()))
-                    .chain(d.feature_attached.iter().map(|p| p.polygon.name.clone()))
-                    .chain(d.point_attached.iter().map(|p| p.name.clone()))
-                    .filter(|n| !n.is_empty() && *n != name)
-                    .collect();
-                let free = matches!(t, Some(Target::Free(_)));
+                let names = mirror_targets(ed, t);
                 let combo = egui::ComboBox::from_id_salt("mirror with")
                     .selected_text("Mirror onto...")
                     .show_ui(ui, |ui| {
-                        if free {
-                            let r = ui.selectable_label(false, "a new copy");
-                            ed.widget("mirror onto a new copy", &r);
-                            if r.clicked() {
-                                mirrored_copy(ed, &name);
-                            }
+                        let r = ui.selectable_label(false, "a new copy");
+                        ed.widget("mirror onto a new copy", &r);
+                        if r.clicked() {
+                            mirrored_copy(ed, &name);
                         }
                         for other in names {
                             let r = ui.selectable_label(false, &other);
@@ -373,26 +376,96 @@ pub(super) fn mirror(ed: &mut Shared, ui: &mut Ui, t: Option<Target>) {
     });
 }
 
-/// A copy of free polygon `name`, linked to it as its mirror image: one
-/// step. A name that ends in left or right gets the other side's.
+/// What the selected shape may sensibly mirror onto: shapes of its kind
+/// (a shape following the feature on the other side, one moving with the
+/// other side's motor) on the other side of the face, not linked yet.
+fn mirror_targets(ed: &Shared, t: Option<Target>) -> Vec<String> {
+    let doc = &ed.session.doc;
+    let d = &doc.design;
+    let Some(t) = t else { return Vec::new() };
+    let side = |t: Target| {
+        crate::editor::target::outline(doc, t).map_or(0.0, |vs| crate::editor::apply::middle(vs).x)
+    };
+    let here = side(t);
+    let opposite = |o: Target| here.abs() < 1.0 || side(o) * here < 0.0;
+    let candidates: Vec<Target> = match t {
+        Target::Free(_) => (0..d.free.len()).map(Target::Free).collect(),
+        Target::Hole(i) => {
+            let Some(h) = d.holes.get(i) else {
+                return Vec::new();
+            };
+            (0..d.holes.len())
+                .filter(|&j| d.holes[j].feature.map(|f| f.mirror()) == h.feature)
+                .map(Target::Hole)
+                .collect()
+        }
+        Target::Feature(i) => {
+            let Some(p) = d.feature_attached.get(i) else {
+                return Vec::new();
+            };
+            (0..d.feature_attached.len())
+                .filter(|&j| d.feature_attached[j].feature == p.feature.mirror())
+                .map(Target::Feature)
+                .collect()
+        }
+        Target::Point(i, _) => {
+            let Some(p) = d.point_attached.get(i) else {
+                return Vec::new();
+            };
+            let m = p.motor;
+            (0..d.point_attached.len())
+                .filter(|&j| d.point_attached[j].motor == m.mirror().unwrap_or(m))
+                .map(|j| Target::Point(j, State::Both))
+                .collect()
+        }
+        Target::Face | Target::Pupil(_) => Vec::new(),
+    };
+    candidates
+        .into_iter()
+        .filter(|o| !same_polygon(*o, t) && opposite(*o))
+        .map(|o| crate::editor::apply::name_of(doc, o).to_string())
+        .filter(|n| !n.is_empty() && doc.mirror_of(n).is_none())
+        .collect()
+}
+
+fn same_polygon(a: Target, b: Target) -> bool {
+    match (a, b) {
+        (Target::Point(i, _), Target::Point(j, _)) => i == j,
+        _ => a == b,
+    }
+}
+
+/// A copy of shape `name` on the other side, linked to it as its mirror
+/// image: one step. The copy follows the other side's feature or motor,
+/// and is named for its side (`lash right` → `lash left`).
 pub(super) fn mirrored_copy(ed: &mut Shared, name: &str) {
-    let swapped = [("left", "right"), ("right", "left")]
-        .iter()
-        .find_map(|(a, b)| name.strip_suffix(a).map(|s| format!("{s}{b}")));
-    let copy = crate::editor::target::fresh_name(
-        &ed.session.doc,
-        &swapped.unwrap_or_else(|| format!("{name} mirrored")),
-    );
-    let actions = [
-        Action::DuplicatePolygon {
-            polygon: name.to_string(),
-            name: copy.clone(),
-        },
-        Action::Mirror {
-            a: name.to_string(),
-            b: copy.clone(),
-        },
-    ];
+    let doc = &ed.session.doc;
+    let copy = crate::editor::target::mirrored_name(doc, name);
+    let d = &doc.design;
+    let role = match crate::editor::apply::find(doc, name) {
+        Ok(Target::Hole(i)) => d.holes[i]
+            .feature
+            .filter(|f| f.mirror() != *f)
+            .map(|f| Role::Hole(Some(f.mirror()))),
+        Ok(Target::Feature(i)) => {
+            let f = d.feature_attached[i].feature;
+            (f.mirror() != f).then(|| Role::Follows(f.mirror()))
+        }
+        Ok(Target::Point(i, _)) => d.point_attached[i].motor.mirror().map(Role::Motor),
+        _ => None,
+    };
+    let mut actions = vec![Action::DuplicatePolygon {
+        polygon: name.to_string(),
+        name: copy.clone(),
+    }];
+    actions.extend(role.map(|role| Action::SetRole {
+        polygon: copy.clone(),
+        role,
+    }));
+    actions.push(Action::Mirror {
+        a: name.to_string(),
+        b: copy.clone(),
+    });
     let label = format!("mirror {name} onto a copy");
     if ed.session.run_as_one(&label, &actions).is_ok() {
         ed.session

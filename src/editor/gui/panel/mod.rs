@@ -8,7 +8,9 @@ mod items;
 use egui::{Color32, Key, KeyboardShortcut, Modifiers, Ui};
 use glam::Vec2;
 
-use dialogs::{import_dialog, load_errors, pending_dialog, quit_dialog, restore_dialog};
+use dialogs::{
+    import_dialog, load_errors, overwrite_dialog, pending_dialog, quit_dialog, restore_dialog,
+};
 use items::{list, new_shapes, selection};
 
 use super::preview::Preview;
@@ -60,9 +62,13 @@ impl Panel {
             .exact_size(PANEL_WIDTH)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
+                    // Nothing may widen the panel past its edge (a long
+                    // path, an import's report): it wraps instead.
+                    ui.set_max_width(PANEL_WIDTH - 18.0);
                     header(self, ed, ui);
                     ui.separator();
                     modes(ed, ui);
+                    imported(ed, ui);
                     ui.separator();
                     match ed.mode {
                         Mode::Preview => preview.panel(ed, ui),
@@ -85,6 +91,7 @@ impl Panel {
         load_errors(ed, ui);
         import_dialog(&mut self.import_dialog, ed, ui);
         pending_dialog(ed, ui);
+        overwrite_dialog(ed, ui);
         restore_dialog(ed, ui);
         ed.file_dialog(ui.ctx());
     }
@@ -92,6 +99,19 @@ impl Panel {
 
 /// The sections of every mode but Preview.
 fn sections(ed: &mut Shared, ui: &mut Ui) {
+    let mut on = ed.session.doc.symmetric;
+    let r = ui
+        .checkbox(&mut on, "Symmetric: edit both sides at once")
+        .on_hover_text("a control point or a range on one side moves or changes its mirror on the other; shapes follow their mirror links");
+    ed.widget("symmetric", &r);
+    if r.changed() {
+        ed.act(Action::Symmetric(on));
+    }
+    // What Ranges mode edits in the panel comes first, in the window.
+    if ed.mode == Mode::Ranges {
+        degree_ranges(ed, ui);
+        ui.separator();
+    }
     selection(ed, ui);
     ui.separator();
     new_shapes(ed, ui);
@@ -105,10 +125,6 @@ fn sections(ed: &mut Shared, ui: &mut Ui) {
     sway(ed, ui);
     ui.separator();
     sketch::panel(ed, ui);
-    if ed.mode == Mode::Ranges {
-        ui.separator();
-        degree_ranges(ed, ui);
-    }
 }
 
 fn shortcuts(panel: &mut Panel, ed: &mut Shared, ui: &mut Ui) {
@@ -161,7 +177,10 @@ fn name_field(
     }
     let r = ui.add_enabled(
         enabled,
-        egui::TextEdit::singleline(&mut text).desired_width(width),
+        // Tab stays in the field (it never reaches the viewport).
+        egui::TextEdit::singleline(&mut text)
+            .desired_width(width)
+            .lock_focus(true),
     );
     let done = r.lost_focus() && text.trim() != now && !text.trim().is_empty();
     let out = done.then(|| text.trim().to_string());
@@ -185,10 +204,13 @@ fn header(panel: &mut Panel, ed: &mut Shared, ui: &mut Ui) {
             ui.label("*").on_hover_text("unsaved changes");
         }
     });
-    ui.label(
-        egui::RichText::new(ed.path.display().to_string())
-            .small()
-            .weak(),
+    ui.add(
+        egui::Label::new(
+            egui::RichText::new(ed.path.display().to_string())
+                .small()
+                .weak(),
+        )
+        .truncate(),
     );
     ui.horizontal(|ui| {
         let file = ui.menu_button("File", |ui| {
@@ -238,7 +260,6 @@ fn header(panel: &mut Panel, ed: &mut Shared, ui: &mut Ui) {
             ed.export();
         }
     });
-    imported(ed, ui);
 }
 
 /// What the last SVG import recognized, for correction: each name selects
@@ -248,33 +269,50 @@ fn imported(ed: &mut Shared, ui: &mut Ui) {
         return;
     };
     let r = &import.report.recognized;
-    egui::CollapsingHeader::new(format!("Imported from {}", import.path))
+    let file = std::path::Path::new(&import.path)
+        .file_name()
+        .map_or(import.path.clone(), |f| f.to_string_lossy().into_owned());
+    // In a space of its own, so the sections under it stay in the window.
+    egui::CollapsingHeader::new(format!("Imported from {file}"))
         .default_open(true)
         .show(ui, |ui| {
-            for (label, pick) in crate::import::REPORT_ROWS {
-                let names = r.named(pick);
-                ui.horizontal_wrapped(|ui| {
-                    ui.label(format!("{label}:"));
-                    if names.is_empty() {
-                        ui.weak("none");
-                    }
-                    for name in names {
-                        let target = crate::editor::apply::find(&ed.session.doc, name).ok();
-                        let selected = target.is_some() && target == ed.session.selected();
-                        if ui.selectable_label(selected, name).clicked() && target.is_some() {
-                            ed.session.select(target);
-                        }
-                    }
-                });
+            egui::ScrollArea::vertical()
+                .id_salt("import report")
+                .max_height(170.0)
+                .show(ui, |ui| report(ed, ui, &import, r));
+        });
+}
+
+/// The rows of an import's report.
+fn report(
+    ed: &mut Shared,
+    ui: &mut Ui,
+    import: &crate::editor::doc::Imported,
+    r: &crate::import::Recognized,
+) {
+    for (label, pick) in crate::import::REPORT_ROWS {
+        let names = r.named(pick);
+        ui.horizontal_wrapped(|ui| {
+            ui.label(format!("{label}:"));
+            if names.is_empty() {
+                ui.weak("none");
             }
-            let warn = Color32::from_rgb(255, 210, 120);
-            for line in &r.missing {
-                ui.colored_label(warn, format!("not found: {line}"));
-            }
-            for line in r.notes.iter().chain(&import.report.notes) {
-                ui.colored_label(warn, format!("note: {line}"));
+            for name in names {
+                let target = crate::editor::apply::find(&ed.session.doc, name).ok();
+                let selected = target.is_some() && target == ed.session.selected();
+                if ui.selectable_label(selected, name).clicked() && target.is_some() {
+                    ed.session.select(target);
+                }
             }
         });
+    }
+    let warn = Color32::from_rgb(255, 210, 120);
+    for line in &r.missing {
+        ui.colored_label(warn, format!("not found: {line}"));
+    }
+    for line in r.notes.iter().chain(&import.report.notes) {
+        ui.colored_label(warn, format!("note: {line}"));
+    }
 }
 
 fn modes(ed: &mut Shared, ui: &mut Ui) {
@@ -358,6 +396,48 @@ fn colour(ed: &mut Shared, ui: &mut Ui) {
                 polygon,
                 color: ed.paint,
             });
+        }
+    });
+    // The selected shape's own colour, to take; an eyedropper for any
+    // colour on the canvas.
+    ui.horizontal(|ui| {
+        let selected = ed.session.selected();
+        let own = selected.map(|t| *crate::editor::target::color_of(&ed.session.doc, t));
+        ui.label("Selected:");
+        let (rect, _) = ui.allocate_exact_size(egui::vec2(28.0, 16.0), egui::Sense::hover());
+        match own {
+            Some(c) => {
+                ui.painter().rect_filled(rect, 2.0, to_egui(c));
+                ui.painter().rect_stroke(
+                    rect,
+                    2.0,
+                    egui::Stroke::new(1.0, Color32::GRAY),
+                    egui::StrokeKind::Inside,
+                );
+            }
+            None => drop(ui.painter().rect_stroke(
+                rect,
+                2.0,
+                egui::Stroke::new(1.0, Color32::DARK_GRAY),
+                egui::StrokeKind::Inside,
+            )),
+        }
+        ed.widget(
+            "selected swatch",
+            &ui.interact(rect, egui::Id::new("selected swatch"), egui::Sense::hover()),
+        );
+        ui.label(own.map_or("none".to_string(), |c| c.to_hex()));
+        let r = ui.add_enabled(own.is_some(), egui::Button::new("Take"));
+        ed.widget("Take colour", &r);
+        if let (true, Some(c)) = (r.clicked(), own) {
+            ed.paint = c;
+        }
+        let r = ui
+            .selectable_label(ed.eyedropper, "Eyedropper")
+            .on_hover_text("click the canvas to take the colour there");
+        ed.widget("Eyedropper", &r);
+        if r.clicked() {
+            ed.eyedropper = !ed.eyedropper;
         }
     });
 }
@@ -516,6 +596,8 @@ fn degree_ranges(ed: &mut Shared, ui: &mut Ui) {
             ui.label(format!("{m:<4}"));
             let a = ui.add(egui::DragValue::new(&mut lo).range(-80.0..=0.0).suffix("°"));
             let b = ui.add(egui::DragValue::new(&mut hi).range(0.0..=80.0).suffix("°"));
+            ed.widget(&format!("range {} min", m.code()), &a);
+            ed.widget(&format!("range {} max", m.code()), &b);
             if a.changed() || b.changed() {
                 ed.act(Action::SetRange {
                     motor: m,

@@ -18,7 +18,7 @@ use super::handles::{self, Handle, fan_out};
 use super::{Mode, Shared};
 use crate::editor::action::Action;
 use crate::editor::apply::{State, Target};
-use crate::face::{ControlPoint, Direction, Motor, PolygonKind, Unit};
+use crate::face::{Color, ControlPoint, Direction, Motor, PolygonKind, Unit};
 use crate::geometry::Projection;
 
 /// A drag in progress.
@@ -301,7 +301,7 @@ impl Viewport {
             let Some(m) = mapping(ed, ui) else { return };
             self.pointer(ed, ui, &m, &response);
             // Keys go to a text field that has them, not to the viewport.
-            if !ui.ctx().text_edit_focused() {
+            if !ui.ctx().text_edit_focused() && !ed.typing {
                 keys(ed, ui);
             }
             paint(ed, self.drag.as_ref(), ui, &m);
@@ -381,6 +381,13 @@ impl Viewport {
 }
 
 fn click(ed: &mut Shared, m: &Mapping, at: Pos2, shift: bool) {
+    if ed.eyedropper {
+        let c = ed.drawn.colour_at(m.to_face(at), ed.background);
+        ed.paint = Color { a: 255, ..c };
+        ed.eyedropper = false;
+        ed.session.message = format!("took {} as the paint colour", ed.paint.to_hex());
+        return;
+    }
     let hit = polygon_at(ed, m, at);
     match ed.mode {
         Mode::Shape => {

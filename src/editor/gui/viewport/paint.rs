@@ -96,6 +96,7 @@ fn paint_selection(
     let Some(outline) = selected_outline(ed, m) else {
         return;
     };
+    in_context(ed, painter, m);
     let mut closed = drawn_outline(ed, m).unwrap_or_else(|| outline.clone());
     closed.extend(closed.first().copied());
     painter.add(egui::Shape::line(closed, Stroke::new(1.5, accent)));
@@ -128,6 +129,37 @@ fn paint_selection(
             Stroke::new(1.0, Color32::WHITE),
             egui::StrokeKind::Middle,
         );
+    }
+}
+
+/// A motor-attached shape (a lid, a lash) is edited in one state, with
+/// its feature moved there (a shut eye is gone): its other state and its
+/// feature's shapes at rest are drawn faintly, so it is seen in context.
+fn in_context(ed: &Shared, painter: &egui::Painter, m: &Mapping) {
+    let Some(crate::editor::apply::Target::Point(i, _)) = ed.session.selected() else {
+        return;
+    };
+    let d = &ed.session.doc.design;
+    let Some(p) = d.point_attached.get(i) else {
+        return;
+    };
+    let faint = Stroke::new(1.0, Color32::from_rgba_unmultiplied(255, 255, 255, 110));
+    let ring = |vs: &[glam::Vec2]| {
+        let mut line: Vec<Pos2> = vs.iter().map(|v| m.to_screen(*v)).collect();
+        line.extend(line.first().copied());
+        line
+    };
+    let other = if ed.point_max { &p.min } else { &p.max };
+    for seg in ring(other).windows(2).step_by(2) {
+        painter.line_segment([seg[0], seg[1]], faint);
+    }
+    let feature = p.motor.point().feature();
+    for h in d
+        .holes
+        .iter()
+        .filter(|h| h.feature.is_some() && h.feature == feature)
+    {
+        painter.add(egui::Shape::line(ring(&h.polygon.vertices), faint));
     }
 }
 

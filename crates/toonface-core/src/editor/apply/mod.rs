@@ -119,6 +119,7 @@ fn change(doc: &mut Doc, action: &Action) -> Result<(), String> {
         Action::SetUnit { unit, offsets } => set_unit(doc, *unit, offsets)?,
         Action::Pupils(..) | Action::PupilSize(..) => pupils(doc, action)?,
         Action::MirrorPupils(on) => doc.mirror_pupils = *on,
+        Action::Symmetric(on) => doc.symmetric = *on,
         Action::Mirror { a, b } => mirror(doc, a, b)?,
         Action::Unmirror { polygon } => {
             let before = doc.mirrors.len();

@@ -6,20 +6,46 @@ use glam::Vec2;
 use super::{Color, Doc, Polygon, Target, find, mirrored, name_mut, name_of, outlines_mut};
 pub(super) use crate::editor::target::polygon_mut;
 
-/// A copy of a free polygon, drawn just over it, in its layer.
+/// A copy of a polygon, drawn just over it, in its kind (and layer).
 pub(super) fn duplicate(doc: &mut Doc, polygon: &str, name: &str) -> Result<(), String> {
-    let Target::Free(i) = find(doc, polygon)? else {
-        return Err(format!(
-            "only free polygons can be duplicated; {polygon:?} is not one"
-        ));
-    };
-    let mut copy = doc.design.free[i].clone();
+    let t = find(doc, polygon)?;
     unique_name(doc, name)?;
-    copy.name = name.to_string();
-    doc.design.free.insert(i + 1, copy);
-    // The copy is in its original's layer.
-    if i < doc.design.behind {
-        doc.design.behind += 1;
+    let d = &mut doc.design;
+    match t {
+        Target::Free(i) => {
+            let mut copy = d.free[i].clone();
+            copy.name = name.to_string();
+            d.free.insert(i + 1, copy);
+            // The copy is in its original's layer.
+            if i < d.behind {
+                d.behind += 1;
+            }
+        }
+        Target::Hole(i) => {
+            let mut copy = d.holes[i].clone();
+            copy.polygon.name = name.to_string();
+            d.holes.insert(i + 1, copy);
+        }
+        Target::Feature(i) => {
+            let mut copy = d.feature_attached[i].clone();
+            copy.polygon.name = name.to_string();
+            d.feature_attached.insert(i + 1, copy);
+        }
+        Target::Point(i, _) => {
+            let mut copy = d.point_attached[i].clone();
+            copy.name = name.to_string();
+            d.point_attached.insert(i + 1, copy);
+        }
+        Target::Face | Target::Pupil(_) => {
+            return Err(format!(
+                "{polygon:?} is the face's own ({}); it cannot be copied",
+                if t == Target::Face {
+                    "its outline"
+                } else {
+                    "a pupil"
+                }
+            ));
+        }
     }
     Ok(())
 }

@@ -13,12 +13,10 @@ pub(super) fn move_control_point(doc: &mut Doc, point: ControlPoint, by: Vec2, r
     // Bound to the lines as they were drawn, before the move.
     let rig = (!rig_only).then(|| crate::face::rig::Rig::new(&doc.design));
     let mut moves = vec![(point, by)];
-    if doc.mirror_pupils && matches!(point, ControlPoint::Pr | ControlPoint::Pl) {
-        let other = if point == ControlPoint::Pr {
-            ControlPoint::Pl
-        } else {
-            ControlPoint::Pr
-        };
+    let pupil = matches!(point, ControlPoint::Pr | ControlPoint::Pl);
+    if (doc.symmetric || (pupil && doc.mirror_pupils))
+        && let Some(other) = point.mirror()
+    {
         moves.push((other, Vec2::new(-by.x, by.y)));
     }
     for &(p, by) in &moves {
@@ -57,6 +55,26 @@ pub(super) fn follow_points(
 ) {
     let now = doc.design.points;
     let lines = rig.lines(&now);
+    // A curved polygon's knots are among its vertices: where they were.
+    let tol = crate::geometry::curve::tolerance(doc.design.canvas);
+    let knots_at = |p: &crate::face::Polygon| {
+        p.curve
+            .as_ref()
+            .map(|c| c.flatten_with_knots(tol).1)
+            .unwrap_or_default()
+    };
+    let hole_knots: Vec<Vec<usize>> = doc
+        .design
+        .holes
+        .iter()
+        .map(|h| knots_at(&h.polygon))
+        .collect();
+    let attached_knots: Vec<Vec<usize>> = doc
+        .design
+        .feature_attached
+        .iter()
+        .map(|p| knots_at(&p.polygon))
+        .collect();
     let moved =
         |f: crate::face::Feature, vs: &mut Vec<Vec2>, binds: &[crate::face::rig::Binding]| {
             for (v, b) in vs.iter_mut().zip(binds) {
@@ -71,6 +89,28 @@ pub(super) fn follow_points(
     }
     for (p, binds) in d.feature_attached.iter_mut().zip(&rig.feature_attached) {
         moved(p.feature, &mut p.polygon.vertices, binds);
+    }
+    // Each knot goes where its vertex went; the curve is flattened again.
+    let polygons = d
+        .holes
+        .iter_mut()
+        .map(|h| &mut h.polygon)
+        .zip(&hole_knots)
+        .chain(
+            d.feature_attached
+                .iter_mut()
+                .map(|p| &mut p.polygon)
+                .zip(&attached_knots),
+        );
+    for (p, at) in polygons {
+        if let Some(c) = &mut p.curve {
+            for (k, i) in c.knots.iter_mut().zip(at) {
+                if let Some(v) = p.vertices.get(*i) {
+                    k.at = *v;
+                }
+            }
+            p.vertices = c.flatten(tol);
+        }
     }
     for p in &mut d.point_attached {
         if let Some((_, by)) = moves.iter().find(|(cp, _)| *cp == p.motor.point()) {
@@ -144,7 +184,23 @@ pub(super) fn pupils(doc: &mut Doc, action: &Action) -> Result<(), String> {
     Ok(())
 }
 
+/// A motor's range; in symmetric editing its mirror's too, mirrored (a
+/// horizontal range across the axis).
 pub(super) fn set_range(doc: &mut Doc, motor: crate::face::Motor, min: f32, max: f32) {
+    set_one_range(doc, motor, min, max);
+    if doc.symmetric
+        && let Some(other) = motor.mirror()
+    {
+        let (lo, hi) = match (other.unit(), other.direction()) {
+            (Unit::Percent, Direction::Horizontal) => (-max, -min),
+            (Unit::Degrees, Direction::Horizontal) => (-max, -min),
+            _ => (min, max),
+        };
+        set_one_range(doc, other, lo, hi);
+    }
+}
+
+fn set_one_range(doc: &mut Doc, motor: crate::face::Motor, min: f32, max: f32) {
     let d = &mut doc.design;
     let rest_at = match motor.unit() {
         Unit::Percent => Some(d.rest_on_axis(motor)),
