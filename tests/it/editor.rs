@@ -817,6 +817,17 @@ fn symmetric_editing_mirrors_points_and_ranges_on_the_other_side() {
     );
     // It is kept in the .face.
     run(&mut s, "symmetry on").expect("on");
+    // A shape named for its side edits the one named for the other side
+    // with it, mirrored, linked or not: here the lashes, in both states.
+    let was = s.doc.design.point_attached[0].min[0].y;
+    run(&mut s, "move-polygon \"lash right\" 0,2").expect("a lash");
+    let d = &s.doc.design;
+    let lash = |n: &str| d.point_attached.iter().find(|p| p.name == n).expect(n);
+    let flip = |v: &glam::Vec2| glam::Vec2::new(-v.x, v.y);
+    let (r, l) = (lash("lash right"), lash("lash left"));
+    assert_eq!(l.min, r.min.iter().map(flip).collect::<Vec<_>>());
+    assert_eq!(l.max, r.max.iter().map(flip).collect::<Vec<_>>());
+    assert_eq!(r.min[0].y, was + 2.0);
     let text = file::save_face(&s.doc);
     assert!(file::parse(&text, "s.face").expect("reads").symmetric);
     // Any shape can be copied; a lash copied to the other side follows

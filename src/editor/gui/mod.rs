@@ -79,7 +79,7 @@ impl Mode {
                 "Click selects a polygon; drag it, its frame's handles, a point (Shift-click or a box adds points) or an edge (it bends: a curve; C makes the selected points smooth or corners); double-click an edge adds a point; right-click or Delete removes points (no point selected: the shape); arrows move, Esc clears."
             }
             Mode::Pen => {
-                "Click to place points (Smooth points: a curve through them); click the first point or press Enter to close the polygon; Backspace removes the last point; Esc cancels."
+                "Click to place points (Smooth points: a curve through them), or with Stroke on drag a thin shape; click the first point or press Enter to close the polygon; Backspace removes the last point; Esc cancels."
             }
             Mode::ControlPoints => {
                 "Drag a control point: its drawing and its motors' ranges move with it (Alt-drag, or Point alone: the point only); arrows nudge the selected one, Fast 5x; Esc cancels a drag."

@@ -61,6 +61,9 @@ pub struct Pen {
     /// Its points smooth: the outline a curve through them (four make a
     /// round shape); not for point-attached polygons.
     pub smooth: bool,
+    /// A drag draws a stroke of this width (face units) instead of points
+    /// being clicked: a whisker, a brow, a strand of hair in one gesture.
+    pub stroke: Option<f32>,
     pub points: Vec<Vec2>,
 }
 
@@ -71,6 +74,7 @@ impl Default for Pen {
             feature: Feature::Mouth,
             motor: Motor::Mb,
             smooth: false,
+            stroke: None,
             points: Vec::new(),
         }
     }
@@ -153,6 +157,47 @@ impl Pen {
     }
 }
 
+/// The outline of a stroke along `path` (face units), `width` wide in its
+/// middle and tapering to a fifth of that at its ends, as a brush drawn
+/// across would: the path thinned to points at least a width apart, each
+/// offset to either side along its normal. None for a path too short to
+/// see.
+pub fn stroke_outline(path: &[Vec2], width: f32) -> Option<Vec<Vec2>> {
+    let step = (width * 0.75).max(1e-3);
+    let mut pts: Vec<Vec2> = Vec::new();
+    for p in path {
+        if pts.last().is_none_or(|q| q.distance(*p) >= step) {
+            pts.push(*p);
+        }
+    }
+    if let (Some(end), Some(last)) = (path.last(), pts.last().copied())
+        && last != *end
+    {
+        if pts.len() > 1 && last.distance(*end) < step / 2.0 {
+            pts.pop();
+        }
+        pts.push(*end);
+    }
+    let n = pts.len();
+    if n < 2 || pts[0].distance(pts[n - 1]) < width {
+        return None;
+    }
+    let mut left = Vec::with_capacity(n);
+    let mut right = Vec::with_capacity(n);
+    for i in 0..n {
+        let (a, b) = (pts[i.saturating_sub(1)], pts[(i + 1).min(n - 1)]);
+        let normal = (b - a).perp().normalize_or_zero();
+        let t = i as f32 / (n - 1) as f32;
+        // Full width in the middle, a fifth at the ends.
+        let half = width / 2.0 * (0.2 + 0.8 * (std::f32::consts::PI * t).sin());
+        left.push(pts[i] + normal * half);
+        right.push(pts[i] - normal * half);
+    }
+    right.reverse();
+    left.extend(right);
+    Some(left)
+}
+
 /// The CIE76 colour difference ΔE of two sRGB colours: about 2 is the
 /// least a person notices side by side, 10 is plain to see.
 pub fn difference(a: Color, b: Color) -> f32 {
@@ -226,6 +271,27 @@ mod tests {
             stand_out(dark, skin),
             dark,
             "a colour that stands out stays"
+        );
+    }
+
+    #[test]
+    fn a_stroke_is_its_width_in_the_middle_and_tapers_to_its_ends() {
+        let path: Vec<Vec2> = (0..=100).map(|k| Vec2::new(k as f32, 0.0)).collect();
+        let o = stroke_outline(&path, 4.0).expect("a stroke");
+        let (lo, hi) = o
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(a, b), v| (a.min(v.y), b.max(v.y)));
+        assert!((hi - lo - 4.0).abs() < 0.1, "{lo}..{hi}");
+        assert_eq!(o.len() % 2, 0);
+        let first = o.len() / 2 - 1;
+        assert!((o[0].y - o[o.len() - 1].y).abs() < 1.0, "thin at the start");
+        assert!(
+            (o[first].x - 100.0).abs() < 1e-3,
+            "it ends where the drag did"
+        );
+        assert!(
+            stroke_outline(&path[..2], 4.0).is_none(),
+            "a click is no stroke"
         );
     }
 

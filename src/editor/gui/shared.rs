@@ -168,6 +168,24 @@ impl Shared {
     }
 
     /// Makes the polygon the pen drew: one step, selected afterwards.
+    /// Ends a stroke drawn along `path`: its outline, closed as the pen's
+    /// points are; too short a drag draws nothing.
+    pub fn close_stroke(&mut self, path: &[glam::Vec2]) {
+        let Some(width) = self.pen.stroke else { return };
+        match super::pen::stroke_outline(path, width) {
+            Some(outline) => {
+                let smooth = std::mem::replace(&mut self.pen.smooth, false);
+                self.pen.points = outline;
+                self.close_pen();
+                self.pen.smooth = smooth;
+                self.pen.cancel();
+            }
+            None => {
+                self.session.message = format!("a stroke is a drag longer than its width ({width})")
+            }
+        }
+    }
+
     pub fn close_pen(&mut self) {
         if self.pen.points.len() < 3 {
             self.session.message = "a polygon needs at least 3 points".into();

@@ -328,3 +328,79 @@ fn headless_the_panel_fits_a_window_800_pixels_tall() {
         assert!(r.max.y < H as f32 - 40.0, "{m} at {r:?}");
     }
 }
+
+#[test]
+fn headless_a_stroke_is_one_drag_and_one_thin_shape() {
+    let mut ed = headless_editor();
+    let face = Face::default_face();
+    ed.shared.mode = Mode::Pen;
+    frame(&mut ed, vec![]);
+    let at = widget(&ed, "stroke");
+    click_at(&mut ed, at);
+    let width = ed.shared.pen.stroke.expect("on");
+    let shapes = ed.shared.session.doc.design.free.len();
+    let steps = ed.shared.session.history.steps().count();
+    let (from, to) = (
+        screen_point(&face, 60.0, 10.0),
+        screen_point(&face, 200.0, 30.0),
+    );
+    drag(&mut ed, from, to);
+    let d = &ed.shared.session.doc.design;
+    assert_eq!(d.free.len(), shapes + 1, "{}", ed.shared.session.message);
+    assert_eq!(
+        ed.shared.session.history.steps().count(),
+        steps + 1,
+        "one step"
+    );
+    let whisker = d.free.last().expect("drawn");
+    let (lo, hi) = whisker
+        .vertices
+        .iter()
+        .fold((glam::Vec2::MAX, glam::Vec2::MIN), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    assert!(
+        (hi.x - lo.x - 140.0).abs() < 4.0,
+        "as long as the drag: {lo} {hi}"
+    );
+    assert!(hi.y - lo.y < 20.0 + width, "thin: {lo} {hi}");
+    assert!(ed.shared.pen.points.is_empty());
+}
+
+/// A lash selected in its closed state is drawn with its open state and
+/// the eye at rest faintly around it, not alone where the eye has gone.
+#[test]
+fn headless_a_lash_being_edited_is_shown_in_context() {
+    let mut ed = headless_editor();
+    ed.shared.mode = Mode::Shape;
+    ed.shared.point_max = false;
+    let faint = |ed: &mut Editor| {
+        let mut scene = Scene::default();
+        ed.frame(W, H, &mut scene);
+        let mut out = ed.run_ui(super::headless::raw(vec![]));
+        out.textures_delta.clear();
+        let faint = egui::Color32::from_rgba_unmultiplied(255, 255, 255, 110);
+        out.shapes
+            .iter()
+            .filter(|c| match &c.shape {
+                egui::Shape::LineSegment { stroke, .. } => stroke.color == faint,
+                egui::Shape::Path(p) => p.stroke.color == egui::epaint::ColorMode::Solid(faint),
+                _ => false,
+            })
+            .count()
+    };
+    ed.shared.session.select(Some(Target::Free(0)));
+    let without = faint(&mut ed);
+    ed.shared.session.select(Some(Target::Point(0, State::Min)));
+    frame(&mut ed, vec![]);
+    let with = faint(&mut ed);
+    let d = &ed.shared.session.doc.design;
+    let eye_holes = d
+        .holes
+        .iter()
+        .filter(|h| h.feature == Some(toonface::face::Feature::EyeRight))
+        .count();
+    // Every other edge of the open state, and the eye's outline.
+    let expected = d.point_attached[0].max.len().div_ceil(2) + eye_holes;
+    assert_eq!((without, with), (0, expected));
+}

@@ -10,8 +10,8 @@ use glam::Vec2;
 use serde::{Deserialize, Serialize};
 
 use super::doc::{Doc, Sketch};
+use crate::face::curve::{Curve, Knot};
 use crate::face::{Color, tfo};
-use crate::geometry::curve::{Curve, Knot};
 
 #[derive(Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

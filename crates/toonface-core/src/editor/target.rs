@@ -63,10 +63,9 @@ pub fn fresh_name(doc: &Doc, base: &str) -> String {
         .unwrap_or_default()
 }
 
-/// The name of a polygon's mirror image: right and left (as words)
-/// swapped (`lash right` → `lash left`), else `NAME mirrored`; a name the
-/// document does not use yet.
-pub fn mirrored_name(doc: &Doc, name: &str) -> String {
+/// A name with right and left (as words) swapped (`lash right` →
+/// `lash left`); None when it names no side.
+pub fn other_side_name(name: &str) -> Option<String> {
     let swap = |w: &str| match w {
         "right" => Some("left"),
         "left" => Some("right"),
@@ -75,14 +74,22 @@ pub fn mirrored_name(doc: &Doc, name: &str) -> String {
         _ => None,
     };
     let words: Vec<&str> = name.split(' ').collect();
-    let swapped = words.iter().any(|w| swap(w).is_some()).then(|| {
+    words.iter().any(|w| swap(w).is_some()).then(|| {
         words
             .iter()
             .map(|w| swap(w).unwrap_or(w))
             .collect::<Vec<_>>()
             .join(" ")
-    });
-    fresh_name(doc, &swapped.unwrap_or_else(|| format!("{name} mirrored")))
+    })
+}
+
+/// The name of a polygon's mirror image: [`other_side_name`], else
+/// `NAME mirrored`; a name the document does not use yet.
+pub fn mirrored_name(doc: &Doc, name: &str) -> String {
+    fresh_name(
+        doc,
+        &other_side_name(name).unwrap_or_else(|| format!("{name} mirrored")),
+    )
 }
 
 /// Every polygon in drawing order, with what a list shows for it (kind,

@@ -6,6 +6,7 @@
 //! This module owns no I/O beyond text; it must not import GPU, window,
 //! terminal, socket or serial code.
 
+pub mod curve;
 pub mod facs;
 pub mod rig;
 pub mod scheme;
@@ -70,7 +71,7 @@ pub struct Polygon {
     /// The outline as the Editor's designer drew it, with curves; the
     /// vertices are it flattened ([`Design::flatten_curves`]), and they are
     /// all a `.tfo` and the Animator see. `None`: the vertices are drawn.
-    pub curve: Option<crate::geometry::curve::Curve>,
+    pub curve: Option<crate::face::curve::Curve>,
 }
 
 /// A part that sways: a damped spring between where the rig puts the
@@ -422,9 +423,9 @@ impl Design {
 
     /// Whether the face has this part (the paper's features it always has).
     /// Every polygon drawn as a curve, flattened into its vertices at the
-    /// face's tolerance ([`crate::geometry::curve::tolerance`]).
+    /// face's tolerance ([`crate::face::curve::tolerance`]).
     pub fn flatten_curves(&mut self) {
-        let tol = crate::geometry::curve::tolerance(self.canvas);
+        let tol = crate::face::curve::tolerance(self.canvas);
         let polygons = std::iter::once(&mut self.face)
             .chain(self.holes.iter_mut().map(|h| &mut h.polygon))
             .chain(self.free.iter_mut())

@@ -5,7 +5,6 @@
 //! It allocates nothing once its [`Scene`] is warm ([`Face::pose_into`]).
 //! This module must not import GPU, window, terminal, socket or serial code.
 
-pub mod curve;
 pub mod damage;
 pub mod projection;
 pub mod sway;

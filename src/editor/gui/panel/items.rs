@@ -256,6 +256,23 @@ pub(super) fn new_shapes(ed: &mut Shared, ui: &mut Ui) {
         .on_hover_text("the outline a curve through the points: four make a round shape; C toggles a selected point");
     ed.widget("smooth points", &r);
     ui.horizontal(|ui| {
+        let mut on = ed.pen.stroke.is_some();
+        let r = ui
+            .checkbox(&mut on, "Stroke: drag to draw, width")
+            .on_hover_text("a whisker, a brow, a strand of hair in one drag, thin at its ends");
+        ed.widget("stroke", &r);
+        let default = ed.session.doc.design.canvas.abs().max_element() / 100.0;
+        let mut width = ed.pen.stroke.unwrap_or(default);
+        let w = ui.add_enabled(
+            on,
+            egui::DragValue::new(&mut width)
+                .range(0.5..=100.0)
+                .speed(0.2),
+        );
+        ed.widget("stroke width", &w);
+        ed.pen.stroke = on.then_some(width);
+    });
+    ui.horizontal(|ui| {
         let feature_kind = matches!(ed.pen.kind, PenKind::Hole | PenKind::Feature);
         ui.add_enabled_ui(feature_kind, |ui| {
             let d = &ed.session.doc.design;

@@ -46,6 +46,7 @@ pub(super) fn start_drag(
             ed.session.begin(&format!("drag {motor}'s range"));
             Some(Drag::RangeEnd { motor, max })
         }
+        Mode::Pen if ed.pen.stroke.is_some() => Some(Drag::Stroke { path: vec![to] }),
         Mode::Pen | Mode::Colours | Mode::Preview => None,
     }
 }
@@ -228,6 +229,10 @@ pub(super) fn continue_drag(ed: &mut Shared, m: &Mapping, at: Pos2, drag: Drag) 
             }
         }
         Drag::Box { from, .. } => Drag::Box { from, to: at },
+        Drag::Stroke { mut path } => {
+            path.push(to);
+            Drag::Stroke { path }
+        }
     }
 }
 

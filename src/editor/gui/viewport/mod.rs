@@ -61,6 +61,10 @@ pub enum Drag {
         index: usize,
         after: bool,
     },
+    /// The pen's stroke: the path dragged so far (face units).
+    Stroke {
+        path: Vec<Vec2>,
+    },
     /// A box selecting points (screen points), no change to the document.
     Box {
         from: Pos2,
@@ -273,10 +277,10 @@ fn selected_edge_near(ed: &Shared, m: &Mapping, at: Pos2, r: f32) -> Option<usiz
         let n = outline.len();
         return edge_near(&outline, at, r).map(|i| (i + n - 1) % n);
     };
-    let curve = crate::geometry::curve::Curve {
+    let curve = crate::face::curve::Curve {
         knots: knots.to_vec(),
     };
-    let tol = crate::geometry::curve::tolerance(doc.design.canvas);
+    let tol = crate::face::curve::tolerance(doc.design.canvas);
     let (flat, starts) = curve.flatten_with_knots(tol);
     let screen: Vec<Pos2> = flat.iter().map(|v| m.to_screen(*v)).collect();
     let n = screen.len();
@@ -352,6 +356,7 @@ impl Viewport {
         {
             match drag {
                 Drag::Box { from, to } => select_in_box(ed, m, from, to, mods.shift),
+                Drag::Stroke { path } => ed.close_stroke(&path),
                 _ => ed.session.commit(),
             }
         }

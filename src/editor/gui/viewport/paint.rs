@@ -34,7 +34,13 @@ pub(super) fn paint(ed: &Shared, drag: Option<&Drag>, ui: &Ui, m: &Mapping) {
     let accent = Color32::from_rgb(255, 200, 0);
     match ed.mode {
         Mode::Shape | Mode::Colours => paint_selection(ed, drag, painter, m, accent),
-        Mode::Pen => paint_pen(ed, ui, painter, m, accent),
+        Mode::Pen => {
+            paint_pen(ed, ui, painter, m, accent);
+            if let Some(Drag::Stroke { path }) = drag {
+                let line: Vec<Pos2> = path.iter().map(|p| m.to_screen(*p)).collect();
+                painter.add(egui::Shape::line(line, Stroke::new(2.0, accent)));
+            }
+        }
         Mode::ControlPoints => {
             paint_feature_lines(ed, painter, m);
             for (p, at, shown) in control_handles(ed, m) {

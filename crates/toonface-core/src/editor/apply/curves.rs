@@ -7,7 +7,7 @@ use glam::Vec2;
 
 use super::polygons::{copy_mirrored, partners, polygon_mut};
 use super::{Doc, Target, find};
-use crate::geometry::curve::{Curve, Knot};
+use crate::face::curve::{Curve, Knot};
 
 /// Runs `f` (an edit of a list of points) on the curve's knots: knots keep
 /// their handles when moved (`handles` maps them for a scale or a turn); a
@@ -68,7 +68,7 @@ pub(super) enum Edit {
 /// none); its mirror partner follows.
 pub(super) fn edit_curve(doc: &mut Doc, polygon: &str, edit: Edit) -> Result<(), String> {
     let t = find(doc, polygon)?;
-    let tol = crate::geometry::curve::tolerance(doc.design.canvas);
+    let tol = crate::face::curve::tolerance(doc.design.canvas);
     let Some(p) = polygon_mut(doc, t) else {
         return Err(format!(
             "{polygon:?} cannot be curved: pupils and point-attached polygons keep straight edges"

@@ -127,8 +127,18 @@ pub(super) fn partners(doc: &Doc, t: Target) -> Vec<Target> {
             vec![]
         };
     }
-    doc.mirror_of(name_of(doc, t))
+    let name = name_of(doc, t);
+    // In symmetric editing a shape named for its side has the one named for
+    // the other side as its partner (of its kind), linked or not.
+    let by_name = || {
+        let other = crate::editor::target::other_side_name(name)?;
+        let b = find(doc, &other).ok()?;
+        let kind = |t: Target| std::mem::discriminant(&t);
+        (doc.symmetric && kind(b) == kind(t) && b != t).then_some(b)
+    };
+    doc.mirror_of(name)
         .and_then(|b| find(doc, b).ok())
+        .or_else(by_name)
         .map(|b| match (t, b) {
             (Target::Point(_, s), Target::Point(j, _)) => Target::Point(j, s),
             _ => b,
@@ -158,7 +168,7 @@ pub(super) fn edit_outline_with(
     handles: impl Fn(Vec2) -> Vec2,
 ) -> Result<(), String> {
     let t = find(doc, polygon)?;
-    let tol = crate::geometry::curve::tolerance(doc.design.canvas);
+    let tol = crate::face::curve::tolerance(doc.design.canvas);
     if let Some(p) = polygon_mut(doc, t)
         && let Some(curve) = &mut p.curve
     {

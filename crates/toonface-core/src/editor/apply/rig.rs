@@ -56,7 +56,7 @@ pub(super) fn follow_points(
     let now = doc.design.points;
     let lines = rig.lines(&now);
     // A curved polygon's knots are among its vertices: where they were.
-    let tol = crate::geometry::curve::tolerance(doc.design.canvas);
+    let tol = crate::face::curve::tolerance(doc.design.canvas);
     let knots_at = |p: &crate::face::Polygon| {
         p.curve
             .as_ref()

@@ -89,8 +89,8 @@ impl Curve {
     }
 
     /// Makes knot `i` smooth, with handles along the line between its
-    /// neighbours a third of the way to each (a round shape from a few
-    /// knots), or a corner without handles.
+    /// neighbours, as long as a circle through the three needs (four knots
+    /// on a circle make that circle), or a corner without handles.
     pub fn set_smooth(&mut self, i: usize, smooth: bool) {
         let n = self.knots.len();
         if n < 2 || i >= n {
@@ -101,8 +101,20 @@ impl Curve {
         k.smooth = smooth;
         if smooth {
             let dir = (next - prev).normalize_or_zero();
-            k.before = -dir * k.at.distance(prev) / 3.0;
-            k.after = dir * k.at.distance(next) / 3.0;
+            // The outline turns by `turn` here; an arc of that angle over a
+            // chord c has the radius c / (2 sin(turn/2)), and a Bézier
+            // follows it with handles 4/3 tan(turn/4) of the radius (a
+            // third of the chord as the turn goes to nothing).
+            let turn = (k.at - prev).angle_to(next - k.at).abs();
+            let handle = |c: f32| {
+                if turn < 1e-3 {
+                    c / 3.0
+                } else {
+                    (c / (2.0 * (turn / 2.0).sin()) * 4.0 / 3.0 * (turn / 4.0).tan()).min(0.6 * c)
+                }
+            };
+            k.before = -dir * handle(k.at.distance(prev));
+            k.after = dir * handle(k.at.distance(next));
         } else {
             k.before = Vec2::ZERO;
             k.after = Vec2::ZERO;
@@ -227,11 +239,11 @@ mod tests {
         let (vs, at) = c.flatten_with_knots(tol);
         assert_eq!(at.len(), 4);
         assert_eq!(vs[at[1]], Vec2::new(0.0, 100.0), "the knots are on it");
-        // Round: every vertex within 6 % of the radius (four thirds-length
-        // handles bulge a little at 45 degrees), and no edge turns more than
-        // a few degrees, so at 1080p no corner shows.
+        // Round: every vertex within 0.05 % of the radius (a Bézier
+        // quarter circle is that close), and no edge turns more than a few
+        // degrees, so at 1080p no corner shows.
         for v in &vs {
-            assert!((v.length() - 100.0).abs() < 6.0, "{v}");
+            assert!((v.length() - 100.0).abs() < 0.05, "{v}");
         }
         let n = vs.len();
         let turn = (0..n)
