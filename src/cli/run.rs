@@ -216,10 +216,12 @@ impl SpeechArgs {
         })
     }
 
-    /// espeak-ng with `voice`: it must load, or the run stops with what to
-    /// install.
+    /// espeak-ng with `voice`: it must load and have the voice, or the run
+    /// stops at start with what to install or which voices there are.
     fn espeak(&self, voice: &str) -> Result<Voice> {
         crate::app::synth::espeak::available()?;
+        crate::app::synth::espeak::check_voice(voice)
+            .map_err(|e| anyhow::anyhow!("--speech espeak:{voice}: {e}"))?;
         Ok(Voice::Espeak(crate::app::synth::espeak::EspeakConfig {
             voice: EspeakVoice::new(voice, self.rate.clamp(80, 450)),
             audio_out: self.audio_out.clone(),

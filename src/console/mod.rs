@@ -121,6 +121,8 @@ fn network(
                 // read_until keeps the bytes of a line cut short by the read
                 // timeout, so the next call finishes it.
                 let mut line = Vec::new();
+                // The animator's refusal, when it gave one before closing.
+                let mut refused: Option<String> = None;
                 let why = loop {
                     if stop.load(Ordering::Relaxed) {
                         return;
@@ -134,10 +136,22 @@ fn network(
                         break format!("a reply longer than {MAX_REPLY} bytes");
                     }
                     match read {
-                        Ok(0) => break "the animator closed the connection".to_string(),
+                        Ok(0) => {
+                            break refused.take().unwrap_or_else(|| {
+                                "the animator closed the connection".to_string()
+                            });
+                        }
                         Ok(_) if line.ends_with(b"\n") => {
                             let text = String::from_utf8_lossy(&line).trim_end().to_string();
                             line.clear();
+                            if text.contains("needs `! auth") {
+                                refused = Some(if secret.is_some() {
+                                    "the animator refused the secret: is --token the file the animator's --token names?".into()
+                                } else {
+                                    "the animator needs its secret: give the console --token FILE"
+                                        .into()
+                                });
+                            }
                             if tx.send(NetEvent::Line(text)).is_err() {
                                 return;
                             }
@@ -157,7 +171,15 @@ fn network(
                 let _ = tx.send(NetEvent::Lost(why));
             }
             Err(e) => {
-                let _ = tx.send(NetEvent::Lost(e.to_string()));
+                let why = match e.kind() {
+                    io::ErrorKind::ConnectionRefused => {
+                        format!(
+                            "nothing is listening on {addr}: is the animator running (toonface run)?"
+                        )
+                    }
+                    _ => e.to_string(),
+                };
+                let _ = tx.send(NetEvent::Lost(why));
             }
         }
         // Retry once a second.

@@ -353,6 +353,10 @@ fn the_console_shows_a_lost_animator_and_reconnects() {
     wait_screen(&session, "the lost connection", |s| {
         s.contains("connection lost")
     });
+    // Nothing listens there now: the log says so, and what to start.
+    wait_screen(&session, "not listening", |s| {
+        s.contains("nothing is listening on")
+    });
     // A new animator on the same port: the console finds it again.
     let port = addr.rsplit(':').next().expect("port").to_string();
     let b = Animator::start(&["--no-render", "--loop-ms", "20", "--port", &port]);
@@ -560,4 +564,41 @@ fn the_header_fits_80_columns_after_weeks() {
         header.ends_with("frame 108864123  loop 16.67 ms  late 12345  fps 60.0  clients 3"),
         "{header}"
     );
+}
+
+/// A console address that is no address is an error at once, with the
+/// form it takes; it never retries a typo.
+#[test]
+fn a_bad_console_address_is_an_error_at_once() {
+    for addr in [
+        "localhost",
+        "localhost:4799x",
+        ":4050",
+        "nosuchhost.invalid:4050",
+    ] {
+        let out = common::bin::run(&["console", addr]);
+        let err = common::bin::text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{addr}: {err}");
+        assert!(
+            err.contains("console: ") && err.contains("give HOST:PORT"),
+            "{addr}: {err}"
+        );
+    }
+}
+
+/// An animator that needs a token, a console without one: the log says
+/// which option to give.
+#[test]
+fn a_console_without_the_token_is_told_to_pass_it() {
+    let dir = std::env::temp_dir().join(format!("toonface-console-token-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let token = dir.join("token");
+    std::fs::write(&token, "s3cret-for-the-test\n").expect("token");
+    let path = token.to_str().expect("utf8").to_string();
+    let a = Animator::start(&["--no-render", "--loop-ms", "20", "--token", &path]);
+    let cmd = format!("{} console {}", common::bin::PATH, a.addr);
+    let session = Tmux::start("toonface-console-token", (120, 40), &[&cmd]);
+    wait_screen(&session, "the hint", |s| s.contains("--token FILE"));
+    drop(a);
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -119,6 +119,30 @@ fn a_missing_voice_is_a_clear_error() {
 
 /// `record` with a script that speaks writes the voice beside the APNG, on
 /// the same timeline, the same every time; `--speech none` writes none.
+/// `run` with a voice espeak-ng does not have stops at start, saying how
+/// to list the voices, rather than animating silence.
+#[test]
+fn run_with_a_voice_that_does_not_exist_stops_at_start() {
+    let t = std::time::Instant::now();
+    let out = common::bin::run(&[
+        "run",
+        "--headless",
+        "--port",
+        "0",
+        "--speech",
+        "espeak:zzqq",
+        "--loops",
+        "400",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("espeak:zzqq") && err.contains("espeak-ng --voices"),
+        "{err}"
+    );
+    assert!(t.elapsed() < std::time::Duration::from_secs(15), "at start");
+}
+
 #[test]
 fn record_writes_the_voice_beside_the_animation() {
     let dir = std::env::temp_dir().join(format!("toonface-espeak-rec-{}", std::process::id()));

@@ -242,6 +242,28 @@ pub fn available() -> Result<(), EspeakError> {
     }
 }
 
+/// Whether espeak-ng has a voice called `name`: the error says what to run
+/// to list them, so a run with a voice that does not exist stops at start.
+pub fn check_voice(name: &str) -> Result<(), EspeakError> {
+    let lib = match ESPEAK.get_or_init(|| load().map(Mutex::new)) {
+        Ok(l) => l,
+        Err(e) => return Err(e.clone()),
+    };
+    let lib = lib
+        .lock()
+        .map_err(|_| EspeakError::Failed("an earlier synthesis panicked".into()))?;
+    let voice = CString::new(name)
+        .map_err(|_| EspeakError::Failed(format!("voice {name:?} holds a zero byte")))?;
+    // SAFETY: a zero-terminated name; the library is initialised, and the
+    // mutex keeps any other thread out of it meanwhile.
+    if unsafe { (lib.set_voice)(voice.as_ptr()) } != 0 {
+        return Err(EspeakError::Failed(format!(
+            "espeak-ng has no voice {name:?}: `espeak-ng --voices` lists them (en, en-us, de, fr, ...)"
+        )));
+    }
+    Ok(())
+}
+
 /// An espeak-ng voice as it speaks.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct EspeakVoice {

@@ -344,7 +344,15 @@ impl App {
                 if reply.is_err() && matches!(self.asked.front(), Some(Query::Frame { .. })) {
                     self.asked.pop_front();
                 }
-                return self.push_log(reply.to_string());
+                let text = reply.to_string();
+                let needs_token = reply.is_err() && text.contains("needs `! auth");
+                self.push_log(text);
+                if needs_token {
+                    self.push_log(
+                        "the animator needs its secret: start the console with --token FILE (the file the animator's --token names)",
+                    );
+                }
+                return;
             }
             // JSON that is no answer of ours.
             Err(_) if line.starts_with(['{', '[']) => {
