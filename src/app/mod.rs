@@ -8,6 +8,7 @@
 //! | [`audio`] | the ALSA sound device |
 //! | [`run`] | the live loop on the wall clock: window, fullscreen or headless |
 //! | [`record`] | scripts played on a virtual clock into an APNG |
+//! | [`service`] | telling systemd it is ready and alive (`Type=notify`, the watchdog) |
 //! | [`snapshot`] | `? frame`: the face rendered on demand into a PNG line |
 //!
 //! Every loop here drives the same [`crate::engine::Engine::tick`].
@@ -16,6 +17,7 @@ pub mod audio;
 pub mod record;
 pub mod run;
 pub mod server;
+pub mod service;
 pub mod snapshot;
 pub mod synth;
 pub mod web;

@@ -12,6 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use super::server::{Inbox, Server, ServerError, ServerOptions};
+use super::service::Notifier;
 use super::snapshot::Snapshots;
 use super::synth::Voices;
 use super::synth::dectalk::{self, SerialConfig};
@@ -124,6 +125,10 @@ struct Live<'a, 'f> {
     loops: Option<u64>,
     /// The viewer page and its WebSockets.
     web: Option<Web>,
+    /// The service manager, when there is one.
+    service: Notifier,
+    /// What `STATUS=` says once the loop runs.
+    status: String,
 }
 
 impl Live<'_, '_> {
@@ -138,6 +143,10 @@ impl Live<'_, '_> {
             // renderer or the window took their time since.
             self.engine.start_loops(Instant::now());
         }
+        // READY and the watchdog's pings come from the loop itself: a loop
+        // that stops here stops them.
+        let status = &self.status;
+        self.service.loop_runs(Instant::now(), || status.clone());
         // Sleep to the deadline a slice at a time, so a signal is acted on
         // within a slice even at a loop time of seconds.
         let deadline = self.engine.deadline();
@@ -271,6 +280,14 @@ pub fn run(
         Some(w) => Some(Web::start(w, server.addr, options.render.background)?),
         None => None,
     };
+    let status = format!(
+        "animating {} on {}{}",
+        engine.names(),
+        server.addr,
+        web.as_ref()
+            .map(|w| format!(", viewer on http://{}/", w.addr))
+            .unwrap_or_default()
+    );
     on_listen(server.addr, web.as_ref().map(|w| w.addr));
     for a in engine.actors_mut() {
         for (motor, value) in &options.initial {
@@ -285,8 +302,11 @@ pub fn run(
         quit: &quit,
         loops: options.loops,
         web,
+        service: Notifier::from_env(),
+        status,
     };
     let result = show(&mut live, options);
+    live.service.stopping();
     // Close every client before returning (and before the terminal, if
     // any, is restored by the caller).
     server.shutdown();

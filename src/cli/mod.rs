@@ -11,6 +11,7 @@ mod pose;
 mod record;
 mod render;
 mod run;
+mod service;
 mod show;
 mod speech_plan;
 
@@ -44,6 +45,7 @@ enum Command {
     Show(show::Show),
     Pose(pose::Pose),
     Edit(edit::Edit),
+    Service(service::Service),
 }
 
 /// Prints a line on stdout; a reader that has gone away (`toonface run |
@@ -65,6 +67,21 @@ pub fn main() -> ExitCode {
     let mut logger =
         env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info"));
     logger.format_timestamp_millis();
+    if journal_stream() {
+        // The journal keeps the time and reads the level from a `<N>`
+        // prefix (sd-daemon(3)): one line per event, its level first.
+        logger.format(|out, record| {
+            use std::io::Write as _;
+            let priority = match record.level() {
+                log::Level::Error => 3,
+                log::Level::Warn => 4,
+                log::Level::Info => 6,
+                log::Level::Debug | log::Level::Trace => 7,
+            };
+            let text = record.args().to_string().replace('\n', " | ");
+            writeln!(out, "<{priority}>{} {text}", record.level())
+        });
+    }
     // An in-process console covers the terminal: logs go to its pane.
     if matches!(&cli.command, Command::Run(r) if r.console()) {
         logger.target(env_logger::Target::Pipe(Box::new(crate::console::LogPane)));
@@ -79,6 +96,21 @@ pub fn main() -> ExitCode {
     }
 }
 
+/// Whether stderr is the journal's stream (systemd sets `JOURNAL_STREAM`
+/// to its device and inode; a child whose stderr was redirected keeps the
+/// variable but not the stream).
+fn journal_stream() -> bool {
+    use std::os::unix::fs::MetadataExt as _;
+    let Some(v) = std::env::var_os("JOURNAL_STREAM") else {
+        return false;
+    };
+    let Some((dev, ino)) = v.to_str().and_then(|v| v.split_once(':')) else {
+        return false;
+    };
+    std::fs::metadata("/proc/self/fd/2")
+        .is_ok_and(|m| dev.parse() == Ok(m.dev()) && ino.parse() == Ok(m.ino()))
+}
+
 fn dispatch(command: Command) -> Result<ExitCode> {
     match command {
         Command::Run(c) => c.run(),
@@ -91,5 +123,6 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         Command::Show(c) => c.run(),
         Command::Pose(c) => c.run(),
         Command::Edit(c) => c.run(),
+        Command::Service(c) => c.run(),
     }
 }

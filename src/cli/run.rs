@@ -32,6 +32,14 @@ pub struct Run {
     render: RenderArgs,
 }
 
+impl Run {
+    /// Loads the faces (or the scene's) as `run` would, to tell a mistake
+    /// before the Animator is installed as a service.
+    pub fn check_faces(&self) -> Result<()> {
+        self.cast.members(&self.face).map(|_| ())
+    }
+}
+
 /// Arguments of the Animator's main loop.
 #[derive(Debug, Args)]
 pub struct RunArgs {
@@ -118,6 +126,10 @@ pub struct SpeechArgs {
     /// With espeak, clips and streams: the ALSA device to play on.
     #[arg(long, value_name = "NAME", default_value = "default")]
     pub audio_device: String,
+    /// Whether the device opened when tried at start (tried once for the
+    /// whole stage).
+    #[arg(skip)]
+    device_opens: std::cell::OnceCell<bool>,
     /// The voice: for a DECtalk paul (its default), harry, frank, dennis,
     /// betty, ursula, rita, wendy, kit or val; for espeak-ng any of its
     /// voices (`en`, its default, `en-us`, `en+f3`...).
@@ -208,11 +220,15 @@ impl SpeechArgs {
         {
             anyhow::bail!("--clips {}: not a folder", dir.display());
         }
+        // Clips, or a device named: the device is tried now. A stream
+        // alone tries it when the first one plays.
+        let tried = self.clips.is_some() || self.audio_device != "default";
         Ok(SoundConfig {
             clips: self.clips.clone(),
             device: self.audio_device.clone(),
             audio_out: self.audio_out.clone(),
             frame_ms,
+            no_device: tried && !self.device_opens(),
         })
     }
 
@@ -226,7 +242,28 @@ impl SpeechArgs {
             voice: EspeakVoice::new(voice, self.rate.clamp(80, 450)),
             audio_out: self.audio_out.clone(),
             device: self.audio_device.clone(),
+            no_device: !self.device_opens(),
         }))
+    }
+
+    /// Whether the sound device opens (always, when the voice goes to
+    /// `--audio-out`): tried once at start for every face of the stage, and
+    /// said once, with what to do, when it does not.
+    fn device_opens(&self) -> bool {
+        *self.device_opens.get_or_init(|| {
+            if self.audio_out.is_some() {
+                return true;
+            }
+            match crate::app::audio::Pcm::open(&self.audio_device, 22050) {
+                Ok(_) => true,
+                Err(e) => {
+                    log::warn!(
+                        "speech: {e}: no sound (`aplay -L` lists ALSA's devices for --audio-device NAME; --audio-out FILE.wav writes the voice); the mouth follows the voice's timeline"
+                    );
+                    false
+                }
+            }
+        })
     }
 }
 

@@ -421,3 +421,52 @@ fn a_higher_pitch_sounds_higher() {
         "pitch 20: {low:.0} Hz, pitch 80: {high:.0} Hz"
     );
 }
+
+/// A sound device that does not open is said at start, once for the
+/// whole stage (not once per face, nor at the first utterance), with what
+/// to do; the faces still speak to the voice's timeline.
+#[test]
+fn a_missing_sound_device_is_said_once_at_start_for_the_stage() {
+    use std::time::{Duration, Instant};
+    let a = common::net::Animator::start(&[
+        "--no-render",
+        "--face",
+        "kit=faces/kit.tfo",
+        "--face",
+        "prof=faces/professor.tfo",
+        "--speech",
+        "espeak",
+        "--audio-device",
+        "nosuch",
+    ]);
+    // Nothing has been said yet: the warning is there already.
+    let warned = |log: &str| {
+        log.matches("no sound (`aplay -L` lists ALSA's devices")
+            .count()
+    };
+    let t = Instant::now();
+    while warned(&a.log()) == 0 {
+        assert!(
+            t.elapsed() < Duration::from_secs(5),
+            "no warning at start:\n{}",
+            a.log()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let mut c = a.connect();
+    c.send(b"! notify on\r\n$ \"Hello.\"\r\n! face prof\r\n! notify on\r\n$ \"Hi.\"\r\n");
+    let mut ends = 0;
+    while ends < 2 {
+        if c.line().starts_with("SPEECH end") {
+            ends += 1;
+        }
+        assert!(t.elapsed() < Duration::from_secs(10), "{}", a.log());
+    }
+    let log = a.log();
+    assert_eq!(warned(&log), 1, "{log}");
+    assert!(log.contains("--audio-device NAME"), "{log}");
+    assert!(
+        !log.contains("without sound (--audio-out"),
+        "a face warned again:\n{log}"
+    );
+}

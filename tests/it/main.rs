@@ -25,6 +25,7 @@ mod listen;
 mod pose;
 mod render;
 mod render_cli;
+mod service;
 mod sessions;
 mod speech;
 mod stage;

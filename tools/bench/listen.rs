@@ -50,6 +50,7 @@ fn stream_latency(samples: &[i16], rate: u32) -> Option<(f64, f64)> {
         device: "default".into(),
         audio_out: Some(dir.with_extension("wav")),
         frame_ms: 1000.0 / 60.0,
+        no_device: false,
     });
     voice.send(ToPort::Play {
         source: Source::Stream(Format {

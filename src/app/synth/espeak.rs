@@ -385,6 +385,8 @@ pub struct EspeakConfig {
     pub audio_out: Option<std::path::PathBuf>,
     /// The ALSA device to play on (`default`).
     pub device: String,
+    /// The device did not open at start (said then): play to no device.
+    pub no_device: bool,
 }
 
 /// espeak-ng's thread: it takes `ToPort::Say` (the newest that interrupts
@@ -452,7 +454,7 @@ fn espeak_worker(
 /// The sound device, unless the voice goes to a file; None (said once)
 /// when there is none.
 fn open_device(config: &EspeakConfig, rate: u32) -> Option<crate::app::audio::Pcm> {
-    if config.audio_out.is_some() {
+    if config.audio_out.is_some() || config.no_device {
         return None;
     }
     match crate::app::audio::Pcm::open(&config.device, rate) {

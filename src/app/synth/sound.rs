@@ -46,6 +46,8 @@ pub struct SoundConfig {
     pub audio_out: Option<PathBuf>,
     /// The shortest a cue shows (a loop), ms.
     pub frame_ms: f64,
+    /// The device did not open at start (said then): play to the clock.
+    pub no_device: bool,
 }
 
 /// The audio voice's thread.
@@ -150,10 +152,10 @@ struct Voice {
 impl Voice {
     fn new(config: SoundConfig, tx: Sender<FromPort>) -> Voice {
         Voice {
-            config,
             tx,
             current: None,
-            no_device: false,
+            no_device: config.no_device,
+            config,
         }
     }
 

@@ -270,6 +270,7 @@ fn the_mouth_opens_with_the_voice_of_a_clip_and_of_a_stream() {
             device: "default".into(),
             audio_out: Some(dir.join("out.wav")),
             frame_ms: 10.0,
+            no_device: false,
         });
         let options = SpeechOptions {
             clips: true,
