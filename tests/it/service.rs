@@ -164,10 +164,40 @@ impl Systemd {
     fn boot(dir: &std::path::Path, units: &[(&str, String)]) -> Systemd {
         let units_dir = dir.join("units");
         std::fs::create_dir_all(&units_dir).expect("units folder");
-        let mut script = String::from(
-            "set -e\n\
-             for d in /run /tmp /var/tmp /var/log /var/lib/systemd; do mount -t tmpfs -o mode=755 tmpfs $d; done\n\
-             chmod 1777 /tmp /var/tmp\n\
+        // The test's own folders (the program, its faces, this folder)
+        // stay where they are when they lie under a folder replaced by a
+        // fresh one (a clone in /tmp): bound aside in the new /run and
+        // back in the new /tmp.
+        let fresh = ["/tmp", "/var/tmp", "/var/log", "/var/lib/systemd"];
+        let program_dir = std::path::Path::new(bin::PATH)
+            .parent()
+            .expect("the program's folder")
+            .to_path_buf();
+        let keep: Vec<String> = [
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")),
+            program_dir,
+            dir.to_path_buf(),
+        ]
+        .iter()
+        .map(|p| p.display().to_string())
+        .filter(|p| fresh.iter().any(|f| p.starts_with(&format!("{f}/"))))
+        .collect();
+        let mut script = String::from("set -e\nmount -t tmpfs -o mode=755 tmpfs /run\n");
+        for p in &keep {
+            script.push_str(&format!(
+                "mkdir -p '/run/keep{p}'\nmount --bind '{p}' '/run/keep{p}'\n"
+            ));
+        }
+        for f in fresh {
+            script.push_str(&format!("mount -t tmpfs -o mode=755 tmpfs {f}\n"));
+        }
+        for p in &keep {
+            script.push_str(&format!(
+                "mkdir -p '{p}'\nmount --bind '/run/keep{p}' '{p}'\n"
+            ));
+        }
+        script.push_str(
+            "chmod 1777 /tmp /var/tmp\n\
              U=/run/systemd/system\n\
              mkdir -p $U/toonface-test.target.wants\n",
         );
