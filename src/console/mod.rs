@@ -262,7 +262,11 @@ pub fn run(addr: &str, secret: Option<&str>, stop: Arc<AtomicBool>) -> io::Resul
                 send(&writer, &["? stats".to_string(), "? faces".to_string()]);
                 asked = Instant::now();
             }
-            terminal.draw(|f| ui::draw(f, &app))?;
+            let mut view = None;
+            terminal.draw(|f| view = ui::draw(f, &app))?;
+            if let Some(view) = view {
+                app.log_drawn(view);
+            }
             // Up to ~30 redraws a second; keys are handled as they come.
             if event::poll(Duration::from_millis(33))? {
                 match event::read()? {

@@ -9,14 +9,20 @@ use ratatui::widgets::{
     Block, Borders, Paragraph, Scrollbar, ScrollbarOrientation, ScrollbarState, Wrap,
 };
 
-use super::app::{App, Focus, Link, Pane};
+use super::app::{App, Focus, Link, LogView, Pane};
 use crate::protocol::Reply;
 
-/// The key help shown at the bottom, and its short form for narrow
-/// terminals.
-pub const KEYS: &str = "Tab cmd  ↑↓ pick  ←→ nudge  f fast  [ ] min/max  r rest  -/+ time  1-9 expression  0 none  #$@?! type  PgUp/PgDn log  v pane  n next face  q quit";
-pub const KEYS_SHORT: &str =
-    "↑↓ pick ←→ nudge [ ] r min/max/rest Tab cmd 1-9 expr PgUp log v pane q quit";
+/// The key help shown at the bottom: every key, on one row where it fits,
+/// else on two (`KEYS_TWO` from 80 columns, `KEYS_NARROW` below).
+pub const KEYS: &str = "Tab cmd  ↑↓ pick  ←→ nudge  f fast  [ ] min/max  r rest  -/+ time  1-9 expression  0 none  #$@?! type  PgUp/PgDn log  z log only  v pane  n next face  q quit";
+pub const KEYS_TWO: [&str; 2] = [
+    "↑↓ pick  ←→ nudge  f fast  [ ] min/max  r rest  -/+ time  1-9 expression  0 none",
+    "Tab cmd  #$@?! type  PgUp/PgDn log  z log only  v pane  n next face  q quit",
+];
+pub const KEYS_NARROW: [&str; 2] = [
+    "↑↓ pick ←→ nudge f fast [ ] r min/max/rest -+ ms 1-9 0 expr",
+    "Tab cmd #$@?! type PgUp/Dn log z zoom v pane n face q quit",
+];
 
 /// Below this size the console says so instead of drawing.
 pub const MIN_WIDTH: u16 = 60;
@@ -74,7 +80,22 @@ fn queue(pending: u64) -> String {
     )
 }
 
-pub fn draw(f: &mut Frame, app: &App) {
+/// The key help's rows at `width` (each variant fits the narrowest width
+/// it is used at: the tests check).
+fn key_rows(width: u16) -> Vec<&'static str> {
+    let fits = |s: &str| s.chars().count() <= usize::from(width);
+    if fits(KEYS) {
+        vec![KEYS]
+    } else if KEYS_TWO.iter().all(|k| fits(k)) {
+        KEYS_TWO.to_vec()
+    } else {
+        KEYS_NARROW.to_vec()
+    }
+}
+
+/// Draws the console; the log pane's size when it was drawn (the console
+/// pages it by its height).
+pub fn draw(f: &mut Frame, app: &App) -> Option<LogView> {
     let area = f.area();
     if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
         let text = format!(
@@ -82,8 +103,9 @@ pub fn draw(f: &mut Frame, app: &App) {
             area.width, area.height
         );
         f.render_widget(Paragraph::new(text).wrap(Wrap { trim: true }), area);
-        return;
+        return None;
     }
+    let keys = key_rows(area.width);
     let rows = Layout::default()
         .direction(Direction::Vertical)
         .constraints([
@@ -91,18 +113,26 @@ pub fn draw(f: &mut Frame, app: &App) {
             Constraint::Min(8),
             Constraint::Length(1),
             Constraint::Length(3),
-            Constraint::Length(1),
+            Constraint::Length(keys.len() as u16),
         ])
         .split(area);
     header(f, app, rows[0]);
     let columns = Columns::for_width(area.width);
-    if area.width >= WIDE {
+    let view = if app.log_zoom {
+        let title = format!("{}· z gives the motors back ", log_title(app));
+        log(
+            f,
+            app,
+            rows[1],
+            Block::default().borders(Borders::ALL).title(title),
+        )
+    } else if area.width >= WIDE {
         let middle = Layout::default()
             .direction(Direction::Horizontal)
             .constraints([Constraint::Length(columns.width()), Constraint::Min(30)])
             .split(rows[1]);
         motors(f, app, middle[0], columns);
-        side(f, app, middle[1]);
+        side(f, app, middle[1])
     } else {
         // The motors get what they need up to two thirds; the pane below
         // the rest.
@@ -113,24 +143,21 @@ pub fn draw(f: &mut Frame, app: &App) {
             .constraints([Constraint::Length(motors_h), Constraint::Min(3)])
             .split(rows[1]);
         motors(f, app, middle[0], columns);
-        pane(f, app, middle[1]);
-    }
+        pane(f, app, middle[1])
+    };
     expressions(f, app, rows[2]);
     command(f, app, rows[3]);
-    let keys = if area.width as usize >= KEYS.chars().count() {
-        KEYS
-    } else {
-        KEYS_SHORT
-    };
+    let keys: Vec<Line> = keys.into_iter().map(Line::from).collect();
     f.render_widget(
         Paragraph::new(keys).style(Style::default().fg(Color::DarkGray)),
         rows[4],
     );
+    view
 }
 
 /// The side column of a wide terminal: speech, clients (as many rows as
 /// there are clients, up to six), and the log with the rest.
-fn side(f: &mut Frame, app: &App, area: Rect) {
+fn side(f: &mut Frame, app: &App, area: Rect) -> Option<LogView> {
     let clients_h = (app.peers.len().clamp(1, 6) + 2) as u16;
     let parts = Layout::default()
         .direction(Direction::Vertical)
@@ -159,11 +186,11 @@ fn side(f: &mut Frame, app: &App, area: Rect) {
         app,
         parts[2],
         Block::default().borders(Borders::ALL).title(log_title(app)),
-    );
+    )
 }
 
 /// The one pane under the motors of a narrow terminal, with tabs.
-fn pane(f: &mut Frame, app: &App, area: Rect) {
+fn pane(f: &mut Frame, app: &App, area: Rect) -> Option<LogView> {
     let mut tabs = vec![Span::raw(" ")];
     for (k, p) in Pane::ALL.into_iter().enumerate() {
         if k > 0 {
@@ -191,8 +218,14 @@ fn pane(f: &mut Frame, app: &App, area: Rect) {
         .title(Line::from(tabs));
     match app.pane {
         Pane::Log => log(f, app, area, block),
-        Pane::Speech => speech(f, app, area, block),
-        Pane::Clients => clients(f, app, area, block),
+        Pane::Speech => {
+            speech(f, app, area, block);
+            None
+        }
+        Pane::Clients => {
+            clients(f, app, area, block);
+            None
+        }
     }
 }
 
@@ -285,7 +318,8 @@ fn header(f: &mut Frame, app: &App, area: Rect) {
 
 /// The header's figures after the link's status, from the fullest to the
 /// shortest: counts of a million and more in short (a kiosk that has run
-/// for weeks is past a hundred million frames), then fewer figures.
+/// for weeks is past a hundred million frames), then fewer figures, the
+/// loop time first and the fps last.
 fn header_tails(app: &App, wide: bool) -> Vec<String> {
     // On a stage: which face of how many (n picks the next).
     let face = match app.faces.get(app.addressed) {
@@ -294,10 +328,12 @@ fn header_tails(app: &App, wide: bool) -> Vec<String> {
         }
         _ => format!("{:?}", app.face),
     };
-    let looped = if wide { "loop " } else { "" };
+    // Narrow: the loop time to a tenth of a ms, so that every figure fits
+    // 80 columns on the usual address.
+    let (looped, digits) = if wide { ("loop ", 2) } else { ("", 1) };
     let all = |frame: &str, late: &str| {
         format!(
-            "  face {face}  frame {frame}  {looped}{:.2} ms  late {late}  fps {:.1}",
+            "  face {face}  frame {frame}  {looped}{:.digits$} ms  late {late}  fps {:.1}",
             app.loop_ms, app.fps
         )
     };
@@ -310,12 +346,16 @@ fn header_tails(app: &App, wide: bool) -> Vec<String> {
     tails.extend([
         all(&frame, &late),
         all(&short_frame, &short_late),
+        // The fps stays longest: it is what an operator watches.
         format!(
-            "  face {face}  frame {short_frame}  {:.2} ms  late {short_late}",
-            app.loop_ms
+            "  face {face}  frame {short_frame}  late {short_late}  fps {:.1}",
+            app.fps
         ),
-        format!("  face {face}  frame {short_frame}  late {short_late}"),
-        format!("  frame {short_frame}  late {short_late}"),
+        format!(
+            "  frame {short_frame}  late {short_late}  fps {:.1}",
+            app.fps
+        ),
+        format!("  frame {short_frame}  fps {:.1}", app.fps),
     ]);
     tails
 }
@@ -508,53 +548,28 @@ fn clients(f: &mut Frame, app: &App, area: Rect, block: Block) {
     f.render_widget(Paragraph::new(lines).block(block), area);
 }
 
-/// `text` cut into pieces of at most `width` characters, at a space where
-/// there is one in the piece's second half.
-fn wrapped(text: &str, width: usize) -> Vec<String> {
-    let chars: Vec<char> = text.chars().collect();
-    if width == 0 || chars.len() <= width {
-        return vec![text.to_string()];
-    }
-    let mut out = Vec::new();
-    let mut from = 0;
-    while from < chars.len() {
-        let mut to = (from + width).min(chars.len());
-        if to < chars.len()
-            && let Some(space) = (from + width / 2..to).rev().find(|&k| chars[k] == ' ')
-        {
-            to = space + 1;
-        }
-        out.push(chars[from..to].iter().collect());
-        from = to;
-    }
-    out
-}
-
 /// The log: whole lines, wrapped to the pane, newest at the bottom, or
-/// scrolled back `app.log_scroll` lines (PgUp, PgDn).
-fn log(f: &mut Frame, app: &App, area: Rect, block: Block) {
-    let height = area.height.saturating_sub(2) as usize;
-    let width = area.width.saturating_sub(2) as usize;
-    let end = app.log.len().saturating_sub(app.log_scroll);
-    let mut rows: Vec<Line> = Vec::new();
-    for l in app.log.iter().take(end).rev() {
-        let color = match Reply::parse(l) {
-            Ok(Reply::Err { .. }) => Color::Red,
-            Ok(Reply::Warn(_)) => Color::Yellow,
-            _ if l.starts_with('>') => Color::Cyan,
-            _ => Color::Reset,
-        };
-        let pieces = wrapped(l, width);
-        for piece in pieces.into_iter().rev() {
-            rows.push(Line::from(Span::styled(piece, Style::default().fg(color))));
-        }
-        if rows.len() >= height {
-            break;
-        }
-    }
-    rows.truncate(height);
-    rows.reverse();
+/// scrolled back `app.log_scroll` rows (PgUp, PgDn); the pane's size.
+fn log(f: &mut Frame, app: &App, area: Rect, block: Block) -> Option<LogView> {
+    let view = LogView {
+        rows: area.height.saturating_sub(2) as usize,
+        width: area.width.saturating_sub(2) as usize,
+    };
+    let rows: Vec<Line> = app
+        .log_shown(view)
+        .into_iter()
+        .map(|(piece, line)| {
+            let color = match Reply::parse(line) {
+                Ok(Reply::Err { .. }) => Color::Red,
+                Ok(Reply::Warn(_)) => Color::Yellow,
+                _ if line.starts_with('>') => Color::Cyan,
+                _ => Color::Reset,
+            };
+            Line::from(Span::styled(piece, Style::default().fg(color)))
+        })
+        .collect();
     f.render_widget(Paragraph::new(rows).block(block), area);
+    Some(view)
 }
 
 fn command(f: &mut Frame, app: &App, area: Rect) {

@@ -42,7 +42,10 @@ fn sample() -> App {
 
 fn render(app: &App, w: u16, h: u16) -> String {
     let mut t = Terminal::new(TestBackend::new(w, h)).expect("terminal");
-    t.draw(|f| ui::draw(f, app)).expect("draws");
+    t.draw(|f| {
+        ui::draw(f, app);
+    })
+    .expect("draws");
     let buf = t.backend().buffer().clone();
     let mut out = String::new();
     for y in 0..h {
@@ -530,7 +533,18 @@ fn the_header_fits_80_columns_after_weeks() {
     let screen = render(&app, 80, 24);
     let header = screen.lines().next().unwrap_or("");
     assert_eq!(
-        header, " 192.168.100.200:4050 connected  face \"Default\"  frame 108.8M  late 12345",
+        header, " 192.168.100.200:4050 connected  frame 108.8M  late 12345  fps 60.0",
+        "{screen}"
+    );
+    // A four-digit frame count on the usual address: every figure.
+    let mut young = sample();
+    young.frame = 1234;
+    young.fps = 59.9;
+    let screen = render(&young, 80, 24);
+    let header = screen.lines().next().unwrap_or("");
+    assert_eq!(
+        header,
+        " 127.0.0.1:4050 connected  face \"Default\"  frame 1234  16.7 ms  late 2  fps 59.9",
         "{screen}"
     );
     // The expression keys: whole ones, then an ellipsis.
@@ -601,4 +615,130 @@ fn a_console_without_the_token_is_told_to_pass_it() {
     wait_screen(&session, "the hint", |s| s.contains("--token FILE"));
     drop(a);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// At 80×24 the key rows name every key, and `z` gives the log the whole
+/// screen between the header and the expressions.
+#[test]
+fn at_80x24_every_key_is_named_and_the_log_can_have_the_screen() {
+    let mut app = sample();
+    let screen = render(&app, 80, 24);
+    for key in [
+        "↑↓ pick",
+        "←→ nudge",
+        "f fast",
+        "[ ] min/max",
+        "r rest",
+        "-/+ time",
+        "1-9 expression",
+        "0 none",
+        "Tab cmd",
+        "#$@?! type",
+        "PgUp/PgDn log",
+        "z log only",
+        "v pane",
+        "n next face",
+        "q quit",
+    ] {
+        assert!(screen.contains(key), "{key:?} is not named:\n{screen}");
+    }
+    assert!(ui::KEYS_TWO.iter().all(|k| k.chars().count() <= 80));
+    assert!(
+        ui::KEYS_NARROW
+            .iter()
+            .all(|k| k.chars().count() <= usize::from(ui::MIN_WIDTH))
+    );
+    let narrow = render(&app, 60, 24);
+    for key in [
+        "f fast",
+        "-+ ms",
+        "1-9 0 expr",
+        "z zoom",
+        "n face",
+        "q quit",
+    ] {
+        assert!(
+            narrow.contains(key),
+            "{key:?} is not named at 60 columns:\n{narrow}"
+        );
+    }
+    for n in 0..40 {
+        app.push_log(format!("HELP line {n}"));
+    }
+    app.handle_key(Key::new(KeyCode::Char('z')));
+    let screen = render(&app, 80, 24);
+    let shown = screen.lines().filter(|l| l.contains("HELP line")).count();
+    // 24 rows less the header, the expressions, the command line, two
+    // rows of keys and the pane's borders.
+    assert_eq!(shown, 24 - 1 - 1 - 3 - 2 - 2, "{screen}");
+    assert!(screen.contains("z gives the motors back"), "{screen}");
+    assert!(!screen.contains("Motors 1/"), "{screen}");
+}
+
+/// In a real 80×24 terminal, the whole of `? help` can be read: in the
+/// four-row log pane by paging, and with `z` on most of the screen.
+#[test]
+fn in_an_80x24_tmux_every_line_of_help_can_be_read() {
+    let a = Animator::start(&["--no-render"]);
+    let mut c = a.connect();
+    c.send(b"? help\r\n");
+    let mut help = Vec::new();
+    while help
+        .last()
+        .is_none_or(|l: &String| !l.starts_with("HELP ! feedback"))
+    {
+        help.push(c.line());
+    }
+    let cmd = format!("{} console {}", common::bin::PATH, a.addr);
+    let session = Tmux::start("toonface-console-help", (80, 24), &[&cmd]);
+    wait_screen(&session, "the console to connect", |s| {
+        s.contains("connected")
+    });
+    session.keys(&["Tab", "?", " ", "h", "e", "l", "p", "Enter"]);
+    wait_screen(&session, "the last help line", |s| {
+        s.contains("HELP ! feedback")
+    });
+    // The log pane's rows as the console wraps them (78 columns inside
+    // its borders): each screen's rows, paging up to the first.
+    let seen_all = |session: &Tmux, zoom: bool| {
+        let mut seen = String::new();
+        for _ in 0..60 {
+            let s = session.screen();
+            seen.push_str(&s);
+            if s.contains("HELP # CONTROLPOINT") {
+                return seen;
+            }
+            session.keys(&["PageUp"]);
+            std::thread::sleep(Duration::from_millis(150));
+        }
+        panic!("the first help line never came into view (zoom {zoom}):\n{seen}");
+    };
+    let flat = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+    let seen = flat(&seen_all(&session, false).replace('│', " "));
+    for line in &help {
+        // Each line's words are on some screen, wrapped at most.
+        for word in line.split_whitespace().filter(|w| w.len() > 3) {
+            assert!(seen.contains(word), "{word:?} of {line:?} was never shown");
+        }
+    }
+    // Back to the newest, then the log alone: fewer pages.
+    session.keys(&["PageDown"; 30]);
+    session.keys(&["z"]);
+    let s = wait_screen(&session, "the log on the whole screen", |s| {
+        s.contains("z gives the motors back")
+    });
+    assert!(!s.contains("Motors 1/"), "{s}");
+    // The pane's rows: between its top border and its bottom one.
+    let rows = s
+        .lines()
+        .skip_while(|l| !l.starts_with("┌ Log"))
+        .skip(1)
+        .take_while(|l| !l.starts_with('└'))
+        .filter(|l| {
+            !l.trim_matches(|c: char| c == '│' || c.is_whitespace())
+                .is_empty()
+        })
+        .count();
+    assert_eq!(rows, 15, "rows of the zoomed log:\n{s}");
+    seen_all(&session, true);
 }

@@ -4,9 +4,6 @@
 use super::{App, Ease, ExpressionRef, Focus, Motor, Query, Record};
 use crate::protocol::{ExpressionRecord, MotorRecord, parse_line};
 
-/// How many log lines PgUp and PgDn move.
-pub const LOG_PAGE: usize = 10;
-
 /// A key, as the console's state sees it (the terminal's own key events
 /// are translated in `console::run`, so this module needs no terminal).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -59,6 +56,13 @@ pub struct LineEditor {
 }
 
 impl LineEditor {
+    /// Empties the line (history is kept).
+    pub fn clear(&mut self) {
+        self.text.clear();
+        self.cursor = 0;
+        self.browsing = None;
+    }
+
     fn byte(&self, char_pos: usize) -> usize {
         self.text
             .char_indices()
@@ -178,12 +182,11 @@ impl App {
         }
         match key.code {
             KeyCode::PageUp => {
-                let oldest = self.log.len().saturating_sub(1);
-                self.log_scroll = (self.log_scroll + LOG_PAGE).min(oldest);
+                self.log_scroll = (self.log_scroll + self.log_page()).min(self.log_scroll_max());
                 return vec![];
             }
             KeyCode::PageDown => {
-                self.log_scroll = self.log_scroll.saturating_sub(LOG_PAGE);
+                self.log_scroll = self.log_scroll.saturating_sub(self.log_page());
                 return vec![];
             }
             _ => {}
@@ -197,11 +200,20 @@ impl App {
         }
         match self.focus {
             Focus::Command => {
+                // Esc clears the line and leaves it.
                 if key.code == KeyCode::Esc {
+                    self.input.clear();
                     self.focus = Focus::Motors;
                     return vec![];
                 }
-                match self.input.key(key) {
+                let enter = key.code == KeyCode::Enter;
+                let sent = self.input.key(key);
+                // Enter (a line sent or an empty one) gives the keys back
+                // to the motors; a record's first character opens it again.
+                if enter {
+                    self.focus = Focus::Motors;
+                }
+                match sent {
                     Some(line) => {
                         self.push_log(format!("> {line}"));
                         // A query's answer is shown in the log.
@@ -320,6 +332,10 @@ impl App {
             }
             KeyCode::Char('v') => {
                 self.pane = self.pane.next();
+                vec![]
+            }
+            KeyCode::Char('z') => {
+                self.log_zoom = !self.log_zoom;
                 vec![]
             }
             KeyCode::Char('n') => self.next_face(),

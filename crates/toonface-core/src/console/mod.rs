@@ -5,6 +5,7 @@
 
 mod fold;
 mod keys;
+mod log;
 
 use std::collections::VecDeque;
 use std::time::Instant;
@@ -15,6 +16,7 @@ use crate::protocol::{ExpressionRef, Query, Record, Reply};
 use crate::scheduler::Ease;
 
 pub use keys::{Key, KeyCode, LineEditor};
+pub use log::{LogView, wrapped};
 
 /// The motors in the order the console shows them, grouped by feature:
 /// the paper's, then a nose's and ears' (shown for a face that has them).
@@ -153,9 +155,14 @@ pub struct App {
     pub addressed: usize,
     /// The expressions on the face and their target intensity.
     pub active: Vec<(String, f64)>,
-    /// How many lines the log is scrolled back from its newest (0: it
+    /// How many rows the log is scrolled back from its newest (0: it
     /// follows).
     pub log_scroll: usize,
+    /// The log pane's size as last drawn (paging moves by its height).
+    pub log_view: LogView,
+    /// The log has the whole screen between the header and the
+    /// expressions (`z`).
+    pub log_zoom: bool,
     /// The lower pane of the narrow layout.
     pub pane: Pane,
     fps_mark: Option<(Instant, u64)>,
@@ -239,6 +246,8 @@ impl App {
             duration_ms: 200,
             quit: false,
             log_scroll: 0,
+            log_view: LogView::default(),
+            log_zoom: false,
             pane: Pane::Log,
             fps_mark: None,
             asked: VecDeque::new(),
@@ -251,15 +260,16 @@ impl App {
     }
 
     pub fn push_log(&mut self, line: impl Into<String>) {
-        self.log.push_back(printable(&line.into(), LOG_WIDTH));
+        let line = printable(&line.into(), LOG_WIDTH);
         // Scrolled back, the view stays on what it shows.
         if self.log_scroll > 0 {
-            self.log_scroll += 1;
+            self.log_scroll += wrapped(&line, self.log_view.width).len();
         }
+        self.log.push_back(line);
         while self.log.len() > LOG_LINES {
             self.log.pop_front();
         }
-        self.log_scroll = self.log_scroll.min(self.log.len().saturating_sub(1));
+        self.log_scroll = self.log_scroll.min(self.log_scroll_max());
     }
 
     /// The answer to a query typed on the command line, folded to fit.

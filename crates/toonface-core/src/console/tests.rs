@@ -140,23 +140,86 @@ fn a_typed_query_shows_its_answer() {
     );
 }
 
-/// PgUp and PgDn page through the log; new lines keep a scrolled view
-/// where it is.
+/// PgUp and PgDn page by the pane's height (less a row kept in view);
+/// new lines keep a scrolled view where it is.
 #[test]
-fn the_log_pages() {
+fn the_log_pages_by_the_panes_height() {
     let mut a = app();
+    a.log_drawn(LogView { width: 78, rows: 4 });
     for n in 0..50 {
         a.push_log(format!("line {n}"));
     }
     a.handle_key(key(KeyCode::PageUp));
-    assert_eq!(a.log_scroll, 10);
+    assert_eq!(a.log_scroll, 3);
     a.push_log("new");
-    assert_eq!(a.log_scroll, 11, "the view stays on what it shows");
-    a.handle_key(key(KeyCode::PageDown));
-    a.handle_key(key(KeyCode::PageDown));
+    assert_eq!(a.log_scroll, 4, "the view stays on what it shows");
+    a.push_log("x".repeat(100));
+    assert_eq!(a.log_scroll, 6, "a line of two rows moves the view by two");
+    for _ in 0..3 {
+        a.handle_key(key(KeyCode::PageDown));
+    }
     assert_eq!(a.log_scroll, 0);
+    for _ in 0..100 {
+        a.handle_key(key(KeyCode::PageUp));
+    }
+    assert_eq!(
+        a.log_scroll,
+        a.log_rows() - 4,
+        "no further than the oldest row at the top"
+    );
     a.handle_key(key(KeyCode::Char('v')));
     assert_eq!(a.pane, Pane::Speech);
+    a.handle_key(key(KeyCode::Char('z')));
+    assert!(a.log_zoom);
+    a.handle_key(key(KeyCode::Char('z')));
+    assert!(!a.log_zoom);
+}
+
+/// Paging from the newest row to the oldest shows every row of every
+/// line, long ones wrapped, in a pane of any height.
+#[test]
+fn every_row_of_the_log_can_be_read() {
+    for rows in [1, 2, 4, 7, 20] {
+        let mut a = App::new("x");
+        let width = 30;
+        a.log_drawn(LogView { width, rows });
+        for n in 0..40 {
+            // Every fifth line is long: three or four rows.
+            let tail = if n % 5 == 0 {
+                " and more words".repeat(6)
+            } else {
+                String::new()
+            };
+            a.push_log(format!("line {n}{tail}"));
+        }
+        let all: Vec<String> = a.log.iter().flat_map(|l| wrapped(l, width)).collect();
+        let mut seen = vec![false; all.len()];
+        let mut pages = 0;
+        loop {
+            let shown = a.log_shown(a.log_view);
+            assert!(shown.len() <= rows);
+            // The shown rows are consecutive rows of the log, ending
+            // `log_scroll` rows before its newest.
+            let end = all.len() - a.log_scroll;
+            for (k, (piece, _)) in shown.iter().enumerate() {
+                let at = end - shown.len() + k;
+                assert_eq!(piece, &all[at], "rows {rows}, scroll {}", a.log_scroll);
+                seen[at] = true;
+            }
+            let before = a.log_scroll;
+            a.handle_key(key(KeyCode::PageUp));
+            if a.log_scroll == before {
+                break;
+            }
+            pages += 1;
+            assert!(pages < 1000);
+        }
+        let unseen: Vec<usize> = (0..all.len()).filter(|&k| !seen[k]).collect();
+        assert!(
+            unseen.is_empty(),
+            "rows {rows}: rows never shown {unseen:?}"
+        );
+    }
 }
 
 #[test]
@@ -173,12 +236,23 @@ fn the_command_line_edits_and_remembers() {
     assert_eq!(a.input.text, "# 3 1 10 590");
     assert_eq!(a.handle_key(key(KeyCode::Enter)), vec!["# 3 1 10 590"]);
     assert_eq!(a.input.text, "");
+    // Enter gives the keys back to the motors.
+    assert_eq!(a.focus, Focus::Motors);
+    assert_eq!(a.handle_key(key(KeyCode::Right)), vec!["# Brm 42 200"]);
+    a.handle_key(key(KeyCode::Tab));
     a.handle_key(key(KeyCode::Up));
     assert_eq!(a.input.text, "# 3 1 10 590");
     a.handle_key(key(KeyCode::Down));
     assert_eq!(a.input.text, "");
+    // Esc clears what was typed and leaves.
+    for c in "# 3 1".chars() {
+        a.handle_key(key(KeyCode::Char(c)));
+    }
     a.handle_key(key(KeyCode::Esc));
     assert_eq!(a.focus, Focus::Motors);
+    assert_eq!(a.input.text, "");
+    a.handle_key(key(KeyCode::Tab));
+    assert_eq!(a.input.text, "", "Esc cleared the line");
 }
 
 #[test]
