@@ -85,7 +85,9 @@ impl CastArgs {
                 "default" => "default".to_string(),
                 f => dir.join(f).display().to_string(),
             };
-            let face = load_face(Some(&file)).with_context(|| format!("{name}: face {file}"))?;
+            // The face file's own error names it: the scene's place of it
+            // goes before.
+            let face = load_face(Some(&file)).with_context(|| e.file_at.clone())?;
             let taken: Vec<&str> = out.iter().map(|m| m.name.as_str()).collect();
             let member_name = e
                 .name

@@ -60,7 +60,14 @@ fn print_line(text: impl std::fmt::Display) {
 pub fn main() -> ExitCode {
     use clap::{CommandFactory, FromArgMatches};
     let command = Cli::command().mut_subcommand("edit", |c| c.after_help(edit::actions_help()));
-    let cli = match Cli::from_arg_matches(&command.get_matches()) {
+    let names: Vec<String> = command
+        .get_subcommands()
+        .map(|c| c.get_name().to_string())
+        .collect();
+    let matches = command
+        .try_get_matches()
+        .unwrap_or_else(|e| suggest(e, &names).exit());
+    let cli = match Cli::from_arg_matches(&matches) {
         Ok(cli) => cli,
         Err(e) => e.exit(),
     };
@@ -94,6 +101,31 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// An unknown command with a tip naming the nearest one (`rnu`: `run`),
+/// by edits with letters swapped counting once (in place of clap's own
+/// tip, which misses swapped letters and takes `rn` for `render`).
+fn suggest(mut e: clap::Error, names: &[String]) -> clap::Error {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    if e.kind() != ErrorKind::InvalidSubcommand {
+        return e;
+    }
+    let Some(ContextValue::String(typed)) = e.get(ContextKind::InvalidSubcommand) else {
+        return e;
+    };
+    let near = names
+        .iter()
+        .map(|n| (strsim::osa_distance(typed, n), n))
+        .filter(|(d, n)| *d <= 2 && *d < n.len())
+        .min_by_key(|(d, _)| *d);
+    if let Some((_, name)) = near {
+        e.insert(
+            ContextKind::SuggestedSubcommand,
+            ContextValue::Strings(vec![name.clone()]),
+        );
+    }
+    e
 }
 
 /// Whether stderr is the journal's stream (systemd sets `JOURNAL_STREAM`

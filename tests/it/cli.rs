@@ -259,3 +259,27 @@ fn show_without_a_display_says_what_to_do() {
         "{err}"
     );
 }
+
+/// A mistyped command names the one meant; a word like none names none.
+#[test]
+fn a_mistyped_command_says_which_was_meant() {
+    for (typed, meant) in [
+        ("rnu", "run"),
+        ("rn", "run"),
+        ("recrod", "record"),
+        ("sevrice", "service"),
+    ] {
+        let out = common::bin::run(&[typed]);
+        assert!(!out.status.success());
+        let err = common::bin::text(&out.stderr);
+        assert!(
+            err.contains(&format!("tip: a similar subcommand exists: '{meant}'")),
+            "{typed}: {err}"
+        );
+    }
+    let err = common::bin::text(&common::bin::run(&["xyzzy"]).stderr);
+    assert!(
+        err.contains("unrecognized subcommand 'xyzzy'") && !err.contains("tip:"),
+        "{err}"
+    );
+}

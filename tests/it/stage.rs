@@ -249,6 +249,27 @@ fn twins_and_bad_scenes_are_refused_at_start() {
         err.contains("scene.toml:7:9: this face's place overlaps face 1's"),
         "{err}"
     );
+    // A face file that is not there: where the scene names it, and its
+    // path once.
+    std::fs::write(&scene, "[[face]]\nname = \"kit\"\nfile = \"nokit.tfo\"\n").expect("write");
+    let out = common::bin::run(&[
+        "run",
+        "--headless",
+        "--port",
+        "0",
+        "--stage",
+        scene.to_str().expect("utf8"),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = common::bin::text(&out.stderr);
+    assert!(
+        err.contains(&format!(
+            "scene.toml:3:8: {}: cannot read the face file",
+            dir.join("nokit.tfo").display()
+        )),
+        "{err}"
+    );
+    assert_eq!(err.matches("nokit.tfo").count(), 1, "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -299,6 +299,20 @@ impl Output {
     }
 }
 
+/// What to do about a port that does not open, as the warning says it.
+fn open_fix(e: &serialport::Error) -> &'static str {
+    use serialport::ErrorKind;
+    match e.kind() {
+        ErrorKind::NoDevice | ErrorKind::Io(std::io::ErrorKind::NotFound) => {
+            " (no such port: `ls /dev/serial/by-id/` lists the serial ports plugged in)"
+        }
+        ErrorKind::Io(std::io::ErrorKind::PermissionDenied) => {
+            " (the port belongs to the dialout group: `sudo usermod -aG dialout $USER`, then log in again)"
+        }
+        _ => "",
+    }
+}
+
 /// Opens the port and sets the unit up; logs a failure once per kind.
 fn try_open(
     config: &SerialConfig,
@@ -317,8 +331,9 @@ fn try_open(
             // One clear line per kind of failure, not one per retry.
             if msg != *last_error {
                 log::warn!(
-                    "speech: cannot use {}: {msg}; the mouth still moves, retrying every {} s",
+                    "speech: cannot use {}: {msg}{}; the mouth still moves, retrying every {} s",
                     config.path,
+                    open_fix(&e),
                     RETRY.as_secs()
                 );
                 *last_error = msg.clone();

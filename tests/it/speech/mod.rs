@@ -301,6 +301,22 @@ fn an_unplugged_port_is_survived_and_retried() {
 #[test]
 fn a_missing_port_is_one_log_line_and_the_mouth_still_moves() {
     let a = animator("/nonexistent/ttyDECtalk", &[]);
+    // Said at start, before anything is spoken, with what to do.
+    let t = Instant::now();
+    while !a.log().contains("cannot use /nonexistent/ttyDECtalk") {
+        assert!(
+            t.elapsed() < Duration::from_secs(5),
+            "not said at start:\n{}",
+            a.log()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        a.log()
+            .contains("`ls /dev/serial/by-id/` lists the serial ports"),
+        "{}",
+        a.log()
+    );
     let mut c = a.connect();
     let rest = Client::motor(&c.ask("? state"), "Mb")["value"].clone();
     c.send(b"$ \"Hello world\"\r\n");

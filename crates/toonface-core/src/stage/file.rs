@@ -29,6 +29,9 @@ pub struct Entry {
     pub name: Option<String>,
     /// As written (the caller resolves it against the scene's folder).
     pub file: String,
+    /// Where the file is named: `FILE:LINE:COL` of its value, for the
+    /// errors of loading it.
+    pub file_at: String,
     pub place: Place,
     pub voice: Voice,
     pub attend: Attend,
@@ -44,7 +47,7 @@ struct RawScene {
 #[serde(deny_unknown_fields)]
 struct RawFace {
     name: Option<Spanned<String>>,
-    file: String,
+    file: Spanned<String>,
     place: Option<Spanned<[f32; 4]>>,
     voice: Option<String>,
     rate: Option<Spanned<u32>>,
@@ -62,6 +65,10 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<Entry>, Vec<String>> {
     let at = |offset: usize, message: String| {
         let d = diagnostic(text, offset, message);
         format!("{file}:{}:{}: {}", d.line, d.col, d.message)
+    };
+    let place_of = |offset: usize| {
+        let d = diagnostic(text, offset, String::new());
+        format!("{file}:{}:{}", d.line, d.col)
     };
     let raw: RawScene = toml::from_str(text).map_err(|e| {
         let offset = e.span().map_or(0, |s| s.start);
@@ -105,7 +112,8 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<Entry>, Vec<String>> {
         }
         out.push(Entry {
             name: f.name.as_ref().map(|n| n.get_ref().clone()),
-            file: f.file.clone(),
+            file: f.file.get_ref().clone(),
+            file_at: place_of(f.file.span().start),
             place,
             voice,
             attend,
@@ -176,6 +184,7 @@ mod tests {
         assert_eq!(e.len(), 2);
         assert_eq!(e[1].place, side_by_side(2)[1]);
         assert_eq!(e[1].attend, Attend::Face("a".into()));
+        assert_eq!(e[1].file_at, "s.toml:9:8");
         assert_eq!(
             (e[0].voice.rate_wpm, e[0].voice.dectalk.as_deref()),
             (Some(200), Some("/dev/ttyS1"))
