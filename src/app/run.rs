@@ -195,6 +195,19 @@ fn voices(
 ) -> Result<(Vec<SpeechOptions>, Vec<Voices>), RunError> {
     let mut speech = Vec::new();
     let mut ports = Vec::new();
+    // `--audio-out`: one count of utterances per face, its voices sharing
+    // it; on a stage each face's files have its name.
+    let audio_out: Vec<Option<super::synth::AudioOut>> = cast
+        .iter()
+        .map(|m| {
+            let out = options.sound.audio_out.as_ref()?;
+            Some(if cast.len() > 1 {
+                out.for_face(&m.name)
+            } else {
+                out.clone()
+            })
+        })
+        .collect();
     for (k, m) in cast.iter().enumerate() {
         let rate = m.voice.rate_or(options.speech.rate_wpm);
         let base = SpeechOptions {
@@ -218,9 +231,7 @@ fn voices(
                 (None, Synthesizer::Espeak(c)) => {
                     let mut c = c.clone();
                     c.voice = c.voice.for_face(&m.voice);
-                    if k > 0 {
-                        c.audio_out = c.audio_out.map(|p| face_file(&p, &m.name));
-                    }
+                    c.audio_out = audio_out.get(k).cloned().flatten();
                     let o = SpeechOptions {
                         synthesizer: Some(format!("espeak-ng {}", c.voice.name)),
                         ..base.clone()
@@ -232,22 +243,13 @@ fn voices(
             };
         speech.push(o);
         let mut sound = options.sound.clone();
-        if k > 0 {
-            sound.audio_out = sound.audio_out.map(|p| face_file(&p, &m.name));
-        }
+        sound.audio_out = audio_out.get(k).cloned().flatten();
         ports.push(Voices {
             synth: port,
             sound: Some(super::synth::sound::link(sound)),
         });
     }
     Ok((speech, ports))
-}
-
-/// `path` (`voice.wav`) for face `name` (`voice-NAME.wav`): where a
-/// stage's other faces write their voices.
-fn face_file(path: &std::path::Path, name: &str) -> std::path::PathBuf {
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
-    path.with_file_name(format!("{}-{name}.wav", stem.unwrap_or_default()))
 }
 
 /// Runs the Animator on a stage of `cast` (names and faces; the first is

@@ -71,8 +71,12 @@ pub fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => e.exit(),
     };
+    let level = match &cli.command {
+        Command::Record(r) if r.quiet() => "warn",
+        _ => "info",
+    };
     let mut logger =
-        env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info"));
+        env_logger::Builder::from_env(env_logger::Env::default().default_filter_or(level));
     logger.format_timestamp_millis();
     if journal_stream() {
         // The journal keeps the time and reads the level from a `<N>`

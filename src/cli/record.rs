@@ -35,7 +35,8 @@ pub struct Record {
     #[arg(long, value_name = "PRESET", default_value = "superfast")]
     preset: String,
     /// No progress (a bar on a terminal, otherwise a line every 2 s and
-    /// one at the end, on stderr).
+    /// one at the end, on stderr) and no INFO lines: only warnings and
+    /// errors (RUST_LOG, when set, says otherwise).
     #[arg(long)]
     quiet: bool,
     /// Loop time (frame length) in milliseconds.
@@ -57,6 +58,13 @@ pub struct Record {
     /// sound track (the mouth heard from them, or from their speech marks).
     #[arg(long, value_name = "DIR")]
     clips: Option<std::path::PathBuf>,
+}
+
+impl Record {
+    /// `--quiet`: no progress, and only warnings and errors logged.
+    pub fn quiet(&self) -> bool {
+        self.quiet
+    }
 }
 
 /// How far `record` is, on stderr: an indicatif bar (frames, fps, ETA)

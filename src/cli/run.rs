@@ -114,8 +114,9 @@ pub struct SpeechArgs {
     /// run time; voices as `espeak-ng --voices` lists them).
     #[arg(long, value_name = "SPEC", default_value = "none")]
     pub speech: String,
-    /// With espeak, clips and streams: write each utterance's voice to
-    /// this WAV file instead of playing it.
+    /// With espeak, clips and streams: write each utterance's voice to a
+    /// file of its own instead of playing it, numbered in the order spoken
+    /// (FILE-1.wav, FILE-2.wav...; on a stage FILE-NAME-1.wav).
     #[arg(long, value_name = "FILE.wav")]
     pub audio_out: Option<std::path::PathBuf>,
     /// The folder clients' `& NAME` records play clips from (WAV files;
@@ -155,6 +156,7 @@ pub struct SpeechArgs {
 }
 
 use crate::app::run::Synthesizer as Voice;
+use crate::app::synth::AudioOut;
 use crate::app::synth::sound::SoundConfig;
 
 impl SpeechArgs {
@@ -226,7 +228,7 @@ impl SpeechArgs {
         Ok(SoundConfig {
             clips: self.clips.clone(),
             device: self.audio_device.clone(),
-            audio_out: self.audio_out.clone(),
+            audio_out: self.audio_out.as_deref().map(AudioOut::new),
             frame_ms,
             no_device: tried && !self.device_opens(),
         })
@@ -240,7 +242,7 @@ impl SpeechArgs {
             .map_err(|e| anyhow::anyhow!("--speech espeak:{voice}: {e}"))?;
         Ok(Voice::Espeak(crate::app::synth::espeak::EspeakConfig {
             voice: EspeakVoice::new(voice, self.rate.clamp(80, 450)),
-            audio_out: self.audio_out.clone(),
+            audio_out: self.audio_out.as_deref().map(AudioOut::new),
             device: self.audio_device.clone(),
             no_device: !self.device_opens(),
         }))

@@ -394,7 +394,7 @@ fn each_face_speaks_in_its_own_voice_live() {
         "the cat did not stop the host"
     );
     let t = Instant::now();
-    while !(out.exists() && dir.join("voice-kit.wav").exists()) {
+    while !(dir.join("voice-host-1.wav").exists() && dir.join("voice-kit-1.wav").exists()) {
         assert!(t.elapsed() < Duration::from_secs(10), "no voices written");
         std::thread::sleep(Duration::from_millis(50));
     }

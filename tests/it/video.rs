@@ -231,6 +231,9 @@ fn mp4_and_webm_carry_the_picture_and_the_voice_in_sync() {
     let v = &p["streams"][0];
     assert_eq!(v["r_frame_rate"], "30/1");
     assert_eq!(v["nb_frames"], "90");
+    // Its progress counts the video's frames, not the loops (75).
+    let err = common::bin::text(&out.stderr);
+    assert!(err.contains("record: 90/90 frames (100 %)"), "{err}");
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -281,10 +284,34 @@ fn record_shows_its_progress() {
     let out = record(&d, "p.png", &[]);
     let err = common::bin::text(&out.stderr);
     assert!(err.contains("record: 75/75 frames (100 %)"), "{err}");
-    let out = record(&d, "q.png", &["--quiet"]);
-    assert!(!common::bin::text(&out.stderr).contains("record:"));
-    // On a terminal: indicatif's bar, left at its end.
+    // --quiet: no progress and no INFO lines, only warnings and errors.
     let script = d.join("s.txt");
+    let quiet = common::bin::toonface()
+        .args(["record", "--quiet", "--script"])
+        .arg(&script)
+        .arg("--out")
+        .arg(d.join("q.png"))
+        .args(["--size", "320x240", "--loop-ms", "40"])
+        .env_remove("RUST_LOG")
+        .output()
+        .expect("runs");
+    assert!(quiet.status.success());
+    let err = common::bin::text(&quiet.stderr);
+    assert!(!err.contains("record:") && !err.contains("INFO"), "{err}");
+    let loud = common::bin::toonface()
+        .args(["record", "--script"])
+        .arg(&script)
+        .arg("--out")
+        .arg(d.join("l.png"))
+        .args(["--size", "320x240", "--loop-ms", "40"])
+        .env_remove("RUST_LOG")
+        .output()
+        .expect("runs");
+    assert!(
+        common::bin::text(&loud.stderr).contains("INFO"),
+        "without --quiet INFO lines are logged"
+    );
+    // On a terminal: indicatif's bar, left at its end.
     let cmd = format!(
         "{} record --script {} --out {} --size 320x240 --loop-ms 40; sleep 10",
         common::bin::PATH,

@@ -48,7 +48,9 @@ fn stream_latency(samples: &[i16], rate: u32) -> Option<(f64, f64)> {
     let voice = link(SoundConfig {
         clips: None,
         device: "default".into(),
-        audio_out: Some(dir.with_extension("wav")),
+        audio_out: Some(toonface::app::synth::AudioOut::new(
+            &dir.with_extension("wav"),
+        )),
         frame_ms: 1000.0 / 60.0,
         no_device: false,
     });
@@ -88,7 +90,10 @@ fn stream_latency(samples: &[i16], rate: u32) -> Option<(f64, f64)> {
         }
     }
     voice.send(ToPort::Stop);
-    let _ = std::fs::remove_file(dir.with_extension("wav"));
+    let _ = std::fs::remove_file(dir.with_file_name(format!(
+        "{}-1.wav",
+        dir.file_name().map(|n| n.to_string_lossy()).unwrap_or_default()
+    )));
     let start = start?;
     let sound = start.saturating_duration_since(first).as_secs_f64() * 1000.0;
     Some((sound, sound + open?))

@@ -6,8 +6,9 @@ use crate::protocol::{Record, parse_records};
 
 use super::RecordingError;
 
-/// The longest animation `record` makes, in seconds.
-pub const MAX_SECONDS: f64 = 120.0;
+/// The longest animation `record` makes, in seconds: ten minutes (video
+/// streams to ffmpeg, so only an APNG's own bytes grow with the length).
+pub const MAX_SECONDS: f64 = 600.0;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Script {
@@ -153,7 +154,7 @@ pub fn parse_script(text: &str, file: &str) -> Result<Script, RecordingError> {
         let time_col = raw.len() - after.len() + 1;
         let Some(time) = parse_time(time_word) else {
             problems.push(format!(
-                "{file}:{line_no}:{time_col}: expected a time like 0.5s or 500ms (0 to {MAX_SECONDS} s), found {time_word:?}"
+                "{file}:{line_no}:{time_col}: expected a time like 0.5s or 500ms, from 0 to {MAX_SECONDS} s (the longest record makes), found {time_word:?}"
             ));
             continue;
         };
@@ -206,8 +207,8 @@ mod tests {
         .expect("parses");
         assert_eq!(s.events.len(), 2);
         assert_eq!(s.events[1].at_us, 250_000);
-        assert_eq!(parse_time("120000ms"), Some(120_000_000));
-        assert_eq!(parse_time("121s"), None);
+        assert_eq!(parse_time("600000ms"), Some(600_000_000));
+        assert_eq!(parse_time("601s"), None);
         assert_eq!(parse_time("-1s"), None);
         assert_eq!(s.events[1].records.len(), 2);
         assert_eq!(s.end_us, Some(2_000_000));

@@ -258,11 +258,17 @@ fn encode(
     let total = (duration * fps).round().max(1.0) as u64;
     let (mut loop_k, mut written) = (0u64, 0u64);
     let make = || I420::new(view.width, view.height);
+    // The progress counts video frames (the loops done, at the video's
+    // rate), not loops.
+    let mut video_progress = |loops_done: u64, _loops: u64| {
+        let shown = (loops_done as f64 * loop_s * fps).round() as u64;
+        progress(shown.min(total), total)
+    };
     let fed = render(
         cast,
         script,
         options,
-        (frames, progress),
+        (frames, &mut video_progress),
         (make, |yuv: &I420| {
             // Video frames whose time falls in this loop show it.
             let end = (loop_k + 1) as f64 * loop_s;

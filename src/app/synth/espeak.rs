@@ -380,9 +380,9 @@ pub fn write_wav(path: &std::path::Path, sample_rate: u32, samples: &[i16]) -> s
 #[derive(Debug, Clone, PartialEq)]
 pub struct EspeakConfig {
     pub voice: EspeakVoice,
-    /// Where each utterance's voice is written (the latest replaces the one
-    /// before) instead of the sound device.
-    pub audio_out: Option<std::path::PathBuf>,
+    /// Where each utterance's voice is written, a numbered file each,
+    /// instead of the sound device.
+    pub audio_out: Option<super::AudioOut>,
     /// The ALSA device to play on (`default`).
     pub device: String,
     /// The device did not open at start (said then): play to no device.
@@ -485,10 +485,12 @@ fn say(
             return None;
         }
     };
-    if let Some(path) = &config.audio_out
-        && let Err(e) = write_wav(path, s.sample_rate, &s.samples)
-    {
-        log::warn!("speech: cannot write {}: {e}", path.display());
+    if let Some(out) = &config.audio_out {
+        let path = out.next_file();
+        match write_wav(&path, s.sample_rate, &s.samples) {
+            Ok(()) => log::info!("speech: wrote {}", path.display()),
+            Err(e) => log::warn!("speech: cannot write {}: {e}", path.display()),
+        }
     }
     let _ = tx.send(crate::speech::FromPort::Timeline {
         duration_ms: s.duration_ms(),

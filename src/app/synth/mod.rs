@@ -14,10 +14,63 @@ pub mod dectalk;
 pub mod espeak;
 pub mod sound;
 
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::thread::JoinHandle;
 
 use crate::speech::{FromPort, ToPort, from_newest_interrupt};
+
+/// Where `run --audio-out FILE.wav` writes a face's voice: every
+/// utterance to a file of its own, numbered in the order they start
+/// (`FILE-1.wav`, `FILE-2.wav`...). A face's voices (espeak-ng, clips and
+/// streams) share the count; on a stage each face has its own files,
+/// `FILE-NAME-1.wav`.
+#[derive(Debug, Clone)]
+pub struct AudioOut {
+    path: PathBuf,
+    spoken: Arc<AtomicU32>,
+}
+
+impl PartialEq for AudioOut {
+    fn eq(&self, other: &AudioOut) -> bool {
+        self.path == other.path
+    }
+}
+
+impl AudioOut {
+    pub fn new(path: &Path) -> AudioOut {
+        AudioOut {
+            path: path.to_path_buf(),
+            spoken: Arc::new(AtomicU32::new(0)),
+        }
+    }
+
+    /// The files of face `name` on a stage: `FILE-NAME-N.wav`.
+    pub fn for_face(&self, name: &str) -> AudioOut {
+        AudioOut::new(&self.with_suffix(name))
+    }
+
+    /// The next utterance's file.
+    pub fn next_file(&self) -> PathBuf {
+        let n = self.spoken.fetch_add(1, Ordering::Relaxed) + 1;
+        self.with_suffix(&n.to_string())
+    }
+
+    fn with_suffix(&self, suffix: &str) -> PathBuf {
+        let stem = self
+            .path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned());
+        let ext = self
+            .path
+            .extension()
+            .map_or("wav".into(), |e| e.to_string_lossy().into_owned());
+        self.path
+            .with_file_name(format!("{}-{suffix}.{ext}", stem.unwrap_or_default()))
+    }
+}
 
 /// A synthesizer's thread (the serial port's, or espeak-ng's): commands
 /// in, its messages out. Dropping it closes the command channel, which
@@ -116,4 +169,24 @@ pub(super) fn waiting(rx: &Receiver<ToPort>, wait: bool) -> Option<Vec<ToPort>> 
         }
     }
     Some(from_newest_interrupt(cmds))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::AudioOut;
+    use std::path::Path;
+
+    #[test]
+    fn each_utterance_has_a_file_of_its_own() {
+        let out = AudioOut::new(Path::new("/srv/out.wav"));
+        let shared = out.clone();
+        assert_eq!(out.next_file(), Path::new("/srv/out-1.wav"));
+        assert_eq!(
+            shared.next_file(),
+            Path::new("/srv/out-2.wav"),
+            "a face's voices share the count"
+        );
+        let prof = out.for_face("prof");
+        assert_eq!(prof.next_file(), Path::new("/srv/out-prof-1.wav"));
+    }
 }

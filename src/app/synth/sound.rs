@@ -41,9 +41,9 @@ pub struct SoundConfig {
     pub clips: Option<PathBuf>,
     /// The ALSA device (`default`).
     pub device: String,
-    /// Where each utterance's audio is written (the latest replaces the
-    /// one before) instead of the sound device.
-    pub audio_out: Option<PathBuf>,
+    /// Where each utterance's audio is written, a numbered file each,
+    /// instead of the sound device.
+    pub audio_out: Option<super::AudioOut>,
     /// The shortest a cue shows (a loop), ms.
     pub frame_ms: f64,
     /// The device did not open at start (said then): play to the clock.
@@ -115,6 +115,8 @@ struct Utterance {
     pending: VecDeque<i16>,
     /// Every sample, for `--audio-out`.
     all: Vec<i16>,
+    /// Its `--audio-out` file.
+    file: Option<PathBuf>,
     listener: Listener,
     cues: LiveCues,
     /// The stream's own speech marks (once one comes, they drive the
@@ -226,6 +228,7 @@ impl Voice {
             format,
             pending: VecDeque::new(),
             all: Vec::new(),
+            file: self.config.audio_out.as_ref().map(|o| o.next_file()),
             listener: Listener::new(rate),
             cues: LiveCues::new(self.config.frame_ms),
             marks: None,
@@ -522,7 +525,7 @@ impl Voice {
         if u.format.is_none() && u.written > 0 {
             return;
         }
-        if let Some(path) = &self.config.audio_out
+        if let Some(path) = &u.file
             && let Err(e) = super::espeak::write_wav(path, u.rate, &u.all)
         {
             log::warn!("speech: cannot write {}: {e}", path.display());

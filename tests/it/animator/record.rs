@@ -73,6 +73,24 @@ pub(super) fn record_writes_the_same_animated_png_every_time() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("blink.txt:2:4: expected a time"), "{e}");
     assert!(!dir.join("bad.png").exists(), "nothing written");
+    // A time past the longest recording says the limit.
+    std::fs::write(&script, "at 0s # 3 1 100 200\nat 700s # 3 1 0 0\n").expect("script");
+    let o = common::bin::toonface()
+        .args([
+            "record",
+            "--script",
+            script.to_str().expect("utf8"),
+            "--out",
+        ])
+        .arg(dir.join("bad.png"))
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("blink.txt:2:4: expected a time like 0.5s or 500ms, from 0 to 600 s (the longest record makes), found \"700s\""),
+        "{e}"
+    );
 }
 
 /// Every frame of an APNG, as RGBA.

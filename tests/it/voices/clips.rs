@@ -59,8 +59,18 @@ fn a_clip_plays_from_the_clips_folder_and_nothing_else_does() {
         "{words:?}"
     );
     assert!(words.windows(2).all(|w| w[0] <= w[1]));
-    let played = hound::WavReader::open(&out).expect("the voice was written");
+    // Every utterance is written, each to a numbered file of its own.
+    let played = hound::WavReader::open(dir.join("played-1.wav")).expect("the voice was written");
     assert_eq!(played.duration() as usize, samples.len());
+    c.send(b"& hello.wav\r\n");
+    until(&mut c, "SPEECH end", &mut seen);
+    let again = hound::WavReader::open(dir.join("played-2.wav")).expect("the second was written");
+    assert_eq!(again.duration() as usize, samples.len());
+    assert!(
+        !out.exists(),
+        "FILE.wav itself is not written: {}",
+        out.display()
+    );
 
     // Bad input: each gets its answer, and the connection carries on.
     for (line, answer) in [
@@ -268,7 +278,7 @@ fn the_mouth_opens_with_the_voice_of_a_clip_and_of_a_stream() {
         let voice = link(SoundConfig {
             clips: Some(dir.clone()),
             device: "default".into(),
-            audio_out: Some(dir.join("out.wav")),
+            audio_out: Some(toonface::app::synth::AudioOut::new(&dir.join("out.wav"))),
             frame_ms: 10.0,
             no_device: false,
         });

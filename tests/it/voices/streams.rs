@@ -258,7 +258,8 @@ fn each_face_of_a_stage_speaks_its_own_audio_at_once() {
     assert_eq!(speaking, [true, true], "{faces}");
     until(&mut host, "SPEECH end", &mut seen);
     until(&mut kit, "SPEECH end", &mut seen);
-    assert!(dir.join("out.wav").exists() && dir.join("out-kit.wav").exists());
+    // On a stage every face's files have its name.
+    assert!(dir.join("out-host-1.wav").exists() && dir.join("out-kit-1.wav").exists());
     let _ = a.terminate();
     let _ = std::fs::remove_dir_all(dir);
 }
