@@ -128,6 +128,11 @@ impl Bml {
         for line in BufReader::new(stream).lines() {
             let line = line.context("reading the animator's feedback")?;
             if line.starts_with("ERR") {
+                if self.token.is_none() && line.contains("! auth SECRET") {
+                    bail!(
+                        "the animator refused: {line}\nIt needs its secret: give --token FILE, the file it was started with."
+                    );
+                }
                 bail!("the animator refused: {line}");
             }
             let Some(f) = Feedback::parse(&line) else {

@@ -80,7 +80,9 @@ pub struct RunArgs {
     /// No window: animate, render offscreen and answer queries.
     #[arg(long, conflicts_with = "fullscreen")]
     pub headless: bool,
-    /// With --headless: skip rendering frames.
+    /// With --headless: make no renderer at start (no Vulkan at all while
+    /// no client asks for a frame); the first `? frame` makes one then, or
+    /// is answered with why it cannot.
     #[arg(long, requires = "headless")]
     pub no_render: bool,
     /// Stop after this many loops (for tests and benchmarks).

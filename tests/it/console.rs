@@ -29,7 +29,7 @@ fn sample() -> App {
     );
     app.on_line(STATE, t);
     app.on_line(
-        r#"{"records":12,"clients":["127.0.0.1:50214","127.0.0.1:50230","10.0.0.7:41002"]}"#,
+        r#"{"records":12,"clients":3,"peers":["127.0.0.1:50214","127.0.0.1:50230","10.0.0.7:41002"]}"#,
         t,
     );
     app.on_line("OK Brl 100 in 30 slices", t);
@@ -607,7 +607,7 @@ fn a_console_without_the_token_is_told_to_pass_it() {
     let dir = std::env::temp_dir().join(format!("toonface-console-token-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
     let token = dir.join("token");
-    std::fs::write(&token, "s3cret-for-the-test\n").expect("token");
+    common::token_file(&token, "s3cret-for-the-test");
     let path = token.to_str().expect("utf8").to_string();
     let a = Animator::start(&["--no-render", "--loop-ms", "20", "--token", &path]);
     let cmd = format!("{} console {}", common::bin::PATH, a.addr);

@@ -474,3 +474,38 @@ fn a_face_speaks_on_its_own_dectalk() {
     assert!(!String::from_utf8_lossy(&two.received()).contains("first"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// One meaning per name in every reply: `face` is the face's name on the
+/// stage (what `! face NAME` takes), `title` the name its file gives it,
+/// `clients` a count and `peers` the addresses.
+#[test]
+fn the_replies_mean_one_thing_by_each_name() {
+    let a = Animator::start(&["--face", "kit=faces/kit.tfo", "--face", "default"]);
+    let mut c = a.connect();
+    let mut other = a.connect();
+    let state = c.ask("? state");
+    let motors = c.ask("? motors");
+    let expressions = c.ask("? expressions");
+    assert_eq!(
+        (&state["face"], &motors["face"], &expressions["face"]),
+        (&"kit".into(), &"kit".into(), &"kit".into())
+    );
+    let title = motors["title"].as_str().expect("a title").to_string();
+    assert_eq!(expressions["title"], title.as_str());
+    assert_ne!(title, "kit", "the file's own name, not the stage's");
+    c.send(b"? faces\r\n");
+    let faces: serde_json::Value = loop {
+        let l = c.line();
+        if l.starts_with('[') {
+            break serde_json::from_str(&l).expect("JSON");
+        }
+    };
+    assert_eq!(faces[0]["name"], "kit");
+    assert_eq!(faces[0]["title"], title.as_str());
+    assert_eq!(faces[1]["name"], "default");
+    assert_eq!(faces[1]["title"], "Default");
+    let stats = other.ask("? stats");
+    assert_eq!(stats["clients"], 2);
+    assert_eq!(state["clients"], 2);
+    assert_eq!(stats["peers"].as_array().map(Vec::len), Some(2), "{stats}");
+}

@@ -73,7 +73,7 @@ fn own(web: &str) -> String {
 fn what_a_browser_must_not_do_is_refused_and_the_face_carries_on() {
     let dir = tempdir();
     let token = dir.join("secret");
-    std::fs::write(&token, "hunter22\n").expect("written");
+    crate::common::token_file(&token, "hunter22");
     let a = Animator::start(&[
         "--no-render",
         "--loop-ms",

@@ -15,10 +15,24 @@ impl std::fmt::Debug for Token {
 }
 
 impl Token {
-    /// The file's first line, without surrounding white space.
+    /// The file's first line, without surrounding white space. A file
+    /// that its group or others may read or write is refused, as ssh
+    /// refuses such a key: the secret would not be one.
     pub fn read(path: &Path) -> Result<Token, String> {
+        use std::os::unix::fs::PermissionsExt as _;
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("cannot read the token file {}: {e}", path.display()))?;
+        let mode = std::fs::metadata(path)
+            .map_err(|e| format!("cannot read the token file {}: {e}", path.display()))?
+            .permissions()
+            .mode();
+        if mode & 0o077 != 0 {
+            return Err(format!(
+                "the token file {0} may be read by others (mode {1:03o}): `chmod 600 {0}` keeps the secret yours",
+                path.display(),
+                mode & 0o777
+            ));
+        }
         let secret = text.lines().next().unwrap_or("").trim();
         if secret.is_empty() {
             return Err(format!("the token file {} is empty", path.display()));
@@ -76,6 +90,19 @@ pub(super) struct Gate {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_token_file_others_may_read_is_refused() {
+        use std::os::unix::fs::PermissionsExt as _;
+        let path = std::env::temp_dir().join(format!("toonface-token-mode-{}", std::process::id()));
+        std::fs::write(&path, "s3cret\n").expect("written");
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o644)).expect("chmod");
+        let e = Token::read(&path).expect_err("refused");
+        assert!(e.contains("(mode 644): `chmod 600 "), "{e}");
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600)).expect("chmod");
+        assert_eq!(Token::read(&path).expect("taken").secret(), "s3cret");
+        let _ = std::fs::remove_file(&path);
+    }
 
     #[test]
     fn tokens_compare_whole() {

@@ -139,7 +139,7 @@ pub(super) fn token_file(secret: &str) -> std::path::PathBuf {
         std::process::id(),
         secret.len()
     ));
-    std::fs::write(&p, format!("{secret}\n")).expect("token file");
+    common::token_file(&p, secret);
     p
 }
 
@@ -209,4 +209,48 @@ pub(super) fn a_token_guards_the_port_and_a_lan_bind_needs_one() {
         "the secret is never logged: {log}"
     );
     let _ = std::fs::remove_file(token);
+}
+
+/// A token file others may read is refused at start with the `chmod`,
+/// by the animator and its clients alike; `bml` without the token names
+/// the option.
+#[test]
+fn a_token_file_others_may_read_is_refused_and_bml_names_the_option() {
+    use std::os::unix::fs::PermissionsExt as _;
+    let open = std::env::temp_dir().join(format!("toonface-token-open-{}", std::process::id()));
+    std::fs::write(&open, "hunter22\n").expect("written");
+    std::fs::set_permissions(&open, std::fs::Permissions::from_mode(0o644)).expect("chmod");
+    let path = open.to_str().expect("utf8");
+    let out = common::bin::run(&["run", "--headless", "--port", "0", "--token", path]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = common::bin::text(&out.stderr);
+    assert!(
+        err.contains(&format!("(mode 644): `chmod 600 {path}`")),
+        "{err}"
+    );
+    let _ = std::fs::remove_file(&open);
+
+    let token = token_file("hunter22");
+    let a = Animator::start(&["--no-render", "--token", token.to_str().expect("utf8")]);
+    let bml = std::env::temp_dir().join(format!("toonface-token-bml-{}.xml", std::process::id()));
+    std::fs::write(
+        &bml,
+        "<bml xmlns=\"http://www.bml-initiative.org/bml/bml-1.0\" id=\"b1\"><head id=\"h\" lexeme=\"NOD\"/></bml>\n",
+    )
+    .expect("bml");
+    let out = common::bin::run(&["bml", "--addr", &a.addr, bml.to_str().expect("utf8")]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = common::bin::text(&out.stderr);
+    assert!(err.contains("give --token FILE"), "{err}");
+    let out = common::bin::run(&[
+        "bml",
+        "--addr",
+        &a.addr,
+        "--token",
+        token.to_str().expect("utf8"),
+        bml.to_str().expect("utf8"),
+    ]);
+    assert!(out.status.success(), "{}", common::bin::text(&out.stderr));
+    let _ = std::fs::remove_file(&bml);
+    let _ = std::fs::remove_file(&token);
 }

@@ -452,3 +452,66 @@ fn the_quick_starts_frame_line_makes_a_png() {
     assert_eq!((info.width, info.height), (400, 400));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--no-render` makes no renderer at start: the first `? frame` makes
+/// one (a frame), and where none can be made it answers with why.
+#[test]
+fn no_render_makes_the_renderer_at_the_first_frame_or_says_why_not() {
+    let a = Animator::start(&["--no-render"]);
+    let mut c = a.connect();
+    c.send(b"? frame 8x8\r\n");
+    assert!(c.line().starts_with("FRAME 8x8 "), "{}", a.log());
+    drop(c);
+    drop(a);
+    let mut child = common::bin::toonface()
+        .args(["run", "--headless", "--no-render", "--port", "0"])
+        .env("VK_DRIVER_FILES", "/nonexistent/none.json")
+        .env("VK_ICD_FILENAMES", "/nonexistent/none.json")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("runs");
+    let mut out = std::io::BufReader::new(child.stdout.take().expect("stdout"));
+    let addr = common::harness::listening_address(&mut out).expect("listens without Vulkan");
+    let mut c = Client::new(std::net::TcpStream::connect(&addr).expect("connects"));
+    c.send(b"? frame 8x8\r\n");
+    let reply = c.line();
+    assert!(
+        reply.starts_with("ERR") && reply.contains("no renderer"),
+        "{reply}"
+    );
+    assert!(
+        c.ask("? state")["frame"].as_u64().is_some(),
+        "it carries on"
+    );
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
+/// The README's ten-line Python client, word for word (with the test
+/// animator's port): it prints the lids open.
+#[test]
+fn the_readmes_python_client_sees_the_lids_open() {
+    let readme = std::fs::read_to_string(common::root().join("README.md")).expect("README");
+    let client = readme
+        .split("A ten-line Python client")
+        .nth(1)
+        .and_then(|r| r.split("```python\n").nth(1))
+        .and_then(|r| r.split("```").next())
+        .expect("the client");
+    let a = Animator::start(&[]);
+    let port = a.addr.rsplit(':').next().expect("port");
+    let out = Command::new("/usr/bin/python3")
+        .args(["-c", &client.replace("4050", port)])
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).trim(),
+        "{'Eru': 100.0, 'Elu': 100.0}"
+    );
+}

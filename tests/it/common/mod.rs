@@ -265,3 +265,11 @@ pub fn editor_control(file: &Path, name: &str) -> (i32, i32) {
         std::thread::sleep(std::time::Duration::from_millis(100));
     }
 }
+
+/// A token file holding `secret`, only its owner's (mode 600, as the
+/// animator requires).
+pub fn token_file(path: &Path, secret: &str) {
+    use std::os::unix::fs::PermissionsExt as _;
+    std::fs::write(path, format!("{secret}\n")).expect("token file");
+    std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o600)).expect("chmod 600");
+}

@@ -384,7 +384,7 @@ impl App {
                 }
             }
             // `? stats`: who is connected.
-            Answer::Stats(s) => self.peers = s.clients,
+            Answer::Stats(s) => self.peers = s.peers,
             Answer::Expressions(e) => {
                 self.expressions = e
                     .expressions

@@ -115,18 +115,24 @@ fn quick_nudges_add_up() {
 fn a_typed_query_shows_its_answer() {
     let mut a = app();
     let before = a.log.len();
-    a.on_line(r#"{"clients":["127.0.0.1:5"],"records":3}"#, Instant::now());
+    a.on_line(
+        r#"{"clients":1,"peers":["127.0.0.1:5"],"records":3}"#,
+        Instant::now(),
+    );
     assert_eq!(a.log.len(), before, "an answer nobody typed for");
     a.handle_key(key(KeyCode::Char('?')));
     for c in " stats".chars() {
         a.handle_key(key(KeyCode::Char(c)));
     }
     assert_eq!(a.handle_key(key(KeyCode::Enter)), ["? stats"]);
-    a.on_line(r#"{"clients":["127.0.0.1:5"],"records":3}"#, Instant::now());
+    a.on_line(
+        r#"{"clients":1,"peers":["127.0.0.1:5"],"records":3}"#,
+        Instant::now(),
+    );
     let shown: Vec<&String> = a.log.iter().skip(before).collect();
     assert_eq!(shown[0], "> ? stats");
     assert!(
-        shown[1].starts_with("{\"clients\":[\"127.0.0.1:5\"]"),
+        shown[1].starts_with("{\"clients\":1,\"peers\":[\"127.0.0.1:5\"]"),
         "{shown:?}"
     );
     a.on_line("FRAME 4x3 iVBORw0KGgo=", Instant::now());
@@ -266,7 +272,7 @@ fn lines_update_the_state_and_the_log() {
         Some("ERR col 3: unknown control point 18")
     );
     a.on_line(
-        r#"{"records":3,"clients":["127.0.0.1:5000","127.0.0.1:5001"]}"#,
+        r#"{"records":3,"clients":2,"peers":["127.0.0.1:5000","127.0.0.1:5001"]}"#,
         Instant::now(),
     );
     assert_eq!(a.peers, vec!["127.0.0.1:5000", "127.0.0.1:5001"]);

@@ -79,8 +79,9 @@ impl Engine<'_> {
             })
             .collect();
         Motors {
-            face: self.face.name().to_string(),
+            face: self.name.clone(),
             motors,
+            title: self.face.name().to_string(),
         }
     }
 
@@ -112,17 +113,19 @@ impl Engine<'_> {
         });
         Expressions {
             expressions: expressions.collect(),
-            face: self.face.name().to_string(),
+            face: self.name.clone(),
+            title: self.face.name().to_string(),
             units: units.collect(),
         }
     }
 
-    /// `? stats`, but for its `clients` and `dropped_replies`, which the
-    /// stage fills in.
+    /// `? stats`, but for its `clients`, `peers` and `dropped_replies`,
+    /// which the stage fills in.
     pub fn stats(&self) -> Stats {
         let uptime = self.now.saturating_duration_since(self.started);
         Stats {
-            clients: Vec::new(),
+            clients: 0,
+            peers: Vec::new(),
             dropped_replies: 0,
             errors: self.errors,
             frame: self.frame,

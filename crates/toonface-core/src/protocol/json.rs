@@ -127,7 +127,11 @@ pub struct ExpressionInfo {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Expressions {
     pub expressions: Vec<ExpressionInfo>,
+    /// The face's name on the stage, as in `? state`.
     pub face: String,
+    /// The name its file gives it.
+    #[serde(default)]
+    pub title: String,
     pub units: Vec<UnitInfo>,
 }
 
@@ -148,8 +152,12 @@ pub struct MotorInfo {
 /// `? motors`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Motors {
+    /// The face's name on the stage, as in `? state`.
     pub face: String,
     pub motors: Vec<MotorInfo>,
+    /// The name its file gives it.
+    #[serde(default)]
+    pub title: String,
 }
 
 /// Percentiles of the last samples of a quantity (ms), rounded to µs.
@@ -162,12 +170,13 @@ pub struct Percentiles {
     pub samples: u64,
 }
 
-/// `? stats`. `clients` and `records` tell it from the other replies; the
+/// `? stats`. `records` and `peers` tell it from the other replies; the
 /// rest read as their defaults when missing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Stats {
-    /// The peers' addresses.
-    pub clients: Vec<String>,
+    /// How many clients are connected, as in `? state`.
+    #[serde(default)]
+    pub clients: usize,
     #[serde(default)]
     pub dropped_replies: u64,
     #[serde(default)]
@@ -182,6 +191,8 @@ pub struct Stats {
     pub latency_ms: Percentiles,
     #[serde(default)]
     pub loop_ms: f64,
+    /// The connected clients' addresses.
+    pub peers: Vec<String>,
     pub records: u64,
     #[serde(default)]
     pub render_ms: Percentiles,
@@ -260,6 +271,7 @@ mod tests {
                 rest: 40.0,
                 unit: "percent".into(),
             }],
+            title: "F".into(),
         };
         let line = to_line(&motors);
         assert!(
@@ -308,7 +320,7 @@ pub struct FaceInfo {
     /// The face's name on the stage (what `! face NAME` takes).
     pub name: String,
     /// The name its file gives it.
-    pub face: String,
+    pub title: String,
     /// Its cell: x, y, width, height as fractions of the frame.
     pub place: [f32; 4],
     pub speaking: bool,

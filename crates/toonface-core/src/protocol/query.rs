@@ -65,16 +65,41 @@ pub(super) fn parse(rest: &[char], col0: usize) -> Result<Record, RecordError> {
                 format!("unexpected {:?} after ? {name}; {QUERIES}", w[1].1),
             ));
         }
-        [name, ..] => return Err(err(w[0].0, format!("unknown query {name:?}; {QUERIES}"))),
+        [name, ..] => {
+            let near = near_queries(name);
+            return Err(err(
+                w[0].0,
+                format!("unknown query {name:?}{near}; {QUERIES}"),
+            ));
+        }
     };
     Ok(Record::Query(query))
 }
 
 /// The queries, as errors list them.
 const QUERIES: &str =
-    "the queries are ? state, ? motors, ? stats, ? expressions, ? frame [WxH] and ? help";
+    "the queries are ? state, ? motors, ? stats, ? expressions, ? faces, ? frame [WxH] and ? help";
 /// The queries that take nothing after them.
-const KNOWN: [&str; 5] = ["state", "motors", "stats", "expressions", "help"];
+const KNOWN: [&str; 6] = ["state", "motors", "stats", "expressions", "faces", "help"];
+
+/// `; did you mean ? stats` for a query cut short or run on (`stat`,
+/// `statess`), naming each that fits; nothing when none does.
+fn near_queries(typed: &str) -> String {
+    if typed.chars().count() < 2 {
+        return String::new();
+    }
+    let near: Vec<String> = KNOWN
+        .iter()
+        .chain(&["frame"])
+        .filter(|q| q.starts_with(typed) || typed.starts_with(**q))
+        .map(|q| format!("? {q}"))
+        .collect();
+    match near.as_slice() {
+        [] => String::new(),
+        [one] => format!("; did you mean {one}"),
+        [first @ .., last] => format!("; did you mean {} or {last}", first.join(", ")),
+    }
+}
 
 /// `640x480`, each side 1 to [`MAX_FRAME_SIDE`].
 fn parse_size(s: &str) -> Option<(u32, u32)> {

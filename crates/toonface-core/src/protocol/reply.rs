@@ -303,7 +303,7 @@ mod tests {
             Reply::Json(Box::new(crate::protocol::json::Answer::Faces(vec![
                 crate::protocol::json::FaceInfo {
                     name: "kit".into(),
-                    face: "Kit".into(),
+                    title: "Kit".into(),
                     place: [0.0, 0.0, 0.5, 1.0],
                     speaking: false,
                     attend: "auto".into(),

@@ -220,6 +220,13 @@ fn errors_name_the_problem_and_the_column() {
             "! viewer has 1 value; ! viewer takes X Y (degrees, -90 to 90) or off",
         ),
         ("? foo", 3, "unknown query \"foo\"; the queries are"),
+        (
+            "? stat",
+            3,
+            "unknown query \"stat\"; did you mean ? state or ? stats; the queries are ? state, ? motors, ? stats, ? expressions, ? faces,",
+        ),
+        ("? face", 3, "unknown query \"face\"; did you mean ? faces;"),
+        ("? faces now", 9, "unexpected \"now\" after ? faces;"),
         ("? state now", 9, "unexpected \"now\" after ? state"),
         ("? frame 0x10", 9, "frame size \"0x10\" is not one"),
     ];

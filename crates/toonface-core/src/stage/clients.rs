@@ -161,7 +161,8 @@ impl Clients {
         match answer {
             Answer::State(s) => s.clients = self.all.len(),
             Answer::Stats(s) => {
-                s.clients = self.all.values().map(|c| c.peer.clone()).collect();
+                s.clients = self.all.len();
+                s.peers = self.all.values().map(|c| c.peer.clone()).collect();
                 s.dropped_replies = self.all.values().map(|c| c.out.dropped()).sum();
             }
             Answer::Expressions(_) | Answer::Motors(_) | Answer::Faces(_) => {}

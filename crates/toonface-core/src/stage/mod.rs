@@ -282,7 +282,7 @@ impl<'f> Stage<'f> {
             .enumerate()
             .map(|(k, a)| FaceInfo {
                 name: a.name.clone(),
-                face: a.engine.face().name().to_string(),
+                title: a.engine.face().name().to_string(),
                 place: [a.place.x, a.place.y, a.place.width, a.place.height],
                 speaking: a.engine.speaking(),
                 attend: Setting::Attend(a.attend.clone()).to_string()["attend ".len()..]

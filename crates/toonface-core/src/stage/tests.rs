@@ -363,7 +363,7 @@ fn a_tick_applies_records_steps_and_poses() {
     };
     assert_eq!((s.frame, s.records, s.errors, s.late), (3, 3, 1, 0));
     assert_eq!(s.latency_ms.p50, Some(4.0));
-    assert_eq!(s.clients, ["127.0.0.1:9"]);
+    assert_eq!((s.clients, s.peers), (1, vec!["127.0.0.1:9".to_string()]));
 }
 
 #[test]

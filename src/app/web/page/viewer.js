@@ -130,7 +130,9 @@ function connect(secret) {
     if (text.startsWith("SCENE ")) {
       scene = JSON.parse(text.slice(6));
       requestAnimationFrame(draw);
-    } else if (text.startsWith("{\"clients\"")) {
+    } else if (text.startsWith("{") && text.includes("\"motors\":[{\"code\"") && text.includes("\"pending\"")) {
+      // `? state` (its motors have values and pending slices; `? motors`'
+      // have ranges).
       showState(JSON.parse(text));
     } else {
       log(text);
