@@ -159,11 +159,15 @@ struct Systemd {
 }
 
 impl Systemd {
-    /// Boots with `units` (name, text) in /run/systemd/system, each
-    /// wanted by the boot target.
-    fn boot(dir: &std::path::Path, units: &[(&str, String)]) -> Systemd {
-        let units_dir = dir.join("units");
-        std::fs::create_dir_all(&units_dir).expect("units folder");
+    /// Boots to `multi-user.target`, a bare one here: journald and what is
+    /// enabled in `etc` (the machine's /etc/systemd/system, kept from one
+    /// boot to the next as a disk would be), and `runtime` units (name,
+    /// text) in /run/systemd/system for this boot only.
+    fn boot(dir: &std::path::Path, etc: &std::path::Path, runtime: &[(&str, &str)]) -> Systemd {
+        let units_dir = dir.join("runtime");
+        let _ = std::fs::remove_dir_all(&units_dir);
+        std::fs::create_dir_all(&units_dir).expect("runtime units folder");
+        std::fs::create_dir_all(etc).expect("the etc folder");
         // The test's own folders (the program, its faces, this folder)
         // stay where they are when they lie under a folder replaced by a
         // fresh one (a clone in /tmp): bound aside in the new /run and
@@ -196,35 +200,29 @@ impl Systemd {
                 "mkdir -p '{p}'\nmount --bind '/run/keep{p}' '{p}'\n"
             ));
         }
-        script.push_str(
-            "chmod 1777 /tmp /var/tmp\n\
-             U=/run/systemd/system\n\
-             mkdir -p $U/toonface-test.target.wants\n",
-        );
+        // The machine's own units are hidden behind the test's folder.
+        script.push_str(&format!(
+            "mount --bind '{}' /etc/systemd/system\n",
+            etc.display()
+        ));
+        script.push_str("chmod 1777 /tmp /var/tmp\nU=/run/systemd/system\nmkdir -p $U\n");
         // What a booting machine does to itself (devices, sysctls, kernel
-        // modules, users, /tmp's cleaning) is masked: this systemd only
-        // runs services.
+        // modules, users, /tmp's cleaning, logins) is masked: this systemd
+        // only runs services.
         for unit in MASKED {
             script.push_str(&format!("ln -s /dev/null $U/{unit}\n"));
         }
-        std::fs::write(
-            units_dir.join("toonface-test.target"),
-            "[Unit]\nDescription=toonface's service test\nDefaultDependencies=no\n\
-             Wants=systemd-journald.socket\nAfter=systemd-journald.socket\n",
-        )
-        .expect("target");
-        script.push_str(&format!(
-            "cp {}/toonface-test.target $U/\n",
-            units_dir.display()
-        ));
-        for (name, text) in units {
-            std::fs::write(units_dir.join(name), text).expect("unit");
-            script.push_str(&format!(
-                "cp {0}/{name} $U/{name}\nln -s $U/{name} $U/toonface-test.target.wants/{name}\n",
-                units_dir.display()
-            ));
+        let target = "[Unit]\nDescription=a bare multi-user system for toonface's test\n\
+             DefaultDependencies=no\nWants=systemd-journald.socket\nAfter=systemd-journald.socket\n";
+        for (name, text) in [("multi-user.target", target)].iter().chain(runtime) {
+            let file = units_dir.join(name);
+            if let Some(parent) = file.parent() {
+                std::fs::create_dir_all(parent).expect("drop-in folder");
+            }
+            std::fs::write(&file, text).expect("unit");
         }
-        script.push_str(&format!("exec {SYSTEMD} --unit=toonface-test.target\n"));
+        script.push_str(&format!("cp -r {}/. $U/\n", units_dir.display()));
+        script.push_str(&format!("exec {SYSTEMD} --unit=multi-user.target\n"));
         let log = std::fs::File::create(dir.join("systemd.log")).expect("log");
         let unshare = Command::new("/usr/bin/unshare")
             .args([
@@ -262,14 +260,20 @@ impl Systemd {
         Systemd { unshare, init }
     }
 
-    /// Runs `command` inside the namespaces; its stdout.
+    /// Runs `command` inside the namespaces, in the repository; its
+    /// stdout.
     fn run(&self, command: &[&str]) -> String {
-        let out = Command::new("/usr/bin/nsenter")
+        bin::text(&self.run_output(command).stdout)
+    }
+
+    /// Runs `command` inside the namespaces, in the repository.
+    fn run_output(&self, command: &[&str]) -> std::process::Output {
+        Command::new("/usr/bin/nsenter")
             .args(["-t", &self.init.to_string(), "-m", "-p", "--"])
             .args(command)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()
-            .expect("nsenter runs");
-        String::from_utf8_lossy(&out.stdout).into_owned()
+            .expect("nsenter runs")
     }
 
     /// `systemctl show UNIT -p PROPERTY`'s value.
@@ -336,6 +340,11 @@ const MASKED: &[&str] = &[
     "kmod-static-nodes.service",
     "systemd-pstore.service",
     "getty.target",
+    "dbus.service",
+    "systemd-logind.service",
+    "systemd-update-utmp-runlevel.service",
+    "systemd-user-sessions.service",
+    "systemd-ask-password-wall.path",
 ];
 
 /// A free TCP port on 127.0.0.1 (free when asked; the Animator binds it
@@ -347,51 +356,87 @@ fn free_port() -> u16 {
         .port()
 }
 
+/// The README's kiosk on a real systemd: `service install --system` run
+/// on the booted machine writes, enables and starts the unit; after a
+/// "reboot" (that systemd killed, a new one booted on the same
+/// /etc/systemd/system) the face runs with nobody starting it; a frozen
+/// loop is restarted on the watchdog; the journal has the Animator's lines
+/// at their levels.
 #[test]
-fn systemd_restarts_a_frozen_loop_on_its_watchdog() {
+fn the_installed_kiosk_runs_after_a_reboot_and_a_frozen_loop_is_restarted() {
     if let Some(why) = no_systemd() {
         eprintln!("skipped: a real systemd cannot be booted here ({why})");
         return;
     }
     let dir = scratch("service_systemd");
+    let etc = dir.join("etc-systemd-system");
     let port = free_port().to_string();
-    // The unit as `service install` writes it (a system unit, headless,
-    // a two-second watchdog), and a drop-in for the test's boot: no
-    // default dependencies (this systemd boots nothing else) and no core
-    // dump of the killed process.
-    let out = bin::toonface()
-        .args([
-            "service", "install", "--system", "--user", "root", "--print",
-        ])
-        .args([
-            "--watchdog",
-            "2",
-            "--",
-            "--size",
-            "160x120",
-            "--port",
-            &port,
-        ])
-        .output()
-        .expect("service install runs");
-    assert!(out.status.success(), "{}", bin::text(&out.stderr));
-    let mut unit = bin::text(&out.stdout);
-    assert!(unit.contains("\nExecStart="), "{unit}");
-    assert!(
-        unit.contains(" --headless "),
-        "a system unit runs headless: {unit}"
+    let addr = format!("127.0.0.1:{port}");
+    // For the test's boots: the unit without the default dependencies of
+    // a full boot (this systemd boots nothing else), no core dump of a
+    // killed process.
+    let drop_in = (
+        "toonface.service.d/test.conf",
+        "[Unit]\nDefaultDependencies=no\n[Service]\nLimitCORE=0\n",
     );
-    unit = unit.replace("[Unit]\n", "[Unit]\nDefaultDependencies=no\n");
-    unit = unit.replace("[Service]\n", "[Service]\nLimitCORE=0\n");
-    let systemd = Systemd::boot(&dir, &[("toonface.service", unit)]);
+    let first_boot = Systemd::boot(&dir, &etc, &[drop_in]);
+    let t = Instant::now();
+    while first_boot.property("multi-user.target", "ActiveState") != "active" {
+        assert!(
+            t.elapsed() < Duration::from_secs(30),
+            "no boot:\n{}",
+            first_boot.run(&["journalctl", "--no-pager"])
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    // As the README says, on the booted machine.
+    let install = first_boot.run_output(&[
+        bin::PATH,
+        "service",
+        "install",
+        "--system",
+        "--user",
+        "root",
+        "--watchdog",
+        "2",
+        "--",
+        "--size",
+        "160x120",
+        "--port",
+        &port,
+    ]);
+    assert!(install.status.success(), "{}", bin::text(&install.stderr));
+    let said = bin::text(&install.stdout);
+    assert!(
+        said.contains("wrote /etc/systemd/system/toonface.service"),
+        "{said}"
+    );
+    assert!(
+        said.contains("enabled toonface.service; logs: journalctl -u toonface.service -f"),
+        "{said}"
+    );
+    assert!(etc.join("toonface.service").is_file());
+    // (A link to /etc/systemd/system/toonface.service, which is the test's
+    // folder only inside the namespaces.)
+    let link = std::fs::read_link(etc.join("multi-user.target.wants/toonface.service"));
+    assert_eq!(
+        link.ok().as_deref(),
+        Some(std::path::Path::new("/etc/systemd/system/toonface.service")),
+        "not enabled"
+    );
+    first_boot
+        .active("toonface.service", "", Duration::from_secs(60))
+        .unwrap_or_else(|e| panic!("{e}"));
+    drop(first_boot);
 
+    // The reboot: nobody starts the face.
+    let systemd = Systemd::boot(&dir, &etc, &[drop_in]);
     // Type=notify: active only once the Animator said READY=1.
     let first = systemd
         .active("toonface.service", "", Duration::from_secs(60))
-        .unwrap_or_else(|e| panic!("{e}"));
+        .unwrap_or_else(|e| panic!("after the reboot: {e}"));
     let status = systemd.property("toonface.service", "StatusText");
-    assert_eq!(status, format!("animating default on 127.0.0.1:{port}"));
-    let addr = format!("127.0.0.1:{port}");
+    assert_eq!(status, format!("animating default on {addr}"));
     let mut client =
         super::common::net::Client::new(std::net::TcpStream::connect(&addr).expect("connects"));
     assert!(client.ask("? state")["motors"].is_array());
@@ -455,7 +500,7 @@ fn systemd_restarts_a_frozen_loop_on_its_watchdog() {
     let mut client = super::common::net::Client::new(stream);
     assert!(client.ask("? state")["motors"].is_array());
     eprintln!(
-        "systemd restarted the frozen Animator (PID {first} → {second}) {took:.1?} after SIGSTOP"
+        "installed, rebooted, running; systemd restarted the frozen Animator (PID {first} → {second}) {took:.1?} after SIGSTOP"
     );
 }
 

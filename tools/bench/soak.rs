@@ -11,8 +11,14 @@
 //! `clients`, `none` (idle life only); `swapchain` presents through the
 //! Vulkan swapchain instead of the default path.
 //!
-//! Every 5 s it samples the animator's resident memory, open files and
-//! threads against the frames done. Printed: frames and their 60 fps
+//! Every 5 s it samples the animator's resident memory (and of it the
+//! anonymous part: the heap, malloc's arenas, buffers in host memory),
+//! open files and threads against the frames done. At the end of the
+//! warm-up and at the end it reads every mapping's resident size
+//! (`/proc/PID/smaps`) and prints those that grew most, so a growth is
+//! told apart: anonymous memory that goes on growing is a leak, file
+//! pages are a library's code and data touched for the first time (which
+//! ends when every path has run). Printed: frames and their 60 fps
 //! equivalent in hours, memory at the end of the warm-up and at the end,
 //! the growth per million frames from a least-squares line over the samples
 //! after the warm-up and over their second half (what three weeks at 60 fps
@@ -35,15 +41,45 @@ const SENTENCE: &str = "$+ \"Good morning everybody, my name is Toonface and I a
 const EXPRESSIONS: [&str; 4] = ["happy", "surprised", "sad", "angry"];
 const WARM_UP: Duration = Duration::from_secs(30);
 
-/// A sample: frames done, resident MiB, open files, threads.
-type Sample = (f64, f64, usize, usize);
+/// A sample: frames done, resident MiB, open files, threads, anonymous
+/// resident MiB.
+type Sample = (f64, f64, usize, usize, f64);
 
 fn sample(a: &Animator, c: &mut Client) -> Sample {
     let pid = a.child.id();
     let count =
         |dir: &str| std::fs::read_dir(format!("/proc/{pid}/{dir}")).map_or(0, Iterator::count);
     let frame = c.ask("? stats")["frame"].as_f64().unwrap_or(f64::NAN);
-    (frame, a.rss_mib(), count("fd"), count("task"))
+    let rollup = std::fs::read_to_string(format!("/proc/{pid}/smaps_rollup")).unwrap_or_default();
+    let anon = kib(&rollup, "Anonymous:").map_or(f64::NAN, |k| k / 1024.0);
+    (frame, a.rss_mib(), count("fd"), count("task"), anon)
+}
+
+/// The first `field` line's kB in `text`.
+fn kib(text: &str, field: &str) -> Option<f64> {
+    text.lines()
+        .find_map(|l| l.strip_prefix(field))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+}
+
+/// Resident MiB of each mapping of `pid`, by what it maps (a file's
+/// path, `[heap]`, `[anon]` for all anonymous ones together).
+fn mappings(pid: u32) -> std::collections::BTreeMap<String, f64> {
+    let text = std::fs::read_to_string(format!("/proc/{pid}/smaps")).unwrap_or_default();
+    let mut out = std::collections::BTreeMap::new();
+    let mut current = String::new();
+    for line in text.lines() {
+        let mut words = line.split_whitespace();
+        let first = words.next().unwrap_or("");
+        if first.contains('-') && !first.ends_with(':') {
+            // A mapping's header: address perms offset dev inode [path].
+            current = words.nth(4).unwrap_or("[anon]").to_string();
+        } else if first == "Rss:" {
+            let kb: f64 = words.next().and_then(|k| k.parse().ok()).unwrap_or(0.0);
+            *out.entry(current.clone()).or_insert(0.0) += kb / 1024.0;
+        }
+    }
+    out
 }
 
 /// Least-squares slope of y over x.
@@ -122,6 +158,7 @@ fn main() {
     let start = Instant::now();
     let first = sample(&a, &mut c);
     let mut after_warm_up: Vec<Sample> = Vec::new();
+    let mut warm_maps = None;
     let mut k = 0;
     while start.elapsed() < Duration::from_secs(secs) {
         for _ in 0..5 {
@@ -130,9 +167,11 @@ fn main() {
         }
         if start.elapsed() >= WARM_UP {
             after_warm_up.push(sample(&a, &mut c));
+            warm_maps.get_or_insert_with(|| mappings(a.child.id()));
         }
     }
     let last = sample(&a, &mut c);
+    let end_maps = mappings(a.child.id());
     println!(
         "soak: parts {}",
         if parts.is_empty() {
@@ -142,6 +181,35 @@ fn main() {
         }
     );
     report(secs, first, &after_warm_up, last);
+    if let Some(warm) = warm_maps {
+        grown(&warm, &end_maps);
+    }
+}
+
+/// The mappings that grew most from the warm-up to the end.
+fn grown(
+    warm: &std::collections::BTreeMap<String, f64>,
+    end: &std::collections::BTreeMap<String, f64>,
+) {
+    let mut growth: Vec<(f64, &String)> = end
+        .iter()
+        .map(|(k, v)| (v - warm.get(k).copied().unwrap_or(0.0), k))
+        .filter(|(g, _)| g.abs() >= 0.05)
+        .collect();
+    growth.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let shown: Vec<String> = growth
+        .iter()
+        .take(8)
+        .map(|(g, k)| format!("{k} {g:+.2}"))
+        .collect();
+    println!(
+        "  resident MiB grown per mapping from the warm-up to the end: {}",
+        if shown.is_empty() {
+            "none by 0.05 MiB or more".to_string()
+        } else {
+            shown.join(", ")
+        }
+    );
 }
 
 fn report(secs: u64, first: Sample, samples: &[Sample], last: Sample) {
@@ -178,6 +246,13 @@ fn report(secs: u64, first: Sample, samples: &[Sample], last: Sample) {
     println!(
         "  growth over the second half of the samples: {late:.3} MiB per million frames ({:.1} MiB in three weeks at 60 fps)",
         late * weeks
+    );
+    let anon: Vec<(f64, f64)> = samples.iter().map(|s| (s.0 / 1e6, s.4)).collect();
+    println!(
+        "  of it anonymous: {:.1} MiB after the warm-up, {:.1} MiB at the end; over the second half {:.3} MiB per million frames",
+        warm.4,
+        last.4,
+        slope(&anon[anon.len() / 2..])
     );
     println!(
         "  open files: {} at the start, {} after the warm-up, {} at the end; threads: {}, {}, {}",
