@@ -198,3 +198,27 @@ fn the_eyes_find_the_viewer_and_keep_contact_while_the_head_turns() {
     c.send(b"! viewer off\r\n");
     assert_eq!(c.line(), "OK viewer off");
 }
+
+/// `! viewer X Y Z`: a place in the room in metres, turned into the
+/// directions the face looks at it with; a place behind the screen is an
+/// error that says what a position is, and the face carries on.
+#[test]
+fn a_viewer_placed_in_metres_is_looked_at_in_degrees() {
+    let a = Animator::start(&["--no-render"]);
+    let mut c = a.connect();
+    c.send(b"! ack on\r\n! viewer 1 0 1\r\n");
+    assert_eq!(c.line(), "OK ack on");
+    assert_eq!(c.line(), "OK viewer 45 0");
+    assert_eq!(
+        c.ask("? state")["idle"]["viewer"],
+        serde_json::json!([45.0, 0.0])
+    );
+    c.send(b"! viewer 0 0 -1\r\n");
+    let e = c.line();
+    assert!(e.starts_with("ERR col 14: viewer Z -1 is not in front of the screen; a viewer position is X Y Z in metres"), "{e}");
+    assert_eq!(
+        c.ask("? state")["idle"]["viewer"],
+        serde_json::json!([45.0, 0.0]),
+        "kept"
+    );
+}

@@ -10,7 +10,7 @@ use super::{Record, RecordError};
 /// What `? help` says of `!` records.
 pub const HELP: &[&str] = &[
     "! ack on|off: answer every record with OK (off at first); ! watch on|off: a line of state every loop; ! notify on|off: SPEECH lines",
-    "! idle on|off|0..100: idle life (blinks, breathing, glances) and how lively; ! viewer X Y|off: where the viewer is, in degrees",
+    "! idle on|off|0..100: idle life (blinks, breathing, glances) and how lively; ! viewer X Y|X Y Z|off: where the viewer is, in degrees, or in metres from the screen's centre",
     "! face NAME: address that face of the stage (the first at first); ! watch all: state lines for every face; ! attend auto|off|NAME: whom the face looks at while idle",
     "! stop: stop what the face says (text, a clip or a stream) and what waits to be said",
     "! auth SECRET: the first line where the animator has a token; ! console: the operator's console",
@@ -121,10 +121,14 @@ pub(super) fn parse(rest: &[char], col0: usize) -> Result<Record, RecordError> {
             name.to_string(),
             Some((angle(&w, 2, "target")?, angle(&w, 3, "target")?)),
         ),
+        ["target", name, _, _, _] if target_name(name) => {
+            Setting::Target(name.to_string(), Some(position(&w, 2, "target")?))
+        }
         ["viewer", "off"] => Setting::Viewer(None),
         ["viewer", _, _] => {
             Setting::Viewer(Some((angle(&w, 1, "viewer")?, angle(&w, 2, "viewer")?)))
         }
+        ["viewer", _, _, _] => Setting::Viewer(Some(position(&w, 1, "viewer")?)),
         [] => return Err(err(col0 - 1, format!("empty setting; {SETTINGS}"))),
         [name, rest @ ..] => return Err(wrong_value(&w, name, rest.len())),
     };
@@ -151,8 +155,43 @@ fn angle(w: &[(usize, String)], i: usize, what: &str) -> Result<f32, RecordError
     Ok(v as f32)
 }
 
+/// Words `i` to `i + 2`, a `what` position in the room in metres from
+/// the screen's centre, in the degrees' sense (X toward the left of one
+/// who faces the screen, Y up, Z out of the screen, in front of it), as
+/// the directions to it in degrees, to a hundredth.
+fn position(w: &[(usize, String)], i: usize, what: &str) -> Result<(f32, f32), RecordError> {
+    let allowed = format!(
+        "a {what} position is X Y Z in metres from the screen's centre (X left, Y up, Z in front, more than 0)"
+    );
+    let mut v = [0.0f64; 3];
+    for (k, axis) in ["X", "Y", "Z"].iter().enumerate() {
+        v[k] = number(&w[i + k], &format!("{what} {axis}"), &allowed)?;
+        if v[k].abs() > 100.0 {
+            return Err(err(
+                w[i + k].0,
+                format!(
+                    "{what} {axis} {} is more than 100 m away; {allowed}",
+                    w[i + k].1
+                ),
+            ));
+        }
+    }
+    let [x, y, z] = v;
+    if z <= 0.0 {
+        return Err(err(
+            w[i + 2].0,
+            format!(
+                "{what} Z {} is not in front of the screen; {allowed}",
+                w[i + 2].1
+            ),
+        ));
+    }
+    let degrees = |a: f64| ((a.to_degrees() * 100.0).round() / 100.0) as f32;
+    Ok((degrees(x.atan2(z)), degrees(y.atan2(x.hypot(z)))))
+}
+
 /// The settings, as errors list them.
-const SETTINGS: &str = "the settings are ! ack on|off, ! watch on|off|all, ! notify on|off, ! idle on|off|0..100, ! viewer X Y|off, ! feedback own|all|off, ! target NAME X Y|off, ! face NAME, ! attend auto|off|NAME, ! stop, ! console and ! auth SECRET";
+const SETTINGS: &str = "the settings are ! ack on|off, ! watch on|off|all, ! notify on|off, ! idle on|off|0..100, ! viewer X Y|X Y Z|off, ! feedback own|all|off, ! target NAME X Y|X Y Z|off, ! face NAME, ! attend auto|off|NAME, ! stop, ! console and ! auth SECRET";
 
 /// Why a setting's words are not one: a known name with the wrong value
 /// (naming the value and what the setting takes), or an unknown name.
@@ -161,11 +200,13 @@ fn wrong_value(w: &[(usize, String)], name: &str, values: usize) -> RecordError 
         "ack" | "notify" => "on or off",
         "watch" => "on, off or all",
         "idle" => "on, off or a liveliness from 0 to 100",
-        "viewer" => "X Y (degrees, -90 to 90) or off",
+        "viewer" => "X Y (degrees, -90 to 90), X Y Z (metres from the screen's centre) or off",
         "feedback" => "own, all or off",
         "face" => "the NAME of a face on the stage (? faces lists them)",
         "attend" => "auto, off or the NAME of a face",
-        "target" => "a NAME (not viewer or camera) and X Y (degrees, -90 to 90) or off",
+        "target" => {
+            "a NAME (not viewer or camera) and X Y (degrees, -90 to 90), X Y Z (metres from the screen's centre) or off"
+        }
         "console" | "stop" => "nothing",
         _ => return err(w[0].0, format!("unknown setting {name:?}; {SETTINGS}")),
     };

@@ -217,7 +217,7 @@ fn errors_name_the_problem_and_the_column() {
         (
             "! viewer 10",
             10,
-            "! viewer has 1 value; ! viewer takes X Y (degrees, -90 to 90) or off",
+            "! viewer has 1 value; ! viewer takes X Y (degrees, -90 to 90), X Y Z (metres from the screen's centre) or off",
         ),
         ("? foo", 3, "unknown query \"foo\"; the queries are"),
         (
@@ -292,6 +292,41 @@ fn expressions_easing_idle_and_the_viewer() {
         Record::Set(Setting::Viewer(Some((-10.0, 5.5))))
     );
     assert_eq!(p("! viewer off"), Record::Set(Setting::Viewer(None)));
+    // A place in the room, in metres: the directions to it.
+    assert_eq!(
+        p("! viewer 1 0 1"),
+        Record::Set(Setting::Viewer(Some((45.0, 0.0))))
+    );
+    assert_eq!(
+        p("! viewer -0.5 0.3 2"),
+        Record::Set(Setting::Viewer(Some((-14.04, 8.28))))
+    );
+    assert_eq!(
+        p("! target ann 0 -1 1"),
+        Record::Set(Setting::Target("ann".into(), Some((0.0, -45.0))))
+    );
+    for (bad, col, wanted) in [
+        (
+            "! viewer 1 0 0",
+            14,
+            "viewer Z 0 is not in front of the screen",
+        ),
+        (
+            "! viewer 1 0 -2",
+            14,
+            "viewer Z -2 is not in front of the screen",
+        ),
+        (
+            "! target ann 200 0 1",
+            14,
+            "target X 200 is more than 100 m away",
+        ),
+        ("! viewer 1 up 2", 12, "viewer Y \"up\" is not a number"),
+    ] {
+        let e = error(bad);
+        assert!(e.message.contains(wanted), "{bad}: {e}");
+        assert_eq!(e.col, col, "{bad}: {e}");
+    }
 }
 
 #[test]
