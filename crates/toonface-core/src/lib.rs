@@ -19,6 +19,7 @@
 //! | [`face`] | the coding scheme (features, control points, 21 motors), the face model and its rig, `MotorState`, the `.tfo` file format |
 //! | [`geometry`] | interpolation (section 3.3), the head projection, [`face::Face::pose`] |
 //! | [`mesh`] | tessellation and edge fringes |
+//! | [`head`] | a face on a 3D shape: head meshes and the face's texture coordinates on them, cameras and projector lenses, gaze toward a place in the room |
 //! | [`import`] | SVG drawings to designs: shapes to polygons, automatic rigging |
 //! | [`scheduler`] | motor commands as per-loop slices (section 3.4) |
 //! | [`protocol`] | the wire format: bytes to lines to records (section 4.2), the reply lines, the JSON answers |
@@ -41,6 +42,7 @@ pub mod engine;
 pub mod face;
 pub mod files;
 pub mod geometry;
+pub mod head;
 pub mod import;
 pub mod mesh;
 pub mod protocol;
@@ -71,6 +73,7 @@ pub const LAYERS: &[Layer] = &[
     layer("face", &[]),
     layer("geometry", &["face"]),
     layer("mesh", &["face", "geometry"]),
+    layer("head", &[]),
     layer("import", &["face", "geometry"]),
     layer("scheduler", &["face"]),
     layer("protocol", &["face", "scheduler"]),
