@@ -15,7 +15,7 @@ use ratatui::backend::TestBackend;
 use toonface::console::app::{App, Key, KeyCode, Link};
 use toonface::console::ui;
 
-const MOTORS: &str = r#"{"face":"Default","motors":[{"code":"Brm","cp":1,"dir":1,"name":"brow right medial","unit":"percent","min":0,"max":100,"rest":40},{"code":"Brc","cp":2,"dir":1,"name":"brow right central","unit":"percent","min":0,"max":100,"rest":46.7},{"code":"Brl","cp":3,"dir":1,"name":"brow right lateral","unit":"percent","min":0,"max":100,"rest":43.3},{"code":"Mb","cp":12,"dir":1,"name":"mouth bottom","unit":"percent","min":0,"max":100,"rest":60},{"code":"Hh","cp":17,"dir":0,"name":"head turn","unit":"degrees","min":-40,"max":40,"rest":0}]}"#;
+const MOTORS: &str = r#"{"face":"default","title":"Default","motors":[{"code":"Brm","cp":1,"dir":1,"name":"brow right medial","unit":"percent","min":0,"max":100,"rest":40},{"code":"Brc","cp":2,"dir":1,"name":"brow right central","unit":"percent","min":0,"max":100,"rest":46.7},{"code":"Brl","cp":3,"dir":1,"name":"brow right lateral","unit":"percent","min":0,"max":100,"rest":43.3},{"code":"Mb","cp":12,"dir":1,"name":"mouth bottom","unit":"percent","min":0,"max":100,"rest":60},{"code":"Hh","cp":17,"dir":0,"name":"head turn","unit":"degrees","min":-40,"max":40,"rest":0}]}"#;
 const STATE: &str = r#"{"expressions":[{"name":"happy","intensity":40,"target":80}],"frame":1200,"loop_ms":16.667,"late":2,"clients":3,"speech":{"speaking":true,"text":"Hello world","word":"world"},"motors":[{"code":"Brm","cp":1,"dir":1,"value":40,"target":40,"pending":0},{"code":"Brl","cp":3,"dir":1,"value":62.5,"target":100,"pending":9},{"code":"Mb","cp":12,"dir":1,"layers":{"speech":-10},"value":35,"target":20,"pending":30},{"code":"Hh","cp":17,"dir":0,"value":-12,"target":-30,"pending":4}]}"#;
 
 fn sample() -> App {
@@ -24,7 +24,7 @@ fn sample() -> App {
     let t = Instant::now();
     app.on_line(MOTORS, t);
     app.on_line(
-        r#"{"expressions":[{"name":"happy","units":"6C+12"},{"name":"sad","units":"1+4B+15"}],"face":"Default","units":[]}"#,
+        r#"{"expressions":[{"name":"happy","units":"6C+12"},{"name":"sad","units":"1+4B+15"}],"face":"default","title":"Default","units":[]}"#,
         t,
     );
     app.on_line(STATE, t);
@@ -89,7 +89,7 @@ fn the_screen_as_a_function_of_state() {
     let screen = render(&app, 120, 40);
     // Independent of the snapshot: what must be on it.
     assert!(
-        screen.contains("connected  face \"Default\"  frame 1200  loop 16.67 ms  late 2"),
+        screen.contains("connected  face \"default\"  frame 1200  loop 16.67 ms  late 2"),
         "{screen}"
     );
     assert!(screen.contains("clients 3"));
@@ -223,7 +223,7 @@ fn in_tmux_the_console_moves_a_motor_and_shows_its_queue_draining() {
     let cmd = format!("{} console {}", common::bin::PATH, a.addr);
     let session = Tmux::start("toonface-console", (120, 40), &[&cmd]);
     wait_screen(&session, "the console to connect", |s| {
-        s.contains("connected  face \"Default\"")
+        s.contains("connected  face \"default\"")
     });
     let mut c = a.connect();
 
@@ -301,7 +301,7 @@ fn in_an_80x24_tmux_every_motor_is_reached_and_quick_nudges_add_up() {
     let cmd = format!("{} console {}", common::bin::PATH, a.addr);
     let session = Tmux::start("toonface-console-80x24", (80, 24), &[&cmd]);
     wait_screen(&session, "the console to connect", |s| {
-        s.contains("connected  face \"Default\"") && s.contains("brow right")
+        s.contains("connected  face \"default\"") && s.contains("brow right")
     });
     session.keys(&["Down"; 20]);
     let s = wait_screen(&session, "the last motor", |s| s.contains("Motors 21/21"));
@@ -497,7 +497,7 @@ fn the_console_survives_a_hostile_server() {
         .expect("it dials again");
     assert_eq!(again, "! console");
     wait_screen(&session, "the good server", |s| {
-        s.contains("face \"Default\"")
+        s.contains("face \"default\"")
     });
     session.keys(&["q"]);
     let s = wait_screen(&session, "the exit", |s| s.contains("EXIT="));
@@ -544,7 +544,7 @@ fn the_header_fits_80_columns_after_weeks() {
     let header = screen.lines().next().unwrap_or("");
     assert_eq!(
         header,
-        " 127.0.0.1:4050 connected  face \"Default\"  frame 1234  16.7 ms  late 2  fps 59.9",
+        " 127.0.0.1:4050 connected  face \"default\"  frame 1234  16.7 ms  late 2  fps 59.9",
         "{screen}"
     );
     // The expression keys: whole ones, then an ellipsis.

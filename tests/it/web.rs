@@ -457,7 +457,7 @@ fn the_viewer_page_in_chromium_shows_the_face_as_render_does() {
     }
     // Both tabs are clients; closing them frees their slots.
     let clients = |c: &mut crate::common::net::Client| {
-        c.ask("? stats")["clients"].as_array().map_or(0, Vec::len)
+        c.ask("? stats")["peers"].as_array().map_or(0, Vec::len)
     };
     assert_eq!(clients(&mut c), 3);
     drop(tab);

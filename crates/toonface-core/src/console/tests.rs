@@ -4,7 +4,7 @@ use super::*;
 fn expression_keys_toggle_and_record_characters_open_the_command_line() {
     let mut a = App::new("x");
     a.on_line(
-        r#"{"expressions":[{"name":"happy","units":"6C+12"},{"name":"sad","units":"1+4B+15"}],"face":"Default","units":[]}"#,
+        r#"{"expressions":[{"name":"happy","units":"6C+12"},{"name":"sad","units":"1+4B+15"}],"face":"default","title":"Default","units":[]}"#,
         Instant::now(),
     );
     assert_eq!(a.expressions, ["happy", "sad"]);
@@ -41,7 +41,7 @@ fn key(c: KeyCode) -> Key {
 
 fn app() -> App {
     let mut a = App::new("x");
-    let motors = r#"{"face":"Default","motors":[{"code":"Brm","cp":1,"dir":1,"name":"brow right medial","unit":"percent","min":0,"max":100,"rest":40},{"code":"Hh","cp":17,"dir":0,"name":"head turn","unit":"degrees","min":-40,"max":40,"rest":0}]}"#;
+    let motors = r#"{"face":"default","title":"Default","motors":[{"code":"Brm","cp":1,"dir":1,"name":"brow right medial","unit":"percent","min":0,"max":100,"rest":40},{"code":"Hh","cp":17,"dir":0,"name":"head turn","unit":"degrees","min":-40,"max":40,"rest":0}]}"#;
     a.on_line(motors, Instant::now());
     a.on_line(r#"{"frame":5,"loop_ms":16.667,"late":0,"clients":1,"speech":{"speaking":false,"text":null,"word":null},"motors":[{"code":"Brm","cp":1,"dir":1,"value":40,"target":40,"pending":0},{"code":"Hh","cp":17,"dir":0,"value":0,"target":0,"pending":0}]}"#, Instant::now());
     a
@@ -264,7 +264,7 @@ fn the_command_line_edits_and_remembers() {
 #[test]
 fn lines_update_the_state_and_the_log() {
     let mut a = app();
-    assert_eq!(a.face, "Default");
+    assert_eq!(a.face, "default");
     assert_eq!(a.frame, 5);
     a.on_line("ERR col 3: unknown control point 18", Instant::now());
     assert_eq!(
