@@ -360,6 +360,44 @@ mod tests {
         assert!(m.normals.iter().all(|n| *n == Vec3::Z));
     }
 
+    /// The sample head (faces/heads/head.obj, written by
+    /// tools/make_head.py): closed, facing out, life size, its nose in
+    /// front, and the face image on its front.
+    #[test]
+    fn the_sample_head_is_a_head() {
+        let text = include_str!("../../../../faces/heads/head.obj");
+        let m = Mesh::from_obj(text, "head.obj").expect("reads");
+        closed_and_outward(&m);
+        let (lo, hi) = m.bounds();
+        let size = hi - lo;
+        assert!(
+            (0.16..0.18).contains(&size.x) && (0.22..0.24).contains(&size.y),
+            "{size}"
+        );
+        // The nose is the frontmost point, near the middle.
+        let tip = m
+            .positions
+            .iter()
+            .copied()
+            .max_by(|a, b| a.z.total_cmp(&b.z))
+            .expect("vertices");
+        assert!(tip.x.abs() < 0.005 && tip.y.abs() < 0.03, "{tip}");
+        // Its own normals are kept: unit length, outward.
+        for (p, n) in m.positions.iter().zip(&m.normals) {
+            assert!(
+                (n.length() - 1.0).abs() < 1e-3 && n.dot(*p) > 0.0,
+                "{p} {n}"
+            );
+        }
+        // The front projection puts the image's centre near the nose.
+        let at_tip = m.positions.iter().position(|p| *p == tip).expect("tip");
+        assert!(
+            (m.uvs[at_tip] - Vec2::splat(0.5)).length() < 0.05,
+            "{}",
+            m.uvs[at_tip]
+        );
+    }
+
     #[test]
     fn a_file_that_is_no_mesh_says_so_with_its_name() {
         for (text, wanted) in [
