@@ -73,7 +73,7 @@ pub const LAYERS: &[Layer] = &[
     layer("face", &[]),
     layer("geometry", &["face"]),
     layer("mesh", &["face", "geometry"]),
-    layer("head", &[]),
+    layer("head", &["face"]),
     layer("import", &["face", "geometry"]),
     layer("scheduler", &["face"]),
     layer("protocol", &["face", "scheduler"]),
