@@ -7,6 +7,7 @@
 //! out of the face toward whoever stands in front of it, +X to the face's
 //! left (the viewer's right): a right-handed frame, as glam's cameras
 //! expect.
+pub mod calibration;
 pub mod camera;
 pub mod gaze;
 pub mod shape;
