@@ -21,7 +21,7 @@ pub mod console;
 pub mod editor;
 
 pub use toonface_core::{
-    bml, engine, face, files, geometry, import, mesh, protocol, scheduler, speech, stage,
+    bml, engine, face, files, geometry, head, import, mesh, protocol, scheduler, speech, stage,
 };
 pub use toonface_render as render;
 pub use toonface_render::window;

@@ -43,4 +43,6 @@ fn compile(name: &str, stage: naga::ShaderStage) {
 fn main() {
     compile("face.vert", naga::ShaderStage::Vertex);
     compile("face.frag", naga::ShaderStage::Fragment);
+    compile("head.vert", naga::ShaderStage::Vertex);
+    compile("head.frag", naga::ShaderStage::Fragment);
 }

@@ -22,12 +22,32 @@ pub struct Render {
     pose: PoseArgs,
     #[command(flatten)]
     render: RenderArgs,
+    /// Draw the face on a 3D head instead of the plane: `ellipsoid`,
+    /// `cylinder` or a Wavefront OBJ mesh (FILE.obj, metres, facing +Z,
+    /// +Y up); the head motors Hh and Hv turn the head.
+    #[arg(long, value_name = "SHAPE")]
+    head: Option<String>,
+    /// With --head: light the head with a key and a fill light (on), or
+    /// show the face's colours as they are (off: an emissive kiosk).
+    #[arg(long, value_name = "on|off", default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set, requires = "head")]
+    shading: bool,
+}
+
+fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!("{s:?}: on or off")),
+    }
 }
 
 impl Render {
     pub fn run(self) -> Result<ExitCode> {
         let face = self.face.load()?;
         let motors = self.pose.motors(&face)?;
+        if let Some(spec) = &self.head {
+            return self.head(spec, &face, &motors);
+        }
         let scene = face.pose(&motors, self.pose.view());
         let mut renderer = Renderer::new(&self.render.options())?;
         let image = renderer.render(&scene)?;
@@ -43,6 +63,32 @@ impl Render {
             renderer.device_name()
         );
         check_validation(&renderer.validation_messages())?;
+        Ok(ExitCode::SUCCESS)
+    }
+
+    /// `--head`: the face's image on the head, turned by Hh and Hv.
+    fn head(&self, spec: &str, face: &crate::Face, motors: &crate::MotorState) -> Result<ExitCode> {
+        use crate::app::head;
+        let mesh = head::mesh(spec).map_err(anyhow::Error::msg)?;
+        let options = self.render.options();
+        let (texture, mut messages) = head::face_image(face, motors, &options)?;
+        let turn = (motors.get(crate::Motor::Hh), motors.get(crate::Motor::Hv));
+        let view = head::view(&mesh, self.pose.size, turn, &options, self.shading);
+        let mut renderer = crate::render::HeadRenderer::new(&options)?;
+        renderer.set_mesh(&mesh)?;
+        let image = renderer.render(&texture, &view)?;
+        let png = image.to_png().context("encoding the PNG")?;
+        crate::files::write_atomic(&self.out, &png)?;
+        log::info!(
+            "wrote {} ({}x{}, the face on a head of {} triangles, on {})",
+            self.out.display(),
+            image.width,
+            image.height,
+            mesh.indices.len() / 3,
+            renderer.device_name()
+        );
+        messages.extend(renderer.validation_messages());
+        check_validation(&messages)?;
         Ok(ExitCode::SUCCESS)
     }
 }

@@ -20,6 +20,7 @@ mod editor;
 mod editor_gui;
 mod editor_walkthrough;
 mod espeak;
+mod head;
 mod import;
 mod listen;
 mod pose;

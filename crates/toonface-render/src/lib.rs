@@ -15,6 +15,7 @@ use toonface_core::face::Color;
 use toonface_core::mesh::Edges;
 
 pub use vulkan::gpu::WindowHandles;
+pub use vulkan::head::{HeadRenderer, HeadView};
 pub use vulkan::offscreen::{Pixels, Renderer};
 pub use vulkan::swapchain::{Presented, WindowRenderer};
 

@@ -8,8 +8,10 @@
 //! the head from straight in front, its square fitted to the head's front
 //! ([`Mesh::project_front`]), so the face's outline lands on the face
 //! region of an ellipsoid or a head model facing +Z. Points the projection
-//! misses (the back of the head) take the image's corner, which holds the
-//! background the face is drawn on.
+//! misses (the back of the head) take the image's border in the same
+//! direction from its centre: the border holds the background the face is
+//! drawn on, and a triangle across the edge of the front stays on it
+//! rather than sweeping across the face.
 
 use glam::{Vec2, Vec3};
 
@@ -210,8 +212,8 @@ impl Mesh {
     /// The front projection: the face image's square laid on the head
     /// from straight in front (+Z), centred on the front's extent and as
     /// large as its smaller side, so a round face lands round. A vertex
-    /// that faces away (its normal's z below 0) takes the image's top
-    /// left corner.
+    /// that faces away (its normal's z below 0) takes the point of the
+    /// image's border in its direction from the centre.
     pub fn project_front(&mut self) {
         // The silhouette's normals are across (z about 0, either side of
         // it by rounding): they are the front's edge.
@@ -230,12 +232,13 @@ impl Mesh {
             .iter()
             .zip(&self.normals)
             .map(|(p, n)| {
-                if !faces_front(n) {
-                    return Vec2::ZERO;
-                }
-                let d = (p.truncate() - centre) / side;
                 // The image's y goes down, the head's up.
-                Vec2::new(0.5 + d.x, 0.5 - d.y).clamp(Vec2::ZERO, Vec2::ONE)
+                let d = (p.truncate() - centre) / side * Vec2::new(1.0, -1.0);
+                if !faces_front(n) {
+                    let d = if d.length() > 1e-6 { d } else { Vec2::NEG_Y };
+                    return Vec2::splat(0.5) + d * (0.5 / d.abs().max_element());
+                }
+                (Vec2::splat(0.5) + d).clamp(Vec2::ZERO, Vec2::ONE)
             })
             .collect();
     }
@@ -306,9 +309,18 @@ mod tests {
         // Up is up in the image: the image's y goes down.
         let top_front = nearest(Vec3::new(0.0, HEAD_RADII.x * 0.9, HEAD_RADII.z * 0.4));
         assert!(m.uvs[top_front].y < 0.5);
-        // The back takes the corner (the face's background).
+        // The back takes the border (the face's background), in the
+        // direction of the point: the back of the left side, the right
+        // border.
+        let on_border = |uv: Vec2| ((uv - Vec2::splat(0.5)).abs().max_element() - 0.5).abs() < 1e-5;
         let back = nearest(Vec3::new(0.0, 0.0, -HEAD_RADII.z));
-        assert_eq!(m.uvs[back], Vec2::ZERO);
+        assert!(on_border(m.uvs[back]), "{}", m.uvs[back]);
+        let back_left = nearest(Vec3::new(HEAD_RADII.x * 0.7, 0.0, -HEAD_RADII.z * 0.7));
+        assert!(
+            on_border(m.uvs[back_left]) && m.uvs[back_left].x == 1.0,
+            "{}",
+            m.uvs[back_left]
+        );
         // Normals are unit and outward.
         for (p, n) in m.positions.iter().zip(&m.normals) {
             assert!((n.length() - 1.0).abs() < 1e-4);

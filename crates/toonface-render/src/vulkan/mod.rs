@@ -5,7 +5,8 @@
 //! One file per concept: [`gpu`] (instance, validation, device, allocator),
 //! [`memory`] (buffers, images), [`pipeline`] (render pass, stencil
 //! pipelines, shaders), [`frame`] (command buffer, fence, mesh buffers),
-//! [`offscreen`] (headless rendering and readback), [`swapchain`] (a
+//! [`offscreen`] (headless rendering and readback), [`head`] (a face's
+//! image on a 3D head, headless), [`swapchain`] (a
 //! window's surface and swapchain), [`overlay`] (egui panels drawn over
 //! the face, for the Editor).
 //!
@@ -16,6 +17,7 @@
 
 pub mod frame;
 pub mod gpu;
+pub mod head;
 pub mod memory;
 pub mod offscreen;
 pub mod overlay;

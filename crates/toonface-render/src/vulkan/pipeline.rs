@@ -283,7 +283,7 @@ fn create_layout(gpu: &Gpu) -> Result<vk::PipelineLayout, RenderError> {
         .map_err(vk_err("creating the pipeline layout"))
 }
 
-fn shader(gpu: &Gpu, spv: &[u8]) -> Result<vk::ShaderModule, RenderError> {
+pub(crate) fn shader(gpu: &Gpu, spv: &[u8]) -> Result<vk::ShaderModule, RenderError> {
     let words: Vec<u32> = spv
         .chunks_exact(4)
         .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
