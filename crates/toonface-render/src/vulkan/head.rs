@@ -7,8 +7,13 @@
 //! set layout, the pipeline layout and pipeline, the sampler, the
 //! descriptor pool and set, the command pool, buffer and fence, the mesh's
 //! buffers, the staging buffer, the texture, and a target sized to the last
-//! frame (color, depth, framebuffer, readback). `Drop` waits for the device
-//! and destroys them in reverse.
+//! frame (color, a multisampled color and depth, framebuffer, readback).
+//! `Drop` waits for the device and destroys them in reverse.
+//!
+//! The head's outline is smoothed by 4× MSAA where the device offers it
+//! (lavapipe does), resolved into the image read back: the face's own
+//! edges are smooth in its texture already, so only the silhouette needs
+//! it.
 
 use ash::vk;
 use glam::{Mat4, Quat, Vec4};
@@ -49,6 +54,8 @@ pub struct HeadView {
 struct Target {
     extent: vk::Extent2D,
     color: Attachment,
+    /// Multisampled color, resolved into `color` (None without MSAA).
+    msaa: Option<Attachment>,
     depth: Attachment,
     framebuffer: vk::Framebuffer,
     readback: HostBuffer,
@@ -59,22 +66,29 @@ impl Target {
         gpu: &Gpu,
         render_pass: vk::RenderPass,
         extent: vk::Extent2D,
+        samples: vk::SampleCountFlags,
     ) -> Result<Target, RenderError> {
         let mut t = Target {
             extent,
             color: Attachment::default(),
+            msaa: None,
             depth: Attachment::default(),
             framebuffer: vk::Framebuffer::null(),
             readback: HostBuffer::default(),
         };
-        if let Err(e) = t.init(gpu, render_pass) {
+        if let Err(e) = t.init(gpu, render_pass, samples) {
             t.destroy(gpu);
             return Err(e);
         }
         Ok(t)
     }
 
-    fn init(&mut self, gpu: &Gpu, render_pass: vk::RenderPass) -> Result<(), RenderError> {
+    fn init(
+        &mut self,
+        gpu: &Gpu,
+        render_pass: vk::RenderPass,
+        samples: vk::SampleCountFlags,
+    ) -> Result<(), RenderError> {
         let color = Kind {
             format: COLOR_FORMAT,
             usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
@@ -82,14 +96,27 @@ impl Target {
             samples: vk::SampleCountFlags::TYPE_1,
         };
         self.color = Attachment::new(gpu, self.extent, color, "head color")?;
+        let msaa = samples != vk::SampleCountFlags::TYPE_1;
+        if msaa {
+            let kind = Kind {
+                usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
+                    | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+                samples,
+                ..color
+            };
+            self.msaa = Some(Attachment::new(gpu, self.extent, kind, "head color msaa")?);
+        }
         let depth = Kind {
             format: DEPTH_FORMAT,
             usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             aspect: vk::ImageAspectFlags::DEPTH,
-            samples: vk::SampleCountFlags::TYPE_1,
+            samples,
         };
         self.depth = Attachment::new(gpu, self.extent, depth, "head depth")?;
-        let views = [self.color.view, self.depth.view];
+        let views = match &self.msaa {
+            Some(m) => vec![m.view, self.depth.view, self.color.view],
+            None => vec![self.color.view, self.depth.view],
+        };
         let info = vk::FramebufferCreateInfo::default()
             .render_pass(render_pass)
             .attachments(&views)
@@ -116,6 +143,9 @@ impl Target {
         unsafe { gpu.device.destroy_framebuffer(self.framebuffer, None) };
         self.framebuffer = vk::Framebuffer::null();
         self.depth.destroy(gpu);
+        if let Some(m) = &mut self.msaa {
+            m.destroy(gpu);
+        }
         self.color.destroy(gpu);
     }
 }
@@ -140,6 +170,8 @@ pub struct HeadRenderer {
     /// The face image's texture and its size.
     texture: Option<(Attachment, vk::Extent2D)>,
     target: Option<Target>,
+    /// 4, or 1 where the device offers no 4× MSAA.
+    samples: vk::SampleCountFlags,
     // Last: dropped after everything above has been destroyed in Drop.
     gpu: Gpu,
 }
@@ -164,6 +196,7 @@ impl HeadRenderer {
             staging: HostBuffer::default(),
             texture: None,
             target: None,
+            samples: vk::SampleCountFlags::TYPE_1,
             gpu,
         };
         // On an error Drop destroys what was made.
@@ -181,8 +214,11 @@ impl HeadRenderer {
     }
 
     fn init(&mut self) -> Result<(), RenderError> {
+        if self.gpu.max_samples.contains(vk::SampleCountFlags::TYPE_4) {
+            self.samples = vk::SampleCountFlags::TYPE_4;
+        }
         let device = &self.gpu.device;
-        self.render_pass = create_render_pass(&self.gpu)?;
+        self.render_pass = create_render_pass(&self.gpu, self.samples)?;
         let bindings = [
             vk::DescriptorSetLayoutBinding::default()
                 .binding(0)
@@ -211,7 +247,7 @@ impl HeadRenderer {
         // SAFETY: the create info and the set layout are live.
         self.layout = unsafe { device.create_pipeline_layout(&info, None) }
             .map_err(vk_err("creating the head's pipeline layout"))?;
-        self.pipeline = create_pipeline(&self.gpu, self.render_pass, self.layout)?;
+        self.pipeline = create_pipeline(&self.gpu, self.render_pass, self.layout, self.samples)?;
         let info = vk::SamplerCreateInfo::default()
             .mag_filter(vk::Filter::LINEAR)
             .min_filter(vk::Filter::LINEAR)
@@ -475,7 +511,12 @@ impl HeadRenderer {
             if let Some(mut old) = self.target.take() {
                 old.destroy(&self.gpu);
             }
-            self.target = Some(Target::new(&self.gpu, self.render_pass, extent)?);
+            self.target = Some(Target::new(
+                &self.gpu,
+                self.render_pass,
+                extent,
+                self.samples,
+            )?);
         }
         Ok(())
     }
@@ -666,39 +707,69 @@ fn record_readback(gpu: &Gpu, cmd: vk::CommandBuffer, target: &Target) {
     }
 }
 
-fn create_render_pass(gpu: &Gpu) -> Result<vk::RenderPass, RenderError> {
-    let attachments = [
-        vk::AttachmentDescription::default()
-            .format(COLOR_FORMAT)
-            .samples(vk::SampleCountFlags::TYPE_1)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-            .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-            .initial_layout(vk::ImageLayout::UNDEFINED)
-            .final_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL),
-        vk::AttachmentDescription::default()
-            .format(DEPTH_FORMAT)
-            .samples(vk::SampleCountFlags::TYPE_1)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::DONT_CARE)
-            .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-            .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-            .initial_layout(vk::ImageLayout::UNDEFINED)
-            .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
-    ];
+fn create_render_pass(
+    gpu: &Gpu,
+    samples: vk::SampleCountFlags,
+) -> Result<vk::RenderPass, RenderError> {
+    let msaa = samples != vk::SampleCountFlags::TYPE_1;
+    // The image read back: drawn into, or (with MSAA) resolved into.
+    let resolved = vk::AttachmentDescription::default()
+        .format(COLOR_FORMAT)
+        .samples(vk::SampleCountFlags::TYPE_1)
+        .load_op(if msaa {
+            vk::AttachmentLoadOp::DONT_CARE
+        } else {
+            vk::AttachmentLoadOp::CLEAR
+        })
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+        .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .initial_layout(vk::ImageLayout::UNDEFINED)
+        .final_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL);
+    let multisampled = vk::AttachmentDescription::default()
+        .format(COLOR_FORMAT)
+        .samples(samples)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+        .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .initial_layout(vk::ImageLayout::UNDEFINED)
+        .final_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL);
+    let depth_attachment = vk::AttachmentDescription::default()
+        .format(DEPTH_FORMAT)
+        .samples(samples)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+        .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .initial_layout(vk::ImageLayout::UNDEFINED)
+        .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
+    // The framebuffer's order: [msaa color, depth, resolved] or [color, depth].
+    let attachments = if msaa {
+        vec![multisampled, depth_attachment, resolved]
+    } else {
+        vec![resolved, depth_attachment]
+    };
     let color = [vk::AttachmentReference {
         attachment: 0,
+        layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+    }];
+    let resolve = [vk::AttachmentReference {
+        attachment: 2,
         layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
     }];
     let depth = vk::AttachmentReference {
         attachment: 1,
         layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
     };
-    let subpasses = [vk::SubpassDescription::default()
+    let mut subpass = vk::SubpassDescription::default()
         .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
         .color_attachments(&color)
-        .depth_stencil_attachment(&depth)];
+        .depth_stencil_attachment(&depth);
+    if msaa {
+        subpass = subpass.resolve_attachments(&resolve);
+    }
+    let subpasses = [subpass];
     let stages = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
         | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
         | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS;
@@ -737,6 +808,7 @@ fn create_pipeline(
     gpu: &Gpu,
     render_pass: vk::RenderPass,
     layout: vk::PipelineLayout,
+    samples: vk::SampleCountFlags,
 ) -> Result<vk::Pipeline, RenderError> {
     let vertex = super::pipeline::shader(gpu, VERTEX_SPV)?;
     let fragment = match super::pipeline::shader(gpu, FRAGMENT_SPV) {
@@ -802,8 +874,8 @@ fn create_pipeline(
         .cull_mode(vk::CullModeFlags::BACK)
         .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
         .line_width(1.0);
-    let multisample = vk::PipelineMultisampleStateCreateInfo::default()
-        .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let multisample =
+        vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(samples);
     let depth = vk::PipelineDepthStencilStateCreateInfo::default()
         .depth_test_enable(true)
         .depth_write_enable(true)
