@@ -412,7 +412,13 @@ impl HeadRenderer {
             device.cmd_draw_indexed(cmd, self.index_count, 1, 0, 0, 0);
             device.cmd_end_render_pass(cmd);
         }
-        record_readback(&self.gpu, cmd, target);
+        super::memory::record_readback(
+            &self.gpu,
+            cmd,
+            target.color.image,
+            &target.readback,
+            target.extent,
+        );
         // SAFETY: the buffer was begun above.
         unsafe { device.end_command_buffer(cmd) }.map_err(vk_err("ending the head's commands"))?;
         let cmds = [cmd];
@@ -652,57 +658,6 @@ fn record_texture_upload(
             &[],
             &[],
             &[to_shader],
-        );
-    }
-}
-
-/// The color image into the readback buffer, visible to the host after
-/// the fence.
-fn record_readback(gpu: &Gpu, cmd: vk::CommandBuffer, target: &Target) {
-    let region = vk::BufferImageCopy {
-        buffer_offset: 0,
-        buffer_row_length: 0,
-        buffer_image_height: 0,
-        image_subresource: vk::ImageSubresourceLayers {
-            aspect_mask: vk::ImageAspectFlags::COLOR,
-            mip_level: 0,
-            base_array_layer: 0,
-            layer_count: 1,
-        },
-        image_offset: vk::Offset3D::default(),
-        image_extent: vk::Extent3D {
-            width: target.extent.width,
-            height: target.extent.height,
-            depth: 1,
-        },
-    };
-    let to_host = vk::BufferMemoryBarrier::default()
-        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-        .dst_access_mask(vk::AccessFlags::HOST_READ)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .buffer(target.readback.buffer)
-        .offset(0)
-        .size(vk::WHOLE_SIZE);
-    // SAFETY: recording into our command buffer; the color image is in
-    // TRANSFER_SRC_OPTIMAL (the pass's final layout) and the buffer holds
-    // the whole image.
-    unsafe {
-        gpu.device.cmd_copy_image_to_buffer(
-            cmd,
-            target.color.image,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            target.readback.buffer,
-            &[region],
-        );
-        gpu.device.cmd_pipeline_barrier(
-            cmd,
-            vk::PipelineStageFlags::TRANSFER,
-            vk::PipelineStageFlags::HOST,
-            vk::DependencyFlags::empty(),
-            &[],
-            &[to_host],
-            &[],
         );
     }
 }

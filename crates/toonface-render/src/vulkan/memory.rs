@@ -307,3 +307,62 @@ pub fn stencil_aspects(format: vk::Format) -> vk::ImageAspectFlags {
         vk::ImageAspectFlags::STENCIL | vk::ImageAspectFlags::DEPTH
     }
 }
+
+/// Records the copy of a colour `image` (in TRANSFER_SRC_OPTIMAL, the
+/// layout a pass that is read back ends in) into `readback`, which must
+/// hold all of it, made visible to the host once the fence signals.
+pub fn record_readback(
+    gpu: &Gpu,
+    cmd: vk::CommandBuffer,
+    image: vk::Image,
+    readback: &HostBuffer,
+    extent: vk::Extent2D,
+) {
+    let region = vk::BufferImageCopy {
+        buffer_offset: 0,
+        buffer_row_length: 0,
+        buffer_image_height: 0,
+        image_subresource: vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        },
+        image_offset: vk::Offset3D::default(),
+        image_extent: vk::Extent3D {
+            width: extent.width,
+            height: extent.height,
+            depth: 1,
+        },
+    };
+    // The copy's writes must be visible to the host after the fence.
+    let to_host = vk::BufferMemoryBarrier::default()
+        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+        .dst_access_mask(vk::AccessFlags::HOST_READ)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(readback.buffer)
+        .offset(0)
+        .size(vk::WHOLE_SIZE);
+    // SAFETY: recording into the caller's command buffer; the image is in
+    // TRANSFER_SRC_OPTIMAL and the buffer is large enough for all of it
+    // (the caller's guarantees).
+    unsafe {
+        gpu.device.cmd_copy_image_to_buffer(
+            cmd,
+            image,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            readback.buffer,
+            &[region],
+        );
+        gpu.device.cmd_pipeline_barrier(
+            cmd,
+            vk::PipelineStageFlags::TRANSFER,
+            vk::PipelineStageFlags::HOST,
+            vk::DependencyFlags::empty(),
+            &[],
+            &[to_host],
+            &[],
+        );
+    }
+}

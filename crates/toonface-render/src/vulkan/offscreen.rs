@@ -473,53 +473,7 @@ pub(crate) fn sample_count(gpu: &Gpu, n: u32) -> Result<vk::SampleCountFlags, Re
 /// Records the copy of `target`'s colour image into its readback buffer,
 /// made visible to the host once the frame's fence signals.
 fn record_copy(gpu: &Gpu, cmd: vk::CommandBuffer, target: &Target, extent: vk::Extent2D) {
-    let region = vk::BufferImageCopy {
-        buffer_offset: 0,
-        buffer_row_length: 0,
-        buffer_image_height: 0,
-        image_subresource: vk::ImageSubresourceLayers {
-            aspect_mask: vk::ImageAspectFlags::COLOR,
-            mip_level: 0,
-            base_array_layer: 0,
-            layer_count: 1,
-        },
-        image_offset: vk::Offset3D::default(),
-        image_extent: vk::Extent3D {
-            width: extent.width,
-            height: extent.height,
-            depth: 1,
-        },
-    };
-    // The copy's writes must be visible to the host after the fence.
-    let to_host = vk::BufferMemoryBarrier::default()
-        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-        .dst_access_mask(vk::AccessFlags::HOST_READ)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .buffer(target.readback.buffer)
-        .offset(0)
-        .size(vk::WHOLE_SIZE);
-    // SAFETY: recording into our command buffer; the color image is
-    // in TRANSFER_SRC_OPTIMAL (the render pass's final layout) and the
-    // buffer is large enough for the whole image.
-    unsafe {
-        gpu.device.cmd_copy_image_to_buffer(
-            cmd,
-            target.color.image,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            target.readback.buffer,
-            &[region],
-        );
-        gpu.device.cmd_pipeline_barrier(
-            cmd,
-            vk::PipelineStageFlags::TRANSFER,
-            vk::PipelineStageFlags::HOST,
-            vk::DependencyFlags::empty(),
-            &[],
-            &[to_host],
-            &[],
-        );
-    }
+    super::memory::record_readback(gpu, cmd, target.color.image, &target.readback, extent);
 }
 
 impl Drop for Renderer {
