@@ -70,14 +70,40 @@ pub fn view(
     }
 }
 
-/// The face's image for the head: posed facing front (the head turns, not
-/// the plane), on the face polygon's colour so the rest of the head is
-/// the face's skin.
+/// The colour of the face's own polygon (the head's skin), or
+/// `otherwise` for a face without one.
+pub fn skin(face: &Face, otherwise: crate::face::Color) -> crate::face::Color {
+    let scene = face.pose(
+        &face.rest(),
+        View {
+            width: 8,
+            height: 8,
+            scale: 1.0,
+        },
+    );
+    scene
+        .polygons
+        .iter()
+        .find(|p| p.kind == PolygonKind::Face)
+        .map_or(otherwise, |p| p.color)
+}
+
+/// A renderer for the face's texture: `options` on the face's skin.
+pub fn texture_renderer(face: &Face, options: &RenderOptions) -> Result<Renderer, RenderError> {
+    Renderer::new(&RenderOptions {
+        background: skin(face, options.background),
+        ..options.clone()
+    })
+}
+
+/// The face's image for the head, drawn by `renderer` (from
+/// [`texture_renderer`]): posed facing front (the head turns, not the
+/// plane), so the rest of the head is the face's skin.
 pub fn face_image(
+    renderer: &mut Renderer,
     face: &Face,
     motors: &MotorState,
-    options: &RenderOptions,
-) -> Result<(Image, Vec<String>), RenderError> {
+) -> Result<Image, RenderError> {
     let mut front = *motors;
     front.set(Motor::Hh, 0.0);
     front.set(Motor::Hv, 0.0);
@@ -86,16 +112,5 @@ pub fn face_image(
         height: TEXTURE,
         scale: 1.0,
     };
-    let scene = face.pose(&front, view);
-    let skin = scene
-        .polygons
-        .iter()
-        .find(|p| p.kind == PolygonKind::Face)
-        .map_or(options.background, |p| p.color);
-    let mut renderer = Renderer::new(&RenderOptions {
-        background: skin,
-        ..options.clone()
-    })?;
-    let image = renderer.render(&scene)?;
-    Ok((image, renderer.validation_messages()))
+    renderer.render(&face.pose(&front, view))
 }

@@ -71,7 +71,9 @@ impl Render {
         use crate::app::head;
         let mesh = head::mesh(spec).map_err(anyhow::Error::msg)?;
         let options = self.render.options();
-        let (texture, mut messages) = head::face_image(face, motors, &options)?;
+        let mut faces = head::texture_renderer(face, &options)?;
+        let texture = head::face_image(&mut faces, face, motors)?;
+        let mut messages = faces.validation_messages();
         let turn = (motors.get(crate::Motor::Hh), motors.get(crate::Motor::Hv));
         let view = head::view(&mesh, self.pose.size, turn, &options, self.shading);
         let mut renderer = crate::render::HeadRenderer::new(&options)?;

@@ -6,7 +6,8 @@
 //! turn and drawn, read in place), and the head's: the face drawn facing
 //! front into its 1024×1024 texture, then the head (an ellipsoid, then the
 //! sample head) drawn through the lens and read back. Medians of every
-//! frame over 3 s each, taken in turn twice; the ratio head / plane.
+//! frame over 3 s each, taken in turn twice; the ratio head / plane; and
+//! where a head frame goes: the texture, and the head pass alone.
 
 use std::time::{Duration, Instant};
 
@@ -67,6 +68,7 @@ fn main() {
     let ellipsoid = head::mesh("ellipsoid").expect("the ellipsoid");
     let sample = head::mesh(concat!(env!("CARGO_MANIFEST_DIR"), "/faces/heads/head.obj"))
         .expect("the sample head");
+    let mut textures = head::texture_renderer(&face, &options).expect("a face renderer");
     let mut heads = Vec::new();
     for mesh in [&ellipsoid, &sample] {
         let mut r = HeadRenderer::new(&options).expect("a head renderer");
@@ -91,7 +93,7 @@ fn main() {
         {
             let head_ms = median_ms(span, |k| {
                 let m = posed(k);
-                let (texture, _) = head::face_image(&face, &m, &options).expect("the texture");
+                let texture = head::face_image(&mut textures, &face, &m).expect("the texture");
                 let v = head::view(mesh, (W, H), turn(k), &options, true);
                 let _ = r.render(&texture, &v).expect("drawn");
             });
@@ -103,4 +105,27 @@ fn main() {
         }
         println!("{line}");
     }
+    // Where a head frame goes.
+    let texture_ms = median_ms(span, |k| {
+        let _ = head::face_image(&mut textures, &face, &posed(k)).expect("the texture");
+    });
+    let still = head::face_image(&mut textures, &face, &posed(0)).expect("the texture");
+    let pass_ms = median_ms(span, |k| {
+        let v = head::view(&ellipsoid, (W, H), turn(k), &options, true);
+        let _ = heads[0].render(&still, &v).expect("drawn");
+    });
+    let hard = RenderOptions {
+        antialias: toonface::render::Antialias::None,
+        ..options.clone()
+    };
+    let mut unsmoothed = HeadRenderer::new(&hard).expect("a head renderer");
+    unsmoothed.set_mesh(&ellipsoid).expect("the mesh");
+    let hard_ms = median_ms(span, |k| {
+        let v = head::view(&ellipsoid, (W, H), turn(k), &options, true);
+        let _ = unsmoothed.render(&still, &v).expect("drawn");
+    });
+    println!(
+        "  of a head frame: the face's {t}x{t} texture {texture_ms:.2} ms, the ellipsoid's pass (upload, draw at {W}x{H}, read back) {pass_ms:.2} ms with 4x MSAA, {hard_ms:.2} ms without",
+        t = head::TEXTURE
+    );
 }

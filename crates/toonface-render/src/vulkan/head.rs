@@ -11,7 +11,8 @@
 //! `Drop` waits for the device and destroys them in reverse.
 //!
 //! The head's outline is smoothed by 4× MSAA where the device offers it
-//! (lavapipe does), resolved into the image read back: the face's own
+//! (lavapipe does) and the options do not ask for hard edges
+//! (`Antialias::None`), resolved into the image read back: the face's own
 //! edges are smooth in its texture already, so only the silhouette needs
 //! it.
 
@@ -170,8 +171,10 @@ pub struct HeadRenderer {
     /// The face image's texture and its size.
     texture: Option<(Attachment, vk::Extent2D)>,
     target: Option<Target>,
-    /// 4, or 1 where the device offers no 4× MSAA.
+    /// 4, or 1 where the device offers no 4× MSAA or `--antialias none`
+    /// asks for hard edges.
     samples: vk::SampleCountFlags,
+    smooth: bool,
     // Last: dropped after everything above has been destroyed in Drop.
     gpu: Gpu,
 }
@@ -197,6 +200,7 @@ impl HeadRenderer {
             texture: None,
             target: None,
             samples: vk::SampleCountFlags::TYPE_1,
+            smooth: options.antialias != crate::Antialias::None,
             gpu,
         };
         // On an error Drop destroys what was made.
@@ -214,7 +218,8 @@ impl HeadRenderer {
     }
 
     fn init(&mut self) -> Result<(), RenderError> {
-        if self.gpu.max_samples.contains(vk::SampleCountFlags::TYPE_4) {
+        // The head's outline is smoothed unless hard edges were asked for.
+        if self.smooth && self.gpu.max_samples.contains(vk::SampleCountFlags::TYPE_4) {
             self.samples = vk::SampleCountFlags::TYPE_4;
         }
         let device = &self.gpu.device;
