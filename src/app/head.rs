@@ -7,7 +7,7 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use crate::face::{Face, Motor, MotorState, PolygonKind};
+use crate::face::{Face, Motor, MotorState};
 use crate::geometry::View;
 use crate::head::camera::{Lens, Pose};
 use crate::head::gaze::head_rotation;
@@ -70,28 +70,11 @@ pub fn view(
     }
 }
 
-/// The colour of the face's own polygon (the head's skin), or
-/// `otherwise` for a face without one.
-pub fn skin(face: &Face, otherwise: crate::face::Color) -> crate::face::Color {
-    let scene = face.pose(
-        &face.rest(),
-        View {
-            width: 8,
-            height: 8,
-            scale: 1.0,
-        },
-    );
-    scene
-        .polygons
-        .iter()
-        .find(|p| p.kind == PolygonKind::Face)
-        .map_or(otherwise, |p| p.color)
-}
-
 /// A renderer for the face's texture: `options` on the face's skin.
 pub fn texture_renderer(face: &Face, options: &RenderOptions) -> Result<Renderer, RenderError> {
     Renderer::new(&RenderOptions {
-        background: skin(face, options.background),
+        // The face polygon's colour: the head's skin.
+        background: face.design().face.color,
         ..options.clone()
     })
 }

@@ -4,7 +4,6 @@
 //! hold whatever the goldens say.
 
 use glam::Vec3;
-use toonface::face::PolygonKind;
 use toonface::head::camera::{Lens, Pose};
 use toonface::head::gaze::head_rotation;
 use toonface::head::shape::{HEAD_RADII, Mesh, Shape};
@@ -18,12 +17,7 @@ use crate::common;
 /// is the face's skin.
 fn face_image(face: &Face, size: u32) -> Image {
     let scene = common::pose(face, &[(Motor::Hh, 0.0), (Motor::Hv, 0.0)], size, size);
-    let skin = scene
-        .polygons
-        .iter()
-        .find(|p| p.kind == PolygonKind::Face)
-        .map_or(common::BACKGROUND, |p| p.color);
-    let mut r = common::renderer(skin);
+    let mut r = common::renderer(face.design().face.color);
     let image = r.render(&scene).unwrap_or_else(|e| panic!("{e}"));
     common::assert_clean(&r);
     image

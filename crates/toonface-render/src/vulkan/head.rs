@@ -363,6 +363,37 @@ impl HeadRenderer {
             texture.image,
             *face_extent,
         );
+        self.record_pass(target, view, extent);
+        super::memory::record_readback(
+            &self.gpu,
+            cmd,
+            target.color.image,
+            &target.readback,
+            target.extent,
+        );
+        // SAFETY: the buffer was begun above.
+        unsafe { device.end_command_buffer(cmd) }.map_err(vk_err("ending the head's commands"))?;
+        self.submit_and_wait()?;
+        let bytes = target.readback.bytes()?;
+        let size = extent.width as usize * extent.height as usize * 4;
+        Ok(Image {
+            width: extent.width,
+            height: extent.height,
+            rgba: bytes
+                .get(..size)
+                .ok_or(RenderError::FrameTooSmall {
+                    width: extent.width,
+                    height: extent.height,
+                })?
+                .to_vec(),
+        })
+    }
+
+    /// Records the head's pass into the command buffer: cleared, the mesh
+    /// drawn with the face's texture.
+    fn record_pass(&self, target: &Target, view: &HeadView, extent: vk::Extent2D) {
+        let device = &self.gpu.device;
+        let cmd = self.cmd;
         let clear = [
             vk::ClearValue {
                 color: vk::ClearColorValue {
@@ -417,15 +448,13 @@ impl HeadRenderer {
             device.cmd_draw_indexed(cmd, self.index_count, 1, 0, 0, 0);
             device.cmd_end_render_pass(cmd);
         }
-        super::memory::record_readback(
-            &self.gpu,
-            cmd,
-            target.color.image,
-            &target.readback,
-            target.extent,
-        );
-        // SAFETY: the buffer was begun above.
-        unsafe { device.end_command_buffer(cmd) }.map_err(vk_err("ending the head's commands"))?;
+    }
+
+    /// Submits the command buffer and waits for it (the fence reset for
+    /// the next frame).
+    fn submit_and_wait(&self) -> Result<(), RenderError> {
+        let device = &self.gpu.device;
+        let cmd = self.cmd;
         let cmds = [cmd];
         let submit = vk::SubmitInfo::default().command_buffers(&cmds);
         // SAFETY: the queue and fence are live; the fence is unsignaled.
@@ -440,19 +469,7 @@ impl HeadRenderer {
                 .reset_fences(&[self.fence])
                 .map_err(vk_err("resetting the head's fence"))?;
         }
-        let bytes = target.readback.bytes()?;
-        let size = extent.width as usize * extent.height as usize * 4;
-        Ok(Image {
-            width: extent.width,
-            height: extent.height,
-            rgba: bytes
-                .get(..size)
-                .ok_or(RenderError::FrameTooSmall {
-                    width: extent.width,
-                    height: extent.height,
-                })?
-                .to_vec(),
-        })
+        Ok(())
     }
 
     /// The staging buffer holding `face`, a texture of its size (the
@@ -599,42 +616,40 @@ fn record_texture_upload(
         base_array_layer: 0,
         layer_count: 1,
     };
-    // The whole image is written: what it held before does not matter.
-    let to_transfer = vk::ImageMemoryBarrier::default()
-        .src_access_mask(vk::AccessFlags::SHADER_READ)
-        .dst_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-        .old_layout(vk::ImageLayout::UNDEFINED)
-        .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .image(image)
-        .subresource_range(range);
-    let to_shader = vk::ImageMemoryBarrier::default()
-        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-        .dst_access_mask(vk::AccessFlags::SHADER_READ)
-        .old_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-        .new_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .image(image)
-        .subresource_range(range);
-    let region = vk::BufferImageCopy {
-        buffer_offset: 0,
-        buffer_row_length: 0,
-        buffer_image_height: 0,
-        image_subresource: vk::ImageSubresourceLayers {
-            aspect_mask: vk::ImageAspectFlags::COLOR,
-            mip_level: 0,
-            base_array_layer: 0,
-            layer_count: 1,
-        },
-        image_offset: vk::Offset3D::default(),
-        image_extent: vk::Extent3D {
-            width: extent.width,
-            height: extent.height,
-            depth: 1,
-        },
+    let barrier = |access: (vk::AccessFlags, vk::AccessFlags),
+                   layouts: (vk::ImageLayout, vk::ImageLayout)| {
+        vk::ImageMemoryBarrier::default()
+            .src_access_mask(access.0)
+            .dst_access_mask(access.1)
+            .old_layout(layouts.0)
+            .new_layout(layouts.1)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .image(image)
+            .subresource_range(range)
     };
+    // The whole image is written: what it held before does not matter.
+    let to_transfer = barrier(
+        (
+            vk::AccessFlags::SHADER_READ,
+            vk::AccessFlags::TRANSFER_WRITE,
+        ),
+        (
+            vk::ImageLayout::UNDEFINED,
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+        ),
+    );
+    let to_shader = barrier(
+        (
+            vk::AccessFlags::TRANSFER_WRITE,
+            vk::AccessFlags::SHADER_READ,
+        ),
+        (
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        ),
+    );
+    let region = super::memory::whole_image(extent);
     // SAFETY: recording into our command buffer; the staging buffer holds
     // the whole image (prepare checked its size) and the barriers move the
     // texture through the layouts the copy and the shader need.
@@ -672,38 +687,40 @@ fn create_render_pass(
     samples: vk::SampleCountFlags,
 ) -> Result<vk::RenderPass, RenderError> {
     let msaa = samples != vk::SampleCountFlags::TYPE_1;
+    let attachment = |format, samples, load, store, final_layout| {
+        vk::AttachmentDescription::default()
+            .format(format)
+            .samples(samples)
+            .load_op(load)
+            .store_op(store)
+            .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+            .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .initial_layout(vk::ImageLayout::UNDEFINED)
+            .final_layout(final_layout)
+    };
+    use vk::{AttachmentLoadOp as Load, AttachmentStoreOp as Store, ImageLayout as Layout};
     // The image read back: drawn into, or (with MSAA) resolved into.
-    let resolved = vk::AttachmentDescription::default()
-        .format(COLOR_FORMAT)
-        .samples(vk::SampleCountFlags::TYPE_1)
-        .load_op(if msaa {
-            vk::AttachmentLoadOp::DONT_CARE
-        } else {
-            vk::AttachmentLoadOp::CLEAR
-        })
-        .store_op(vk::AttachmentStoreOp::STORE)
-        .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-        .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .initial_layout(vk::ImageLayout::UNDEFINED)
-        .final_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL);
-    let multisampled = vk::AttachmentDescription::default()
-        .format(COLOR_FORMAT)
-        .samples(samples)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-        .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .initial_layout(vk::ImageLayout::UNDEFINED)
-        .final_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL);
-    let depth_attachment = vk::AttachmentDescription::default()
-        .format(DEPTH_FORMAT)
-        .samples(samples)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-        .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .initial_layout(vk::ImageLayout::UNDEFINED)
-        .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
+    let resolved = attachment(
+        COLOR_FORMAT,
+        vk::SampleCountFlags::TYPE_1,
+        if msaa { Load::DONT_CARE } else { Load::CLEAR },
+        Store::STORE,
+        Layout::TRANSFER_SRC_OPTIMAL,
+    );
+    let multisampled = attachment(
+        COLOR_FORMAT,
+        samples,
+        Load::CLEAR,
+        Store::DONT_CARE,
+        Layout::COLOR_ATTACHMENT_OPTIMAL,
+    );
+    let depth_attachment = attachment(
+        DEPTH_FORMAT,
+        samples,
+        Load::CLEAR,
+        Store::DONT_CARE,
+        Layout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+    );
     // The framebuffer's order: [msaa color, depth, resolved] or [color, depth].
     let attachments = if msaa {
         vec![multisampled, depth_attachment, resolved]
