@@ -183,14 +183,7 @@ fn render_draws_the_face_on_a_head_and_tells_a_bad_head() {
     // Unlit, the head's skin is the face polygon's own colour.
     let flat = read(&flat);
     let k = ((60 * flat.width + 160) * 4) as usize;
-    let kit = common::load("faces/kit.tfo");
-    let scene = common::pose(&kit, &[], 64, 64);
-    let skin = scene
-        .polygons
-        .iter()
-        .find(|p| p.kind == PolygonKind::Face)
-        .expect("a face polygon")
-        .color;
+    let skin = common::load("faces/kit.tfo").design().face.color;
     assert_eq!(
         &flat.rgba[k..k + 3],
         [skin.r, skin.g, skin.b],
